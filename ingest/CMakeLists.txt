@@ -1,0 +1,16 @@
+# SPDX-License-Identifier: MIT
+# plume_ingest: HDF5 particle layouts → ParticleStep. The only module that includes hdf5.h.
+add_library(plume_ingest STATIC
+  src/Common.cpp
+  src/Dataset.cpp
+  src/H5.cpp
+  src/H5PartReader.cpp
+  src/H5PartWriter.cpp
+  src/PlainReader.cpp
+  src/StepAssembler.cpp
+  src/Util.cpp)
+add_library(plume::ingest ALIAS plume_ingest)
+target_include_directories(plume_ingest PUBLIC include PRIVATE src)
+target_link_libraries(plume_ingest
+  PUBLIC plume::kernels glm::glm
+  PRIVATE hdf5::hdf5 plume::warnings)

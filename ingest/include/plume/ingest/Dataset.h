@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "plume/ingest/ParticleStep.h"
+#include "plume/ingest/Reader.h"
+#include "plume/ingest/Types.h"
+
+namespace plume::ingest {
+
+/// The plain layout: datasets named by the user instead of detected.
+struct PlainLayout {
+    /// A `[T][N][3]` (or `[N][3]`) dataset, or a group whose `[N][3]` datasets are the steps
+    /// in natural sort order.
+    std::string positions;
+    std::string ids;   ///< `[T][N]`, `[N]` (same every step) or a group like positions
+    std::string time;  ///< `[T]` dataset of step times
+    std::vector<std::pair<std::string, std::string>> attributes;  ///< name → object path
+};
+
+struct OpenOptions {
+    std::optional<PlainLayout> plain;  ///< use the plain layout (never detected)
+    /// Refuse any step whose decoded size would exceed this many bytes.
+    std::size_t maxReadBytes = defaultMaxReadBytes();
+
+    /// Half the physical memory, or PLUME_MAX_READ (bytes, or with KiB/MiB/GiB) when set.
+    static std::size_t defaultMaxReadBytes();
+};
+
+/// What identifies the source for the cache: a changed file never serves stale bakes.
+struct SourceIdentity {
+    std::string path;        ///< absolute, normalised
+    std::uintmax_t size = 0;
+    std::int64_t mtimeNs = 0;
+    std::string layout;      ///< layout name + signature
+    std::string key() const; ///< one string of all of the above
+};
+
+/// A particle time series opened read-only from a path: detects the layout, answers
+/// metadata questions without reading particles, and reads one step at a time.
+class Dataset {
+public:
+    /// Opens `path` read-only. Throws IngestError when the file cannot be opened or no
+    /// layout matches (the message lists what was looked for).
+    static Dataset open(const std::filesystem::path& path, const OpenOptions& options = {});
+
+    Dataset(Dataset&&) noexcept;
+    Dataset& operator=(Dataset&&) noexcept;
+    ~Dataset();
+
+    const std::filesystem::path& path() const noexcept;
+    std::string layout() const;
+    std::size_t stepCount() const;
+    const StepInfo& step(std::size_t i) const;
+    std::vector<AttributeInfo> attributes() const;
+    /// How particles are matched across steps; Index when a step lacks ids.
+    Identity identity() const;
+    std::optional<double> seedVolume() const;
+    std::vector<std::pair<std::string, std::string>> properties() const;
+    /// Scan warnings, plus the identity warning when counts differ without ids.
+    std::vector<std::string> warnings() const;
+    SourceIdentity source() const;
+
+    /// Reads step `i`: positions, ids and only the requested attributes. Throws IngestError.
+    ParticleStep readStep(std::size_t i, const ReadRequest& request = {}) const;
+    /// Bounds of the first step's finite positions (read once, then remembered).
+    Bounds firstStepBounds() const;
+    /// Bounds over all steps (reads every step's positions; steps that fail are skipped and
+    /// listed in `failed`).
+    Bounds allStepsBounds(std::vector<std::string>* failed = nullptr) const;
+
+private:
+    struct Impl;
+    explicit Dataset(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> mImpl;
+};
+
+/// Parses "512MiB", "2GiB", "1e9" into bytes. Throws plume::Error on anything else.
+std::size_t parseByteSize(const std::string& text);
+/// "1.50 GiB"
+std::string formatBytes(double bytes);
+
+}  // namespace plume::ingest

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "plume/ingest/Types.h"
+
+namespace plume::ingest {
+
+/// One attribute's values for the kept particles: `values[i * components + c]`.
+struct AttributeData {
+    std::string name;
+    int components = 1;
+    std::vector<float> values;
+};
+
+/// The particles of one step, as every later stage sees them.
+///
+/// Positions are a double-precision `origin` plus float `offsets`: the origin is the
+/// per-axis median of the step's positions (of a sample of the first 2^20 rows), so an
+/// offset's float rounding is relative to the bulk cloud's extent, not to its distance from
+/// zero: a cloud 1e-3 wide at x = 1e8 keeps ~1e-10 resolution (a float position would be
+/// rounded to 8), and one runaway particle does not coarsen the rest. Particles with a NaN
+/// or Inf coordinate, or an offset beyond float range, are dropped (and counted) before
+/// anything is stored. 12 bytes per particle instead of 24 for double positions.
+struct ParticleStep {
+    std::size_t index = 0;   ///< position in the dataset's step order (0-based)
+    double time = 0.0;
+    glm::dvec3 origin{0.0};
+    std::vector<float> offsets;       ///< xyz interleaved, 3 * count()
+    std::vector<std::int64_t> ids;    ///< id from the file, or the file's row index
+    bool idsFromFile = false;
+    std::vector<AttributeData> attributes;  ///< only those requested
+    Bounds bounds;                    ///< of the kept positions, in double
+    std::size_t droppedNonFinite = 0; ///< rows dropped for a NaN/Inf coordinate
+    std::vector<std::string> warnings;
+
+    std::size_t count() const noexcept { return offsets.size() / 3; }
+    glm::dvec3 position(std::size_t i) const noexcept {
+        return origin + glm::dvec3(offsets[3 * i], offsets[3 * i + 1], offsets[3 * i + 2]);
+    }
+    /// The attribute named `name`, or nullptr when it was not read.
+    const AttributeData* attribute(std::string_view name) const noexcept;
+    /// Why this step is inconsistent (lengths that disagree, non-finite offsets), or nullopt.
+    std::optional<std::string> problem() const;
+};
+
+}  // namespace plume::ingest

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "plume/ingest/ParticleStep.h"
+#include "plume/ingest/Types.h"
+
+namespace plume::ingest {
+
+/// What to read of a step besides positions.
+struct ReadRequest {
+    bool ids = true;                      ///< read the id dataset when the layout has one
+    bool allAttributes = false;           ///< every attribute of the step
+    std::vector<std::string> attributes;  ///< else just these (unknown names are an error)
+};
+
+/// Receives one step's data from a Reader and assembles the ParticleStep: drops particles
+/// with a NaN/Inf coordinate (compacting ids and attributes to match), picks the origin and
+/// converts positions to float offsets. Readers feed positions in row order, in chunks, so
+/// a step is never held twice in double precision.
+class StepAssembler {
+public:
+    /// `count` rows are declared; `context` ("FILE: OBJECT") prefixes warnings.
+    StepAssembler(std::size_t index, double time, std::size_t count, std::string context);
+    ~StepAssembler();
+    StepAssembler(const StepAssembler&) = delete;
+    StepAssembler& operator=(const StepAssembler&) = delete;
+
+    /// Rows [first, first + n) of x, y, z in double. Chunks must arrive in order.
+    void positions(std::size_t first, const double* x, const double* y, const double* z,
+                   std::size_t n);
+    /// Ids of all `count` rows (before dropping).
+    void ids(std::vector<std::int64_t> rowIds);
+    /// All `count` rows of one attribute, `components` values per row.
+    void attribute(std::string name, int components, std::vector<float> rowValues);
+    void warn(std::string message);
+    /// Finishes the step. Throws IngestError if fewer rows arrived than declared.
+    ParticleStep finish();
+
+    /// Rows read so far.
+    std::size_t rowsSeen() const noexcept;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+/// A layout adapter: how one file format maps onto steps of particles. Implementations
+/// (H5Part, plain, and the next layouts) scan metadata when opened and read a step only in
+/// readStep(). All functions are const and safe to call from one thread at a time.
+class Reader {
+public:
+    virtual ~Reader() = default;
+
+    /// Layout name shown to users ("H5Part", "plain").
+    virtual std::string layout() const = 0;
+    virtual std::size_t stepCount() const = 0;
+    /// Metadata of step `i` (< stepCount()).
+    virtual const StepInfo& step(std::size_t i) const = 0;
+    /// Attributes offered by at least one step, in the order found.
+    virtual std::vector<AttributeInfo> attributes() const = 0;
+    /// Whether every step carries particle ids.
+    virtual bool hasIds() const = 0;
+    /// Reads step `i` into `out`. Throws IngestError naming file, object and step.
+    virtual void readStep(std::size_t i, const ReadRequest& request,
+                          StepAssembler& out) const = 0;
+    /// The layout's own terms for `plume info` (species, units, file attributes...).
+    virtual std::vector<std::pair<std::string, std::string>> properties() const { return {}; }
+    /// Volume of the region the particles were seeded in, when the file records one.
+    virtual std::optional<double> seedVolume() const { return std::nullopt; }
+    /// Warnings found while scanning (merged, one line per kind).
+    virtual std::vector<std::string> warnings() const { return {}; }
+    /// A cheap fingerprint of the file's layout (dataset names, shapes, types) for cache keys.
+    virtual std::string layoutSignature() const = 0;
+};
+
+}  // namespace plume::ingest

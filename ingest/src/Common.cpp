@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: MIT
+// IngestError, Bounds, ParticleStep and the byte-size helpers: the small shared pieces.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <unistd.h>
+
+#include <glm/common.hpp>
+
+#include "plume/ingest/Dataset.h"
+#include "plume/ingest/Error.h"
+#include "plume/ingest/ParticleStep.h"
+#include "plume/ingest/Types.h"
+
+namespace plume::ingest {
+
+namespace {
+std::string composeMessage(const std::string& file, const std::string& object,
+                           std::optional<std::size_t> step, const std::string& reason) {
+    std::string msg = file.empty() ? std::string("<no file>") : file;
+    msg += ": ";
+    if (!object.empty()) msg += object + " ";
+    if (step) msg += "(step " + std::to_string(*step) + ") ";
+    if (!object.empty() || step) msg.back() = ':', msg += ' ';
+    return msg + reason;
+}
+}  // namespace
+
+IngestError::IngestError(std::string file, std::string object, std::optional<std::size_t> step,
+                         std::string reason)
+    : plume::Error(composeMessage(file, object, step, reason)),
+      mFile(std::move(file)),
+      mObject(std::move(object)),
+      mStep(step),
+      mReason(std::move(reason)) {}
+
+const char* scalarTypeName(ScalarType type) noexcept {
+    switch (type) {
+        case ScalarType::Int8: return "int8";
+        case ScalarType::UInt8: return "uint8";
+        case ScalarType::Int16: return "int16";
+        case ScalarType::UInt16: return "uint16";
+        case ScalarType::Int32: return "int32";
+        case ScalarType::UInt32: return "uint32";
+        case ScalarType::Int64: return "int64";
+        case ScalarType::UInt64: return "uint64";
+        case ScalarType::Float32: return "float32";
+        case ScalarType::Float64: return "float64";
+    }
+    return "?";
+}
+
+void Bounds::extend(const glm::dvec3& p) noexcept {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+}
+
+void Bounds::extend(const Bounds& b) noexcept {
+    if (b.empty()) return;
+    extend(b.lo);
+    extend(b.hi);
+}
+
+double Bounds::volume() const noexcept {
+    const glm::dvec3 s = size();
+    return s.x * s.y * s.z;
+}
+
+const AttributeData* ParticleStep::attribute(std::string_view name) const noexcept {
+    for (const AttributeData& a : attributes)
+        if (a.name == name) return &a;
+    return nullptr;
+}
+
+std::optional<std::string> ParticleStep::problem() const {
+    std::string out;
+    auto add = [&out](const std::string& p) { out += (out.empty() ? "" : "; ") + p; };
+    if (offsets.size() % 3 != 0) add("offsets are not a multiple of 3");
+    const std::size_t n = count();
+    if (ids.size() != n)
+        add(std::to_string(ids.size()) + " ids for " + std::to_string(n) + " particles");
+    for (const AttributeData& a : attributes)
+        if (a.components < 1 || a.values.size() != n * static_cast<std::size_t>(a.components))
+            add("attribute " + a.name + " has " + std::to_string(a.values.size()) +
+                " values for " + std::to_string(n) + " particles x " +
+                std::to_string(a.components));
+    if (!std::isfinite(origin.x) || !std::isfinite(origin.y) || !std::isfinite(origin.z))
+        add("origin is not finite");
+    for (float f : offsets)
+        if (!std::isfinite(f)) {
+            add("a position offset is not finite");
+            break;
+        }
+    if (out.empty()) return std::nullopt;
+    return out;
+}
+
+std::size_t parseByteSize(const std::string& text) {
+    std::size_t pos = 0;
+    double value = 0;
+    try {
+        value = std::stod(text, &pos);
+    } catch (const std::exception&) {
+        throw plume::Error("not a byte size: '" + text + "' (e.g. 512MiB, 2GiB, 1e9)");
+    }
+    std::string unit = text.substr(pos);
+    while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
+    double scale = 1;
+    if (unit == "" || unit == "B") scale = 1;
+    else if (unit == "KiB" || unit == "K" || unit == "k") scale = 1024.0;
+    else if (unit == "MiB" || unit == "M") scale = 1024.0 * 1024;
+    else if (unit == "GiB" || unit == "G") scale = 1024.0 * 1024 * 1024;
+    else if (unit == "TiB" || unit == "T") scale = 1024.0 * 1024 * 1024 * 1024;
+    else if (unit == "KB" || unit == "kB") scale = 1e3;
+    else if (unit == "MB") scale = 1e6;
+    else if (unit == "GB") scale = 1e9;
+    else if (unit == "TB") scale = 1e12;
+    else throw plume::Error("unknown unit in byte size '" + text + "' (use KiB, MiB, GiB, TiB)");
+    if (!(value >= 0) || !std::isfinite(value) || value * scale > 1.8e19)
+        throw plume::Error("byte size out of range: '" + text + "'");
+    return static_cast<std::size_t>(value * scale);
+}
+
+std::string formatBytes(double bytes) {
+    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+    int u = 0;
+    while (bytes >= 1024 && u < 4) bytes /= 1024, ++u;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.2f %s", bytes, units[u]);
+    return buf;
+}
+
+std::size_t OpenOptions::defaultMaxReadBytes() {
+    if (const char* env = std::getenv("PLUME_MAX_READ"); env && *env) return parseByteSize(env);
+    const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || pageSize <= 0) return std::size_t(4) << 30;
+    return static_cast<std::size_t>(pages) * static_cast<std::size_t>(pageSize) / 2;
+}
+
+}  // namespace plume::ingest

@@ -1,0 +1,170 @@
+// SPDX-License-Identifier: MIT
+#include "plume/ingest/Dataset.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+
+#include "Readers.h"
+#include "Util.h"
+
+namespace plume::ingest {
+
+const std::vector<LayoutEntry>& detectableLayouts() {
+    static const std::vector<LayoutEntry> layouts = {
+        {"H5Part", "H5Part (/Step#<n> groups)", probeH5Part, openH5Part},
+    };
+    return layouts;
+}
+
+struct Dataset::Impl {
+    std::filesystem::path path;
+    std::unique_ptr<Reader> reader;
+    OpenOptions options;
+    mutable std::mutex boundsMutex;
+    mutable std::optional<Bounds> firstBounds;
+};
+
+Dataset::Dataset(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
+Dataset::Dataset(Dataset&&) noexcept = default;
+Dataset& Dataset::operator=(Dataset&&) noexcept = default;
+Dataset::~Dataset() = default;
+
+Dataset Dataset::open(const std::filesystem::path& path, const OpenOptions& options) {
+    auto impl = std::make_unique<Impl>();
+    impl->path = path;
+    impl->options = options;
+    h5::Handle file = h5::openFile(path.string());
+    if (options.plain) {
+        impl->reader = openPlain(std::move(file), path.string(), *options.plain);
+        return Dataset(std::move(impl));
+    }
+    for (const LayoutEntry& layout : detectableLayouts()) {
+        if (layout.probe(file.get())) {
+            impl->reader = layout.open(std::move(file), path.string(), options);
+            return Dataset(std::move(impl));
+        }
+    }
+    std::string looked, top;
+    for (const LayoutEntry& layout : detectableLayouts())
+        looked += (looked.empty() ? "" : ", ") + std::string(layout.lookedFor);
+    try {
+        const std::vector<std::string> names = h5::linkNames(file.get(), "/", {path.string(), {}});
+        for (std::size_t i = 0; i < names.size() && i < 8; ++i)
+            top += (top.empty() ? "" : ", ") + names[i];
+        if (names.size() > 8) top += ", ...";
+    } catch (const IngestError&) {
+    }
+    throw IngestError(path.string(), "", std::nullopt,
+                      "no particle layout recognised (looked for " + looked +
+                          "; the top level holds: " + (top.empty() ? "nothing" : top) +
+                          "); for any other file name the positions with --positions PATH");
+}
+
+const std::filesystem::path& Dataset::path() const noexcept { return mImpl->path; }
+std::string Dataset::layout() const { return mImpl->reader->layout(); }
+std::size_t Dataset::stepCount() const { return mImpl->reader->stepCount(); }
+
+const StepInfo& Dataset::step(std::size_t i) const {
+    if (i >= stepCount())
+        throw IngestError(mImpl->path.string(), "", i,
+                          "no such step (the file has " + std::to_string(stepCount()) + ")");
+    return mImpl->reader->step(i);
+}
+
+std::vector<AttributeInfo> Dataset::attributes() const { return mImpl->reader->attributes(); }
+Identity Dataset::identity() const {
+    return mImpl->reader->hasIds() ? Identity::Ids : Identity::Index;
+}
+std::optional<double> Dataset::seedVolume() const { return mImpl->reader->seedVolume(); }
+std::vector<std::pair<std::string, std::string>> Dataset::properties() const {
+    return mImpl->reader->properties();
+}
+
+std::vector<std::string> Dataset::warnings() const {
+    std::vector<std::string> out = mImpl->reader->warnings();
+    if (identity() == Identity::Index && stepCount() > 1) {
+        const std::size_t n0 = mImpl->reader->step(0).count;
+        for (std::size_t i = 1; i < stepCount(); ++i) {
+            const StepInfo& s = mImpl->reader->step(i);
+            if (!s.problem && s.count != n0) {
+                out.push_back("no particle ids: particles are matched across steps by row, but "
+                              "the count changes (step 0 has " + std::to_string(n0) + ", step " +
+                              std::to_string(i) + " has " + std::to_string(s.count) +
+                              "); trajectories across those steps are unreliable");
+                break;
+            }
+        }
+    }
+    return out;
+}
+
+SourceIdentity Dataset::source() const {
+    SourceIdentity id;
+    std::error_code ec;
+    std::filesystem::path abs = std::filesystem::weakly_canonical(mImpl->path, ec);
+    id.path = (ec ? std::filesystem::absolute(mImpl->path) : abs).string();
+    id.size = std::filesystem::file_size(mImpl->path, ec);
+    const auto mtime = std::filesystem::last_write_time(mImpl->path, ec);
+    if (!ec)
+        id.mtimeNs = std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch())
+                         .count();
+    id.layout = layout() + ":" + mImpl->reader->layoutSignature();
+    return id;
+}
+
+std::string SourceIdentity::key() const {
+    return path + "|" + std::to_string(size) + "|" + std::to_string(mtimeNs) + "|" + layout;
+}
+
+ParticleStep Dataset::readStep(std::size_t i, const ReadRequest& request) const {
+    const StepInfo& info = step(i);
+    // Refuse before reading: what this step decodes to, plus the transient chunk buffers.
+    std::size_t perParticle = 3 * sizeof(float) + sizeof(std::int64_t);
+    const std::vector<AttributeInfo> all = attributes();
+    for (const AttributeInfo& a : all) {
+        const bool wanted = request.allAttributes ||
+                            std::find(request.attributes.begin(), request.attributes.end(),
+                                      a.name) != request.attributes.end();
+        if (wanted) perParticle += sizeof(float) * static_cast<std::size_t>(a.components);
+    }
+    double bytes = static_cast<double>(info.count) * static_cast<double>(perParticle) +
+                   3.0 * sizeof(double) * static_cast<double>(std::min(info.count, kChunkRows));
+    if (bytes > static_cast<double>(mImpl->options.maxReadBytes))
+        throw IngestError(mImpl->path.string(), info.location, i,
+                          "declares " + std::to_string(info.count) + " particles, which need " +
+                              formatBytes(bytes) + " in memory, above the read cap of " +
+                              formatBytes(static_cast<double>(mImpl->options.maxReadBytes)) +
+                              " (raise it with --max-read SIZE or PLUME_MAX_READ)");
+    StepAssembler out(i, info.time, info.count, mImpl->path.string() + ": " + info.location);
+    mImpl->reader->readStep(i, request, out);
+    return out.finish();
+}
+
+Bounds Dataset::firstStepBounds() const {
+    std::lock_guard lock(mImpl->boundsMutex);
+    if (!mImpl->firstBounds) {
+        if (stepCount() == 0) return Bounds{};
+        ReadRequest positionsOnly;
+        positionsOnly.ids = false;
+        mImpl->firstBounds = readStep(0, positionsOnly).bounds;
+    }
+    return *mImpl->firstBounds;
+}
+
+Bounds Dataset::allStepsBounds(std::vector<std::string>* failed) const {
+    Bounds all;
+    ReadRequest positionsOnly;
+    positionsOnly.ids = false;
+    for (std::size_t i = 0; i < stepCount(); ++i) {
+        try {
+            all.extend(readStep(i, positionsOnly).bounds);
+        } catch (const IngestError& e) {
+            if (failed) failed->push_back(e.what());
+        }
+    }
+    return all;
+}
+
+}  // namespace plume::ingest

@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: MIT
+// Private to ingest: RAII handles over the HDF5 C API and checked helpers. Every failure
+// becomes an IngestError naming the file, the object and the step; HDF5's own error
+// printing is switched off for the calling thread before the first call.
+#pragma once
+#include <hdf5.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "plume/ingest/Error.h"
+#include "plume/ingest/Types.h"
+
+namespace plume::ingest::h5 {
+
+/// Switches HDF5's automatic error printing off for this thread (idempotent, cheap).
+void quiet() noexcept;
+
+/// One HDF5 identifier of any kind; closes it with H5Idec_ref-like semantics on destruction.
+class Handle {
+public:
+    Handle() noexcept = default;
+    explicit Handle(hid_t id) noexcept : mId(id) {}
+    Handle(const Handle&) = delete;
+    Handle& operator=(const Handle&) = delete;
+    Handle(Handle&& o) noexcept : mId(o.mId) { o.mId = H5I_INVALID_HID; }
+    Handle& operator=(Handle&& o) noexcept;
+    ~Handle() { reset(); }
+
+    hid_t get() const noexcept { return mId; }
+    explicit operator bool() const noexcept { return mId >= 0; }
+    void reset() noexcept;
+
+private:
+    hid_t mId = H5I_INVALID_HID;
+};
+
+/// Error context: which file, and which step (if any), the following calls concern.
+struct Where {
+    std::string file;
+    std::optional<std::size_t> step;
+
+    [[noreturn]] void fail(const std::string& object, const std::string& reason) const;
+};
+
+enum class Kind { Missing, Group, Dataset, Other };
+
+/// Opens `path` read-only. Throws IngestError (not HDF5, truncated, unreadable).
+Handle openFile(const std::string& path);
+/// True when `path` starts with the HDF5 signature (checked before handing it to HDF5).
+bool hasHdf5Signature(const std::string& path);
+
+/// Kind of the object at link `name` inside `loc` (relative or absolute path). External
+/// links and user-defined links are refused: a source file is never allowed to pull in
+/// another file behind the user's back.
+Kind kindOf(hid_t loc, const std::string& name, const Where& where);
+Handle openGroup(hid_t loc, const std::string& name, const Where& where);
+Handle openDataset(hid_t loc, const std::string& name, const Where& where);
+/// Names of the links in group `loc`, in name order.
+std::vector<std::string> linkNames(hid_t loc, const std::string& groupPath, const Where& where);
+
+/// Shape and element type of a dataset.
+struct Shape {
+    std::vector<hsize_t> dims;
+    ScalarType type = ScalarType::Float32;
+    std::size_t elements() const;
+};
+/// Throws when the element type is not an integer or float (strings, compounds, ...).
+Shape shapeOf(hid_t dataset, const std::string& object, const Where& where);
+
+/// Reads a hyperslab of a numeric dataset converting to double / float / int64.
+/// `start` and `count` have the dataset's rank; `out` receives prod(count) values.
+void readDoubles(hid_t dataset, const std::vector<hsize_t>& start,
+                 const std::vector<hsize_t>& count, double* out, const std::string& object,
+                 const Where& where);
+void readFloats(hid_t dataset, const std::vector<hsize_t>& start,
+                const std::vector<hsize_t>& count, float* out, const std::string& object,
+                const Where& where);
+void readInt64s(hid_t dataset, const std::vector<hsize_t>& start,
+                const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
+                const Where& where);
+
+/// Scalar numeric attribute `name` on `loc` (first element of a 1-element array too), or
+/// nullopt when absent. Throws when present but not numeric.
+std::optional<double> numericAttribute(hid_t loc, const std::string& name,
+                                       const std::string& object, const Where& where);
+/// String attribute, or nullopt when absent or not a string.
+std::optional<std::string> stringAttribute(hid_t loc, const std::string& name);
+/// Names of the attributes on `loc`.
+std::vector<std::string> attributeNames(hid_t loc);
+
+}  // namespace plume::ingest::h5

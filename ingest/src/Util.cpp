@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: MIT
+#include "Util.h"
+
+#include <cctype>
+#include <cstdio>
+
+namespace plume::ingest::util {
+
+std::string lower(std::string_view s) {
+    std::string out(s);
+    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+}
+
+bool iequals(std::string_view a, std::string_view b) { return lower(a) == lower(b); }
+
+bool naturalLess(std::string_view a, std::string_view b) {
+    auto digit = [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; };
+    std::size_t i = 0, j = 0;
+    while (i < a.size() && j < b.size()) {
+        if (digit(a[i]) && digit(b[j])) {
+            std::size_t ie = i, je = j;
+            while (ie < a.size() && digit(a[ie])) ++ie;
+            while (je < b.size() && digit(b[je])) ++je;
+            // Compare numerically without overflow: strip leading zeros, then length, then text.
+            std::size_t is = i, js = j;
+            while (is + 1 < ie && a[is] == '0') ++is;
+            while (js + 1 < je && b[js] == '0') ++js;
+            const std::string_view na = a.substr(is, ie - is), nb = b.substr(js, je - js);
+            if (na.size() != nb.size()) return na.size() < nb.size();
+            if (na != nb) return na < nb;
+            if (ie - i != je - j) return ie - i < je - j;  // "01" after "1"
+            i = ie, j = je;
+        } else {
+            if (a[i] != b[j]) return a[i] < b[j];
+            ++i, ++j;
+        }
+    }
+    return a.size() - i < b.size() - j;
+}
+
+bool parseIndex(std::string_view digits, std::uint64_t& out) {
+    if (digits.empty() || digits.size() > 19) return false;
+    out = 0;
+    for (char c : digits) {
+        if (c < '0' || c > '9') return false;
+        out = out * 10 + static_cast<std::uint64_t>(c - '0');
+    }
+    return true;
+}
+
+void WarningLog::add(const std::string& kind, std::string message) {
+    auto [it, inserted] = mEntries.try_emplace(kind);
+    if (inserted) {
+        mOrder.push_back(kind);
+        it->second.first = std::move(message);
+    }
+    ++it->second.count;
+}
+
+std::vector<std::string> WarningLog::lines() const {
+    std::vector<std::string> out;
+    for (const std::string& kind : mOrder) {
+        const Entry& e = mEntries.at(kind);
+        out.push_back(e.count > 1 ? e.first + " (and " + std::to_string(e.count - 1) +
+                                        " more like it)"
+                                  : e.first);
+    }
+    return out;
+}
+
+void Fingerprint::add(std::string_view s) {
+    for (char c : s) {
+        mHash ^= static_cast<unsigned char>(c);
+        mHash *= 1099511628211ull;
+    }
+    mHash ^= 0xff;  // separator, so ("ab","c") != ("a","bc")
+    mHash *= 1099511628211ull;
+}
+
+std::string Fingerprint::hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(mHash));
+    return buf;
+}
+
+}  // namespace plume::ingest::util

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// Private to ingest: name matching, natural sort, merged warnings, fingerprints.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace plume::ingest::util {
+
+std::string lower(std::string_view s);
+bool iequals(std::string_view a, std::string_view b);
+/// "step2" < "step10": digit runs compare as numbers.
+bool naturalLess(std::string_view a, std::string_view b);
+/// Parses a non-empty run of decimal digits; false on anything else or overflow.
+bool parseIndex(std::string_view digits, std::uint64_t& out);
+
+/// Collects repeated warnings as one line per kind with a count ("... (in 37 steps)").
+class WarningLog {
+public:
+    /// `kind` groups messages; the first message of a kind is the one shown.
+    void add(const std::string& kind, std::string message);
+    std::vector<std::string> lines() const;
+
+private:
+    struct Entry {
+        std::string first;
+        std::size_t count = 0;
+    };
+    std::vector<std::string> mOrder;
+    std::map<std::string, Entry> mEntries;
+};
+
+/// 64-bit FNV-1a, streamed.
+class Fingerprint {
+public:
+    void add(std::string_view s);
+    std::string hex() const;
+
+private:
+    std::uint64_t mHash = 1469598103934665603ull;
+};
+
+}  // namespace plume::ingest::util

@@ -1,0 +1,6 @@
+// SPDX-License-Identifier: MIT
+#include "plume/Error.h"
+
+namespace plume {
+const char* versionString() noexcept { return PLUME_VERSION_STRING; }
+}  // namespace plume

@@ -1,0 +1,40 @@
+# SPDX-License-Identifier: MIT
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(PLUME_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder with real/, sim/ and golden/ test data")
+
+# One executable per module; labels: unit (fast), cli (runs the plume binary), demo.
+add_executable(plume_ingest_tests
+  ingest/TestFiles.cpp
+  ingest/h5part_test.cpp
+  ingest/plain_test.cpp
+  ingest/bad_input_test.cpp
+  ingest/precision_test.cpp
+  ingest/real_files_test.cpp
+  ingest/util_test.cpp)
+target_include_directories(plume_ingest_tests PRIVATE ingest ${PROJECT_SOURCE_DIR}/ingest/src)
+target_link_libraries(plume_ingest_tests PRIVATE plume::ingest hdf5::hdf5 GTest::gtest_main
+  plume::warnings)
+target_compile_definitions(plume_ingest_tests PRIVATE
+  PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
+gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+if(TARGET plume_demo)
+  add_executable(plume_demo_tests
+    demo/karman_test.cpp
+    demo/jet_test.cpp
+    demo/dambreak_test.cpp)
+  target_link_libraries(plume_demo_tests PRIVATE plume::demo GTest::gtest_main plume::warnings)
+  gtest_discover_tests(plume_demo_tests PROPERTIES LABELS demo DISCOVERY_TIMEOUT 60)
+endif()
+
+add_executable(plume_cli_tests cli/cli_test.cpp ingest/TestFiles.cpp)
+target_include_directories(plume_cli_tests PRIVATE ingest)
+target_link_libraries(plume_cli_tests PRIVATE plume::ingest hdf5::hdf5 nlohmann_json::nlohmann_json
+  GTest::gtest_main plume::warnings)
+target_compile_definitions(plume_cli_tests PRIVATE
+  PLUME_BINARY="$<TARGET_FILE:plume>" PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
+add_dependencies(plume_cli_tests plume)
+gtest_discover_tests(plume_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)

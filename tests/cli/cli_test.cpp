@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: MIT
+// End-to-end: the plume binary as a user runs it.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "TestFiles.h"
+
+namespace {
+
+struct Run {
+    int rc = -1;
+    std::string out, err;
+};
+
+std::filesystem::path scratch() {
+    static const std::filesystem::path dir = [] {
+        auto p = std::filesystem::temp_directory_path() / ("plume-cli-test-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(p);
+        return p;
+    }();
+    return dir;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+Run plume(const std::string& args) {
+    const auto out = scratch() / "stdout", err = scratch() / "stderr";
+    const std::string cmd = std::string(PLUME_BINARY) + " " + args + " >" + out.string() + " 2>" +
+                            err.string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+std::string data(const std::string& rel) { return std::string(PLUME_SHARED_DATA) + "/" + rel; }
+
+}  // namespace
+
+TEST(Cli, InfoJsonOnTheLammpsRun) {
+    const Run r = plume("info --json " + data("sim/droplets.h5part"));
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j.size(), 1u);
+    const auto& d = j[0];
+    EXPECT_EQ(d["layout"], "H5Part");
+    EXPECT_EQ(d["steps"], 26);
+    EXPECT_EQ(d["identity"], "ids");
+    EXPECT_EQ(d["particles"]["min"], 21883);
+    EXPECT_EQ(d["stepList"].size(), 26u);
+    EXPECT_DOUBLE_EQ(d["stepList"][25]["time"].get<double>(), 225.0);
+    EXPECT_TRUE(d["bounds"]["first"].contains("lo"));
+    bool vx = false;
+    for (const auto& a : d["attributes"]) vx = vx || a["name"] == "vx";
+    EXPECT_TRUE(vx);
+    EXPECT_TRUE(d["errors"].empty());
+}
+
+TEST(Cli, InfoTableAndSeveralFiles) {
+    const Run r = plume("info " + data("real/jet.h5part") + " " + data("real/AGN_subset.h5part"));
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("layout       H5Part"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("FLUID_gradRHO"), std::string::npos);
+    EXPECT_NE(r.out.find("3 x float32"), std::string::npos);
+    EXPECT_NE(r.out.find("AGN_subset"), std::string::npos);
+    EXPECT_NE(r.out.find("row index"), std::string::npos);
+}
+
+TEST(Cli, InfoOnBadInputFailsWithTheFileNamed) {
+    const std::string missing = (scratch() / "missing.h5part").string();
+    Run r = plume("info " + missing);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no such file"), std::string::npos) << r.err;
+
+    const std::string text = (scratch() / "notes.h5").string();
+    std::ofstream(text) << "not hdf5";
+    r = plume("info --json " + text);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.out.find("not an HDF5 file"), std::string::npos) << r.out;
+
+    r = plume("info --attribute oops " + text);
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.err.find("plain layout"), std::string::npos) << r.err;
+}
+
+TEST(Cli, DemoWritesAReadableSequence) {
+    const std::string out = (scratch() / "demo").string();
+    Run r = plume("demo karman --particles 3000 --steps 5 --quiet --out " + out);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string file = out + "/karman.h5part";
+    ASSERT_TRUE(std::filesystem::exists(file)) << r.out;
+    r = plume("info --json " + file);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto d = nlohmann::json::parse(r.out)[0];
+    EXPECT_EQ(d["steps"], 5);
+    EXPECT_EQ(d["particles"]["min"], 3000);
+    EXPECT_EQ(d["particles"]["max"], 3000);
+    EXPECT_EQ(d["identity"], "ids");
+    ASSERT_TRUE(d["seedVolume"].is_number());
+    EXPECT_GT(d["seedVolume"].get<double>(), 0.0);
+    bool speed = false, velocity = false;
+    for (const auto& a : d["attributes"]) {
+        speed = speed || a["name"] == "speed";
+        velocity = velocity || (a["name"] == "velocity" && a["components"] == 3);
+    }
+    EXPECT_TRUE(speed);
+    EXPECT_TRUE(velocity);
+    EXPECT_EQ(d["properties"]["DemoName"], "karman");
+}
+
+TEST(Cli, DemoIsDeterministicForASeed) {
+    const std::string a = (scratch() / "seedA").string(), b = (scratch() / "seedB").string();
+    ASSERT_EQ(plume("demo jet --particles 500 --steps 3 --seed 7 --quiet --out " + a).rc, 0);
+    ASSERT_EQ(plume("demo jet --particles 500 --steps 3 --seed 7 --quiet --out " + b).rc, 0);
+    const Run da = plume("info --json --all-bounds " + a + "/jet.h5part");
+    const Run db = plume("info --json --all-bounds " + b + "/jet.h5part");
+    auto ja = nlohmann::json::parse(da.out)[0], jb = nlohmann::json::parse(db.out)[0];
+    EXPECT_EQ(ja["bounds"], jb["bounds"]);
+}
+
+TEST(Cli, UnknownDemoListsTheKnownOnes) {
+    const Run r = plume("demo nonsense --out " + (scratch() / "x").string());
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.err.find("karman"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("dambreak"), std::string::npos) << r.err;
+}
+
+TEST(Cli, PlainLayoutFromFlags) {
+    const std::string path = (scratch() / "plain.h5").string();
+    {
+        plume::test::H5Builder b(path);
+        std::vector<double> pos(2 * 3 * 3);
+        for (std::size_t i = 0; i < pos.size(); ++i) pos[i] = double(i);
+        b.doubles("/run/pos", pos, {2, 3, 3});
+        b.doubles("/run/time", {0.0, 0.25});
+        b.floats("/run/rho", {1, 2, 3, 4, 5, 6}, {2, 3});
+    }
+    Run r = plume("info --json --positions /run/pos --time /run/time --attribute rho=/run/rho " + path);
+    ASSERT_EQ(r.rc, 0) << r.err << r.out;
+    const auto d = nlohmann::json::parse(r.out)[0];
+    EXPECT_EQ(d["layout"], "plain");
+    EXPECT_EQ(d["steps"], 2);
+    EXPECT_DOUBLE_EQ(d["stepList"][1]["time"].get<double>(), 0.25);
+    EXPECT_EQ(d["attributes"][0]["name"], "rho");
+    EXPECT_DOUBLE_EQ(d["bounds"]["first"]["hi"][2].get<double>(), 8.0);
+
+    r = plume("info --json --positions /run/time " + path);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.out.find("expected [T][N][3] or [N][3] positions"), std::string::npos) << r.out;
+    // Without the flags the plain layout is not guessed.
+    r = plume("info " + path);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("--positions"), std::string::npos) << r.err;
+}

@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: MIT
+add_subdirectory(demo)
+
+add_executable(plume
+  plume/main.cpp
+  plume/InfoCommand.cpp
+  plume/DemoCommand.cpp)
+target_include_directories(plume PRIVATE plume)
+target_link_libraries(plume PRIVATE plume::render plume::demo plume::ingest CLI11::CLI11
+  nlohmann_json::nlohmann_json plume::warnings)
+
+add_executable(plume_bench_read bench/bench_read.cpp)
+target_link_libraries(plume_bench_read PRIVATE plume::ingest plume::demo hdf5::hdf5
+  plume::warnings)

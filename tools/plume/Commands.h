@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: MIT
+// The plume subcommands. Each registers itself on the app and sets `exitCode` when it runs.
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include "plume/ingest/Dataset.h"
+
+namespace plume::cli {
+
+/// Flags every command that opens a dataset shares: the plain layout and the read cap.
+struct DatasetFlags {
+    std::string positions, ids, time;
+    std::vector<std::string> attributes;  // NAME=PATH
+    std::string maxRead;
+
+    void add(CLI::App& command);
+    /// Throws plume::Error for a malformed --attribute or --max-read.
+    ingest::OpenOptions options() const;
+};
+
+void addInfoCommand(CLI::App& app, int& exitCode);
+void addDemoCommand(CLI::App& app, int& exitCode);
+
+}  // namespace plume::cli

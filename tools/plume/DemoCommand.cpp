@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// plume demo: writes the built-in demo sequences as H5Part files.
+#include <chrono>
+#include <cstdio>
+
+#include "Commands.h"
+#include "plume/demo/Demo.h"
+
+namespace plume::cli {
+
+void addDemoCommand(CLI::App& app, int& exitCode) {
+    struct Args {
+        std::vector<std::string> names;
+        std::size_t particles = 0, steps = 0;
+        std::uint64_t seed = 1;
+        std::string out = "plume-demo";
+        bool quiet = false;
+    };
+    auto args = std::make_shared<Args>();
+    std::string known;
+    for (const demo::DemoSpec& d : demo::demos()) known += (known.empty() ? "" : ", ") + d.name;
+    CLI::App* cmd = app.add_subcommand("demo", "Write the built-in demo sequences as H5Part (" + known + ")");
+    cmd->add_option("NAME", args->names, "Which demos (default: all)");
+    cmd->add_option("--particles", args->particles, "Particle count (default: the paper's)");
+    cmd->add_option("--steps", args->steps, "Number of steps (default: each demo's)");
+    cmd->add_option("--seed", args->seed, "Random seed; the same seed gives the same files");
+    cmd->add_option("--out", args->out, "Output folder")->capture_default_str();
+    cmd->add_flag("--quiet", args->quiet, "No progress output");
+    cmd->callback([args, &exitCode] {
+        std::vector<std::string> names = args->names;
+        if (names.empty())
+            for (const demo::DemoSpec& d : demo::demos()) names.push_back(d.name);
+        for (const std::string& name : names) {
+            demo::DemoOptions o;
+            o.particles = args->particles;
+            o.steps = args->steps;
+            o.seed = args->seed;
+            if (!args->quiet)
+                o.progress = [&name](std::size_t done, std::size_t total) {
+                    std::fprintf(stderr, "\r%s: step %zu/%zu", name.c_str(), done, total);
+                    if (done == total) std::fprintf(stderr, "\n");
+                };
+            const auto t0 = std::chrono::steady_clock::now();
+            const std::filesystem::path path = demo::writeDemo(name, o, args->out);
+            const double secs =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            std::printf("wrote %s (%.1f s)\n", path.string().c_str(), secs);
+        }
+        exitCode = 0;
+    });
+}
+
+}  // namespace plume::cli

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+// plume: parses the command line, hands over to a subcommand, and turns every error into
+// one clean message and a non-zero exit.
+#include <cstdio>
+#include <exception>
+
+#include "Commands.h"
+#include "plume/Error.h"
+
+namespace plume::cli {
+
+void DatasetFlags::add(CLI::App& command) {
+    command.add_option("--positions", positions,
+                       "Plain layout: a [T][N][3] dataset, or a group of [N][3] step datasets");
+    command.add_option("--ids", ids, "Plain layout: particle ids ([T][N], [N] or a group)");
+    command.add_option("--time", time, "Plain layout: a [T] dataset of step times");
+    command.add_option("--attribute", attributes,
+                       "Plain layout: NAME=PATH of a per-particle dataset (repeatable)");
+    command.add_option("--max-read", maxRead,
+                       "Refuse steps that decode to more than this (default: half the RAM, "
+                       "or $PLUME_MAX_READ), e.g. 8GiB");
+}
+
+ingest::OpenOptions DatasetFlags::options() const {
+    ingest::OpenOptions o;
+    if (!maxRead.empty()) o.maxReadBytes = ingest::parseByteSize(maxRead);
+    if (positions.empty()) {
+        if (!ids.empty() || !time.empty() || !attributes.empty())
+            throw plume::Error("--ids, --time and --attribute belong to the plain layout: "
+                               "name the positions with --positions too");
+        return o;
+    }
+    ingest::PlainLayout plain{positions, ids, time, {}};
+    for (const std::string& a : attributes) {
+        const auto eq = a.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == a.size())
+            throw plume::Error("--attribute wants NAME=PATH, got '" + a + "'");
+        plain.attributes.emplace_back(a.substr(0, eq), a.substr(eq + 1));
+    }
+    o.plain = std::move(plain);
+    return o;
+}
+
+}  // namespace plume::cli
+
+int main(int argc, char** argv) {
+    CLI::App app{"Plume: out-of-core streaming viewer for particle simulation time series"};
+    app.set_version_flag("--version", plume::versionString());
+    app.require_subcommand(1);
+    int exitCode = 0;
+    plume::cli::addInfoCommand(app, exitCode);
+    plume::cli::addDemoCommand(app, exitCode);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const plume::Error& e) {
+        std::fprintf(stderr, "plume: error: %s\n", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "plume: internal error: %s\n", e.what());
+        return 70;
+    }
+    return exitCode;
+}
