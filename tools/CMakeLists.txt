@@ -10,5 +10,5 @@ target_link_libraries(plume PRIVATE plume::render plume::demo plume::ingest CLI1
   nlohmann_json::nlohmann_json plume::warnings)
 
 add_executable(plume_bench_read bench/bench_read.cpp)
-target_link_libraries(plume_bench_read PRIVATE plume::ingest plume::demo hdf5::hdf5
+target_link_libraries(plume_bench_read PRIVATE plume::ingest hdf5::hdf5 CLI11::CLI11
   plume::warnings)

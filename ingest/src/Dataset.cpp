@@ -119,6 +119,12 @@ std::string SourceIdentity::key() const {
 }
 
 ParticleStep Dataset::readStep(std::size_t i, const ReadRequest& request) const {
+    ParticleStep step;
+    readStep(i, request, step);
+    return step;
+}
+
+void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& into) const {
     const StepInfo& info = step(i);
     // Refuse before reading: what this step decodes to, plus the transient chunk buffers.
     std::size_t perParticle = 3 * sizeof(float) + sizeof(std::int64_t);
@@ -137,9 +143,11 @@ ParticleStep Dataset::readStep(std::size_t i, const ReadRequest& request) const 
                               formatBytes(bytes) + " in memory, above the read cap of " +
                               formatBytes(static_cast<double>(mImpl->options.maxReadBytes)) +
                               " (raise it with --max-read SIZE or PLUME_MAX_READ)");
-    StepAssembler out(i, info.time, info.count, mImpl->path.string() + ": " + info.location);
+    StepAssembler out(i, info.time, info.count, mImpl->path.string() + ": " + info.location,
+                      std::move(into));
+    into = ParticleStep{};
     mImpl->reader->readStep(i, request, out);
-    return out.finish();
+    into = out.finish();
 }
 
 Bounds Dataset::firstStepBounds() const {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <type_traits>
 
 #include "Readers.h"
 #include "Util.h"
@@ -18,6 +19,7 @@ struct StepLayout {
     std::string group;               // "/Step#3"
     std::string coords[3];           // dataset names of x, y, z
     std::string id;                  // empty when absent
+    bool float32 = false;            // all three coordinates stored as float32
     std::vector<AttributeInfo> attributes;
 };
 
@@ -55,21 +57,29 @@ public:
         const h5::Handle group = h5::openGroup(mFile.get(), sl.group, where);
         h5::Handle coords[3];
         for (int c = 0; c < 3; ++c) coords[c] = h5::openDataset(group.get(), sl.coords[c], where);
-        streamPositions(info.count, out, [&](std::size_t first, std::size_t n, double* x,
-                                             double* y, double* z) {
-            double* dst[3] = {x, y, z};
-            for (int c = 0; c < 3; ++c)
-                h5::readDoubles(coords[c].get(), {first}, {n}, dst[c],
-                                sl.group + "/" + sl.coords[c], where);
-        });
+        auto read = [&](std::size_t first, std::size_t n, auto* x, auto* y, auto* z) {
+            decltype(x) dst[3] = {x, y, z};
+            for (int c = 0; c < 3; ++c) {
+                const std::string object = sl.group + "/" + sl.coords[c];
+                if constexpr (std::is_same_v<decltype(x), float*>)
+                    h5::readFloats(coords[c].get(), {first}, {n}, dst[c], object, where);
+                else
+                    h5::readDoubles(coords[c].get(), {first}, {n}, dst[c], object, where);
+            }
+        };
+        if (sl.float32)
+            streamPositions<float>(info.count, out, read);
+        else
+            streamPositions<double>(info.count, out, read);
         if (request.ids && !sl.id.empty()) {
-            std::vector<std::int64_t> ids(info.count);
+            std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ds = h5::openDataset(group.get(), sl.id, where);
             h5::readInt64s(ds.get(), {0}, {info.count}, ids.data(), sl.group + "/" + sl.id, where);
             out.ids(std::move(ids));
         }
         for (const AttributeInfo* a : selectAttributes(sl, request, where))
-            out.attribute(a->name, a->components, readAttribute(group.get(), sl, *a, info.count, where));
+            out.attribute(a->name, a->components,
+                          readAttribute(group.get(), sl, *a, info.count, out, where));
     }
 
 private:
@@ -96,9 +106,10 @@ private:
     }
 
     std::vector<float> readAttribute(hid_t group, const StepLayout& sl, const AttributeInfo& a,
-                                     std::size_t count, const h5::Where& where) const {
+                                     std::size_t count, StepAssembler& out,
+                                     const h5::Where& where) const {
         const std::size_t comps = static_cast<std::size_t>(a.components);
-        std::vector<float> values(count * comps);
+        std::vector<float> values = out.attributeBuffer(a.name, a.components);
         if (a.sources.size() == 1) {  // one dataset, [N] or [N][C]: already interleaved
             const h5::Handle ds = h5::openDataset(group, a.sources[0], where);
             std::vector<hsize_t> start{0}, cnt{count};
@@ -229,6 +240,9 @@ private:
                            "has rank " + std::to_string(s.dims.size()) + ", expected a 1-D dataset");
         }
         info.count = *rows(x);
+        sl.float32 = true;
+        for (int c = 0; c < 3; ++c)
+            sl.float32 = sl.float32 && shapes.at(sl.coords[c]).type == ScalarType::Float32;
         for (int c = 1; c < 3; ++c)
             if (*rows(shapes.at(sl.coords[c])) != info.count)
                 where.fail(sl.group, "mismatched lengths: " + sl.coords[0] + " has " +
@@ -332,16 +346,29 @@ std::unique_ptr<Reader> openH5Part(h5::Handle file, const std::string& path, con
     return std::make_unique<H5PartReader>(std::move(file), path);
 }
 
-void streamPositions(
-    std::size_t count, StepAssembler& out,
-    const std::function<void(std::size_t, std::size_t, double*, double*, double*)>& read) {
+template <class T>
+void streamPositions(std::size_t count, StepAssembler& out,
+                     const std::function<void(std::size_t, std::size_t, T*, T*, T*)>& read) {
+    // One chunk of scratch per reading thread, reused across steps: fresh 24 MiB buffers per
+    // step would cost more in page faults and zeroing than the read itself.
+    thread_local std::vector<T> scratch;
     const std::size_t chunk = std::min(count, kChunkRows);
-    std::vector<double> x(chunk), y(chunk), z(chunk);
+    if (scratch.size() < 3 * chunk) scratch.resize(3 * chunk);
+    T* x = scratch.data();
+    T* y = x + chunk;
+    T* z = y + chunk;
     for (std::size_t first = 0; first < count; first += chunk) {
         const std::size_t n = std::min(chunk, count - first);
-        read(first, n, x.data(), y.data(), z.data());
-        out.positions(first, x.data(), y.data(), z.data(), n);
+        read(first, n, x, y, z);
+        out.positions(first, x, y, z, n);
     }
 }
+
+template void streamPositions<double>(
+    std::size_t, StepAssembler&,
+    const std::function<void(std::size_t, std::size_t, double*, double*, double*)>&);
+template void streamPositions<float>(
+    std::size_t, StepAssembler&,
+    const std::function<void(std::size_t, std::size_t, float*, float*, float*)>&);
 
 }  // namespace plume::ingest

@@ -93,7 +93,7 @@ public:
         const std::size_t dim = mPositions.stepDims(t)[1];
         const h5::Handle ds = openFor(mPositions, t, where);
         std::vector<double> buf;
-        streamPositions(info.count, out, [&](std::size_t first, std::size_t n, double* x,
+        streamPositions<double>(info.count, out, [&](std::size_t first, std::size_t n, double* x,
                                              double* y, double* z) {
             buf.resize(n * dim);
             readRows(mPositions, ds.get(), t, first, n, dim, buf.data(), where, h5::readDoubles);
@@ -104,7 +104,7 @@ public:
             }
         });
         if (request.ids && mIds) {
-            std::vector<std::int64_t> ids(info.count);
+            std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ids_ds = openFor(*mIds, t, where);
             readRows(*mIds, ids_ds.get(), t, 0, info.count, 1, ids.data(), where, h5::readInt64s);
             out.ids(std::move(ids));
@@ -116,7 +116,7 @@ public:
                                           attr.name) != request.attributes.end();
             if (!wanted) continue;
             const std::size_t comps = static_cast<std::size_t>(attr.components);
-            std::vector<float> values(info.count * comps);
+            std::vector<float> values = out.attributeBuffer(attr.name, attr.components);
             const h5::Handle ads = openFor(mAttributeSeries[a], t, where);
             readRows(mAttributeSeries[a], ads.get(), t, 0, info.count, comps, values.data(),
                      where, h5::readFloats);

@@ -15,10 +15,11 @@ namespace plume::ingest {
 /// Rows per chunk when streaming positions: bounds the transient double buffers to 24 MiB.
 inline constexpr std::size_t kChunkRows = std::size_t(1) << 20;
 
-/// Streams `count` rows to `out` in chunks; `read(first, n, x, y, z)` fills three arrays.
-void streamPositions(
-    std::size_t count, StepAssembler& out,
-    const std::function<void(std::size_t, std::size_t, double*, double*, double*)>& read);
+/// Streams `count` rows to `out` in chunks; `read(first, n, x, y, z)` fills three arrays
+/// of T (double, or float for float32 sources: no conversion inside HDF5).
+template <class T>
+void streamPositions(std::size_t count, StepAssembler& out,
+                     const std::function<void(std::size_t, std::size_t, T*, T*, T*)>& read);
 
 /// A detectable layout: `probe` looks at an open file's structure, cheaply.
 struct LayoutEntry {

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/common.hpp>
+
 #include "plume/ingest/Error.h"
 #include "plume/ingest/Reader.h"
 
@@ -14,6 +16,12 @@ struct StepAssembler::Impl {
     bool originSet = false;
     std::vector<std::size_t> dropped;  // row indices, ascending
     std::string context;
+    std::size_t written = 0;           // floats of offsets filled so far
+    std::vector<std::int64_t> spareIds;
+    std::vector<AttributeData> spareAttributes;
+
+    template <class T>
+    void positions(std::size_t first, const T* x, const T* y, const T* z, std::size_t n);
 
     template <class T>
     std::vector<T> compact(std::vector<T> rows, std::size_t width) const {
@@ -33,26 +41,29 @@ struct StepAssembler::Impl {
 };
 
 StepAssembler::StepAssembler(std::size_t index, double time, std::size_t count,
-                             std::string context)
+                             std::string context, ParticleStep recycle)
     : mImpl(std::make_unique<Impl>()) {
+    mImpl->spareIds = std::move(recycle.ids);
+    mImpl->spareAttributes = std::move(recycle.attributes);
+    mImpl->step.offsets = std::move(recycle.offsets);
+    mImpl->step.offsets.resize(3 * count);  // no-op (no zeroing) when recycled at this size
     mImpl->step.index = index;
     mImpl->step.time = time;
     mImpl->declared = count;
     mImpl->context = std::move(context);
-    mImpl->step.offsets.reserve(3 * count);
 }
 
 StepAssembler::~StepAssembler() = default;
 
 std::size_t StepAssembler::rowsSeen() const noexcept { return mImpl->seen; }
 
-void StepAssembler::positions(std::size_t first, const double* x, const double* y,
-                              const double* z, std::size_t n) {
-    Impl& m = *mImpl;
-    if (first != m.seen || first + n > m.declared)
-        throw IngestError(m.context, "", m.step.index,
+template <class T>
+void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, const T* z,
+                                    std::size_t n) {
+    if (first != seen || first + n > declared)
+        throw IngestError(context, "", step.index,
                           "internal: position rows out of order or beyond the declared count");
-    if (!m.originSet) {
+    if (!originSet) {
         // Origin: the per-axis median of (a sample of) this first chunk's finite positions.
         // Float offsets are then accurate relative to the bulk of the cloud wherever it
         // sits, and one runaway particle far away cannot ruin the precision of the rest
@@ -64,32 +75,88 @@ void StepAssembler::positions(std::size_t first, const double* x, const double* 
                 sx.push_back(x[i]), sy.push_back(y[i]), sz.push_back(z[i]);
         if (!sx.empty()) {
             auto median = [](std::vector<double>& v) {
-                std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-                return v[v.size() / 2];
+                const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+                std::nth_element(v.begin(), mid, v.end());
+                return *mid;
             };
-            m.step.origin = glm::dvec3(median(sx), median(sy), median(sz));
-            m.originSet = true;
+            step.origin = glm::dvec3(median(sx), median(sy), median(sz));
+            originSet = true;
         }
     }
-    const glm::dvec3 o = m.step.origin;
+    const double ox = step.origin.x, oy = step.origin.y, oz = step.origin.z;
+    float* off = step.offsets.data() + written;
+    // Fast path without branches: every offset finite (NaN/Inf inputs and offsets beyond
+    // float range both give a non-finite float, caught by f - f != 0). Bounds in the input
+    // type are exact and vectorise.
+    T lx = x[0], ly = y[0], lz = z[0], hx = x[0], hy = y[0], hz = z[0];
+    bool bad = false;
     for (std::size_t i = 0; i < n; ++i) {
-        if (!(std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(z[i]))) {
-            m.dropped.push_back(first + i);
-            continue;
-        }
-        const glm::dvec3 p(x[i], y[i], z[i]);
-        const glm::dvec3 d = p - o;
-        // Finite inputs can still overflow a float offset (|p - o| > 3.4e38).
-        const float fx = static_cast<float>(d.x), fy = static_cast<float>(d.y),
-                    fz = static_cast<float>(d.z);
-        if (!(std::isfinite(fx) && std::isfinite(fy) && std::isfinite(fz))) {
-            m.dropped.push_back(first + i);
-            continue;
-        }
-        m.step.offsets.insert(m.step.offsets.end(), {fx, fy, fz});
-        m.step.bounds.extend(p);
+        const float fx = static_cast<float>(double(x[i]) - ox),
+                    fy = static_cast<float>(double(y[i]) - oy),
+                    fz = static_cast<float>(double(z[i]) - oz);
+        bad |= !(fx - fx == 0.0f) | !(fy - fy == 0.0f) | !(fz - fz == 0.0f);
+        off[3 * i] = fx, off[3 * i + 1] = fy, off[3 * i + 2] = fz;
+        lx = std::min(lx, x[i]), ly = std::min(ly, y[i]), lz = std::min(lz, z[i]);
+        hx = std::max(hx, x[i]), hy = std::max(hy, y[i]), hz = std::max(hz, z[i]);
     }
-    m.seen += n;
+    glm::dvec3 lo = step.bounds.lo, hi = step.bounds.hi;
+    if (!bad && n > 0) {
+        lo = glm::min(lo, glm::dvec3(lx, ly, lz));
+        hi = glm::max(hi, glm::dvec3(hx, hy, hz));
+    }
+    if (bad) {  // rare: redo this chunk, dropping the rows that cannot be represented
+        lo = step.bounds.lo, hi = step.bounds.hi;
+        std::size_t k = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double px = double(x[i]), py = double(y[i]), pz = double(z[i]);
+            const float fx = static_cast<float>(px - ox), fy = static_cast<float>(py - oy),
+                        fz = static_cast<float>(pz - oz);
+            if (!(std::isfinite(fx) && std::isfinite(fy) && std::isfinite(fz))) {
+                dropped.push_back(first + i);
+                continue;
+            }
+            off[k] = fx, off[k + 1] = fy, off[k + 2] = fz;
+            k += 3;
+            lo = glm::dvec3(std::min(lo.x, px), std::min(lo.y, py), std::min(lo.z, pz));
+            hi = glm::dvec3(std::max(hi.x, px), std::max(hi.y, py), std::max(hi.z, pz));
+        }
+        written += k;
+    } else {
+        written += 3 * n;
+    }
+    step.bounds.lo = lo, step.bounds.hi = hi;
+    seen += n;
+}
+
+void StepAssembler::positions(std::size_t first, const double* x, const double* y,
+                              const double* z, std::size_t n) {
+    mImpl->positions(first, x, y, z, n);
+}
+
+void StepAssembler::positions(std::size_t first, const float* x, const float* y,
+                              const float* z, std::size_t n) {
+    mImpl->positions(first, x, y, z, n);
+}
+
+std::vector<std::int64_t> StepAssembler::idBuffer() {
+    std::vector<std::int64_t> buf = std::move(mImpl->spareIds);
+    buf.resize(mImpl->declared);
+    return buf;
+}
+
+std::vector<float> StepAssembler::attributeBuffer(const std::string& name, int components) {
+    // Prefer the buffer this attribute had last time (same size), else any spare one.
+    auto& spare = mImpl->spareAttributes;
+    std::vector<float> buf;
+    if (!spare.empty()) {
+        auto it = std::find_if(spare.begin(), spare.end(),
+                               [&](const AttributeData& a) { return a.name == name; });
+        if (it == spare.end()) it = spare.end() - 1;
+        buf = std::move(it->values);
+        spare.erase(it);
+    }
+    buf.resize(mImpl->declared * static_cast<std::size_t>(std::max(components, 1)));
+    return buf;
 }
 
 void StepAssembler::ids(std::vector<std::int64_t> rowIds) {
@@ -122,17 +189,18 @@ ParticleStep StepAssembler::finish() {
                           "only " + std::to_string(m.seen) + " of " + std::to_string(m.declared) +
                               " positions were read");
     if (!m.step.idsFromFile) {
-        m.step.ids.clear();
-        m.step.ids.reserve(m.step.count());
-        std::size_t d = 0;
+        m.step.ids = std::move(m.spareIds);
+        m.step.ids.resize(m.declared - m.dropped.size());
+        std::size_t d = 0, k = 0;
         for (std::size_t r = 0; r < m.declared; ++r) {
             if (d < m.dropped.size() && m.dropped[d] == r) {
                 ++d;
                 continue;
             }
-            m.step.ids.push_back(static_cast<std::int64_t>(r));
+            m.step.ids[k++] = static_cast<std::int64_t>(r);
         }
     }
+    m.step.offsets.resize(m.written);
     m.step.droppedNonFinite = m.dropped.size();
     if (!m.dropped.empty())
         m.step.warnings.push_back(m.context + " (step " + std::to_string(m.step.index) + "): " +

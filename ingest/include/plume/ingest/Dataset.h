@@ -70,6 +70,9 @@ public:
 
     /// Reads step `i`: positions, ids and only the requested attributes. Throws IngestError.
     ParticleStep readStep(std::size_t i, const ReadRequest& request = {}) const;
+    /// Same, reusing the buffers of `into` (a step read earlier): what a streaming reader
+    /// does to avoid fresh pages per step.
+    void readStep(std::size_t i, const ReadRequest& request, ParticleStep& into) const;
     /// Bounds of the first step's finite positions (read once, then remembered).
     Bounds firstStepBounds() const;
     /// Bounds over all steps (reads every step's positions; steps that fail are skipped and

@@ -23,11 +23,13 @@ struct ReadRequest {
 /// Receives one step's data from a Reader and assembles the ParticleStep: drops particles
 /// with a NaN/Inf coordinate (compacting ids and attributes to match), picks the origin and
 /// converts positions to float offsets. Readers feed positions in row order, in chunks, so
-/// a step is never held twice in double precision.
+/// a step is never held twice in double precision. The buffers of `recycle` are reused:
+/// on this machine fresh pages cost more than reading them from the page cache.
 class StepAssembler {
 public:
     /// `count` rows are declared; `context` ("FILE: OBJECT") prefixes warnings.
-    StepAssembler(std::size_t index, double time, std::size_t count, std::string context);
+    StepAssembler(std::size_t index, double time, std::size_t count, std::string context,
+                  ParticleStep recycle = {});
     ~StepAssembler();
     StepAssembler(const StepAssembler&) = delete;
     StepAssembler& operator=(const StepAssembler&) = delete;
@@ -35,8 +37,15 @@ public:
     /// Rows [first, first + n) of x, y, z in double. Chunks must arrive in order.
     void positions(std::size_t first, const double* x, const double* y, const double* z,
                    std::size_t n);
+    /// Same for float32 sources, read without HDF5's type conversion.
+    void positions(std::size_t first, const float* x, const float* y, const float* z,
+                   std::size_t n);
+    /// A buffer of `count` ids to fill and hand back through ids() (recycled when possible).
+    std::vector<std::int64_t> idBuffer();
     /// Ids of all `count` rows (before dropping).
     void ids(std::vector<std::int64_t> rowIds);
+    /// A buffer of `count * components` values for attribute `name` (recycled when possible).
+    std::vector<float> attributeBuffer(const std::string& name, int components);
     /// All `count` rows of one attribute, `components` values per row.
     void attribute(std::string name, int components, std::vector<float> rowValues);
     void warn(std::string message);
