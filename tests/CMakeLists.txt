@@ -2,8 +2,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(PLUME_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder with real/, sim/ and golden/ test data")
+# The shared test data lives beside the checkout; a clone elsewhere finds the workplace copy.
+set(_plume_data "${PROJECT_SOURCE_DIR}/../shared/data")
+if(NOT EXISTS "${_plume_data}/README.md" AND EXISTS "/work/shared/data/README.md")
+  set(_plume_data "/work/shared/data")
+endif()
+set(PLUME_SHARED_DATA "${_plume_data}" CACHE PATH "Folder with real/, sim/ and golden/ test data")
+if(NOT EXISTS "${PLUME_SHARED_DATA}/README.md")
+  message(WARNING "PLUME_SHARED_DATA=${PLUME_SHARED_DATA} has no test data: the real-file tests will fail")
+endif()
 
 # One executable per module; labels: unit (fast), cli (runs the plume binary), demo.
 add_executable(plume_ingest_tests

@@ -13,7 +13,7 @@
 
 namespace {
 
-struct Run {
+struct Result {
     int rc = -1;
     std::string out, err;
 };
@@ -34,7 +34,7 @@ std::string slurp(const std::filesystem::path& p) {
     return ss.str();
 }
 
-Run plume(const std::string& args) {
+Result runPlume(const std::string& args) {
     const auto out = scratch() / "stdout", err = scratch() / "stderr";
     const std::string cmd = std::string(PLUME_BINARY) + " " + args + " >" + out.string() + " 2>" +
                             err.string();
@@ -47,7 +47,7 @@ std::string data(const std::string& rel) { return std::string(PLUME_SHARED_DATA)
 }  // namespace
 
 TEST(Cli, InfoJsonOnTheLammpsRun) {
-    const Run r = plume("info --json " + data("sim/droplets.h5part"));
+    const Result r = runPlume("info --json " + data("sim/droplets.h5part"));
     ASSERT_EQ(r.rc, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     ASSERT_EQ(j.size(), 1u);
@@ -66,7 +66,7 @@ TEST(Cli, InfoJsonOnTheLammpsRun) {
 }
 
 TEST(Cli, InfoTableAndSeveralFiles) {
-    const Run r = plume("info " + data("real/jet.h5part") + " " + data("real/AGN_subset.h5part"));
+    const Result r = runPlume("info " + data("real/jet.h5part") + " " + data("real/AGN_subset.h5part"));
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("layout       H5Part"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("FLUID_gradRHO"), std::string::npos);
@@ -77,29 +77,29 @@ TEST(Cli, InfoTableAndSeveralFiles) {
 
 TEST(Cli, InfoOnBadInputFailsWithTheFileNamed) {
     const std::string missing = (scratch() / "missing.h5part").string();
-    Run r = plume("info " + missing);
+    Result r = runPlume("info " + missing);
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("no such file"), std::string::npos) << r.err;
 
     const std::string text = (scratch() / "notes.h5").string();
     std::ofstream(text) << "not hdf5";
-    r = plume("info --json " + text);
+    r = runPlume("info --json " + text);
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.out.find("not an HDF5 file"), std::string::npos) << r.out;
 
-    r = plume("info --attribute oops " + text);
+    r = runPlume("info --attribute oops " + text);
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.err.find("plain layout"), std::string::npos) << r.err;
 }
 
 TEST(Cli, DemoWritesAReadableSequence) {
     const std::string out = (scratch() / "demo").string();
-    Run r = plume("demo karman --particles 3000 --steps 5 --quiet --out " + out);
+    Result r = runPlume("demo karman --particles 3000 --steps 5 --quiet --out " + out);
     ASSERT_EQ(r.rc, 0) << r.err;
     const std::string file = out + "/karman.h5part";
     ASSERT_TRUE(std::filesystem::exists(file)) << r.out;
-    r = plume("info --json " + file);
+    r = runPlume("info --json " + file);
     ASSERT_EQ(r.rc, 0) << r.err;
     const auto d = nlohmann::json::parse(r.out)[0];
     EXPECT_EQ(d["steps"], 5);
@@ -120,16 +120,16 @@ TEST(Cli, DemoWritesAReadableSequence) {
 
 TEST(Cli, DemoIsDeterministicForASeed) {
     const std::string a = (scratch() / "seedA").string(), b = (scratch() / "seedB").string();
-    ASSERT_EQ(plume("demo jet --particles 500 --steps 3 --seed 7 --quiet --out " + a).rc, 0);
-    ASSERT_EQ(plume("demo jet --particles 500 --steps 3 --seed 7 --quiet --out " + b).rc, 0);
-    const Run da = plume("info --json --all-bounds " + a + "/jet.h5part");
-    const Run db = plume("info --json --all-bounds " + b + "/jet.h5part");
+    ASSERT_EQ(runPlume("demo jet --particles 500 --steps 3 --seed 7 --quiet --out " + a).rc, 0);
+    ASSERT_EQ(runPlume("demo jet --particles 500 --steps 3 --seed 7 --quiet --out " + b).rc, 0);
+    const Result da = runPlume("info --json --all-bounds " + a + "/jet.h5part");
+    const Result db = runPlume("info --json --all-bounds " + b + "/jet.h5part");
     auto ja = nlohmann::json::parse(da.out)[0], jb = nlohmann::json::parse(db.out)[0];
     EXPECT_EQ(ja["bounds"], jb["bounds"]);
 }
 
 TEST(Cli, UnknownDemoListsTheKnownOnes) {
-    const Run r = plume("demo nonsense --out " + (scratch() / "x").string());
+    const Result r = runPlume("demo nonsense --out " + (scratch() / "x").string());
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.err.find("karman"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("dambreak"), std::string::npos) << r.err;
@@ -145,7 +145,7 @@ TEST(Cli, PlainLayoutFromFlags) {
         b.doubles("/run/time", {0.0, 0.25});
         b.floats("/run/rho", {1, 2, 3, 4, 5, 6}, {2, 3});
     }
-    Run r = plume("info --json --positions /run/pos --time /run/time --attribute rho=/run/rho " + path);
+    Result r = runPlume("info --json --positions /run/pos --time /run/time --attribute rho=/run/rho " + path);
     ASSERT_EQ(r.rc, 0) << r.err << r.out;
     const auto d = nlohmann::json::parse(r.out)[0];
     EXPECT_EQ(d["layout"], "plain");
@@ -154,11 +154,11 @@ TEST(Cli, PlainLayoutFromFlags) {
     EXPECT_EQ(d["attributes"][0]["name"], "rho");
     EXPECT_DOUBLE_EQ(d["bounds"]["first"]["hi"][2].get<double>(), 8.0);
 
-    r = plume("info --json --positions /run/time " + path);
+    r = runPlume("info --json --positions /run/time " + path);
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.out.find("expected [T][N][3] or [N][3] positions"), std::string::npos) << r.out;
     // Without the flags the plain layout is not guessed.
-    r = plume("info " + path);
+    r = runPlume("info " + path);
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("--positions"), std::string::npos) << r.err;
 }

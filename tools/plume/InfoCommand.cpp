@@ -131,7 +131,7 @@ void printTable(const json& d, std::size_t maxSteps) {
     std::printf("  %-6s %-14s %-10s %s\n", "step", "time", "particles", "location");
     for (std::size_t i = 0; i < steps.size(); ++i) {
         if (steps.size() > maxSteps && i == maxSteps - 3) {
-            std::printf("  ... %zu more steps (--all-steps lists them)\n", steps.size() - maxSteps + 1);
+            std::printf("  ... %zu more steps (--all-steps lists them)\n", steps.size() - maxSteps);
             i = steps.size() - 3;
         }
         const auto& s = steps[i];
