@@ -15,7 +15,7 @@ packages=(
   libglfw3-dev libglm-dev libimgui-dev libegl-dev libgl-dev libepoxy-dev
   xvfb xauth mesa-utils libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev
-  libpng-dev libstb-dev glslang-tools libnanoflann-dev
+  libpng-dev libstb-dev glslang-tools libnanoflann-dev clang-format
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
