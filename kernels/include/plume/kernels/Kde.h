@@ -54,4 +54,11 @@ struct KdeBlocks {
 /// `particles` are xyz triples in the grid's frame. Slow; for tests and the accuracy study.
 KdeBlocks bakeReference(std::span<const double> particles, const KdeSettings& settings);
 
+/// The CPU (TBB) bake: particles binned by 8^3 block, each block gathering from the blocks
+/// within reach, accumulating in double. `xyz` are float triples in the grid's frame (a
+/// step's offsets). Particles farther than 2^23 voxels from the frame's origin cannot be
+/// placed in any grid: they are skipped and counted in `*skipped`. Thread-count independent.
+KdeBlocks bakeBinned(std::span<const float> xyz, const KdeSettings& settings,
+                     std::size_t* skipped = nullptr);
+
 }  // namespace plume::kernels

@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: MIT
+// The CPU bake: particles binned by the 8^3 block they fall in; each candidate block gathers
+// the particles of the blocks around it and scatters them over its own 512 voxels, which
+// stay in L1. Blocks are independent, so TBB spreads them over the cores and the result does
+// not depend on scheduling (each block sums its cells in a fixed order).
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "plume/Error.h"
+#include "plume/kernels/Kde.h"
+
+namespace plume::kernels {
+
+namespace {
+
+constexpr int kBits = 21;
+constexpr std::int64_t kBias = std::int64_t(1) << (kBits - 1);
+constexpr std::uint64_t kMask = (std::uint64_t(1) << kBits) - 1;
+
+std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (std::uint64_t(x + kBias) << (2 * kBits)) | (std::uint64_t(y + kBias) << kBits) |
+           std::uint64_t(z + kBias);
+}
+
+std::array<std::int32_t, 3> unpack(std::uint64_t key) {
+    return {std::int32_t(std::int64_t((key >> (2 * kBits)) & kMask) - kBias),
+            std::int32_t(std::int64_t((key >> kBits) & kMask) - kBias),
+            std::int32_t(std::int64_t(key & kMask) - kBias)};
+}
+
+// Particles sorted by block, positions relative to their block's corner in voxel units
+// (in [0, 8)), so float keeps full precision however large the grid.
+struct Bins {
+    std::vector<std::uint64_t> keys;   // one per occupied block, ascending
+    std::vector<std::uint32_t> begin;  // keys.size() + 1 offsets into x, y, z
+    std::vector<float> x, y, z;
+    std::size_t skipped = 0;
+};
+
+Bins binParticles(std::span<const float> xyz, double h) {
+    const std::size_t n = xyz.size() / 3;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
+    order.reserve(n);
+    Bins bins;
+    const double blockSize = 8.0 * h, limit = double(kBias - 2);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double b[3] = {std::floor(xyz[3 * i] / blockSize), std::floor(xyz[3 * i + 1] / blockSize),
+                             std::floor(xyz[3 * i + 2] / blockSize)};
+        if (!(std::abs(b[0]) < limit && std::abs(b[1]) < limit && std::abs(b[2]) < limit)) {
+            ++bins.skipped;  // beyond +-2^20 blocks (or not finite): no grid can hold it
+            continue;
+        }
+        order.emplace_back(pack(std::int64_t(b[0]), std::int64_t(b[1]), std::int64_t(b[2])),
+                           std::uint32_t(i));
+    }
+    tbb::parallel_sort(order.begin(), order.end());
+    const std::size_t m = order.size();
+    bins.x.resize(m), bins.y.resize(m), bins.z.resize(m);
+    for (std::size_t s = 0; s < m; ++s) {
+        const auto [key, i] = order[s];
+        if (s == 0 || key != order[s - 1].first) {
+            bins.keys.push_back(key);
+            bins.begin.push_back(std::uint32_t(s));
+        }
+        const auto o = unpack(key);
+        bins.x[s] = float(double(xyz[3 * i]) / h - 8.0 * o[0]);
+        bins.y[s] = float(double(xyz[3 * i + 1]) / h - 8.0 * o[1]);
+        bins.z[s] = float(double(xyz[3 * i + 2]) / h - 8.0 * o[2]);
+    }
+    bins.begin.push_back(std::uint32_t(m));
+    return bins;
+}
+
+struct BlockResult {
+    bool active = false;
+    std::size_t activeVoxels = 0;
+    double maxDensity = 0;
+};
+
+}  // namespace
+
+KdeBlocks bakeBinned(std::span<const float> xyz, const KdeSettings& s, std::size_t* skipped) {
+    if (!(s.radius > 0) || !(s.voxelSize > 0))
+        throw plume::Error("bakeBinned: radius and voxel size must be positive");
+    const double h = s.voxelSize, R = s.radius / h, R2 = R * R;
+    const Bins bins = binParticles(xyz, h);
+    if (skipped) *skipped = bins.skipped;
+    KdeBlocks out;
+    if (bins.keys.empty()) return out;
+
+    // Candidate blocks: every block within reach of an occupied one.
+    const int reach = int(std::ceil(R / 8.0));
+    std::vector<std::uint64_t> candidates;
+    candidates.reserve(bins.keys.size() * std::size_t((2 * reach + 1) * (2 * reach + 1) * (2 * reach + 1)));
+    for (std::uint64_t key : bins.keys) {
+        const auto o = unpack(key);
+        for (int dx = -reach; dx <= reach; ++dx)
+            for (int dy = -reach; dy <= reach; ++dy)
+                for (int dz = -reach; dz <= reach; ++dz)
+                    candidates.push_back(pack(o[0] + dx, o[1] + dy, o[2] + dz));
+    }
+    tbb::parallel_sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+
+    const std::size_t nb = candidates.size(), V = KdeBlocks::kVoxels;
+    std::vector<float> density(nb * V), gradient(s.gradient ? 3 * nb * V : 0);
+    std::vector<BlockResult> results(nb);
+    const double gradScale = -6.0 / (R2 * h);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nb, 4), [&](const tbb::blocked_range<std::size_t>& range) {
+        std::vector<double> rho(V), g(3 * V);
+        for (std::size_t c = range.begin(); c != range.end(); ++c) {
+            std::fill(rho.begin(), rho.end(), 0.0);
+            if (s.gradient) std::fill(g.begin(), g.end(), 0.0);
+            const auto B = unpack(candidates[c]);
+            for (int dx = -reach; dx <= reach; ++dx)
+                for (int dy = -reach; dy <= reach; ++dy)
+                    for (int dz = -reach; dz <= reach; ++dz) {
+                        const std::uint64_t key = pack(B[0] + dx, B[1] + dy, B[2] + dz);
+                        const auto it = std::lower_bound(bins.keys.begin(), bins.keys.end(), key);
+                        if (it == bins.keys.end() || *it != key) continue;
+                        const std::size_t cell = std::size_t(it - bins.keys.begin());
+                        const double ox = 8.0 * dx, oy = 8.0 * dy, oz = 8.0 * dz;
+                        for (std::uint32_t p = bins.begin[cell]; p < bins.begin[cell + 1]; ++p) {
+                            const double vx = ox + bins.x[p], vy = oy + bins.y[p], vz = oz + bins.z[p];
+                            const int i0 = std::max(0, int(std::ceil(vx - R))), i1 = std::min(7, int(std::floor(vx + R)));
+                            for (int i = i0; i <= i1; ++i) {
+                                const double ex = i - vx, remX = R2 - ex * ex;
+                                if (remX <= 0) continue;
+                                const double wy = std::sqrt(remX);
+                                const int j0 = std::max(0, int(std::ceil(vy - wy))), j1 = std::min(7, int(std::floor(vy + wy)));
+                                for (int j = j0; j <= j1; ++j) {
+                                    const double ey = j - vy, remY = remX - ey * ey;
+                                    if (remY <= 0) continue;
+                                    const double wz = std::sqrt(remY);
+                                    const int k0 = std::max(0, int(std::ceil(vz - wz))), k1 = std::min(7, int(std::floor(vz + wz)));
+                                    const std::size_t row = std::size_t((i << 6) | (j << 3));
+                                    for (int k = k0; k <= k1; ++k) {
+                                        const double ez = k - vz;
+                                        const double q = 1.0 - (ex * ex + ey * ey + ez * ez) / R2;
+                                        if (q <= 0) continue;
+                                        rho[row + std::size_t(k)] += q * q * q;
+                                        if (s.gradient) {
+                                            const std::size_t gv = 3 * (row + std::size_t(k));
+                                            g[gv] += q * q * ex, g[gv + 1] += q * q * ey, g[gv + 2] += q * q * ez;
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+            BlockResult& res = results[c];
+            for (std::size_t v = 0; v < V; ++v) {
+                density[c * V + v] = float(rho[v]);
+                if (rho[v] > 0) ++res.activeVoxels, res.maxDensity = std::max(res.maxDensity, rho[v]);
+            }
+            res.active = res.activeVoxels > 0;
+            if (s.gradient && res.active)
+                for (std::size_t v = 0; v < 3 * V; ++v) gradient[3 * c * V + v] = float(gradScale * g[v]);
+        }
+    });
+
+    for (std::size_t c = 0; c < nb; ++c) {
+        if (!results[c].active) continue;
+        out.origins.push_back(unpack(candidates[c]));
+        for (auto& o : out.origins.back()) o *= 8;
+        out.density.insert(out.density.end(), density.begin() + std::ptrdiff_t(c * V),
+                           density.begin() + std::ptrdiff_t((c + 1) * V));
+        if (s.gradient)
+            out.gradient.insert(out.gradient.end(), gradient.begin() + std::ptrdiff_t(3 * c * V),
+                                gradient.begin() + std::ptrdiff_t(3 * (c + 1) * V));
+        out.activeVoxels += results[c].activeVoxels;
+        out.maxDensity = std::max(out.maxDensity, results[c].maxDensity);
+    }
+    return out;
+}
+
+}  // namespace plume::kernels
