@@ -101,7 +101,8 @@ TEST(Jet, SeedSphereMatchesTheParticles) {
         for (int k = 0; k < 3; ++k) c[k] += r.xyz[0][3 * i + k] / double(kParticles);
     std::vector<double> d(kParticles);
     for (std::size_t i = 0; i < kParticles; ++i)
-        d[i] = std::sqrt(std::pow(r.xyz[0][3 * i] - c[0], 2) + std::pow(r.xyz[0][3 * i + 1] - c[1], 2) +
+        d[i] = std::sqrt(std::pow(r.xyz[0][3 * i] - c[0], 2) +
+                         std::pow(r.xyz[0][3 * i + 1] - c[1], 2) +
                          std::pow(r.xyz[0][3 * i + 2] - c[2], 2));
     const double radius = *std::max_element(d.begin(), d.end());
     EXPECT_NEAR(4.0 / 3.0 * kPi * radius * radius * radius, r.seed.volume, 0.03 * r.seed.volume);
@@ -155,8 +156,8 @@ TEST(Jet, StreamsMergeOnTheAxisAbove) {
     for (std::size_t i = 0; i < kParticles; ++i) {
         const Particle start = at(r, 0, i), end = at(r, kSteps - 1, i);
         if (end.rho() >= 0.5 || end.z <= 3.0) continue;
-        const int q = std::abs(start.x) > std::abs(start.y) ? (start.x > 0 ? 0 : 2)
-                                                            : (start.y > 0 ? 1 : 3);
+        const int q =
+            std::abs(start.x) > std::abs(start.y) ? (start.x > 0 ? 0 : 2) : (start.y > 0 ? 1 : 3);
         ++perQuadrant[q];
         ++total;
     }
@@ -170,8 +171,14 @@ TEST(Jet, AxisAboveIsFasterThanTheSides) {
     int nAxis = 0, nSides = 0;
     for (std::size_t i = 0; i < kParticles; ++i) {
         const Particle p = at(r, kSteps - 1, i);
-        if (p.rho() < 0.5 && p.z > 2.5) axis += p.speed(), ++nAxis;
-        if (p.rho() > 1.0) sides += p.speed(), ++nSides;
+        if (p.rho() < 0.5 && p.z > 2.5) {
+            axis += p.speed();
+            ++nAxis;
+        }
+        if (p.rho() > 1.0) {
+            sides += p.speed();
+            ++nSides;
+        }
     }
     ASSERT_GT(nAxis, 100);
     ASSERT_GT(nSides, 100);
@@ -188,8 +195,14 @@ TEST(Jet, RingHeadDrawsInBelowAndSpreadsAbove) {
         const Particle p = at(r, f, i);
         if (p.z < 2.5 || p.rho() < 0.3) continue;
         const double radial = (p.vx * p.x + p.vy * p.y) / p.rho();
-        if (radial > 0.3) zOut += p.z, ++nOut;
-        if (radial < -0.3) zIn += p.z, ++nIn;
+        if (radial > 0.3) {
+            zOut += p.z;
+            ++nOut;
+        }
+        if (radial < -0.3) {
+            zIn += p.z;
+            ++nIn;
+        }
     }
     ASSERT_GT(nOut, 50);
     ASSERT_GT(nIn, 50);

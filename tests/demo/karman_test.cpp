@@ -100,7 +100,8 @@ TEST(Karman, SeedCylinderMatchesTheParticles) {
     const double volume = 3.14159265358979 * r2Max * (zMax - zMin);
     EXPECT_NEAR(volume, r.seed.volume, 0.02 * r.seed.volume);
     // Uniform in the disc: half the particles lie within radius R / sqrt(2).
-    const auto inner = std::count_if(r2.begin(), r2.end(), [&](double v) { return v < 0.5 * r2Max; });
+    const auto inner =
+        std::count_if(r2.begin(), r2.end(), [&](double v) { return v < 0.5 * r2Max; });
     EXPECT_NEAR(double(inner) / kParticles, 0.5, 0.03);
     // The seed region lies wholly downstream of the body (radius 1 on the z axis).
     EXPECT_GT(cx - std::sqrt(r2Max), 1.0);
