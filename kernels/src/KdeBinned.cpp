@@ -109,11 +109,33 @@ KdeBlocks bakeBinned(std::span<const float> xyz, const KdeSettings& s, std::size
     std::vector<float> density(nb * V), gradient(s.gradient ? 3 * nb * V : 0);
     std::vector<BlockResult> results(nb);
     const double gradScale = -6.0 / (R2 * h);
+    const float Rf = float(R), R2f = float(R2), invR2 = float(1.0 / R2);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nb, 4), [&](const tbb::blocked_range<std::size_t>& range) {
-        std::vector<double> rho(V), g(3 * V);
+        // Float accumulators in L1, flushed into double every kFlush particles: float speed,
+        // and the rounding of a long sum (10^6 coincident particles) stays below 1e-5.
+        constexpr int kFlush = 64;
+        alignas(64) float rho[512], gx[512], gy[512], gz[512];
+        std::vector<double> sum(V), gsum(s.gradient ? 3 * V : 0);
+        auto clearFloats = [&] {
+            std::fill(std::begin(rho), std::end(rho), 0.0f);
+            if (s.gradient) {
+                std::fill(std::begin(gx), std::end(gx), 0.0f);
+                std::fill(std::begin(gy), std::end(gy), 0.0f);
+                std::fill(std::begin(gz), std::end(gz), 0.0f);
+            }
+        };
+        auto flush = [&] {
+            for (std::size_t v = 0; v < V; ++v) sum[v] += rho[v];
+            if (s.gradient)
+                for (std::size_t v = 0; v < V; ++v)
+                    gsum[3 * v] += gx[v], gsum[3 * v + 1] += gy[v], gsum[3 * v + 2] += gz[v];
+            clearFloats();
+        };
         for (std::size_t c = range.begin(); c != range.end(); ++c) {
-            std::fill(rho.begin(), rho.end(), 0.0);
-            if (s.gradient) std::fill(g.begin(), g.end(), 0.0);
+            std::fill(sum.begin(), sum.end(), 0.0);
+            std::fill(gsum.begin(), gsum.end(), 0.0);
+            clearFloats();
+            int pending = 0;
             const auto B = unpack(candidates[c]);
             for (int dx = -reach; dx <= reach; ++dx)
                 for (int dy = -reach; dy <= reach; ++dy)
@@ -122,43 +144,56 @@ KdeBlocks bakeBinned(std::span<const float> xyz, const KdeSettings& s, std::size
                         const auto it = std::lower_bound(bins.keys.begin(), bins.keys.end(), key);
                         if (it == bins.keys.end() || *it != key) continue;
                         const std::size_t cell = std::size_t(it - bins.keys.begin());
-                        const double ox = 8.0 * dx, oy = 8.0 * dy, oz = 8.0 * dz;
+                        const float ox = 8.0f * float(dx), oy = 8.0f * float(dy), oz = 8.0f * float(dz);
                         for (std::uint32_t p = bins.begin[cell]; p < bins.begin[cell + 1]; ++p) {
-                            const double vx = ox + bins.x[p], vy = oy + bins.y[p], vz = oz + bins.z[p];
-                            const int i0 = std::max(0, int(std::ceil(vx - R))), i1 = std::min(7, int(std::floor(vx + R)));
+                            const float vx = ox + bins.x[p], vy = oy + bins.y[p], vz = oz + bins.z[p];
+                            const int i0 = std::max(0, int(std::ceil(vx - Rf))), i1 = std::min(7, int(std::floor(vx + Rf)));
+                            if (i0 > i1) continue;
+                            // Distance from the particle to the block's z extent: rows whose
+                            // chord misses [0, 7] are skipped before the vector loop.
+                            const float cz = vz - std::clamp(vz, 0.0f, 7.0f), cz2 = cz * cz;
+                            bool touched = false;
                             for (int i = i0; i <= i1; ++i) {
-                                const double ex = i - vx, remX = R2 - ex * ex;
+                                const float ex = float(i) - vx, remX = R2f - ex * ex - cz2;
                                 if (remX <= 0) continue;
-                                const double wy = std::sqrt(remX);
+                                const float wy = std::sqrt(R2f - ex * ex);
                                 const int j0 = std::max(0, int(std::ceil(vy - wy))), j1 = std::min(7, int(std::floor(vy + wy)));
                                 for (int j = j0; j <= j1; ++j) {
-                                    const double ey = j - vy, remY = remX - ey * ey;
-                                    if (remY <= 0) continue;
-                                    const double wz = std::sqrt(remY);
-                                    const int k0 = std::max(0, int(std::ceil(vz - wz))), k1 = std::min(7, int(std::floor(vz + wz)));
-                                    const std::size_t row = std::size_t((i << 6) | (j << 3));
-                                    for (int k = k0; k <= k1; ++k) {
-                                        const double ez = k - vz;
-                                        const double q = 1.0 - (ex * ex + ey * ey + ez * ez) / R2;
-                                        if (q <= 0) continue;
-                                        rho[row + std::size_t(k)] += q * q * q;
-                                        if (s.gradient) {
-                                            const std::size_t gv = 3 * (row + std::size_t(k));
-                                            g[gv] += q * q * ex, g[gv + 1] += q * q * ey, g[gv + 2] += q * q * ez;
+                                    const float ey = float(j) - vy, exy = ex * ex + ey * ey;
+                                    if (exy + cz2 >= R2f) continue;
+                                    touched = true;
+                                    const int row = (i << 6) | (j << 3);
+                                    float* r = rho + row;
+                                    if (!s.gradient) {
+                                        for (int k = 0; k < 8; ++k) {
+                                            const float ez = float(k) - vz;
+                                            const float q = std::max(0.0f, 1.0f - (exy + ez * ez) * invR2);
+                                            r[k] += q * q * q;
+                                        }
+                                    } else {
+                                        float *rx = gx + row, *ry = gy + row, *rz = gz + row;
+                                        for (int k = 0; k < 8; ++k) {
+                                            const float ez = float(k) - vz;
+                                            const float q = std::max(0.0f, 1.0f - (exy + ez * ez) * invR2);
+                                            const float q2 = q * q;
+                                            r[k] += q2 * q;
+                                            rx[k] += q2 * ex, ry[k] += q2 * ey, rz[k] += q2 * ez;
                                         }
                                     }
                                 }
                             }
+                            if (touched && ++pending == kFlush) flush(), pending = 0;
                         }
                     }
+            if (pending) flush();
             BlockResult& res = results[c];
             for (std::size_t v = 0; v < V; ++v) {
-                density[c * V + v] = float(rho[v]);
-                if (rho[v] > 0) ++res.activeVoxels, res.maxDensity = std::max(res.maxDensity, rho[v]);
+                density[c * V + v] = float(sum[v]);
+                if (sum[v] > 0) ++res.activeVoxels, res.maxDensity = std::max(res.maxDensity, sum[v]);
             }
             res.active = res.activeVoxels > 0;
             if (s.gradient && res.active)
-                for (std::size_t v = 0; v < 3 * V; ++v) gradient[3 * c * V + v] = float(gradScale * g[v]);
+                for (std::size_t v = 0; v < 3 * V; ++v) gradient[3 * c * V + v] = float(gradScale * gsum[v]);
         }
     });
 

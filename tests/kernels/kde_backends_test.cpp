@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
+#include <set>
 
 #include "plume/kernels/Kde.h"
 
@@ -12,24 +14,40 @@ using namespace plume::kernels;
 
 namespace {
 
+// Compares voxel by voxel over the union of both grids' blocks (a missing block reads 0).
+// Voxels at distance ~r hold ~1e-20 and may be active in one grid and not in the other
+// (float vs double rounding of |p - p_i| at r, e.g. a particle exactly 6 voxels from a
+// voxel centre): counts agree to 0.1 % or 16 voxels.
 void expectSameGrid(const KdeBlocks& got, const KdeBlocks& ref, bool gradient, const char* what) {
-    ASSERT_EQ(got.blockCount(), ref.blockCount()) << what;
-    EXPECT_EQ(got.activeVoxels, ref.activeVoxels) << what;
+    EXPECT_NEAR(double(got.activeVoxels), double(ref.activeVoxels),
+                std::max(16.0, 1e-3 * double(ref.activeVoxels))) << what;
     EXPECT_NEAR(got.maxDensity, ref.maxDensity, 1e-6 * ref.maxDensity) << what;
     double maxGrad = 0;
     for (float g : ref.gradient) maxGrad = std::max(maxGrad, double(std::abs(g)));
+    auto index = [](const KdeBlocks& b) {
+        std::map<std::array<std::int32_t, 3>, std::size_t> m;
+        for (std::size_t i = 0; i < b.blockCount(); ++i) m[b.origins[i]] = i;
+        return m;
+    };
+    const auto gi = index(got), ri = index(ref);
+    std::set<std::array<std::int32_t, 3>> all;
+    for (const auto& [o, i] : gi) all.insert(o);
+    for (const auto& [o, i] : ri) all.insert(o);
+    auto value = [](const KdeBlocks& b, const auto& idx, const std::array<std::int32_t, 3>& o,
+                    std::size_t v, int c) -> double {
+        const auto it = idx.find(o);
+        if (it == idx.end()) return 0.0;
+        const std::size_t i = it->second * KdeBlocks::kVoxels + v;
+        return c < 0 ? b.density[i] : b.gradient[3 * i + std::size_t(c)];
+    };
     double worstRho = 0, worstGrad = 0;
-    for (std::size_t b = 0; b < ref.blockCount(); ++b) {
-        ASSERT_EQ(got.origins[b], ref.origins[b]) << what;
+    for (const auto& o : all)
         for (std::size_t v = 0; v < KdeBlocks::kVoxels; ++v) {
-            const std::size_t i = b * KdeBlocks::kVoxels + v;
-            worstRho = std::max(worstRho, double(std::abs(got.density[i] - ref.density[i])));
+            worstRho = std::max(worstRho, std::abs(value(got, gi, o, v, -1) - value(ref, ri, o, v, -1)));
             if (gradient)
                 for (int c = 0; c < 3; ++c)
-                    worstGrad = std::max(worstGrad, double(std::abs(got.gradient[3 * i + std::size_t(c)] -
-                                                                    ref.gradient[3 * i + std::size_t(c)])));
+                    worstGrad = std::max(worstGrad, std::abs(value(got, gi, o, v, c) - value(ref, ri, o, v, c)));
         }
-    }
     EXPECT_LE(worstRho, 1e-5 * ref.maxDensity) << what;
     if (gradient) {
         EXPECT_LE(worstGrad, 1e-4 * maxGrad) << what;
@@ -70,7 +88,9 @@ TEST(KdeBackends, ParticlesOnBlockBoundariesAndCoincidentParticles) {
     expectSameGrid(bakeBinned(edge, s), bakeReference(toDouble(edge), s), true, "block boundaries");
     std::vector<float> same(3 * 20000, 0.123f);
     const KdeBlocks many = bakeBinned(same, {0.35, h, false});
-    EXPECT_NEAR(many.maxDensity, 20000 * std::pow(1 - 3 * (0.123 - 0.1) * (0.123 - 0.1) / (0.35 * 0.35), 3), 1e-3);
+    const double d = double(0.123f) - 0.1;
+    const double expected = 20000 * std::pow(1 - 3 * d * d / (0.35 * 0.35), 3);
+    EXPECT_NEAR(many.maxDensity, expected, 1e-5 * expected);  // 20,000 terms summed in one voxel
 }
 
 TEST(KdeBackends, RadiusBelowOneVoxelStillConservesTheIntegral) {
