@@ -234,16 +234,25 @@ TEST(DamBreak, SameSeedSameFramesOtherSeedOtherFrames) {
 }
 
 TEST(DamBreak, MoreStepsSampleTheSameMotion) {
-    const Sequence& coarse = sharedSequence();
+    // 16 steps land between the SPH frames (every 2/15 s), 201 steps on them; every third
+    // frame of the first is a frame of the second.
+    const Sequence coarse = generateSequence(options(sharedCacheDir(), 3000, 16));
     const Sequence dense = generateSequence(options(sharedCacheDir(), 3000, 201));
+    ASSERT_EQ(coarse.times.size(), 16u);
     ASSERT_EQ(dense.times.size(), 201u);
     EXPECT_DOUBLE_EQ(dense.times.back(), kDuration);
-    // t = 0.4 s, before the surge reaches the wall, is frame 8 of 41 and frame 40 of 201.
-    ASSERT_NEAR(coarse.times[8], dense.times[40], 1e-12);
-    double sum = 0.0;
-    for (std::size_t i = 0; i < 3000; ++i)
-        sum += distance(&coarse.xyz[8][3 * i], &dense.xyz[40][3 * i]);
-    EXPECT_LT(sum / 3000.0, 1e-3);
+    for (std::size_t k = 3; k < 16; k += 3) {
+        const std::size_t j = 40 * k / 3;
+        ASSERT_NEAR(coarse.times[k], dense.times[j], 1e-12);
+        double sum = 0.0, most = 0.0;
+        for (std::size_t i = 0; i < 3000; ++i) {
+            const double d = distance(&coarse.xyz[k][3 * i], &dense.xyz[j][3 * i]);
+            sum += d;
+            most = std::max(most, d);
+        }
+        EXPECT_LT(sum / 3000.0, 1e-3) << "t = " << coarse.times[k];
+        EXPECT_LT(most, 0.02) << "t = " << coarse.times[k];
+    }
 }
 
 TEST(DamBreak, TracersStayInTheWaterAndRideTheSurge) {
@@ -265,8 +274,8 @@ TEST(DamBreak, TracersStayInTheWaterAndRideTheSurge) {
             if (r.times[k] > 0.55 && r.times[k] < 1.15 && p[0] > 1.4)
                 runUp = std::max<double>(runUp, p[2]);
         }
-        // Only spray thrown off the run-up jet may leave the water for a while.
-        EXPECT_LE(far, k + 1 < r.times.size() ? 90u : 15u) << "t = " << r.times[k];
+        // Only spray thrown off the run-up sheet may leave the water, and for a moment.
+        EXPECT_LE(far, 30u) << "t = " << r.times[k];
     }
     EXPECT_GT(frontAtImpact, 1.5);  // the surge has reached the far wall
     EXPECT_GT(runUp, kColumnZ);     // and climbs it higher than the column was
