@@ -2,6 +2,7 @@
 // plume demo: writes the built-in demo sequences as H5Part files.
 #include <chrono>
 #include <cstdio>
+#include <unistd.h>
 
 #include "Commands.h"
 #include "plume/demo/Demo.h"
@@ -35,7 +36,8 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
             o.particles = args->particles;
             o.steps = args->steps;
             o.seed = args->seed;
-            if (!args->quiet)
+            // Progress only on a terminal; logs get the one summary line.
+            if (!args->quiet && ::isatty(2))
                 o.progress = [&name](std::size_t done, std::size_t total) {
                     std::fprintf(stderr, "\r%s: step %zu/%zu", name.c_str(), done, total);
                     if (done == total) std::fprintf(stderr, "\n");
