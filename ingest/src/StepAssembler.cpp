@@ -63,6 +63,7 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
     if (first != seen || first + n > declared)
         throw IngestError(context, "", step.index,
                           "internal: position rows out of order or beyond the declared count");
+    if (n == 0) return;
     if (!originSet) {
         // Origin: the per-axis median of (a sample of) this first chunk's finite positions.
         // Float offsets are then accurate relative to the bulk of the cloud wherever it
@@ -85,22 +86,34 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
     }
     const double ox = step.origin.x, oy = step.origin.y, oz = step.origin.z;
     float* off = step.offsets.data() + written;
-    // Fast path without branches: every offset finite (NaN/Inf inputs and offsets beyond
-    // float range both give a non-finite float, caught by f - f != 0). Bounds in the input
-    // type are exact and vectorise.
-    T lx = x[0], ly = y[0], lz = z[0], hx = x[0], hy = y[0], hz = z[0];
-    bool bad = false;
+    // Fast path in two vectorisable passes: bounds plus a non-finite detector (x - x is NaN
+    // exactly for NaN and Inf), then the conversion. For float input the origin (a median
+    // of the input) is itself a float, and the float difference x - o is the correctly
+    // rounded exact difference: the same value as rounding the double difference.
+    T lx = x[0], ly = y[0], lz = z[0], hx = x[0], hy = y[0], hz = z[0], nanProbe = 0;
+#pragma omp simd reduction(min : lx, ly, lz) reduction(max : hx, hy, hz) reduction(+ : nanProbe)
     for (std::size_t i = 0; i < n; ++i) {
-        const float fx = static_cast<float>(double(x[i]) - ox),
-                    fy = static_cast<float>(double(y[i]) - oy),
-                    fz = static_cast<float>(double(z[i]) - oz);
-        bad |= !(fx - fx == 0.0f) | !(fy - fy == 0.0f) | !(fz - fz == 0.0f);
-        off[3 * i] = fx, off[3 * i + 1] = fy, off[3 * i + 2] = fz;
-        lx = std::min(lx, x[i]), ly = std::min(ly, y[i]), lz = std::min(lz, z[i]);
-        hx = std::max(hx, x[i]), hy = std::max(hy, y[i]), hz = std::max(hz, z[i]);
+        lx = x[i] < lx ? x[i] : lx, ly = y[i] < ly ? y[i] : ly, lz = z[i] < lz ? z[i] : lz;
+        hx = x[i] > hx ? x[i] : hx, hy = y[i] > hy ? y[i] : hy, hz = z[i] > hz ? z[i] : hz;
+        nanProbe += (x[i] - x[i]) + (y[i] - y[i]) + (z[i] - z[i]);
+    }
+    // Offsets beyond float range (finite inputs 1e38 apart) also need the slow path.
+    constexpr double kFloatMax = 3.0e38;
+    const bool bad = !(nanProbe == 0 && double(hx) - ox < kFloatMax &&
+                                ox - double(lx) < kFloatMax && double(hy) - oy < kFloatMax &&
+                                oy - double(ly) < kFloatMax && double(hz) - oz < kFloatMax &&
+                                oz - double(lz) < kFloatMax);
+    if (!bad) {
+        const T tox = static_cast<T>(ox), toy = static_cast<T>(oy), toz = static_cast<T>(oz);
+#pragma omp simd
+        for (std::size_t i = 0; i < n; ++i) {
+            off[3 * i] = static_cast<float>(x[i] - tox);
+            off[3 * i + 1] = static_cast<float>(y[i] - toy);
+            off[3 * i + 2] = static_cast<float>(z[i] - toz);
+        }
     }
     glm::dvec3 lo = step.bounds.lo, hi = step.bounds.hi;
-    if (!bad && n > 0) {
+    if (!bad) {
         lo = glm::min(lo, glm::dvec3(lx, ly, lz));
         hi = glm::max(hi, glm::dvec3(hx, hy, hz));
     }
