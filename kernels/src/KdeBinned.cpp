@@ -41,34 +41,46 @@ struct Bins {
 };
 
 Bins binParticles(std::span<const float> xyz, double h) {
+    // Local coordinates are computed in input order (sequential reads) and travel with the
+    // key through the sort: gathering them afterwards by index was a cache miss per particle.
+    struct Entry {
+        std::uint64_t key;
+        float x, y, z;
+        bool operator<(const Entry& o) const noexcept { return key < o.key; }
+    };
     const std::size_t n = xyz.size() / 3;
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
+    std::vector<Entry> order;
     order.reserve(n);
     Bins bins;
-    const double blockSize = 8.0 * h, limit = double(kBias - 2);
+    const double invH = 1.0 / h, limit = double(kBias - 2);
     for (std::size_t i = 0; i < n; ++i) {
-        const double b[3] = {std::floor(xyz[3 * i] / blockSize), std::floor(xyz[3 * i + 1] / blockSize),
-                             std::floor(xyz[3 * i + 2] / blockSize)};
+        const double u[3] = {double(xyz[3 * i]) * invH, double(xyz[3 * i + 1]) * invH,
+                             double(xyz[3 * i + 2]) * invH};
+        const double b[3] = {std::floor(u[0] / 8.0), std::floor(u[1] / 8.0), std::floor(u[2] / 8.0)};
         if (!(std::abs(b[0]) < limit && std::abs(b[1]) < limit && std::abs(b[2]) < limit)) {
             ++bins.skipped;  // beyond +-2^20 blocks (or not finite): no grid can hold it
             continue;
         }
-        order.emplace_back(pack(std::int64_t(b[0]), std::int64_t(b[1]), std::int64_t(b[2])),
-                           std::uint32_t(i));
+        order.push_back({pack(std::int64_t(b[0]), std::int64_t(b[1]), std::int64_t(b[2])),
+                         float(u[0] - 8.0 * b[0]), float(u[1] - 8.0 * b[1]), float(u[2] - 8.0 * b[2])});
     }
-    tbb::parallel_sort(order.begin(), order.end());
+    // Equal keys keep no particular order, but a block's sum is taken over its particles in
+    // sorted order, and std::stable_sort would cost more: sort by (key, position) instead so
+    // the result does not depend on the sort's scheduling.
+    tbb::parallel_sort(order.begin(), order.end(), [](const Entry& a, const Entry& b) {
+        if (a.key != b.key) return a.key < b.key;
+        if (a.x != b.x) return a.x < b.x;
+        if (a.y != b.y) return a.y < b.y;
+        return a.z < b.z;
+    });
     const std::size_t m = order.size();
     bins.x.resize(m), bins.y.resize(m), bins.z.resize(m);
     for (std::size_t s = 0; s < m; ++s) {
-        const auto [key, i] = order[s];
-        if (s == 0 || key != order[s - 1].first) {
-            bins.keys.push_back(key);
+        if (s == 0 || order[s].key != order[s - 1].key) {
+            bins.keys.push_back(order[s].key);
             bins.begin.push_back(std::uint32_t(s));
         }
-        const auto o = unpack(key);
-        bins.x[s] = float(double(xyz[3 * i]) / h - 8.0 * o[0]);
-        bins.y[s] = float(double(xyz[3 * i + 1]) / h - 8.0 * o[1]);
-        bins.z[s] = float(double(xyz[3 * i + 2]) / h - 8.0 * o[2]);
+        bins.x[s] = order[s].x, bins.y[s] = order[s].y, bins.z[s] = order[s].z;
     }
     bins.begin.push_back(std::uint32_t(m));
     return bins;
