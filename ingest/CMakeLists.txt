@@ -6,7 +6,14 @@ add_library(plume_ingest STATIC
   src/H5.cpp
   src/H5PartReader.cpp
   src/H5PartWriter.cpp
+  src/H5mdElements.cpp
+  src/H5mdReader.cpp
+  src/OpenPmdReader.cpp
+  src/OpenPmdScan.cpp
+  src/PartTypeReader.cpp
   src/PlainReader.cpp
+  src/ReaderSupport.cpp
+  src/Series.cpp
   src/StepAssembler.cpp
   src/Util.cpp)
 add_library(plume::ingest ALIAS plume_ingest)
@@ -15,4 +22,4 @@ target_link_libraries(plume_ingest
   PUBLIC plume::kernels glm::glm
   PRIVATE hdf5::hdf5 plume::warnings)
 # The per-particle conversion loop is the read path's only compute; let it vectorise.
-set_source_files_properties(src/StepAssembler.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/StepAssembler.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd")

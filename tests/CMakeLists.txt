@@ -16,6 +16,9 @@ endif()
 add_executable(plume_ingest_tests
   ingest/TestFiles.cpp
   ingest/h5part_test.cpp
+  ingest/h5md_test.cpp
+  ingest/openpmd_test.cpp
+  ingest/parttype_test.cpp
   ingest/plain_test.cpp
   ingest/bad_input_test.cpp
   ingest/precision_test.cpp

@@ -12,11 +12,51 @@
 namespace plume::ingest {
 
 const std::vector<LayoutEntry>& detectableLayouts() {
+    // Each probe looks for its layout's own marker (Step# groups, the openPMD root attribute,
+    // /h5md or /particles/*/position, /Header with PartType groups), so the order only
+    // matters for files that carry two markers.
     static const std::vector<LayoutEntry> layouts = {
-        {"H5Part", "H5Part (/Step#<n> groups)", probeH5Part, openH5Part},
+        {"H5Part", "H5Part (/Step#<n> groups)", false, probeH5Part,
+         [](h5::Handle file, const std::string& path, const series::Input&,
+            const OpenOptions& options) { return openH5Part(std::move(file), path, options); }},
+        {"openPMD", "openPMD (root attribute openPMD)", true, probeOpenPmd, openOpenPmd},
+        {"H5MD", "H5MD (/h5md, /particles/<group>/position)", false, probeH5md,
+         [](h5::Handle file, const std::string& path, const series::Input&,
+            const OpenOptions& options) { return openH5md(std::move(file), path, options); }},
+        {"PartType", "GADGET/SWIFT snapshots (/Header, /PartType<k>)", true, probePartType,
+         openPartType},
     };
     return layouts;
 }
+
+namespace {
+
+// A selection flag given for a file of another layout is a mistake worth naming.
+void checkSelections(const std::string& layout, const OpenOptions& options,
+                     const std::string& path) {
+    struct Selection {
+        bool given;
+        const char* flag;
+        const char* owner;
+    };
+    const Selection selections[] = {{!options.species.empty(), "--species", "openPMD"},
+                                    {!options.group.empty(), "--group", "H5MD"},
+                                    {options.partType.has_value(), "--part-type", "PartType"}};
+    for (const Selection& s : selections)
+        if (s.given && layout != s.owner)
+            throw IngestError(path, "", std::nullopt,
+                              std::string(s.flag) + " selects within " + s.owner +
+                                  " files, but this is " + layout);
+}
+
+std::string lookedFor() {
+    std::string looked;
+    for (const LayoutEntry& layout : detectableLayouts())
+        looked += (looked.empty() ? "" : ", ") + std::string(layout.lookedFor);
+    return looked;
+}
+
+}  // namespace
 
 struct Dataset::Impl {
     std::filesystem::path path;
@@ -35,31 +75,69 @@ Dataset Dataset::open(const std::filesystem::path& path, const OpenOptions& opti
     auto impl = std::make_unique<Impl>();
     impl->path = path;
     impl->options = options;
-    h5::Handle file = h5::openFile(path.string());
+    const std::string given = path.string();
+    const series::Input input = series::classify(given);
     if (options.plain) {
-        impl->reader = openPlain(std::move(file), path.string(), *options.plain);
+        if (input.kind != series::Input::Kind::File)
+            throw IngestError(given, "", std::nullopt,
+                              "the plain layout reads one file: name a file, not a folder or a "
+                              "pattern");
+        checkSelections("plain", options, given);
+        impl->reader = openPlain(h5::openFile(given), given, *options.plain);
         return Dataset(std::move(impl));
     }
-    for (const LayoutEntry& layout : detectableLayouts()) {
-        if (layout.probe(file.get())) {
-            impl->reader = layout.open(std::move(file), path.string(), options);
+    if (input.kind == series::Input::Kind::File) {
+        h5::Handle file = h5::openFile(given);
+        for (const LayoutEntry& layout : detectableLayouts()) {
+            if (!layout.probe(file.get())) continue;
+            checkSelections(layout.name, options, given);
+            impl->reader = layout.open(std::move(file), given, input, options);
+            return Dataset(std::move(impl));
+        }
+        std::string top;
+        try {
+            const std::vector<std::string> names = h5::linkNames(file.get(), "/", {given, {}});
+            for (std::size_t i = 0; i < names.size() && i < 8; ++i)
+                top += (top.empty() ? "" : ", ") + names[i];
+            if (names.size() > 8) top += ", ...";
+        } catch (const IngestError&) {
+        }
+        throw IngestError(given, "", std::nullopt,
+                          "no particle layout recognised (looked for " + lookedFor() +
+                              "; the top level holds: " + (top.empty() ? "nothing" : top) +
+                              "); for any other file name the positions with --positions PATH");
+    }
+    // A folder or a pattern: the first candidate that opens and probes decides the layout;
+    // the reader then gathers the members (damaged ones become steps that cannot be read).
+    std::size_t hdf5 = 0;
+    for (const std::string& candidate : input.candidates) {
+        h5::Handle file;
+        try {
+            file = h5::openFile(candidate);
+        } catch (const IngestError&) {
+            continue;
+        }
+        ++hdf5;
+        for (const LayoutEntry& layout : detectableLayouts()) {
+            if (!layout.probe(file.get())) continue;
+            if (!layout.series)
+                throw IngestError(given, "", std::nullopt,
+                                  candidate + " is " + layout.name +
+                                      ", which keeps all steps in one file: open that file "
+                                      "instead of a folder or a pattern");
+            checkSelections(layout.name, options, given);
+            impl->reader = layout.open(std::move(file), candidate, input, options);
             return Dataset(std::move(impl));
         }
     }
-    std::string looked, top;
-    for (const LayoutEntry& layout : detectableLayouts())
-        looked += (looked.empty() ? "" : ", ") + std::string(layout.lookedFor);
-    try {
-        const std::vector<std::string> names = h5::linkNames(file.get(), "/", {path.string(), {}});
-        for (std::size_t i = 0; i < names.size() && i < 8; ++i)
-            top += (top.empty() ? "" : ", ") + names[i];
-        if (names.size() > 8) top += ", ...";
-    } catch (const IngestError&) {
-    }
-    throw IngestError(path.string(), "", std::nullopt,
-                      "no particle layout recognised (looked for " + looked +
-                          "; the top level holds: " + (top.empty() ? "nothing" : top) +
-                          "); for any other file name the positions with --positions PATH");
+    const bool folder = input.kind == series::Input::Kind::Folder;
+    throw IngestError(given, "", std::nullopt,
+                      std::string(folder ? "is a folder with " : "matches ") +
+                          std::to_string(input.candidates.size()) + " files (" +
+                          std::to_string(hdf5) +
+                          " of them HDF5) but no series of particle files; a folder or a pattern "
+                          "opens fileBased openPMD iterations or PartType snapshots (looked for " +
+                          lookedFor() + ")");
 }
 
 const std::filesystem::path& Dataset::path() const noexcept { return mImpl->path; }
@@ -106,6 +184,7 @@ SourceIdentity Dataset::source() const {
     std::filesystem::path abs = std::filesystem::weakly_canonical(mImpl->path, ec);
     id.path = (ec ? std::filesystem::absolute(mImpl->path) : abs).string();
     id.size = std::filesystem::file_size(mImpl->path, ec);
+    if (ec) id.size = 0;  // a folder or a pattern: the signature lists each member's size
     const auto mtime = std::filesystem::last_write_time(mImpl->path, ec);
     if (!ec)
         id.mtimeNs = std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch())

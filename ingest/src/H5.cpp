@@ -53,6 +53,21 @@ std::string withHdf5(const std::string& reason) {
     return msg.empty() ? reason : reason + " (HDF5: " + msg + ")";
 }
 
+// HDF5 converts numbers through the bit fields a type message declares, without checking
+// them: a damaged message (a float whose exponent lies past its size) makes it read out of
+// bounds. Only the standard integer and IEEE layouts (either byte order) are read.
+bool standardNumber(hid_t type) {
+    static const hid_t kStandard[] = {
+        H5T_STD_I8LE,   H5T_STD_I8BE,   H5T_STD_U8LE,   H5T_STD_U8BE,   H5T_STD_I16LE,
+        H5T_STD_I16BE,  H5T_STD_U16LE,  H5T_STD_U16BE,  H5T_STD_I32LE,  H5T_STD_I32BE,
+        H5T_STD_U32LE,  H5T_STD_U32BE,  H5T_STD_I64LE,  H5T_STD_I64BE,  H5T_STD_U64LE,
+        H5T_STD_U64BE,  H5T_IEEE_F32LE, H5T_IEEE_F32BE, H5T_IEEE_F64LE, H5T_IEEE_F64BE};
+    for (hid_t t : kStandard)
+        if (H5Tequal(type, t) > 0) return true;
+    // Time attributes may be long double (openPMD allows it); only the native layout.
+    return H5Tequal(type, H5T_NATIVE_LDOUBLE) > 0;
+}
+
 }  // namespace
 
 void Where::fail(const std::string& object, const std::string& reason) const {
@@ -228,6 +243,30 @@ Shape shapeOf(hid_t dataset, const std::string& object, const Where& where) {
                                                  : "a non-numeric type";
         where.fail(object, std::string("holds ") + what + ", expected numbers");
     }
+    if (!standardNumber(type.get()))
+        where.fail(object, "holds numbers in a non-standard bit layout (damaged file?)");
+    Handle dcpl(H5Dget_create_plist(dataset));
+    // A damaged layout message can declare less storage than the shape needs; HDF5 would
+    // copy past it. (Unallocated storage, 0 bytes, reads as fill values and is fine.)
+    const H5D_layout_t layout = dcpl ? H5Pget_layout(dcpl.get()) : H5D_LAYOUT_ERROR;
+    if (layout == H5D_COMPACT || layout == H5D_CONTIGUOUS) {
+        const hsize_t stored = H5Dget_storage_size(dataset);
+        if (stored != 0 && double(stored) < double(shape.elements()) * double(size))
+            where.fail(object, "stores fewer bytes than its shape declares (damaged file?)");
+    }
+    const int filters = dcpl ? H5Pget_nfilters(dcpl.get()) : 0;
+    for (int i = 0; i < filters; ++i) {
+        unsigned flags = 0;
+        std::size_t nValues = 0;
+        char name[80] = {};
+        const H5Z_filter_t filter = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags,
+                                                   &nValues, nullptr, sizeof name, name, nullptr);
+        if (filter < 0) where.fail(object, withHdf5("cannot read its compression filters"));
+        if (H5Zfilter_avail(filter) <= 0)
+            where.fail(object, "is compressed with filter '" + std::string(name) + "' (id " +
+                                   std::to_string(filter) +
+                                   "), which this HDF5 library does not have");
+    }
     return shape;
 }
 
@@ -269,8 +308,61 @@ void readInt64s(hid_t dataset, const std::vector<hsize_t>& start,
     readAs(dataset, H5T_NATIVE_INT64, start, count, out, object, where);
 }
 
+void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& start,
+                const std::vector<hsize_t>& count, void* out, const std::string& object,
+                const Where& where) {
+    hid_t native = H5T_NATIVE_DOUBLE;
+    switch (type) {
+        case ScalarType::Int8: native = H5T_NATIVE_INT8; break;
+        case ScalarType::UInt8: native = H5T_NATIVE_UINT8; break;
+        case ScalarType::Int16: native = H5T_NATIVE_INT16; break;
+        case ScalarType::UInt16: native = H5T_NATIVE_UINT16; break;
+        case ScalarType::Int32: native = H5T_NATIVE_INT32; break;
+        case ScalarType::UInt32: native = H5T_NATIVE_UINT32; break;
+        case ScalarType::Int64: native = H5T_NATIVE_INT64; break;
+        case ScalarType::UInt64: native = H5T_NATIVE_UINT64; break;
+        case ScalarType::Float32: native = H5T_NATIVE_FLOAT; break;
+        case ScalarType::Float64: native = H5T_NATIVE_DOUBLE; break;
+    }
+    readAs(dataset, native, start, count, out, object, where);
+}
+
+std::size_t sizeOf(ScalarType type) noexcept {
+    static const std::size_t kSize[] = {1, 1, 2, 2, 4, 4, 8, 8, 4, 8};
+    return kSize[static_cast<int>(type)];
+}
+
+void readIds(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
+             std::int64_t* out, const std::string& object, const Where& where) {
+    Handle type(H5Dget_type(dataset));
+    const bool u64 = type && H5Tget_class(type.get()) == H5T_INTEGER &&
+                     H5Tget_size(type.get()) == 8 && H5Tget_sign(type.get()) == H5T_SGN_NONE;
+    readAs(dataset, u64 ? H5T_NATIVE_UINT64 : H5T_NATIVE_INT64, start, count, out, object, where);
+}
+
+std::optional<std::int64_t> userFillValue(hid_t dataset, const std::string& object,
+                                          const Where& where) {
+    Handle dcpl(H5Dget_create_plist(dataset));
+    H5D_fill_value_t status = H5D_FILL_VALUE_UNDEFINED;
+    if (!dcpl || H5Pfill_value_defined(dcpl.get(), &status) < 0)
+        where.fail(object, withHdf5("cannot read the fill value"));
+    if (status != H5D_FILL_VALUE_USER_DEFINED) return std::nullopt;
+    std::int64_t value = 0;
+    if (H5Pget_fill_value(dcpl.get(), H5T_NATIVE_INT64, &value) < 0)
+        where.fail(object, withHdf5("cannot read the fill value"));
+    return value;
+}
+
 std::optional<double> numericAttribute(hid_t loc, const std::string& name,
                                        const std::string& object, const Where& where) {
+    const auto values = numericArrayAttribute(loc, name, object, where);
+    if (!values) return std::nullopt;
+    return values->front();
+}
+
+std::optional<std::vector<double>> numericArrayAttribute(hid_t loc, const std::string& name,
+                                                         const std::string& object,
+                                                         const Where& where) {
     quiet();
     if (H5Aexists(loc, name.c_str()) <= 0) return std::nullopt;
     Handle attr(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
@@ -279,6 +371,8 @@ std::optional<double> numericAttribute(hid_t loc, const std::string& name,
     const H5T_class_t cls = H5Tget_class(type.get());
     if (cls != H5T_INTEGER && cls != H5T_FLOAT)
         where.fail(object, "attribute " + name + " is not a number");
+    if (!standardNumber(type.get()))
+        where.fail(object, "attribute " + name + " has a non-standard number layout (damaged?)");
     Handle space(H5Aget_space(attr.get()));
     const hssize_t n = H5Sget_simple_extent_npoints(space.get());
     if (n <= 0) where.fail(object, "attribute " + name + " is empty");
@@ -286,10 +380,12 @@ std::optional<double> numericAttribute(hid_t loc, const std::string& name,
     std::vector<double> values(static_cast<std::size_t>(n));
     if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, values.data()) < 0)
         where.fail(object, withHdf5("cannot read attribute " + name));
-    return values.front();
+    return values;
 }
 
-std::optional<std::string> stringAttribute(hid_t loc, const std::string& name) {
+namespace {
+
+std::optional<std::string> readString(hid_t loc, const std::string& name, bool variable) {
     quiet();
     if (H5Aexists(loc, name.c_str()) <= 0) return std::nullopt;
     Handle attr(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
@@ -299,8 +395,10 @@ std::optional<std::string> stringAttribute(hid_t loc, const std::string& name) {
     Handle space(H5Aget_space(attr.get()));
     if (H5Sget_simple_extent_npoints(space.get()) != 1) return std::nullopt;
     if (H5Tis_variable_str(type.get()) > 0) {
+        if (!variable) return std::nullopt;
         Handle mem(H5Tcopy(H5T_C_S1));
         H5Tset_size(mem.get(), H5T_VARIABLE);
+        H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no ASCII <-> UTF-8
         char* str = nullptr;
         if (H5Aread(attr.get(), mem.get(), &str) < 0 || !str) return std::nullopt;
         std::string out(str);
@@ -312,8 +410,47 @@ std::optional<std::string> stringAttribute(hid_t loc, const std::string& name) {
     std::string out(size + 1, '\0');  // room for the terminator of a NULLPAD string
     Handle mem(H5Tcopy(H5T_C_S1));
     H5Tset_size(mem.get(), size + 1);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
     if (H5Aread(attr.get(), mem.get(), out.data()) < 0) return std::nullopt;
     out.resize(std::strlen(out.c_str()));
+    return out;
+}
+
+}  // namespace
+
+std::optional<std::string> stringAttribute(hid_t loc, const std::string& name) {
+    return readString(loc, name, true);
+}
+
+std::optional<std::string> fixedStringAttribute(hid_t loc, const std::string& name) {
+    return readString(loc, name, false);
+}
+
+std::optional<std::vector<std::string>> stringArrayAttribute(hid_t loc, const std::string& name) {
+    quiet();
+    if (H5Aexists(loc, name.c_str()) <= 0) return std::nullopt;
+    Handle attr(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
+    if (!attr) return std::nullopt;
+    Handle type(H5Aget_type(attr.get()));
+    if (H5Tget_class(type.get()) != H5T_STRING) return std::nullopt;
+    Handle space(H5Aget_space(attr.get()));
+    const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+    if (n <= 0 || n > 4096) return std::nullopt;
+    const auto count = static_cast<std::size_t>(n);
+    std::vector<std::string> out;
+    Handle mem(H5Tcopy(H5T_C_S1));
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    if (H5Tis_variable_str(type.get()) > 0) return std::nullopt;
+    const std::size_t size = H5Tget_size(type.get());
+    if (size == 0 || size > 4096) return std::nullopt;
+    // One byte more per entry, so a NULLPAD string that fills its slot still terminates.
+    std::vector<char> buf(count * (size + 1), '\0');
+    H5Tset_size(mem.get(), size + 1);
+    if (H5Aread(attr.get(), mem.get(), buf.data()) < 0) {
+        H5Eclear2(H5E_DEFAULT);
+        return std::nullopt;
+    }
+    for (std::size_t i = 0; i < count; ++i) out.emplace_back(buf.data() + i * (size + 1));
     return out;
 }
 

@@ -68,7 +68,9 @@ struct Shape {
     ScalarType type = ScalarType::Float32;
     std::size_t elements() const;
 };
-/// Throws when the element type is not an integer or float (strings, compounds, ...).
+/// Throws when the element type is not an integer or float (strings, compounds, ...), or when
+/// the dataset is compressed with a filter this HDF5 library lacks (checked here, at scan, so
+/// the step is marked unreadable at open rather than failing on read).
 Shape shapeOf(hid_t dataset, const std::string& object, const Where& where);
 
 /// Reads a hyperslab of a numeric dataset converting to double / float / int64.
@@ -82,13 +84,38 @@ void readFloats(hid_t dataset, const std::vector<hsize_t>& start,
 void readInt64s(hid_t dataset, const std::vector<hsize_t>& start,
                 const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
                 const Where& where);
+/// Reads values as stored, into the native memory type of `type` (no conversion in HDF5).
+void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& start,
+                const std::vector<hsize_t>& count, void* out, const std::string& object,
+                const Where& where);
+/// Bytes of one value of `type`.
+std::size_t sizeOf(ScalarType type) noexcept;
+/// Particle ids: like readInt64s, but uint64 ids keep their bits (ids above 2^63 become
+/// negative instead of saturating into one value and merging particles).
+void readIds(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
+             std::int64_t* out, const std::string& object, const Where& where);
+/// The fill value of a dataset when its writer set one explicitly (converted to int64).
+std::optional<std::int64_t> userFillValue(hid_t dataset, const std::string& object,
+                                          const Where& where);
 
 /// Scalar numeric attribute `name` on `loc` (first element of a 1-element array too), or
 /// nullopt when absent. Throws when present but not numeric.
 std::optional<double> numericAttribute(hid_t loc, const std::string& name,
                                        const std::string& object, const Where& where);
+/// Every value of numeric attribute `name` (a scalar gives one), or nullopt when absent.
+/// Throws when present but not numeric, empty or unexpectedly large.
+std::optional<std::vector<double>> numericArrayAttribute(hid_t loc, const std::string& name,
+                                                         const std::string& object,
+                                                         const Where& where);
 /// String attribute, or nullopt when absent or not a string.
 std::optional<std::string> stringAttribute(hid_t loc, const std::string& name);
+/// Like stringAttribute, but a variable-length string counts as absent. Those live in the
+/// global heap, and HDF5 1.10 reading one from a damaged heap can crash or hang: not worth it
+/// for attributes shown only for information (creator, units).
+std::optional<std::string> fixedStringAttribute(hid_t loc, const std::string& name);
+/// Every entry of a fixed-length string attribute (a scalar gives one), or nullopt when
+/// absent, not strings, or variable-length (informational only, as above).
+std::optional<std::vector<std::string>> stringArrayAttribute(hid_t loc, const std::string& name);
 /// Names of the attributes on `loc`.
 std::vector<std::string> attributeNames(hid_t loc);
 

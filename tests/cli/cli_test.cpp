@@ -162,3 +162,77 @@ TEST(Cli, PlainLayoutFromFlags) {
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("--positions"), std::string::npos) << r.err;
 }
+
+TEST(Cli, InfoShowsOpenPmdSpeciesAndUnits) {
+    const std::string file = data("real/openpmd_example.h5");
+    Result r = runPlume("info --json " + file);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto d = nlohmann::json::parse(r.out)[0];
+    EXPECT_EQ(d["layout"], "openPMD");
+    EXPECT_EQ(d["particles"]["min"], 128);
+    EXPECT_EQ(d["properties"]["species"], "electrons (128)");
+    EXPECT_EQ(d["properties"]["position unitSI"], "x 1e-09, y 1e-09, z 1e-09");
+    EXPECT_DOUBLE_EQ(d["bounds"]["first"]["lo"][2].get<double>(), 1e-7);  // positionOffset z
+    r = runPlume("info --species electrons " + file);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("species read"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("timeUnitSI"), std::string::npos);
+    r = runPlume("info --species ions " + file);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("no species 'ions' (the file has: electrons)"), std::string::npos)
+        << r.err;
+}
+
+TEST(Cli, InfoSelectsAnH5mdParticleGroup) {
+    const std::string file = data("real/binary_mixture.h5");
+    Result r = runPlume("info --json --group B " + file);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto d = nlohmann::json::parse(r.out)[0];
+    EXPECT_EQ(d["layout"], "H5MD");
+    EXPECT_EQ(d["particles"]["max"], 32);
+    EXPECT_EQ(d["properties"]["particle groups"], "A (128), B (32)");
+    EXPECT_NE(d["properties"]["box"].get<std::string>().find("periodic"), std::string::npos);
+    r = runPlume("info " + file);
+    EXPECT_NE(r.out.find("particle groups      A (128), B (32)"), std::string::npos) << r.out;
+    r = runPlume("info --part-type 1 " + file);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("--part-type selects within PartType files, but this is H5MD"),
+              std::string::npos)
+        << r.err;
+}
+
+TEST(Cli, InfoOnASnapshotSeriesWithPartType) {
+    const auto dir = scratch() / "snapshots";
+    std::filesystem::create_directories(dir);
+    for (int step = 0; step < 2; ++step) {
+        plume::test::H5Builder b((dir / ("snap_00" + std::to_string(step) + ".hdf5")).string());
+        b.group("/Header");
+        b.attributeArray("/Header", "NumPart_ThisFile", {3, 2, 0, 0, 0, 0}, H5T_STD_I32LE);
+        b.attributeArray("/Header", "MassTable", {0, 0.5, 0, 0, 0, 0});
+        b.attribute("/Header", "Time", 0.5 * (step + 1));
+        b.numbers("/PartType0/Coordinates", {1, 2, 3, 4, 5, 6, 7, 8, 9}, {3, 3}, H5T_IEEE_F32LE);
+        b.numbers("/PartType0/ParticleIDs", {3, 1, 2}, {}, H5T_STD_U64LE);
+        b.numbers("/PartType1/Coordinates", {1, 1, 1, 2, 2, 2}, {2, 3}, H5T_IEEE_F64LE);
+        b.numbers("/PartType1/ParticleIDs", {10, 11}, {}, H5T_STD_U64LE);
+    }
+    Result r = runPlume("info --json --part-type 1 " + dir.string());
+    ASSERT_EQ(r.rc, 0) << r.err << r.out;
+    auto d = nlohmann::json::parse(r.out)[0];
+    EXPECT_EQ(d["layout"], "PartType");
+    EXPECT_EQ(d["steps"], 2);
+    EXPECT_EQ(d["particles"]["max"], 2);
+    EXPECT_EQ(d["identity"], "ids");
+    EXPECT_EQ(d["properties"]["part types"], "0 gas (3), 1 dark matter (2)");
+    EXPECT_EQ(d["stepList"][1]["location"], "snap_001.hdf5:/PartType1");
+    EXPECT_DOUBLE_EQ(d["stepList"][1]["time"].get<double>(), 1.0);
+    bool masses = false;
+    for (const auto& a : d["attributes"]) masses = masses || a["name"] == "Masses";
+    EXPECT_TRUE(masses) << "MassTable[1] gives the dark matter a constant mass";
+    r = runPlume("info --json '" + (dir / "snap_*.hdf5").string() + "'");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    d = nlohmann::json::parse(r.out)[0];
+    EXPECT_EQ(d["particles"]["max"], 3);  // gas, the first non-empty type
+    r = runPlume("info --part-type 7 " + (dir / "snap_000.hdf5").string());
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("no part type 7"), std::string::npos) << r.err;
+}

@@ -3,10 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <random>
 #include <unistd.h>
+
+#include "plume/ingest/Dataset.h"
+#include "plume/ingest/Error.h"
 
 namespace plume::test {
 
@@ -97,6 +101,85 @@ H5Builder& H5Builder::strings(const std::string& path, const std::vector<std::st
     return *this;
 }
 
+H5Builder& H5Builder::numbers(const std::string& path, const std::vector<double>& data,
+                              std::vector<hsize_t> dims, hid_t fileType, const Storage& storage) {
+    if (dims.empty()) dims = {data.size()};
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (!storage.chunk.empty()) {
+        H5Pset_chunk(dcpl, static_cast<int>(storage.chunk.size()), storage.chunk.data());
+        if (storage.shuffle) H5Pset_shuffle(dcpl);
+        if (storage.gzip > 0) H5Pset_deflate(dcpl, static_cast<unsigned>(storage.gzip));
+    }
+    if (storage.fill) H5Pset_fill_value(dcpl, H5T_NATIVE_DOUBLE, &*storage.fill);
+    hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+    hid_t ds = H5Dcreate2(mFile, path.c_str(), fileType, space, lcpl, dcpl, H5P_DEFAULT);
+    if (ds < 0) ADD_FAILURE() << "cannot create dataset " << path;
+    if (!data.empty() &&
+        H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+        ADD_FAILURE() << "cannot write dataset " << path;
+    H5Dclose(ds);
+    H5Sclose(space);
+    H5Pclose(dcpl);
+    H5Pclose(lcpl);
+    return *this;
+}
+
+H5Builder& H5Builder::scalar(const std::string& path, double value, hid_t fileType) {
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t ds = H5Dcreate2(mFile, path.c_str(), fileType, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    if (ds < 0 || H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value) < 0)
+        ADD_FAILURE() << "cannot write scalar " << path;
+    H5Dclose(ds);
+    H5Sclose(space);
+    H5Pclose(lcpl);
+    return *this;
+}
+
+H5Builder& H5Builder::attributeArray(const std::string& object, const std::string& name,
+                                     const std::vector<double>& values, hid_t fileType,
+                                     bool scalar) {
+    const hsize_t n = values.size();
+    hid_t space = scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
+    hid_t a = H5Acreate_by_name(mFile, object.c_str(), name.c_str(), fileType, space, H5P_DEFAULT,
+                                H5P_DEFAULT, H5P_DEFAULT);
+    if (a < 0 || H5Awrite(a, H5T_NATIVE_DOUBLE, values.data()) < 0)
+        ADD_FAILURE() << "cannot write attribute " << name;
+    H5Aclose(a);
+    H5Sclose(space);
+    return *this;
+}
+
+H5Builder& H5Builder::stringArrayAttribute(const std::string& object, const std::string& name,
+                                           const std::vector<std::string>& values) {
+    std::size_t width = 1;
+    for (const std::string& v : values) width = std::max(width, v.size());
+    std::vector<char> buf(width * values.size(), '\0');
+    for (std::size_t i = 0; i < values.size(); ++i) values[i].copy(&buf[width * i], width);
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, width);
+    H5Tset_strpad(type, H5T_STR_NULLPAD);
+    const hsize_t n = values.size();
+    hid_t space = H5Screate_simple(1, &n, nullptr);
+    hid_t a = H5Acreate_by_name(mFile, object.c_str(), name.c_str(), type, space, H5P_DEFAULT,
+                                H5P_DEFAULT, H5P_DEFAULT);
+    if (a < 0 || H5Awrite(a, type, buf.data()) < 0)
+        ADD_FAILURE() << "cannot write attribute " << name;
+    H5Aclose(a);
+    H5Sclose(space);
+    H5Tclose(type);
+    return *this;
+}
+
+H5Builder& H5Builder::hardLink(const std::string& path, const std::string& target) {
+    if (H5Lcreate_hard(mFile, target.c_str(), mFile, path.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+        ADD_FAILURE() << "cannot create hard link " << path;
+    return *this;
+}
+
 H5Builder& H5Builder::hugeFloats(const std::string& path, std::vector<hsize_t> dims) {
     hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
@@ -167,6 +250,30 @@ void addH5PartStep(H5Builder& b, const std::string& group, const std::vector<dou
 std::vector<char> fileBytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+int flippedCopiesRefused(const std::string& good, int trials, unsigned seed) {
+    const std::vector<char> bytes = fileBytes(good);
+    const std::string path = good + ".flipped";
+    std::mt19937 rng(seed);
+    int refused = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+        std::vector<char> damaged = bytes;
+        const std::size_t span =
+            trial % 3 == 0 ? damaged.size() : std::min<std::size_t>(4096, damaged.size());
+        for (int k = 0; k < 4; ++k) damaged[rng() % span] ^= static_cast<char>(1 << (rng() % 8));
+        std::ofstream(path, std::ios::binary | std::ios::trunc)
+            .write(damaged.data(), static_cast<std::streamsize>(damaged.size()));
+        try {
+            const ingest::Dataset ds = ingest::Dataset::open(path);
+            for (std::size_t i = 0; i < ds.stepCount(); ++i)
+                ds.readStep(i, {.allAttributes = true});
+        } catch (const ingest::IngestError&) {
+            ++refused;
+        }
+    }
+    std::filesystem::remove(path);
+    return refused;
 }
 
 }  // namespace plume::test

@@ -111,6 +111,176 @@ double median(std::vector<double> v) {
     return v[v.size() / 2];
 }
 
+// Issue 3: one step of each further layout, as its writers lay it out, against the raw C API
+// reading the same datasets as stored into plain arrays.
+struct LayoutCase {
+    std::string read;                      // what both sides read
+    std::vector<std::string> datasets;     // for the raw peer
+    std::vector<hid_t> memTypes;           // as stored: no conversion in the peer
+    std::vector<std::size_t> bytesPerRow;  // of each dataset
+    std::string attribute;                 // the one attribute plume reads
+};
+
+void writeAttribute(hid_t loc, const char* name, double value) {
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a = H5Acreate2(loc, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
+    H5Aclose(a), H5Sclose(space);
+}
+
+void writeString(hid_t loc, const char* name, const std::string& value) {
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, value.size());
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, type, value.data());
+    H5Aclose(a), H5Sclose(space), H5Tclose(type);
+}
+
+// Writes a dataset; `record` adds it to what the peer reads. Returns it open (for attributes).
+hid_t writeDataset(hid_t file, LayoutCase* record, const std::string& path, hid_t fileType,
+                   hid_t memType, std::size_t bytesPerRow, const void* data,
+                   std::vector<hsize_t> dims) {
+    const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    const hid_t space = H5Screate_simple(int(dims.size()), dims.data(), nullptr);
+    const hid_t d = H5Dcreate2(file, path.c_str(), fileType, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+    H5Sclose(space), H5Pclose(lcpl);
+    if (record) {
+        record->datasets.push_back(path);
+        record->memTypes.push_back(memType);
+        record->bytesPerRow.push_back(bytesPerRow);
+    }
+    return d;
+}
+
+// Writes `layout` with n particles: float32 positions, uint64 ids and one float32 attribute;
+// openPMD as PIConGPU writes it (in-cell float32 positions plus int32 cell offsets, unitSI =
+// the cell size), so its figure includes the unit transform.
+LayoutCase writeLayout(const std::string& layout, const std::string& path, std::size_t n) {
+    std::vector<float> xyz(3 * n), cell(n), attr(n);
+    std::vector<std::int32_t> offset(n);
+    std::vector<std::uint64_t> ids(n);
+    std::uint64_t s = 88172645463325252ull;
+    for (std::size_t i = 0; i < n; ++i) {
+        for (int c = 0; c < 3; ++c) {
+            s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+            xyz[3 * i + std::size_t(c)] = float(s >> 40) / float(1 << 24);
+        }
+        cell[i] = xyz[3 * i], offset[i] = std::int32_t(i % 4096), attr[i] = float(i % 97);
+        ids[n - 1 - i] = i;  // reversed, as a writer after a sort might leave them
+    }
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    LayoutCase c;
+    auto add = [&](const std::string& p, hid_t fileType, hid_t memType, std::size_t bytes,
+                   const void* data, std::vector<hsize_t> dims) {
+        return writeDataset(f, &c, p, fileType, memType, bytes, data, std::move(dims));
+    };
+    const double zero = 0;
+    if (layout == "openPMD") {
+        c.read = "position f32 x3 + positionOffset i32 x3, id, weighting";
+        c.attribute = "weighting";
+        writeString(f, "openPMD", "1.1.0");
+        writeString(f, "basePath", "/data/%T/");
+        writeString(f, "iterationEncoding", "groupBased");
+        writeString(f, "iterationFormat", "/data/%T/");
+        writeString(f, "particlesPath", "particles/");
+        const std::string sp = "/data/0/particles/e/";
+        for (const char* axis : {"x", "y", "z"}) {
+            hid_t d =
+                add(sp + "position/" + axis, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 4, cell.data(), {n});
+            writeAttribute(d, "unitSI", 1e-6), H5Dclose(d);
+            d = add(sp + "positionOffset/" + axis, H5T_STD_I32LE, H5T_NATIVE_INT32, 4,
+                    offset.data(), {n});
+            writeAttribute(d, "unitSI", 1e-6), H5Dclose(d);
+        }
+        H5Dclose(add(sp + "id", H5T_STD_U64LE, H5T_NATIVE_UINT64, 8, ids.data(), {n}));
+        H5Dclose(add(sp + "weighting", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 4, attr.data(), {n}));
+        const hid_t it = H5Gopen2(f, "/data/0", H5P_DEFAULT);
+        writeAttribute(it, "time", 0.0), writeAttribute(it, "timeUnitSI", 1.0);
+        H5Gclose(it);
+    } else if (layout == "H5MD") {
+        c.read = "position/value f32 [1][N][3], id/value u64, energy/value f32";
+        c.attribute = "energy";
+        H5Gclose(H5Gcreate2(f, "/h5md", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+        const std::string g = "/particles/all/";
+        H5Dclose(
+            add(g + "position/value", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 12, xyz.data(), {1, n, 3}));
+        H5Dclose(writeDataset(f, nullptr, g + "position/time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 8,
+                              &zero, {1}));
+        H5Dclose(add(g + "id/value", H5T_STD_U64LE, H5T_NATIVE_UINT64, 8, ids.data(), {1, n}));
+        H5Dclose(add(g + "energy/value", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 4, attr.data(), {1, n}));
+    } else {
+        c.read = "Coordinates f32 (N,3), ParticleIDs u64, Masses f32";
+        c.attribute = "Masses";
+        const hid_t g = H5Gcreate2(f, "/Header", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        writeAttribute(g, "Time", 1.0);
+        H5Gclose(g);
+        H5Dclose(add("/PartType1/Coordinates", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 12, xyz.data(),
+                     {n, 3}));
+        H5Dclose(
+            add("/PartType1/ParticleIDs", H5T_STD_U64LE, H5T_NATIVE_UINT64, 8, ids.data(), {n}));
+        H5Dclose(add("/PartType1/Masses", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 4, attr.data(), {n}));
+    }
+    H5Fclose(f);
+    return c;
+}
+
+// The peer for one layout: open, read every dataset as stored into kept buffers, close.
+double rawLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
+                     std::vector<std::vector<char>>& buffers) {
+    const double t0 = now();
+    buffers.resize(c.datasets.size());
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    for (std::size_t k = 0; k < c.datasets.size(); ++k) {
+        buffers[k].resize(n * c.bytesPerRow[k]);
+        const hid_t d = H5Dopen2(f, c.datasets[k].c_str(), H5P_DEFAULT);
+        H5Dread(d, c.memTypes[k], H5S_ALL, H5S_ALL, H5P_DEFAULT, buffers[k].data());
+        H5Dclose(d);
+    }
+    H5Fclose(f);
+    return now() - t0;
+}
+
+double plumeLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
+                       plume::ingest::ParticleStep& step) {
+    const double t0 = now();
+    const auto ds = plume::ingest::Dataset::open(path);
+    ds.readStep(0, {.ids = true, .attributes = {c.attribute}}, step);
+    const double t = now() - t0;
+    if (step.count() != n || !step.idsFromFile)
+        std::printf("unexpected step in %s\n", path.c_str());
+    return t;
+}
+
+void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
+    std::printf(
+        "\nper layout (issue 3): %zu particles, warm page cache, buffers reused, "
+        "median of %d\n",
+        n, repeats);
+    std::printf("%-9s %-56s %7s %9s %9s %7s\n", "layout", "datasets read (both sides)", "MB",
+                "raw ms", "plume ms", "ratio");
+    for (const char* layout : {"openPMD", "H5MD", "PartType"}) {
+        const std::string path = dir + "/plume-bench-read-" + layout + ".h5";
+        const LayoutCase c = writeLayout(layout, path, n);
+        double bytes = 0;
+        for (std::size_t b : c.bytesPerRow) bytes += double(b) * double(n);
+        std::vector<std::vector<char>> raw;
+        plume::ingest::ParticleStep ours;
+        rawLayoutRead(path, c, n, raw), plumeLayoutRead(path, c, n, ours);  // warm up
+        std::vector<double> tr, tp;
+        for (int r = 0; r < repeats; ++r) {
+            tr.push_back(rawLayoutRead(path, c, n, raw));
+            tp.push_back(plumeLayoutRead(path, c, n, ours));
+        }
+        const double mr = median(tr), mp = median(tp);
+        std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f\n", layout, c.read.c_str(), bytes / 1e6,
+                    mr * 1e3, mp * 1e3, mr / mp);
+        std::filesystem::remove(path);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,5 +326,6 @@ int main(int argc, char** argv) {
     std::printf("ratio plume/raw, cold     %8.3f\n", m[4] / m[5]);
     std::printf("peak RSS                  %8.1f MiB\n", double(peakRssKiB()) / 1024);
     std::filesystem::remove(path);
+    benchLayouts(dir, n, repeats);
     return 0;
 }

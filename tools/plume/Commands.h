@@ -7,10 +7,13 @@
 
 namespace plume::cli {
 
-/// Flags every command that opens a dataset shares: the plain layout and the read cap.
+/// Flags every command that opens a dataset shares: the plain layout, the selections within
+/// a layout (openPMD species, H5MD particle group, PartType k) and the read cap.
 struct DatasetFlags {
     std::string positions, ids, time;
     std::vector<std::string> attributes;  // NAME=PATH
+    std::string species, group;
+    std::optional<int> partType;
     std::string maxRead;
 
     void add(CLI::App& command);

@@ -121,7 +121,7 @@ void printTable(const json& d, std::size_t maxSteps) {
                     a["sources"].size() > 1 ? ("(" + src + ")").c_str() : "");
     }
     if (!d["properties"].empty()) {
-        std::printf("  file attributes\n");
+        std::printf("  properties\n");
         for (const auto& [k, v] : d["properties"].items()) {
             std::string text = v.get<std::string>();
             if (text.size() > 100) text = text.substr(0, 97) + "...";

@@ -16,6 +16,12 @@ void DatasetFlags::add(CLI::App& command) {
     command.add_option("--time", time, "Plain layout: a [T] dataset of step times");
     command.add_option("--attribute", attributes,
                        "Plain layout: NAME=PATH of a per-particle dataset (repeatable)");
+    command.add_option("--species", species,
+                       "openPMD: the particle species to read (default: the first)");
+    command.add_option("--group", group,
+                       "H5MD: the particle group under /particles (default: the first)");
+    command.add_option("--part-type", partType,
+                       "GADGET/SWIFT snapshots: read PartType<K> (default: the first non-empty)");
     command.add_option("--max-read", maxRead,
                        "Refuse steps that decode to more than this (default: half the RAM, "
                        "or $PLUME_MAX_READ), e.g. 8GiB");
@@ -24,6 +30,9 @@ void DatasetFlags::add(CLI::App& command) {
 ingest::OpenOptions DatasetFlags::options() const {
     ingest::OpenOptions o;
     if (!maxRead.empty()) o.maxReadBytes = ingest::parseByteSize(maxRead);
+    o.species = species;
+    o.group = group;
+    o.partType = partType;
     if (positions.empty()) {
         if (!ids.empty() || !time.empty() || !attributes.empty())
             throw plume::Error("--ids, --time and --attribute belong to the plain layout: "

@@ -27,6 +27,10 @@ struct PlainLayout {
 
 struct OpenOptions {
     std::optional<PlainLayout> plain;  ///< use the plain layout (never detected)
+    std::string species;               ///< openPMD: the particle species (default: the first)
+    std::string group;                 ///< H5MD: the particle group (default: the first)
+    std::optional<int> partType;       ///< PartType snapshots: k of PartType<k> (default: the
+                                       ///< first non-empty one)
     /// Refuse any step whose decoded size would exceed this many bytes.
     std::size_t maxReadBytes = defaultMaxReadBytes();
 
@@ -47,8 +51,11 @@ struct SourceIdentity {
 /// metadata questions without reading particles, and reads one step at a time.
 class Dataset {
 public:
-    /// Opens `path` read-only. Throws IngestError when the file cannot be opened or no
-    /// layout matches (the message lists what was looked for).
+    /// Opens `path` read-only: a file, or for layouts with one file per step (fileBased
+    /// openPMD, PartType snapshots) also a folder or a pattern (`snap_*.hdf5`); a member file
+    /// of such a series opens the whole series. Throws IngestError when the file cannot be
+    /// opened, no layout matches (the message lists what was looked for), or a selection
+    /// (species, group, part type) does not exist or does not belong to the layout.
     static Dataset open(const std::filesystem::path& path, const OpenOptions& options = {});
 
     Dataset(Dataset&&) noexcept;
