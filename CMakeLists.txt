@@ -30,6 +30,15 @@ find_package(TBB CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# OpenVDB ships only a find module, whose own FindTBB clashes with oneTBB's config: TBB first
+# (above), then the module folder. It sets BUILD_SHARED_LIBS ON; we reset it below.
+list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
+find_package(OpenVDB REQUIRED)
+find_package(OpenCL REQUIRED)
+find_package(OpenCLHeaders CONFIG)
+find_package(OpenCLHeadersCpp CONFIG)
+find_path(NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h REQUIRED)
+find_package(nanoflann CONFIG)
 
 # Static libraries per module; nothing here is meant to be a shared object.
 set(BUILD_SHARED_LIBS OFF)
