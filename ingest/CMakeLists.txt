@@ -4,6 +4,7 @@ add_library(plume_ingest STATIC
   src/Common.cpp
   src/Dataset.cpp
   src/H5.cpp
+  src/BakePlan.cpp
   src/H5PartReader.cpp
   src/H5PartWriter.cpp
   src/H5mdElements.cpp

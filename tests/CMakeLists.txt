@@ -31,11 +31,19 @@ target_compile_definitions(plume_ingest_tests PRIVATE
   PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
 gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp)
+add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
+  kernels/vdb_grids_test.cpp)
 target_link_libraries(plume_kernels_tests PRIVATE plume::kernels nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)
 target_compile_definitions(plume_kernels_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
 gtest_discover_tests(plume_kernels_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+add_executable(plume_cache_tests cache/bake_cache_test.cpp cache/density_reference_test.cpp
+  cache/bake_plan_test.cpp ingest/TestFiles.cpp)
+target_include_directories(plume_cache_tests PRIVATE ingest)
+target_link_libraries(plume_cache_tests PRIVATE plume::cache hdf5::hdf5 GTest::gtest_main
+  plume::warnings)
+gtest_discover_tests(plume_cache_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 if(TARGET plume_demo)
   add_executable(plume_demo_tests

@@ -4,9 +4,11 @@ add_subdirectory(demo)
 add_executable(plume
   plume/main.cpp
   plume/InfoCommand.cpp
-  plume/DemoCommand.cpp)
+  plume/DemoCommand.cpp
+  plume/BakeCommand.cpp
+  plume/StepRange.cpp)
 target_include_directories(plume PRIVATE plume)
-target_link_libraries(plume PRIVATE plume::render plume::demo plume::ingest CLI11::CLI11
+target_link_libraries(plume PRIVATE plume::render plume::cache plume::demo plume::ingest CLI11::CLI11
   nlohmann_json::nlohmann_json plume::warnings)
 
 add_executable(plume_bench_read bench/bench_read.cpp)

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
     int exitCode = 0;
     plume::cli::addInfoCommand(app, exitCode);
     plume::cli::addDemoCommand(app, exitCode);
+    plume::cli::addBakeCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

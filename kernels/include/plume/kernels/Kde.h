@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace plume::kernels {
@@ -48,6 +49,26 @@ struct KdeBlocks {
     float densityAt(std::int32_t i, std::int32_t j, std::int32_t k) const noexcept;
     /// Sorts the blocks by origin so that two bakes compare block by block.
     void sortBlocks();
+};
+
+/// Where voxel (0, 0, 0)'s centre lies in world space, and the voxel size: voxel (i, j, k) has
+/// its centre at origin + (i, j, k) * voxelSize, as in KdeSettings.
+struct GridFrame {
+    std::array<double, 3> origin{0, 0, 0};
+    double voxelSize = 0;
+};
+
+/// What a baked step records about itself (grid metadata, names prefixed `plume_`).
+struct BakeMetadata {
+    std::int64_t step = 0;
+    double time = 0;
+    double radius = 0;
+    double k = 0;
+    double voxelSize = 0;
+    double maxDensity = 0;
+    std::uint64_t particles = 0;
+    std::string version;  ///< plume version that baked it
+    std::string source;   ///< the source identity key it was baked from
 };
 
 /// Float64 scatter of every particle over its ball of voxels: the reference grid bake.

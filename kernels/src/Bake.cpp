@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+#include "plume/kernels/Bake.h"
+
+#include <tbb/info.h>
+
+#include <cmath>
+#include <vector>
+
+#include "plume/Error.h"
+#if __has_include("plume/kernels/KdeOpenCl.h")
+#include "plume/kernels/KdeOpenCl.h"
+#define PLUME_HAVE_OPENCL_BACKEND 1
+#endif
+
+namespace plume::kernels {
+
+Backend parseBackend(std::string_view name) {
+    if (name == "auto") return Backend::Auto;
+    if (name == "opencl") return Backend::OpenCl;
+    if (name == "tbb") return Backend::Tbb;
+    if (name == "reference") return Backend::Reference;
+    throw plume::Error("unknown backend '" + std::string(name) + "' (auto, opencl, tbb, reference)");
+}
+
+const char* backendName(Backend b) noexcept {
+    switch (b) {
+        case Backend::Auto: return "auto";
+        case Backend::OpenCl: return "opencl";
+        case Backend::Tbb: return "tbb";
+        case Backend::Reference: return "reference";
+    }
+    return "?";
+}
+
+Backend resolveBackend(Backend backend, std::string* why) {
+    if (backend != Backend::Auto) return backend;
+#ifdef PLUME_HAVE_OPENCL_BACKEND
+    const OpenClStatus s = openClStatus();
+    if (s.available) return Backend::OpenCl;
+    if (why) *why = "no OpenCL device: " + s.reason;
+#else
+    if (why) *why = "built without the OpenCL backend";
+#endif
+    return Backend::Tbb;
+}
+
+BakeOutcome bake(Backend backend, std::span<const float> xyz, const KdeSettings& settings) {
+    BakeOutcome out;
+    out.used = resolveBackend(backend);
+    switch (out.used) {
+        case Backend::OpenCl: {
+#ifdef PLUME_HAVE_OPENCL_BACKEND
+            const OpenClStatus s = openClStatus();
+            if (!s.available) throw plume::Error("--backend opencl: no OpenCL device (" + s.reason + ")");
+            out.device = "OpenCL: " + s.device + " (" + s.platform + ")";
+            out.blocks = bakeOpenCl(xyz, settings, &out.skipped);
+            break;
+#else
+            throw plume::Error("--backend opencl: this build has no OpenCL backend");
+#endif
+        }
+        case Backend::Reference: {
+            // The reference takes double triples; particles it cannot place are dropped the
+            // way the binned backends drop them, so all three see the same input.
+            std::vector<double> d;
+            d.reserve(xyz.size());
+            const double limit = double((1 << 20) - 2), blockSize = 8.0 * settings.voxelSize;
+            auto placeable = [&](double v) { return std::abs(std::floor(v / blockSize)) < limit; };
+            for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
+                const double p[3] = {xyz[i], xyz[i + 1], xyz[i + 2]};
+                if (!(placeable(p[0]) && placeable(p[1]) && placeable(p[2]))) {
+                    ++out.skipped;
+                    continue;
+                }
+                d.insert(d.end(), p, p + 3);
+            }
+            out.device = "CPU (float64 reference, one thread)";
+            out.blocks = bakeReference(d, settings);
+            break;
+        }
+        case Backend::Tbb:
+        case Backend::Auto:
+            out.used = Backend::Tbb;
+            out.device = "CPU (TBB, " + std::to_string(tbb::info::default_concurrency()) + " threads)";
+            out.blocks = bakeBinned(xyz, settings, &out.skipped);
+            break;
+    }
+    return out;
+}
+
+}  // namespace plume::kernels

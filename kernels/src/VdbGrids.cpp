@@ -1,0 +1,165 @@
+// SPDX-License-Identifier: MIT
+#include "plume/kernels/VdbGrids.h"
+
+#include <cstdio>
+#include <mutex>
+
+#include "plume/Error.h"
+
+namespace plume::kernels {
+
+namespace {
+
+constexpr std::uint64_t kFnvOffset = 1469598103934665603ull, kFnvPrime = 1099511628211ull;
+
+void fnv(std::uint64_t& h, const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * kFnvPrime;
+}
+
+openvdb::math::Transform::Ptr transformOf(const GridFrame& frame) {
+    if (!(frame.voxelSize > 0)) throw plume::Error("grid frame: voxel size must be positive");
+    auto t = openvdb::math::Transform::createLinearTransform(frame.voxelSize);
+    t->postTranslate(openvdb::Vec3d(frame.origin[0], frame.origin[1], frame.origin[2]));
+    return t;
+}
+
+void attach(openvdb::GridBase& grid, const BakeMetadata& m) {
+    grid.insertMeta("plume_step", openvdb::Int64Metadata(m.step));
+    grid.insertMeta("plume_time", openvdb::DoubleMetadata(m.time));
+    grid.insertMeta("plume_radius", openvdb::DoubleMetadata(m.radius));
+    grid.insertMeta("plume_k", openvdb::DoubleMetadata(m.k));
+    grid.insertMeta("plume_voxel_size", openvdb::DoubleMetadata(m.voxelSize));
+    grid.insertMeta("plume_max_density", openvdb::DoubleMetadata(m.maxDensity));
+    grid.insertMeta("plume_particles", openvdb::Int64Metadata(std::int64_t(m.particles)));
+    grid.insertMeta("plume_version", openvdb::StringMetadata(m.version));
+    grid.insertMeta("plume_source", openvdb::StringMetadata(m.source));
+}
+
+std::string hex(std::uint64_t v) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+    return buf;
+}
+
+template <class GridT>
+std::uint64_t checksumOf(const GridT& grid) {
+    std::uint64_t h = kFnvOffset;
+    for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord o = leaf->origin();
+        fnv(h, &o, sizeof o);
+        for (auto it = leaf->cbeginValueOn(); it; ++it) {
+            const auto pos = it.pos();
+            const auto value = *it;
+            fnv(h, &pos, sizeof pos);
+            fnv(h, &value, sizeof value);
+        }
+    }
+    return h;
+}
+
+template <class T>
+T required(const openvdb::GridBase& grid, const char* name) {
+    const auto meta = grid.getMetadata<openvdb::TypedMetadata<T>>(name);
+    if (!meta) throw plume::Error("grid '" + grid.getName() + "' has no metadata " + name);
+    return meta->value();
+}
+
+}  // namespace
+
+void initializeOpenVdb() {
+    static std::once_flag once;
+    std::call_once(once, [] { openvdb::initialize(); });
+}
+
+openvdb::FloatGrid::Ptr toDensityGrid(const KdeBlocks& blocks, const GridFrame& frame,
+                                      const BakeMetadata& meta) {
+    initializeOpenVdb();
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setTransform(transformOf(frame));
+    grid->setName("density");
+    grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+    auto& tree = grid->tree();
+    for (std::size_t b = 0; b < blocks.blockCount(); ++b) {
+        const auto& o = blocks.origins[b];
+        const float* rho = blocks.density.data() + b * KdeBlocks::kVoxels;
+        auto* leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
+        for (openvdb::Index v = 0; v < openvdb::Index(KdeBlocks::kVoxels); ++v)
+            if (rho[v] > 0) leaf->setValueOn(v, rho[v]);
+    }
+    tree.prune();  // a block with no positive voxel leaves no leaf behind
+    attach(*grid, meta);
+    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex(checksumOf(*grid))));
+    return grid;
+}
+
+openvdb::Vec3SGrid::Ptr toGradientGrid(const KdeBlocks& blocks, const GridFrame& frame,
+                                       const BakeMetadata& meta) {
+    if (blocks.gradient.size() != 3 * blocks.density.size())
+        throw plume::Error("toGradientGrid: the bake holds no gradient");
+    initializeOpenVdb();
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setTransform(transformOf(frame));
+    grid->setName("gradient");
+    grid->setVectorType(openvdb::VEC_COVARIANT);  // a gradient: d rho / dx in world units
+    auto& tree = grid->tree();
+    for (std::size_t b = 0; b < blocks.blockCount(); ++b) {
+        const auto& o = blocks.origins[b];
+        const float* rho = blocks.density.data() + b * KdeBlocks::kVoxels;
+        const float* g = blocks.gradient.data() + 3 * b * KdeBlocks::kVoxels;
+        auto* leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
+        for (openvdb::Index v = 0; v < openvdb::Index(KdeBlocks::kVoxels); ++v)
+            if (rho[v] > 0) leaf->setValueOn(v, openvdb::Vec3s(g[3 * v], g[3 * v + 1], g[3 * v + 2]));
+    }
+    tree.prune();
+    attach(*grid, meta);
+    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex(checksumOf(*grid))));
+    return grid;
+}
+
+KdeBlocks fromGrids(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid* gradient) {
+    KdeBlocks out;
+    constexpr std::size_t V = KdeBlocks::kVoxels;
+    for (auto leaf = density.tree().cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord o = leaf->origin();
+        out.origins.push_back({o.x(), o.y(), o.z()});
+        const std::size_t base = out.density.size();
+        out.density.resize(base + V, 0.0f);
+        for (auto it = leaf->cbeginValueOn(); it; ++it) {
+            out.density[base + it.pos()] = *it;
+            if (*it > 0) ++out.activeVoxels;
+            out.maxDensity = std::max(out.maxDensity, double(*it));
+        }
+        if (!gradient) continue;
+        out.gradient.resize(3 * (base + V), 0.0f);
+        if (const auto* g = gradient->tree().probeConstLeaf(o)) {
+            for (auto it = g->cbeginValueOn(); it; ++it)
+                for (int c = 0; c < 3; ++c) out.gradient[3 * (base + it.pos()) + std::size_t(c)] = (*it)[c];
+        }
+    }
+    return out;
+}
+
+GridFrame frameOf(const openvdb::GridBase& grid) {
+    const openvdb::Vec3d o = grid.transform().indexToWorld(openvdb::Vec3d(0.0));
+    return {{o.x(), o.y(), o.z()}, grid.transform().voxelSize().x()};
+}
+
+BakeMetadata metadataOf(const openvdb::GridBase& grid) {
+    BakeMetadata m;
+    m.step = required<std::int64_t>(grid, "plume_step");
+    m.time = required<double>(grid, "plume_time");
+    m.radius = required<double>(grid, "plume_radius");
+    m.k = required<double>(grid, "plume_k");
+    m.voxelSize = required<double>(grid, "plume_voxel_size");
+    m.maxDensity = required<double>(grid, "plume_max_density");
+    m.particles = std::uint64_t(required<std::int64_t>(grid, "plume_particles"));
+    m.version = required<std::string>(grid, "plume_version");
+    m.source = required<std::string>(grid, "plume_source");
+    return m;
+}
+
+std::uint64_t gridChecksum(const openvdb::FloatGrid& grid) { return checksumOf(grid); }
+std::uint64_t gridChecksum(const openvdb::Vec3SGrid& grid) { return checksumOf(grid); }
+
+}  // namespace plume::kernels
