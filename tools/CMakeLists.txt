@@ -11,6 +11,10 @@ target_include_directories(plume PRIVATE plume)
 target_link_libraries(plume PRIVATE plume::render plume::cache plume::demo plume::ingest CLI11::CLI11
   nlohmann_json::nlohmann_json plume::warnings)
 
+add_executable(plume_accuracy_bake bench/accuracy_bake.cpp)
+target_link_libraries(plume_accuracy_bake PRIVATE plume::kernels plume::demo glm::glm CLI11::CLI11
+  plume::warnings)
+
 add_executable(plume_bench_read bench/bench_read.cpp)
 target_link_libraries(plume_bench_read PRIVATE plume::ingest hdf5::hdf5 CLI11::CLI11
   plume::warnings)

@@ -9,42 +9,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "CliRun.h"
 #include "TestFiles.h"
 
-namespace {
-
-struct Result {
-    int rc = -1;
-    std::string out, err;
-};
-
-std::filesystem::path scratch() {
-    static const std::filesystem::path dir = [] {
-        auto p = std::filesystem::temp_directory_path() / ("plume-cli-test-" + std::to_string(::getpid()));
-        std::filesystem::create_directories(p);
-        return p;
-    }();
-    return dir;
-}
-
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-Result runPlume(const std::string& args) {
-    const auto out = scratch() / "stdout", err = scratch() / "stderr";
-    const std::string cmd = std::string(PLUME_BINARY) + " " + args + " >" + out.string() + " 2>" +
-                            err.string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
-
-std::string data(const std::string& rel) { return std::string(PLUME_SHARED_DATA) + "/" + rel; }
-
-}  // namespace
+using plume::test::data;
+using plume::test::Result;
+using plume::test::runPlume;
+using plume::test::scratch;
+using plume::test::slurp;
 
 TEST(Cli, InfoJsonOnTheLammpsRun) {
     const Result r = runPlume("info --json " + data("sim/droplets.h5part"));

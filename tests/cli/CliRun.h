@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// Runs the plume binary as a user would and captures what it says.
+#pragma once
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace plume::test {
+
+struct Result {
+    int rc = -1;
+    std::string out, err;
+};
+
+inline std::filesystem::path scratch() {
+    static const std::filesystem::path dir = [] {
+        auto p = std::filesystem::temp_directory_path() / ("plume-cli-test-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(p);
+        return p;
+    }();
+    return dir;
+}
+
+inline std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+inline Result runPlume(const std::string& args) {
+    const auto out = scratch() / "stdout", err = scratch() / "stderr";
+    const std::string cmd = std::string(PLUME_BINARY) + " " + args + " >" + out.string() + " 2>" +
+                            err.string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+inline std::string data(const std::string& rel) { return std::string(PLUME_SHARED_DATA) + "/" + rel; }
+
+}  // namespace plume::test

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: MIT
+// plume bake end to end: a demo sequence baked into a cache, read back as OpenVDB files, and
+// the errors a user can run into.
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "CliRun.h"
+
+using plume::test::runPlume;
+using plume::test::scratch;
+
+namespace {
+
+// A small karman demo shared by the tests (written once).
+const std::string& demoFile() {
+    static const std::string path = [] {
+        const auto dir = scratch() / "bake-demo";
+        const auto r = runPlume("demo karman --particles 3000 --steps 4 --quiet --out " + dir.string());
+        EXPECT_EQ(r.rc, 0) << r.err;
+        return (dir / "karman.h5part").string();
+    }();
+    return path;
+}
+
+std::size_t countFiles(const std::filesystem::path& root, const std::string& suffix) {
+    std::size_t n = 0;
+    if (!std::filesystem::exists(root)) return 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+        if (e.path().string().ends_with(suffix)) ++n;
+    return n;
+}
+
+}  // namespace
+
+TEST(BakeCli, BakesEveryStepThenServesThemFromTheCache) {
+    const auto cache = scratch() / "bake-cache-1";
+    auto r = runPlume("bake " + demoFile() + " --backend tbb --stats --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("baked 4 steps, 0 from the cache, 0 failed"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("from file"), std::string::npos) << r.out;  // the demo's SeedVolume
+    EXPECT_NE(r.out.find("backend  tbb"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("over all 4 steps"), std::string::npos) << r.out;
+    EXPECT_EQ(countFiles(cache, ".density.vdb"), 4u);
+    EXPECT_EQ(countFiles(cache, ".gradient.vdb"), 0u);  // not asked for: not computed
+
+    r = runPlume("bake " + demoFile() + " --backend tbb --steps 1:2 --gradient --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("baked 2 steps, 0 from the cache"), std::string::npos) << r.out;
+    EXPECT_EQ(countFiles(cache, ".gradient.vdb"), 2u);
+
+    r = runPlume("bake " + demoFile() + " --steps 1:2 --gradient --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("baked 0 steps, 2 from the cache"), std::string::npos) << r.out;
+}
+
+TEST(BakeCli, KnobsReachThePlan) {
+    const auto cache = scratch() / "bake-cache-2";
+    const auto r = runPlume("bake " + demoFile() + " --steps 0 --k 6 --voxel r/2 --seed-volume box:0,0,0,1,1,1 --cache " +
+                            cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("k = 6"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("(r/2)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("V = 1 from user (box:0,0,0,1,1,1)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("baked 1 steps"), std::string::npos) << r.out;
+}
+
+TEST(BakeCli, BadArgumentsAreClearErrors) {
+    const auto cache = (scratch() / "bake-cache-3").string();
+    struct Case {
+        std::string args, says;
+    };
+    for (const Case& c : std::vector<Case>{
+             {"--steps 9", "outside the sequence"},
+             {"--steps 2:1", "outside the sequence"},
+             {"--steps x", "expected i, a:b"},
+             {"--backend cuda", "unknown backend 'cuda'"},
+             {"--seed-volume sphere:1,2", "a sphere needs 4 numbers"},
+             {"--voxel r/0", "N must be positive"},
+             {"--voxel -1", "--voxel must be positive"},
+             {"--k 0", "--k must be positive"},
+         }) {
+        SCOPED_TRACE(c.args);
+        const auto r = runPlume("bake " + demoFile() + " " + c.args + " --cache " + cache);
+        EXPECT_EQ(r.rc, 1);
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    }
+    const auto r = runPlume("bake " + (scratch() / "nope.h5part").string() + " --cache " + cache);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("nope.h5part"), std::string::npos) << r.err;
+    EXPECT_EQ(countFiles(cache, ".vdb"), 0u);
+}
+
+TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
+    const auto cache = scratch() / "bake-cache-4";
+    const auto r = runPlume("bake " + plume::test::data("sim/droplets.h5md") + " --steps 0:1 --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("first step's bounding box"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("24%"), std::string::npos) << r.out;
+    EXPECT_EQ(countFiles(cache, ".density.vdb"), 2u);
+}
