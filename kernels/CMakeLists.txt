@@ -3,6 +3,10 @@
 add_library(plume_kernels STATIC
   src/Bake.cpp
   src/KdeBinned.cpp
+  src/KdeBins.cpp
+  src/KdeBlockKernelAvx2.cpp
+  src/KdeBlockKernelAvx512.cpp
+  src/KdeBlockKernelSse2.cpp
   src/KdeReference.cpp
   src/VdbGrids.cpp
   src/Version.cpp)
@@ -10,3 +14,9 @@ add_library(plume::kernels ALIAS plume_kernels)
 target_include_directories(plume_kernels PUBLIC include)
 target_compile_definitions(plume_kernels PRIVATE PLUME_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(plume_kernels PUBLIC OpenVDB::openvdb PRIVATE plume::warnings TBB::tbb)
+# The CPU bake's block kernel, once per instruction set (KdeBinned.cpp picks one at run time;
+# the rest of the library stays generic x86-64).
+set_source_files_properties(src/KdeBlockKernelSse2.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/KdeBlockKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
+set_source_files_properties(src/KdeBlockKernelAvx512.cpp PROPERTIES COMPILE_OPTIONS
+  "-O3;-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mavx2;-mfma;-mbmi2;-mpopcnt")

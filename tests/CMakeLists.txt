@@ -32,6 +32,7 @@ target_compile_definitions(plume_ingest_tests PRIVATE
 gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
+  kernels/kde_binned_test.cpp
   kernels/vdb_grids_test.cpp)
 target_link_libraries(plume_kernels_tests PRIVATE plume::kernels nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)

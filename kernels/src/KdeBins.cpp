@@ -1,0 +1,223 @@
+// SPDX-License-Identifier: MIT
+// Binning by block: a counting sort over a dense grid of the occupied blocks' bounding box when
+// that grid is small (no comparison sort, O(1) neighbour look-up, candidates by dilation), a
+// sort of (key, index) pairs otherwise. Both give the same order: block, then input order.
+#include "KdeBins.h"
+
+#include "HugePages.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace plume::kernels::detail {
+
+namespace {
+
+constexpr int kBits = 21;
+constexpr std::int64_t kBias = std::int64_t(1) << (kBits - 1);
+constexpr std::uint64_t kMask = (std::uint64_t(1) << kBits) - 1;
+constexpr double kLimit = double(kBias - 2);  // blocks beyond +-2^20 cannot be placed
+constexpr std::size_t kChunk = 1 << 14;       // particles per parallel task
+
+std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (std::uint64_t(x + kBias) << (2 * kBits)) | (std::uint64_t(y + kBias) << kBits) |
+           std::uint64_t(z + kBias);
+}
+
+std::array<std::int32_t, 3> unpack(std::uint64_t key) {
+    return {std::int32_t(std::int64_t((key >> (2 * kBits)) & kMask) - kBias),
+            std::int32_t(std::int64_t((key >> kBits) & kMask) - kBias),
+            std::int32_t(std::int64_t(key & kMask) - kBias)};
+}
+
+// Block and local position of particle p, in double as the voxel index is (floor by hand:
+// no libm call, and the range test comes first so the conversion cannot overflow).
+inline bool place(const float* p, double invH, std::int64_t b[3], float l[3]) {
+    for (int c = 0; c < 3; ++c) {
+        const double u = double(p[c]) * invH, v = u * 0.125;
+        if (!(std::abs(v) < kLimit + 1)) return false;  // also NaN
+        std::int64_t i = std::int64_t(v);
+        i -= double(i) > v;
+        if (!(std::abs(double(i)) < kLimit)) return false;
+        b[c] = i;
+        l[c] = float(u - 8.0 * double(i));
+    }
+    return true;
+}
+
+struct Box {
+    std::int64_t lo[3] = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max(),
+                          std::numeric_limits<std::int64_t>::max()};
+    std::int64_t hi[3] = {std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min(),
+                          std::numeric_limits<std::int64_t>::min()};
+    std::size_t skipped = 0;
+    void join(const Box& o) {
+        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], o.lo[c]), hi[c] = std::max(hi[c], o.hi[c]);
+        skipped += o.skipped;
+    }
+};
+
+}  // namespace
+
+KdeBins::KdeBins(std::span<const float> xyz, double h, int reach) {
+    const std::size_t n = xyz.size() / 3;
+    const double invH = 1.0 / h;
+    const Box box = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, n, kChunk), Box{},
+        [&](const tbb::blocked_range<std::size_t>& r, Box acc) {
+            std::int64_t b[3];
+            float l[3];
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                if (!place(&xyz[3 * i], invH, b, l)) {
+                    ++acc.skipped;
+                    continue;
+                }
+                for (int c = 0; c < 3; ++c) acc.lo[c] = std::min(acc.lo[c], b[c]), acc.hi[c] = std::max(acc.hi[c], b[c]);
+            }
+            return acc;
+        },
+        [](Box a, const Box& b) { return a.join(b), a; });
+    mSkipped = box.skipped;
+    if (box.skipped == n) return;
+    double cells = 1;
+    for (int c = 0; c < 3; ++c) {
+        mLo[c] = box.lo[c] - reach;
+        mDims[c] = box.hi[c] - box.lo[c] + 1 + 2 * std::int64_t(reach);
+        cells *= double(mDims[c]);
+    }
+    // A grid of a few cells per particle costs less than sorting; a sparse cloud (far-apart
+    // clusters) would need a huge one.
+    mDense = cells <= double(1 << 18) + 4.0 * double(n);
+    if (mDense)
+        buildDense(xyz, h, reach);
+    else
+        buildSparse(xyz, h, reach);
+}
+
+void KdeBins::buildDense(std::span<const float> xyz, double h, int reach) {
+    const std::size_t n = xyz.size() / 3, cells = std::size_t(mDims[0] * mDims[1] * mDims[2]);
+    const double invH = 1.0 / h;
+    constexpr std::uint32_t kNone = ~std::uint32_t(0);
+    // Each particle's cell (4 bytes, not its local position: less memory to fault in and
+    // stream; the scatter below recomputes the position from the input it reads anyway).
+    HugeArray<std::uint32_t> cellOf(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::int64_t b[3];
+        float l[3];
+        for (std::size_t i = r.begin(); i != r.end(); ++i)
+            cellOf[i] = place(&xyz[3 * i], invH, b, l)
+                            ? std::uint32_t(((b[0] - mLo[0]) * mDims[1] + (b[1] - mLo[1])) * mDims[2] + (b[2] - mLo[2]))
+                            : kNone;
+    });
+    // Stable counting sort; sequential, it is a few ms (memory-bound, and the two cores are one).
+    mOffsets.assign(cells + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+        if (cellOf[i] != kNone) ++mOffsets[cellOf[i] + 1];
+    for (std::size_t c = 0; c < cells; ++c) mOffsets[c + 1] += mOffsets[c];
+    const std::size_t m = mOffsets[cells];
+    mX.reset(m), mY.reset(m), mZ.reset(m);
+    std::vector<std::uint32_t> cursor(mOffsets.begin(), mOffsets.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (cellOf[i] == kNone) continue;
+        std::int64_t b[3];
+        float l[3];
+        place(&xyz[3 * i], invH, b, l);
+        const std::uint32_t s = cursor[cellOf[i]]++;
+        mX[s] = l[0], mY[s] = l[1], mZ[s] = l[2];
+    }
+    // Candidates: occupancy dilated by reach along x, y and z (the grid has the margin).
+    std::vector<std::uint8_t> flag(cells), next(cells);
+    for (std::size_t c = 0; c < cells; ++c) flag[c] = mOffsets[c + 1] > mOffsets[c];
+    const std::int64_t stride[3] = {mDims[1] * mDims[2], mDims[2], 1};
+    for (int axis = 0; axis < 3; ++axis) {
+        for (std::int64_t i = 0; i < mDims[0]; ++i)
+            for (std::int64_t j = 0; j < mDims[1]; ++j)
+                for (std::int64_t k = 0; k < mDims[2]; ++k) {
+                    const std::int64_t at[3] = {i, j, k}, c = (i * mDims[1] + j) * mDims[2] + k;
+                    const std::int64_t d0 = std::max<std::int64_t>(-reach, -at[axis]);
+                    const std::int64_t d1 = std::min<std::int64_t>(reach, mDims[axis] - 1 - at[axis]);
+                    std::uint8_t any = 0;
+                    for (std::int64_t d = d0; d <= d1; ++d) any |= flag[std::size_t(c + d * stride[axis])];
+                    next[std::size_t(c)] = any;
+                }
+        flag.swap(next);
+    }
+    for (std::int64_t i = 0; i < mDims[0]; ++i)
+        for (std::int64_t j = 0; j < mDims[1]; ++j)
+            for (std::int64_t k = 0; k < mDims[2]; ++k)
+                if (flag[std::size_t((i * mDims[1] + j) * mDims[2] + k)])
+                    mCandidates.push_back({std::int32_t(mLo[0] + i), std::int32_t(mLo[1] + j), std::int32_t(mLo[2] + k)});
+}
+
+void KdeBins::buildSparse(std::span<const float> xyz, double h, int reach) {
+    const std::size_t n = xyz.size() / 3;
+    const double invH = 1.0 / h;
+    constexpr std::uint64_t kNone = ~std::uint64_t(0);  // above every packed key: sorts last
+    struct Entry {
+        std::uint64_t key;
+        std::uint32_t index;
+        float x, y, z;
+    };
+    HugeArray<Entry> order(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::int64_t b[3];
+        float l[3];
+        for (std::size_t i = r.begin(); i != r.end(); ++i)
+            order[i] = place(&xyz[3 * i], invH, b, l) ? Entry{pack(b[0], b[1], b[2]), std::uint32_t(i), l[0], l[1], l[2]}
+                                                       : Entry{kNone, std::uint32_t(i), 0, 0, 0};
+    });
+    // (key, index) pairs are distinct: the order is the counting sort's, whatever the schedule.
+    tbb::parallel_sort(order.data(), order.data() + n, [](const Entry& a, const Entry& b) {
+        return a.key != b.key ? a.key < b.key : a.index < b.index;
+    });
+    const std::size_t m = n - mSkipped;
+    mX.reset(m), mY.reset(m), mZ.reset(m);
+    for (std::size_t s = 0; s < m; ++s) {
+        if (s == 0 || order[s].key != order[s - 1].key) {
+            mKeys.push_back(order[s].key);
+            mOffsets.push_back(std::uint32_t(s));
+        }
+        mX[s] = order[s].x, mY[s] = order[s].y, mZ[s] = order[s].z;
+    }
+    mOffsets.push_back(std::uint32_t(m));
+    std::vector<std::uint64_t> keys;
+    keys.reserve(mKeys.size() * std::size_t((2 * reach + 1) * (2 * reach + 1) * (2 * reach + 1)));
+    for (std::uint64_t key : mKeys) {
+        const auto o = unpack(key);
+        for (int dx = -reach; dx <= reach; ++dx)
+            for (int dy = -reach; dy <= reach; ++dy)
+                for (int dz = -reach; dz <= reach; ++dz) {
+                    const std::int64_t c[3] = {std::int64_t(o[0]) + dx, std::int64_t(o[1]) + dy, std::int64_t(o[2]) + dz};
+                    if (std::abs(c[0]) < kBias && std::abs(c[1]) < kBias && std::abs(c[2]) < kBias)
+                        keys.push_back(pack(c[0], c[1], c[2]));
+                }
+    }
+    tbb::parallel_sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    mCandidates.reserve(keys.size());
+    for (std::uint64_t key : keys) mCandidates.push_back(unpack(key));
+}
+
+std::pair<std::uint32_t, std::uint32_t> KdeBins::range(std::int64_t bx, std::int64_t by, std::int64_t bz) const noexcept {
+    if (mOffsets.empty()) return {0, 0};
+    if (mDense) {
+        const std::uint64_t i = std::uint64_t(bx - mLo[0]), j = std::uint64_t(by - mLo[1]), k = std::uint64_t(bz - mLo[2]);
+        if (i >= std::uint64_t(mDims[0]) || j >= std::uint64_t(mDims[1]) || k >= std::uint64_t(mDims[2])) return {0, 0};
+        const std::size_t c = std::size_t((std::int64_t(i) * mDims[1] + std::int64_t(j)) * mDims[2] + std::int64_t(k));
+        return {mOffsets[c], mOffsets[c + 1]};
+    }
+    if (std::abs(bx) >= kBias || std::abs(by) >= kBias || std::abs(bz) >= kBias) return {0, 0};
+    const std::uint64_t key = pack(bx, by, bz);
+    const auto it = std::lower_bound(mKeys.begin(), mKeys.end(), key);
+    if (it == mKeys.end() || *it != key) return {0, 0};
+    const std::size_t c = std::size_t(it - mKeys.begin());
+    return {mOffsets[c], mOffsets[c + 1]};
+}
+
+}  // namespace plume::kernels::detail

@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+// The per-block kernel of the CPU bake, compiled once per instruction set (KdeBlockKernel.inl
+// included by KdeBlockKernel{Avx512,Avx2,Sse2}.cpp) and chosen at run time. Only plain types
+// cross this face: a TU built with -mavx512f must not instantiate inline or template code
+// (std::vector, ...) that the linker could pick for a baseline caller.
+#pragma once
+#include <cstdint>
+
+namespace plume::kernels::detail {
+
+/// The particles of one block near the baked one: local coordinates (voxels, from that block's
+/// corner) and the offset from that corner to the baked block's corner.
+struct KdeCell {
+    const float* x;
+    const float* y;
+    const float* z;
+    std::uint32_t count;
+    float offset[3];
+};
+
+struct KdeKernelParams {
+    float scale = 1;        ///< 1 / R, R the radius in voxels: scaled, the kernel is (1 - |e|^2)^3
+    bool gradient = false;  ///< also eq. 2
+    double gradScale = 0;   ///< -6 / (R h): turns the sum of q^2 e (scaled e) into eq. 2
+};
+
+struct KdeBlockStats {
+    std::uint32_t active = 0;  ///< voxels with density > 0
+    double maxDensity = 0;
+    std::uint64_t lanes = 0;   ///< particle-voxel pairs evaluated (SIMD lanes, in reach or not)
+};
+
+/// Bakes one 8^3 block from the particles of `cells`: 512 densities in leaf order (x * 64 +
+/// y * 8 + z) into `density` and, with params.gradient, 3 * 512 gradient components into
+/// `gradient`. `scratch` holds 18 * capacity floats, capacity >= 16 + the cells' particle count,
+/// a multiple of 16.
+using KdeBlockFn = KdeBlockStats (*)(const KdeCell* cells, std::uint32_t cellCount, const KdeKernelParams& params,
+                                     float* scratch, std::uint32_t capacity, float* density, float* gradient);
+
+namespace avx512 {
+KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, float*);
+}
+namespace avx2 {
+KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, float*);
+}
+namespace sse2 {
+KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, float*);
+}
+
+}  // namespace plume::kernels::detail

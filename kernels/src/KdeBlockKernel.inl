@@ -1,0 +1,301 @@
+// SPDX-License-Identifier: MIT
+// One block of the CPU bake, as a gather: the block's 512 voxels are 32 tiles of 2 x 2 x 4
+// voxels, one 16-lane vector each (two AVX2 or four SSE vectors). Each tile sums, in registers,
+// the particles of its own list: those within r of the tile's box, found by filtering the
+// block's list (within r of the block) per 4^3 sub-block, then per tile. A 2x2x4 box keeps
+// ~66 % of its evaluated pairs in reach at r = 8 voxels, ~46 % at 4. Coordinates are scaled by
+// 1 / R so q = 1 - |e|^2 is three FMAs. Float sums are flushed into double every kFlush
+// particles: the rounding bound (kFlush - 1) * 2^-24 of a positive sum stays below 1e-5.
+//
+// Included once per instruction set with PLUME_KDE_ISA naming the namespace; uses nothing
+// from the standard library that could be instantiated here (see KdeBlockKernel.h).
+#include <immintrin.h>
+
+#include <cstdint>
+
+#include "KdeBlockKernel.h"
+
+#ifndef PLUME_KDE_ISA
+#error "define PLUME_KDE_ISA (the namespace of this instruction set's kernel)"
+#endif
+
+namespace plume::kernels::detail::PLUME_KDE_ISA {
+
+namespace {
+
+#if defined(__AVX512F__)
+// GCC 12 flags _mm512_max_ps's own _mm512_undefined_ps as maybe uninitialised.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+using V = __m512;
+constexpr int kWidth = 16;
+inline V splat(float s) { return _mm512_set1_ps(s); }
+inline V vmax(V a, V b) { return _mm512_max_ps(a, b); }
+inline V load(const float* p) { return _mm512_loadu_ps(p); }
+inline void store(float* p, V v) { _mm512_storeu_ps(p, v); }
+#elif defined(__AVX__)
+using V = __m256;
+constexpr int kWidth = 8;
+inline V splat(float s) { return _mm256_set1_ps(s); }
+inline V vmax(V a, V b) { return _mm256_max_ps(a, b); }
+inline V load(const float* p) { return _mm256_loadu_ps(p); }
+inline void store(float* p, V v) { _mm256_storeu_ps(p, v); }
+#else
+using V = __m128;
+constexpr int kWidth = 4;
+inline V splat(float s) { return _mm_set1_ps(s); }
+inline V vmax(V a, V b) { return _mm_max_ps(a, b); }
+inline V load(const float* p) { return _mm_loadu_ps(p); }
+inline void store(float* p, V v) { _mm_storeu_ps(p, v); }
+#endif
+
+constexpr int kLanes = 16;                // voxels per tile: 2 (x) * 2 (y) * 4 (z)
+constexpr int kParts = kLanes / kWidth;   // native vectors per tile
+constexpr int kChains = kParts == 1 ? 2 : 1;  // independent sums per lane, to hide FMA latency
+constexpr std::uint32_t kFlush = 128;
+// Filters keep a little more than r: a pair they keep and the kernel finds out of reach adds
+// exactly 0, a pair they dropped in reach would be lost.
+constexpr float kFilterLimit = 1.0f + 1e-5f;
+
+struct List {
+    float* x;
+    float* y;
+    float* z;
+    std::uint32_t n;
+};
+
+inline std::uint32_t minU(std::uint32_t a, std::uint32_t b) { return a < b ? a : b; }
+
+// Appends to `dst` the points of (sx, sy, sz)[0, n) (moved by `off`, then scaled, when kMove)
+// whose squared distance to the box [lo, hi] is below kFilterLimit. `dst` has 16 floats of room
+// beyond what it can receive.
+template <bool kMove>
+void filter(const float* __restrict sx, const float* __restrict sy, const float* __restrict sz, std::uint32_t n,
+            const float* off, float scale, const float lo[3], const float hi[3], List& dst) {
+    float* __restrict dx = dst.x;
+    float* __restrict dy = dst.y;
+    float* __restrict dz = dst.z;
+    std::uint32_t count = dst.n;
+#if defined(__AVX512F__)
+    const __m512 zero = _mm512_setzero_ps(), lim = splat(kFilterLimit), s = splat(scale);
+    const __m512 lx = splat(lo[0]), ly = splat(lo[1]), lz = splat(lo[2]);
+    const __m512 hx = splat(hi[0]), hy = splat(hi[1]), hz = splat(hi[2]);
+    __m512 ox = zero, oy = zero, oz = zero;
+    if constexpr (kMove) ox = splat(off[0]), oy = splat(off[1]), oz = splat(off[2]);
+    for (std::uint32_t i = 0; i < n; i += 16) {
+        const __mmask16 m = n - i >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (n - i)) - 1);
+        __m512 x = _mm512_maskz_loadu_ps(m, sx + i), y = _mm512_maskz_loadu_ps(m, sy + i),
+               z = _mm512_maskz_loadu_ps(m, sz + i);
+        if constexpr (kMove) x = (x + ox) * s, y = (y + oy) * s, z = (z + oz) * s;
+        const __m512 ex = vmax(vmax(lx - x, x - hx), zero), ey = vmax(vmax(ly - y, y - hy), zero),
+                     ez = vmax(vmax(lz - z, z - hz), zero);
+        const __m512 d2 = ex * ex + ey * ey + ez * ez;
+        const __mmask16 keep = _mm512_mask_cmp_ps_mask(m, d2, lim, _CMP_LT_OQ);
+        // Compress in a register, then a plain store: the memory form is slow on AMD.
+        _mm512_storeu_ps(dx + count, _mm512_maskz_compress_ps(keep, x));
+        _mm512_storeu_ps(dy + count, _mm512_maskz_compress_ps(keep, y));
+        _mm512_storeu_ps(dz + count, _mm512_maskz_compress_ps(keep, z));
+        count += std::uint32_t(__builtin_popcount(keep));
+    }
+#else
+    for (std::uint32_t i = 0; i < n; ++i) {
+        float x = sx[i], y = sy[i], z = sz[i];
+        if constexpr (kMove) x = (x + off[0]) * scale, y = (y + off[1]) * scale, z = (z + off[2]) * scale;
+        const float ex = lo[0] - x > 0 ? lo[0] - x : (x - hi[0] > 0 ? x - hi[0] : 0.0f);
+        const float ey = lo[1] - y > 0 ? lo[1] - y : (y - hi[1] > 0 ? y - hi[1] : 0.0f);
+        const float ez = lo[2] - z > 0 ? lo[2] - z : (z - hi[2] > 0 ? z - hi[2] : 0.0f);
+        dx[count] = x, dy[count] = y, dz[count] = z;
+        count += ex * ex + ey * ey + ez * ez < kFilterLimit ? 1u : 0u;
+    }
+#endif
+    dst.n = count;
+}
+
+// Lists of points side by side in one buffer: list b's x, y, z start at base + (3 b + c) stride.
+struct ListSet {
+    float* base;
+    std::uint32_t stride;
+    List operator[](int b) const {
+        float* p = base + std::size_t(3 * b) * stride;
+        return {p, p + stride, p + 2 * std::size_t(stride), 0};
+    }
+};
+
+// Splits `src` among the boxes xr[i] x yr[j] x zr[k] (ranges of scaled coordinates): list
+// (i * NY + j) * NZ + k of `dst` gets the points within kFilterLimit of its box, in order (a point
+// may go to several). One pass tests all boxes; each list has room for src.n + 16 points.
+template <int NX, int NY, int NZ>
+void split(const List& src, const float (&xr)[NX][2], const float (&yr)[NY][2], const float (&zr)[NZ][2],
+           const ListSet& dst, std::uint32_t (&count)[NX * NY * NZ]) {
+    constexpr int kBoxes = NX * NY * NZ;
+    std::uint32_t cnt[kBoxes] = {};
+    float* const base = dst.base;
+    const std::size_t stride = dst.stride;
+    const float* __restrict sx = src.x;
+    const float* __restrict sy = src.y;
+    const float* __restrict sz = src.z;
+    const std::uint32_t n = src.n;
+#if defined(__AVX512F__)
+    const __m512 zero = _mm512_setzero_ps(), lim = splat(kFilterLimit);
+    for (std::uint32_t i = 0; i < n; i += 16) {
+        const __mmask16 m = n - i >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (n - i)) - 1);
+        const __m512 x = _mm512_maskz_loadu_ps(m, sx + i), y = _mm512_maskz_loadu_ps(m, sy + i),
+                     z = _mm512_maskz_loadu_ps(m, sz + i);
+        __m512 ex[NX], ey[NY], ez[NZ];
+        for (int a = 0; a < NX; ++a) {
+            const __m512 d = vmax(vmax(splat(xr[a][0]) - x, x - splat(xr[a][1])), zero);
+            ex[a] = d * d;
+        }
+        for (int a = 0; a < NY; ++a) {
+            const __m512 d = vmax(vmax(splat(yr[a][0]) - y, y - splat(yr[a][1])), zero);
+            ey[a] = d * d;
+        }
+        for (int a = 0; a < NZ; ++a) {
+            const __m512 d = vmax(vmax(splat(zr[a][0]) - z, z - splat(zr[a][1])), zero);
+            ez[a] = d * d;
+        }
+        for (int a = 0; a < NX; ++a)
+            for (int b = 0; b < NY; ++b) {
+                const __m512 exy = ex[a] + ey[b];
+                for (int c = 0; c < NZ; ++c) {
+                    const int box = (a * NY + b) * NZ + c;
+                    const __mmask16 keep = _mm512_mask_cmp_ps_mask(m, exy + ez[c], lim, _CMP_LT_OQ);
+                    float* p = base + std::size_t(3 * box) * stride + cnt[box];
+                    _mm512_storeu_ps(p, _mm512_maskz_compress_ps(keep, x));
+                    _mm512_storeu_ps(p + stride, _mm512_maskz_compress_ps(keep, y));
+                    _mm512_storeu_ps(p + 2 * stride, _mm512_maskz_compress_ps(keep, z));
+                    cnt[box] += std::uint32_t(__builtin_popcount(keep));
+                }
+            }
+    }
+#else
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const float x = sx[i], y = sy[i], z = sz[i];
+        float ex[NX], ey[NY], ez[NZ];
+        for (int a = 0; a < NX; ++a) {
+            const float d = xr[a][0] - x > 0 ? xr[a][0] - x : (x - xr[a][1] > 0 ? x - xr[a][1] : 0.0f);
+            ex[a] = d * d;
+        }
+        for (int a = 0; a < NY; ++a) {
+            const float d = yr[a][0] - y > 0 ? yr[a][0] - y : (y - yr[a][1] > 0 ? y - yr[a][1] : 0.0f);
+            ey[a] = d * d;
+        }
+        for (int a = 0; a < NZ; ++a) {
+            const float d = zr[a][0] - z > 0 ? zr[a][0] - z : (z - zr[a][1] > 0 ? z - zr[a][1] : 0.0f);
+            ez[a] = d * d;
+        }
+        for (int a = 0; a < NX; ++a)
+            for (int b = 0; b < NY; ++b)
+                for (int c = 0; c < NZ; ++c) {
+                    const int box = (a * NY + b) * NZ + c;
+                    float* p = base + std::size_t(3 * box) * stride + cnt[box];
+                    p[0] = x, p[stride] = y, p[2 * stride] = z;
+                    cnt[box] += ex[a] + ey[b] + ez[c] < kFilterLimit ? 1u : 0u;
+                }
+    }
+#endif
+    for (int b = 0; b < kBoxes; ++b) count[b] = cnt[b];
+}
+
+struct TileSums {
+    double rho[kLanes], g[3][kLanes];
+};
+
+// Sums eq. 1 (and the q^2 e of eq. 2) over `list` for the tile whose lanes sit at (lx, ly, lz).
+template <bool kGrad>
+void accumulate(const List& list, const float* lx, const float* ly, const float* lz, TileSums& out) {
+    V X[kParts], Y[kParts], Z[kParts];
+    for (int p = 0; p < kParts; ++p) X[p] = load(lx + p * kWidth), Y[p] = load(ly + p * kWidth), Z[p] = load(lz + p * kWidth);
+    const V one = splat(1.0f), zero = splat(0.0f);
+    for (std::uint32_t base = 0; base < list.n; base += kFlush) {
+        const std::uint32_t end = minU(list.n, base + kFlush);
+        V r[kChains][kParts], gx[kChains][kParts], gy[kChains][kParts], gz[kChains][kParts];
+        for (int c = 0; c < kChains; ++c)
+            for (int p = 0; p < kParts; ++p) r[c][p] = gx[c][p] = gy[c][p] = gz[c][p] = zero;
+        auto step = [&](int c, std::uint32_t j) {
+            const float px = list.x[j], py = list.y[j], pz = list.z[j];
+            for (int p = 0; p < kParts; ++p) {
+                const V ex = X[p] - px, ey = Y[p] - py, ez = Z[p] - pz;
+                const V q = vmax(one - ex * ex - ey * ey - ez * ez, zero), q2 = q * q;
+                r[c][p] += q2 * q;
+                if constexpr (kGrad) gx[c][p] += q2 * ex, gy[c][p] += q2 * ey, gz[c][p] += q2 * ez;
+            }
+        };
+        std::uint32_t j = base;
+        for (; j + kChains <= end; j += kChains)
+            for (int c = 0; c < kChains; ++c) step(c, j + std::uint32_t(c));
+        for (; j < end; ++j) step(0, j);
+        alignas(64) float t[4][kLanes];
+        for (int p = 0; p < kParts; ++p) {
+            V a = r[0][p], b = gx[0][p], d = gy[0][p], e = gz[0][p];
+            for (int c = 1; c < kChains; ++c) a += r[c][p], b += gx[c][p], d += gy[c][p], e += gz[c][p];
+            store(t[0] + p * kWidth, a), store(t[1] + p * kWidth, b), store(t[2] + p * kWidth, d),
+                store(t[3] + p * kWidth, e);
+        }
+        for (int l = 0; l < kLanes; ++l) out.rho[l] += double(t[0][l]);
+        if constexpr (kGrad)
+            for (int l = 0; l < kLanes; ++l)
+                out.g[0][l] += double(t[1][l]), out.g[1][l] += double(t[2][l]), out.g[2][l] += double(t[3][l]);
+    }
+}
+
+}  // namespace
+
+KdeBlockStats bakeBlock(const KdeCell* cells, std::uint32_t cellCount, const KdeKernelParams& params, float* scratch,
+                        std::uint32_t capacity, float* density, float* gradient) {
+    const float s = params.scale;
+    List block{scratch, scratch + capacity, scratch + 2 * std::size_t(capacity), 0};
+    List sub{scratch + 3 * std::size_t(capacity), scratch + 4 * std::size_t(capacity), scratch + 5 * std::size_t(capacity), 0};
+    float* const tileBase = scratch + 6 * std::size_t(capacity);
+    {
+        const float lo[3] = {0, 0, 0}, hi[3] = {7 * s, 7 * s, 7 * s};
+        for (std::uint32_t c = 0; c < cellCount; ++c)
+            filter<true>(cells[c].x, cells[c].y, cells[c].z, cells[c].count, cells[c].offset, s, lo, hi, block);
+    }
+    KdeBlockStats stats;
+    alignas(64) float lx[kLanes], ly[kLanes], lz[kLanes];
+    for (int b = 0; b < 8; ++b) {
+        const int sx = (b >> 2) * 4, sy = ((b >> 1) & 1) * 4, sz = (b & 1) * 4;
+        sub.n = 0;
+        const float slo[3] = {float(sx) * s, float(sy) * s, float(sz) * s};
+        const float shi[3] = {float(sx + 3) * s, float(sy + 3) * s, float(sz + 3) * s};
+        filter<false>(block.x, block.y, block.z, block.n, nullptr, 1, slo, shi, sub);
+        // The sub-block's four 2 x 2 x 4 tiles: x0 in {sx, sx + 2}, y0 in {sy, sy + 2}.
+        const ListSet tiles{tileBase, (sub.n + 31) / 16 * 16};
+        std::uint32_t tileCount[4] = {0, 0, 0, 0};
+        if (sub.n) {
+            const float xr[2][2] = {{float(sx) * s, float(sx + 1) * s}, {float(sx + 2) * s, float(sx + 3) * s}};
+            const float yr[2][2] = {{float(sy) * s, float(sy + 1) * s}, {float(sy + 2) * s, float(sy + 3) * s}};
+            const float zr[1][2] = {{float(sz) * s, float(sz + 3) * s}};
+            split<2, 2, 1>(sub, xr, yr, zr, tiles, tileCount);
+        }
+        for (int t = 0; t < 4; ++t) {
+            const int x0 = sx + 2 * (t >> 1), y0 = sy + 2 * (t & 1), z0 = sz;
+            List tile = tiles[t];
+            tile.n = tileCount[t];
+            TileSums sums = {};
+            if (tile.n) {
+                for (int l = 0; l < kLanes; ++l)
+                    lx[l] = float(x0 + (l >> 3)) * s, ly[l] = float(y0 + ((l >> 2) & 1)) * s, lz[l] = float(z0 + (l & 3)) * s;
+                if (params.gradient)
+                    accumulate<true>(tile, lx, ly, lz, sums);
+                else
+                    accumulate<false>(tile, lx, ly, lz, sums);
+                stats.lanes += std::uint64_t(kLanes) * tile.n;
+            }
+            for (int l = 0; l < kLanes; ++l) {
+                const int v = ((x0 + (l >> 3)) << 6) | ((y0 + ((l >> 2) & 1)) << 3) | (z0 + (l & 3));
+                const double rho = sums.rho[l];
+                density[v] = float(rho);
+                if (rho > 0) {
+                    ++stats.active;
+                    if (rho > stats.maxDensity) stats.maxDensity = rho;
+                }
+                if (params.gradient)
+                    for (int c = 0; c < 3; ++c) gradient[3 * v + c] = float(params.gradScale * sums.g[c][l]);
+            }
+        }
+    }
+    return stats;
+}
+
+}  // namespace plume::kernels::detail::PLUME_KDE_ISA
