@@ -1,5 +1,31 @@
 # SPDX-License-Identifier: MIT
-# plume_render: GL raycaster, sphere impostors, headless EGL target and viewer UI (to come).
-add_library(plume_render INTERFACE)
+# plume_render: the GL raycaster (one renderer for the window and the headless path), the
+# headless EGL context, scenes, colour maps, images. Only render/ includes GL, EGL and epoxy.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+
+set(_shaders ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert ${PROJECT_SOURCE_DIR}/shaders/volume.frag)
+string(JOIN "|" _shader_list ${_shaders})
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
+    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag"
+    -P ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
+  DEPENDS ${_shaders} ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
+  COMMENT "Embedding shaders/" VERBATIM)
+
+add_library(plume_render STATIC
+  src/BrickVolume.cpp
+  src/ColourMap.cpp
+  src/Emphasis.cpp
+  src/Gl.cpp
+  src/GlContext.cpp
+  src/Image.cpp
+  src/ReferenceRaycaster.cpp
+  src/Scene.cpp
+  src/View.cpp
+  src/VolumeRenderer.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp)
 add_library(plume::render ALIAS plume_render)
-target_link_libraries(plume_render INTERFACE plume::cache)
+target_include_directories(plume_render PUBLIC include PRIVATE src)
+target_link_libraries(plume_render PUBLIC plume::cache
+  PRIVATE PkgConfig::EPOXY glm::glm nlohmann_json::nlohmann_json stb plume::warnings)

@@ -46,6 +46,14 @@ target_link_libraries(plume_cache_tests PRIVATE plume::cache hdf5::hdf5 GTest::g
   plume::warnings)
 gtest_discover_tests(plume_cache_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+add_executable(plume_render_tests render/render_test.cpp)
+target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels
+  nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
+target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
+# Reference images are made on llvmpipe: pin it, and keep Mesa's shader cache out of $HOME.
+gtest_discover_tests(plume_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60
+  ENVIRONMENT "EGL_PLATFORM=surfaceless;GALLIUM_DRIVER=llvmpipe;LIBGL_ALWAYS_SOFTWARE=1;MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/mesa-cache")
+
 if(TARGET plume_demo)
   add_executable(plume_demo_tests
     demo/karman_test.cpp

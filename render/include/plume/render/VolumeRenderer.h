@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+// The volume raycaster, one for the window and the headless path: upload a baked step, render a
+// scene into an image. GL-free header; needs a current OpenGL 4.5 core context (headless:
+// HeadlessRenderer below makes one).
+#pragma once
+#include <memory>
+#include <string>
+
+#include "plume/cache/BakedStep.h"
+#include "plume/render/Image.h"
+#include "plume/render/Scene.h"
+
+namespace plume::render {
+
+struct RenderStats {
+    double uploadSeconds = 0;
+    double renderSeconds = 0;   ///< draw + glFinish + read back
+    std::size_t gpuBytes = 0;   ///< textures of the uploaded step
+    std::size_t bricks = 0;
+};
+
+/// The view a scene gives on a volume: everything in frame-relative world units.
+struct ViewSetup {
+    double eye[3];
+    float invViewProj[16];  ///< column-major
+};
+/// Camera placement for `scene` around the box [lo, hi] (frame-relative), aspect = w / h.
+ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3], const double frameOrigin[3],
+                  double aspect);
+
+class VolumeRenderer {
+public:
+    /// Uses the current context; throws plume::Error if it is not OpenGL 4.5 core.
+    VolumeRenderer();
+    ~VolumeRenderer();
+    VolumeRenderer(const VolumeRenderer&) = delete;
+    VolumeRenderer& operator=(const VolumeRenderer&) = delete;
+
+    /// Replaces the volume (density, and gradient when the step has one).
+    void upload(const cache::BakedStep& step);
+    /// Renders at width x height; `densityReference` normalises rho (rho_hat = rho / ref, clamped).
+    Image render(const Scene& scene, int width, int height, double densityReference);
+    const RenderStats& stats() const noexcept;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+/// A headless context (EGL surfaceless on Mesa, the EGL device on NVIDIA) plus a renderer.
+class HeadlessRenderer {
+public:
+    HeadlessRenderer();
+    ~HeadlessRenderer();
+    VolumeRenderer& renderer();
+    std::string device() const;  ///< GL_RENDERER and version
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+/// The CPU reference of the same raycast in double precision (slow: small images only).
+Image renderReference(const cache::BakedStep& step, const Scene& scene, int width, int height,
+                      double densityReference);
+
+}  // namespace plume::render

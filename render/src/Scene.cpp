@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: MIT
+#include "plume/render/Scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "plume/Error.h"
+#include "plume/render/ColourMap.h"
+
+namespace plume::render {
+
+using nlohmann::json;
+
+const char* shadingName(Shading s) noexcept {
+    switch (s) {
+        case Shading::None: return "none";
+        case Shading::Phong: return "phong";
+        case Shading::Gooch: return "gooch";
+    }
+    return "?";
+}
+
+Shading parseShading(const std::string& name) {
+    if (name == "none") return Shading::None;
+    if (name == "phong") return Shading::Phong;
+    if (name == "gooch") return Shading::Gooch;
+    throw plume::Error("unknown shading '" + name + "' (none, phong, gooch)");
+}
+
+namespace {
+
+std::array<double, 3> vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+double number(const json& j, const std::string& key, double lo, double hi) {
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || v < lo || v > hi) {
+        std::ostringstream s;
+        s << "'" << key << "' = " << v << " is outside [" << lo << ", " << hi << "]";
+        throw plume::Error(s.str());
+    }
+    return v;
+}
+
+}  // namespace
+
+std::string sceneToJson(const Scene& s) {
+    json j;
+    json cam = {{"azimuth", s.camera.azimuthDeg}, {"elevation", s.camera.elevationDeg},
+                {"distance", s.camera.distance},  {"fov", s.camera.fovDeg},
+                {"up", s.camera.up}};
+    if (s.camera.target) cam["target"] = *s.camera.target;
+    j["camera"] = cam;
+    j["colourMap"] = s.colourMap;
+    j["emphasis"] = {{"rhoMin", s.emphasis.rhoMin}, {"rhoMax", s.emphasis.rhoMax},
+                     {"alpha1", s.emphasis.alpha1}, {"alpha2", s.emphasis.alpha2}};
+    j["shading"] = shadingName(s.shading);
+    j["silhouettes"] = {{"enabled", s.silhouettes}, {"threshold", s.silhouetteThreshold}};
+    j["rayStep"] = s.rayStep;
+    j["emptySpaceSkipping"] = s.emptySpaceSkipping;
+    j["background"] = s.background;
+    j["lightDirection"] = s.lightDirection;
+    j["densityReference"] = s.densityReference ? json(*s.densityReference) : json(nullptr);
+    return j.dump(2);
+}
+
+Scene sceneFromJson(const std::string& text, const std::string& where) {
+    Scene s;
+    std::string key;
+    try {
+        const json j = json::parse(text);
+        if (!j.is_object()) throw plume::Error("the top level must be an object");
+        for (const auto& [k, v] : j.items()) {
+            key = k;
+            if (k == "camera") {
+                for (const auto& [ck, cv] : v.items()) {
+                    key = "camera." + ck;
+                    if (ck == "azimuth") s.camera.azimuthDeg = number(cv, key, -1e6, 1e6);
+                    else if (ck == "elevation") s.camera.elevationDeg = number(cv, key, -89.9, 89.9);
+                    else if (ck == "distance") s.camera.distance = number(cv, key, 0, 1e300);
+                    else if (ck == "fov") s.camera.fovDeg = number(cv, key, 1, 170);
+                    else if (ck == "target") s.camera.target = cv.is_null() ? std::nullopt : std::optional(vec3(cv));
+                    else if (ck == "up") s.camera.up = vec3(cv);
+                    else throw plume::Error("unknown key");
+                }
+            } else if (k == "colourMap") {
+                s.colourMap = v.get<std::string>();
+                colourMap(s.colourMap);  // throws for an unknown name
+            } else if (k == "emphasis") {
+                for (const auto& [ek, ev] : v.items()) {
+                    key = "emphasis." + ek;
+                    if (ek == "rhoMin") s.emphasis.rhoMin = number(ev, key, 0, 1);
+                    else if (ek == "rhoMax") s.emphasis.rhoMax = number(ev, key, 0, 1);
+                    else if (ek == "alpha1") s.emphasis.alpha1 = number(ev, key, 0, 1);
+                    else if (ek == "alpha2") s.emphasis.alpha2 = number(ev, key, 0, 1);
+                    else throw plume::Error("unknown key");
+                }
+                key = "emphasis";
+                if (s.emphasis.rhoMin > s.emphasis.rhoMax) throw plume::Error("rhoMin exceeds rhoMax");
+            } else if (k == "shading") {
+                s.shading = parseShading(v.get<std::string>());
+            } else if (k == "silhouettes") {
+                for (const auto& [sk, sv] : v.items()) {
+                    key = "silhouettes." + sk;
+                    if (sk == "enabled") s.silhouettes = sv.get<bool>();
+                    else if (sk == "threshold") s.silhouetteThreshold = number(sv, key, 0, 1);
+                    else throw plume::Error("unknown key");
+                }
+            } else if (k == "rayStep") {
+                s.rayStep = number(v, k, 0.01, 16);
+            } else if (k == "emptySpaceSkipping") {
+                s.emptySpaceSkipping = v.get<bool>();
+            } else if (k == "background") {
+                s.background = vec3(v);
+            } else if (k == "lightDirection") {
+                s.lightDirection = vec3(v);
+            } else if (k == "densityReference") {
+                s.densityReference = v.is_null() ? std::nullopt : std::optional(number(v, k, 1e-300, 1e300));
+            } else {
+                throw plume::Error("unknown key");
+            }
+        }
+    } catch (const std::exception& e) {
+        throw plume::Error(where + (key.empty() ? "" : ": '" + key + "'") + ": " + e.what());
+    }
+    return s;
+}
+
+Scene loadScene(const std::filesystem::path& path) {
+    std::ifstream in(path);
+    if (!in) throw plume::Error(path.string() + ": cannot open the scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return sceneFromJson(ss.str(), path.string());
+}
+
+void saveScene(const Scene& scene, const std::filesystem::path& path) {
+    const std::filesystem::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp);
+        out << sceneToJson(scene) << "\n";
+        if (!out) throw plume::Error(path.string() + ": cannot write the scene file");
+    }
+    std::filesystem::rename(tmp, path);
+}
+
+}  // namespace plume::render

@@ -1,0 +1,8 @@
+// SPDX-License-Identifier: MIT
+// The GLSL sources of shaders/, compiled into the library (see render/CMakeLists.txt).
+#pragma once
+
+namespace plume::render::shaders {
+extern const char* const fullscreenVert;
+extern const char* const volumeFrag;
+}  // namespace plume::render::shaders

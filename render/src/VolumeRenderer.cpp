@@ -1,0 +1,197 @@
+// SPDX-License-Identifier: MIT
+#include "plume/render/VolumeRenderer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "BrickVolume.h"
+#include "Gl.h"
+#include "GlContext.h"
+#include "Shaders.h"
+#include "plume/Error.h"
+#include "plume/render/ColourMap.h"
+
+namespace plume::render {
+
+using Clock = std::chrono::steady_clock;
+
+struct VolumeRenderer::Impl {
+    gl::Program program;
+    gl::VertexArray vao;
+    gl::Texture page, density, gradient, colourMap;
+    std::string colourMapName;
+    gl::Framebuffer fbo;
+    gl::Texture target;
+    int targetW = 0, targetH = 0;
+    // The uploaded step.
+    bool hasGradient = false;
+    std::array<int, 3> blockLo{0, 0, 0}, pageDim{0, 0, 0}, slots{1, 1, 1}, atlasSize{1, 1, 1};
+    double origin[3] = {0, 0, 0};
+    double voxel = 1;
+    double boxLo[3] = {0, 0, 0}, boxHi[3] = {0, 0, 0};
+    RenderStats stats;
+
+    void uniform(const char* name, int v) { glProgramUniform1i(program.get(), glGetUniformLocation(program.get(), name), v); }
+    void uniform(const char* name, float v) { glProgramUniform1f(program.get(), glGetUniformLocation(program.get(), name), v); }
+    void uniform3(const char* name, float x, float y, float z) {
+        glProgramUniform3f(program.get(), glGetUniformLocation(program.get(), name), x, y, z);
+    }
+    void uniform3i(const char* name, const std::array<int, 3>& v) {
+        glProgramUniform3i(program.get(), glGetUniformLocation(program.get(), name), v[0], v[1], v[2]);
+    }
+
+    static gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format, GLenum type, const void* data,
+                                     GLenum filter) {
+        gl::Texture t = gl::createTexture(GL_TEXTURE_3D);
+        glTextureStorage3D(t.get(), 1, internal, w, h, d);
+        glTextureSubImage3D(t.get(), 0, 0, 0, 0, w, h, d, format, type, data);
+        glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, GLint(filter));
+        glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, GLint(filter));
+        for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+            glTextureParameteri(t.get(), wrap, GL_CLAMP_TO_EDGE);
+        return t;
+    }
+};
+
+VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
+    if (epoxy_gl_version() < 45) throw plume::Error("the renderer needs OpenGL 4.5 core");
+    mImpl->program = gl::linkProgram(shaders::fullscreenVert, shaders::volumeFrag, "volume");
+    GLuint vao = 0;
+    glCreateVertexArrays(1, &vao);
+    mImpl->vao = gl::VertexArray(vao);
+    // An empty volume until the first upload.
+    const float zero[3] = {0, 0, 0};
+    const std::uint32_t none = 0;
+    mImpl->page = Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
+    mImpl->density = Impl::volumeTexture(GL_R32F, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
+    mImpl->gradient = Impl::volumeTexture(GL_RGBA16F, 1, 1, 1, GL_RGB, GL_FLOAT, zero, GL_LINEAR);
+    gl::check("renderer set-up");
+}
+
+VolumeRenderer::~VolumeRenderer() = default;
+
+const RenderStats& VolumeRenderer::stats() const noexcept { return mImpl->stats; }
+
+void VolumeRenderer::upload(const cache::BakedStep& step) {
+    const auto t0 = Clock::now();
+    Impl& m = *mImpl;
+    const BrickVolume v = buildBrickVolume(step);
+    m.voxel = v.voxelSize;
+    for (int a = 0; a < 3; ++a) m.origin[a] = v.origin[std::size_t(a)];
+    m.stats.bricks = v.bricks;
+    m.stats.gpuBytes = 0;
+    if (v.empty()) {
+        m.boxLo[0] = m.boxLo[1] = m.boxLo[2] = 0;
+        m.boxHi[0] = m.boxHi[1] = m.boxHi[2] = 0;
+        m.pageDim = {0, 0, 0};
+        m.hasGradient = false;
+    } else {
+        m.blockLo = v.blockLo, m.pageDim = v.pageDim, m.slots = v.slots, m.atlasSize = v.atlasSize();
+        for (int a = 0; a < 3; ++a) {
+            m.boxLo[a] = double(v.blockLo[std::size_t(a)]) * 8.0 * v.voxelSize;
+            m.boxHi[a] = double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
+        }
+        m.page = Impl::volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2], GL_RED_INTEGER,
+                                     GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
+        const auto as = v.atlasSize();
+        m.density = Impl::volumeTexture(GL_R32F, as[0], as[1], as[2], GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR);
+        const std::size_t texels = std::size_t(as[0]) * std::size_t(as[1]) * std::size_t(as[2]);
+        m.stats.gpuBytes = v.page.size() * 4 + texels * 4;
+        m.hasGradient = !v.gradient.empty();
+        if (m.hasGradient) {
+            m.gradient = Impl::volumeTexture(GL_RGBA16F, as[0], as[1], as[2], GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
+            m.stats.gpuBytes += texels * 8;
+        }
+    }
+    gl::check("volume upload");
+    glFinish();
+    m.stats.uploadSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+Image VolumeRenderer::render(const Scene& scene, int width, int height, double densityReference) {
+    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+        throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range");
+    const auto t0 = Clock::now();
+    Impl& m = *mImpl;
+    if (m.colourMapName != scene.colourMap) {
+        const ColourMap& cm = colourMap(scene.colourMap);
+        m.colourMap = gl::createTexture(GL_TEXTURE_2D);
+        glTextureStorage2D(m.colourMap.get(), 1, GL_RGB32F, 256, 1);
+        glTextureSubImage2D(m.colourMap.get(), 0, 0, 0, 256, 1, GL_RGB, GL_FLOAT, cm.table.data());
+        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        m.colourMapName = scene.colourMap;
+    }
+    if (m.targetW != width || m.targetH != height || !m.fbo) {
+        m.target = gl::createTexture(GL_TEXTURE_2D);
+        glTextureStorage2D(m.target.get(), 1, GL_RGBA8, width, height);
+        GLuint fbo = 0;
+        glCreateFramebuffers(1, &fbo);
+        m.fbo = gl::Framebuffer(fbo);
+        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, m.target.get(), 0);
+        if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw plume::Error("the render target framebuffer is incomplete");
+        m.targetW = width, m.targetH = height;
+    }
+    const ViewSetup view = viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
+    const GLuint p = m.program.get();
+    glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uInvViewProj"), 1, GL_FALSE, view.invViewProj);
+    m.uniform3("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
+    m.uniform("uPage", 0), m.uniform("uDensity", 1), m.uniform("uGradient", 2), m.uniform("uColourMap", 3);
+    m.uniform("uHasGradient", m.hasGradient ? 1 : 0);
+    m.uniform3i("uBlockLo", m.blockLo), m.uniform3i("uPageDim", m.pageDim), m.uniform3i("uSlots", m.slots);
+    m.uniform3("uAtlasSize", float(m.atlasSize[0]), float(m.atlasSize[1]), float(m.atlasSize[2]));
+    m.uniform("uVoxel", float(m.voxel));
+    m.uniform3("uBoxLo", float(m.boxLo[0]), float(m.boxLo[1]), float(m.boxLo[2]));
+    m.uniform3("uBoxHi", float(m.boxHi[0]), float(m.boxHi[1]), float(m.boxHi[2]));
+    const double ref = scene.densityReference.value_or(densityReference);
+    m.uniform("uInvReference", ref > 0 && std::isfinite(ref) ? float(1.0 / ref) : 0.0f);
+    glProgramUniform4f(p, glGetUniformLocation(p, "uEmphasis"), float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax),
+                       float(scene.emphasis.alpha1), float(scene.emphasis.alpha2));
+    m.uniform("uShading", int(scene.shading));
+    m.uniform("uSilhouettes", scene.silhouettes ? 1 : 0);
+    m.uniform("uSilhouetteThreshold", float(scene.silhouetteThreshold));
+    m.uniform("uStepVoxels", float(scene.rayStep));
+    m.uniform("uSkipEmpty", scene.emptySpaceSkipping ? 1 : 0);
+    m.uniform3("uBackground", float(scene.background[0]), float(scene.background[1]), float(scene.background[2]));
+    const auto& l = scene.lightDirection;
+    const double ll = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+    m.uniform3("uLight", float(l[0] / ll), float(l[1] / ll), float(l[2] / ll));
+
+    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo.get());
+    glViewport(0, 0, width, height);
+    glUseProgram(p);
+    glBindTextureUnit(0, m.page.get());
+    glBindTextureUnit(1, m.density.get());
+    glBindTextureUnit(2, m.gradient.get());
+    glBindTextureUnit(3, m.colourMap.get());
+    glBindVertexArray(m.vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
+    gl::check("volume render");
+    // GL rows run bottom to top; images top to bottom.
+    const std::size_t row = std::size_t(width) * 4;
+    for (int y = 0; y < height / 2; ++y)
+        std::swap_ranges(img.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(y + 1) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(height - 1 - y) * row));
+    m.stats.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return img;
+}
+
+struct HeadlessRenderer::Impl {
+    HeadlessContext context;
+    VolumeRenderer renderer;
+};
+
+HeadlessRenderer::HeadlessRenderer() : mImpl(std::make_unique<Impl>()) {}
+HeadlessRenderer::~HeadlessRenderer() = default;
+VolumeRenderer& HeadlessRenderer::renderer() { return mImpl->renderer; }
+std::string HeadlessRenderer::device() const { return mImpl->context.renderer(); }
+
+}  // namespace plume::render

@@ -1,0 +1,154 @@
+#version 450 core
+// SPDX-License-Identifier: MIT
+// The illustrative raycaster of the first paper (section 4.2-4.3): front-to-back compositing
+// over the brick atlas, colour from the normalised density, opacity by the range of emphasis
+// (eq. 3) corrected for the ray step, Phong or Gooch shading with n = -grad(rho_hat), and
+// silhouettes inside the range of emphasis. World coordinates are relative to the grid frame's
+// origin, so large offsets never reach float. render/src/ReferenceRaycaster.cpp is the same
+// algorithm in double precision: keep them in step.
+in vec2 vNdc;
+out vec4 fragColour;
+
+uniform mat4 uInvViewProj;
+uniform vec3 uEye;
+uniform usampler3D uPage;       // 0: empty block, else brick slot + 1
+uniform sampler3D uDensity;     // atlas of 9^3 bricks, raw density
+uniform sampler3D uGradient;    // same layout, d rho / dx (world units), when baked
+uniform sampler2D uColourMap;   // 256 x 1
+uniform bool uHasGradient;
+uniform ivec3 uBlockLo;
+uniform ivec3 uPageDim;
+uniform ivec3 uSlots;
+uniform vec3 uAtlasSize;
+uniform float uVoxel;           // h
+uniform vec3 uBoxLo;            // the active blocks' bounds (frame-relative world units)
+uniform vec3 uBoxHi;
+uniform float uInvReference;    // 1 / the density normalisation
+uniform vec4 uEmphasis;         // rhoMin, rhoMax, alpha1, alpha2
+uniform int uShading;           // 0 none, 1 Phong, 2 Gooch
+uniform bool uSilhouettes;
+uniform float uSilhouetteThreshold;
+uniform float uStepVoxels;      // ray step in voxels; opacity is meant for 1 voxel
+uniform bool uSkipEmpty;
+uniform vec3 uBackground;
+uniform vec3 uLight;            // unit vector towards the light
+
+const int kBrick = 9;
+
+// Eq. 3 with its continuous limits at rhoMin = 0 and rhoMax = 1 (see render/src/Emphasis.cpp).
+float emphasisAlpha(float rho) {
+    if (!(rho > 0.0)) return 0.0;
+    rho = min(rho, 1.0);
+    float lo = clamp(uEmphasis.x, 0.0, 1.0), hi = clamp(uEmphasis.y, lo, 1.0);
+    float a1 = uEmphasis.z, a2 = uEmphasis.w, a;
+    if (rho > lo && rho < hi) a = rho * a1;
+    else if (rho <= lo) { float t = rho / lo; a = rho * ((1.0 - t) * a2 + t * a1); }
+    else if (hi < 1.0) { float t = (rho - hi) / (1.0 - hi); a = rho * ((1.0 - t) * a1 + t * a2); }
+    else a = rho * a1;
+    return clamp(a, 0.0, 1.0);
+}
+
+// Brick slot + 1 of the block containing voxel-space point u (0: empty or outside).
+uint pageAt(vec3 u, out vec3 blockCorner) {
+    vec3 b = floor(u / 8.0);
+    blockCorner = b * 8.0;
+    ivec3 c = ivec3(b) - uBlockLo;
+    if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, uPageDim))) return 0u;
+    return texelFetch(uPage, c, 0).r;
+}
+
+vec3 atlasCoord(uint slot, vec3 local) {
+    int s = int(slot) - 1;
+    ivec3 brick = ivec3(s % uSlots.x, (s / uSlots.x) % uSlots.y, s / (uSlots.x * uSlots.y));
+    return (vec3(brick * kBrick) + local + 0.5) / uAtlasSize;
+}
+
+float densityAt(vec3 u) {  // raw density, trilinear, 0 in empty blocks
+    vec3 corner;
+    uint slot = pageAt(u, corner);
+    if (slot == 0u) return 0.0;
+    return texture(uDensity, atlasCoord(slot, u - corner)).r;
+}
+
+vec3 gradientAt(vec3 u, uint slot, vec3 corner) {  // d rho / dx, world units
+    if (uHasGradient) return texture(uGradient, atlasCoord(slot, u - corner)).rgb;
+    // No gradient baked: central differences of the density, one voxel apart.
+    vec3 g;
+    g.x = densityAt(u + vec3(1, 0, 0)) - densityAt(u - vec3(1, 0, 0));
+    g.y = densityAt(u + vec3(0, 1, 0)) - densityAt(u - vec3(0, 1, 0));
+    g.z = densityAt(u + vec3(0, 0, 1)) - densityAt(u - vec3(0, 0, 1));
+    return g / (2.0 * uVoxel);
+}
+
+vec2 intersectBox(vec3 o, vec3 d, vec3 lo, vec3 hi) {
+    vec3 inv = 1.0 / d;
+    vec3 t0 = (lo - o) * inv, t1 = (hi - o) * inv;
+    vec3 tmin = min(t0, t1), tmax = max(t0, t1);
+    return vec2(max(max(tmin.x, tmin.y), tmin.z), min(min(tmax.x, tmax.y), tmax.z));
+}
+
+void main() {
+    vec4 nearP = uInvViewProj * vec4(vNdc, -1.0, 1.0);
+    vec4 farP = uInvViewProj * vec4(vNdc, 1.0, 1.0);
+    vec3 origin = uEye;
+    vec3 dir = normalize(farP.xyz / farP.w - nearP.xyz / nearP.w);
+    vec2 span = intersectBox(origin, dir, uBoxLo, uBoxHi);
+    vec3 colour = vec3(0.0);
+    float alpha = 0.0;
+    float step = uStepVoxels * uVoxel;
+    if (span.y > max(span.x, 0.0)) {
+        float t0 = max(span.x, 0.0);
+        float n = 0.0;  // sample k sits at t0 + (k + 0.5) * step
+        for (int guard = 0; guard < 100000; ++guard) {
+            float t = t0 + (n + 0.5) * step;
+            if (t > span.y || alpha >= 0.96) break;
+            vec3 p = origin + t * dir;
+            vec3 u = p / uVoxel;
+            vec3 corner;
+            uint slot = pageAt(u, corner);
+            if (slot == 0u) {
+                if (uSkipEmpty) {
+                    // Jump to the first sample past this empty block (the sample lattice stays
+                    // the same, so skipping never changes the picture).
+                    vec2 b = intersectBox(p, dir, corner * uVoxel, (corner + 8.0) * uVoxel);
+                    n = max(n + 1.0, ceil((t + b.y - t0) / step - 0.5));
+                } else {
+                    n += 1.0;
+                }
+                continue;
+            }
+            n += 1.0;
+            float rhoHat = clamp(texture(uDensity, atlasCoord(slot, u - corner)).r * uInvReference, 0.0, 1.0);
+            float a = emphasisAlpha(rhoHat);
+            if (a <= 0.0) continue;
+            vec3 c = texture(uColourMap, vec2(rhoHat * (255.0 / 256.0) + 0.5 / 256.0, 0.5)).rgb;
+            if (uShading != 0 || uSilhouettes) {
+                vec3 g = gradientAt(u, slot, corner) * uInvReference;
+                float gl = length(g);
+                if (gl * uVoxel > 1e-6) {  // a zero gradient has no normal: no shading, no edge
+                    vec3 nrm = -g / gl;
+                    bool inRange = rhoHat > uEmphasis.x && rhoHat < uEmphasis.y;
+                    if (uSilhouettes && inRange && abs(dot(nrm, dir)) < uSilhouetteThreshold) {
+                        colour += (1.0 - alpha) * vec3(0.0);
+                        alpha = 1.0;
+                        break;
+                    }
+                    if (uShading == 1) {
+                        float diffuse = abs(dot(nrm, uLight));
+                        vec3 h = normalize(uLight - dir);
+                        float spec = pow(abs(dot(nrm, h)), 24.0);
+                        c = c * (0.35 + 0.65 * diffuse) + vec3(0.25 * spec);
+                    } else if (uShading == 2) {
+                        float w = 0.5 * (1.0 + dot(nrm, uLight));
+                        vec3 cool = vec3(0.0, 0.0, 0.55) + 0.25 * c, warm = vec3(0.3, 0.3, 0.0) + 0.5 * c;
+                        c = mix(cool, warm, w);
+                    }
+                }
+            }
+            a = 1.0 - pow(1.0 - min(a, 0.999999), uStepVoxels);
+            colour += (1.0 - alpha) * a * c;
+            alpha += (1.0 - alpha) * a;
+        }
+    }
+    fragColour = vec4(colour + (1.0 - alpha) * uBackground, 1.0);
+}
