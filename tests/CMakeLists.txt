@@ -63,11 +63,13 @@ if(TARGET plume_demo)
   gtest_discover_tests(plume_demo_tests PROPERTIES LABELS demo DISCOVERY_TIMEOUT 60)
 endif()
 
-add_executable(plume_cli_tests cli/cli_test.cpp cli/bake_cli_test.cpp ingest/TestFiles.cpp)
+add_executable(plume_cli_tests cli/cli_test.cpp cli/bake_cli_test.cpp cli/render_cli_test.cpp
+  ingest/TestFiles.cpp)
 target_include_directories(plume_cli_tests PRIVATE ingest)
-target_link_libraries(plume_cli_tests PRIVATE plume::ingest hdf5::hdf5 nlohmann_json::nlohmann_json
+target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::hdf5 nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)
 target_compile_definitions(plume_cli_tests PRIVATE
   PLUME_BINARY="$<TARGET_FILE:plume>" PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
 add_dependencies(plume_cli_tests plume)
-gtest_discover_tests(plume_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(plume_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60
+  ENVIRONMENT "EGL_PLATFORM=surfaceless;GALLIUM_DRIVER=llvmpipe;MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/mesa-cache")

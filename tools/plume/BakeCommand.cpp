@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "Commands.h"
+#include "BakeFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
 #include "plume/cache/StepBaker.h"
@@ -37,26 +38,18 @@ void progressBar(std::size_t done, std::size_t total, double particlesPerSecond,
 
 void addBakeCommand(CLI::App& app, int& exitCode) {
     struct Args {
-        std::string file, steps, voxel, seedVolume, backend = "auto", cache;
-        double k = 12.0;
-        std::optional<double> radius;
+        std::string file, steps;
         bool gradient = false, stats = false, force = false, quiet = false;
         DatasetFlags dataset;
+        BakeFlags bake;
     };
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
         "bake", "Bake density (eq. 1) and optionally gradient (eq. 2) grids into the disk cache");
     cmd->add_option("FILE", args->file, "Particle file (or folder / pattern of a series)")->required();
     cmd->add_option("--steps", args->steps, "Steps to bake: i, a:b (inclusive), a: or :b (default: all)");
-    cmd->add_option("--k", args->k, "Kernel width factor: r = k * r0 (the paper's rule)")->capture_default_str();
-    cmd->add_option("--radius", args->radius, "Kernel radius in world units (overrides the rule)");
-    cmd->add_option("--voxel", args->voxel, "Voxel size: world units, or r/N (default: r/4)");
-    cmd->add_option("--seed-volume", args->seedVolume,
-                    "Seeding region for the radius rule: a volume, box:x0,y0,z0,x1,y1,z1 or "
-                    "sphere:cx,cy,cz,r (default: the file's record, else the first step's box)");
     cmd->add_flag("--gradient", args->gradient, "Also bake the analytic gradient (eq. 2)");
-    cmd->add_option("--backend", args->backend, "auto, opencl, tbb or reference")->capture_default_str();
-    cmd->add_option("--cache", args->cache, "Cache folder (default: $XDG_CACHE_HOME/plume)");
+    args->bake.add(*cmd);
     cmd->add_flag("--force", args->force, "Rebake steps the cache already holds");
     cmd->add_flag("--stats", args->stats, "Print a line per step (times, voxels, bytes)");
     cmd->add_flag("--quiet", args->quiet, "No progress bar");
@@ -68,30 +61,11 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         const ingest::Dataset ds = ingest::Dataset::open(args->file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
 
-        ingest::BakePlanOptions po;
-        po.k = args->k;
-        po.radius = args->radius;
-        if (!args->seedVolume.empty()) po.seedRegion = ingest::SeedRegion::parse(args->seedVolume);
-        const std::string& v = args->voxel;
-        if (v.rfind("r/", 0) == 0) {
-            try {
-                po.voxelsPerRadius = std::stod(v.substr(2));
-            } catch (const std::exception&) {
-                throw plume::Error("--voxel '" + v + "': expected r/N or a size");
-            }
-            if (!(po.voxelsPerRadius > 0)) throw plume::Error("--voxel '" + v + "': N must be positive");
-        } else if (!v.empty()) {
-            try {
-                po.voxelSize = std::stod(v);
-            } catch (const std::exception&) {
-                throw plume::Error("--voxel '" + v + "': expected r/N or a size");
-            }
-        }
-        const ingest::BakePlan plan = ingest::planBake(ds, po);
-        cache::DiskCache disk(args->cache.empty() ? cache::DiskCache::defaultRoot() : std::filesystem::path(args->cache));
+        const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
+        cache::DiskCache disk(args->bake.cacheRoot());
         cache::StepBakerOptions bo;
         bo.gradient = args->gradient;
-        bo.backend = kernels::parseBackend(args->backend);
+        bo.backend = args->bake.backendChoice();
         bo.force = args->force;
         std::string why;
         const kernels::Backend resolved = kernels::resolveBackend(bo.backend, &why);

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     plume::cli::addInfoCommand(app, exitCode);
     plume::cli::addDemoCommand(app, exitCode);
     plume::cli::addBakeCommand(app, exitCode);
+    plume::cli::addRenderCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// plume render end to end: a PNG that shows the volume, the gradient only when the scene needs
+// it, a range with one normalisation, and clear errors.
+#include <gtest/gtest.h>
+
+#include "CliRun.h"
+#include "plume/render/Image.h"
+
+using plume::test::runPlume;
+using plume::test::scratch;
+
+namespace {
+
+const std::string& smallDemo() {
+    static const std::string path = [] {
+        const auto dir = scratch() / "render-demo";
+        const auto r = runPlume("demo karman --particles 4000 --steps 3 --quiet --out " + dir.string());
+        EXPECT_EQ(r.rc, 0) << r.err;
+        return (dir / "karman.h5part").string();
+    }();
+    return path;
+}
+
+std::size_t count(const std::filesystem::path& root, const std::string& suffix) {
+    std::size_t n = 0;
+    if (std::filesystem::exists(root))
+        for (const auto& e : std::filesystem::recursive_directory_iterator(root)) n += e.path().string().ends_with(suffix);
+    return n;
+}
+
+// Share of pixels that differ from the top-left pixel (the background).
+double coverage(const std::filesystem::path& png) {
+    const plume::render::Image img = plume::render::readPng(png);
+    std::size_t differ = 0;
+    for (std::size_t p = 0; p < img.rgba.size(); p += 4)
+        differ += std::abs(int(img.rgba[p]) - int(img.rgba[0])) + std::abs(int(img.rgba[p + 1]) - int(img.rgba[1])) > 6;
+    return double(differ) / double(img.rgba.size() / 4);
+}
+
+}  // namespace
+
+TEST(RenderCli, WritesAPictureAndBakesNoGradientUnlessTheSceneNeedsIt) {
+    const auto cache = scratch() / "render-cache-1";
+    const auto png = scratch() / "plain.png";
+    auto r = runPlume("render " + smallDemo() + " --step 1 --shading none --size 160x120 -o " + png.string() +
+                      " --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_GT(coverage(png), 0.02);  // the vortex street, not an empty picture
+    EXPECT_NE(r.out.find("no gradient (not needed)"), std::string::npos) << r.out;
+    EXPECT_EQ(count(cache, ".gradient.vdb"), 0u);
+    EXPECT_EQ(count(cache, ".density.vdb"), 1u);
+
+    r = runPlume("render " + smallDemo() + " --step 1 --shading gooch --size 160x120 -o " + png.string() +
+                 " --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("gradient baked"), std::string::npos) << r.out;
+    EXPECT_EQ(count(cache, ".gradient.vdb"), 1u);
+    EXPECT_EQ(count(cache, ".density.vdb"), 1u);  // the density was not baked again
+}
+
+TEST(RenderCli, ARangeWritesOnePngPerStepWithOneNormalisation) {
+    const auto cache = scratch() / "render-cache-2";
+    const auto dir = scratch() / "frames";
+    const auto scene = scratch() / "saved-scene.json";
+    const auto r = runPlume("render " + smallDemo() + " --steps 0:2 --size 96x64 --silhouettes --save-scene " +
+                            scene.string() + " -o " + dir.string() + " --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_EQ(count(dir, ".png"), 3u);
+    EXPECT_NE(r.out.find("max over all steps"), std::string::npos) << r.out;  // all 3 steps were baked
+    const auto again = runPlume("render " + smallDemo() + " --scene " + scene.string() + " --size 96x64 -o " +
+                                (scratch() / "again.png").string() + " --cache " + cache.string());
+    ASSERT_EQ(again.rc, 0) << again.err;
+    EXPECT_NE(again.out.find("silhouettes on"), std::string::npos) << again.out;
+}
+
+TEST(RenderCli, BadArgumentsAreClearErrors) {
+    const auto out = (scratch() / "x.png").string();
+    for (const auto& [args, says] : std::vector<std::pair<std::string, std::string>>{
+             {"--size 0x10", "--size"},
+             {"--size 100", "--size"},
+             {"--shading toon", "unknown shading"},
+             {"--colour-map jet", "unknown colour map"},
+             {"--emphasis 0.5,0.2,0.1,0.1", "rhoMin exceeds rhoMax"},
+             {"--emphasis 1,2", "--emphasis"},
+             {"--ray-step 0", "--ray-step"},
+             {"--step 99", "outside the sequence"},
+             {"--scene /nonexistent.json", "/nonexistent.json"}}) {
+        SCOPED_TRACE(args);
+        const auto r = runPlume("render " + smallDemo() + " " + args + " -o " + out + " --cache " +
+                                (scratch() / "render-cache-3").string());
+        EXPECT_EQ(r.rc, 1);
+        EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    }
+    const auto r = runPlume("render -o " + out);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("--demo"), std::string::npos) << r.err;
+}

@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: MIT
+// plume render: headless pictures of baked steps (EGL), one PNG per step.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+#include "BakeFlags.h"
+#include "Commands.h"
+#include "StepRange.h"
+#include "plume/Error.h"
+#include "plume/cache/StepBaker.h"
+#include "plume/demo/Demo.h"
+#include "plume/render/ColourMap.h"
+#include "plume/render/VolumeRenderer.h"
+
+namespace plume::cli {
+
+namespace {
+
+std::pair<int, int> parseSize(const std::string& text) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    std::istringstream in(text);
+    if (!(in >> w >> x >> h) || x != 'x' || (in >> extra) || w <= 0 || h <= 0 || w > 16384 || h > 16384)
+        throw plume::Error("--size '" + text + "': expected WxH, e.g. 800x600");
+    return {w, h};
+}
+
+render::EmphasisRange parseEmphasis(const std::string& text) {
+    double v[4];
+    char c1 = 0, c2 = 0, c3 = 0, extra = 0;
+    std::istringstream in(text);
+    if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || (in >> extra))
+        throw plume::Error("--emphasis '" + text + "': expected rhoMin,rhoMax,alpha1,alpha2");
+    for (double x : v)
+        if (!(x >= 0 && x <= 1)) throw plume::Error("--emphasis '" + text + "': every value must lie in [0, 1]");
+    if (v[0] > v[1]) throw plume::Error("--emphasis '" + text + "': rhoMin exceeds rhoMax");
+    return {v[0], v[1], v[2], v[3]};
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app, int& exitCode) {
+    struct Args {
+        std::string file, demo, scene, steps, out, size = "800x600", saveScene;
+        std::optional<std::size_t> step;
+        std::string colourMap, shading, emphasis;
+        std::optional<double> rayStep, azimuth, elevation, reference;
+        bool silhouettes = false, noSilhouettes = false, noSkip = false;
+        DatasetFlags dataset;
+        BakeFlags bake;
+    };
+    auto args = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand("render", "Render steps to PNG without a window (EGL)");
+    cmd->add_option("FILE", args->file, "Particle file (or folder / pattern of a series)");
+    cmd->add_option("--demo", args->demo, "Render a built-in demo (karman, jet, dambreak) instead of a file");
+    cmd->add_option("--scene", args->scene, "Scene file (JSON, docs/SCENE.md); flags below override it");
+    cmd->add_option("--step", args->step, "The step to render (default: the first)");
+    cmd->add_option("--steps", args->steps, "A range a:b (inclusive), a: or :b: one PNG per step into -o DIR");
+    cmd->add_option("-o,--out", args->out, "Output PNG, or a folder for a range")->required();
+    cmd->add_option("--size", args->size, "Image size WxH")->capture_default_str();
+    cmd->add_option("--colour-map,--colormap", args->colourMap, "viridis, magma, inferno, plasma, coolwarm, greys");
+    cmd->add_option("--shading", args->shading, "none, phong or gooch");
+    cmd->add_option("--emphasis", args->emphasis, "Range of emphasis rhoMin,rhoMax,alpha1,alpha2 (eq. 3)");
+    cmd->add_flag("--silhouettes", args->silhouettes, "Silhouettes inside the range of emphasis");
+    cmd->add_flag("--no-silhouettes", args->noSilhouettes, "No silhouettes");
+    cmd->add_option("--ray-step", args->rayStep, "Ray step in voxels (opacity is corrected for it)");
+    cmd->add_flag("--no-skip", args->noSkip, "No empty-space skipping (for comparisons)");
+    cmd->add_option("--azimuth", args->azimuth, "Camera azimuth, degrees");
+    cmd->add_option("--elevation", args->elevation, "Camera elevation, degrees");
+    cmd->add_option("--density-reference", args->reference, "Fix the density normalisation (raw density units)");
+    cmd->add_option("--save-scene", args->saveScene, "Write the effective scene as JSON");
+    args->dataset.add(*cmd);
+    args->bake.add(*cmd);
+
+    cmd->callback([args, &exitCode] {
+        using Clock = std::chrono::steady_clock;
+        const auto t0 = Clock::now();
+        auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+        if (args->file.empty() == args->demo.empty()) throw plume::Error("give a FILE or --demo NAME (not both)");
+        if (args->step && !args->steps.empty()) throw plume::Error("--step and --steps exclude each other");
+
+        render::Scene scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
+        if (!args->colourMap.empty()) (void)render::colourMap(args->colourMap), scene.colourMap = args->colourMap;
+        if (!args->shading.empty()) scene.shading = render::parseShading(args->shading);
+        if (!args->emphasis.empty()) scene.emphasis = parseEmphasis(args->emphasis);
+        if (args->silhouettes) scene.silhouettes = true;
+        if (args->noSilhouettes) scene.silhouettes = false;
+        if (args->rayStep) {
+            if (!(*args->rayStep >= 0.01 && *args->rayStep <= 16)) throw plume::Error("--ray-step must lie in [0.01, 16] voxels");
+            scene.rayStep = *args->rayStep;
+        }
+        if (args->noSkip) scene.emptySpaceSkipping = false;
+        if (args->azimuth) scene.camera.azimuthDeg = *args->azimuth;
+        if (args->elevation) scene.camera.elevationDeg = std::clamp(*args->elevation, -89.9, 89.9);
+        if (args->reference) scene.densityReference = *args->reference;
+        const auto [width, height] = parseSize(args->size);
+        if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
+
+        std::string file = args->file;
+        if (!args->demo.empty()) {
+            const std::filesystem::path dir = args->bake.cacheRoot() / "demo-files";
+            file = (dir / (args->demo + ".h5part")).string();
+            if (!std::filesystem::exists(file)) {
+                std::printf("writing the %s demo to %s\n", args->demo.c_str(), file.c_str());
+                demo::writeDemo(args->demo, {}, dir);
+            }
+        }
+        const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
+        const StepRange range = args->steps.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
+                                                    : parseStepRange(args->steps, ds.stepCount());
+        const bool many = !args->steps.empty();
+        if (many) std::filesystem::create_directories(args->out);
+
+        const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
+        cache::DiskCache disk(args->bake.cacheRoot());
+        // Only what the scene calls for: a gradient only when it shades or draws silhouettes.
+        cache::StepBaker baker(ds, plan, {scene.needsGradient(), args->bake.backendChoice(), false}, &disk);
+        for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+
+        // Bake (or load) every step first: one normalisation for the whole range, so colours
+        // do not jump between the pictures of a sequence.
+        std::vector<cache::BakedStep> steps;
+        std::vector<double> bakeSeconds;
+        double seen = 0;
+        for (std::size_t i = range.first; i <= range.last; ++i) {
+            const auto tb = Clock::now();
+            cache::StepOutcome o = baker.get(i);
+            for (const std::string& w : o.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+            bakeSeconds.push_back(since(tb));
+            seen = std::max(seen, o.step.meta.maxDensity);
+            if (many) {
+                // Long ranges: keep only the maximum now, reload each step when drawing it.
+                steps.emplace_back();
+            } else {
+                steps.push_back(std::move(o.step));
+            }
+        }
+        const cache::BakeIndex idx = disk.index(ds.source(), baker.params());
+        double reference = seen;
+        std::string refFrom = "the rendered steps";
+        if (scene.densityReference) reference = *scene.densityReference, refFrom = "the scene";
+        else if (const auto all = idx.allStepsMax()) reference = *all, refFrom = "all steps";
+
+        render::HeadlessRenderer gpu;
+        std::printf("plume render: %s, steps %zu..%zu at %dx%d on %s\n", file.c_str(), range.first, range.last, width,
+                    height, gpu.device().c_str());
+        std::printf("  scene    %s, shading %s, silhouettes %s, emphasis [%g, %g] alpha %g/%g, ray step %g voxels\n",
+                    scene.colourMap.c_str(), render::shadingName(scene.shading), scene.silhouettes ? "on" : "off",
+                    scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, scene.rayStep);
+        std::printf("  density  normalised by %.6g (max over %s)%s\n", reference, refFrom.c_str(),
+                    scene.needsGradient() ? ", gradient baked" : ", no gradient (not needed)");
+        for (std::size_t i = range.first; i <= range.last; ++i) {
+            cache::BakedStep& s = steps[i - range.first];
+            if (many) s = baker.get(i).step;
+            gpu.renderer().upload(s);
+            const render::Image img = gpu.renderer().render(scene, width, height, reference);
+            char name[32];
+            std::snprintf(name, sizeof name, "step_%06zu.png", i);
+            const std::filesystem::path out = many ? std::filesystem::path(args->out) / name : std::filesystem::path(args->out);
+            render::writePng(img, out);
+            const auto& st = gpu.renderer().stats();
+            std::printf("  step %zu: bake/load %.3f s, upload %.3f s (%zu bricks, %.1f MiB), render %.3f s -> %s\n", i,
+                        bakeSeconds[i - range.first], st.uploadSeconds, st.bricks, double(st.gpuBytes) / 1048576.0,
+                        st.renderSeconds, out.string().c_str());
+            if (many) s = {};
+        }
+        std::printf("done in %.2f s\n", since(t0));
+        exitCode = 0;
+    });
+}
+
+}  // namespace plume::cli
