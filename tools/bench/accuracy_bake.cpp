@@ -157,6 +157,7 @@ int main(int argc, char** argv) {
         std::printf("errors relative to the maximum of the exact value over the points; max and rms\n\n");
 
         const kernels::Backend backend = kernels::parseBackend(backendName);
+        kernels::bake(backend, xyz, {r, r / 4, true});  // warm-up: thread pool, kernel builds, pages
         std::printf("%-6s %9s %9s %10s %10s | %9s %9s | %9s %9s | %9s %9s | %8s %8s\n", "voxel", "bake s", "+grad s",
                     "active", "MiB f32", "rho max", "rho rms", "grad max", "grad rms", "cdiff max", "cdiff rms",
                     "half max", "half MiB");
