@@ -106,7 +106,7 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
                                             {8.0f * float(dx), 8.0f * float(dy), 8.0f * float(dz)}});
                         total += last - first;
                     }
-            const std::size_t capacity = (total + 31) / 16 * 16;
+            const std::size_t capacity = (total + 47) / 16 * 16;
             if (capacity > std::size_t(UINT32_MAX) / 18) throw plume::Error("bakeBinned: too many particles near one block");
             if (sc.lists.size() < 18 * capacity) sc.lists.resize(18 * capacity);
             blockStats[c] = kernel.fn(sc.cells.data(), std::uint32_t(sc.cells.size()), params, sc.lists.data(),

@@ -32,7 +32,7 @@ struct KdeBlockStats {
 
 /// Bakes one 8^3 block from the particles of `cells`: 512 densities in leaf order (x * 64 +
 /// y * 8 + z) into `density` and, with params.gradient, 3 * 512 gradient components into
-/// `gradient`. `scratch` holds 18 * capacity floats, capacity >= 16 + the cells' particle count,
+/// `gradient`. `scratch` holds 18 * capacity floats, capacity >= 32 + the cells' particle count,
 /// a multiple of 16.
 using KdeBlockFn = KdeBlockStats (*)(const KdeCell* cells, std::uint32_t cellCount, const KdeKernelParams& params,
                                      float* scratch, std::uint32_t capacity, float* density, float* gradient);
