@@ -99,13 +99,20 @@ void main() {
     if (span.y > max(span.x, 0.0)) {
         float t0 = max(span.x, 0.0);
         float n = 0.0;  // sample k sits at t0 + (k + 0.5) * step
+        vec3 lastCorner = vec3(1e30);
+        uint lastSlot = 0u;
         for (int guard = 0; guard < 100000; ++guard) {
             float t = t0 + (n + 0.5) * step;
             if (t > span.y || alpha >= 0.96) break;
             vec3 p = origin + t * dir;
             vec3 u = p / uVoxel;
-            vec3 corner;
-            uint slot = pageAt(u, corner);
+            // The page table is read once per block the ray enters, not once per sample.
+            vec3 corner = floor(u / 8.0) * 8.0;
+            if (corner != lastCorner) {
+                lastCorner = corner;
+                lastSlot = pageAt(u, corner);
+            }
+            uint slot = lastSlot;
             if (slot == 0u) {
                 if (uSkipEmpty) {
                     // Jump to the first sample past this empty block (the sample lattice stays
@@ -145,7 +152,7 @@ void main() {
                     }
                 }
             }
-            a = 1.0 - pow(1.0 - min(a, 0.999999), uStepVoxels);
+            if (uStepVoxels != 1.0) a = 1.0 - exp2(log2(1.0 - min(a, 0.999999)) * uStepVoxels);
             colour += (1.0 - alpha) * a * c;
             alpha += (1.0 - alpha) * a;
         }

@@ -17,6 +17,10 @@ add_executable(plume_accuracy_bake bench/accuracy_bake.cpp)
 target_link_libraries(plume_accuracy_bake PRIVATE plume::kernels plume::demo glm::glm CLI11::CLI11
   plume::warnings)
 
+add_executable(plume_bench_render bench/bench_render.cpp)
+target_link_libraries(plume_bench_render PRIVATE plume::render plume::kernels plume::demo CLI11::CLI11
+  plume::warnings)
+
 add_executable(plume_bench_read bench/bench_read.cpp)
 target_link_libraries(plume_bench_read PRIVATE plume::ingest hdf5::hdf5 CLI11::CLI11
   plume::warnings)

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include "BrickVolume.h"
@@ -117,8 +118,12 @@ Image VolumeRenderer::render(const Scene& scene, int width, int height, double d
     if (m.colourMapName != scene.colourMap) {
         const ColourMap& cm = colourMap(scene.colourMap);
         m.colourMap = gl::createTexture(GL_TEXTURE_2D);
-        glTextureStorage2D(m.colourMap.get(), 1, GL_RGB32F, 256, 1);
-        glTextureSubImage2D(m.colourMap.get(), 0, 0, 0, 256, 1, GL_RGB, GL_FLOAT, cm.table.data());
+        // RGBA8: llvmpipe's fast texture path; 8 bits per channel is what the picture holds anyway.
+        std::vector<std::uint8_t> rgba(256 * 4, 255);
+        for (std::size_t i = 0; i < 256; ++i)
+            for (std::size_t c = 0; c < 3; ++c) rgba[4 * i + c] = std::uint8_t(std::lround(cm.table[i][c] * 255.0f));
+        glTextureStorage2D(m.colourMap.get(), 1, GL_RGBA8, 256, 1);
+        glTextureSubImage2D(m.colourMap.get(), 0, 0, 0, 256, 1, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
         glTextureParameteri(m.colourMap.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
         glTextureParameteri(m.colourMap.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
         glTextureParameteri(m.colourMap.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
