@@ -2,11 +2,17 @@
 # plume_kernels: compute on arrays and grids (KDE backends, later AO and pathline clustering).
 add_library(plume_kernels STATIC
   src/Bake.cpp
+  src/ClRuntime.cpp
+  src/ClSupport.cpp
   src/KdeBinned.cpp
   src/KdeBins.cpp
   src/KdeBlockKernelAvx2.cpp
   src/KdeBlockKernelAvx512.cpp
   src/KdeBlockKernelSse2.cpp
+  src/KdeOpenCl.cpp
+  src/OpenClBins.cpp
+  src/ProgramCache.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
   src/KdeReference.cpp
   src/VdbGrids.cpp
   src/Version.cpp)
@@ -20,3 +26,12 @@ set_source_files_properties(src/KdeBlockKernelSse2.cpp PROPERTIES COMPILE_OPTION
 set_source_files_properties(src/KdeBlockKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
 set_source_files_properties(src/KdeBlockKernelAvx512.cpp PROPERTIES COMPILE_OPTIONS
   "-O3;-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mavx2;-mfma;-mbmi2;-mpopcnt")
+
+# kde.cl is compiled into the library as a string, so the binary never needs the source tree.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
+    -DNAMESPACE=plume::kernels::detail -DINPUTS=${CMAKE_CURRENT_SOURCE_DIR}/kde.cl -DSYMBOLS=kKdeClSource
+    -P ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
+  DEPENDS kde.cl ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
+  COMMENT "Embedding kernels/kde.cl" VERBATIM)
+target_link_libraries(plume_kernels PRIVATE OpenCL::OpenCL)

@@ -33,11 +33,18 @@ gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
   kernels/kde_binned_test.cpp
-  kernels/vdb_grids_test.cpp)
+  kernels/vdb_grids_test.cpp kernels/kde_opencl_test.cpp)
+# kernels/src for the OpenCL program cache's private (CL-free) headers.
+target_include_directories(plume_kernels_tests PRIVATE kernels ${PROJECT_SOURCE_DIR}/kernels/src)
 target_link_libraries(plume_kernels_tests PRIVATE plume::kernels nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)
-target_compile_definitions(plume_kernels_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
-gtest_discover_tests(plume_kernels_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# PoCL's kernel cache and Plume's program cache under the build folder: repeatable runs. (The
+# second is set by the tests themselves: gtest_discover_tests passes one ENVIRONMENT entry
+# intact, not a list.)
+target_compile_definitions(plume_kernels_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
+  PLUME_TEST_CL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/plume-cl-cache")
+gtest_discover_tests(plume_kernels_tests PROPERTIES LABELS unit
+  ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache" DISCOVERY_TIMEOUT 60)
 
 add_executable(plume_cache_tests cache/bake_cache_test.cpp cache/density_reference_test.cpp
   cache/bake_plan_test.cpp ingest/TestFiles.cpp)

@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: MIT
+// Private to kernels/ and its tests: how the OpenCL KDE program was obtained. No OpenCL types.
+#pragma once
+#include <filesystem>
+#include <string>
+
+namespace plume::kernels::detail {
+
+struct OpenClProgramInfo {
+    std::string cacheKey;             ///< see programcache::key
+    std::filesystem::path cacheFile;  ///< empty when no cache folder is known
+    bool fromCache = false;           ///< loaded from cacheFile instead of built from source
+    std::string cacheProblem;         ///< why a cached file was refused or not written ("" if none)
+    double buildSeconds = 0;          ///< load or build, including the first kernel creation
+};
+
+/// Loads or builds the KDE program if it is not built yet, and says how it was obtained.
+/// Throws plume::Error like bakeOpenCl when there is no device or the build fails.
+OpenClProgramInfo openClProgram();
+
+/// Forgets the built program, so that the next bake loads or builds it again (cache tests).
+void forgetOpenClProgram();
+
+}  // namespace plume::kernels::detail
