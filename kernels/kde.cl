@@ -10,10 +10,11 @@
 // once for the four slices, whose x offset is a scalar: 65 instructions per particle and 64
 // voxels with the gradient, 45 without, all sums in registers.
 //
-// Candidates: the particles of the columns of 2 x 2 voxel cells within reach r of the
-// sub-block, each column's z window one contiguous range (the host sorts a column's particles
-// by leaf z, then cell z, across leaves); slices a column cannot reach are skipped for all of
-// its particles. Particles are read from global memory in that fixed order: no atomics, no
+// Candidates: the particles of the columns of cells within reach r of the sub-block (cells
+// C = 8 / K voxels wide, K = 8 for small R, where finer cells waste fewer interactions than
+// their extra columns cost, else 4), each column's z window one contiguous range (the host
+// sorts a column's particles by leaf z, then cell z, across leaves); slices a column cannot
+// reach are skipped for all of its particles. Particles are read from global memory in that fixed order: no atomics, no
 // local memory (on a CPU device it is the same memory), so the sums do not depend on how work
 // is scheduled. Sums run in float for at most FLUSH particles, then go into a float-float pair
 // (TwoSum): 10^6 coincident particles stay within 5e-7 of the float64 sum.
@@ -109,7 +110,7 @@ inline void storeGradientSlice(float16 gx, float16 gy, float16 gz, global float*
 
 inline void gather(global const float4* particles, global const uint* cellRange,
                    global const ulong* keys, global const int* slots, uint bits, int3 occupiedLo,
-                   int3 occupiedHi, global const int4* leaves, uint leafBase, uint leafCount, float R,
+                   int3 occupiedHi, global const int4* leaves, uint leafBase, uint leafCount, int K, float R,
                    float gradScale, global float* density, global float* gradient,
                    const bool grad) {
     const uint gid = get_global_id(0);
@@ -125,13 +126,16 @@ inline void gather(global const float4* particles, global const uint* cellRange,
 
     // Cells (2 voxels wide, 4 per leaf axis, numbered from this leaf's corner) that can hold a
     // particle closer than R to a voxel centre of the sub-block, whose centres span [s, s + 3].
-    const int cx0 = (int)floor((sx - R) * 0.5f), cx1 = (int)floor((sx + 3 + R) * 0.5f);
-    const int cy0 = (int)floor((sy - R) * 0.5f), cy1 = (int)floor((sy + 3 + R) * 0.5f);
-    const int czMin = (int)floor((sz - R) * 0.5f), czMax = (int)floor((sz + 3 + R) * 0.5f);
+    const int C = 8 / K;  // cell width in voxels
+    const float invC = (float)K * 0.125f;
+    const int cx0 = (int)floor((sx - R) * invC), cx1 = (int)floor((sx + 3 + R) * invC);
+    const int cy0 = (int)floor((sy - R) * invC), cy1 = (int)floor((sy + 3 + R) * invC);
+    const int czMin = (int)floor((sz - R) * invC), czMax = (int)floor((sz + 3 + R) * invC);
+    const uint leafStride = (uint)(K * K * (K + 1)), columnStride = (uint)(K + 1);
 
     // The neighbouring leaves this sub-block can reach, looked up once (NEAR leaves each way).
-    int3 nLo = (int3)(floorDiv(cx0, 4), floorDiv(cy0, 4), floorDiv(czMin, 4));
-    int3 nHi = (int3)(floorDiv(cx1, 4), floorDiv(cy1, 4), floorDiv(czMax, 4));
+    int3 nLo = (int3)(floorDiv(cx0, K), floorDiv(cy0, K), floorDiv(czMin, K));
+    int3 nHi = (int3)(floorDiv(cx1, K), floorDiv(cy1, K), floorDiv(czMax, K));
     nLo = max(nLo, occupiedLo - L);
     nHi = min(nHi, occupiedHi - L);
     const bool useTable = all(nLo >= -NEAR) && all(nHi <= NEAR);
@@ -148,40 +152,40 @@ inline void gather(global const float4* particles, global const uint* cellRange,
     const float Lz = (float)L.z;
 
     for (int cx = cx0; cx <= cx1; ++cx) {
-        const float gapX = fmax(0.0f, fmax((float)(2 * cx - (sx + 3)), (float)(sx - (2 * cx + 2))));
-        const int lx = floorDiv(cx, 4);
+        const float gapX = fmax(0.0f, fmax((float)(C * cx - (sx + 3)), (float)(sx - (C * cx + C))));
+        const int lx = floorDiv(cx, K);
         if (lx < nLo.x || lx > nHi.x) continue;
         for (int cy = cy0; cy <= cy1; ++cy) {
             const float gapY =
-                fmax(0.0f, fmax((float)(2 * cy - (sy + 3)), (float)(sy - (2 * cy + 2))));
+                fmax(0.0f, fmax((float)(C * cy - (sy + 3)), (float)(sy - (C * cy + C))));
             const float rest = R2 - gapX * gapX - gapY * gapY;
             if (rest <= 0.0f) continue;
-            const int ly = floorDiv(cy, 4);
+            const int ly = floorDiv(cy, K);
             if (ly < nLo.y || ly > nHi.y) continue;
             const float w = sqrt(rest);
-            const int cz0 = (int)floor((sz - w) * 0.5f), cz1 = (int)floor((sz + 3 + w) * 0.5f);
-            const int column = (cx - 4 * lx) * 4 + (cy - 4 * ly);
+            const int cz0 = (int)floor((sz - w) * invC), cz1 = (int)floor((sz + 3 + w) * invC);
+            const int column = (cx - K * lx) * K + (cy - K * ly);
             // The x-slices this column of cells can reach at all (the same for every particle
             // in it, so the test in the loop is predictable); a skipped slice would add 0.
             int slices = 0;
             for (int i = 0; i < 4; ++i) {
-                const float g = fmax(0.0f, fmax((float)(2 * cx - (sx + i)), (float)(sx + i - (2 * cx + 2))));
+                const float g = fmax(0.0f, fmax((float)(C * cx - (sx + i)), (float)(sx + i - (C * cx + C))));
                 slices |= (g * g + gapY * gapY < R2) << i;
             }
             // The column's particles are contiguous across leaves (ordered by leaf z, then
             // cell z): one range from the first leaf in the window to the last.
             int first = -1, last = -1, zFirst = 0, zLast = 0;
-            for (int lz = max(floorDiv(cz0, 4), nLo.z); lz <= min(floorDiv(cz1, 4), nHi.z); ++lz) {
+            for (int lz = max(floorDiv(cz0, K), nLo.z); lz <= min(floorDiv(cz1, K), nHi.z); ++lz) {
                 const int cell =
                     useTable ? near[((lx + NEAR) * NEAR_SIDE + ly + NEAR) * NEAR_SIDE + lz + NEAR]
                              : findLeaf(keys, slots, bits, L + (int3)(lx, ly, lz));
                 if (cell < 0) continue;
-                if (first < 0) first = cell, zFirst = max(cz0 - 4 * lz, 0);
-                last = cell, zLast = min(cz1 - 4 * lz, 3);
+                if (first < 0) first = cell, zFirst = max(cz0 - K * lz, 0);
+                last = cell, zLast = min(cz1 - K * lz, K - 1);
             }
             if (first < 0) continue;
-            uint p = cellRange[(uint)first * 80u + (uint)column * 5u + (uint)zFirst];
-            const uint end = cellRange[(uint)last * 80u + (uint)column * 5u + (uint)zLast + 1u];
+            uint p = cellRange[(uint)first * leafStride + (uint)column * columnStride + (uint)zFirst];
+            const uint end = cellRange[(uint)last * leafStride + (uint)column * columnStride + (uint)zLast + 1u];
             // Particle position relative to the sub-block's corner; w holds the particle's leaf z.
             const float ox = (float)(8 * lx - sx), oy = (float)(8 * ly - sy);
             while (p < end) {
@@ -224,17 +228,17 @@ inline void gather(global const float4* particles, global const uint* cellRange,
 kernel void kdeDensity(global const float4* particles, global const uint* cellRange,
                        global const ulong* keys, global const int* slots, uint bits,
                        int4 occupiedLo, int4 occupiedHi, global const int4* leaves,
-                       uint leafBase, uint leafCount, float R, float gradScale, global float* density,
+                       uint leafBase, uint leafCount, int K, float R, float gradScale, global float* density,
                        global float* gradient) {
     gather(particles, cellRange, keys, slots, bits, occupiedLo.xyz, occupiedHi.xyz, leaves,
-           leafBase, leafCount, R, gradScale, density, gradient, false);
+           leafBase, leafCount, K, R, gradScale, density, gradient, false);
 }
 
 kernel void kdeDensityGradient(global const float4* particles, global const uint* cellRange,
                                global const ulong* keys, global const int* slots, uint bits,
                                int4 occupiedLo, int4 occupiedHi, global const int4* leaves,
-                               uint leafBase, uint leafCount, float R, float gradScale, global float* density,
+                               uint leafBase, uint leafCount, int K, float R, float gradScale, global float* density,
                                global float* gradient) {
     gather(particles, cellRange, keys, slots, bits, occupiedLo.xyz, occupiedHi.xyz, leaves,
-           leafBase, leafCount, R, gradScale, density, gradient, true);
+           leafBase, leafCount, K, R, gradScale, density, gradient, true);
 }

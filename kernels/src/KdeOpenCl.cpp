@@ -56,12 +56,13 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
     const cl_int4 box{{0, 0, 0, 0}};
     const float one = 1.0f;
     for (const auto& k : kernels) {
-        for (cl_uint i : {0u, 1u, 2u, 3u, 7u, 12u, 13u}) setArg(k.get(), i, m);
+        for (cl_uint i : {0u, 1u, 2u, 3u, 7u, 13u, 14u}) setArg(k.get(), i, m);
         for (cl_uint i : {4u, 8u, 9u}) setArg(k.get(), i, zero);
         setArg(k.get(), 5, box);
         setArg(k.get(), 6, box);
-        setArg(k.get(), 10, one);
+        setArg(k.get(), 10, cl_int(4));
         setArg(k.get(), 11, one);
+        setArg(k.get(), 12, one);
         check(clEnqueueNDRangeKernel(rt.queue.get(), k.get(), 1, nullptr, &kWorkGroup, &kWorkGroup, 0, nullptr, nullptr),
               "clEnqueueNDRangeKernel(warm-up)");
     }
@@ -144,7 +145,10 @@ KdeBlocks bakeOpenCl(std::span<const float> xyz, const KdeSettings& s, std::size
     const bool profile = rt.profiling;
     Clock clock;
     const double h = s.voxelSize, R = s.radius / h;
-    Bins bins = clbake::binParticles(xyz, h);
+    // Cells of 1 voxel for small R, 2 for larger: finer cells waste fewer interactions but cost
+    // more column ranges (modelled and measured: 1 is faster at R = 4, 2 at R = 8).
+    const int cellsPerAxis = R < 7 ? 8 : 4;
+    Bins bins = clbake::binParticles(xyz, h, cellsPerAxis);
     if (skipped) *skipped = bins.skipped;
     KdeBlocks out;
     if (bins.leaves.empty()) return out;
@@ -185,10 +189,11 @@ KdeBlocks bakeOpenCl(std::span<const float> xyz, const KdeSettings& s, std::size
     setArg(kernel, 5, lo);
     setArg(kernel, 6, hi);
     setArg(kernel, 7, leaves.get());
-    setArg(kernel, 10, Rf);
-    setArg(kernel, 11, gradScale);
-    setArg(kernel, 12, densityBuf.get());
-    setArg(kernel, 13, gradientBuf.get());
+    setArg(kernel, 10, cl_int(bins.cellsPerAxis));
+    setArg(kernel, 11, Rf);
+    setArg(kernel, 12, gradScale);
+    setArg(kernel, 13, densityBuf.get());
+    setArg(kernel, 14, gradientBuf.get());
     clock.lap("buffers");
 
     out.origins.reserve(nc);

@@ -41,12 +41,13 @@ inline bool placeParticle(const float* p, double invH, std::int64_t leaf[3], flo
     return true;
 }
 
-// Cell of a leaf-local position: column (x, y) * 4 + z, cells 2 voxels wide (a coordinate that
-// rounded up to 8 belongs to the last cell).
-inline std::uint32_t cellOf(const float local[3]) {
+// Cell of a leaf-local position with K cells per leaf axis: (column (x, y), z), cells 8 / K
+// voxels wide (a coordinate that rounded up to 8 belongs to the last cell).
+inline std::pair<std::uint32_t, std::uint32_t> cellOf(const float local[3], int K) {
+    const float scale = float(K) * 0.125f;
     std::uint32_t c[3];
-    for (int a = 0; a < 3; ++a) c[a] = std::uint32_t(std::min(3, int(local[a] * 0.5f)));
-    return (c[0] * 4 + c[1]) * 4 + c[2];
+    for (int a = 0; a < 3; ++a) c[a] = std::uint32_t(std::min(K - 1, int(local[a] * scale)));
+    return {c[0] * std::uint32_t(K) + c[1], c[2]};
 }
 
 }  // namespace
@@ -57,7 +58,7 @@ inline std::uint32_t cellOf(const float local[3]) {
 // a sub-block reads one range per column of cells. Two counting sorts, so that each scatter
 // writes to few places at a time: by leaf (input chunks in parallel), then within each leaf
 // column (leaf columns in parallel).
-Bins binParticles(std::span<const float> xyz, double h) {
+Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
     const std::size_t n = xyz.size() / 3;
     if (n >= std::size_t(0xffffffffu)) throw plume::Error("bakeOpenCl: more than 2^32 - 2 particles");
     const double invH = 1.0 / h;
@@ -155,34 +156,38 @@ Bins binParticles(std::span<const float> xyz, double h) {
         if (l == 0 || bins.leaves[l][0] != bins.leaves[l - 1][0] || bins.leaves[l][1] != bins.leaves[l - 1][1])
             groups.push_back(l);
     groups.push_back(L);
-    bins.cellRange.assign(L * 80, 0);
+    const std::uint32_t K = std::uint32_t(cellsPerAxis), columns = K * K;
+    bins.cellsPerAxis = cellsPerAxis;
+    bins.cellRange.assign(L * columns * (K + 1), 0);
     bins.particles = HostArray<float>(4 * std::size_t(total));
     tbb::parallel_for(std::size_t(0), groups.size() - 1, [&](std::size_t g) {
         const std::size_t l0 = groups[g], l1 = groups[g + 1], nl = l1 - l0;
-        std::vector<std::uint32_t> cursor(nl * kCellsPerLeaf, 0);  // (column, leaf, z)
-        auto bin = [nl](std::size_t leafInGroup, std::uint32_t cell) {
-            return ((cell >> 2) * nl + leafInGroup) * 4 + (cell & 3);
+        std::vector<std::uint32_t> cursor(nl * columns * K, 0);  // (column, leaf, z)
+        auto bin = [nl, K, cellsPerAxis](std::size_t leafInGroup, const float* local) {
+            const auto [column, z] = cellOf(local, cellsPerAxis);
+            return (column * nl + leafInGroup) * K + z;
         };
         const float* src = byLeaf.data();
         for (std::size_t l = l0; l < l1; ++l)
-            for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p) ++cursor[bin(l - l0, cellOf(src + 4 * p))];
+            for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p) ++cursor[bin(l - l0, src + 4 * p)];
         std::uint32_t at = leafStart[l0];
-        for (std::uint32_t col = 0; col < 16; ++col)
+        for (std::uint32_t col = 0; col < columns; ++col)
             for (std::size_t l = l0; l < l1; ++l) {
-                for (std::uint32_t z = 0; z < 4; ++z) {
-                    std::uint32_t& c = cursor[bin(l - l0, col * 4 + z)];
-                    bins.cellRange[l * 80 + col * 5 + z] = at;
+                std::uint32_t* range = bins.cellRange.data() + (l * columns + col) * (K + 1);
+                for (std::uint32_t z = 0; z < K; ++z) {
+                    std::uint32_t& c = cursor[(col * nl + (l - l0)) * K + z];
+                    range[z] = at;
                     const std::uint32_t k = c;
                     c = at;
                     at += k;
                 }
-                bins.cellRange[l * 80 + col * 5 + 4] = at;
+                range[K] = at;
             }
         float* dst = bins.particles.data();
         for (std::size_t l = l0; l < l1; ++l)
             for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p) {
                 const float* q = src + 4 * p;
-                std::memcpy(dst + 4 * std::size_t(cursor[bin(l - l0, cellOf(q))]++), q, 4 * sizeof(float));
+                std::memcpy(dst + 4 * std::size_t(cursor[bin(l - l0, q)]++), q, 4 * sizeof(float));
             }
     });
     return bins;

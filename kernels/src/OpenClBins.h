@@ -15,7 +15,6 @@ namespace plume::kernels::clbake {
 
 constexpr std::int64_t kBias = std::int64_t(1) << 20;  // leaf coordinates are packed in 21 bits
 constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
-constexpr int kCellsPerLeaf = 64;                       // 2^3-voxel cells, 4 per leaf axis
 
 /// Leaf coordinates (each within +-2^20) packed in 21 bits each; packed keys sort like (x, y, z).
 inline std::uint64_t packLeaf(std::int64_t x, std::int64_t y, std::int64_t z) {
@@ -115,15 +114,17 @@ struct Bins {
     std::size_t skipped = 0;
     std::vector<std::array<std::int32_t, 3>> leaves;  // occupied leaves, ascending
     std::array<std::int32_t, 3> lo{}, hi{};            // their bounding box (in leaves)
-    // Per leaf, per column of cells (4 x 4 columns of 2 x 2 x 8 voxels), 5 offsets into
-    // particles: the starts of the column's 4 cells in this leaf and the end of the last.
+    int cellsPerAxis = 4;  // K: cells per leaf axis (4 or 8), each 8 / K voxels wide
+    // Per leaf, per column of cells (K x K columns), K + 1 offsets into particles: the starts
+    // of the column's K cells in this leaf and the end of the last.
     std::vector<std::uint32_t> cellRange;
     HostArray<float> particles;  // per particle: leaf-local x, y, z in voxels, and the leaf's z
     LeafTable table;             // leaf key -> index into leaves
 };
 
-/// Bins `xyz` (float triples) for voxel size `h`; see OpenClBins.cpp for the order.
-Bins binParticles(std::span<const float> xyz, double h);
+/// Bins `xyz` (float triples) for voxel size `h` into cells of 8 / cellsPerAxis voxels (4 or
+/// 8 cells per leaf axis); see OpenClBins.cpp for the order.
+Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis);
 
 /// Every leaf within reach R (voxels) of an occupied one, ascending.
 std::vector<std::array<std::int32_t, 3>> candidateLeaves(const Bins& bins, double R);
