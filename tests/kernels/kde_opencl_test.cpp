@@ -4,6 +4,7 @@
 // OpenCL device these tests fail, unless PLUME_ALLOW_NO_OPENCL=1 turns them into skips.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <thread>
 
 #include "KdeCompare.h"
 #include "KdeOpenClDetail.h"
@@ -271,6 +273,22 @@ TEST(KdeOpenCl, IsDeterministicAndAgreesWithBakeBinnedAtScale) {
     }
 }
 
+TEST(KdeOpenCl, ConcurrentBakesGiveTheSerialAnswer) {
+    PLUME_REQUIRE_OPENCL();
+    const auto xyz = uniformCloud(20000, 0.0f, 1.0f, 5);
+    const KdeSettings s{0.08, 0.02, true};
+    const KdeBlocks serial = bakeOpenCl(xyz, s);
+    std::vector<KdeBlocks> got(4);
+    std::vector<std::thread> threads;
+    for (auto& g : got) threads.emplace_back([&] { g = bakeOpenCl(xyz, s); });
+    for (auto& t : threads) t.join();
+    for (const auto& g : got) {
+        EXPECT_EQ(g.origins, serial.origins);
+        EXPECT_EQ(g.density, serial.density);
+        EXPECT_EQ(g.gradient, serial.gradient);
+    }
+}
+
 TEST(KdeOpenCl, ProgramCacheSurvivesGarbageAndForeignEntries) {
     PLUME_REQUIRE_OPENCL();
     namespace fs = std::filesystem;
@@ -355,12 +373,21 @@ TEST(KdeOpenClBench, DISABLED_ThroughputOnAMillionUniformParticles) {
     const std::size_t n = 1000000;
     const auto xyz = uniformCloud(n, 0.0f, 1.0f, 1);
     const double r = kernelRadius(1.0, n);
-    auto minTime = [](int runs, auto&& f) {
-        double best = 1e30;
+    // Best wall time and best process CPU time (all threads) over `runs`: with other work on the
+    // cores the CPU time is the steadier figure.
+    auto cpuSeconds = [] {
+        rusage u{};
+        getrusage(RUSAGE_SELF, &u);
+        return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    };
+    auto minTime = [&](int runs, auto&& f) {
+        std::pair<double, double> best{1e30, 1e30};
         for (int i = 0; i < runs; ++i) {
             const auto t0 = std::chrono::steady_clock::now();
+            const double c0 = cpuSeconds();
             f();
-            best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            best.second = std::min(best.second, cpuSeconds() - c0);
+            best.first = std::min(best.first, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         }
         return best;
     };
@@ -372,14 +399,16 @@ TEST(KdeOpenClBench, DISABLED_ThroughputOnAMillionUniformParticles) {
             bakeOpenCl(xyz, s);  // warm: program built, pages touched
             double load[3] = {0, 0, 0};
             getloadavg(load, 3);
-            const double t = minTime(runs, [&] { bakeOpenCl(xyz, s); });
-            const double tb = withBinned ? minTime(2, [&] { bakeBinned(xyz, s); }) : 0;
-            // Useful pairs (voxel, particle closer than r): N * (4/3) pi (r/h)^3 on average.
+            const auto [t, cpu] = minTime(runs, [&] { bakeOpenCl(xyz, s); });
+            const auto [tb, cpub] = withBinned ? minTime(3, [&] { bakeBinned(xyz, s); }) : std::pair{0.0, 0.0};
+            // Useful pairs (voxel, particle closer than r): N * (4/3) pi (r/h)^3 on average, at
+            // 19 flops each with the gradient, 13 without (3 sub, 5 for d^2, 2 for q, q^2, q^3,
+            // the density sum, 6 for the gradient sums).
             const double pairs = double(n) * 4.0 / 3.0 * M_PI / (f * f * f);
             const double flops = pairs * (grad ? 19.0 : 13.0);
-            std::printf("h = r/%g, gradient %-3s: OpenCL %.3f s (%.2f Gpair/s, %.1f GFLOP/s useful), "
-                        "bakeBinned %.3f s, load %.2f %.2f %.2f\n",
-                        1 / f, grad ? "yes" : "no", t, pairs / t * 1e-9, flops / t * 1e-9, tb, load[0],
-                        load[1], load[2]);
+            std::printf("h = r/%g, gradient %-3s: OpenCL %.3f s wall (%.3f s CPU; %.2f Gpair/s, %.1f GFLOP/s "
+                        "useful), bakeBinned %.3f s (%.3f s CPU), load %.2f %.2f %.2f\n",
+                        1 / f, grad ? "yes" : "no", t, cpu, pairs / t * 1e-9, flops / t * 1e-9, tb, cpub,
+                        load[0], load[1], load[2]);
         }
 }
