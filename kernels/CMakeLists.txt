@@ -21,11 +21,12 @@ target_include_directories(plume_kernels PUBLIC include)
 target_compile_definitions(plume_kernels PRIVATE PLUME_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(plume_kernels PUBLIC OpenVDB::openvdb PRIVATE plume::warnings TBB::tbb)
 # The CPU bake's block kernel, once per instruction set (KdeBinned.cpp picks one at run time;
-# the rest of the library stays generic x86-64).
-set_source_files_properties(src/KdeBlockKernelSse2.cpp PROPERTIES COMPILE_OPTIONS "-O3")
-set_source_files_properties(src/KdeBlockKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
+# the rest of the library stays generic x86-64). -fno-trapping-math lets GCC if-convert and
+# vectorise the branch-free placement loops.
+set_source_files_properties(src/KdeBlockKernelSse2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+set_source_files_properties(src/KdeBlockKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math;-mavx2;-mfma")
 set_source_files_properties(src/KdeBlockKernelAvx512.cpp PROPERTIES COMPILE_OPTIONS
-  "-O3;-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mavx2;-mfma;-mbmi2;-mpopcnt")
+  "-O3;-fno-trapping-math;-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mavx2;-mfma;-mbmi2;-mpopcnt")
 
 # kde.cl is compiled into the library as a string, so the binary never needs the source tree.
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp

@@ -31,6 +31,7 @@ namespace {
 
 struct Kernel {
     KdeBlockFn fn;
+    KdePlacer placer;
     const char* name;
 };
 
@@ -41,11 +42,11 @@ Kernel chooseKernel() {
                         __builtin_cpu_supports("fma");
     const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
     const char* want = std::getenv("PLUME_KDE_ISA");
-    if (want && std::strcmp(want, "sse2") == 0) return {sse2::bakeBlock, "sse2"};
-    if (want && std::strcmp(want, "avx2") == 0 && avx2) return {avx2::bakeBlock, "avx2"};
-    if (avx512) return {avx512::bakeBlock, "avx512"};
-    if (avx2) return {avx2::bakeBlock, "avx2"};
-    return {sse2::bakeBlock, "sse2"};
+    if (want && std::strcmp(want, "sse2") == 0) return {sse2::bakeBlock, {sse2::boundParticles, sse2::placeParticles}, "sse2"};
+    if (want && std::strcmp(want, "avx2") == 0 && avx2) return {avx2::bakeBlock, {avx2::boundParticles, avx2::placeParticles}, "avx2"};
+    if (avx512) return {avx512::bakeBlock, {avx512::boundParticles, avx512::placeParticles}, "avx512"};
+    if (avx2) return {avx2::bakeBlock, {avx2::boundParticles, avx2::placeParticles}, "avx2"};
+    return {sse2::bakeBlock, {sse2::boundParticles, sse2::placeParticles}, "sse2"};
 }
 
 double since(std::chrono::steady_clock::time_point t0) {
@@ -54,7 +55,7 @@ double since(std::chrono::steady_clock::time_point t0) {
 
 struct Scratch {
     std::vector<KdeCell> cells;
-    std::vector<float> lists;
+    HugeArray<float> lists;  // written before read: no zero fill (it is MBs per thread at r/4)
 };
 
 }  // namespace
@@ -71,7 +72,7 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
     auto t0 = std::chrono::steady_clock::now();
     const double h = s.voxelSize, R = s.radius / h;
     const int reach = int(std::ceil(R / 8.0));
-    const KdeBins bins(xyz, h, reach);
+    const KdeBins bins(xyz, h, reach, kernel.placer);
     if (skipped) *skipped = bins.skipped();
     st.binSeconds = since(t0);
     KdeBlocks out;
@@ -108,7 +109,7 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
                     }
             const std::size_t capacity = (total + 47) / 16 * 16;
             if (capacity > std::size_t(UINT32_MAX) / 18) throw plume::Error("bakeBinned: too many particles near one block");
-            if (sc.lists.size() < 18 * capacity) sc.lists.resize(18 * capacity);
+            if (sc.lists.size() < 18 * capacity) sc.lists.reset(18 * capacity + 18 * capacity / 4);
             blockStats[c] = kernel.fn(sc.cells.data(), std::uint32_t(sc.cells.size()), params, sc.lists.data(),
                                       std::uint32_t(capacity), &density[c * V], s.gradient ? &gradient[3 * c * V] : nullptr);
         }

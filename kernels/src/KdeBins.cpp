@@ -36,27 +36,17 @@ std::array<std::int32_t, 3> unpack(std::uint64_t key) {
             std::int32_t(std::int64_t(key & kMask) - kBias)};
 }
 
-// Block and local position of particle p, in double as the voxel index is (floor by hand:
-// no libm call, and the range test comes first so the conversion cannot overflow).
-inline bool place(const float* p, double invH, std::int64_t b[3], float l[3]) {
-    for (int c = 0; c < 3; ++c) {
-        const double u = double(p[c]) * invH, v = u * 0.125;
-        if (!(std::abs(v) < kLimit + 1)) return false;  // also NaN
-        std::int64_t i = std::int64_t(v);
-        i -= double(i) > v;
-        if (!(std::abs(double(i)) < kLimit)) return false;
-        b[c] = i;
-        l[c] = float(u - 8.0 * double(i));
-    }
-    return true;
-}
+constexpr std::uint64_t kNoKey = ~std::uint64_t(0);  // a particle that cannot be placed
+constexpr std::size_t kScatter = 4096;               // particles placed per call in the sequential passes
 
 struct Box {
-    std::int64_t lo[3] = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max(),
-                          std::numeric_limits<std::int64_t>::max()};
-    std::int64_t hi[3] = {std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min(),
-                          std::numeric_limits<std::int64_t>::min()};
+    std::int64_t lo[3] = {kBias, kBias, kBias}, hi[3] = {-kBias, -kBias, -kBias};
     std::size_t skipped = 0;
+    void join(const KdeBounds& o) {
+        for (int c = 0; c < 3; ++c)
+            lo[c] = std::min<std::int64_t>(lo[c], o.lo[c]), hi[c] = std::max<std::int64_t>(hi[c], o.hi[c]);
+        skipped += std::size_t(o.skipped);
+    }
     void join(const Box& o) {
         for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], o.lo[c]), hi[c] = std::max(hi[c], o.hi[c]);
         skipped += o.skipped;
@@ -65,21 +55,13 @@ struct Box {
 
 }  // namespace
 
-KdeBins::KdeBins(std::span<const float> xyz, double h, int reach) {
+KdeBins::KdeBins(std::span<const float> xyz, double h, int reach, const KdePlacer& placer) {
     const std::size_t n = xyz.size() / 3;
     const double invH = 1.0 / h;
     const Box box = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, n, kChunk), Box{},
         [&](const tbb::blocked_range<std::size_t>& r, Box acc) {
-            std::int64_t b[3];
-            float l[3];
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                if (!place(&xyz[3 * i], invH, b, l)) {
-                    ++acc.skipped;
-                    continue;
-                }
-                for (int c = 0; c < 3; ++c) acc.lo[c] = std::min(acc.lo[c], b[c]), acc.hi[c] = std::max(acc.hi[c], b[c]);
-            }
+            acc.join(placer.bound(&xyz[3 * r.begin()], r.size(), invH));
             return acc;
         },
         [](Box a, const Box& b) { return a.join(b), a; });
@@ -95,41 +77,36 @@ KdeBins::KdeBins(std::span<const float> xyz, double h, int reach) {
     // clusters) would need a huge one.
     mDense = cells <= double(1 << 18) + 4.0 * double(n);
     if (mDense)
-        buildDense(xyz, h, reach);
+        buildDense(xyz, invH, reach, placer.place);
     else
-        buildSparse(xyz, h, reach);
+        buildSparse(xyz, invH, reach, placer.place);
 }
 
-void KdeBins::buildDense(std::span<const float> xyz, double h, int reach) {
+void KdeBins::buildDense(std::span<const float> xyz, double invH, int reach, KdePlaceFn place) {
+    // Stable counting sort, sequential: placing is vectorised and cheap, so it is done twice (count,
+    // then scatter) a chunk at a time rather than keeping each particle's cell in a 4 MB array.
     const std::size_t n = xyz.size() / 3, cells = std::size_t(mDims[0] * mDims[1] * mDims[2]);
-    const double invH = 1.0 / h;
-    constexpr std::uint32_t kNone = ~std::uint32_t(0);
-    // Each particle's cell (4 bytes, not its local position: less memory to fault in and
-    // stream; the scatter below recomputes the position from the input it reads anyway).
-    HugeArray<std::uint32_t> cellOf(n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk), [&](const tbb::blocked_range<std::size_t>& r) {
-        std::int64_t b[3];
-        float l[3];
-        for (std::size_t i = r.begin(); i != r.end(); ++i)
-            cellOf[i] = place(&xyz[3 * i], invH, b, l)
-                            ? std::uint32_t(((b[0] - mLo[0]) * mDims[1] + (b[1] - mLo[1])) * mDims[2] + (b[2] - mLo[2]))
-                            : kNone;
-    });
-    // Stable counting sort; sequential, it is a few ms (memory-bound, and the two cores are one).
+    std::vector<std::uint64_t> cell(kScatter);
+    std::vector<float> lx(kScatter), ly(kScatter), lz(kScatter);
     mOffsets.assign(cells + 1, 0);
-    for (std::size_t i = 0; i < n; ++i)
-        if (cellOf[i] != kNone) ++mOffsets[cellOf[i] + 1];
+    for (std::size_t b = 0; b < n; b += kScatter) {
+        const std::size_t m = std::min(kScatter, n - b);
+        place(&xyz[3 * b], m, invH, mLo.data(), mDims.data(), cell.data(), nullptr, nullptr, nullptr);
+        for (std::size_t j = 0; j < m; ++j)
+            if (cell[j] != kNoKey) ++mOffsets[cell[j] + 1];
+    }
     for (std::size_t c = 0; c < cells; ++c) mOffsets[c + 1] += mOffsets[c];
     const std::size_t m = mOffsets[cells];
     mX.reset(m), mY.reset(m), mZ.reset(m);
     std::vector<std::uint32_t> cursor(mOffsets.begin(), mOffsets.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) {
-        if (cellOf[i] == kNone) continue;
-        std::int64_t b[3];
-        float l[3];
-        place(&xyz[3 * i], invH, b, l);
-        const std::uint32_t s = cursor[cellOf[i]]++;
-        mX[s] = l[0], mY[s] = l[1], mZ[s] = l[2];
+    for (std::size_t b = 0; b < n; b += kScatter) {
+        const std::size_t k = std::min(kScatter, n - b);
+        place(&xyz[3 * b], k, invH, mLo.data(), mDims.data(), cell.data(), lx.data(), ly.data(), lz.data());
+        for (std::size_t j = 0; j < k; ++j) {
+            if (cell[j] == kNoKey) continue;
+            const std::uint32_t s = cursor[cell[j]]++;
+            mX[s] = lx[j], mY[s] = ly[j], mZ[s] = lz[j];
+        }
     }
     // Candidates: occupancy dilated by reach along x, y and z (the grid has the margin).
     std::vector<std::uint8_t> flag(cells), next(cells);
@@ -155,22 +132,22 @@ void KdeBins::buildDense(std::span<const float> xyz, double h, int reach) {
                     mCandidates.push_back({std::int32_t(mLo[0] + i), std::int32_t(mLo[1] + j), std::int32_t(mLo[2] + k)});
 }
 
-void KdeBins::buildSparse(std::span<const float> xyz, double h, int reach) {
+void KdeBins::buildSparse(std::span<const float> xyz, double invH, int reach, KdePlaceFn place) {
     const std::size_t n = xyz.size() / 3;
-    const double invH = 1.0 / h;
-    constexpr std::uint64_t kNone = ~std::uint64_t(0);  // above every packed key: sorts last
     struct Entry {
         std::uint64_t key;
         std::uint32_t index;
         float x, y, z;
     };
     HugeArray<Entry> order(n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk), [&](const tbb::blocked_range<std::size_t>& r) {
-        std::int64_t b[3];
-        float l[3];
-        for (std::size_t i = r.begin(); i != r.end(); ++i)
-            order[i] = place(&xyz[3 * i], invH, b, l) ? Entry{pack(b[0], b[1], b[2]), std::uint32_t(i), l[0], l[1], l[2]}
-                                                       : Entry{kNone, std::uint32_t(i), 0, 0, 0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kScatter), [&](const tbb::blocked_range<std::size_t>& r) {
+        // With lo = -2^20 and dims = 2^21 the index is the packed key.
+        const std::int64_t lo[3] = {-kBias, -kBias, -kBias}, dims[3] = {2 * kBias, 2 * kBias, 2 * kBias};
+        std::uint64_t key[kScatter];
+        float lx[kScatter], ly[kScatter], lz[kScatter];
+        place(&xyz[3 * r.begin()], r.size(), invH, lo, dims, key, lx, ly, lz);
+        for (std::size_t j = 0; j < r.size(); ++j)
+            order[r.begin() + j] = Entry{key[j], std::uint32_t(r.begin() + j), lx[j], ly[j], lz[j]};
     });
     // (key, index) pairs are distinct: the order is the counting sort's, whatever the schedule.
     tbb::parallel_sort(order.data(), order.data() + n, [](const Entry& a, const Entry& b) {
@@ -186,8 +163,8 @@ void KdeBins::buildSparse(std::span<const float> xyz, double h, int reach) {
         mX[s] = order[s].x, mY[s] = order[s].y, mZ[s] = order[s].z;
     }
     mOffsets.push_back(std::uint32_t(m));
-    std::vector<std::uint64_t> keys;
-    keys.reserve(mKeys.size() * std::size_t((2 * reach + 1) * (2 * reach + 1) * (2 * reach + 1)));
+    std::vector<std::uint64_t> near;
+    near.reserve(mKeys.size() * std::size_t((2 * reach + 1) * (2 * reach + 1) * (2 * reach + 1)));
     for (std::uint64_t key : mKeys) {
         const auto o = unpack(key);
         for (int dx = -reach; dx <= reach; ++dx)
@@ -195,13 +172,13 @@ void KdeBins::buildSparse(std::span<const float> xyz, double h, int reach) {
                 for (int dz = -reach; dz <= reach; ++dz) {
                     const std::int64_t c[3] = {std::int64_t(o[0]) + dx, std::int64_t(o[1]) + dy, std::int64_t(o[2]) + dz};
                     if (std::abs(c[0]) < kBias && std::abs(c[1]) < kBias && std::abs(c[2]) < kBias)
-                        keys.push_back(pack(c[0], c[1], c[2]));
+                        near.push_back(pack(c[0], c[1], c[2]));
                 }
     }
-    tbb::parallel_sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    mCandidates.reserve(keys.size());
-    for (std::uint64_t key : keys) mCandidates.push_back(unpack(key));
+    tbb::parallel_sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    mCandidates.reserve(near.size());
+    for (std::uint64_t key : near) mCandidates.push_back(unpack(key));
 }
 
 std::pair<std::uint32_t, std::uint32_t> KdeBins::range(std::int64_t bx, std::int64_t by, std::int64_t bz) const noexcept {

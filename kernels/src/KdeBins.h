@@ -9,8 +9,15 @@
 #include <vector>
 
 #include "HugePages.h"
+#include "KdeBlockKernel.h"
 
 namespace plume::kernels::detail {
+
+/// The instruction set's placement kernels (KdeBlockKernel.h).
+struct KdePlacer {
+    KdeBoundFn bound;
+    KdePlaceFn place;
+};
 
 /// Particles grouped by block, in ascending block order (x, then y, then z) and, within a block,
 /// in input order: the order every sum is taken in, whatever the thread count. Positions are
@@ -19,9 +26,9 @@ namespace plume::kernels::detail {
 class KdeBins {
 public:
     /// Bins `xyz` (float triples) for voxel size `h`; the candidates are the blocks within
-    /// `reach` blocks of an occupied one. Particles whose block lies beyond +-2^20 blocks (or
+    /// `reach` blocks of an occupied one. `placer` places them. Particles whose block lies beyond +-2^20 blocks (or
     /// that are not finite) are skipped and counted.
-    KdeBins(std::span<const float> xyz, double h, int reach);
+    KdeBins(std::span<const float> xyz, double h, int reach, const KdePlacer& placer);
 
     /// The particles of block (bx, by, bz): a range into x(), y(), z(); empty if none.
     std::pair<std::uint32_t, std::uint32_t> range(std::int64_t bx, std::int64_t by, std::int64_t bz) const noexcept;
@@ -38,8 +45,8 @@ public:
     bool dense() const noexcept { return mDense; }
 
 private:
-    void buildDense(std::span<const float> xyz, double h, int reach);
-    void buildSparse(std::span<const float> xyz, double h, int reach);
+    void buildDense(std::span<const float> xyz, double invH, int reach, KdePlaceFn place);
+    void buildSparse(std::span<const float> xyz, double invH, int reach, KdePlaceFn place);
 
     HugeArray<float> mX, mY, mZ;
     std::vector<std::array<std::int32_t, 3>> mCandidates;

@@ -4,6 +4,7 @@
 // cross this face: a TU built with -mavx512f must not instantiate inline or template code
 // (std::vector, ...) that the linker could pick for a baseline caller.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 
 namespace plume::kernels::detail {
@@ -37,14 +38,33 @@ struct KdeBlockStats {
 using KdeBlockFn = KdeBlockStats (*)(const KdeCell* cells, std::uint32_t cellCount, const KdeKernelParams& params,
                                      float* scratch, std::uint32_t capacity, float* density, float* gradient);
 
-namespace avx512 {
-KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, float*);
-}
-namespace avx2 {
-KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, float*);
-}
-namespace sse2 {
-KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, float*);
-}
+/// Where particles fall: block b = floor(p / (8 h)) per axis, computed in double from the
+/// float input. A particle beyond +-(2^20 - 2) blocks on an axis, or not finite, is not placed.
+struct KdeBounds {
+    std::int32_t lo[3], hi[3];  ///< bounding box of the placed particles' blocks
+    std::uint64_t skipped;      ///< particles not placed
+};
+
+/// The bounds of particles [0, n) of `xyz` (triples), for 1 / h = `invH`.
+using KdeBoundFn = KdeBounds (*)(const float* xyz, std::size_t n, double invH);
+
+/// For particles [0, n): index[i] = ((bx - lo0) * dims1 + by - lo1) * dims2 + bz - lo2, or ~0 when
+/// not placed (KdeBins' dense grid; lo = -2^20, dims = 2^21 gives its packed sparse key); with
+/// lx, ly, lz not null, also the position in the block in voxels (in [0, 8)).
+using KdePlaceFn = void (*)(const float* xyz, std::size_t n, double invH, const std::int64_t* lo,
+                            const std::int64_t* dims, std::uint64_t* index, float* lx, float* ly, float* lz);
+
+#define PLUME_KDE_DECLARE(isa)                                                                                  \
+    namespace isa {                                                                                             \
+    KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, \
+                            float*);                                                                            \
+    KdeBounds boundParticles(const float*, std::size_t, double);                                                \
+    void placeParticles(const float*, std::size_t, double, const std::int64_t*, const std::int64_t*, std::uint64_t*,  \
+                        float*, float*, float*);                                                                \
+    }
+PLUME_KDE_DECLARE(avx512)
+PLUME_KDE_DECLARE(avx2)
+PLUME_KDE_DECLARE(sse2)
+#undef PLUME_KDE_DECLARE
 
 }  // namespace plume::kernels::detail

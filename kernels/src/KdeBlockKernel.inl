@@ -280,6 +280,67 @@ void accumulate(const List& list, int x0, int y0, int z0, float s, TileSums& out
 
 }  // namespace
 
+namespace {
+
+// Block of one coordinate: floor by hand after the range test (branch-free, so the loops below
+// vectorise with -fno-trapping-math), in double as the voxel index is.
+constexpr std::int32_t kBlockBias = 1 << 20;
+constexpr double kBlockLimit = double(kBlockBias - 2);
+
+inline std::int32_t blockOf(float p, double invH, int& ok) {
+    const double v = double(p) * invH * 0.125;
+    const bool in = __builtin_fabs(v) < kBlockLimit + 1;  // false for NaN
+    const double w = in ? v : 0.0;
+    std::int32_t f = std::int32_t(w);
+    f -= double(f) > w;
+    ok &= int(in) & int(f > 2 - kBlockBias) & int(f < kBlockBias - 2);
+    return f;
+}
+
+}  // namespace
+
+KdeBounds boundParticles(const float* __restrict xyz, std::size_t n, double invH) {
+    std::int32_t lo0 = kBlockBias, lo1 = kBlockBias, lo2 = kBlockBias, hi0 = -kBlockBias, hi1 = -kBlockBias,
+                 hi2 = -kBlockBias;
+    std::uint64_t skipped = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        int ok = 1;
+        const std::int32_t f0 = blockOf(xyz[3 * i], invH, ok), f1 = blockOf(xyz[3 * i + 1], invH, ok),
+                           f2 = blockOf(xyz[3 * i + 2], invH, ok);
+        skipped += std::uint64_t(1 - ok);
+        // Selects by mask: GCC 12 does not vectorise this loop with ?: here.
+        const std::int32_t m = -ok, lo = kBlockBias & ~m, hi = -kBlockBias & ~m;
+        const std::int32_t l0 = (f0 & m) | lo, l1 = (f1 & m) | lo, l2 = (f2 & m) | lo;
+        const std::int32_t h0 = (f0 & m) | hi, h1 = (f1 & m) | hi, h2 = (f2 & m) | hi;
+        lo0 = l0 < lo0 ? l0 : lo0, hi0 = h0 > hi0 ? h0 : hi0;
+        lo1 = l1 < lo1 ? l1 : lo1, hi1 = h1 > hi1 ? h1 : hi1;
+        lo2 = l2 < lo2 ? l2 : lo2, hi2 = h2 > hi2 ? h2 : hi2;
+    }
+    return {{lo0, lo1, lo2}, {hi0, hi1, hi2}, skipped};
+}
+
+void placeParticles(const float* __restrict xyz, std::size_t n, double invH, const std::int64_t* lo,
+                    const std::int64_t* dims, std::uint64_t* __restrict index, float* __restrict lx,
+                    float* __restrict ly, float* __restrict lz) {
+    const std::int64_t lo0 = lo[0], lo1 = lo[1], lo2 = lo[2], d1 = dims[1], d2 = dims[2];
+    for (std::size_t i = 0; i < n; ++i) {
+        int ok = 1;
+        const std::int32_t f0 = blockOf(xyz[3 * i], invH, ok), f1 = blockOf(xyz[3 * i + 1], invH, ok),
+                           f2 = blockOf(xyz[3 * i + 2], invH, ok);
+        const std::uint64_t c = std::uint64_t(((f0 - lo0) * d1 + (f1 - lo1)) * d2 + (f2 - lo2));
+        index[i] = c | (std::uint64_t(0) - std::uint64_t(1 - ok));  // ~0 when not placed
+    }
+    if (lx)
+        for (std::size_t i = 0; i < n; ++i) {
+            int ok = 1;
+            const std::int32_t f0 = blockOf(xyz[3 * i], invH, ok), f1 = blockOf(xyz[3 * i + 1], invH, ok),
+                               f2 = blockOf(xyz[3 * i + 2], invH, ok);
+            lx[i] = float(double(xyz[3 * i]) * invH - 8.0 * double(f0));
+            ly[i] = float(double(xyz[3 * i + 1]) * invH - 8.0 * double(f1));
+            lz[i] = float(double(xyz[3 * i + 2]) * invH - 8.0 * double(f2));
+        }
+}
+
 KdeBlockStats bakeBlock(const KdeCell* cells, std::uint32_t cellCount, const KdeKernelParams& params, float* scratch,
                         std::uint32_t capacity, float* density, float* gradient) {
     const float s = params.scale;

@@ -173,6 +173,20 @@ TEST(KdeBinned, ThreadCountDoesNotChangeABit) {
     expectIdentical(bakeBinned(xyz, s), all, "1 thread vs all");
 }
 
+TEST(KdeBinned, ParticlesThatCannotBePlacedAreSkipped) {
+    // Not finite, or beyond +-(2^20 - 2) blocks of 8 voxels on one axis: skipped and counted.
+    const float h = 0.01f, beyond = float(h * 8 * double(1 << 20));
+    const std::vector<float> xyz = {0.0f, 0.0f, 0.0f, std::nanf(""), 0.0f, 0.0f, 0.0f, INFINITY, 0.0f,
+                                    0.0f, 0.0f, -INFINITY, beyond, 0.0f, 0.0f, 0.0f, -beyond, 0.0f};
+    for (const char* isa : isas()) {
+        IsaScope scope(isa);
+        std::size_t skipped = 0;
+        const KdeBlocks b = bakeBinned(xyz, {0.05, h, false}, &skipped);
+        EXPECT_EQ(skipped, 5u) << isa;
+        EXPECT_NEAR(b.maxDensity, 1.0, 1e-12) << isa;
+    }
+}
+
 TEST(KdeBinned, AMillionCoincidentParticles) {
     // 10^6 equal terms in every voxel: float partial sums of at most 128 terms, flushed into
     // double, keep the relative error below (128 - 1) 2^-24 = 7.6e-6.
