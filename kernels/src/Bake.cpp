@@ -7,10 +7,7 @@
 #include <vector>
 
 #include "plume/Error.h"
-#if __has_include("plume/kernels/KdeOpenCl.h")
 #include "plume/kernels/KdeOpenCl.h"
-#define PLUME_HAVE_OPENCL_BACKEND 1
-#endif
 
 namespace plume::kernels {
 
@@ -34,13 +31,9 @@ const char* backendName(Backend b) noexcept {
 
 Backend resolveBackend(Backend backend, std::string* why) {
     if (backend != Backend::Auto) return backend;
-#ifdef PLUME_HAVE_OPENCL_BACKEND
     const OpenClStatus s = openClStatus();
     if (s.available) return Backend::OpenCl;
     if (why) *why = "no OpenCL device: " + s.reason;
-#else
-    if (why) *why = "built without the OpenCL backend";
-#endif
     return Backend::Tbb;
 }
 
@@ -49,15 +42,11 @@ BakeOutcome bake(Backend backend, std::span<const float> xyz, const KdeSettings&
     out.used = resolveBackend(backend);
     switch (out.used) {
         case Backend::OpenCl: {
-#ifdef PLUME_HAVE_OPENCL_BACKEND
             const OpenClStatus s = openClStatus();
             if (!s.available) throw plume::Error("--backend opencl: no OpenCL device (" + s.reason + ")");
             out.device = "OpenCL: " + s.device + " (" + s.platform + ")";
             out.blocks = bakeOpenCl(xyz, settings, &out.skipped);
             break;
-#else
-            throw plume::Error("--backend opencl: this build has no OpenCL backend");
-#endif
         }
         case Backend::Reference: {
             // The reference takes double triples; particles it cannot place are dropped the
