@@ -63,6 +63,57 @@ struct List {
 };
 
 inline std::uint32_t minU(std::uint32_t a, std::uint32_t b) { return a < b ? a : b; }
+inline float max0(float a, float b) { return a > b ? a : b; }  // maxss
+
+// Compaction of the lanes a filter keeps: a load of up to kWidth points, a mask of the kept
+// ones, and a store that packs them at the front (all kWidth floats are written).
+#if defined(__AVX512F__)
+#define PLUME_KDE_VECTOR_FILTER 1
+using Keep = __mmask16;
+inline V loadPart(const float* p, std::uint32_t rem) {
+    return _mm512_maskz_loadu_ps(rem >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << rem) - 1), p);
+}
+inline Keep keepBelow(V d2, V lim, std::uint32_t rem) {
+    return _mm512_mask_cmp_ps_mask(rem >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << rem) - 1), d2, lim, _CMP_LT_OQ);
+}
+// Compress in a register, then a plain store: the memory form is slow on AMD.
+inline void storeKept(float* p, Keep k, V v) { _mm512_storeu_ps(p, _mm512_maskz_compress_ps(k, v)); }
+inline std::uint32_t keptCount(Keep k) { return std::uint32_t(__builtin_popcount(k)); }
+#elif defined(__AVX2__)
+#define PLUME_KDE_VECTOR_FILTER 1
+using Keep = int;
+// For each 8-bit mask, the indices of its set bits, 4 bits each: a permutation packs the lanes.
+struct CompressTable {
+    std::uint32_t index[256];
+};
+constexpr CompressTable makeCompressTable() {
+    CompressTable t{};
+    for (int m = 0; m < 256; ++m) {
+        std::uint32_t packed = 0;
+        int k = 0;
+        for (int b = 0; b < 8; ++b)
+            if (m >> b & 1) packed |= std::uint32_t(b) << (4 * k++);
+        t.index[m] = packed;
+    }
+    return t;
+}
+constexpr CompressTable kCompress = makeCompressTable();
+inline __m256i laneIndex() { return _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7); }
+inline V loadPart(const float* p, std::uint32_t rem) {
+    if (rem >= 8) return _mm256_loadu_ps(p);
+    return _mm256_maskload_ps(p, _mm256_cmpgt_epi32(_mm256_set1_epi32(int(rem)), laneIndex()));
+}
+inline Keep keepBelow(V d2, V lim, std::uint32_t rem) {
+    return _mm256_movemask_ps(_mm256_cmp_ps(d2, lim, _CMP_LT_OQ)) & (rem >= 8 ? 0xFF : (1 << rem) - 1);
+}
+inline void storeKept(float* p, Keep k, V v) {
+    const __m256i idx = _mm256_srlv_epi32(_mm256_set1_epi32(int(kCompress.index[k])),
+                                          _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28)) &
+                        _mm256_set1_epi32(7);
+    _mm256_storeu_ps(p, _mm256_permutevar8x32_ps(v, idx));
+}
+inline std::uint32_t keptCount(Keep k) { return std::uint32_t(__builtin_popcount(unsigned(k))); }
+#endif
 
 // Appends to `dst` the points of (sx, sy, sz)[0, n) (moved by `off`, then scaled, when kMove)
 // whose squared distance to the box [lo, hi] is below kFilterLimit. `dst` has 16 floats of room
@@ -74,34 +125,28 @@ void filter(const float* __restrict sx, const float* __restrict sy, const float*
     float* __restrict dy = dst.y;
     float* __restrict dz = dst.z;
     std::uint32_t count = dst.n;
-#if defined(__AVX512F__)
-    const __m512 zero = _mm512_setzero_ps(), lim = splat(kFilterLimit), s = splat(scale);
-    const __m512 lx = splat(lo[0]), ly = splat(lo[1]), lz = splat(lo[2]);
-    const __m512 hx = splat(hi[0]), hy = splat(hi[1]), hz = splat(hi[2]);
-    __m512 ox = zero, oy = zero, oz = zero;
+#if defined(PLUME_KDE_VECTOR_FILTER)
+    const V zero = splat(0.0f), lim = splat(kFilterLimit), s = splat(scale);
+    const V lx = splat(lo[0]), ly = splat(lo[1]), lz = splat(lo[2]);
+    const V hx = splat(hi[0]), hy = splat(hi[1]), hz = splat(hi[2]);
+    V ox = zero, oy = zero, oz = zero;
     if constexpr (kMove) ox = splat(off[0]), oy = splat(off[1]), oz = splat(off[2]);
-    for (std::uint32_t i = 0; i < n; i += 16) {
-        const __mmask16 m = n - i >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (n - i)) - 1);
-        __m512 x = _mm512_maskz_loadu_ps(m, sx + i), y = _mm512_maskz_loadu_ps(m, sy + i),
-               z = _mm512_maskz_loadu_ps(m, sz + i);
+    for (std::uint32_t i = 0; i < n; i += kWidth) {
+        const std::uint32_t rem = n - i;
+        V x = loadPart(sx + i, rem), y = loadPart(sy + i, rem), z = loadPart(sz + i, rem);
         if constexpr (kMove) x = (x + ox) * s, y = (y + oy) * s, z = (z + oz) * s;
-        const __m512 ex = vmax(vmax(lx - x, x - hx), zero), ey = vmax(vmax(ly - y, y - hy), zero),
-                     ez = vmax(vmax(lz - z, z - hz), zero);
-        const __m512 d2 = ex * ex + ey * ey + ez * ez;
-        const __mmask16 keep = _mm512_mask_cmp_ps_mask(m, d2, lim, _CMP_LT_OQ);
-        // Compress in a register, then a plain store: the memory form is slow on AMD.
-        _mm512_storeu_ps(dx + count, _mm512_maskz_compress_ps(keep, x));
-        _mm512_storeu_ps(dy + count, _mm512_maskz_compress_ps(keep, y));
-        _mm512_storeu_ps(dz + count, _mm512_maskz_compress_ps(keep, z));
-        count += std::uint32_t(__builtin_popcount(keep));
+        const V ex = vmax(vmax(lx - x, x - hx), zero), ey = vmax(vmax(ly - y, y - hy), zero),
+                ez = vmax(vmax(lz - z, z - hz), zero);
+        const Keep keep = keepBelow(ex * ex + ey * ey + ez * ez, lim, rem);
+        storeKept(dx + count, keep, x), storeKept(dy + count, keep, y), storeKept(dz + count, keep, z);
+        count += keptCount(keep);
     }
 #else
     for (std::uint32_t i = 0; i < n; ++i) {
         float x = sx[i], y = sy[i], z = sz[i];
         if constexpr (kMove) x = (x + off[0]) * scale, y = (y + off[1]) * scale, z = (z + off[2]) * scale;
-        const float ex = lo[0] - x > 0 ? lo[0] - x : (x - hi[0] > 0 ? x - hi[0] : 0.0f);
-        const float ey = lo[1] - y > 0 ? lo[1] - y : (y - hi[1] > 0 ? y - hi[1] : 0.0f);
-        const float ez = lo[2] - z > 0 ? lo[2] - z : (z - hi[2] > 0 ? z - hi[2] : 0.0f);
+        const float ex = max0(max0(lo[0] - x, x - hi[0]), 0.0f), ey = max0(max0(lo[1] - y, y - hi[1]), 0.0f),
+                    ez = max0(max0(lo[2] - z, z - hi[2]), 0.0f);
         dx[count] = x, dy[count] = y, dz[count] = z;
         count += ex * ex + ey * ey + ez * ez < kFilterLimit ? 1u : 0u;
     }
@@ -133,36 +178,33 @@ void split(const List& src, const float (&xr)[NX][2], const float (&yr)[NY][2], 
     const float* __restrict sy = src.y;
     const float* __restrict sz = src.z;
     const std::uint32_t n = src.n;
-#if defined(__AVX512F__)
-    const __m512 zero = _mm512_setzero_ps(), lim = splat(kFilterLimit);
-    for (std::uint32_t i = 0; i < n; i += 16) {
-        const __mmask16 m = n - i >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (n - i)) - 1);
-        const __m512 x = _mm512_maskz_loadu_ps(m, sx + i), y = _mm512_maskz_loadu_ps(m, sy + i),
-                     z = _mm512_maskz_loadu_ps(m, sz + i);
-        __m512 ex[NX], ey[NY], ez[NZ];
+#if defined(PLUME_KDE_VECTOR_FILTER)
+    const V zero = splat(0.0f), lim = splat(kFilterLimit);
+    for (std::uint32_t i = 0; i < n; i += kWidth) {
+        const std::uint32_t rem = n - i;
+        const V x = loadPart(sx + i, rem), y = loadPart(sy + i, rem), z = loadPart(sz + i, rem);
+        V ex[NX], ey[NY], ez[NZ];
         for (int a = 0; a < NX; ++a) {
-            const __m512 d = vmax(vmax(splat(xr[a][0]) - x, x - splat(xr[a][1])), zero);
+            const V d = vmax(vmax(splat(xr[a][0]) - x, x - splat(xr[a][1])), zero);
             ex[a] = d * d;
         }
         for (int a = 0; a < NY; ++a) {
-            const __m512 d = vmax(vmax(splat(yr[a][0]) - y, y - splat(yr[a][1])), zero);
+            const V d = vmax(vmax(splat(yr[a][0]) - y, y - splat(yr[a][1])), zero);
             ey[a] = d * d;
         }
         for (int a = 0; a < NZ; ++a) {
-            const __m512 d = vmax(vmax(splat(zr[a][0]) - z, z - splat(zr[a][1])), zero);
+            const V d = vmax(vmax(splat(zr[a][0]) - z, z - splat(zr[a][1])), zero);
             ez[a] = d * d;
         }
         for (int a = 0; a < NX; ++a)
             for (int b = 0; b < NY; ++b) {
-                const __m512 exy = ex[a] + ey[b];
+                const V exy = ex[a] + ey[b];
                 for (int c = 0; c < NZ; ++c) {
                     const int box = (a * NY + b) * NZ + c;
-                    const __mmask16 keep = _mm512_mask_cmp_ps_mask(m, exy + ez[c], lim, _CMP_LT_OQ);
+                    const Keep keep = keepBelow(exy + ez[c], lim, rem);
                     float* p = base + std::size_t(3 * box) * stride + cnt[box];
-                    _mm512_storeu_ps(p, _mm512_maskz_compress_ps(keep, x));
-                    _mm512_storeu_ps(p + stride, _mm512_maskz_compress_ps(keep, y));
-                    _mm512_storeu_ps(p + 2 * stride, _mm512_maskz_compress_ps(keep, z));
-                    cnt[box] += std::uint32_t(__builtin_popcount(keep));
+                    storeKept(p, keep, x), storeKept(p + stride, keep, y), storeKept(p + 2 * stride, keep, z);
+                    cnt[box] += keptCount(keep);
                 }
             }
     }
@@ -171,15 +213,15 @@ void split(const List& src, const float (&xr)[NX][2], const float (&yr)[NY][2], 
         const float x = sx[i], y = sy[i], z = sz[i];
         float ex[NX], ey[NY], ez[NZ];
         for (int a = 0; a < NX; ++a) {
-            const float d = xr[a][0] - x > 0 ? xr[a][0] - x : (x - xr[a][1] > 0 ? x - xr[a][1] : 0.0f);
+            const float d = max0(max0(xr[a][0] - x, x - xr[a][1]), 0.0f);
             ex[a] = d * d;
         }
         for (int a = 0; a < NY; ++a) {
-            const float d = yr[a][0] - y > 0 ? yr[a][0] - y : (y - yr[a][1] > 0 ? y - yr[a][1] : 0.0f);
+            const float d = max0(max0(yr[a][0] - y, y - yr[a][1]), 0.0f);
             ey[a] = d * d;
         }
         for (int a = 0; a < NZ; ++a) {
-            const float d = zr[a][0] - z > 0 ? zr[a][0] - z : (z - zr[a][1] > 0 ? z - zr[a][1] : 0.0f);
+            const float d = max0(max0(zr[a][0] - z, z - zr[a][1]), 0.0f);
             ez[a] = d * d;
         }
         for (int a = 0; a < NX; ++a)
@@ -200,82 +242,94 @@ struct TileSums {
     double rho[kLanes], g[3][kLanes];
 };
 
-// Lane sums of 16 vectors, in a fixed pairwise order: out[i] = sum of the lanes of a[i].
-inline void laneSums(const V (&a)[16], float (&out)[16]) {
+// Lane sums of N vectors, in a fixed pairwise order: out[i] = sum of the lanes of a[i].
+template <int N>
+inline void laneSums(const V (&a)[N], float (&out)[N]) {
 #if defined(__AVX512F__)
-    // Transposed tree: each step adds halves of two vectors into one (45 instructions in all).
-    __m512 b[8], c[4], d[2];
-    for (int i = 0; i < 8; ++i)
-        b[i] = _mm512_shuffle_f32x4(a[2 * i], a[2 * i + 1], 0x44) + _mm512_shuffle_f32x4(a[2 * i], a[2 * i + 1], 0xEE);
-    for (int i = 0; i < 4; ++i)
-        c[i] = _mm512_shuffle_f32x4(b[2 * i], b[2 * i + 1], 0x88) + _mm512_shuffle_f32x4(b[2 * i], b[2 * i + 1], 0xDD);
-    for (int i = 0; i < 2; ++i)
-        d[i] = _mm512_unpacklo_ps(c[2 * i], c[2 * i + 1]) + _mm512_unpackhi_ps(c[2 * i], c[2 * i + 1]);
-    const __m512 e = _mm512_unpacklo_ps(d[0], d[1]) + _mm512_unpackhi_ps(d[0], d[1]);
-    // Lane 4 k + j of e holds vector k + (0, 8, 4, 12)[j].
-    alignas(64) float t[16];
-    _mm512_store_ps(t, e);
-    for (int k = 0; k < 4; ++k)
-        out[k] = t[4 * k], out[k + 8] = t[4 * k + 1], out[k + 4] = t[4 * k + 2], out[k + 12] = t[4 * k + 3];
-#else
+    if constexpr (N == 16) {
+        // Transposed tree: each step adds halves of two vectors into one (45 instructions in all).
+        __m512 b[8], c[4], d[2];
+        for (int i = 0; i < 8; ++i)
+            b[i] = _mm512_shuffle_f32x4(a[2 * i], a[2 * i + 1], 0x44) + _mm512_shuffle_f32x4(a[2 * i], a[2 * i + 1], 0xEE);
+        for (int i = 0; i < 4; ++i)
+            c[i] = _mm512_shuffle_f32x4(b[2 * i], b[2 * i + 1], 0x88) + _mm512_shuffle_f32x4(b[2 * i], b[2 * i + 1], 0xDD);
+        for (int i = 0; i < 2; ++i)
+            d[i] = _mm512_unpacklo_ps(c[2 * i], c[2 * i + 1]) + _mm512_unpackhi_ps(c[2 * i], c[2 * i + 1]);
+        const __m512 e = _mm512_unpacklo_ps(d[0], d[1]) + _mm512_unpackhi_ps(d[0], d[1]);
+        // Lane 4 k + j of e holds vector k + (0, 8, 4, 12)[j].
+        alignas(64) float t[16];
+        _mm512_store_ps(t, e);
+        for (int k = 0; k < 4; ++k)
+            out[k] = t[4 * k], out[k + 8] = t[4 * k + 1], out[k + 4] = t[4 * k + 2], out[k + 12] = t[4 * k + 3];
+        return;
+    }
+#endif
     alignas(64) float t[kWidth];
-    for (int i = 0; i < 16; ++i) {
+    for (int i = 0; i < N; ++i) {
         store(t, a[i]);
         for (int w = kWidth / 2; w > 0; w /= 2)
             for (int l = 0; l < w; ++l) t[l] += t[l + w];
         out[i] = t[0];
     }
-#endif
 }
 
+// Voxels of a z row summed per pass over a list: 4 with 32 vector registers (AVX-512), 2 with 16.
+constexpr int kRowPass = kWidth == 16 ? 4 : 2;
+
 // Sums eq. 1 (and the q^2 e of eq. 2) over `list` (padded to a multiple of 16 with far points)
-// for the tile at (x0, y0, z0). SIMD across particles, one z row of four voxels at a time: the
-// row's 1 - ex^2 - ey^2 is shared by its four voxels, so a pair costs 6.5 FMA-pipe operations
-// instead of 8 (voxels in the lanes), and the 16 sums stay in registers. Each lane sums at most
-// kFlush terms in float; the lanes are then added pairwise (4 levels) and the result into double:
-// the relative error of a positive sum stays below (kFlush - 1 + 4) 2^-24 = 7.8e-6.
+// for the tile at (x0, y0, z0). SIMD across particles, along one z row of voxels at a time: the
+// row's 1 - ex^2 - ey^2 is shared by its voxels, so a pair costs 6.5 FMA-pipe operations instead
+// of 8 (voxels in the lanes), and the sums stay in registers. Each lane sums at most kFlush
+// terms in float; the lanes are then added pairwise (at most 4 levels) and the result into
+// double: the relative error of a positive sum stays below (kFlush - 1 + 4) 2^-24 = 7.8e-6.
 template <bool kGrad>
 void accumulate(const List& list, int x0, int y0, int z0, float s, TileSums& out) {
+    constexpr int kSums = kGrad ? 4 * kRowPass : kRowPass;  // rho, then gx, gy, gz, per voxel
     const std::uint32_t n = list.n;
     const float* __restrict lx = list.x;
     const float* __restrict ly = list.y;
     const float* __restrict lz = list.z;
     const V one = splat(1.0f), zero = splat(0.0f);
-    V Z[4];
-    for (int c = 0; c < 4; ++c) Z[c] = splat(float(z0 + c) * s);
-    for (int row = 0; row < 4; ++row) {
-        const V X = splat(float(x0 + (row >> 1)) * s), Y = splat(float(y0 + (row & 1)) * s);
-        double sum[16] = {};  // quantity * 4 + voxel of the row
-        for (std::uint32_t base = 0; base < n; base += kFlush * kWidth) {
-            const std::uint32_t end = minU(n, base + kFlush * kWidth);
-            V acc[16];  // rho, gx, gy, gz for the row's four voxels
-            for (V& v : acc) v = zero;
-            // Software-pipelined: the next vector's ex, ey and 1 - ex^2 - ey^2 are computed while
-            // this one accumulates (13 % faster here than the plain loop; the list has one
-            // vector of far points past its end for the last look-ahead).
-            V ex = X - load(lx + base), ey = Y - load(ly + base), pz = load(lz + base);
-            V cxy = one - ex * ex - ey * ey;
-            for (std::uint32_t j = base + kWidth; j <= end; j += kWidth) {
-                const V exN = X - load(lx + j), eyN = Y - load(ly + j), pzN = load(lz + j);
-                const V cxyN = one - exN * exN - eyN * eyN;
-                for (int c = 0; c < 4; ++c) {
-                    const V ez = Z[c] - pz;
-                    const V q = vmax(cxy - ez * ez, zero), q2 = q * q;
-                    acc[c] += q2 * q;
-                    if constexpr (kGrad) acc[4 + c] += q2 * ex, acc[8 + c] += q2 * ey, acc[12 + c] += q2 * ez;
+    for (int row = 0; row < 4; ++row)
+        for (int c0 = 0; c0 < 4; c0 += kRowPass) {
+            const V X = splat(float(x0 + (row >> 1)) * s), Y = splat(float(y0 + (row & 1)) * s);
+            V Z[kRowPass];
+            for (int c = 0; c < kRowPass; ++c) Z[c] = splat(float(z0 + c0 + c) * s);
+            double sum[kSums] = {};
+            for (std::uint32_t base = 0; base < n; base += kFlush * kWidth) {
+                const std::uint32_t end = minU(n, base + kFlush * kWidth);
+                V acc[kSums];
+                for (V& v : acc) v = zero;
+                // Software-pipelined: the next vector's ex, ey and 1 - ex^2 - ey^2 are computed
+                // while this one accumulates (13 % faster with AVX-512 than the plain loop; the
+                // list has one vector of far points past its end for the last look-ahead).
+                V ex = X - load(lx + base), ey = Y - load(ly + base), pz = load(lz + base);
+                V cxy = one - ex * ex - ey * ey;
+                for (std::uint32_t j = base + kWidth; j <= end; j += kWidth) {
+                    const V exN = X - load(lx + j), eyN = Y - load(ly + j), pzN = load(lz + j);
+                    const V cxyN = one - exN * exN - eyN * eyN;
+                    for (int c = 0; c < kRowPass; ++c) {
+                        const V ez = Z[c] - pz;
+                        const V q = vmax(cxy - ez * ez, zero), q2 = q * q;
+                        acc[c] += q2 * q;
+                        if constexpr (kGrad)
+                            acc[kRowPass + c] += q2 * ex, acc[2 * kRowPass + c] += q2 * ey,
+                                acc[3 * kRowPass + c] += q2 * ez;
+                    }
+                    ex = exN, ey = eyN, pz = pzN, cxy = cxyN;
                 }
-                ex = exN, ey = eyN, pz = pzN, cxy = cxyN;
+                float part[kSums];
+                laneSums(acc, part);
+                for (int i = 0; i < kSums; ++i) sum[i] += double(part[i]);
             }
-            float part[16];
-            laneSums(acc, part);
-            for (int i = 0; i < (kGrad ? 16 : 4); ++i) sum[i] += double(part[i]);
+            for (int c = 0; c < kRowPass; ++c) {
+                const int lane = row * 4 + c0 + c;
+                out.rho[lane] = sum[c];
+                if constexpr (kGrad)
+                    out.g[0][lane] = sum[kRowPass + c], out.g[1][lane] = sum[2 * kRowPass + c],
+                    out.g[2][lane] = sum[3 * kRowPass + c];
+            }
         }
-        for (int c = 0; c < 4; ++c) {
-            const int lane = row * 4 + c;
-            out.rho[lane] = sum[c];
-            if constexpr (kGrad) out.g[0][lane] = sum[4 + c], out.g[1][lane] = sum[8 + c], out.g[2][lane] = sum[12 + c];
-        }
-    }
 }
 
 }  // namespace
