@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include <sys/resource.h>
 
@@ -39,14 +41,16 @@ void setArg(cl_kernel k, cl_uint index, const T& value) {
     check(clSetKernelArg(k, index, sizeof(T), &value), "clSetKernelArg");
 }
 
-// The KDE program of the runtime, built on first use (rt.mutex held).
+// The KDE program of the runtime, built on first use (rt.mutex held). Never destroyed, like the
+// runtime itself (see cl::runtime()).
 std::optional<cl::Program>& kdeProgram() {
-    static std::optional<cl::Program> program;
-    return program;
+    static auto* program = new std::optional<cl::Program>;
+    return *program;
 }
 
-// One empty launch of each kernel at the bake's work-group size (no leaves: nothing is read or
-// written).
+// Empty launches of each kernel at the bake's work-group size (no leaves: nothing is read or
+// written), one small and one large: PoCL compiles a separate work-group function for grids
+// past some size ("smallgrid" or not), at the first launch of each kind.
 void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
     cl_int status = CL_SUCCESS;
     const cl::ClBuffer dummy(clCreateBuffer(rt.context.get(), CL_MEM_READ_WRITE, 64, nullptr, &status));
@@ -63,8 +67,9 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
         setArg(k.get(), 10, cl_int(4));
         setArg(k.get(), 11, one);
         setArg(k.get(), 12, one);
-        check(clEnqueueNDRangeKernel(rt.queue.get(), k.get(), 1, nullptr, &kWorkGroup, &kWorkGroup, 0, nullptr, nullptr),
-              "clEnqueueNDRangeKernel(warm-up)");
+        for (const std::size_t global : {kWorkGroup, std::size_t(1) << 20})
+            check(clEnqueueNDRangeKernel(rt.queue.get(), k.get(), 1, nullptr, &global, &kWorkGroup, 0, nullptr, nullptr),
+                  "clEnqueueNDRangeKernel(warm-up)");
     }
     check(clFinish(rt.queue.get()), "clFinish");
 }
@@ -90,7 +95,6 @@ cl::ClBuffer hostBuffer(cl::Runtime& rt, cl_mem_flags flags, T* data, std::size_
     check(status, "clCreateBuffer");
     return b;
 }
-
 
 // Wall and process CPU time per phase, for PLUME_CL_PROFILE=1 (CPU time is the steadier figure
 // when other work shares the cores).

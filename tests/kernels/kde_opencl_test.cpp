@@ -273,6 +273,14 @@ TEST(KdeOpenCl, IsDeterministicAndAgreesWithBakeBinnedAtScale) {
     }
 }
 
+TEST(KdeOpenCl, IsolatedParticlesInAHugeBoxSpanSeveralLaunches) {
+    PLUME_REQUIRE_OPENCL();
+    // 3000 particles, each alone in its leaf, 8 candidate leaves each: more candidates than one
+    // launch takes, and a bounding box too large for the dense candidate marks.
+    const auto xyz = uniformCloud(3000, -50.0f, 50.0f, 17);
+    expectMatchesReference(xyz, {0.006, 0.01, true}, "isolated particles, several launches");
+}
+
 TEST(KdeOpenCl, ConcurrentBakesGiveTheSerialAnswer) {
     PLUME_REQUIRE_OPENCL();
     const auto xyz = uniformCloud(20000, 0.0f, 1.0f, 5);
