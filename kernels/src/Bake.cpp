@@ -31,9 +31,13 @@ const char* backendName(Backend b) noexcept {
 
 Backend resolveBackend(Backend backend, std::string* why) {
     if (backend != Backend::Auto) return backend;
+    // OpenCL on a GPU is the fast path. On a CPU device (PoCL) the TBB bake is faster: it
+    // filters candidates per particle and row, and measured 2x less CPU time than PoCL here
+    // (docs/BENCHMARKS.md), so Auto takes it and says why.
     const OpenClStatus s = openClStatus();
-    if (s.available) return Backend::OpenCl;
-    if (why) *why = "no OpenCL device: " + s.reason;
+    if (s.available && s.gpu) return Backend::OpenCl;
+    if (why) *why = s.available ? "OpenCL device " + s.device + " is a CPU: the TBB bake is faster there"
+                                : "no OpenCL device: " + s.reason;
     return Backend::Tbb;
 }
 

@@ -52,6 +52,9 @@ void discover(Runtime& rt) {
             rt.device = d;
             rt.status.device = name;
             rt.status.platform = platformString(p, CL_PLATFORM_NAME);
+            cl_device_type type = 0;
+            clGetDeviceInfo(d, CL_DEVICE_TYPE, sizeof type, &type, nullptr);
+            rt.status.gpu = (type & (CL_DEVICE_TYPE_GPU | CL_DEVICE_TYPE_ACCELERATOR)) != 0;
             break;
         }
         if (rt.device) break;

@@ -10,7 +10,7 @@
 namespace plume::kernels {
 
 enum class Backend {
-    Auto,       ///< OpenCL when a device exists, else TBB
+    Auto,       ///< OpenCL on a GPU device, else TBB (faster than OpenCL on a CPU device)
     OpenCl,     ///< kernels/kde.cl on the first OpenCL device (PoCL on a CPU); fails loudly
     Tbb,        ///< the C++/TBB binned bake
     Reference,  ///< float64 scatter: slow, for tests and the accuracy study

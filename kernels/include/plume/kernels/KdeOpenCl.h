@@ -15,6 +15,7 @@ struct OpenClStatus {
     std::string device;
     std::string platform;
     std::string reason;
+    bool gpu = false;  ///< a GPU or accelerator (not a CPU device such as PoCL's pthread)
 };
 
 /// Finds the first OpenCL device (env PLUME_CL_DEVICE=substring selects by name); cached after the first call; never throws.
