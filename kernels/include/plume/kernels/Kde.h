@@ -76,9 +76,12 @@ struct BakeMetadata {
 KdeBlocks bakeReference(std::span<const double> particles, const KdeSettings& settings);
 
 /// The CPU (TBB) bake: particles binned by 8^3 block, each block gathering from the blocks
-/// within reach, accumulating in double. `xyz` are float triples in the grid's frame (a
-/// step's offsets). Particles farther than 2^23 voxels from the frame's origin cannot be
-/// placed in any grid: they are skipped and counted in `*skipped`. Thread-count independent.
+/// within reach with SIMD (AVX-512, AVX2 or SSE2, the widest the CPU runs; the environment
+/// variable PLUME_KDE_ISA=sse2|avx2|avx512 forces one), float partial sums of at most 128 terms
+/// added into double. `xyz` are float triples in the grid's frame (a step's offsets).
+/// Particles farther than 2^23 voxels from the frame's origin cannot be placed in any grid:
+/// they are skipped and counted in `*skipped`. Deterministic: independent of the thread count
+/// and the schedule (instruction sets may differ in the last bits).
 KdeBlocks bakeBinned(std::span<const float> xyz, const KdeSettings& settings,
                      std::size_t* skipped = nullptr);
 
