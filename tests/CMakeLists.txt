@@ -80,3 +80,12 @@ target_compile_definitions(plume_cli_tests PRIVATE
 add_dependencies(plume_cli_tests plume)
 gtest_discover_tests(plume_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60
   ENVIRONMENT "EGL_PLATFORM=surfaceless;GALLIUM_DRIVER=llvmpipe;MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/mesa-cache")
+
+# Smoke run of the bake benchmark (label bench): small sizes so the driver cannot rot; it
+# fails only on a crash or on our backends missing the float64 reference, never on timings.
+if(TARGET plume_bench_bake)
+  add_test(NAME bench_bake_quick COMMAND plume_bench_bake --quick
+    --dir ${CMAKE_CURRENT_BINARY_DIR}/bench-bake-quick)
+  set_tests_properties(bench_bake_quick PROPERTIES LABELS bench TIMEOUT 120
+    ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache")
+endif()

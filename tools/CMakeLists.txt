@@ -24,3 +24,27 @@ target_link_libraries(plume_bench_render PRIVATE plume::render plume::kernels pl
 add_executable(plume_bench_read bench/bench_read.cpp)
 target_link_libraries(plume_bench_read PRIVATE plume::ingest hdf5::hdf5 CLI11::CLI11
   plume::warnings)
+
+# Bake benchmark (issue 4): ours vs the paper's k-d tree gather and OpenVDB's rasterizers.
+# OpenVDB's PointRasterizeFrustum.h needs C++17 (see TOOLCHAIN.md), so its peers are a small
+# C++17 library of their own; nothing else in the driver includes OpenVDB.
+add_library(plume_bench_bake_vdb STATIC bench/BakePeersVdb.cpp)
+set_target_properties(plume_bench_bake_vdb PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+target_link_libraries(plume_bench_bake_vdb PRIVATE OpenVDB::openvdb
+  TBB::tbb plume::warnings)
+
+set(_bake_sources bench/bench_bake.cpp bench/FmaPeak.cpp)
+if(TARGET nanoflann::nanoflann)
+  list(APPEND _bake_sources bench/BakePeerKdTree.cpp)
+endif()
+add_executable(plume_bench_bake ${_bake_sources})
+target_link_libraries(plume_bench_bake PRIVATE plume_bench_bake_vdb plume::kernels plume::demo
+  plume::ingest TBB::tbb CLI11::CLI11 plume::warnings)
+if(TARGET nanoflann::nanoflann)
+  target_link_libraries(plume_bench_bake PRIVATE nanoflann::nanoflann)
+  target_compile_definitions(plume_bench_bake PRIVATE PLUME_BENCH_HAS_NANOFLANN=1)
+endif()
+# The OpenCL row appears once the OpenCL backend's header is in the tree.
+if(EXISTS "${PROJECT_SOURCE_DIR}/kernels/include/plume/kernels/KdeOpenCl.h")
+  target_compile_definitions(plume_bench_bake PRIVATE PLUME_BENCH_HAS_OPENCL=1)
+endif()
