@@ -1,11 +1,15 @@
 # SPDX-License-Identifier: MIT
-# plume_cache: the disk cache of baked steps (.vdb), the normalisation reference, and (to come)
-# the memory-budgeted StepCache.
+# plume_cache: the disk cache of baked steps (.vdb), the normalisation reference, and the
+# memory-budgeted streaming StepCache. PlayOrder.cpp and StepCache.cpp include no OpenVDB, HDF5
+# or TBB header: the thread-sanitizer test (plume_stepcache_tsan_tests) compiles them alone.
 add_library(plume_cache STATIC
   src/AtomicFile.cpp
   src/DensityReference.cpp
   src/DiskCache.cpp
-  src/StepBaker.cpp)
+  src/PlayOrder.cpp
+  src/StepBaker.cpp
+  src/StepBakerSource.cpp
+  src/StepCache.cpp)
 add_library(plume::cache ALIAS plume_cache)
 target_include_directories(plume_cache PUBLIC include)
 target_link_libraries(plume_cache PUBLIC plume::ingest plume::kernels

@@ -47,11 +47,27 @@ gtest_discover_tests(plume_kernels_tests PROPERTIES LABELS unit
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache" DISCOVERY_TIMEOUT 60)
 
 add_executable(plume_cache_tests cache/bake_cache_test.cpp cache/density_reference_test.cpp
-  cache/bake_plan_test.cpp ingest/TestFiles.cpp)
-target_include_directories(plume_cache_tests PRIVATE ingest)
+  cache/bake_plan_test.cpp cache/step_cache_test.cpp cache/step_stream_test.cpp ingest/TestFiles.cpp)
+target_include_directories(plume_cache_tests PRIVATE ingest cache)
 target_link_libraries(plume_cache_tests PRIVATE plume::cache hdf5::hdf5 GTest::gtest_main
   plume::warnings)
 gtest_discover_tests(plume_cache_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The streaming cache under the thread sanitizer, in every build: its own sources (which include
+# no OpenVDB, HDF5 or TBB header) and its tests against the synthetic source only. TBB, PoCL,
+# HDF5 and OpenVDB stay out: they are not instrumented and would give false reports.
+option(PLUME_STEPCACHE_TSAN "Build and run the StepCache tests under -fsanitize=thread" ON)
+if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thread"))
+  add_executable(plume_stepcache_tsan_tests cache/step_cache_test.cpp
+    ${PROJECT_SOURCE_DIR}/cache/src/StepCache.cpp ${PROJECT_SOURCE_DIR}/cache/src/PlayOrder.cpp)
+  target_include_directories(plume_stepcache_tsan_tests PRIVATE cache
+    ${PROJECT_SOURCE_DIR}/cache/include ${PROJECT_SOURCE_DIR}/kernels/include)
+  target_compile_options(plume_stepcache_tsan_tests PRIVATE -fsanitize=thread -fno-omit-frame-pointer -g)
+  target_link_options(plume_stepcache_tsan_tests PRIVATE -fsanitize=thread)
+  target_link_libraries(plume_stepcache_tsan_tests PRIVATE GTest::gtest_main plume::warnings)
+  gtest_discover_tests(plume_stepcache_tsan_tests TEST_PREFIX "tsan." PROPERTIES LABELS tsan
+    DISCOVERY_TIMEOUT 60 ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1")
+endif()
 
 add_executable(plume_render_tests render/render_test.cpp)
 target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels
@@ -71,7 +87,7 @@ if(TARGET plume_demo)
 endif()
 
 add_executable(plume_cli_tests cli/cli_test.cpp cli/bake_cli_test.cpp cli/render_cli_test.cpp
-  ingest/TestFiles.cpp)
+  cli/play_cli_test.cpp ingest/TestFiles.cpp)
 target_include_directories(plume_cli_tests PRIVATE ingest)
 target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::hdf5 nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)

@@ -8,6 +8,7 @@ add_executable(plume
   plume/BakeCommand.cpp
   plume/BakeFlags.cpp
   plume/RenderCommand.cpp
+  plume/PlayCommand.cpp
   plume/StepRange.cpp)
 target_include_directories(plume PRIVATE plume)
 target_link_libraries(plume PRIVATE plume::render plume::cache plume::demo plume::ingest CLI11::CLI11

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 // A baked step on demand: from the disk cache when it holds a valid entry, else read, baked and
 // stored. Only what was asked for is computed: no gradient unless asked, and a gradient asked
-// for later is added without rewriting the density.
+// for later is added without rewriting the density. get() runs three phases that a streaming
+// source runs on different threads: load (disk), read (HDF5) and bake (+ store).
 #pragma once
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,19 @@ struct StepOutcome {
     std::vector<std::string> warnings;
 };
 
+/// A step read and put in the plan's frame, waiting for its bake: what read() hands to bake().
+struct StepInput {
+    std::size_t step = 0;
+    ingest::SourceIdentity source;
+    std::vector<float> xyz;  ///< positions relative to the plan's frame origin (buffer reused)
+    double time = 0;
+    std::size_t count = 0;             ///< particles read
+    std::size_t droppedNonFinite = 0;  ///< NaN/Inf rows the read dropped
+    bool densityOnDisk = false;  ///< only the gradient is missing: the density file is kept
+    double readSeconds = 0;
+    std::vector<std::string> warnings;
+};
+
 class StepBaker {
 public:
     /// `disk` may be null (bake only, nothing stored). The dataset must outlive the baker.
@@ -41,6 +56,17 @@ public:
 
     /// Step `i` (throws plume::Error / IngestError naming the step when it cannot be read).
     StepOutcome get(std::size_t i);
+
+    /// Phase 1: step `i` from the disk cache when it holds a valid entry; otherwise nothing, with
+    /// `input` started for step `i` (a damaged entry's warning, whether the density is there).
+    /// Thread-safe.
+    std::optional<StepOutcome> load(std::size_t i, StepInput& input) const;
+    /// Phase 2: reads step `i` into `input` (its buffers reused). Not thread-safe: it recycles
+    /// one ParticleStep buffer. Throws IngestError naming the step.
+    void read(std::size_t i, StepInput& input);
+    /// Phase 3: bakes `input` and stores it in the disk cache. Thread-safe (the disk cache
+    /// publishes atomically); throws plume::Error on a bake or write failure.
+    StepOutcome bake(const StepInput& input) const;
 
     const ingest::BakePlan& plan() const noexcept { return mPlan; }
     DensityParams params() const noexcept;
@@ -51,7 +77,7 @@ private:
     StepBakerOptions mOptions;
     DiskCache* mDisk;
     ingest::ParticleStep mStep;  // recycled between steps: no fresh pages per step
-    std::vector<float> mXyz;
+    StepInput mInput;            // get()'s, recycled too
 };
 
 }  // namespace plume::cache
