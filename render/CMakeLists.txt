@@ -3,6 +3,8 @@
 # headless EGL context, scenes, colour maps, images. Only render/ includes GL, EGL and epoxy.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # static, with the glfw + opengl3 backends
+find_package(glfw3 CONFIG REQUIRED)
 
 set(_shaders ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert ${PROJECT_SOURCE_DIR}/shaders/volume.frag)
 string(JOIN "|" _shader_list ${_shaders})
@@ -23,9 +25,10 @@ add_library(plume_render STATIC
   src/ReferenceRaycaster.cpp
   src/Scene.cpp
   src/View.cpp
+  src/Viewer.cpp
   src/VolumeRenderer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp)
 add_library(plume::render ALIAS plume_render)
-target_include_directories(plume_render PUBLIC include PRIVATE src)
+target_include_directories(plume_render PUBLIC include PRIVATE src /usr/include/imgui/backends)
 target_link_libraries(plume_render PUBLIC plume::cache
-  PRIVATE PkgConfig::EPOXY glm::glm nlohmann_json::nlohmann_json stb plume::warnings)
+  PRIVATE PkgConfig::EPOXY PkgConfig::IMGUI glfw glm::glm nlohmann_json::nlohmann_json stb plume::warnings)

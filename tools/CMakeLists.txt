@@ -8,6 +8,7 @@ add_executable(plume
   plume/BakeCommand.cpp
   plume/BakeFlags.cpp
   plume/RenderCommand.cpp
+  plume/ViewCommand.cpp
   plume/PlayCommand.cpp
   plume/StepRange.cpp)
 target_include_directories(plume PRIVATE plume)

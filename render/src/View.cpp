@@ -9,6 +9,14 @@
 
 namespace plume::render {
 
+double fitDistance(const Scene& scene, const double lo[3], const double hi[3], double aspect) {
+    glm::dvec3 l(lo[0], lo[1], lo[2]), h(hi[0], hi[1], hi[2]);
+    if (!(l.x <= h.x)) l = h = glm::dvec3(0.0);
+    const double radius = std::max(0.5 * glm::length(h - l), 1e-9);
+    const double fov = glm::radians(scene.camera.fovDeg);
+    return 1.05 * radius / std::sin(0.5 * std::min(fov, fov * aspect));
+}
+
 ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3], const double frameOrigin[3],
                   double aspect) {
     const Camera& c = scene.camera;
@@ -19,7 +27,7 @@ ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3], co
                                        : 0.5 * (l + h);
     const double radius = std::max(0.5 * glm::length(h - l), 1e-9);
     const double fov = glm::radians(c.fovDeg);
-    const double distance = c.distance > 0 ? c.distance : 1.05 * radius / std::sin(0.5 * std::min(fov, fov * aspect));
+    const double distance = c.distance > 0 ? c.distance : fitDistance(scene, lo, hi, aspect);
     const double az = glm::radians(c.azimuthDeg), el = glm::radians(c.elevationDeg);
     const glm::dvec3 eye = target + distance * glm::dvec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     const glm::dmat4 view = glm::lookAt(eye, target, glm::dvec3(c.up[0], c.up[1], c.up[2]));

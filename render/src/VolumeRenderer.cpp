@@ -111,6 +111,38 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
 }
 
 Image VolumeRenderer::render(const Scene& scene, int width, int height, double densityReference) {
+    const auto t0 = Clock::now();
+    draw(scene, width, height, densityReference);
+    Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, mImpl->fbo.get());
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    gl::check("volume read-back");
+    // GL rows run bottom to top; images top to bottom.
+    const std::size_t row = std::size_t(width) * 4;
+    for (int y = 0; y < height / 2; ++y)
+        std::swap_ranges(img.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(y + 1) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(height - 1 - y) * row));
+    mImpl->stats.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return img;
+}
+
+void VolumeRenderer::blitToCurrent(int x, int y, int width, int height) {
+    Impl& m = *mImpl;
+    GLint target = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+    glBlitNamedFramebuffer(m.fbo.get(), GLuint(target), 0, 0, m.targetW, m.targetH, x, y, x + width, y + height,
+                           GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    gl::check("volume blit");
+}
+
+void VolumeRenderer::bounds(double lo[3], double hi[3], double origin[3]) const {
+    for (int a = 0; a < 3; ++a) lo[a] = mImpl->boxLo[a], hi[a] = mImpl->boxHi[a], origin[a] = mImpl->origin[a];
+}
+
+void VolumeRenderer::draw(const Scene& scene, int width, int height, double densityReference) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
         throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range");
     const auto t0 = Clock::now();
@@ -166,7 +198,11 @@ Image VolumeRenderer::render(const Scene& scene, int width, int height, double d
     const double ll = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
     m.uniform3("uLight", float(l[0] / ll), float(l[1] / ll), float(l[2] / ll));
 
-    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo.get());
+    GLint previous = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
+    GLint viewport[4];
+    glGetIntegerv(GL_VIEWPORT, viewport);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.get());
     glViewport(0, 0, width, height);
     glUseProgram(p);
     glBindTextureUnit(0, m.page.get());
@@ -175,18 +211,12 @@ Image VolumeRenderer::render(const Scene& scene, int width, int height, double d
     glBindTextureUnit(3, m.colourMap.get());
     glBindVertexArray(m.vao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
-    Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
+    glBindVertexArray(0);
+    glUseProgram(0);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));  // the caller's framebuffer again
+    glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
     gl::check("volume render");
-    // GL rows run bottom to top; images top to bottom.
-    const std::size_t row = std::size_t(width) * 4;
-    for (int y = 0; y < height / 2; ++y)
-        std::swap_ranges(img.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row),
-                         img.rgba.begin() + std::ptrdiff_t(std::size_t(y + 1) * row),
-                         img.rgba.begin() + std::ptrdiff_t(std::size_t(height - 1 - y) * row));
     m.stats.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    return img;
 }
 
 struct HeadlessRenderer::Impl {

@@ -95,3 +95,26 @@ TEST(RenderCli, BadArgumentsAreClearErrors) {
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("--demo"), std::string::npos) << r.err;
 }
+
+TEST(ViewCli, OpensUnderXvfbPlaysAndTakesAScreenshot) {
+    const auto png = scratch() / "view.png";
+    const auto cache = scratch() / "view-cache";
+    const std::string cmd = "xvfb-run -a -s '-screen 0 1024x768x24' " + std::string(PLUME_BINARY) + " view " +
+                            smallDemo() + " --play --fps 30 --frames 60 --screenshot " + png.string() +
+                            " --cache " + cache.string() + " >" + (scratch() / "view.out").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << plume::test::slurp(scratch() / "view.out");
+    EXPECT_GT(coverage(png), 0.01);
+    EXPECT_GE(count(cache, ".density.vdb"), 1u);  // steps came through the streaming cache
+}
+
+TEST(ViewCli, WithoutADisplayItPointsToRender) {
+    const std::string cmd = "env -u DISPLAY " + std::string(PLUME_BINARY) + " view " + smallDemo() +
+                            " --frames 1 --cache " + (scratch() / "view-cache-2").string() + " >" +
+                            (scratch() / "view2.out").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+    const std::string out = plume::test::slurp(scratch() / "view2.out");
+    EXPECT_NE(out.find("no display"), std::string::npos) << out;
+    EXPECT_NE(out.find("plume render"), std::string::npos) << out;
+}

@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
     plume::cli::addDemoCommand(app, exitCode);
     plume::cli::addBakeCommand(app, exitCode);
     plume::cli::addRenderCommand(app, exitCode);
+    plume::cli::addViewCommand(app, exitCode);
     plume::cli::addPlayCommand(app, exitCode);
     try {
         app.parse(argc, argv);

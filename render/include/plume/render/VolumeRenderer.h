@@ -27,6 +27,8 @@ struct ViewSetup {
 /// Camera placement for `scene` around the box [lo, hi] (frame-relative), aspect = w / h.
 ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3], const double frameOrigin[3],
                   double aspect);
+/// The camera distance that fits the box (what `camera.distance = 0` means).
+double fitDistance(const Scene& scene, const double lo[3], const double hi[3], double aspect);
 
 class VolumeRenderer {
 public:
@@ -40,6 +42,12 @@ public:
     void upload(const cache::BakedStep& step);
     /// Renders at width x height; `densityReference` normalises rho (rho_hat = rho / ref, clamped).
     Image render(const Scene& scene, int width, int height, double densityReference);
+    /// Same picture into the renderer's own framebuffer, no read-back (the viewer's path);
+    /// then blitToCurrent() copies it into the framebuffer bound for drawing.
+    void draw(const Scene& scene, int width, int height, double densityReference);
+    void blitToCurrent(int x, int y, int width, int height);
+    /// The uploaded volume's box (frame-relative world units) and the frame origin.
+    void bounds(double lo[3], double hi[3], double origin[3]) const;
     const RenderStats& stats() const noexcept;
 
 private:

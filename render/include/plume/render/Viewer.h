@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: MIT
+// The interactive viewer (GLFW + Dear ImGui): plays a sequence through the streaming cache,
+// never waiting on a bake, with the scene editable live.
+#pragma once
+#include <cstddef>
+#include <string>
+
+#include "plume/cache/DensityReference.h"
+#include "plume/cache/StepCache.h"
+#include "plume/render/Scene.h"
+
+namespace plume::render {
+
+struct ViewerOptions {
+    std::string title = "Plume";
+    int width = 1280, height = 800;
+    Scene scene;
+    bool gradientBaked = false;     ///< else shading uses central differences (no rebake on toggle)
+    bool play = false;              ///< start playing
+    std::size_t exitAfterFrames = 0;  ///< 0: until the window closes (tests and demos use N)
+    std::string screenshot;         ///< written when leaving (and by the Screenshot button)
+    std::string sceneFile = "plume-scene.json";  ///< where "Save scene" writes
+};
+
+/// Opens the window and runs until it closes. Throws plume::Error when there is no display
+/// (the message points to `plume render`) or no OpenGL 4.5 core context.
+void runViewer(cache::StepCache& steps, cache::DensityReference& reference, const ViewerOptions& options);
+
+}  // namespace plume::render
