@@ -120,6 +120,12 @@ openvdb::Vec3SGrid::Ptr toGradientGrid(const KdeBlocks& blocks, const GridFrame&
 KdeBlocks fromGrids(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid* gradient) {
     KdeBlocks out;
     constexpr std::size_t V = KdeBlocks::kVoxels;
+    // Sized once: growing by doubling copied every block again and left up to half of each
+    // vector allocated but untouched (what a memory budget counts). The streaming cache loads this.
+    const std::size_t leaves = density.tree().leafCount();
+    out.origins.reserve(leaves);
+    out.density.reserve(leaves * V);
+    if (gradient) out.gradient.reserve(3 * leaves * V);
     for (auto leaf = density.tree().cbeginLeaf(); leaf; ++leaf) {
         const openvdb::Coord o = leaf->origin();
         out.origins.push_back({o.x(), o.y(), o.z()});
