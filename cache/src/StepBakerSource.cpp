@@ -7,6 +7,20 @@ struct StepBakerSource::BakerInput final : StepSource::Input {
     StepInput in;
 };
 
+namespace {
+
+/// Blocks grow by push_back/resize, so up to half of a vector's capacity is never touched: the
+/// budget counts capacity (what is allocated), and a trimmed step is what it really holds.
+/// The copy costs a few percent of a load or a bake.
+BakedStep trimmed(BakedStep s) {
+    s.blocks.origins.shrink_to_fit();
+    s.blocks.density.shrink_to_fit();
+    s.blocks.gradient.shrink_to_fit();
+    return s;
+}
+
+}  // namespace
+
 StepBakerSource::StepBakerSource(const ingest::Dataset& dataset, ingest::BakePlan plan,
                                  StepBakerOptions options, DiskCache* disk)
     : mBaker(dataset, std::move(plan), options, disk), mStepCount(dataset.stepCount()) {}
@@ -31,7 +45,7 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
     StepInput& in = static_cast<BakerInput&>(*input).in;
     Fetched f;
     if (auto hit = mBaker.load(step, in)) {
-        f.step = std::move(hit->step);
+        f.step = trimmed(std::move(hit->step));
         f.warnings = std::move(hit->warnings);
         recycle(std::move(input));
         return f;
@@ -60,7 +74,7 @@ BakedStep StepBakerSource::bake(std::size_t step, Input& input, std::vector<std:
         std::lock_guard pl(mPoolMutex);
         mLastDevice = o.device;
     }
-    return std::move(o.step);
+    return trimmed(std::move(o.step));
 }
 
 std::string StepBakerSource::lastDevice() const {

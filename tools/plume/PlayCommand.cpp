@@ -224,13 +224,14 @@ void addPlayCommand(CLI::App& app, int& exitCode) {
             std::chrono::duration<double>(1.0 / args->fps));
         std::vector<double> latencies;
         std::vector<std::size_t> stepBytes(n, 0);  // of each step shown: what the whole range needs
-        std::size_t stalls = 0, stallsAfterFirst = 0, errors = 0, shown = 0;
+        std::size_t stalls = 0, stallsAfterFirst = 0, errors = 0, shown = 0, lateWakeups = 0;
         int dir = pb.direction;
         std::size_t step = args->backward ? range.last : range.first;
         const auto start = Clock::now();
         auto due = start;
         for (std::size_t k = 0; k < frames; ++k) {
             std::this_thread::sleep_until(due);
+            const auto asked = Clock::now();  // later than `due` when this thread woke late
             cache::StepView v = cache.request(step);
             const bool stall = v.state == cache::StepView::State::Pending;
             std::string meanwhile = "-";
@@ -243,7 +244,8 @@ void addPlayCommand(CLI::App& app, int& exitCode) {
             }
             const auto ready = Clock::now();
             tooLarge(v);
-            const double latency = std::max(0.0, ms(ready - due));
+            const double latency = ms(ready - asked);
+            if (!stall && ready - due > period) ++lateWakeups;  // this thread woke late: not the cache
             const bool failed = v.state == cache::StepView::State::Failed;
             if (failed) {
                 ++errors;
@@ -291,8 +293,12 @@ void addPlayCommand(CLI::App& app, int& exitCode) {
                     100.0 * double(stalls) / double(std::max<std::size_t>(shown, 1)),
                     stallsAfterFirst);
         std::printf(
-            "  latency  p50 %.2f ms, p99 %.2f ms, max %.2f ms (ready time minus due time)\n",
+            "  latency  p50 %.2f ms, p99 %.2f ms, max %.2f ms (ready time minus request time)\n",
             percentile(latencies, 0.5), percentile(latencies, 0.99), percentile(latencies, 1.0));
+        if (lateWakeups)
+            std::printf("  late     %zu steps asked for more than a period late (this process was not "
+                        "scheduled in time: a loaded machine)\n",
+                        lateWakeups);
         if (errors) std::printf("  errors   %zu steps could not be shown\n", errors);
         std::printf(
             "  cache    peak %s MiB of %s MiB; %llu hits, %llu misses, %llu evictions, %llu "
