@@ -12,7 +12,25 @@
 using namespace plume::kernels;
 
 using plume::kernels::test::expectSameGrid;
+using plume::kernels::test::expectMatchesGolden;
+using plume::kernels::test::gradientAt;
 using plume::kernels::test::toDouble;
+
+TEST(KdeBackends, BinnedMatchesTheGoldenValuesAsGivenAndShiftedBy1e6) {
+    expectMatchesGolden([](std::span<const float> xyz, const KdeSettings& s) { return bakeBinned(xyz, s); });
+}
+
+TEST(KdeBackends, BinnedTwoParticlesExactlyRApart) {
+    // Each sees only itself at its own centre; the midpoint gets two equal halves.
+    const double h = 0.025, r = 0.2;
+    const std::vector<float> two = {0.0f, 0.0f, 0.0f, float(r), 0.0f, 0.0f};
+    const KdeBlocks b = bakeBinned(two, {r, h, true});
+    EXPECT_NEAR(b.densityAt(0, 0, 0), 1.0, 1e-6);
+    EXPECT_NEAR(b.densityAt(8, 0, 0), 1.0, 1e-6);
+    EXPECT_NEAR(b.densityAt(4, 0, 0), 2 * std::pow(1 - 0.25, 3), 1e-6);
+    EXPECT_NEAR(gradientAt(b, 4, 0, 0)[0], 0.0, 1e-4);  // symmetric: the x gradient cancels
+    expectSameGrid(b, bakeReference(std::vector<double>(two.begin(), two.end()), {r, h, true}), true, "two particles r apart");
+}
 
 TEST(KdeBackends, BinnedMatchesTheReferenceOnARandomCloud) {
     std::mt19937 rng(7);

@@ -27,6 +27,8 @@
 
 using namespace plume::kernels;
 using plume::kernels::test::expectSameGrid;
+using plume::kernels::test::expectMatchesGolden;
+using plume::kernels::test::gradientAt;
 using plume::kernels::test::toDouble;
 
 namespace {
@@ -85,15 +87,6 @@ void expectMatchesReference(const std::vector<float>& xyz, const KdeSettings& s,
 }
 
 // Gradient at voxel (i, j, k), 0 when the voxel is in no block.
-std::array<double, 3> gradientAt(const KdeBlocks& b, std::int32_t i, std::int32_t j, std::int32_t k) {
-    const std::array<std::int32_t, 3> o = {i & ~7, j & ~7, k & ~7};
-    for (std::size_t n = 0; n < b.blockCount(); ++n)
-        if (b.origins[n] == o) {
-            const std::size_t v = n * 512 + std::size_t(((i - o[0]) << 6) | ((j - o[1]) << 3) | (k - o[2]));
-            return {b.gradient[3 * v], b.gradient[3 * v + 1], b.gradient[3 * v + 2]};
-        }
-    return {0, 0, 0};
-}
 
 }  // namespace
 
@@ -216,40 +209,7 @@ TEST(KdeOpenCl, UnplaceableParticlesAreSkippedLikeBakeBinned) {
 
 TEST(KdeOpenCl, MatchesTheGoldenValuesAsGivenAndShiftedBy1e6) {
     PLUME_REQUIRE_OPENCL();
-    std::ifstream in(std::string(PLUME_SHARED_DATA) + "/golden/kde_eq1_eq2_eq3.json");
-    ASSERT_TRUE(in) << "missing golden file";
-    const auto g = nlohmann::json::parse(in);
-    const double r = g["radius"];
-    const std::size_t m = g["probes"].size();
-    double maxRho = 0, maxGrad = 0;
-    for (std::size_t p = 0; p < m; ++p) {
-        maxRho = std::max(maxRho, g["density"][p].get<double>());
-        for (int c = 0; c < 3; ++c) maxGrad = std::max(maxGrad, std::abs(g["gradient"][p][c].get<double>()));
-    }
-    // Each probe becomes voxel (0, 0, 0) of a grid whose frame origin is the probe: positions
-    // are a double origin plus float offsets, as ingest stores them.
-    for (double shift : {0.0, 1e6}) {
-        double worstRho = 0, worstGrad = 0;
-        for (std::size_t p = 0; p < m; ++p) {
-            std::array<double, 3> origin;
-            for (int c = 0; c < 3; ++c) origin[c] = g["probes"][p][c].get<double>() + shift;
-            std::vector<float> offsets;
-            for (const auto& row : g["particles"])
-                for (int c = 0; c < 3; ++c) offsets.push_back(float(row[c].get<double>() + shift - origin[c]));
-            const KdeBlocks b = bakeOpenCl(offsets, {r, r / 4, true});
-            EXPECT_NEAR(b.densityAt(0, 0, 0), g["density"][p].get<double>(), 1e-5 * maxRho)
-                << "probe " << p << " shift " << shift;
-            worstRho = std::max(worstRho, std::abs(b.densityAt(0, 0, 0) - g["density"][p].get<double>()));
-            const auto grad = gradientAt(b, 0, 0, 0);
-            for (int c = 0; c < 3; ++c) {
-                EXPECT_NEAR(grad[std::size_t(c)], g["gradient"][p][c].get<double>(), 1e-4 * maxGrad)
-                    << "probe " << p << " axis " << c << " shift " << shift;
-                worstGrad = std::max(worstGrad, std::abs(grad[std::size_t(c)] - g["gradient"][p][c].get<double>()));
-            }
-        }
-        std::printf("    golden, shift %-25g max |drho| = %.2e max rho, max |dgrad| = %.2e max |grad|\n", shift,
-                    worstRho / maxRho, worstGrad / maxGrad);
-    }
+    expectMatchesGolden([](std::span<const float> xyz, const KdeSettings& s) { return bakeOpenCl(xyz, s); });
 }
 
 TEST(KdeOpenCl, IsDeterministicAndAgreesWithBakeBinnedAtScale) {
