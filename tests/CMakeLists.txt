@@ -69,10 +69,11 @@ if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thre
     DISCOVERY_TIMEOUT 60 ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1")
 endif()
 
-add_executable(plume_render_tests render/render_test.cpp)
-target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels
+add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp)
+target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
-target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
+target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
+  PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Reference images are made on llvmpipe: pin it, and keep Mesa's shader cache out of $HOME.
 gtest_discover_tests(plume_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60
   ENVIRONMENT "EGL_PLATFORM=surfaceless;GALLIUM_DRIVER=llvmpipe;LIBGL_ALWAYS_SOFTWARE=1;MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/mesa-cache")
