@@ -33,7 +33,7 @@ struct Scene {
     Shading shading = Shading::Phong;
     bool silhouettes = false;
     double silhouetteThreshold = 0.25;  ///< |n . v| below this inside the range: opaque black
-    double rayStep = 0.5;               ///< in voxels; opacity is corrected to a 1-voxel step
+    double rayStep = 1.0;               ///< in voxels; opacity is corrected to a 1-voxel step (docs/ACCURACY.md)
     bool emptySpaceSkipping = true;
     std::array<double, 3> background{1.0, 1.0, 1.0};
     std::array<double, 3> lightDirection{-0.4, -0.3, 0.85};  ///< towards the light, world space
