@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "BakeFlags.h"
 
+#include <cstdio>
+
 #include "plume/Error.h"
+#include "plume/demo/Demo.h"
 
 namespace plume::cli {
 
@@ -39,6 +42,18 @@ ingest::BakePlanOptions BakeFlags::planOptions() const {
         po.voxelSize = number(voxel);
     }
     return po;
+}
+
+std::string BakeFlags::inputPath(const std::string& file, const std::string& demo) const {
+    if (file.empty() == demo.empty()) throw plume::Error("give a FILE or --demo NAME (not both)");
+    if (demo.empty()) return file;
+    const std::filesystem::path dir = cacheRoot() / "demo-files";
+    const std::filesystem::path path = dir / (demo + ".h5part");
+    if (!std::filesystem::exists(path)) {
+        std::printf("writing the %s demo to %s\n", demo.c_str(), path.string().c_str());
+        demo::writeDemo(demo, {}, dir);
+    }
+    return path.string();
 }
 
 }  // namespace plume::cli

@@ -22,6 +22,9 @@ struct BakeFlags {
     /// Throws plume::Error for a malformed --voxel or --seed-volume.
     ingest::BakePlanOptions planOptions() const;
     kernels::Backend backendChoice() const { return kernels::parseBackend(backend); }
+    /// FILE, or for `--demo NAME` the demo's file in the cache folder (written on first use).
+    /// Throws plume::Error unless exactly one of them is given.
+    std::string inputPath(const std::string& file, const std::string& demo) const;
     std::filesystem::path cacheRoot() const {
         return cache.empty() ? cache::DiskCache::defaultRoot() : std::filesystem::path(cache);
     }

@@ -10,7 +10,6 @@
 #include "StepRange.h"
 #include "plume/Error.h"
 #include "plume/cache/StepBaker.h"
-#include "plume/demo/Demo.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/VolumeRenderer.h"
 
@@ -78,7 +77,6 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-        if (args->file.empty() == args->demo.empty()) throw plume::Error("give a FILE or --demo NAME (not both)");
         if (args->step && !args->steps.empty()) throw plume::Error("--step and --steps exclude each other");
 
         render::Scene scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
@@ -98,15 +96,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         const auto [width, height] = parseSize(args->size);
         if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
 
-        std::string file = args->file;
-        if (!args->demo.empty()) {
-            const std::filesystem::path dir = args->bake.cacheRoot() / "demo-files";
-            file = (dir / (args->demo + ".h5part")).string();
-            if (!std::filesystem::exists(file)) {
-                std::printf("writing the %s demo to %s\n", args->demo.c_str(), file.c_str());
-                demo::writeDemo(args->demo, {}, dir);
-            }
-        }
+        const std::string file = args->bake.inputPath(args->file, args->demo);
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         const StepRange range = args->steps.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
                                                     : parseStepRange(args->steps, ds.stepCount());

@@ -9,7 +9,6 @@
 #include "plume/cache/DensityReference.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
-#include "plume/demo/Demo.h"
 #include "plume/render/Viewer.h"
 
 namespace plume::cli {
@@ -39,16 +38,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
     args->bake.add(*cmd);
 
     cmd->callback([args, &exitCode] {
-        if (args->file.empty() == args->demo.empty()) throw plume::Error("give a FILE or --demo NAME (not both)");
-        std::string file = args->file;
-        if (!args->demo.empty()) {
-            const std::filesystem::path dir = args->bake.cacheRoot() / "demo-files";
-            file = (dir / (args->demo + ".h5part")).string();
-            if (!std::filesystem::exists(file)) {
-                std::printf("writing the %s demo to %s\n", args->demo.c_str(), file.c_str());
-                demo::writeDemo(args->demo, {}, dir);
-            }
-        }
+        const std::string file = args->bake.inputPath(args->file, args->demo);
         render::ViewerOptions vo;
         vo.scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
         vo.title = "Plume: " + file;
