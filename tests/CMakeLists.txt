@@ -29,7 +29,14 @@ target_link_libraries(plume_ingest_tests PRIVATE plume::ingest hdf5::hdf5 GTest:
   plume::warnings)
 target_compile_definitions(plume_ingest_tests PRIVATE
   PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
-gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# Under AddressSanitizer: a flipped byte makes HDF5 ask for a 2^51-byte block (it handles the
+# failure; ASan would abort instead), and HDF5 leaks a little on some damaged files (its own).
+if(PLUME_SANITIZE STREQUAL "address")
+  gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60
+    ENVIRONMENT "ASAN_OPTIONS=allocator_may_return_null=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-hdf5.supp")
+else()
+  gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
   kernels/kde_binned_test.cpp
