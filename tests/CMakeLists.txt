@@ -23,20 +23,14 @@ add_executable(plume_ingest_tests
   ingest/bad_input_test.cpp
   ingest/precision_test.cpp
   ingest/real_files_test.cpp
-  ingest/util_test.cpp)
+  ingest/util_test.cpp
+  ingest/sanitizer_options.cpp)
 target_include_directories(plume_ingest_tests PRIVATE ingest ${PROJECT_SOURCE_DIR}/ingest/src)
 target_link_libraries(plume_ingest_tests PRIVATE plume::ingest hdf5::hdf5 GTest::gtest_main
   plume::warnings)
 target_compile_definitions(plume_ingest_tests PRIVATE
   PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
-# Under AddressSanitizer: a flipped byte makes HDF5 ask for a 2^51-byte block (it handles the
-# failure; ASan would abort instead), and HDF5 leaks a little on some damaged files (its own).
-if(PLUME_SANITIZE STREQUAL "address")
-  gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60
-    ENVIRONMENT "ASAN_OPTIONS=allocator_may_return_null=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-hdf5.supp")
-else()
-  gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-endif()
+gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
   kernels/kde_binned_test.cpp
@@ -81,9 +75,9 @@ target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels pl
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
 target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
   PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# Reference images are made on llvmpipe: pin it, and keep Mesa's shader cache out of $HOME.
-gtest_discover_tests(plume_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60
-  ENVIRONMENT "EGL_PLATFORM=surfaceless;GALLIUM_DRIVER=llvmpipe;LIBGL_ALWAYS_SOFTWARE=1;MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/mesa-cache")
+# The reference images are made on llvmpipe: baseline_test.cpp pins it (gtest_discover_tests
+# cannot pass more than one ENVIRONMENT entry).
+gtest_discover_tests(plume_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
 if(TARGET plume_demo)
   add_executable(plume_demo_tests
@@ -102,8 +96,7 @@ target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::
 target_compile_definitions(plume_cli_tests PRIVATE
   PLUME_BINARY="$<TARGET_FILE:plume>" PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
 add_dependencies(plume_cli_tests plume)
-gtest_discover_tests(plume_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60
-  ENVIRONMENT "EGL_PLATFORM=surfaceless;GALLIUM_DRIVER=llvmpipe;MESA_SHADER_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/mesa-cache")
+gtest_discover_tests(plume_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
 
 # Smoke run of the bake benchmark (label bench): small sizes so the driver cannot rot; it
 # fails only on a crash or on our backends missing the float64 reference, never on timings.

@@ -5,6 +5,7 @@
 // baseline is written from this run and the test fails, so that someone looks at it first.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "plume/demo/Demo.h"
@@ -15,6 +16,15 @@ using namespace plume;
 using namespace plume::render;
 
 namespace {
+
+// The baselines are llvmpipe's pictures: pin Mesa's software rasteriser (also on a machine with a
+// GPU) before the first context is made. Values already set by the caller win.
+const bool kPinnedToLlvmpipe = [] {
+    ::setenv("EGL_PLATFORM", "surfaceless", 0);
+    ::setenv("GALLIUM_DRIVER", "llvmpipe", 0);
+    ::setenv("LIBGL_ALWAYS_SOFTWARE", "1", 0);
+    return true;
+}();
 
 const cache::BakedStep& karmanStep() {
     static const cache::BakedStep step = [] {
