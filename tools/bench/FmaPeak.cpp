@@ -20,13 +20,16 @@ double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Each chain: a = a * m + c converges to c / (1 - m) = 0.1: no overflow, no denormals.
+// Each chain: a = a * m + c converges to c / (1 - m) = 0.1: no overflow, no denormals. The
+// chain loop must be unrolled so that the accumulators live in registers (not unrolled, GCC
+// keeps them in memory and the loop measures store forwarding, at less than half the peak).
 __attribute__((target("avx512f"))) float loopAvx512(std::int64_t iters) {
     constexpr int kChains = 16;
     __m512 a[kChains];
     for (int j = 0; j < kChains; ++j) a[j] = _mm512_set1_ps(0.5f + 0.01f * float(j));
     const __m512 m = _mm512_set1_ps(0.999f), c = _mm512_set1_ps(1e-4f);
     for (std::int64_t i = 0; i < iters; ++i)
+#pragma GCC unroll 16
         for (int j = 0; j < kChains; ++j) a[j] = _mm512_fmadd_ps(a[j], m, c);
     for (int j = 1; j < kChains; ++j) a[0] = _mm512_add_ps(a[0], a[j]);
     alignas(64) float out[16];
@@ -40,6 +43,7 @@ __attribute__((target("avx2,fma"))) float loopAvx2(std::int64_t iters) {
     for (int j = 0; j < kChains; ++j) a[j] = _mm256_set1_ps(0.5f + 0.01f * float(j));
     const __m256 m = _mm256_set1_ps(0.999f), c = _mm256_set1_ps(1e-4f);
     for (std::int64_t i = 0; i < iters; ++i)
+#pragma GCC unroll 16
         for (int j = 0; j < kChains; ++j) a[j] = _mm256_fmadd_ps(a[j], m, c);
     for (int j = 1; j < kChains; ++j) a[0] = _mm256_add_ps(a[0], a[j]);
     alignas(32) float out[8];
@@ -54,6 +58,7 @@ float loopSse(std::int64_t iters) {
     for (int j = 0; j < kChains; ++j) a[j] = _mm_set1_ps(0.5f + 0.01f * float(j));
     const __m128 m = _mm_set1_ps(0.999f), c = _mm_set1_ps(1e-4f);
     for (std::int64_t i = 0; i < iters; ++i)
+#pragma GCC unroll 16
         for (int j = 0; j < kChains; ++j) a[j] = _mm_add_ps(_mm_mul_ps(a[j], m), c);
     for (int j = 1; j < kChains; ++j) a[0] = _mm_add_ps(a[0], a[j]);
     return _mm_cvtss_f32(a[0]);

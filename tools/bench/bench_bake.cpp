@@ -55,6 +55,13 @@ double peakRssMiB() { return statusKiB("VmHWM:") / 1024; }
 // Resets the peak to the current RSS (Linux >= 4.0), so each row reports its own peak.
 void resetPeakRss() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
+double loadAverage1() {
+    std::ifstream f("/proc/loadavg");
+    double a = 0;
+    f >> a;
+    return a;
+}
+
 std::string loadAverage() {
     std::ifstream f("/proc/loadavg");
     double a = 0, b = 0, c = 0;
@@ -273,15 +280,16 @@ struct Row {
     double speedup = -1;  // our best (same quantity) vs this row, or -1
     std::size_t active = 0;
     double rssMiB = 0;
+    double load = 0;  // 1-minute load average when the row was done
     std::optional<Accuracy> accuracy;
     double total() const { return bake + std::max(0.0, build); }
     double totalCpu() const { return bakeCpu + buildCpu; }
 };
 
 void printHeader() {
-    std::printf("%-8s %-4s %-30s %8s %8s %8s %3s %9s %8s %8s %10s %7s %9s %9s\n", "input", "h",
+    std::printf("%-8s %-4s %-30s %8s %8s %8s %3s %9s %8s %8s %10s %7s %9s %9s %5s\n", "input", "h",
                 "row", "build s", "bake s", "total s", "n", "Mpart/s", "speedup", "cpu s", "active vox",
-                "RSS MiB", "err rho", "err grad");
+                "RSS MiB", "err rho", "err grad", "load");
 }
 
 void printRow(const Row& r, std::size_t particles) {
@@ -292,16 +300,20 @@ void printRow(const Row& r, std::size_t particles) {
         std::snprintf(eRho, sizeof eRho, "%.1e", r.accuracy->rho);
         if (r.accuracy->grad >= 0) std::snprintf(eGrad, sizeof eGrad, "%.1e", r.accuracy->grad);
     }
-    std::printf("%-8s %-4s %-30s %8s %8.3f %8.3f %3d %9.2f %8s %8.3f %10zu %7.0f %9s %9s\n",
+    std::printf("%-8s %-4s %-30s %8s %8.3f %8.3f %3d %9.2f %8s %8.3f %10zu %7.0f %9s %9s %5.1f\n",
                 r.input.c_str(), r.voxel.c_str(), r.what.c_str(), build, r.bake, r.total(), r.runs,
-                double(particles) / r.total() / 1e6, speed, r.totalCpu(), r.active, r.rssMiB, eRho, eGrad);
+                double(particles) / r.total() / 1e6, speed, r.totalCpu(), r.active, r.rssMiB, eRho, eGrad,
+                loadAverage1());
     std::fflush(stdout);
 }
 
-// Flops of the naive evaluation of one (particle, voxel) pair inside the ball, an FMA counted
-// as 2: d = v - p (3), |d|^2 (5), q = 1 - |d|^2 / r^2 (2), q^3 (2), rho += (1) = 13; the
-// gradient adds q^2 d (3) and its sums (3) = 19. Expected pairs: N * 4/3 pi (r/h)^3.
+// Flops per (particle, voxel) pair inside the ball, an FMA counted as 2. Direct: eq. 1 as
+// written, d = v - p (3), |d|^2 (5), q = 1 - |d|^2 / r^2 (2), q^3 (2), rho += (1) = 13; eq. 2
+// adds q^2 d (3) and its sums (3) = 19. Minimal: with 1 - (ex^2 + ey^2) / r^2 shared by a z
+// row of voxels (as our kernel does), ez (1), q (FMA 2), q^2 (1), rho += q^2 q (FMA 2) = 6;
+// eq. 2 adds three FMAs = 12. Expected pairs: N * 4/3 pi (r/h)^3.
 constexpr double kFlopsDensity = 13, kFlopsGradient = 19;
+constexpr double kMinFlopsDensity = 6, kMinFlopsGradient = 12;
 double expectedPairs(std::size_t n, double divisor) {
     return double(n) * 4.0 / 3.0 * std::numbers::pi * divisor * divisor * divisor;
 }
@@ -324,7 +336,8 @@ struct Options {
 
 struct FlopRate {
     std::string label;
-    double divisor, pairs, gflops;
+    double divisor, pairs, seconds;
+    bool gradient;
 };
 
 struct Goal {
@@ -378,10 +391,9 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
                     std::min(gradient ? bestGradientCpu : bestDensityCpu, t.cpu);
                 if (!gradient && !activeSet.blockCount()) activeSet = std::move(grid);
                 const double pairs = expectedPairs(n, div);
-                const double gf = pairs * (gradient ? kFlopsGradient : kFlopsDensity) / t.seconds / 1e9;
                 char label[120];
                 std::snprintf(label, sizeof label, "%-8s %-4s %-30s", in.name.c_str(), hName.c_str(), row.what.c_str());
-                flopRates.push_back({label, div, pairs, gf});
+                flopRates.push_back({label, div, pairs, t.seconds, gradient});
             }
         if (opt.skipPeers) continue;
         const bool haveOurs = !ours.empty();
@@ -531,17 +543,23 @@ int run(const Options& opt) {
     }
     const double peak = peaks.front().gflops;
     std::printf(" GFLOP/s; peak used: %s %.1f GFLOP/s (the larger)\n", peaks.front().isa.c_str(), peak);
-    std::printf("achieved flop rate: expected in-ball pairs N * 4/3 pi (r/h)^3 times %g flops "
-                "(density) or %g (density+grad) per pair, over the bake time\n",
-                kFlopsDensity, kFlopsGradient);
+    std::printf("achieved flop rate: expected in-ball pairs N * 4/3 pi (r/h)^3 over the bake time, "
+                "times %g (density) or %g (density+grad) flops per pair for eq. 1-2 evaluated "
+                "directly, or %g / %g with the row term shared (the least any per-pair gather "
+                "does); an FMA counts 2\n",
+                kFlopsDensity, kFlopsGradient, kMinFlopsDensity, kMinFlopsGradient);
     std::vector<std::string> flopLines;
     for (const FlopRate& f : flopRates) {
-        char line[220];
-        std::snprintf(line, sizeof line, "%s %6.2f Gpairs %7.1f GFLOP/s %5.1f %% of peak",
-                      f.label.c_str(), f.pairs / 1e9, f.gflops, 100 * f.gflops / peak);
+        const double gf = f.pairs * (f.gradient ? kFlopsGradient : kFlopsDensity) / f.seconds / 1e9;
+        const double gfMin = f.pairs * (f.gradient ? kMinFlopsGradient : kMinFlopsDensity) / f.seconds / 1e9;
+        char line[260];
+        std::snprintf(line, sizeof line,
+                      "%s %6.2f Gpairs/s  direct %6.1f GFLOP/s %5.1f %%  minimal %6.1f GFLOP/s %5.1f %% of peak",
+                      f.label.c_str(), f.pairs / f.seconds / 1e9, gf, 100 * gf / peak, gfMin,
+                      100 * gfMin / peak);
         std::printf("%s\n", line);
         if (f.divisor == 8) flopLines.push_back(line);
-        if (f.gflops > peak)
+        if (gf > peak)
             std::printf("  warning: above the measured peak: the peak was measured while other "
                         "processes held the cores\n");
     }
