@@ -5,7 +5,6 @@
 #include <openvdb/io/File.h>
 
 #include <algorithm>
-#include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +12,7 @@
 
 #include "AtomicFile.h"
 #include "plume/Error.h"
+#include "plume/Hash.h"
 #include "plume/kernels/VdbGrids.h"
 
 namespace plume::cache {
@@ -21,21 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::uint64_t fnv64(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-    return h;
-}
-
-std::string hex16(std::uint64_t v) {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016" PRIx64, v);
-    return buf;
-}
-
 std::string paramsKey(const DensityParams& p) {
     const double values[5] = {p.radius, p.voxelSize, p.frameOrigin[0], p.frameOrigin[1], p.frameOrigin[2]};
-    return hex16(fnv64(values, sizeof values));  // bit-exact: any change is another entry
+    return hex16(fnv1a(values, sizeof values));  // bit-exact: any change is another entry
 }
 
 template <class GridT>
@@ -101,7 +89,7 @@ fs::path DiskCache::defaultRoot() {
 
 fs::path DiskCache::folder(const ingest::SourceIdentity& source, const DensityParams& params) const {
     const std::string key = source.key();
-    return mRoot / ("src-" + hex16(fnv64(key.data(), key.size()))) / ("kde-" + paramsKey(params));
+    return mRoot / ("src-" + hex16(fnv1a(key.data(), key.size()))) / ("kde-" + paramsKey(params));
 }
 
 fs::path DiskCache::entryPath(const ingest::SourceIdentity& source, const DensityParams& params,

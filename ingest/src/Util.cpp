@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cstdio>
 
+#include "plume/Hash.h"
+
 namespace plume::ingest::util {
 
 std::string lower(std::string_view s) {
@@ -70,18 +72,11 @@ std::vector<std::string> WarningLog::lines() const {
 }
 
 void Fingerprint::add(std::string_view s) {
-    for (char c : s) {
-        mHash ^= static_cast<unsigned char>(c);
-        mHash *= 1099511628211ull;
-    }
-    mHash ^= 0xff;  // separator, so ("ab","c") != ("a","bc")
-    mHash *= 1099511628211ull;
+    mHash = fnv1a(s.data(), s.size(), mHash);
+    const unsigned char separator = 0xff;  // so ("ab","c") != ("a","bc")
+    mHash = fnv1a(&separator, 1, mHash);
 }
 
-std::string Fingerprint::hex() const {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(mHash));
-    return buf;
-}
+std::string Fingerprint::hex() const { return hex16(mHash); }
 
 }  // namespace plume::ingest::util

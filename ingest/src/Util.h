@@ -40,7 +40,7 @@ public:
     std::string hex() const;
 
 private:
-    std::uint64_t mHash = 1469598103934665603ull;
+    std::uint64_t mHash = 1469598103934665603ull;  // kFnvOffset of plume/Hash.h
 };
 
 }  // namespace plume::ingest::util

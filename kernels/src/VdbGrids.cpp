@@ -1,21 +1,16 @@
 // SPDX-License-Identifier: MIT
 #include "plume/kernels/VdbGrids.h"
 
-#include <cstdio>
 #include <mutex>
 
 #include "plume/Error.h"
+#include "plume/Hash.h"
 
 namespace plume::kernels {
 
 namespace {
 
-constexpr std::uint64_t kFnvOffset = 1469598103934665603ull, kFnvPrime = 1099511628211ull;
-
-void fnv(std::uint64_t& h, const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * kFnvPrime;
-}
+void fnv(std::uint64_t& h, const void* data, std::size_t n) { h = fnv1a(data, n, h); }
 
 openvdb::math::Transform::Ptr transformOf(const GridFrame& frame) {
     if (!(frame.voxelSize > 0)) throw plume::Error("grid frame: voxel size must be positive");
@@ -34,12 +29,6 @@ void attach(openvdb::GridBase& grid, const BakeMetadata& m) {
     grid.insertMeta("plume_particles", openvdb::Int64Metadata(std::int64_t(m.particles)));
     grid.insertMeta("plume_version", openvdb::StringMetadata(m.version));
     grid.insertMeta("plume_source", openvdb::StringMetadata(m.source));
-}
-
-std::string hex(std::uint64_t v) {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-    return buf;
 }
 
 template <class GridT>
@@ -89,7 +78,7 @@ openvdb::FloatGrid::Ptr toDensityGrid(const KdeBlocks& blocks, const GridFrame& 
     }
     tree.prune();  // a block with no positive voxel leaves no leaf behind
     attach(*grid, meta);
-    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex(checksumOf(*grid))));
+    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex16(checksumOf(*grid))));
     return grid;
 }
 
@@ -113,7 +102,7 @@ openvdb::Vec3SGrid::Ptr toGradientGrid(const KdeBlocks& blocks, const GridFrame&
     }
     tree.prune();
     attach(*grid, meta);
-    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex(checksumOf(*grid))));
+    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex16(checksumOf(*grid))));
     return grid;
 }
 

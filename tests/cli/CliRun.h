@@ -41,6 +41,14 @@ inline Result runPlume(const std::string& args) {
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
 
+/// Files below `root` whose names end in `suffix` (0 when `root` does not exist).
+inline std::size_t countFiles(const std::filesystem::path& root, const std::string& suffix) {
+    std::size_t n = 0;
+    if (std::filesystem::exists(root))
+        for (const auto& e : std::filesystem::recursive_directory_iterator(root)) n += e.path().string().ends_with(suffix);
+    return n;
+}
+
 inline std::string data(const std::string& rel) { return std::string(PLUME_SHARED_DATA) + "/" + rel; }
 
 }  // namespace plume::test

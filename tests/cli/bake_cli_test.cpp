@@ -7,6 +7,7 @@
 
 #include "CliRun.h"
 
+using plume::test::countFiles;
 using plume::test::runPlume;
 using plume::test::scratch;
 
@@ -21,14 +22,6 @@ const std::string& demoFile() {
         return (dir / "karman.h5part").string();
     }();
     return path;
-}
-
-std::size_t countFiles(const std::filesystem::path& root, const std::string& suffix) {
-    std::size_t n = 0;
-    if (!std::filesystem::exists(root)) return 0;
-    for (const auto& e : std::filesystem::recursive_directory_iterator(root))
-        if (e.path().string().ends_with(suffix)) ++n;
-    return n;
 }
 
 }  // namespace

@@ -21,13 +21,6 @@ const std::string& smallDemo() {
     return path;
 }
 
-std::size_t count(const std::filesystem::path& root, const std::string& suffix) {
-    std::size_t n = 0;
-    if (std::filesystem::exists(root))
-        for (const auto& e : std::filesystem::recursive_directory_iterator(root)) n += e.path().string().ends_with(suffix);
-    return n;
-}
-
 // Share of pixels that differ from the top-left pixel (the background).
 double coverage(const std::filesystem::path& png) {
     const plume::render::Image img = plume::render::readPng(png);
@@ -47,15 +40,15 @@ TEST(RenderCli, WritesAPictureAndBakesNoGradientUnlessTheSceneNeedsIt) {
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_GT(coverage(png), 0.02);  // the vortex street, not an empty picture
     EXPECT_NE(r.out.find("no gradient (not needed)"), std::string::npos) << r.out;
-    EXPECT_EQ(count(cache, ".gradient.vdb"), 0u);
-    EXPECT_EQ(count(cache, ".density.vdb"), 1u);
+    EXPECT_EQ(plume::test::countFiles(cache, ".gradient.vdb"), 0u);
+    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb"), 1u);
 
     r = runPlume("render " + smallDemo() + " --step 1 --shading gooch --size 160x120 -o " + png.string() +
                  " --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("gradient baked"), std::string::npos) << r.out;
-    EXPECT_EQ(count(cache, ".gradient.vdb"), 1u);
-    EXPECT_EQ(count(cache, ".density.vdb"), 1u);  // the density was not baked again
+    EXPECT_EQ(plume::test::countFiles(cache, ".gradient.vdb"), 1u);
+    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb"), 1u);  // the density was not baked again
 }
 
 TEST(RenderCli, ARangeWritesOnePngPerStepWithOneNormalisation) {
@@ -65,7 +58,7 @@ TEST(RenderCli, ARangeWritesOnePngPerStepWithOneNormalisation) {
     const auto r = runPlume("render " + smallDemo() + " --steps 0:2 --size 96x64 --silhouettes --save-scene " +
                             scene.string() + " -o " + dir.string() + " --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    EXPECT_EQ(count(dir, ".png"), 3u);
+    EXPECT_EQ(plume::test::countFiles(dir, ".png"), 3u);
     EXPECT_NE(r.out.find("max over all steps"), std::string::npos) << r.out;  // all 3 steps were baked
     const auto again = runPlume("render " + smallDemo() + " --scene " + scene.string() + " --size 96x64 -o " +
                                 (scratch() / "again.png").string() + " --cache " + cache.string());
@@ -105,7 +98,7 @@ TEST(ViewCli, OpensUnderXvfbPlaysAndTakesAScreenshot) {
     const int status = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << plume::test::slurp(scratch() / "view.out");
     EXPECT_GT(coverage(png), 0.01);
-    EXPECT_GE(count(cache, ".density.vdb"), 1u);  // steps came through the streaming cache
+    EXPECT_GE(plume::test::countFiles(cache, ".density.vdb"), 1u);  // steps came through the streaming cache
 }
 
 TEST(ViewCli, WithoutADisplayItPointsToRender) {

@@ -14,43 +14,16 @@
 #include <set>
 #include <string>
 
+#include "KdeCompare.h"
 #include "plume/kernels/Kde.h"
 
 using namespace plume::kernels;
 
 namespace {
 
-// Voxel by voxel over the union of both grids' blocks: |drho| <= 1e-5 max rho and |dgrad| <=
-// 1e-4 max |grad|; active counts agree to 0.1 % or 16 voxels (voxels at distance ~r hold ~1e-20).
+// The shared comparison with the float64 reference (KdeCompare.h).
 void expectMatches(const KdeBlocks& got, const KdeBlocks& ref, bool gradient, const std::string& what) {
-    EXPECT_NEAR(double(got.activeVoxels), double(ref.activeVoxels), std::max(16.0, 1e-3 * double(ref.activeVoxels)))
-        << what;
-    EXPECT_NEAR(got.maxDensity, ref.maxDensity, 1e-6 * ref.maxDensity) << what;
-    double maxGrad = 0;
-    for (float g : ref.gradient) maxGrad = std::max(maxGrad, double(std::abs(g)));
-    std::map<std::array<std::int32_t, 3>, std::pair<int, std::size_t>> blocks;  // origin -> (which, index)
-    std::set<std::array<std::int32_t, 3>> all;
-    std::map<std::array<std::int32_t, 3>, std::size_t> gi, ri;
-    for (std::size_t i = 0; i < got.blockCount(); ++i) gi[got.origins[i]] = i, all.insert(got.origins[i]);
-    for (std::size_t i = 0; i < ref.blockCount(); ++i) ri[ref.origins[i]] = i, all.insert(ref.origins[i]);
-    auto value = [](const KdeBlocks& b, const auto& idx, const std::array<std::int32_t, 3>& o, std::size_t v, int c) {
-        const auto it = idx.find(o);
-        if (it == idx.end()) return 0.0;
-        const std::size_t i = it->second * KdeBlocks::kVoxels + v;
-        return double(c < 0 ? b.density[i] : b.gradient[3 * i + std::size_t(c)]);
-    };
-    double worstRho = 0, worstGrad = 0;
-    for (const auto& o : all)
-        for (std::size_t v = 0; v < KdeBlocks::kVoxels; ++v) {
-            worstRho = std::max(worstRho, std::abs(value(got, gi, o, v, -1) - value(ref, ri, o, v, -1)));
-            if (gradient)
-                for (int c = 0; c < 3; ++c)
-                    worstGrad = std::max(worstGrad, std::abs(value(got, gi, o, v, c) - value(ref, ri, o, v, c)));
-        }
-    EXPECT_LE(worstRho, 1e-5 * ref.maxDensity) << what;
-    if (gradient) {
-        EXPECT_LE(worstGrad, 1e-4 * maxGrad) << what;
-    }
+    plume::kernels::test::expectSameGrid(got, ref, gradient, what.c_str());
 }
 
 void expectIdentical(const KdeBlocks& a, const KdeBlocks& b, const std::string& what) {
