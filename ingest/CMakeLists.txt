@@ -13,6 +13,7 @@ add_library(plume_ingest STATIC
   src/OpenPmdScan.cpp
   src/PartTypeReader.cpp
   src/PlainReader.cpp
+  src/Query.cpp
   src/ReaderSupport.cpp
   src/Series.cpp
   src/StepAssembler.cpp

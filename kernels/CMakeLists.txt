@@ -14,6 +14,7 @@ add_library(plume_kernels STATIC
   src/ProgramCache.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
   src/KdeReference.cpp
+  src/Occlusion.cpp
   src/VdbGrids.cpp
   src/Version.cpp)
 add_library(plume::kernels ALIAS plume_kernels)

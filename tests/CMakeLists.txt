@@ -24,6 +24,7 @@ add_executable(plume_ingest_tests
   ingest/precision_test.cpp
   ingest/real_files_test.cpp
   ingest/util_test.cpp
+  ingest/query_test.cpp
   ingest/sanitizer_options.cpp)
 target_include_directories(plume_ingest_tests PRIVATE ingest ${PROJECT_SOURCE_DIR}/ingest/src)
 target_link_libraries(plume_ingest_tests PRIVATE plume::ingest hdf5::hdf5 GTest::gtest_main
@@ -34,7 +35,7 @@ gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
   kernels/kde_binned_test.cpp
-  kernels/vdb_grids_test.cpp kernels/kde_opencl_test.cpp)
+  kernels/vdb_grids_test.cpp kernels/kde_opencl_test.cpp kernels/occlusion_test.cpp)
 # kernels/src for the OpenCL program cache's private (CL-free) headers.
 target_include_directories(plume_kernels_tests PRIVATE kernels ${PROJECT_SOURCE_DIR}/kernels/src)
 target_link_libraries(plume_kernels_tests PRIVATE plume::kernels nlohmann_json::nlohmann_json

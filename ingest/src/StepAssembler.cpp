@@ -23,6 +23,23 @@ struct StepAssembler::Impl {
     template <class T>
     void positions(std::size_t first, const T* x, const T* y, const T* z, std::size_t n);
 
+    // The first DroppedRows::kKept dropped rows' values of one attribute (before compacting).
+    void keepDropped(std::vector<std::int64_t>* rowIds, const std::string* name, int width,
+                     const std::vector<float>* rowValues) {
+        const std::size_t kept = std::min(dropped.size(), DroppedRows::kKept);
+        if (kept == 0) return;
+        if (rowIds) {
+            step.dropped.ids.resize(kept);
+            for (std::size_t d = 0; d < kept; ++d) step.dropped.ids[d] = (*rowIds)[dropped[d]];
+            return;
+        }
+        AttributeData a{*name, width, std::vector<float>(kept * std::size_t(width))};
+        for (std::size_t d = 0; d < kept; ++d)
+            for (int c = 0; c < width; ++c)
+                a.values[d * std::size_t(width) + std::size_t(c)] = (*rowValues)[dropped[d] * std::size_t(width) + std::size_t(c)];
+        step.dropped.attributes.push_back(std::move(a));
+    }
+
     template <class T>
     std::vector<T> compact(std::vector<T> rows, std::size_t width) const {
         if (dropped.empty()) return rows;
@@ -125,6 +142,8 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
             const float fx = static_cast<float>(px - ox), fy = static_cast<float>(py - oy),
                         fz = static_cast<float>(pz - oz);
             if (!(std::isfinite(fx) && std::isfinite(fy) && std::isfinite(fz))) {
+                if (dropped.size() < DroppedRows::kKept)
+                    step.dropped.positions.insert(step.dropped.positions.end(), {px, py, pz});
                 dropped.push_back(first + i);
                 continue;
             }
@@ -178,6 +197,7 @@ void StepAssembler::ids(std::vector<std::int64_t> rowIds) {
         throw IngestError(m.context, "", m.step.index,
                           std::to_string(rowIds.size()) + " ids for " +
                               std::to_string(m.declared) + " particles");
+    m.keepDropped(&rowIds, nullptr, 1, nullptr);
     m.step.ids = m.compact(std::move(rowIds), 1);
     m.step.idsFromFile = true;
 }
@@ -188,6 +208,7 @@ void StepAssembler::attribute(std::string name, int components, std::vector<floa
         throw IngestError(m.context, name, m.step.index,
                           std::to_string(rowValues.size()) + " values for " +
                               std::to_string(m.declared) + " particles");
+    m.keepDropped(nullptr, &name, components, &rowValues);
     m.step.attributes.push_back(
         {std::move(name), components,
          m.compact(std::move(rowValues), static_cast<std::size_t>(components))});
@@ -202,6 +223,8 @@ ParticleStep StepAssembler::finish() {
                           "only " + std::to_string(m.seen) + " of " + std::to_string(m.declared) +
                               " positions were read");
     if (!m.step.idsFromFile) {
+        const std::size_t kept = std::min(m.dropped.size(), DroppedRows::kKept);
+        m.step.dropped.ids.assign(m.dropped.begin(), m.dropped.begin() + std::ptrdiff_t(kept));
         m.step.ids = std::move(m.spareIds);
         m.step.ids.resize(m.declared - m.dropped.size());
         std::size_t d = 0, k = 0;

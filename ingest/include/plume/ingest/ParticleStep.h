@@ -20,6 +20,16 @@ struct AttributeData {
     std::vector<float> values;
 };
 
+/// Rows dropped at read for a NaN/Inf position (or an offset beyond float range): the first
+/// kKept of them, as read, so that a query can still name them (Query::evaluateDropped).
+struct DroppedRows {
+    static constexpr std::size_t kKept = 1024;
+    std::vector<std::int64_t> ids;          ///< id from the file, or the row index
+    std::vector<double> positions;          ///< xyz as read
+    std::vector<AttributeData> attributes;  ///< the attributes read, for these rows
+    std::size_t count() const noexcept { return positions.size() / 3; }
+};
+
 /// The particles of one step, as every later stage sees them.
 ///
 /// Positions are a double-precision `origin` plus float `offsets`: the origin is the
@@ -39,6 +49,7 @@ struct ParticleStep {
     std::vector<AttributeData> attributes;  ///< only those requested
     Bounds bounds;                    ///< of the kept positions, in double
     std::size_t droppedNonFinite = 0; ///< rows dropped for a NaN/Inf coordinate
+    DroppedRows dropped;              ///< the first DroppedRows::kKept of those rows
     std::vector<std::string> warnings;
 
     std::size_t count() const noexcept { return offsets.size() / 3; }
