@@ -11,6 +11,7 @@ add_library(plume_kernels STATIC
   src/KdeBlockKernelSse2.cpp
   src/KdeOpenCl.cpp
   src/OpenClBins.cpp
+  src/Pathlines.cpp
   src/ProgramCache.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
   src/KdeReference.cpp

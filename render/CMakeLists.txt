@@ -6,19 +6,22 @@ pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # static, with the glfw + opengl3 backends
 find_package(glfw3 CONFIG REQUIRED)
 
-set(_shaders ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert ${PROJECT_SOURCE_DIR}/shaders/volume.frag)
+set(_shaders ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert ${PROJECT_SOURCE_DIR}/shaders/volume.frag
+  ${PROJECT_SOURCE_DIR}/shaders/arrow.vert ${PROJECT_SOURCE_DIR}/shaders/arrow.frag)
 string(JOIN "|" _shader_list ${_shaders})
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
-    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag"
+    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag|arrowVert|arrowFrag"
     -P ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   DEPENDS ${_shaders} ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   COMMENT "Embedding shaders/" VERBATIM)
 
 add_library(plume_render STATIC
+  src/ArrowRenderer.cpp
   src/BrickVolume.cpp
   src/ColourMap.cpp
   src/Emphasis.cpp
+  src/GeometryTarget.cpp
   src/Gl.cpp
   src/GlContext.cpp
   src/Image.cpp

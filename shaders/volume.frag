@@ -32,6 +32,11 @@ uniform float uStepVoxels;      // ray step in voxels; opacity is meant for 1 vo
 uniform bool uSkipEmpty;
 uniform vec3 uBackground;
 uniform vec3 uLight;            // unit vector towards the light
+// Geometry drawn first (render/include/plume/render/GeometryLayer.h): the ray stops at its depth
+// and its premultiplied colour is blended behind what the ray accumulated (paper 1, section 4.4).
+uniform bool uHasLayer;
+uniform sampler2D uLayerColour;
+uniform sampler2D uLayerDepth;  // window depth, 1 where no geometry
 
 const int kBrick = 9;
 
@@ -93,6 +98,16 @@ void main() {
     vec3 origin = uEye;
     vec3 dir = normalize(farP.xyz / farP.w - nearP.xyz / nearP.w);
     vec2 span = intersectBox(origin, dir, uBoxLo, uBoxHi);
+    vec4 layer = vec4(0.0);
+    if (uHasLayer) {
+        ivec2 px = ivec2(gl_FragCoord.xy);
+        layer = texelFetch(uLayerColour, px, 0);
+        float d = texelFetch(uLayerDepth, px, 0).r;
+        if (d < 1.0) {  // the ray ends where the geometry is: unproject its depth onto this ray
+            vec4 w = uInvViewProj * vec4(vNdc, 2.0 * d - 1.0, 1.0);
+            span.y = min(span.y, dot(w.xyz / w.w - origin, dir));
+        }
+    }
     vec3 colour = vec3(0.0);
     float alpha = 0.0;
     float step = uStepVoxels * uVoxel;
@@ -157,5 +172,6 @@ void main() {
             alpha += (1.0 - alpha) * a;
         }
     }
-    fragColour = vec4(colour + (1.0 - alpha) * uBackground, 1.0);
+    if (uHasLayer) fragColour = vec4(colour + (1.0 - alpha) * (layer.rgb + (1.0 - layer.a) * uBackground), 1.0);
+    else fragColour = vec4(colour + (1.0 - alpha) * uBackground, 1.0);
 }

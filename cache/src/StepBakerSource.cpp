@@ -23,7 +23,25 @@ BakedStep trimmed(BakedStep s) {
 
 StepBakerSource::StepBakerSource(const ingest::Dataset& dataset, ingest::BakePlan plan,
                                  StepBakerOptions options, DiskCache* disk)
-    : mBaker(dataset, std::move(plan), options, disk), mStepCount(dataset.stepCount()) {}
+    : mBaker(dataset, std::move(plan), options, disk),
+      mDataset(dataset),
+      mDisk(disk),
+      mArrowParams(options.arrows),
+      mStepCount(dataset.stepCount()) {}
+
+TrajectoryArrows StepBakerSource::arrows(std::size_t i, const ArrowParams& params, std::vector<std::string>* warnings) {
+    std::lock_guard lk(mReadMutex);  // ArrowBaker reads the dataset, which is not for two threads
+    if (!mArrowBaker || !(mArrowBaker->params() == params)) {
+        if (mArrowBaker) mArrowComputations += mArrowBaker->computed();
+        mArrowBaker = std::make_unique<ArrowBaker>(mDataset, mBaker.plan(), params, mDisk);
+    }
+    return mArrowBaker->get(i, warnings);
+}
+
+std::size_t StepBakerSource::arrowComputations() {
+    std::lock_guard lk(mReadMutex);
+    return mArrowComputations + (mArrowBaker ? mArrowBaker->computed() : 0);
+}
 
 std::unique_ptr<StepSource::Input> StepBakerSource::takeInput() {
     std::lock_guard lk(mPoolMutex);
@@ -47,6 +65,7 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
     if (auto hit = mBaker.load(step, in)) {
         f.step = trimmed(std::move(hit->step));
         f.warnings = std::move(hit->warnings);
+        if (mArrowParams) f.step->arrows = arrows(step, *mArrowParams, &f.warnings);
         recycle(std::move(input));
         return f;
     }
@@ -65,11 +84,11 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
 BakedStep StepBakerSource::bake(std::size_t step, Input& input, std::vector<std::string>& warnings,
                                 std::stop_token cancel) {
     const StepInput& in = static_cast<BakerInput&>(input).in;
-    (void)step;
     std::lock_guard lk(mBakeMutex);
     if (cancel.stop_requested()) throw StepCacheError("cancelled");
     StepOutcome o = mBaker.bake(in);
     warnings.insert(warnings.end(), o.warnings.begin(), o.warnings.end());
+    if (mArrowParams) o.step.arrows = arrows(step, *mArrowParams, &warnings);
     {
         std::lock_guard pl(mPoolMutex);
         mLastDevice = o.device;

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "BrickVolume.h"
+#include "plume/Error.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/VolumeRenderer.h"
 
@@ -23,7 +24,12 @@ glm::dvec2 intersectBox(const glm::dvec3& o, const glm::dvec3& d, const glm::dve
 
 }  // namespace
 
-Image renderReference(const cache::BakedStep& baked, const Scene& scene, int width, int height, double densityReference) {
+Image renderReference(const cache::BakedStep& baked, const Scene& scene, int width, int height, double densityReference,
+                      const GeometryLayerPixels* layer) {
+    if (layer && (layer->width != width || layer->height != height ||
+                  layer->rgba.size() != 4 * std::size_t(width) * std::size_t(height) ||
+                  layer->depth.size() != std::size_t(width) * std::size_t(height)))
+        throw plume::Error("the geometry layer does not match the render size");
     const BrickVolume v = buildBrickVolume(baked);
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     if (!v.empty())
@@ -54,7 +60,16 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
             const glm::dvec3 dir = glm::normalize(glm::dvec3(b) / b.w - glm::dvec3(a) / a.w);
             glm::dvec3 colour(0.0);
             double alpha = 0;
-            const glm::dvec2 span = v.empty() ? glm::dvec2(1, 0) : intersectBox(eye, dir, glm::dvec3(lo[0], lo[1], lo[2]), glm::dvec3(hi[0], hi[1], hi[2]));
+            glm::dvec2 span = v.empty() ? glm::dvec2(1, 0) : intersectBox(eye, dir, glm::dvec3(lo[0], lo[1], lo[2]), glm::dvec3(hi[0], hi[1], hi[2]));
+            glm::dvec4 geometry(0.0);  // premultiplied layer colour
+            if (layer) {
+                const std::size_t li = std::size_t(y) * std::size_t(width) + std::size_t(x);
+                for (int k = 0; k < 4; ++k) geometry[k] = layer->rgba[4 * li + std::size_t(k)] / 255.0;
+                if (const double d = layer->depth[li]; d < 1.0) {
+                    const glm::dvec4 w = inv * glm::dvec4(nx, ny, 2.0 * d - 1.0, 1.0);
+                    span.y = std::min(span.y, glm::dot(glm::dvec3(w) / w.w - eye, dir));
+                }
+            }
             if (span.y > std::max(span.x, 0.0)) {
                 const double t0 = std::max(span.x, 0.0);
                 for (double n = 0;;) {
@@ -112,7 +127,7 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     alpha += (1 - alpha) * al;
                 }
             }
-            const glm::dvec3 out = colour + (1 - alpha) * bg;
+            const glm::dvec3 out = colour + (1 - alpha) * (glm::dvec3(geometry) + (1 - geometry.a) * bg);
             const std::size_t p = 4 * (std::size_t(height - 1 - y) * std::size_t(width) + std::size_t(x));
             for (int k = 0; k < 3; ++k)
                 img.rgba[p + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(out[k], 0.0, 1.0) * 255.0));

@@ -62,6 +62,11 @@ std::string sceneToJson(const Scene& s) {
     j["background"] = s.background;
     j["lightDirection"] = s.lightDirection;
     j["densityReference"] = s.densityReference ? json(*s.densityReference) : json(nullptr);
+    const ArrowSettings& a = s.arrows;
+    auto orNull = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+    j["arrows"] = {{"enabled", a.enabled},          {"window", a.window},       {"minLength", orNull(a.minLength)},
+                   {"threshold", orNull(a.threshold)}, {"minClusterSize", a.minClusterSize}, {"width", orNull(a.width)},
+                   {"headSize", a.headSize},        {"colour", a.colour}};
     return j.dump(2);
 }
 
@@ -117,6 +122,25 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
                 s.lightDirection = vec3(v);
             } else if (k == "densityReference") {
                 s.densityReference = v.is_null() ? std::nullopt : std::optional(number(v, k, 1e-300, 1e300));
+            } else if (k == "arrows") {
+                ArrowSettings& a = s.arrows;
+                auto optional = [&](const json& x, double lo, double hi) {
+                    return x.is_null() ? std::nullopt : std::optional(number(x, key, lo, hi));
+                };
+                for (const auto& [ak, av] : v.items()) {
+                    key = "arrows." + ak;
+                    if (ak == "enabled") a.enabled = av.get<bool>();
+                    else if (ak == "window") a.window = std::size_t(number(av, key, 2, 64));
+                    else if (ak == "minLength") a.minLength = optional(av, 0, 1e300);
+                    else if (ak == "threshold") a.threshold = optional(av, 0, 1e300);
+                    else if (ak == "minClusterSize") a.minClusterSize = std::size_t(number(av, key, 1, 1e9));
+                    else if (ak == "width") a.width = optional(av, 1e-300, 1e300);
+                    else if (ak == "headSize") a.headSize = number(av, key, 1, 20);
+                    else if (ak == "colour") a.colour = vec3(av);
+                    else throw plume::Error("unknown key");
+                    if ((ak == "window" || ak == "minClusterSize") && av.get<double>() != std::floor(av.get<double>()))
+                        throw plume::Error("must be a whole number");
+                }
             } else {
                 throw plume::Error("unknown key");
             }
@@ -126,6 +150,17 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
     }
     return s;
 }
+
+cache::ArrowParams arrowParams(const ArrowSettings& a, double radius) {
+    cache::ArrowParams p;
+    p.window = a.window;
+    p.minLength = a.minLength.value_or(radius / 4);
+    p.threshold = a.threshold.value_or(double(a.window) * (radius / 2) * (radius / 2));
+    p.minClusterSize = a.minClusterSize;
+    return p;
+}
+
+double arrowWidth(const ArrowSettings& a, double radius) { return a.width.value_or(radius / 5); }
 
 Scene loadScene(const std::filesystem::path& path) {
     std::ifstream in(path);

@@ -5,4 +5,6 @@
 namespace plume::render::shaders {
 extern const char* const fullscreenVert;
 extern const char* const volumeFrag;
+extern const char* const arrowVert;
+extern const char* const arrowFrag;
 }  // namespace plume::render::shaders

@@ -34,11 +34,17 @@ ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3], co
     const double nearPlane = std::max(distance - 2.0 * radius, distance * 1e-3);
     const double farPlane = distance + 2.0 * radius;
     const glm::dmat4 proj = glm::perspective(fov, aspect, nearPlane, farPlane);
-    const glm::dmat4 inv = glm::inverse(proj * view);
+    const glm::dmat4 viewProj = proj * view;
+    const glm::dmat4 inv = glm::inverse(viewProj);
     ViewSetup v;
     for (int i = 0; i < 3; ++i) v.eye[i] = eye[i];
     for (int col = 0; col < 4; ++col)
-        for (int row = 0; row < 4; ++row) v.invViewProj[4 * col + row] = float(inv[col][row]);
+        for (int row = 0; row < 4; ++row) {
+            v.invViewProj[4 * col + row] = float(inv[col][row]);
+            v.viewProj[4 * col + row] = float(viewProj[col][row]);
+            v.view[4 * col + row] = float(view[col][row]);
+        }
+    v.nearPlane = nearPlane, v.farPlane = farPlane;
     return v;
 }
 

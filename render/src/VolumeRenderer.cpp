@@ -110,9 +110,10 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
     m.stats.uploadSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-Image VolumeRenderer::render(const Scene& scene, int width, int height, double densityReference) {
+Image VolumeRenderer::render(const Scene& scene, int width, int height, double densityReference,
+                             const GeometryLayer* layer) {
     const auto t0 = Clock::now();
-    draw(scene, width, height, densityReference);
+    draw(scene, width, height, densityReference, layer);
     Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, mImpl->fbo.get());
@@ -142,9 +143,13 @@ void VolumeRenderer::bounds(double lo[3], double hi[3], double origin[3]) const 
     for (int a = 0; a < 3; ++a) lo[a] = mImpl->boxLo[a], hi[a] = mImpl->boxHi[a], origin[a] = mImpl->origin[a];
 }
 
-void VolumeRenderer::draw(const Scene& scene, int width, int height, double densityReference) {
+void VolumeRenderer::draw(const Scene& scene, int width, int height, double densityReference,
+                          const GeometryLayer* layer) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
         throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range");
+    if (layer && (layer->width != width || layer->height != height || !layer->colourTexture || !layer->depthTexture))
+        throw plume::Error("the geometry layer (" + std::to_string(layer->width) + "x" + std::to_string(layer->height) +
+                           ") does not match the render size " + std::to_string(width) + "x" + std::to_string(height));
     const auto t0 = Clock::now();
     Impl& m = *mImpl;
     if (m.colourMapName != scene.colourMap) {
@@ -197,6 +202,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     const auto& l = scene.lightDirection;
     const double ll = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
     m.uniform3("uLight", float(l[0] / ll), float(l[1] / ll), float(l[2] / ll));
+    m.uniform("uHasLayer", layer ? 1 : 0);
+    m.uniform("uLayerColour", 4), m.uniform("uLayerDepth", 5);
 
     GLint previous = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
@@ -209,9 +216,11 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     glBindTextureUnit(1, m.density.get());
     glBindTextureUnit(2, m.gradient.get());
     glBindTextureUnit(3, m.colourMap.get());
+    if (layer) glBindTextureUnit(4, layer->colourTexture), glBindTextureUnit(5, layer->depthTexture);
     glBindVertexArray(m.vao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);
+    if (layer) glBindTextureUnit(4, 0), glBindTextureUnit(5, 0);
     glUseProgram(0);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));  // the caller's framebuffer again
     glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);

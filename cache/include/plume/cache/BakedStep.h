@@ -4,7 +4,9 @@
 // types: the .vdb form exists only at the disk boundary.
 #pragma once
 #include <cstddef>
+#include <optional>
 
+#include "plume/cache/TrajectoryArrows.h"
 #include "plume/kernels/Kde.h"
 
 namespace plume::cache {
@@ -22,11 +24,13 @@ struct BakedStep {
     kernels::GridFrame frame;
     kernels::BakeMetadata meta;
     bool hasGradient = false;  ///< the gradient was baked (an empty step has no voxels to hold it)
+    std::optional<TrajectoryArrows> arrows;  ///< clustered pathlines, when the scene draws arrows
 
     /// Bytes held in memory (what a memory budget counts).
     std::size_t bytes() const noexcept {
         return sizeof(*this) + blocks.origins.capacity() * sizeof(blocks.origins[0]) +
-               (blocks.density.capacity() + blocks.gradient.capacity()) * sizeof(float);
+               (blocks.density.capacity() + blocks.gradient.capacity()) * sizeof(float) +
+               (arrows ? arrows->bytes() - sizeof(TrajectoryArrows) : 0);
     }
 };
 

@@ -21,6 +21,8 @@ struct StepBakerOptions {
     bool gradient = false;
     kernels::Backend backend = kernels::Backend::Auto;
     bool force = false;  ///< rebake even when the disk cache holds the step
+    /// Trajectory arrows with these parameters as a product of each step (StepBakerSource).
+    std::optional<ArrowParams> arrows;
 };
 
 struct StepOutcome {

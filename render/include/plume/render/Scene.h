@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "plume/cache/TrajectoryArrows.h"
 #include "plume/render/Emphasis.h"
 
 namespace plume::render {
@@ -15,6 +16,24 @@ enum class Shading { None, Phong, Gooch };
 const char* shadingName(Shading s) noexcept;
 /// "none", "phong", "gooch"; throws plume::Error listing them.
 Shading parseShading(const std::string& name);
+
+/// Trajectory arrows (first paper, sections 2.5 and 4.4): clustered pathlines over a window of
+/// steps ending at the current one, drawn inside the volume. Absent values derive from the
+/// kernel radius r (arrowParams, arrowWidth).
+struct ArrowSettings {
+    bool enabled = false;
+    std::size_t window = 3;              ///< steps, >= 2
+    std::optional<double> minLength;     ///< world units; null: r / 4
+    std::optional<double> threshold;     ///< squared length; null: window * (r / 2)^2
+    std::size_t minClusterSize = 8;
+    std::optional<double> width;         ///< world units; null: r / 5
+    double headSize = 3;                 ///< head length and width, in shaft widths
+    std::array<double, 3> colour{0.62, 0.62, 0.62};
+};
+/// The clustering parameters `a` gives at kernel radius `radius`.
+cache::ArrowParams arrowParams(const ArrowSettings& a, double radius);
+/// The shaft width `a` gives at kernel radius `radius`.
+double arrowWidth(const ArrowSettings& a, double radius);
 
 /// An orbit camera around `target` (world units; empty: the volume's centre).
 struct Camera {
@@ -38,6 +57,7 @@ struct Scene {
     std::array<double, 3> background{1.0, 1.0, 1.0};
     std::array<double, 3> lightDirection{-0.4, -0.3, 0.85};  ///< towards the light, world space
     std::optional<double> densityReference;  ///< fixes the normalisation (raw density units)
+    ArrowSettings arrows;
 
     /// True when the picture needs a gradient (shading or silhouettes): only then is one baked.
     bool needsGradient() const noexcept { return shading != Shading::None || silhouettes; }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "plume/cache/BakedStep.h"
+#include "plume/render/GeometryLayer.h"
 #include "plume/render/Image.h"
 #include "plume/render/Scene.h"
 
@@ -20,9 +21,13 @@ struct RenderStats {
 };
 
 /// The view a scene gives on a volume: everything in frame-relative world units.
+/// Geometry passes (GeometryLayer.h) draw with `viewProj`, so they see exactly the volume's camera.
 struct ViewSetup {
     double eye[3];
     float invViewProj[16];  ///< column-major
+    float viewProj[16];     ///< column-major, the inverse of invViewProj (glm::perspective, GL clip z)
+    float view[16];         ///< column-major world-to-eye (glm::lookAt)
+    double nearPlane = 0, farPlane = 0;  ///< of the projection, world units from the eye
 };
 /// Camera placement for `scene` around the box [lo, hi] (frame-relative), aspect = w / h.
 ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3], const double frameOrigin[3],
@@ -41,10 +46,14 @@ public:
     /// Replaces the volume (density, and gradient when the step has one).
     void upload(const cache::BakedStep& step);
     /// Renders at width x height; `densityReference` normalises rho (rho_hat = rho / ref, clamped).
-    Image render(const Scene& scene, int width, int height, double densityReference);
+    /// With a `layer` (GeometryLayer.h, of the same size) each ray stops at the layer's depth and
+    /// the layer's colour is blended behind what it accumulated; null: no geometry.
+    Image render(const Scene& scene, int width, int height, double densityReference,
+                 const GeometryLayer* layer = nullptr);
     /// Same picture into the renderer's own framebuffer, no read-back (the viewer's path);
     /// then blitToCurrent() copies it into the framebuffer bound for drawing.
-    void draw(const Scene& scene, int width, int height, double densityReference);
+    void draw(const Scene& scene, int width, int height, double densityReference,
+              const GeometryLayer* layer = nullptr);
     void blitToCurrent(int x, int y, int width, int height);
     /// The uploaded volume's box (frame-relative world units) and the frame origin.
     void bounds(double lo[3], double hi[3], double origin[3]) const;
@@ -68,8 +77,9 @@ private:
     std::unique_ptr<Impl> mImpl;
 };
 
-/// The CPU reference of the same raycast in double precision (slow: small images only).
+/// The CPU reference of the same raycast in double precision (slow: small images only), with the
+/// same ray stop and blend at a geometry layer's depth when `layer` is given.
 Image renderReference(const cache::BakedStep& step, const Scene& scene, int width, int height,
-                      double densityReference);
+                      double densityReference, const GeometryLayerPixels* layer = nullptr);
 
 }  // namespace plume::render
