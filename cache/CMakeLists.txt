@@ -7,6 +7,7 @@ add_library(plume_cache STATIC
   src/AtomicFile.cpp
   src/DensityReference.cpp
   src/DiskCache.cpp
+  src/OcclusionProduct.cpp
   src/PlayOrder.cpp
   src/StepBaker.cpp
   src/StepBakerSource.cpp

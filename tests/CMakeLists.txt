@@ -95,7 +95,7 @@ if(TARGET plume_demo)
 endif()
 
 add_executable(plume_cli_tests cli/cli_test.cpp cli/bake_cli_test.cpp cli/render_cli_test.cpp
-  cli/play_cli_test.cpp ingest/TestFiles.cpp)
+  cli/play_cli_test.cpp cli/query_cli_test.cpp ingest/TestFiles.cpp)
 target_include_directories(plume_cli_tests PRIVATE ingest)
 target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::hdf5 nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)
@@ -111,4 +111,8 @@ if(TARGET plume_bench_bake)
     --dir ${CMAKE_CURRENT_BINARY_DIR}/bench-bake-quick)
   set_tests_properties(bench_bake_quick PROPERTIES LABELS bench TIMEOUT 120
     ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache")
+endif()
+if(TARGET plume_bench_ao)
+  add_test(NAME bench_ao_quick COMMAND plume_bench_ao --quick)
+  set_tests_properties(bench_ao_quick PROPERTIES LABELS bench TIMEOUT 120)
 endif()

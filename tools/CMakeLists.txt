@@ -4,6 +4,7 @@ add_subdirectory(demo)
 add_executable(plume
   plume/main.cpp
   plume/InfoCommand.cpp
+  plume/InfoQuery.cpp
   plume/DemoCommand.cpp
   plume/BakeCommand.cpp
   plume/BakeFlags.cpp
@@ -22,6 +23,10 @@ target_link_libraries(plume_accuracy_bake PRIVATE plume::kernels plume::demo glm
 add_executable(plume_bench_render bench/bench_render.cpp)
 target_link_libraries(plume_bench_render PRIVATE plume::render plume::kernels plume::demo CLI11::CLI11
   plume::warnings)
+
+# Ambient occlusion (issue 8): ours vs ray-traced sphere AO on a subset, accuracy sweep.
+add_executable(plume_bench_ao bench/bench_ao.cpp)
+target_link_libraries(plume_bench_ao PRIVATE plume::kernels plume::demo TBB::tbb CLI11::CLI11 plume::warnings)
 
 add_executable(plume_bench_read bench/bench_read.cpp)
 target_link_libraries(plume_bench_read PRIVATE plume::ingest hdf5::hdf5 CLI11::CLI11

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
 // plume info: what is in a particle file, as a table or as JSON (keys in docs/CLI.md).
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
 
 #include "Commands.h"
+#include "InfoQuery.h"
 #include "plume/ingest/Error.h"
 
 namespace plume::cli {
@@ -150,6 +152,8 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
         std::vector<std::string> files;
         bool json = false, allBounds = false, allSteps = false;
         DatasetFlags flags;
+        InfoQueryArgs query;
+        std::string step;
     };
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
@@ -158,9 +162,27 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
     cmd->add_flag("--json", args->json, "Print one JSON document (an array, one object per file)");
     cmd->add_flag("--all-bounds", args->allBounds, "Also compute bounds over all steps (reads every step)");
     cmd->add_flag("--all-steps", args->allSteps, "List every step, not the first and last few");
+    cmd->add_option("--query", args->query.query,
+                    "List the particles matching EXPR with all their attributes (docs/CLI.md: "
+                    "'speed > 5', 'nonfinite', 'top 10 by density', 'id == 42 or nan(x)')");
+    auto* stepOpt = cmd->add_option("--step", args->step, "With --query: the step to search (default 0)");
+    cmd->add_option("--steps", args->query.steps, "With --query: steps a:b (with --follow: follow across them)")
+        ->excludes(stepOpt);
+    cmd->add_flag("--follow", args->query.follow,
+                  "With --query: the ids matching in the first step of --steps, in every step of it");
+    cmd->add_option("--limit", args->query.limit, "With --query: rows printed per step (default 20)");
     args->flags.add(*cmd);
     cmd->callback([args, &exitCode] {
         const ingest::OpenOptions options = args->flags.options();
+        if (!args->query.query.empty()) {
+            InfoQueryArgs q = args->query;
+            q.json = args->json;
+            if (!args->step.empty()) q.steps = args->step;
+            for (const std::string& file : args->files) exitCode = std::max(exitCode, runInfoQuery(file, options, q));
+            return;
+        }
+        if (args->query.follow || !args->query.steps.empty() || !args->step.empty())
+            throw plume::Error("--step, --steps and --follow go with --query");
         json all = json::array();
         for (const std::string& file : args->files) {
             json d;

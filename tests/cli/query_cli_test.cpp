@@ -1,0 +1,102 @@
+// SPDX-License-Identifier: MIT
+// plume info --query: the matches with all their attributes, the one bad particle among many
+// (a NaN speed, and one with a NaN position that the read drops but the query still names by
+// id), --follow across steps, bad queries and flags as clear errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "CliRun.h"
+#include "plume/ingest/H5PartWriter.h"
+
+using namespace plume;
+using plume::test::runPlume;
+
+namespace {
+
+// 3 steps of 1000 particles, ids 500.. ; in step 1 particle id 742 has a NaN speed and id 901
+// a NaN x position; particle 600 moves fastest in step 0.
+std::string writeFile() {
+    const auto path = (test::scratch() / "query.h5part").string();
+    ingest::H5PartWriter w(path);
+    w.setFileAttribute("SeedVolume", 1.0);
+    const std::size_t n = 1000;
+    std::vector<double> xyz(3 * n);
+    std::vector<float> speed(n);
+    std::vector<std::int64_t> ids(n);
+    for (std::size_t s = 0; s < 3; ++s) {
+        for (std::size_t i = 0; i < n; ++i) {
+            ids[i] = std::int64_t(500 + i);
+            xyz[3 * i] = double(i) / n + 0.1 * double(s);
+            xyz[3 * i + 1] = double((i * 7) % n) / n;
+            xyz[3 * i + 2] = double((i * 13) % n) / n;
+            speed[i] = float(i % 50) * 0.01f;
+        }
+        speed[100] = 9.f;  // id 600
+        if (s == 1) speed[242] = std::nanf(""), xyz[3 * 401] = std::nan("");
+        const ingest::H5PartWriter::Field fields[] = {{"speed", 1, speed}};
+        w.writeStep(s, double(s), std::span<const double>(xyz), ids, fields);
+    }
+    w.commit();
+    return path;
+}
+
+}  // namespace
+
+TEST(QueryCli, FindsTheBadParticlesIncludingADroppedOne) {
+    const std::string file = writeFile();
+    const auto r = runPlume("info " + file + " --query nonfinite --step 1 --json");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    const auto& st = j["steps"][0];
+    EXPECT_EQ(st["count"], 999);
+    EXPECT_EQ(st["dropped"], 1);
+    EXPECT_EQ(st["matches"], 1);
+    EXPECT_EQ(st["droppedMatches"], 1);
+    ASSERT_EQ(st["particles"].size(), 2u);
+    EXPECT_EQ(st["particles"][0]["id"], 901);
+    EXPECT_EQ(st["particles"][0]["dropped"], "non-finite position");
+    EXPECT_EQ(st["particles"][0]["position"][0], "nan");
+    EXPECT_EQ(st["particles"][1]["id"], 742);
+    EXPECT_EQ(st["particles"][1]["attributes"]["speed"], "nan");
+    // The table says the same in words.
+    const auto t = runPlume("info " + file + " --query 'nonfinite' --step 1");
+    ASSERT_EQ(t.rc, 0) << t.err;
+    EXPECT_NE(t.out.find("1 of 999 particles match; 1 of 1 rows dropped at read (NaN/Inf position) match"),
+              std::string::npos) << t.out;
+    EXPECT_NE(t.out.find("id 901  DROPPED (non-finite position)"), std::string::npos) << t.out;
+}
+
+TEST(QueryCli, TopAndFollowAcrossSteps) {
+    const std::string file = writeFile();
+    const auto r = runPlume("info " + file + " --query 'top 1 by speed' --steps 0:2 --follow --json");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["steps"].size(), 3u);
+    for (std::size_t s = 0; s < 3; ++s) {
+        const auto& p = j["steps"][s]["particles"];
+        ASSERT_EQ(p.size(), 1u) << s;
+        EXPECT_EQ(p[0]["id"], 600) << s;
+        EXPECT_NEAR(p[0]["position"][0].get<double>(), 0.1 + 0.1 * double(s), 1e-6) << "it moves in x";
+    }
+    const auto id = runPlume("info " + file + " --query 'id == 901' --steps 0:2 --follow");
+    ASSERT_EQ(id.rc, 0) << id.err;
+    EXPECT_NE(id.out.find("id 901  DROPPED"), std::string::npos) << "followed into step 1 where it is dropped: " << id.out;
+}
+
+TEST(QueryCli, BadQueriesAndFlagsAreClearErrors) {
+    const std::string file = writeFile();
+    auto r = runPlume("info " + file + " --query 'speed >'");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("at column 8: expected a number after '>'"), std::string::npos) << r.err;
+    r = runPlume("info " + file + " --query 'pressure > 1'");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("no attribute 'pressure' in this step; it has: speed"), std::string::npos) << r.err;
+    r = runPlume("info " + file + " --query 'x < 0' --steps 2:9");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("outside the sequence"), std::string::npos) << r.err;
+    r = runPlume("info " + file + " --follow");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("go with --query"), std::string::npos) << r.err;
+}

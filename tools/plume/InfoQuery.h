@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include <cstddef>
+#include <string>
+
+#include "plume/ingest/Dataset.h"
+
+namespace plume::cli {
+
+struct InfoQueryArgs {
+    std::string query;
+    std::string steps;  ///< "i" or "a:b" (StepRange); empty: step 0
+    bool follow = false;
+    bool json = false;
+    std::size_t limit = 20;  ///< rows printed per step (JSON lists all)
+};
+
+/// `plume info FILE --query EXPR`: prints the matches; returns the exit code. Throws
+/// ingest::QueryError for a bad query, IngestError / plume::Error for a bad file or range.
+int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, const InfoQueryArgs& args);
+
+}  // namespace plume::cli
