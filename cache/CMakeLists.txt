@@ -8,6 +8,7 @@ add_library(plume_cache STATIC
   src/DensityReference.cpp
   src/DiskCache.cpp
   src/OcclusionProduct.cpp
+  src/ParticleSet.cpp
   src/PlayOrder.cpp
   src/StepBaker.cpp
   src/StepBakerSource.cpp

@@ -7,11 +7,14 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # static, with the glfw
 find_package(glfw3 CONFIG REQUIRED)
 
 set(_shaders ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert ${PROJECT_SOURCE_DIR}/shaders/volume.frag
-  ${PROJECT_SOURCE_DIR}/shaders/arrow.vert ${PROJECT_SOURCE_DIR}/shaders/arrow.frag)
+  ${PROJECT_SOURCE_DIR}/shaders/arrow.vert ${PROJECT_SOURCE_DIR}/shaders/arrow.frag
+  ${PROJECT_SOURCE_DIR}/shaders/spheres.vert ${PROJECT_SOURCE_DIR}/shaders/spheres.frag
+  ${PROJECT_SOURCE_DIR}/shaders/points.vert ${PROJECT_SOURCE_DIR}/shaders/points.frag
+  ${PROJECT_SOURCE_DIR}/shaders/compose.frag)
 string(JOIN "|" _shader_list ${_shaders})
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
-    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag|arrowVert|arrowFrag"
+    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag|arrowVert|arrowFrag|spheresVert|spheresFrag|pointsVert|pointsFrag|composeFrag"
     -P ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   DEPENDS ${_shaders} ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   COMMENT "Embedding shaders/" VERBATIM)
@@ -20,13 +23,18 @@ add_library(plume_render STATIC
   src/ArrowRenderer.cpp
   src/BrickVolume.cpp
   src/ColourMap.cpp
+  src/ColourMapTexture.cpp
   src/Emphasis.cpp
+  src/FrameRenderer.cpp
   src/GeometryTarget.cpp
   src/Gl.cpp
   src/GlContext.cpp
   src/Image.cpp
+  src/Legend.cpp
+  src/ParticleRenderer.cpp
   src/ReferenceRaycaster.cpp
   src/Scene.cpp
+  src/Silhouettes.cpp
   src/View.cpp
   src/Viewer.cpp
   src/VolumeRenderer.cpp

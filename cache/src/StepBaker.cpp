@@ -34,12 +34,18 @@ std::optional<StepOutcome> StepBaker::load(std::size_t i, StepInput& input) cons
     input.step = i;
     input.source = mDataset.source();
     input.densityOnDisk = false;
+    input.fromDisk.reset();
+    input.particles.reset();
     input.readSeconds = 0;
     input.warnings.clear();
-    if (!mDisk || mOptions.force) return std::nullopt;
+    if (!mDisk || mOptions.force || !mOptions.density) return std::nullopt;
     const DensityParams p = params();
     const auto t0 = Clock::now();
     if (auto hit = mDisk->load(input.source, p, i, mOptions.gradient, &input.warnings)) {
+        if (mOptions.particles) {  // the density is on disk, the particles come from the file
+            input.fromDisk = std::move(*hit);
+            return std::nullopt;
+        }
         StepOutcome out;
         out.step = std::move(*hit);
         out.fromDisk = true;
@@ -58,10 +64,21 @@ void StepBaker::read(std::size_t i, StepInput& input) {
         input.step = i;
         input.source = mDataset.source();
         input.densityOnDisk = false;
+        input.fromDisk.reset();
         input.warnings.clear();
     }
-    mDataset.readStep(i, {}, mStep);
-    ingest::bakeInput(mStep, mPlan, input.xyz);
+    ingest::ReadRequest request;
+    if (mOptions.particles) request.attributes = attributesToRead(*mOptions.particles);
+    mDataset.readStep(i, request, mStep);
+    if (mOptions.density && !input.fromDisk) ingest::bakeInput(mStep, mPlan, input.xyz);
+    else input.xyz.clear();
+    if (mOptions.particles) {
+        input.particles = makeParticleSet(mStep, *mOptions.particles, mPlan.frameOrigin,
+                                          float(mPlan.k > 0 ? mPlan.radius / mPlan.k : mPlan.radius));
+        ++mParticleProducts;
+    } else {
+        input.particles.reset();
+    }
     input.time = mStep.time;
     input.count = mStep.count();
     input.droppedNonFinite = mStep.droppedNonFinite;
@@ -69,15 +86,38 @@ void StepBaker::read(std::size_t i, StepInput& input) {
     input.warnings.insert(input.warnings.end(), mStep.warnings.begin(), mStep.warnings.end());
 }
 
-StepOutcome StepBaker::bake(const StepInput& in) const {
+StepOutcome StepBaker::bake(StepInput& in) const {
     StepOutcome out;
     out.readSeconds = in.readSeconds;
     out.warnings = in.warnings;
     const std::size_t i = in.step;
+    if (in.fromDisk || !mOptions.density) {  // nothing to bake: the density is on disk or not wanted
+        if (in.fromDisk) {
+            out.step = std::move(*in.fromDisk);
+            out.fromDisk = true;
+            in.fromDisk.reset();
+        } else {
+            out.step.frame = {mPlan.frameOrigin, mPlan.voxelSize};
+            out.step.meta.step = std::int64_t(i);
+            out.step.meta.time = in.time;
+            out.step.meta.radius = mPlan.radius;
+            out.step.meta.k = mPlan.k;
+            out.step.meta.voxelSize = mPlan.voxelSize;
+            out.step.meta.particles = in.count;
+            out.step.meta.version = plume::versionString();
+            out.step.meta.source = in.source.key();
+        }
+        out.particles = out.step.meta.particles;
+        out.dropped = in.droppedNonFinite;
+        out.step.particles = std::move(in.particles);
+        in.particles.reset();
+        return out;
+    }
 
     auto t0 = std::chrono::steady_clock::now();
     const kernels::KdeSettings settings{mPlan.radius, mPlan.voxelSize, mOptions.gradient};
     kernels::BakeOutcome baked = kernels::bake(mOptions.backend, in.xyz, settings);
+    ++mDensityBakes;
     out.bakeSeconds = since(t0);
     out.backend = baked.used;
     out.device = baked.device;
@@ -101,6 +141,8 @@ StepOutcome StepBaker::bake(const StepInput& in) const {
     s.meta.particles = out.particles;
     s.meta.version = plume::versionString();
     s.meta.source = in.source.key();
+    s.particles = std::move(in.particles);
+    in.particles.reset();
 
     if (mDisk) {
         t0 = std::chrono::steady_clock::now();

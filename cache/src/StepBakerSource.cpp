@@ -16,7 +16,7 @@ BakedStep trimmed(BakedStep s) {
     s.blocks.origins.shrink_to_fit();
     s.blocks.density.shrink_to_fit();
     s.blocks.gradient.shrink_to_fit();
-    return s;
+    return s;  // a particle product is built at its exact size
 }
 
 }  // namespace
@@ -83,7 +83,7 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
 
 BakedStep StepBakerSource::bake(std::size_t step, Input& input, std::vector<std::string>& warnings,
                                 std::stop_token cancel) {
-    const StepInput& in = static_cast<BakerInput&>(input).in;
+    StepInput& in = static_cast<BakerInput&>(input).in;
     std::lock_guard lk(mBakeMutex);
     if (cancel.stop_requested()) throw StepCacheError("cancelled");
     StepOutcome o = mBaker.bake(in);

@@ -29,6 +29,30 @@ Shading parseShading(const std::string& name) {
     throw plume::Error("unknown shading '" + name + "' (none, phong, gooch)");
 }
 
+const char* renderModeName(RenderMode m) noexcept {
+    switch (m) {
+        case RenderMode::Volume: return "volume";
+        case RenderMode::Spheres: return "spheres";
+        case RenderMode::Points: return "points";
+    }
+    return "?";
+}
+
+RenderMode parseRenderMode(const std::string& name) {
+    if (name == "volume") return RenderMode::Volume;
+    if (name == "spheres") return RenderMode::Spheres;
+    if (name == "points") return RenderMode::Points;
+    throw plume::Error("unknown mode '" + name + "' (volume, spheres, points)");
+}
+
+std::optional<cache::ParticleRequest> Scene::particleRequest() const {
+    if (mode == RenderMode::Volume) return std::nullopt;
+    cache::ParticleRequest r;
+    r.colour = particles.colourAttribute;
+    if (mode == RenderMode::Spheres) r.radius = particles.radiusAttribute, r.tensor = particles.tensorAttribute;
+    return r;
+}
+
 namespace {
 
 std::array<double, 3> vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
@@ -47,6 +71,19 @@ double number(const json& j, const std::string& key, double lo, double hi) {
 
 std::string sceneToJson(const Scene& s) {
     json j;
+    j["mode"] = renderModeName(s.mode);
+    const ParticleStyle& p = s.particles;
+    j["particles"] = {{"radius", p.radius},
+                      {"radiusAttribute", p.radiusAttribute},
+                      {"colourAttribute", p.colourAttribute},
+                      {"colourRange", p.colourRange ? json(*p.colourRange) : json(nullptr)},
+                      {"colourMap", p.colourMap},
+                      {"tensorAttribute", p.tensorAttribute},
+                      {"shading", shadingName(p.shading)},
+                      {"pointSize", p.pointSize},
+                      {"legend", p.legend},
+                      {"colour", p.colour}};
+    j["depthSilhouettes"] = {{"enabled", s.depthSilhouettes.enabled}, {"threshold", s.depthSilhouettes.threshold}};
     json cam = {{"azimuth", s.camera.azimuthDeg}, {"elevation", s.camera.elevationDeg},
                 {"distance", s.camera.distance},  {"fov", s.camera.fovDeg},
                 {"up", s.camera.up}};
@@ -78,7 +115,40 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
         if (!j.is_object()) throw plume::Error("the top level must be an object");
         for (const auto& [k, v] : j.items()) {
             key = k;
-            if (k == "camera") {
+            if (k == "mode") {
+                s.mode = parseRenderMode(v.get<std::string>());
+            } else if (k == "particles") {
+                ParticleStyle& p = s.particles;
+                for (const auto& [pk, pv] : v.items()) {
+                    key = "particles." + pk;
+                    if (pk == "radius") p.radius = number(pv, key, 0, 1e300);
+                    else if (pk == "radiusAttribute") p.radiusAttribute = pv.get<std::string>();
+                    else if (pk == "colourAttribute") p.colourAttribute = pv.get<std::string>();
+                    else if (pk == "colourRange") {
+                        if (pv.is_null()) p.colourRange.reset();
+                        else {
+                            const std::array<double, 2> r{number(pv.at(0), key, -1e300, 1e300), number(pv.at(1), key, -1e300, 1e300)};
+                            if (pv.size() != 2 || !(r[0] < r[1])) throw plume::Error("expected [min, max] with min < max");
+                            p.colourRange = r;
+                        }
+                    } else if (pk == "colourMap") {
+                        p.colourMap = pv.get<std::string>();
+                        if (!p.colourMap.empty()) colourMap(p.colourMap);
+                    } else if (pk == "tensorAttribute") p.tensorAttribute = pv.get<std::string>();
+                    else if (pk == "shading") p.shading = parseShading(pv.get<std::string>());
+                    else if (pk == "pointSize") p.pointSize = number(pv, key, 1, 64);
+                    else if (pk == "legend") p.legend = pv.get<bool>();
+                    else if (pk == "colour") p.colour = vec3(pv);
+                    else throw plume::Error("unknown key");
+                }
+            } else if (k == "depthSilhouettes") {
+                for (const auto& [dk, dv] : v.items()) {
+                    key = "depthSilhouettes." + dk;
+                    if (dk == "enabled") s.depthSilhouettes.enabled = dv.get<bool>();
+                    else if (dk == "threshold") s.depthSilhouettes.threshold = number(dv, key, 0, 10);
+                    else throw plume::Error("unknown key");
+                }
+            } else if (k == "camera") {
                 for (const auto& [ck, cv] : v.items()) {
                     key = "camera." + ck;
                     if (ck == "azimuth") s.camera.azimuthDeg = number(cv, key, -1e6, 1e6);

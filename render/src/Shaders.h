@@ -7,4 +7,9 @@ extern const char* const fullscreenVert;
 extern const char* const volumeFrag;
 extern const char* const arrowVert;
 extern const char* const arrowFrag;
+extern const char* const spheresVert;
+extern const char* const spheresFrag;
+extern const char* const pointsVert;
+extern const char* const pointsFrag;
+extern const char* const composeFrag;
 }  // namespace plume::render::shaders

@@ -16,7 +16,7 @@
 
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
-#include "plume/render/VolumeRenderer.h"
+#include "plume/render/FrameRenderer.h"
 
 namespace plume::render {
 
@@ -52,7 +52,88 @@ ImU32 stateColour(cache::StepState s) {
 
 }  // namespace
 
-void runViewer(cache::StepCache& steps, cache::DensityReference& reference, const ViewerOptions& options) {
+namespace {
+
+/// What a scene needs baked or read: a change means another cache (ViewerOptions::reopen).
+std::string productsKey(const Scene& s) {
+    const auto r = s.particleRequest();
+    return std::string(s.needsDensity() ? "density;" : "") + (r ? "particles:" + r->colour + "|" + r->radius + "|" + r->tensor : "");
+}
+
+/// The particle panel: mode, attribute, range, radius, shading, depth silhouettes.
+void particlePanel(Scene& scene, const std::vector<std::string>& attributes, FrameRenderer& renderer, bool& compare) {
+    int mode = int(scene.mode);
+    ImGui::RadioButton("volume", &mode, 0), ImGui::SameLine();
+    ImGui::RadioButton("spheres", &mode, 1), ImGui::SameLine();
+    ImGui::RadioButton("points", &mode, 2);
+    scene.mode = RenderMode(mode);
+    ParticleStyle& p = scene.particles;
+    auto attributeCombo = [&](const char* label, std::string& value) {
+        if (ImGui::BeginCombo(label, value.empty() ? "(none)" : value.c_str())) {
+            if (ImGui::Selectable("(none)", value.empty())) value.clear();
+            for (const std::string& a : attributes)
+                if (ImGui::Selectable(a.c_str(), a == value)) value = a;
+            ImGui::EndCombo();
+        }
+    };
+    attributeCombo("colour by", p.colourAttribute);
+    const auto range = renderer.particles().colourRange(scene);
+    bool autoRange = !p.colourRange;
+    if (ImGui::Checkbox("auto range", &autoRange)) p.colourRange = autoRange ? std::nullopt : std::optional(range);
+    if (p.colourRange) {
+        float r[2] = {float((*p.colourRange)[0]), float((*p.colourRange)[1])};
+        const float speed = std::max(std::abs(r[1] - r[0]) * 0.005f, 1e-6f);
+        if (ImGui::DragFloat2("range", r, speed) && r[0] < r[1]) p.colourRange = std::array<double, 2>{r[0], r[1]};
+    } else {
+        ImGui::Text("range %.4g .. %.4g", range[0], range[1]);
+    }
+    float radius = float(renderer.particles().radius(scene));
+    if (ImGui::SliderFloat("radius", &radius, radius * 0.5f + 1e-9f, radius * 2.0f + 1e-9f, "%.4g", ImGuiSliderFlags_Logarithmic))
+        p.radius = radius;
+    attributeCombo("radius by", p.radiusAttribute);
+    attributeCombo("tensor", p.tensorAttribute);
+    int shading = int(p.shading);
+    ImGui::RadioButton("flat##p", &shading, 0), ImGui::SameLine();
+    ImGui::RadioButton("Phong##p", &shading, 1), ImGui::SameLine();
+    ImGui::RadioButton("Gooch##p", &shading, 2);
+    p.shading = Shading(shading);
+    float pointSize = float(p.pointSize);
+    ImGui::SliderFloat("point size", &pointSize, 1, 16, "%.0f px");
+    p.pointSize = pointSize;
+    ImGui::Checkbox("points | spheres side by side", &compare);
+    ImGui::Checkbox("depth silhouettes", &scene.depthSilhouettes.enabled);
+    float t = float(scene.depthSilhouettes.threshold);
+    ImGui::SliderFloat("depth edge threshold", &t, 1e-4f, 1.0f, "%.4f", ImGuiSliderFlags_Logarithmic);
+    scene.depthSilhouettes.threshold = t;
+    ImGui::Text("%zu particles, %zu highlighted", renderer.particles().count(), renderer.particles().stats().highlighted);
+}
+
+/// The colour legend of the particle modes.
+void legendWindow(const Scene& scene, FrameRenderer& renderer, float x, float y) {
+    if (scene.mode == RenderMode::Volume || !renderer.particles().hasColour()) return;
+    const ColourMap& map = colourMap(scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap);
+    const auto range = renderer.particles().colourRange(scene);
+    ImGui::SetNextWindowPos(ImVec2(x, y), ImGuiCond_FirstUseEver);
+    ImGui::Begin("Legend", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    ImGui::TextUnformatted(scene.particles.colourAttribute.c_str());
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const ImVec2 p0 = ImGui::GetCursorScreenPos();
+    const int n = 64;
+    const float w = 220, h = 14;
+    for (int i = 0; i < n; ++i) {
+        const auto c = map.at((double(i) + 0.5) / n);
+        dl->AddRectFilled(ImVec2(p0.x + w * float(i) / n, p0.y), ImVec2(p0.x + w * float(i + 1) / n + 1, p0.y + h),
+                          IM_COL32(int(c[0] * 255), int(c[1] * 255), int(c[2] * 255), 255));
+    }
+    ImGui::Dummy(ImVec2(w, h));
+    ImGui::Text("%-12.4g %30.4g", range[0], range[1]);
+    ImGui::End();
+}
+
+}  // namespace
+
+void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference, const ViewerOptions& options) {
+    cache::StepCache* steps = &initialSteps;
     Glfw glfw;
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
@@ -70,7 +151,7 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
     ImGui_ImplOpenGL3_Init("#version 450");
 
     Scene scene = options.scene;
-    const cache::Playback initial = steps.playback();
+    const cache::Playback initial = steps->playback();
     std::size_t current = initial.order.first;
     int direction = initial.direction;
     bool playing = options.play, loop = initial.order.loop, pingPong = initial.order.pingPong;
@@ -89,13 +170,15 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
     reference.setPlaying(playing);
 
     {
-        VolumeRenderer renderer;
+        FrameRenderer renderer;
+        bool compare = false;
+        std::string products = productsKey(scene);
         auto applyPlayback = [&] {
-            cache::Playback p = steps.playback();
+            cache::Playback p = steps->playback();
             p.order.loop = loop, p.order.pingPong = pingPong;
             p.direction = direction;
             p.stepsPerSecond = speed;
-            steps.setPlayback(p);
+            steps->setPlayback(p);
         };
         auto screenshot = [&](const std::string& path, int w, int h) {
             writePng(renderer.render(scene, w, h, reference.value()), path);
@@ -121,7 +204,7 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
             const double dx = x - lastX, dy = y - lastY;
             lastX = x, lastY = y;
             double lo[3], hi[3], origin[3];
-            renderer.bounds(lo, hi, origin);
+            renderer.bounds(scene, lo, hi, origin);
             if (!io.WantCaptureMouse) {
                 Camera& cam = scene.camera;
                 if (cam.distance <= 0 && (io.MouseWheel != 0 || glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT)))
@@ -143,15 +226,22 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
                 if (io.MouseWheel != 0) cam.distance *= std::pow(0.9, io.MouseWheel);
             }
 
+            // A mode or attribute switch that needs other products: another cache makes them.
+            if (options.reopen && productsKey(scene) != products) {
+                products = productsKey(scene);
+                steps = &options.reopen(scene);
+                shown = nullptr;
+            }
+
             // Playback: the playhead moves at the target rate once the step it is on is ready;
             // the window never waits for a bake.
-            cache::StepView view = steps.request(current);
+            cache::StepView view = steps->request(current);
             if (playing && view.state != cache::StepView::State::Pending &&
                 std::chrono::duration<double>(Clock::now() - lastAdvance).count() >= 1.0 / std::max(speed, 0.1f)) {
                 int d = direction;
-                if (const auto next = steps.playback().order.next(current, d)) {
+                if (const auto next = steps->playback().order.next(current, d)) {
                     current = *next, direction = d;
-                    view = steps.request(current);
+                    view = steps->request(current);
                 } else {
                     playing = false;
                     reference.setPlaying(false);
@@ -197,6 +287,8 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
             ImGui::ColorEdit3("background", bg);
             scene.background = {bg[0], bg[1], bg[2]};
             ImGui::SliderFloat("render scale", &renderScale, 0.2f, 1.0f, "%.2f");
+            if (ImGui::CollapsingHeader("particles", ImGuiTreeNodeFlags_DefaultOpen))
+                particlePanel(scene, options.attributes, renderer, compare);
             ImGui::Text("gradient: %s", options.gradientBaked ? "baked" : "central differences");
             ImGui::Text("normalisation %.4g (%s)%s", reference.value(), cache::sourceName(reference.source()),
                         reference.pending() != reference.value() ? ", newer on pause" : "");
@@ -210,7 +302,7 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
             if (!status.empty()) ImGui::TextUnformatted(status.c_str());
             ImGui::End();
 
-            const cache::StepCacheStats st = steps.stats();
+            const cache::StepCacheStats st = steps->stats();
             ImGui::SetNextWindowPos(ImVec2(float(fbw) - 330, 10), ImGuiCond_FirstUseEver);
             ImGui::Begin("Cache");
             ImGui::Text("resident %.1f / %.1f MiB (%zu steps)", double(st.residentBytes) / 1048576.0,
@@ -222,6 +314,7 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
             ImGui::Text("frame %.1f ms  volume %.1f ms", frameMs, renderMs);
             ImGui::End();
 
+            legendWindow(scene, renderer, float(fbw) - 260, float(fbh) - 200);
             ImGui::SetNextWindowPos(ImVec2(10, float(fbh) - 120), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(float(fbw) - 20, 110), ImGuiCond_FirstUseEver);
             ImGui::Begin("Timeline");
@@ -241,7 +334,7 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
             ImGui::SetNextItemWidth(150);
             changed |= ImGui::SliderFloat("steps/s", &speed, 0.5f, 60.0f, "%.1f");
             if (changed) applyPlayback();
-            const cache::PlayOrder order = steps.playback().order;
+            const cache::PlayOrder order = steps->playback().order;
             int scrub = int(current);
             ImGui::SetNextItemWidth(-1);
             if (ImGui::SliderInt("##step", &scrub, int(order.first), int(order.last))) current = std::size_t(scrub);
@@ -251,7 +344,7 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
             const float w = ImGui::GetContentRegionAvail().x, cell = w / float(order.size());
             for (std::size_t s = order.first; s <= order.last; ++s) {
                 const float x0 = p0.x + cell * float(s - order.first);
-                dl->AddRectFilled(ImVec2(x0, p0.y), ImVec2(x0 + std::max(cell - 1, 1.0f), p0.y + 10), stateColour(steps.state(s)));
+                dl->AddRectFilled(ImVec2(x0, p0.y), ImVec2(x0 + std::max(cell - 1, 1.0f), p0.y + 10), stateColour(steps->state(s)));
             }
             ImGui::Dummy(ImVec2(w, 12));
             ImGui::Text("step %zu%s", current,
@@ -268,7 +361,15 @@ void runViewer(cache::StepCache& steps, cache::DensityReference& reference, cons
             glClearColor(float(scene.background[0]), float(scene.background[1]), float(scene.background[2]), 1);
             glClear(GL_COLOR_BUFFER_BIT);
             const int rw = std::max(1, int(float(fbw) * renderScale)), rh = std::max(1, int(float(fbh) * renderScale));
-            if (shown) {
+            if (shown && compare && scene.mode != RenderMode::Volume) {
+                // The papers' comparison: the point cloud left, the spheres right, one camera.
+                Scene left = scene, right = scene;
+                left.mode = RenderMode::Points, right.mode = RenderMode::Spheres;
+                renderer.draw(left, std::max(1, rw / 2), rh, reference.value());
+                renderer.blitToCurrent(0, 0, fbw / 2, fbh);
+                renderer.draw(right, std::max(1, rw / 2), rh, reference.value());
+                renderer.blitToCurrent(fbw / 2, 0, fbw - fbw / 2, fbh);
+            } else if (shown) {
                 renderer.draw(scene, rw, rh, reference.value());
                 renderer.blitToCurrent(0, 0, fbw, fbh);
             }

@@ -2,16 +2,18 @@
 // plume render: headless pictures of baked steps (EGL), one PNG per step.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include "BakeFlags.h"
 #include "Commands.h"
+#include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
 #include "plume/cache/StepBaker.h"
 #include "plume/render/ColourMap.h"
-#include "plume/render/VolumeRenderer.h"
+#include "plume/render/FrameRenderer.h"
 
 namespace plume::cli {
 
@@ -38,7 +40,54 @@ render::EmphasisRange parseEmphasis(const std::string& text) {
     return {v[0], v[1], v[2], v[3]};
 }
 
+std::array<double, 2> parseRange(const std::string& text) {
+    double a = 0, b = 0;
+    char c = 0, extra = 0;
+    std::istringstream in(text);
+    if (!(in >> a >> c >> b) || c != ',' || (in >> extra) || !std::isfinite(a) || !std::isfinite(b) || !(a < b))
+        throw plume::Error("--colour-range '" + text + "': expected MIN,MAX with MIN < MAX");
+    return {a, b};
+}
+
 }  // namespace
+
+/// The particle flags `plume render` and `plume view` share (issue 8).
+void ParticleFlags::add(CLI::App& cmd) {
+    cmd.add_option("--mode", mode, "volume, spheres or points");
+    cmd.add_option("--colour-by,--color-by", colourBy, "Particle attribute that drives the colour (NAME, NAME[k]; a vector's magnitude)");
+    cmd.add_option("--colour-range,--color-range", colourRange, "Colour range MIN,MAX (default: the step's)");
+    cmd.add_option("--sphere-radius", sphereRadius, "Sphere radius, world units (default: half the mean particle spacing)");
+    cmd.add_option("--radius-by", radiusBy, "Per-particle radius attribute (world units)");
+    cmd.add_option("--tensor", tensor, "Symmetric tensor attribute (6 or 9 components): ellipsoids");
+    cmd.add_option("--particle-shading", shading, "none, phong or gooch for spheres");
+    cmd.add_option("--point-size", pointSize, "Point size in pixels (points mode)");
+    cmd.add_flag("--depth-silhouettes", depthSilhouettes, "Image-space silhouettes (Laplacian of the linear depth)");
+    cmd.add_option("--depth-threshold", depthThreshold, "Silhouette threshold, fraction of the data's bounding radius");
+    cmd.add_flag("--no-legend", noLegend, "No colour legend in the picture");
+}
+
+void ParticleFlags::apply(render::Scene& scene) const {
+    if (!mode.empty()) scene.mode = render::parseRenderMode(mode);
+    if (!colourBy.empty()) scene.particles.colourAttribute = colourBy;
+    if (!colourRange.empty()) scene.particles.colourRange = parseRange(colourRange);
+    if (sphereRadius) {
+        if (!(*sphereRadius > 0 && std::isfinite(*sphereRadius))) throw plume::Error("--sphere-radius must be positive");
+        scene.particles.radius = *sphereRadius;
+    }
+    if (!radiusBy.empty()) scene.particles.radiusAttribute = radiusBy;
+    if (!tensor.empty()) scene.particles.tensorAttribute = tensor;
+    if (!shading.empty()) scene.particles.shading = render::parseShading(shading);
+    if (pointSize) {
+        if (!(*pointSize >= 1 && *pointSize <= 64)) throw plume::Error("--point-size must lie in [1, 64] pixels");
+        scene.particles.pointSize = *pointSize;
+    }
+    if (depthSilhouettes) scene.depthSilhouettes.enabled = true;
+    if (depthThreshold) {
+        if (!(*depthThreshold >= 0 && *depthThreshold <= 10)) throw plume::Error("--depth-threshold must lie in [0, 10]");
+        scene.depthSilhouettes.threshold = *depthThreshold;
+    }
+    if (noLegend) scene.particles.legend = false;
+}
 
 void addRenderCommand(CLI::App& app, int& exitCode) {
     struct Args {
@@ -49,6 +98,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         bool silhouettes = false, noSilhouettes = false, noSkip = false;
         DatasetFlags dataset;
         BakeFlags bake;
+        ParticleFlags particles;
     };
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("render", "Render steps to PNG without a window (EGL)");
@@ -72,6 +122,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--save-scene", args->saveScene, "Write the effective scene as JSON");
     args->dataset.add(*cmd);
     args->bake.add(*cmd);
+    args->particles.add(*cmd);
 
     cmd->callback([args, &exitCode] {
         using Clock = std::chrono::steady_clock;
@@ -93,6 +144,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         if (args->azimuth) scene.camera.azimuthDeg = *args->azimuth;
         if (args->elevation) scene.camera.elevationDeg = std::clamp(*args->elevation, -89.9, 89.9);
         if (args->reference) scene.densityReference = *args->reference;
+        args->particles.apply(scene);
         const auto [width, height] = parseSize(args->size);
         if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
 
@@ -105,8 +157,13 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
 
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         cache::DiskCache disk(args->bake.cacheRoot());
-        // Only what the scene calls for: a gradient only when it shades or draws silhouettes.
-        cache::StepBaker baker(ds, plan, {scene.needsGradient(), args->bake.backendChoice(), false}, &disk);
+        // Only what the scene calls for: a density only in volume mode, a gradient only when it
+        // shades or draws silhouettes, the particles (and just their drawn attributes) only in
+        // the particle modes.
+        cache::StepBakerOptions bo{scene.needsGradient(), args->bake.backendChoice(), false};
+        bo.density = scene.needsDensity();
+        bo.particles = scene.particleRequest();
+        cache::StepBaker baker(ds, plan, bo, &disk);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
         // Bake (or load) every step first: one normalisation for the whole range, so colours
@@ -133,14 +190,26 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         if (scene.densityReference) reference = *scene.densityReference, refFrom = "the scene";
         else if (const auto all = idx.allStepsMax()) reference = *all, refFrom = "all steps";
 
-        render::HeadlessRenderer gpu;
+        render::HeadlessFrameRenderer gpu;
         std::printf("plume render: %s, steps %zu..%zu at %dx%d on %s\n", file.c_str(), range.first, range.last, width,
                     height, gpu.device().c_str());
+        if (!scene.needsDensity()) {
+            const auto& p = scene.particles;
+            std::printf("  mode     %s, colour %s, radius %s%s, shading %s, depth silhouettes %s\n",
+                        render::renderModeName(scene.mode), p.colourAttribute.empty() ? "(uniform)" : p.colourAttribute.c_str(),
+                        p.radiusAttribute.empty() ? (p.radius > 0 ? std::to_string(p.radius).c_str() : "auto") : p.radiusAttribute.c_str(),
+                        p.tensorAttribute.empty() ? "" : (", ellipsoids from " + p.tensorAttribute).c_str(),
+                        render::shadingName(p.shading), scene.depthSilhouettes.enabled ? "on" : "off");
+        } else
         std::printf("  scene    %s, shading %s, silhouettes %s, emphasis [%g, %g] alpha %g/%g, ray step %g voxels\n",
                     scene.colourMap.c_str(), render::shadingName(scene.shading), scene.silhouettes ? "on" : "off",
                     scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, scene.rayStep);
-        std::printf("  density  normalised by %.6g (max over %s)%s\n", reference, refFrom.c_str(),
-                    scene.needsGradient() ? ", gradient baked" : ", no gradient (not needed)");
+        if (scene.needsDensity())
+            std::printf("  density  normalised by %.6g (max over %s)%s\n", reference, refFrom.c_str(),
+                        scene.needsGradient() ? ", gradient baked" : ", no gradient (not needed)");
+        else
+            std::printf("  density  not baked (not needed in %s mode)\n", render::renderModeName(scene.mode));
+
         for (std::size_t i = range.first; i <= range.last; ++i) {
             cache::BakedStep& s = steps[i - range.first];
             if (many) s = baker.get(i).step;
@@ -151,9 +220,10 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             const std::filesystem::path out = many ? std::filesystem::path(args->out) / name : std::filesystem::path(args->out);
             render::writePng(img, out);
             const auto& st = gpu.renderer().stats();
-            std::printf("  step %zu: bake/load %.3f s, upload %.3f s (%zu bricks, %.1f MiB), render %.3f s -> %s\n", i,
-                        bakeSeconds[i - range.first], st.uploadSeconds, st.bricks, double(st.gpuBytes) / 1048576.0,
-                        st.renderSeconds, out.string().c_str());
+            std::printf("  step %zu: %s %.3f s, upload %.3f s (%zu bricks, %zu particles, %.1f MiB), render %.3f s -> %s\n", i,
+                        scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first], st.uploadSeconds,
+                        gpu.renderer().volume().stats().bricks, gpu.renderer().particles().count(),
+                        double(st.gpuBytes) / 1048576.0, st.frameSeconds, out.string().c_str());
             if (many) s = {};
         }
         std::printf("done in %.2f s\n", since(t0));

@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
 // plume view: the interactive viewer on a file or a demo, playing through the streaming cache.
 #include <cstdio>
+#include <functional>
+#include <memory>
+#include <optional>
 
 #include "BakeFlags.h"
 #include "Commands.h"
+#include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
 #include "plume/cache/DensityReference.h"
@@ -21,6 +25,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         bool play = false, loop = true;
         DatasetFlags dataset;
         BakeFlags bake;
+        ParticleFlags particles;
     };
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("view", "Open the interactive viewer (GLFW + ImGui) on a sequence");
@@ -36,11 +41,13 @@ void addViewCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--save-scene", args->saveScene, "Where the Save scene button writes")->capture_default_str();
     args->dataset.add(*cmd);
     args->bake.add(*cmd);
+    args->particles.add(*cmd);
 
     cmd->callback([args, &exitCode] {
         const std::string file = args->bake.inputPath(args->file, args->demo);
         render::ViewerOptions vo;
         vo.scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
+        args->particles.apply(vo.scene);
         vo.title = "Plume: " + file;
         vo.play = args->play;
         vo.exitAfterFrames = args->frames;
@@ -55,19 +62,41 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         cache::DiskCache disk(args->bake.cacheRoot());
-        cache::StepBakerSource source(ds, plan, {vo.gradientBaked, args->bake.backendChoice(), false}, &disk);
         cache::StepCacheOptions co;
         co.memoryBudget = ingest::parseByteSize(args->memory);
         if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
         co.ioThreads = 2;
-        cache::StepCache steps(source, co);
+        // Only what the scene draws: the density in volume mode, the particles and their drawn
+        // attributes in the particle modes. A switch in the viewer makes a new source and cache.
+        struct Pipeline {
+            std::unique_ptr<cache::StepBakerSource> source;
+            std::unique_ptr<cache::StepCache> steps;
+        } pipe;
+        auto open = [&](const render::Scene& sc) {
+            cache::StepBakerOptions bo{vo.gradientBaked, args->bake.backendChoice(), false};
+            bo.density = sc.needsDensity();
+            bo.particles = sc.particleRequest();
+            std::optional<cache::Playback> pb;
+            if (pipe.steps) pb = pipe.steps->playback();
+            pipe.steps.reset();  // joins its threads before its source goes
+            pipe.source = std::make_unique<cache::StepBakerSource>(ds, plan, bo, &disk);
+            pipe.steps = std::make_unique<cache::StepCache>(*pipe.source, co);
+            if (pb) pipe.steps->setPlayback(*pb);
+            return std::ref(*pipe.steps);
+        };
+        cache::StepCache& steps = open(vo.scene);
         cache::Playback pb;
         pb.order = {range.first, range.last, args->loop, false};
         pb.stepsPerSecond = args->fps;
         steps.setPlayback(pb);
+        vo.reopen = [&](const render::Scene& sc) -> cache::StepCache& { return open(sc); };
+        for (const ingest::AttributeInfo& a : ds.attributes()) {
+            vo.attributes.push_back(a.name);
+            for (int c = 0; a.components > 1 && c < a.components; ++c) vo.attributes.push_back(a.name + "[" + std::to_string(c) + "]");
+        }
         cache::DensityReference reference;
         if (vo.scene.densityReference) reference.setUser(vo.scene.densityReference);
-        else if (const auto all = disk.index(ds.source(), source.baker().params()).allStepsMax()) reference.setAllSteps(*all);
+        else if (const auto all = disk.index(ds.source(), pipe.source->baker().params()).allStepsMax()) reference.setAllSteps(*all);
         render::runViewer(steps, reference, vo);
         exitCode = 0;
     });

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <optional>
 
+#include "plume/cache/ParticleSet.h"
 #include "plume/cache/TrajectoryArrows.h"
 #include "plume/kernels/Kde.h"
 
@@ -24,12 +25,14 @@ struct BakedStep {
     kernels::GridFrame frame;
     kernels::BakeMetadata meta;
     bool hasGradient = false;  ///< the gradient was baked (an empty step has no voxels to hold it)
+    std::optional<ParticleSet> particles;  ///< the particles themselves, when the scene draws them
     std::optional<TrajectoryArrows> arrows;  ///< clustered pathlines, when the scene draws arrows
 
     /// Bytes held in memory (what a memory budget counts).
     std::size_t bytes() const noexcept {
         return sizeof(*this) + blocks.origins.capacity() * sizeof(blocks.origins[0]) +
                (blocks.density.capacity() + blocks.gradient.capacity()) * sizeof(float) +
+               (particles ? particles->bytes() - sizeof(ParticleSet) : 0) +
                (arrows ? arrows->bytes() - sizeof(TrajectoryArrows) : 0);
     }
 };

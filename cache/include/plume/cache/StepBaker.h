@@ -4,6 +4,7 @@
 // for later is added without rewriting the density. get() runs three phases that a streaming
 // source runs on different threads: load (disk), read (HDF5) and bake (+ store).
 #pragma once
+#include <atomic>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -23,6 +24,9 @@ struct StepBakerOptions {
     bool force = false;  ///< rebake even when the disk cache holds the step
     /// Trajectory arrows with these parameters as a product of each step (StepBakerSource).
     std::optional<ArrowParams> arrows;
+    bool density = true;  ///< false: no density at all (sphere/points modes without AO)
+    /// The particles themselves (positions, ids, these attributes) as a product of each step.
+    std::optional<ParticleRequest> particles;
 };
 
 struct StepOutcome {
@@ -46,6 +50,8 @@ struct StepInput {
     std::size_t count = 0;             ///< particles read
     std::size_t droppedNonFinite = 0;  ///< NaN/Inf rows the read dropped
     bool densityOnDisk = false;  ///< only the gradient is missing: the density file is kept
+    std::optional<BakedStep> fromDisk;     ///< the density came from disk; only particles were read
+    std::optional<ParticleSet> particles;  ///< when asked for (moved into the step by bake())
     double readSeconds = 0;
     std::vector<std::string> warnings;
 };
@@ -66,9 +72,14 @@ public:
     /// Phase 2: reads step `i` into `input` (its buffers reused). Not thread-safe: it recycles
     /// one ParticleStep buffer. Throws IngestError naming the step.
     void read(std::size_t i, StepInput& input);
-    /// Phase 3: bakes `input` and stores it in the disk cache. Thread-safe (the disk cache
-    /// publishes atomically); throws plume::Error on a bake or write failure.
-    StepOutcome bake(const StepInput& input) const;
+    /// Phase 3: bakes `input` and stores it in the disk cache (the density only when asked
+    /// for; the particle product is moved from `input` into the step). Thread-safe (the disk
+    /// cache publishes atomically); throws plume::Error on a bake or write failure.
+    StepOutcome bake(StepInput& input) const;
+
+    /// Work done so far, for tests that check that only what a scene asks for is computed.
+    std::size_t densityBakes() const noexcept { return mDensityBakes.load(); }
+    std::size_t particleProducts() const noexcept { return mParticleProducts.load(); }
 
     const ingest::BakePlan& plan() const noexcept { return mPlan; }
     DensityParams params() const noexcept;
@@ -80,6 +91,7 @@ private:
     DiskCache* mDisk;
     ingest::ParticleStep mStep;  // recycled between steps: no fresh pages per step
     StepInput mInput;            // get()'s, recycled too
+    mutable std::atomic<std::size_t> mDensityBakes{0}, mParticleProducts{0};
 };
 
 }  // namespace plume::cache

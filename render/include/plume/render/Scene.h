@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "plume/cache/ParticleSet.h"
 #include "plume/cache/TrajectoryArrows.h"
 #include "plume/render/Emphasis.h"
 
@@ -16,6 +17,35 @@ enum class Shading { None, Phong, Gooch };
 const char* shadingName(Shading s) noexcept;
 /// "none", "phong", "gooch"; throws plume::Error listing them.
 Shading parseShading(const std::string& name);
+
+/// What the picture shows: the density volume, the particles as sphere (or ellipsoid)
+/// impostors, or as points.
+enum class RenderMode { Volume, Spheres, Points };
+const char* renderModeName(RenderMode m) noexcept;
+/// "volume", "spheres", "points"; throws plume::Error listing them.
+RenderMode parseRenderMode(const std::string& name);
+
+/// How particles are drawn in the spheres and points modes (issue 8).
+struct ParticleStyle {
+    double radius = 0;            ///< world units; 0: half the mean particle spacing, (V / N)^(1/3) / 2
+    std::string radiusAttribute;  ///< per-particle radius (world units) instead of `radius`
+    std::string colourAttribute;  ///< NAME, or NAME[k]; a vector's magnitude; "": one colour
+    std::optional<std::array<double, 2>> colourRange;  ///< null: the step's finite range
+    std::string colourMap;        ///< "": the scene's colourMap
+    std::string tensorAttribute;  ///< symmetric tensor (6 or 9 components): ellipsoids
+    Shading shading = Shading::Phong;
+    double pointSize = 3.0;       ///< pixels, points mode
+    bool legend = true;           ///< colour bar with the range in the picture
+    std::array<double, 3> colour{0.35, 0.55, 0.85};  ///< without a colour attribute
+};
+
+/// Image-space silhouettes (second paper, section 3.2): 3x3 Laplacian of the linear eye-space
+/// depth, positive differences only; a pixel is an edge where the sum exceeds `threshold`
+/// times the radius of the data's bounding sphere.
+struct DepthSilhouettes {
+    bool enabled = false;
+    double threshold = 0.1;
+};
 
 /// Trajectory arrows (first paper, sections 2.5 and 4.4): clustered pathlines over a window of
 /// steps ending at the current one, drawn inside the volume. Absent values derive from the
@@ -46,6 +76,9 @@ struct Camera {
 };
 
 struct Scene {
+    RenderMode mode = RenderMode::Volume;
+    ParticleStyle particles;
+    DepthSilhouettes depthSilhouettes;
     Camera camera;
     std::string colourMap = "viridis";
     EmphasisRange emphasis{0.0, 1.0, 0.5, 0.05};
@@ -59,8 +92,12 @@ struct Scene {
     std::optional<double> densityReference;  ///< fixes the normalisation (raw density units)
     ArrowSettings arrows;
 
-    /// True when the picture needs a gradient (shading or silhouettes): only then is one baked.
-    bool needsGradient() const noexcept { return shading != Shading::None || silhouettes; }
+    /// True when the picture needs the density grid (volume mode): only then is one baked.
+    bool needsDensity() const noexcept { return mode == RenderMode::Volume; }
+    /// True when the picture needs a gradient (volume shading or silhouettes): only then is one baked.
+    bool needsGradient() const noexcept { return needsDensity() && (shading != Shading::None || silhouettes); }
+    /// The particle product the picture draws from (spheres and points modes), or nullopt.
+    std::optional<cache::ParticleRequest> particleRequest() const;
 };
 
 /// Reads a scene file; keys absent keep their defaults. Throws plume::Error naming the file and

@@ -3,7 +3,9 @@
 // never waiting on a bake, with the scene editable live.
 #pragma once
 #include <cstddef>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "plume/cache/DensityReference.h"
 #include "plume/cache/StepCache.h"
@@ -20,10 +22,16 @@ struct ViewerOptions {
     std::size_t exitAfterFrames = 0;  ///< 0: until the window closes (tests and demos use N)
     std::string screenshot;         ///< written when leaving (and by the Screenshot button)
     std::string sceneFile = "plume-scene.json";  ///< where "Save scene" writes
+    std::vector<std::string> attributes;  ///< offered for colour and radius (NAME, NAME[k])
+    /// When the scene comes to need other products than the running cache makes (a switch to or
+    /// from volume mode, another colour, radius or tensor attribute): returns the cache that
+    /// makes them (the previous one may be destroyed; steps the viewer holds stay valid). Empty:
+    /// such switches only change how the cached products are drawn.
+    std::function<cache::StepCache&(const Scene&)> reopen;
 };
 
 /// Opens the window and runs until it closes. Throws plume::Error when there is no display
 /// (the message points to `plume render`) or no OpenGL 4.5 core context.
-void runViewer(cache::StepCache& steps, cache::DensityReference& reference, const ViewerOptions& options);
+void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference, const ViewerOptions& options);
 
 }  // namespace plume::render

@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: MIT
+#include "plume/render/FrameRenderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "Gl.h"
+#include "GlContext.h"
+#include "Shaders.h"
+#include "plume/Error.h"
+
+namespace plume::render {
+
+using Clock = std::chrono::steady_clock;
+
+struct FrameRenderer::Impl {
+    VolumeRenderer volume;
+    ParticleRenderer particles;
+    GeometryTarget layer;
+    gl::Program compose;
+    gl::VertexArray vao;
+    gl::Framebuffer fbo;
+    gl::Texture target;
+    int targetW = 0, targetH = 0;
+    bool hasVolume = false;
+    double origin[3] = {0, 0, 0};
+    std::vector<GeometryPass> passes;
+    FrameStats stats;
+
+    void uniform(const char* n, int v) { glProgramUniform1i(compose.get(), glGetUniformLocation(compose.get(), n), v); }
+    void uniform(const char* n, float v) { glProgramUniform1f(compose.get(), glGetUniformLocation(compose.get(), n), v); }
+    void uniform3(const char* n, const std::array<double, 3>& v) {
+        glProgramUniform3f(compose.get(), glGetUniformLocation(compose.get(), n), float(v[0]), float(v[1]), float(v[2]));
+    }
+    void ensureTarget(int w, int h) {
+        if (fbo && targetW == w && targetH == h) return;
+        target = gl::createTexture(GL_TEXTURE_2D);
+        glTextureStorage2D(target.get(), 1, GL_RGBA8, w, h);
+        GLuint f = 0;
+        glCreateFramebuffers(1, &f);
+        fbo = gl::Framebuffer(f);
+        glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT0, target.get(), 0);
+        if (glCheckNamedFramebufferStatus(f, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw plume::Error("the frame target framebuffer is incomplete");
+        targetW = w, targetH = h;
+    }
+};
+
+FrameRenderer::FrameRenderer() : mImpl(std::make_unique<Impl>()) {
+    mImpl->compose = gl::linkProgram(shaders::fullscreenVert, shaders::composeFrag, "compose");
+    GLuint vao = 0;
+    glCreateVertexArrays(1, &vao);
+    mImpl->vao = gl::VertexArray(vao);
+    gl::check("frame renderer set-up");
+}
+
+FrameRenderer::~FrameRenderer() = default;
+
+VolumeRenderer& FrameRenderer::volume() noexcept { return mImpl->volume; }
+ParticleRenderer& FrameRenderer::particles() noexcept { return mImpl->particles; }
+const FrameStats& FrameRenderer::stats() const noexcept { return mImpl->stats; }
+void FrameRenderer::addGeometryPass(GeometryPass pass) { mImpl->passes.push_back(std::move(pass)); }
+void FrameRenderer::setHighlight(std::span<const std::uint8_t> mask) { mImpl->particles.setHighlight(mask); }
+void FrameRenderer::setOcclusion(std::span<const std::uint8_t> occlusion) { mImpl->particles.setOcclusion(occlusion); }
+
+void FrameRenderer::upload(const cache::BakedStep& step) {
+    Impl& m = *mImpl;
+    const auto t0 = Clock::now();
+    // The volume only when the step has a density: in the particle modes none is baked, and the
+    // previous volume must not linger behind the particles.
+    m.volume.upload(step);
+    m.hasVolume = step.blocks.blockCount() > 0;
+    for (int a = 0; a < 3; ++a) m.origin[a] = step.frame.origin[std::size_t(a)];
+    if (step.particles) m.particles.upload(*step.particles);
+    else m.particles.upload(cache::ParticleSet{});
+    m.stats.uploadSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    m.stats.gpuBytes = m.volume.stats().gpuBytes + m.particles.stats().gpuBytes;
+}
+
+void FrameRenderer::bounds(const Scene& scene, double lo[3], double hi[3], double origin[3]) const {
+    const Impl& m = *mImpl;
+    double vo[3];
+    m.volume.bounds(lo, hi, vo);
+    for (int a = 0; a < 3; ++a) origin[a] = m.origin[a];
+    // Volume mode frames the volume's box, exactly as the raycaster does (the geometry layer
+    // must see its camera); the particle modes frame the particles.
+    if (scene.mode == RenderMode::Volume && m.hasVolume) return;
+    double plo[3], phi[3];
+    if (m.particles.bounds(scene, plo, phi))
+        for (int a = 0; a < 3; ++a) lo[a] = plo[a], hi[a] = phi[a];
+}
+
+ViewSetup FrameRenderer::view(const Scene& scene, double aspect) const {
+    double lo[3], hi[3], origin[3];
+    bounds(scene, lo, hi, origin);
+    return viewFor(scene, lo, hi, origin, aspect);
+}
+
+void FrameRenderer::draw(const Scene& scene, int width, int height, double densityReference) {
+    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+        throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range");
+    Impl& m = *mImpl;
+    const auto t0 = Clock::now();
+    m.ensureTarget(width, height);
+    const ViewSetup view = this->view(scene, double(width) / double(height));
+    double lo[3], hi[3], origin[3];
+    bounds(scene, lo, hi, origin);
+    const double sceneRadius = std::max(0.5 * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                                        (hi[2] - lo[2]) * (hi[2] - lo[2])),
+                                        1e-30);
+
+    // 1. Geometry into the layer.
+    m.layer.begin(width, height);
+    if (scene.mode == RenderMode::Volume) m.particles.draw(scene, view, width, height, true);  // markers only
+    else m.particles.draw(scene, view, width, height);
+    for (const GeometryPass& pass : m.passes) pass(scene, view, width, height);
+    m.layer.end();
+    m.stats.geometrySeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    const GeometryLayer layer = m.layer.layer();
+
+    GLint previous = 0, viewport[4];
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
+    glGetIntegerv(GL_VIEWPORT, viewport);
+    const bool volumeMode = scene.mode == RenderMode::Volume;
+    // 2. Volume mode: the raycaster stops at the layer and blends it; its picture is the base.
+    if (volumeMode) {
+        m.volume.draw(scene, width, height, densityReference, &layer);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.get());
+        m.volume.blitToCurrent(0, 0, width, height);
+    }
+    // 3. Composition: layer over background (particle modes) and the depth silhouettes.
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.get());
+    glViewport(0, 0, width, height);
+    const bool edges = scene.depthSilhouettes.enabled;
+    if (!volumeMode || edges) {
+        m.uniform("uColour", 0), m.uniform("uDepth", 1);
+        m.uniform("uComposite", volumeMode ? 0 : 1);
+        m.uniform("uEdges", edges ? 1 : 0);
+        m.uniform("uThreshold", float(scene.depthSilhouettes.threshold * sceneRadius));
+        m.uniform("uNear", float(view.nearPlane)), m.uniform("uFar", float(view.farPlane));
+        m.uniform3("uBackground", scene.background);
+        m.uniform3("uEdgeColour", {0, 0, 0});
+        glUseProgram(m.compose.get());
+        glBindTextureUnit(0, layer.colourTexture);
+        glBindTextureUnit(1, layer.depthTexture);
+        glBindVertexArray(m.vao.get());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glBindVertexArray(0);
+        glBindTextureUnit(0, 0), glBindTextureUnit(1, 0);
+        glUseProgram(0);
+    }
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));
+    glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+    gl::check("frame composition");
+    m.stats.frameSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+Image FrameRenderer::render(const Scene& scene, int width, int height, double densityReference) {
+    const auto t0 = Clock::now();
+    draw(scene, width, height, densityReference);
+    Impl& m = *mImpl;
+    Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(m.target.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(img.rgba.size()), img.rgba.data());
+    gl::check("frame read-back");
+    const std::size_t row = std::size_t(width) * 4;  // GL rows bottom to top; images top to bottom
+    for (int y = 0; y < height / 2; ++y)
+        std::swap_ranges(img.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(y + 1) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(height - 1 - y) * row));
+    if (scene.mode != RenderMode::Volume && scene.particles.legend && m.particles.hasColour()) {
+        const auto r = m.particles.colourRange(scene);
+        const std::string& map = scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap;
+        drawLegend(img, colourMap(map), scene.particles.colourAttribute, r[0], r[1]);
+    }
+    m.stats.frameSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return img;
+}
+
+void FrameRenderer::blitToCurrent(int x, int y, int width, int height) {
+    Impl& m = *mImpl;
+    GLint target = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+    glBlitNamedFramebuffer(m.fbo.get(), GLuint(target), 0, 0, m.targetW, m.targetH, x, y, x + width, y + height,
+                           GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    gl::check("frame blit");
+}
+
+std::vector<std::uint8_t> FrameRenderer::depthEdgesOnGpu(const std::vector<float>& windowDepth, int w, int h,
+                                                         double nearPlane, double farPlane, double threshold) {
+    if (w <= 0 || h <= 0 || windowDepth.size() != std::size_t(w) * std::size_t(h))
+        throw plume::Error("depthEdgesOnGpu: the depth image does not hold w x h values");
+    Impl& m = *mImpl;
+    gl::Texture depth = gl::createTexture(GL_TEXTURE_2D), colour = gl::createTexture(GL_TEXTURE_2D);
+    glTextureStorage2D(depth.get(), 1, GL_DEPTH_COMPONENT32F, w, h);
+    glTextureSubImage2D(depth.get(), 0, 0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, windowDepth.data());
+    glTextureParameteri(depth.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(depth.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTextureStorage2D(colour.get(), 1, GL_RGBA8, w, h);
+    GLuint f = 0;
+    glCreateFramebuffers(1, &f);
+    gl::Framebuffer fbo(f);
+    glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT0, colour.get(), 0);
+    const float clear[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(f, GL_COLOR, 0, clear);
+    GLint previous = 0, viewport[4];
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
+    glGetIntegerv(GL_VIEWPORT, viewport);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, f);
+    glViewport(0, 0, w, h);
+    m.uniform("uColour", 0), m.uniform("uDepth", 1), m.uniform("uComposite", 0), m.uniform("uEdges", 1);
+    m.uniform("uThreshold", float(threshold));
+    m.uniform("uNear", float(nearPlane)), m.uniform("uFar", float(farPlane));
+    m.uniform3("uEdgeColour", {1, 1, 1});
+    glUseProgram(m.compose.get());
+    glBindTextureUnit(0, colour.get());  // unused with uComposite off
+    glBindTextureUnit(1, depth.get());
+    glBindVertexArray(m.vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glBindTextureUnit(0, 0), glBindTextureUnit(1, 0);
+    glUseProgram(0);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));
+    glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+    std::vector<std::uint8_t> rgba(std::size_t(w) * std::size_t(h) * 4), edges(std::size_t(w) * std::size_t(h));
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(colour.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(rgba.size()), rgba.data());
+    gl::check("depth edges");
+    for (std::size_t i = 0; i < edges.size(); ++i) edges[i] = rgba[4 * i] > 127 ? 1 : 0;
+    return edges;
+}
+
+struct HeadlessFrameRenderer::Impl {
+    HeadlessContext context;
+    FrameRenderer renderer;
+};
+
+HeadlessFrameRenderer::HeadlessFrameRenderer() : mImpl(std::make_unique<Impl>()) {}
+HeadlessFrameRenderer::~HeadlessFrameRenderer() = default;
+FrameRenderer& HeadlessFrameRenderer::renderer() { return mImpl->renderer; }
+std::string HeadlessFrameRenderer::device() const { return mImpl->context.renderer(); }
+
+}  // namespace plume::render
