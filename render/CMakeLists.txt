@@ -37,6 +37,7 @@ add_library(plume_render STATIC
   src/Silhouettes.cpp
   src/View.cpp
   src/Viewer.cpp
+  src/ViewerArrows.cpp
   src/VolumeRenderer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp)
 add_library(plume::render ALIAS plume_render)

@@ -116,3 +116,9 @@ if(TARGET plume_bench_ao)
   add_test(NAME bench_ao_quick COMMAND plume_bench_ao --quick)
   set_tests_properties(bench_ao_quick PROPERTIES LABELS bench TIMEOUT 120)
 endif()
+
+# Smoke run of the arrows benchmark (label bench): tiny sizes, fails only when the clusters differ.
+if(TARGET plume_bench_arrows)
+  add_test(NAME bench_arrows_quick COMMAND plume_bench_arrows --sizes 3000 --steps 3 --repeats 1)
+  set_tests_properties(bench_arrows_quick PROPERTIES LABELS bench TIMEOUT 120)
+endif()

@@ -28,6 +28,10 @@ target_link_libraries(plume_bench_render PRIVATE plume::render plume::kernels pl
 add_executable(plume_bench_ao bench/bench_ao.cpp)
 target_link_libraries(plume_bench_ao PRIVATE plume::kernels plume::demo TBB::tbb CLI11::CLI11 plume::warnings)
 
+# Trajectory arrows (issue 7): pathline clustering, the paper's greedy loop vs the spatial hash.
+add_executable(plume_bench_arrows bench/bench_arrows.cpp)
+target_link_libraries(plume_bench_arrows PRIVATE plume::kernels plume::demo CLI11::CLI11 plume::warnings)
+
 add_executable(plume_bench_read bench/bench_read.cpp)
 target_link_libraries(plume_bench_read PRIVATE plume::ingest hdf5::hdf5 CLI11::CLI11
   plume::warnings)

@@ -108,10 +108,11 @@ Clusters clusterPathlinesBruteForce(const Pathlines& p, const ClusterSettings& s
 
 namespace {
 
-/// Open addressing from a packed cell key to its cell number.
+/// Open addressing from a packed cell key to its cell number (in buffers kept by the caller).
 class CellTable {
 public:
-    explicit CellTable(std::size_t cells) {
+    CellTable(std::size_t cells, std::vector<std::uint64_t>& keys, std::vector<std::uint32_t>& values)
+        : mKeys(keys), mCells(values) {
         std::size_t size = 16;
         while (size < 2 * cells) size *= 2;
         mMask = size - 1;
@@ -138,8 +139,16 @@ private:
         return std::size_t(key) & mMask;
     }
     std::size_t mMask = 0;
-    std::vector<std::uint64_t> mKeys;
-    std::vector<std::uint32_t> mCells;
+    std::vector<std::uint64_t>& mKeys;
+    std::vector<std::uint32_t>& mCells;
+};
+
+/// The hash's buffers, kept per thread between calls: on this VM a fresh page costs ~9 us, more
+/// than the clustering of the pathlines it holds (the viewer clusters at every step).
+struct Scratch {
+    std::vector<std::uint32_t> live, items, begin, end, cellOf, tableCells;
+    std::vector<std::uint64_t> cellKey, tableKeys;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
 };
 
 constexpr int kCellBits = 20;  // per axis; keys pack three, offset by one so that +-1 never wraps
@@ -153,9 +162,10 @@ std::uint64_t packCell(std::int64_t x, std::int64_t y, std::int64_t z) noexcept 
 
 Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
     Clusters c = start(p, s);
-    const std::size_t n = p.count(), stride = 3 * p.window, last = 3 * (p.window - 1);
-    std::vector<std::uint32_t> live;  // length filter passed, in index order
-    live.reserve(n);
+    const std::size_t n = p.count(), stride = 3 * p.window;
+    thread_local Scratch scratch;
+    std::vector<std::uint32_t>& live = scratch.live;  // length filter passed, in index order
+    live.clear();
     for (std::size_t i = 0; i < n; ++i)
         if (c.clusterOf[i] == kUnassigned) live.push_back(std::uint32_t(i));
     if (!(s.threshold > 0)) {  // nothing is strictly below a threshold <= 0: every pathline alone
@@ -164,35 +174,43 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
         return c;
     }
 
-    // Cells on the last positions, at least sqrt(threshold) wide (with a margin for the
-    // rounding of the division), so a pathline within the threshold of a reference lies in one
-    // of the 27 cells around the reference's. Wider cells (a huge extent) stay correct.
-    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    if (!live.empty())
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = hi[a] = p.xyz[live[0] * stride + last + std::size_t(a)];
-            for (std::uint32_t i : live) {
-                const double v = p.xyz[i * stride + last + std::size_t(a)];
-                lo[a] = std::min(lo[a], v), hi[a] = std::max(hi[a], v);
-            }
+    // Cells on each pathline's centroid over the window. By Cauchy-Schwarz,
+    // |mean(a) - mean(b)|^2 <= similarity(a, b) / window, so a pathline within the threshold of
+    // a reference has its centroid within sqrt(threshold / window) of the reference's: with cells
+    // at least that wide (plus margins for the rounding of the means and of the division) it lies
+    // in one of the 27 cells around the reference's. Wider cells (a huge extent) stay correct.
+    // sqrt(window) narrower per axis than cells on one step's positions.
+    auto centroid = [&](std::uint32_t i, std::size_t a) {  // the same sum in both passes
+        const float* q = &p.xyz[i * stride + a];
+        double m = 0;
+        for (std::size_t st = 0; st < p.window; ++st) m += double(q[3 * st]);
+        return m / double(p.window);
+    };
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, maxAbs = 0;
+    for (std::size_t k = 0; k < live.size(); ++k)
+        for (std::size_t a = 0; a < 3; ++a) {
+            const double m = centroid(live[k], a);
+            lo[a] = k ? std::min(lo[a], m) : m, hi[a] = k ? std::max(hi[a], m) : m;
+            maxAbs = std::max(maxAbs, std::abs(m));
         }
-    double cell = std::sqrt(s.threshold) * (1.0 + 1e-9);
+    double cell = std::sqrt(s.threshold / double(p.window)) * (1.0 + 1e-6) + 1e-12 * maxAbs;
     for (int a = 0; a < 3; ++a) cell = std::max(cell, (hi[a] - lo[a]) / kMaxCells);
     const bool oneCell = !std::isfinite(cell);  // an infinite threshold: everything is a candidate
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(live.size());
+    auto& keyed = scratch.keyed;
+    keyed.resize(live.size());
     for (std::size_t k = 0; k < live.size(); ++k) {
-        const float* q = &p.xyz[live[k] * stride + last];
         std::int64_t ci[3] = {1, 1, 1};
         if (!oneCell)
-            for (int a = 0; a < 3; ++a) ci[a] = 1 + std::int64_t(std::floor((double(q[a]) - lo[a]) / cell));
+            for (std::size_t a = 0; a < 3; ++a) ci[a] = 1 + std::int64_t(std::floor((centroid(live[k], a) - lo[a]) / cell));
         keyed[k] = {packCell(ci[0], ci[1], ci[2]), live[k]};
     }
     std::sort(keyed.begin(), keyed.end());  // by cell, then by index
 
     // Cells as ranges of `items` (index order inside a cell); `end` shrinks as members leave.
-    std::vector<std::uint32_t> items(keyed.size()), begin, end;
-    std::vector<std::uint64_t> cellKey;
-    std::vector<std::uint32_t> cellOf(n, 0);
+    auto &items = scratch.items, &begin = scratch.begin, &end = scratch.end, &cellOf = scratch.cellOf;
+    auto& cellKey = scratch.cellKey;
+    items.resize(keyed.size()), begin.clear(), end.clear(), cellKey.clear();
+    cellOf.resize(n);
     for (std::size_t k = 0; k < keyed.size(); ++k) {
         if (k == 0 || keyed[k].first != keyed[k - 1].first) {
             if (k) end.push_back(std::uint32_t(k));
@@ -203,8 +221,7 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
         cellOf[keyed[k].second] = std::uint32_t(begin.size() - 1);
     }
     if (!keyed.empty()) end.push_back(std::uint32_t(keyed.size()));
-    keyed = {};
-    CellTable table(begin.size());
+    CellTable table(begin.size(), scratch.tableKeys, scratch.tableCells);
     for (std::size_t k = 0; k < begin.size(); ++k) table.insert(cellKey[k], std::uint32_t(k));
 
     const std::uint64_t one = 1, yOne = one << (kCellBits + 1), xOne = one << (2 * kCellBits + 2);

@@ -225,12 +225,12 @@ cache::ArrowParams arrowParams(const ArrowSettings& a, double radius) {
     cache::ArrowParams p;
     p.window = a.window;
     p.minLength = a.minLength.value_or(radius / 4);
-    p.threshold = a.threshold.value_or(double(a.window) * (radius / 2) * (radius / 2));
+    p.threshold = a.threshold.value_or(double(a.window) * (2 * radius) * (2 * radius));
     p.minClusterSize = a.minClusterSize;
     return p;
 }
 
-double arrowWidth(const ArrowSettings& a, double radius) { return a.width.value_or(radius / 5); }
+double arrowWidth(const ArrowSettings& a, double radius) { return a.width.value_or(radius / 3); }
 
 Scene loadScene(const std::filesystem::path& path) {
     std::ifstream in(path);

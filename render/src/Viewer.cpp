@@ -15,6 +15,7 @@
 #include <cstdlib>
 
 #include "plume/Error.h"
+#include "ViewerArrows.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/FrameRenderer.h"
 
@@ -171,6 +172,8 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
 
     {
         FrameRenderer renderer;
+        ViewerArrows arrows(options.arrows, options.kernelRadius);
+        renderer.addGeometryPass([&](const Scene& sc, const ViewSetup& v, int, int) { arrows.draw(sc, v); });
         bool compare = false;
         std::string products = productsKey(scene);
         auto applyPlayback = [&] {
@@ -254,6 +257,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                 renderer.upload(*hold);
                 reference.noteStep(hold->meta.maxDensity);
             }
+            arrows.update(scene, shown);
 
             // Panels.
             ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
@@ -289,6 +293,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             ImGui::SliderFloat("render scale", &renderScale, 0.2f, 1.0f, "%.2f");
             if (ImGui::CollapsingHeader("particles", ImGuiTreeNodeFlags_DefaultOpen))
                 particlePanel(scene, options.attributes, renderer, compare);
+            if (ImGui::CollapsingHeader("trajectory arrows")) arrows.panel(scene);
             ImGui::Text("gradient: %s", options.gradientBaked ? "baked" : "central differences");
             ImGui::Text("normalisation %.4g (%s)%s", reference.value(), cache::sourceName(reference.source()),
                         reference.pending() != reference.value() ? ", newer on pause" : "");

@@ -11,7 +11,9 @@
 #include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
+#include "plume/cache/Arrows.h"
 #include "plume/cache/StepBaker.h"
+#include "plume/render/ArrowRenderer.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/FrameRenderer.h"
 
@@ -89,13 +91,30 @@ void ParticleFlags::apply(render::Scene& scene) const {
     if (noLegend) scene.particles.legend = false;
 }
 
+namespace {
+
+/// The step's arrows (from the disk cache, else computed) onto the GPU, and what they are.
+void printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer& gl, const render::ArrowStyle& style) {
+    std::vector<std::string> warnings;
+    const cache::TrajectoryArrows a = baker.get(i, &warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    gl.upload(a);
+    const cache::ArrowParams& p = baker.params();
+    std::printf("  step %zu: arrows %zu of %zu clusters (window %zu of %zu, threshold %.4g, min length %.4g, min cluster %zu, "
+                "width %.4g): %zu pathlines, %zu missing in the window, %zu too short, %zu clusters dropped\n",
+                i, a.count(), a.clusters, a.window, p.window, p.threshold, p.minLength, p.minClusterSize, style.width,
+                a.pathlines, a.missing, a.tooShort, a.droppedClusters);
+}
+
+}  // namespace
+
 void addRenderCommand(CLI::App& app, int& exitCode) {
     struct Args {
         std::string file, demo, scene, steps, out, size = "800x600", saveScene;
         std::optional<std::size_t> step;
         std::string colourMap, shading, emphasis;
         std::optional<double> rayStep, azimuth, elevation, reference;
-        bool silhouettes = false, noSilhouettes = false, noSkip = false;
+        bool silhouettes = false, noSilhouettes = false, noSkip = false, arrows = false;
         DatasetFlags dataset;
         BakeFlags bake;
         ParticleFlags particles;
@@ -116,6 +135,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_flag("--no-silhouettes", args->noSilhouettes, "No silhouettes");
     cmd->add_option("--ray-step", args->rayStep, "Ray step in voxels (opacity is corrected for it)");
     cmd->add_flag("--no-skip", args->noSkip, "No empty-space skipping (for comparisons)");
+    cmd->add_flag("--arrows", args->arrows, "Trajectory arrows (scene key arrows, docs/SCENE.md)");
     cmd->add_option("--azimuth", args->azimuth, "Camera azimuth, degrees");
     cmd->add_option("--elevation", args->elevation, "Camera elevation, degrees");
     cmd->add_option("--density-reference", args->reference, "Fix the density normalisation (raw density units)");
@@ -141,6 +161,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             scene.rayStep = *args->rayStep;
         }
         if (args->noSkip) scene.emptySpaceSkipping = false;
+        if (args->arrows) scene.arrows.enabled = true;
         if (args->azimuth) scene.camera.azimuthDeg = *args->azimuth;
         if (args->elevation) scene.camera.elevationDeg = std::clamp(*args->elevation, -89.9, 89.9);
         if (args->reference) scene.densityReference = *args->reference;
@@ -165,6 +186,10 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         bo.particles = scene.particleRequest();
         cache::StepBaker baker(ds, plan, bo, &disk);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        // Trajectory arrows (issue 7) only when the scene turns them on: none read, matched or
+        // clustered otherwise. Cached beside the .vdb files per window and thresholds.
+        std::optional<cache::ArrowBaker> arrowBaker;
+        if (scene.arrows.enabled) arrowBaker.emplace(ds, plan, render::arrowParams(scene.arrows, plan.radius), &disk);
 
         // Bake (or load) every step first: one normalisation for the whole range, so colours
         // do not jump between the pictures of a sequence.
@@ -191,6 +216,14 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         else if (const auto all = idx.allStepsMax()) reference = *all, refFrom = "all steps";
 
         render::HeadlessFrameRenderer gpu;
+        std::unique_ptr<render::ArrowRenderer> arrowsGl;
+        const render::ArrowStyle arrowStyle = render::arrowStyle(scene.arrows, plan.radius);
+        if (arrowBaker) {
+            arrowsGl = std::make_unique<render::ArrowRenderer>();
+            gpu.renderer().addGeometryPass([&](const render::Scene&, const render::ViewSetup& v, int, int) {
+                arrowsGl->draw(v, arrowStyle);
+            });
+        }
         std::printf("plume render: %s, steps %zu..%zu at %dx%d on %s\n", file.c_str(), range.first, range.last, width,
                     height, gpu.device().c_str());
         if (!scene.needsDensity()) {
@@ -214,6 +247,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             cache::BakedStep& s = steps[i - range.first];
             if (many) s = baker.get(i).step;
             gpu.renderer().upload(s);
+            if (arrowBaker) printArrows(i, *arrowBaker, *arrowsGl, arrowStyle);
             const render::Image img = gpu.renderer().render(scene, width, height, reference);
             char name[32];
             std::snprintf(name, sizeof name, "step_%06zu.png", i);

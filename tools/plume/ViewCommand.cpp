@@ -11,6 +11,7 @@
 #include "StepRange.h"
 #include "plume/Error.h"
 #include "plume/cache/DensityReference.h"
+#include "plume/cache/Arrows.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
 #include "plume/render/Viewer.h"
@@ -76,6 +77,8 @@ void addViewCommand(CLI::App& app, int& exitCode) {
             cache::StepBakerOptions bo{vo.gradientBaked, args->bake.backendChoice(), false};
             bo.density = sc.needsDensity();
             bo.particles = sc.particleRequest();
+            // The starting scene's arrows are a product of each step (prefetched with it).
+            if (sc.arrows.enabled) bo.arrows = render::arrowParams(sc.arrows, plan.radius);
             std::optional<cache::Playback> pb;
             if (pipe.steps) pb = pipe.steps->playback();
             pipe.steps.reset();  // joins its threads before its source goes
@@ -97,6 +100,20 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         cache::DensityReference reference;
         if (vo.scene.densityReference) reference.setUser(vo.scene.densityReference);
         else if (const auto all = disk.index(ds.source(), pipe.source->baker().params()).allStepsMax()) reference.setAllSteps(*all);
+        // Arrows switched on (or re-tuned) in the viewer: computed on the viewer's worker from a
+        // dataset of their own (a Dataset is for one thread at a time), cached on disk like the
+        // streaming cache's.
+        struct ArrowSide {
+            ingest::Dataset ds;
+            std::unique_ptr<cache::ArrowBaker> baker;
+        };
+        auto side = std::make_shared<ArrowSide>(ArrowSide{ingest::Dataset::open(file, args->dataset.options()), nullptr});
+        vo.kernelRadius = plan.radius;
+        vo.arrows = [side, plan, &disk](std::size_t step, const cache::ArrowParams& params) {
+            if (!side->baker || !(side->baker->params() == params))
+                side->baker = std::make_unique<cache::ArrowBaker>(side->ds, plan, params, &disk);
+            return side->baker->get(step);
+        };
         render::runViewer(steps, reference, vo);
         exitCode = 0;
     });

@@ -5,7 +5,7 @@
 // squared distances between corresponding positions over the window) is strictly below the
 // threshold joins it, the reference is the cluster's arrow; clusters below a minimum size are
 // dropped. Two implementations with the same answer: the paper's O(n^2) loop and a spatial
-// hash on one step's positions that compares only candidates that can be within the threshold.
+// hash on the pathlines' centroids that compares only candidates that can be within the threshold.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -51,8 +51,8 @@ double pathlineLength(const Pathlines& p, std::size_t i) noexcept;
 Clusters clusterPathlinesBruteForce(const Pathlines& p, const ClusterSettings& s,
                                     std::size_t maxReferences = std::size_t(-1));
 /// Same clusters, same order: references in index order, candidates only from the 27 cells of
-/// a hash of the last positions with cells >= sqrt(threshold) wide (a pathline within the
-/// threshold is within sqrt(threshold) at every step). Throws like the brute force.
+/// a hash of the pathlines' centroids with cells >= sqrt(threshold / window) wide (a pathline
+/// within the threshold has its centroid that close, by Cauchy-Schwarz). Throws like the brute force.
 Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s);
 
 }  // namespace plume::kernels

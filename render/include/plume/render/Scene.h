@@ -54,9 +54,9 @@ struct ArrowSettings {
     bool enabled = false;
     std::size_t window = 3;              ///< steps, >= 2
     std::optional<double> minLength;     ///< world units; null: r / 4
-    std::optional<double> threshold;     ///< squared length; null: window * (r / 2)^2
-    std::size_t minClusterSize = 8;
-    std::optional<double> width;         ///< world units; null: r / 5
+    std::optional<double> threshold;     ///< squared length; null: window * (2 r)^2
+    std::size_t minClusterSize = 20;
+    std::optional<double> width;         ///< world units; null: r / 3
     double headSize = 3;                 ///< head length and width, in shaft widths
     std::array<double, 3> colour{0.62, 0.62, 0.62};
 };

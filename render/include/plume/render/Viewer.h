@@ -22,6 +22,10 @@ struct ViewerOptions {
     std::size_t exitAfterFrames = 0;  ///< 0: until the window closes (tests and demos use N)
     std::string screenshot;         ///< written when leaving (and by the Screenshot button)
     std::string sceneFile = "plume-scene.json";  ///< where "Save scene" writes
+    /// Trajectory arrows of a step with given parameters (called off the render thread, one call
+    /// at a time); empty: the arrows panel is not offered.
+    std::function<cache::TrajectoryArrows(std::size_t, const cache::ArrowParams&)> arrows;
+    double kernelRadius = 0;  ///< what the arrow defaults derive from
     std::vector<std::string> attributes;  ///< offered for colour and radius (NAME, NAME[k])
     /// When the scene comes to need other products than the running cache makes (a switch to or
     /// from volume mode, another colour, radius or tensor attribute): returns the cache that
