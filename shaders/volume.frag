@@ -38,6 +38,19 @@ uniform bool uHasLayer;
 uniform sampler2D uLayerColour;
 uniform sampler2D uLayerDepth;  // window depth, 1 where no geometry
 
+// Ambient occlusion (issue 8, kernels/Occlusion.h), when the scene enables it: the AO grid as
+// bricks of its own (same layout as the density's), A in [0, 1]; it darkens the sample's colour.
+uniform bool uHasAo;
+uniform usampler3D uAoPage;
+uniform sampler3D uAo;
+uniform ivec3 uAoBlockLo;
+uniform ivec3 uAoPageDim;
+uniform ivec3 uAoSlots;
+uniform vec3 uAoAtlasSize;
+uniform float uAoVoxel;         // the AO voxel (2h)
+uniform vec3 uAoShift;          // AO voxel (0, 0, 0)'s centre, frame-relative
+uniform float uAoStrength;
+
 const int kBrick = 9;
 
 // Eq. 3 with its continuous limits at rhoMin = 0 and rhoMax = 1 (see render/src/Emphasis.cpp).
@@ -83,6 +96,18 @@ vec3 gradientAt(vec3 u, uint slot, vec3 corner) {  // d rho / dx, world units
     g.y = densityAt(u + vec3(0, 1, 0)) - densityAt(u - vec3(0, 1, 0));
     g.z = densityAt(u + vec3(0, 0, 1)) - densityAt(u - vec3(0, 0, 1));
     return g / (2.0 * uVoxel);
+}
+
+float occlusionAt(vec3 p) {  // A at frame-relative p, trilinear, 0 outside the AO grid
+    vec3 u = (p - uAoShift) / uAoVoxel;
+    vec3 b = floor(u / 8.0);
+    ivec3 c = ivec3(b) - uAoBlockLo;
+    if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, uAoPageDim))) return 0.0;
+    uint slot = texelFetch(uAoPage, c, 0).r;
+    if (slot == 0u) return 0.0;
+    int s = int(slot) - 1;
+    ivec3 brick = ivec3(s % uAoSlots.x, (s / uAoSlots.x) % uAoSlots.y, s / (uAoSlots.x * uAoSlots.y));
+    return texture(uAo, (vec3(brick * kBrick) + (u - b * 8.0) + 0.5) / uAoAtlasSize).r;
 }
 
 vec2 intersectBox(vec3 o, vec3 d, vec3 lo, vec3 hi) {
@@ -167,6 +192,7 @@ void main() {
                     }
                 }
             }
+            if (uHasAo) c *= 1.0 - uAoStrength * occlusionAt(p);
             if (uStepVoxels != 1.0) a = 1.0 - exp2(log2(1.0 - min(a, 0.999999)) * uStepVoxels);
             colour += (1.0 - alpha) * a * c;
             alpha += (1.0 - alpha) * a;

@@ -54,7 +54,7 @@ target_link_libraries(plume_arrows_tests PRIVATE plume::cache GTest::gtest_main 
 gtest_discover_tests(plume_arrows_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 add_executable(plume_cache_tests cache/bake_cache_test.cpp cache/density_reference_test.cpp
-  cache/bake_plan_test.cpp cache/step_cache_test.cpp cache/step_stream_test.cpp cache/particle_product_test.cpp ingest/TestFiles.cpp)
+  cache/bake_plan_test.cpp cache/step_cache_test.cpp cache/step_stream_test.cpp cache/particle_product_test.cpp cache/occlusion_product_test.cpp ingest/TestFiles.cpp)
 target_include_directories(plume_cache_tests PRIVATE ingest cache)
 target_link_libraries(plume_cache_tests PRIVATE plume::cache hdf5::hdf5 GTest::gtest_main
   plume::warnings)
@@ -76,7 +76,7 @@ if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thre
     DISCOVERY_TIMEOUT 60 ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1")
 endif()
 
-add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp)
+add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp render/occlusion_render_test.cpp)
 target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
 target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"

@@ -17,7 +17,10 @@ double since(std::chrono::steady_clock::time_point t0) {
 
 StepBaker::StepBaker(const ingest::Dataset& dataset, ingest::BakePlan plan, StepBakerOptions options,
                      DiskCache* disk)
-    : mDataset(dataset), mPlan(std::move(plan)), mOptions(options), mDisk(disk) {}
+    : mDataset(dataset), mPlan(std::move(plan)), mOptions(options), mDisk(disk) {
+    // The AO comes from the step's density when there is one, else from its own: say which in its key.
+    if (mOptions.occlusion) mOptions.occlusion->fromStepDensity = mOptions.density;
+}
 
 DensityParams StepBaker::params() const noexcept {
     return {mPlan.radius, mPlan.voxelSize, mPlan.frameOrigin};
@@ -36,13 +39,17 @@ std::optional<StepOutcome> StepBaker::load(std::size_t i, StepInput& input) cons
     input.densityOnDisk = false;
     input.fromDisk.reset();
     input.particles.reset();
+    input.occlusion.reset();
     input.readSeconds = 0;
     input.warnings.clear();
+    if (mDisk && !mOptions.force && mOptions.occlusion)
+        input.occlusion = loadOcclusion(*mDisk, input.source, params(), *mOptions.occlusion, i, &input.warnings);
     if (!mDisk || mOptions.force || !mOptions.density) return std::nullopt;
     const DensityParams p = params();
     const auto t0 = Clock::now();
     if (auto hit = mDisk->load(input.source, p, i, mOptions.gradient, &input.warnings)) {
-        if (mOptions.particles) {  // the density is on disk, the particles come from the file
+        // The density is on disk; the particles come from the file, a missing AO from bake().
+        if (mOptions.particles || (mOptions.occlusion && !input.occlusion)) {
             input.fromDisk = std::move(*hit);
             return std::nullopt;
         }
@@ -51,6 +58,8 @@ std::optional<StepOutcome> StepBaker::load(std::size_t i, StepInput& input) cons
         out.fromDisk = true;
         out.loadSeconds = since(t0);
         out.particles = out.step.meta.particles;
+        out.step.occlusion = std::move(input.occlusion);
+        input.occlusion.reset();
         return out;
     }
     // The density alone may be there when the gradient is asked for later: keep it.
@@ -70,7 +79,8 @@ void StepBaker::read(std::size_t i, StepInput& input) {
     ingest::ReadRequest request;
     if (mOptions.particles) request.attributes = attributesToRead(*mOptions.particles);
     mDataset.readStep(i, request, mStep);
-    if (mOptions.density && !input.fromDisk) ingest::bakeInput(mStep, mPlan, input.xyz);
+    const bool aoDensity = mOptions.occlusion && !mOptions.density && !input.occlusion;  // AO needs its own
+    if ((mOptions.density && !input.fromDisk) || aoDensity) ingest::bakeInput(mStep, mPlan, input.xyz);
     else input.xyz.clear();
     if (mOptions.particles) {
         input.particles = makeParticleSet(mStep, *mOptions.particles, mPlan.frameOrigin,
@@ -111,6 +121,7 @@ StepOutcome StepBaker::bake(StepInput& in) const {
         out.dropped = in.droppedNonFinite;
         out.step.particles = std::move(in.particles);
         in.particles.reset();
+        attachOcclusion(out, in);
         return out;
     }
 
@@ -149,7 +160,33 @@ StepOutcome StepBaker::bake(StepInput& in) const {
         out.bytesWritten = mDisk->store(in.source, params(), mDataset.stepCount(), s, !in.densityOnDisk);
         out.writeSeconds = since(t0);
     }
+    attachOcclusion(out, in);
     return out;
+}
+
+void StepBaker::attachOcclusion(StepOutcome& out, StepInput& in) const {
+    if (!mOptions.occlusion) return;
+    if (in.occlusion) {  // from disk
+        out.step.occlusion = std::move(in.occlusion);
+        in.occlusion.reset();
+        return;
+    }
+    const OcclusionParams& ao = *mOptions.occlusion;
+    const auto t0 = std::chrono::steady_clock::now();
+    kernels::OcclusionGrid grid;
+    if (mOptions.density) {
+        grid = kernels::bakeOcclusion(out.step.blocks, out.step.frame, ao.settings());
+    } else {  // a density at the AO voxel (2h) for the AO alone, dropped once it is used
+        const DensityParams p = params();
+        const double h = occlusionDensityVoxel(p, ao);
+        const kernels::BakeOutcome d = kernels::bake(mOptions.backend, in.xyz, {mPlan.radius, h, false});
+        ++mOcclusionDensityBakes;
+        grid = kernels::bakeOcclusion(d.blocks, {mPlan.frameOrigin, h}, ao.settings());
+    }
+    ++mOcclusionBakes;
+    out.occlusionSeconds = since(t0);
+    if (mDisk) out.bytesWritten += storeOcclusion(*mDisk, in.source, params(), ao, in.step, grid);
+    out.step.occlusion = std::move(grid);
 }
 
 }  // namespace plume::cache

@@ -10,6 +10,7 @@
 #include "GlContext.h"
 #include "Shaders.h"
 #include "plume/Error.h"
+#include "plume/kernels/Occlusion.h"
 
 namespace plume::render {
 
@@ -28,6 +29,9 @@ struct FrameRenderer::Impl {
     double origin[3] = {0, 0, 0};
     std::vector<GeometryPass> passes;
     FrameStats stats;
+    // The step's AO at each particle's centre (1 byte each), and the strength it was sent with.
+    std::vector<std::uint8_t> particleAo;
+    double aoSent = -1;
 
     void uniform(const char* n, int v) { glProgramUniform1i(compose.get(), glGetUniformLocation(compose.get(), n), v); }
     void uniform(const char* n, float v) { glProgramUniform1f(compose.get(), glGetUniformLocation(compose.get(), n), v); }
@@ -75,6 +79,11 @@ void FrameRenderer::upload(const cache::BakedStep& step) {
     for (int a = 0; a < 3; ++a) m.origin[a] = step.frame.origin[std::size_t(a)];
     if (step.particles) m.particles.upload(*step.particles);
     else m.particles.upload(cache::ParticleSet{});
+    m.particleAo.clear(), m.aoSent = -1;
+    if (step.particles && step.occlusion) {  // AO on: sample it once per particle (uint8)
+        m.particleAo.resize(step.particles->count);
+        kernels::occlusionAtPoints(*step.occlusion, step.frame.origin, step.particles->xyz, m.particleAo);
+    }
     m.stats.uploadSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     m.stats.gpuBytes = m.volume.stats().gpuBytes + m.particles.stats().gpuBytes;
 }
@@ -104,6 +113,15 @@ void FrameRenderer::draw(const Scene& scene, int width, int height, double densi
     Impl& m = *mImpl;
     const auto t0 = Clock::now();
     m.ensureTarget(width, height);
+    // The spheres' AO at the scene's strength (0 or AO off: none), re-sent only when it changes.
+    const double aoWanted = scene.ambientOcclusion.enabled && !m.particleAo.empty() ? scene.ambientOcclusion.strength : 0.0;
+    if (aoWanted != m.aoSent && (!m.particleAo.empty() || m.aoSent > 0)) {
+        std::vector<std::uint8_t> scaled;
+        if (aoWanted > 0)
+            for (const std::uint8_t a : m.particleAo) scaled.push_back(std::uint8_t(std::lround(a * aoWanted)));
+        m.particles.setOcclusion(scaled);
+        m.aoSent = aoWanted;
+    }
     const ViewSetup view = this->view(scene, double(width) / double(height));
     double lo[3], hi[3], origin[3];
     bounds(scene, lo, hi, origin);

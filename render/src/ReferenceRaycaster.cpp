@@ -51,6 +51,8 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
     const glm::dvec3 bg(scene.background[0], scene.background[1], scene.background[2]);
     const bool hasGradient = !v.gradient.empty();
     auto densityAt = [&](const glm::dvec3& u) { const double p[3] = {u.x, u.y, u.z}; return v.sample(p, 0); };
+    // Ambient occlusion as the shader applies it (the same trilinear A between voxel centres).
+    const kernels::OcclusionGrid* ao = scene.ambientOcclusion.enabled && baked.occlusion ? &*baked.occlusion : nullptr;
 
     Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4, 255)};
     for (int y = 0; y < height; ++y)
@@ -121,6 +123,11 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                                 c = glm::mix(glm::dvec3(0, 0, 0.55) + 0.25 * c, glm::dvec3(0.3, 0.3, 0) + 0.5 * c, w);
                             }
                         }
+                    }
+                    if (ao) {
+                        const glm::dvec3 w = eye + t * dir;
+                        c *= 1.0 - scene.ambientOcclusion.strength *
+                                       kernels::occlusionAt(*ao, {v.origin[0] + w.x, v.origin[1] + w.y, v.origin[2] + w.z});
                     }
                     al = 1.0 - std::pow(1.0 - std::min(al, 0.999999), scene.rayStep);
                     colour += (1 - alpha) * al * c;

@@ -53,6 +53,18 @@ std::optional<cache::ParticleRequest> Scene::particleRequest() const {
     return r;
 }
 
+std::optional<cache::OcclusionParams> Scene::occlusionRequest(double radius, double k) const {
+    if (!ambientOcclusion.enabled || !(radius > 0)) return std::nullopt;
+    const double r0 = k > 0 ? radius / k : radius;
+    const double a = particles.radius > 0 ? particles.radius : 0.5 * r0;
+    cache::OcclusionParams p;
+    p.samples = ambientOcclusion.samples;
+    p.distance = ambientOcclusion.distance > 0 ? ambientOcclusion.distance : radius;
+    p.extinction = kernels::sphereExtinction(radius, a);
+    p.fromStepDensity = needsDensity();
+    return p;
+}
+
 namespace {
 
 std::array<double, 3> vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
@@ -104,6 +116,9 @@ std::string sceneToJson(const Scene& s) {
     j["arrows"] = {{"enabled", a.enabled},          {"window", a.window},       {"minLength", orNull(a.minLength)},
                    {"threshold", orNull(a.threshold)}, {"minClusterSize", a.minClusterSize}, {"width", orNull(a.width)},
                    {"headSize", a.headSize},        {"colour", a.colour}};
+    const AmbientOcclusion& ao = s.ambientOcclusion;
+    j["ambientOcclusion"] = {{"enabled", ao.enabled}, {"samples", ao.samples}, {"distance", ao.distance},
+                             {"strength", ao.strength}};
     return j.dump(2);
 }
 
@@ -139,6 +154,16 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
                     else if (pk == "pointSize") p.pointSize = number(pv, key, 1, 64);
                     else if (pk == "legend") p.legend = pv.get<bool>();
                     else if (pk == "colour") p.colour = vec3(pv);
+                    else throw plume::Error("unknown key");
+                }
+            } else if (k == "ambientOcclusion") {
+                AmbientOcclusion& ao = s.ambientOcclusion;
+                for (const auto& [ak, av] : v.items()) {
+                    key = "ambientOcclusion." + ak;
+                    if (ak == "enabled") ao.enabled = av.get<bool>();
+                    else if (ak == "samples") ao.samples = int(number(av, key, 1, 1024));
+                    else if (ak == "distance") ao.distance = number(av, key, 0, 1e300);
+                    else if (ak == "strength") ao.strength = number(av, key, 0, 1);
                     else throw plume::Error("unknown key");
                 }
             } else if (k == "depthSilhouettes") {

@@ -31,6 +31,11 @@ struct VolumeRenderer::Impl {
     double origin[3] = {0, 0, 0};
     double voxel = 1;
     double boxLo[3] = {0, 0, 0}, boxHi[3] = {0, 0, 0};
+    // The step's ambient occlusion (issue 8), when it has one: bricks of its own, R8.
+    gl::Texture aoPage, ao;
+    bool hasAo = false;
+    std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoSlots{1, 1, 1}, aoAtlasSize{1, 1, 1};
+    double aoVoxel = 1, aoShift[3] = {0, 0, 0};
     RenderStats stats;
 
     void uniform(const char* name, int v) { glProgramUniform1i(program.get(), glGetUniformLocation(program.get(), name), v); }
@@ -67,6 +72,8 @@ VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     mImpl->page = Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
     mImpl->density = Impl::volumeTexture(GL_R32F, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
     mImpl->gradient = Impl::volumeTexture(GL_RGBA16F, 1, 1, 1, GL_RGB, GL_FLOAT, zero, GL_LINEAR);
+    mImpl->aoPage = Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
+    mImpl->ao = Impl::volumeTexture(GL_R8, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
     gl::check("renderer set-up");
 }
 
@@ -104,6 +111,24 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
             m.gradient = Impl::volumeTexture(GL_RGBA16F, as[0], as[1], as[2], GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
             m.stats.gpuBytes += texels * 8;
         }
+    }
+    m.hasAo = step.occlusion && !step.occlusion->empty();
+    if (m.hasAo) {  // the AO grid through the same brick builder (A as its "density")
+        const kernels::OcclusionGrid& g = *step.occlusion;
+        cache::BakedStep a;
+        a.blocks.origins = g.origins;
+        a.blocks.density.resize(g.values.size());
+        for (std::size_t i = 0; i < g.values.size(); ++i) a.blocks.density[i] = float(g.values[i]) / 255.0f;
+        a.frame = g.frame;
+        const BrickVolume av = buildBrickVolume(a);
+        m.aoBlockLo = av.blockLo, m.aoPageDim = av.pageDim, m.aoSlots = av.slots, m.aoAtlasSize = av.atlasSize();
+        m.aoVoxel = g.frame.voxelSize;
+        for (int k = 0; k < 3; ++k) m.aoShift[k] = g.frame.origin[std::size_t(k)] - step.frame.origin[std::size_t(k)];
+        m.aoPage = Impl::volumeTexture(GL_R32UI, av.pageDim[0], av.pageDim[1], av.pageDim[2], GL_RED_INTEGER,
+                                       GL_UNSIGNED_INT, av.page.data(), GL_NEAREST);
+        const auto as = av.atlasSize();
+        m.ao = Impl::volumeTexture(GL_R8, as[0], as[1], as[2], GL_RED, GL_FLOAT, av.density.data(), GL_LINEAR);
+        m.stats.gpuBytes += av.page.size() * 4 + std::size_t(as[0]) * std::size_t(as[1]) * std::size_t(as[2]);
     }
     gl::check("volume upload");
     glFinish();
@@ -204,6 +229,14 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform3("uLight", float(l[0] / ll), float(l[1] / ll), float(l[2] / ll));
     m.uniform("uHasLayer", layer ? 1 : 0);
     m.uniform("uLayerColour", 4), m.uniform("uLayerDepth", 5);
+    const bool ao = m.hasAo && scene.ambientOcclusion.enabled;
+    m.uniform("uHasAo", ao ? 1 : 0);
+    m.uniform("uAoPage", 6), m.uniform("uAo", 7);
+    m.uniform3i("uAoBlockLo", m.aoBlockLo), m.uniform3i("uAoPageDim", m.aoPageDim), m.uniform3i("uAoSlots", m.aoSlots);
+    m.uniform3("uAoAtlasSize", float(m.aoAtlasSize[0]), float(m.aoAtlasSize[1]), float(m.aoAtlasSize[2]));
+    m.uniform("uAoVoxel", float(m.aoVoxel));
+    m.uniform3("uAoShift", float(m.aoShift[0]), float(m.aoShift[1]), float(m.aoShift[2]));
+    m.uniform("uAoStrength", float(scene.ambientOcclusion.strength));
 
     GLint previous = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
@@ -216,6 +249,7 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     glBindTextureUnit(1, m.density.get());
     glBindTextureUnit(2, m.gradient.get());
     glBindTextureUnit(3, m.colourMap.get());
+    glBindTextureUnit(6, m.aoPage.get()), glBindTextureUnit(7, m.ao.get());
     if (layer) glBindTextureUnit(4, layer->colourTexture), glBindTextureUnit(5, layer->depthTexture);
     glBindVertexArray(m.vao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);

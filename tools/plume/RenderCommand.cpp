@@ -114,7 +114,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         std::optional<std::size_t> step;
         std::string colourMap, shading, emphasis;
         std::optional<double> rayStep, azimuth, elevation, reference;
-        bool silhouettes = false, noSilhouettes = false, noSkip = false, arrows = false;
+        bool silhouettes = false, noSilhouettes = false, noSkip = false, arrows = false, ao = false;
         DatasetFlags dataset;
         BakeFlags bake;
         ParticleFlags particles;
@@ -136,6 +136,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--ray-step", args->rayStep, "Ray step in voxels (opacity is corrected for it)");
     cmd->add_flag("--no-skip", args->noSkip, "No empty-space skipping (for comparisons)");
     cmd->add_flag("--arrows", args->arrows, "Trajectory arrows (scene key arrows, docs/SCENE.md)");
+    cmd->add_flag("--ambient-occlusion", args->ao, "Ambient occlusion (scene key ambientOcclusion, docs/SCENE.md)");
     cmd->add_option("--azimuth", args->azimuth, "Camera azimuth, degrees");
     cmd->add_option("--elevation", args->elevation, "Camera elevation, degrees");
     cmd->add_option("--density-reference", args->reference, "Fix the density normalisation (raw density units)");
@@ -162,6 +163,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         }
         if (args->noSkip) scene.emptySpaceSkipping = false;
         if (args->arrows) scene.arrows.enabled = true;
+        if (args->ao) scene.ambientOcclusion.enabled = true;
         if (args->azimuth) scene.camera.azimuthDeg = *args->azimuth;
         if (args->elevation) scene.camera.elevationDeg = std::clamp(*args->elevation, -89.9, 89.9);
         if (args->reference) scene.densityReference = *args->reference;
@@ -184,6 +186,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         cache::StepBakerOptions bo{scene.needsGradient(), args->bake.backendChoice(), false};
         bo.density = scene.needsDensity();
         bo.particles = scene.particleRequest();
+        bo.occlusion = scene.occlusionRequest(plan.radius, plan.k);  // only when the scene enables AO
         cache::StepBaker baker(ds, plan, bo, &disk);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         // Trajectory arrows (issue 7) only when the scene turns them on: none read, matched or
@@ -242,7 +245,10 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                         scene.needsGradient() ? ", gradient baked" : ", no gradient (not needed)");
         else
             std::printf("  density  not baked (not needed in %s mode)\n", render::renderModeName(scene.mode));
-
+        if (bo.occlusion)
+            std::printf("  ambient occlusion  %d directions, distance %.4g, strength %g, from %s\n", bo.occlusion->samples,
+                        bo.occlusion->distance, scene.ambientOcclusion.strength,
+                        scene.needsDensity() ? "the step's density (AO voxel 2h)" : "a density baked for it alone (voxel 2h)");
         for (std::size_t i = range.first; i <= range.last; ++i) {
             cache::BakedStep& s = steps[i - range.first];
             if (many) s = baker.get(i).step;

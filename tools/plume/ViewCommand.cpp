@@ -79,6 +79,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
             bo.particles = sc.particleRequest();
             // The starting scene's arrows are a product of each step (prefetched with it).
             if (sc.arrows.enabled) bo.arrows = render::arrowParams(sc.arrows, plan.radius);
+            bo.occlusion = sc.occlusionRequest(plan.radius, plan.k);  // AO only when the scene enables it
             std::optional<cache::Playback> pb;
             if (pipe.steps) pb = pipe.steps->playback();
             pipe.steps.reset();  // joins its threads before its source goes

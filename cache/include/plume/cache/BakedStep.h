@@ -9,6 +9,7 @@
 #include "plume/cache/ParticleSet.h"
 #include "plume/cache/TrajectoryArrows.h"
 #include "plume/kernels/Kde.h"
+#include "plume/kernels/Occlusion.h"
 
 namespace plume::cache {
 
@@ -27,13 +28,15 @@ struct BakedStep {
     bool hasGradient = false;  ///< the gradient was baked (an empty step has no voxels to hold it)
     std::optional<ParticleSet> particles;  ///< the particles themselves, when the scene draws them
     std::optional<TrajectoryArrows> arrows;  ///< clustered pathlines, when the scene draws arrows
+    std::optional<kernels::OcclusionGrid> occlusion;  ///< ambient occlusion, when the scene enables it
 
     /// Bytes held in memory (what a memory budget counts).
     std::size_t bytes() const noexcept {
         return sizeof(*this) + blocks.origins.capacity() * sizeof(blocks.origins[0]) +
                (blocks.density.capacity() + blocks.gradient.capacity()) * sizeof(float) +
                (particles ? particles->bytes() - sizeof(ParticleSet) : 0) +
-               (arrows ? arrows->bytes() - sizeof(TrajectoryArrows) : 0);
+               (arrows ? arrows->bytes() - sizeof(TrajectoryArrows) : 0) +
+               (occlusion ? occlusion->bytes() - sizeof(kernels::OcclusionGrid) : 0);
     }
 };
 

@@ -12,6 +12,7 @@
 
 #include "plume/cache/BakedStep.h"
 #include "plume/cache/DiskCache.h"
+#include "plume/cache/OcclusionProduct.h"
 #include "plume/ingest/BakePlan.h"
 #include "plume/ingest/Dataset.h"
 #include "plume/kernels/Bake.h"
@@ -27,6 +28,8 @@ struct StepBakerOptions {
     bool density = true;  ///< false: no density at all (sphere/points modes without AO)
     /// The particles themselves (positions, ids, these attributes) as a product of each step.
     std::optional<ParticleRequest> particles;
+    /// Ambient occlusion (OcclusionProduct.h) as a product of each step; nullopt: none at all.
+    std::optional<OcclusionParams> occlusion;
 };
 
 struct StepOutcome {
@@ -36,6 +39,7 @@ struct StepOutcome {
     std::string device;
     double readSeconds = 0, bakeSeconds = 0, writeSeconds = 0, loadSeconds = 0;
     std::size_t bytesWritten = 0;
+    double occlusionSeconds = 0;  ///< AO computed (with its own density bake when it needed one)
     std::size_t particles = 0;    ///< baked (after NaN/Inf and unplaceable drops)
     std::size_t dropped = 0;      ///< NaN/Inf rows and unplaceable particles
     std::vector<std::string> warnings;
@@ -52,6 +56,7 @@ struct StepInput {
     bool densityOnDisk = false;  ///< only the gradient is missing: the density file is kept
     std::optional<BakedStep> fromDisk;     ///< the density came from disk; only particles were read
     std::optional<ParticleSet> particles;  ///< when asked for (moved into the step by bake())
+    std::optional<kernels::OcclusionGrid> occlusion;  ///< AO loaded from disk (moved into the step)
     double readSeconds = 0;
     std::vector<std::string> warnings;
 };
@@ -80,6 +85,9 @@ public:
     /// Work done so far, for tests that check that only what a scene asks for is computed.
     std::size_t densityBakes() const noexcept { return mDensityBakes.load(); }
     std::size_t particleProducts() const noexcept { return mParticleProducts.load(); }
+    std::size_t occlusionBakes() const noexcept { return mOcclusionBakes.load(); }
+    /// Densities baked for the AO alone (the scene asked for no density).
+    std::size_t occlusionDensityBakes() const noexcept { return mOcclusionDensityBakes.load(); }
 
     const ingest::BakePlan& plan() const noexcept { return mPlan; }
     DensityParams params() const noexcept;
@@ -92,6 +100,8 @@ private:
     ingest::ParticleStep mStep;  // recycled between steps: no fresh pages per step
     StepInput mInput;            // get()'s, recycled too
     mutable std::atomic<std::size_t> mDensityBakes{0}, mParticleProducts{0};
+    mutable std::atomic<std::size_t> mOcclusionBakes{0}, mOcclusionDensityBakes{0};
+    void attachOcclusion(StepOutcome& out, StepInput& in) const;
 };
 
 }  // namespace plume::cache

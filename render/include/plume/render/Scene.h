@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "plume/cache/OcclusionProduct.h"
 #include "plume/cache/ParticleSet.h"
 #include "plume/cache/TrajectoryArrows.h"
 #include "plume/render/Emphasis.h"
@@ -65,6 +66,15 @@ cache::ArrowParams arrowParams(const ArrowSettings& a, double radius);
 /// The shaft width `a` gives at kernel radius `radius`.
 double arrowWidth(const ArrowSettings& a, double radius);
 
+/// Ambient occlusion (issue 8, kernels/Occlusion.h): baked, cached and resident only when
+/// `enabled`; the spheres sample it at their centres, the volume per ray sample.
+struct AmbientOcclusion {
+    bool enabled = false;
+    int samples = 16;     ///< ray directions per AO voxel (1..1024)
+    double distance = 0;  ///< ray length, world units; 0: the kernel radius r
+    double strength = 1;  ///< how far full occlusion darkens the colour (0..1); a render setting, no rebake
+};
+
 /// An orbit camera around `target` (world units; empty: the volume's centre).
 struct Camera {
     std::optional<std::array<double, 3>> target;
@@ -91,6 +101,7 @@ struct Scene {
     std::array<double, 3> lightDirection{-0.4, -0.3, 0.85};  ///< towards the light, world space
     std::optional<double> densityReference;  ///< fixes the normalisation (raw density units)
     ArrowSettings arrows;
+    AmbientOcclusion ambientOcclusion;
 
     /// True when the picture needs the density grid (volume mode): only then is one baked.
     bool needsDensity() const noexcept { return mode == RenderMode::Volume; }
@@ -98,6 +109,9 @@ struct Scene {
     bool needsGradient() const noexcept { return needsDensity() && (shading != Shading::None || silhouettes); }
     /// The particle product the picture draws from (spheres and points modes), or nullopt.
     std::optional<cache::ParticleRequest> particleRequest() const;
+    /// The AO product the picture needs at kernel radius `radius` (r = k r0), or nullopt when AO
+    /// is off. Spheres of the style's radius (or r0 / 2) set the extinction in both modes.
+    std::optional<cache::OcclusionParams> occlusionRequest(double radius, double k) const;
 };
 
 /// Reads a scene file; keys absent keep their defaults. Throws plume::Error naming the file and
