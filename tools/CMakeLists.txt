@@ -24,6 +24,21 @@ add_executable(plume_bench_render bench/bench_render.cpp)
 target_link_libraries(plume_bench_render PRIVATE plume::render plume::kernels plume::demo CLI11::CLI11
   plume::warnings)
 
+# Sampling forms of a sparse step on this GL (issue 6): brick atlas vs dense texture vs NanoVDB
+# (PNanoVDB.h in GLSL). A microbenchmark of the renderer's internals: it uses render/src's GL
+# helpers directly. The NanoVDB conversion is a translation unit of its own (OpenVDB headers).
+add_library(plume_bench_nanovdb STATIC bench/BenchNanoVdb.cpp)
+target_link_libraries(plume_bench_nanovdb PRIVATE plume::kernels OpenVDB::openvdb plume::warnings)
+target_link_libraries(plume_bench_nanovdb PUBLIC plume::cache)
+find_file(PLUME_PNANOVDB_HEADER nanovdb/PNanoVDB.h REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BENCH_EPOXY REQUIRED IMPORTED_TARGET epoxy)
+add_executable(plume_bench_sampling bench/bench_sampling.cpp)
+target_include_directories(plume_bench_sampling PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
+target_compile_definitions(plume_bench_sampling PRIVATE PLUME_PNANOVDB_HEADER="${PLUME_PNANOVDB_HEADER}")
+target_link_libraries(plume_bench_sampling PRIVATE plume_bench_nanovdb plume::render plume::kernels plume::demo
+  PkgConfig::BENCH_EPOXY CLI11::CLI11 plume::warnings)
+
 # Ambient occlusion (issue 8): ours vs ray-traced sphere AO on a subset, accuracy sweep.
 add_executable(plume_bench_ao bench/bench_ao.cpp)
 target_link_libraries(plume_bench_ao PRIVATE plume::kernels plume::demo TBB::tbb CLI11::CLI11 plume::warnings)

@@ -7,42 +7,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 
-#include "plume/demo/Demo.h"
-#include "plume/kernels/Bake.h"
+#include "BenchCommon.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
-
-namespace {
-
-
-double peakRssMiB() {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-    return 0;
-}
-
-cache::BakedStep bakeLastFrame(const std::string& name, std::size_t steps, double k) {
-    std::vector<float> xyz;
-    demo::DemoOptions o;
-    o.steps = steps;
-    const demo::SeedRegion seed = demo::generate(name, o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
-    const double r = kernels::kernelRadius(seed.volume, xyz.size() / 3, k);
-    cache::BakedStep s;
-    kernels::BakeOutcome b = kernels::bake(kernels::Backend::Auto, xyz, {r, r / 4, true});
-    s.blocks = std::move(b.blocks);
-    s.frame = {{0, 0, 0}, r / 4};
-    s.hasGradient = true;
-    s.meta.maxDensity = s.blocks.maxDensity;
-    s.meta.particles = xyz.size() / 3;
-    return s;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"Volume raycaster frame times and ray-step accuracy"};
@@ -59,7 +28,7 @@ int main(int argc, char** argv) {
         render::HeadlessRenderer gpu;
         std::printf("device: %s\n", gpu.device().c_str());
         for (const std::string& name : names) {
-            const cache::BakedStep s = bakeLastFrame(name, steps, 12.0);
+            const cache::BakedStep s = bench::bakeDemoLastFrame(name, steps, 12.0, true);
             gpu.renderer().upload(s);
             std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n", name.c_str(),
                         static_cast<unsigned long long>(s.meta.particles), gpu.renderer().stats().bricks,
@@ -123,7 +92,7 @@ int main(int argc, char** argv) {
                 std::printf("%10.3f %10.1f %10.1f %12.0f\n", st, 1e3 * best, d.psnr, d.maxAbs);
             }
         }
-        std::printf("\npeak RSS %.0f MiB\n", peakRssMiB());
+        std::printf("\npeak RSS %.0f MiB\n", bench::peakRssMiB());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_bench_render: %s\n", e.what());
         return 1;
