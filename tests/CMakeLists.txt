@@ -76,9 +76,12 @@ if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thre
     DISCOVERY_TIMEOUT 60 ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1")
 endif()
 
-add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp render/occlusion_render_test.cpp)
+add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp render/occlusion_render_test.cpp
+  render/emphasis_shader_test.cpp)
 target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
+# emphasis_shader_test runs the raycaster's own GLSL: it reads render/src's GL helpers.
+target_include_directories(plume_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
   PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The reference images are made on llvmpipe: baseline_test.cpp pins it (gtest_discover_tests
