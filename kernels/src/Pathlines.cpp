@@ -147,6 +147,7 @@ private:
 /// than the clustering of the pathlines it holds (the viewer clusters at every step).
 struct Scratch {
     std::vector<std::uint32_t> live, items, begin, end, cellOf, tableCells;
+    std::vector<float> coords;  // the items' positions, in cell order: candidates are read in sequence
     std::vector<std::uint64_t> cellKey, tableKeys;
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
 };
@@ -206,11 +207,16 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
     }
     std::sort(keyed.begin(), keyed.end());  // by cell, then by index
 
-    // Cells as ranges of `items` (index order inside a cell); `end` shrinks as members leave.
+    // Cells as ranges of `items` (index order inside a cell) and of their positions `coords`;
+    // `end` shrinks as members leave. Every member left in a cell is unassigned: a pathline joins
+    // a cluster only while its cell is scanned (and leaves it then), and a reference leaves its
+    // own cell, which is scanned with the reference. So no lookup of a member's state is needed.
     auto &items = scratch.items, &begin = scratch.begin, &end = scratch.end, &cellOf = scratch.cellOf;
     auto& cellKey = scratch.cellKey;
+    auto& coords = scratch.coords;
     items.resize(keyed.size()), begin.clear(), end.clear(), cellKey.clear();
     cellOf.resize(n);
+    coords.resize(keyed.size() * stride);
     for (std::size_t k = 0; k < keyed.size(); ++k) {
         if (k == 0 || keyed[k].first != keyed[k - 1].first) {
             if (k) end.push_back(std::uint32_t(k));
@@ -219,6 +225,7 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
         }
         items[k] = keyed[k].second;
         cellOf[keyed[k].second] = std::uint32_t(begin.size() - 1);
+        std::copy_n(&p.xyz[std::size_t(keyed[k].second) * stride], stride, &coords[k * stride]);
     }
     if (!keyed.empty()) end.push_back(std::uint32_t(keyed.size()));
     CellTable table(begin.size(), scratch.tableKeys, scratch.tableCells);
@@ -241,12 +248,14 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
                     std::uint32_t out = begin[cl];
                     for (std::uint32_t k = begin[cl]; k < end[cl]; ++k) {
                         const std::uint32_t j = items[k];
-                        if (c.clusterOf[j] != kUnassigned) continue;
+                        if (j == i) continue;  // the reference leaves its cell
                         ++c.pairTests;
-                        if (within(a, &p.xyz[std::size_t(j) * stride], stride, s.threshold)) {
+                        const float* q = &coords[std::size_t(k) * stride];
+                        if (within(a, q, stride, s.threshold)) {
                             c.clusterOf[j] = id, ++c.size[std::size_t(id)];
                             continue;
                         }
+                        if (out != k) std::copy_n(q, stride, &coords[std::size_t(out) * stride]);
                         items[out++] = j;
                     }
                     end[cl] = out;
