@@ -82,6 +82,7 @@ target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels pl
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
 # emphasis_shader_test runs the raycaster's own GLSL: it reads render/src's GL helpers.
 target_include_directories(plume_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
+target_include_directories(plume_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)  # ViewerArrows.h
 target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
   PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The reference images are made on llvmpipe: baseline_test.cpp pins it (gtest_discover_tests

@@ -8,9 +8,15 @@
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <thread>
+
+#include "ViewerArrows.h"  // render/src: the viewer's arrows without a window
 
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
@@ -187,4 +193,54 @@ TEST(Arrows, ViewSetupCarriesTheVolumesCamera) {
         for (int r = 0; r < 4; ++r) EXPECT_NEAR(id[c][r], c == r ? 1.0f : 0.0f, 1e-4f);
     EXPECT_GT(v.nearPlane, 0.0);
     EXPECT_GT(v.farPlane, v.nearPlane);
+}
+
+// The viewer's arrows: never computed while off, taken from the step's prefetched product when
+// it matches, else computed off the render thread and shown once ready.
+TEST(Arrows, ViewerComputesOnlyWhenOnAndNeverBlocks) {
+    Fixture& f = fixture();
+    std::atomic<int> calls{0};
+    ViewerArrows va(
+        [&](std::size_t step, const cache::ArrowParams& p) {
+            ++calls;
+            cache::TrajectoryArrows a = threeArrows();
+            a.params = p;
+            a.pathlines = 100 + step;
+            return a;
+        },
+        0.08);
+    cache::BakedStep step = denseBall();
+    step.meta.step = 7;
+    Scene s = scene();
+    for (int i = 0; i < 5; ++i) va.update(s, &step);  // off: nothing asked
+    EXPECT_EQ(calls.load(), 0);
+
+    // On, with a prefetched product of the same parameters: used as it is.
+    s.arrows.enabled = true;
+    step.arrows = threeArrows();
+    step.arrows->params = arrowParams(s.arrows, 0.08);
+    va.update(s, &step);
+    EXPECT_EQ(calls.load(), 0);
+
+    // Other parameters: asked for once, off the render thread; the frame goes on meanwhile.
+    s.arrows.window = 2;
+    for (int i = 0; i < 400 && calls.load() == 0; ++i) va.update(s, &step), std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (int i = 0; i < 100; ++i) va.update(s, &step), std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_EQ(calls.load(), 1);
+
+    // Drawn through the pass: the layer holds arrow depth.
+    double lo[3], hi[3], origin[3];
+    f.gpu.renderer().bounds(lo, hi, origin);
+    f.target.begin(kW, kH);
+    va.draw(s, viewFor(s, lo, hi, origin, double(kW) / kH));
+    f.target.end();
+    const GeometryLayerPixels px = f.target.readBack();
+    EXPECT_GT(std::count_if(px.depth.begin(), px.depth.end(), [](float d) { return d < 1.0f; }), 100);
+    // Off again: the pass draws nothing.
+    s.arrows.enabled = false;
+    f.target.begin(kW, kH);
+    va.draw(s, viewFor(s, lo, hi, origin, double(kW) / kH));
+    f.target.end();
+    const GeometryLayerPixels none = f.target.readBack();
+    EXPECT_EQ(std::count_if(none.depth.begin(), none.depth.end(), [](float d) { return d < 1.0f; }), 0);
 }
