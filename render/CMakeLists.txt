@@ -38,6 +38,7 @@ add_library(plume_render STATIC
   src/View.cpp
   src/Viewer.cpp
   src/ViewerArrows.cpp
+  src/ViewerQuery.cpp
   src/VolumeRenderer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp)
 add_library(plume::render ALIAS plume_render)

@@ -16,6 +16,7 @@
 
 #include "plume/Error.h"
 #include "ViewerArrows.h"
+#include "ViewerQuery.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/FrameRenderer.h"
 
@@ -58,7 +59,11 @@ namespace {
 /// What a scene needs baked or read: a change means another cache (ViewerOptions::reopen).
 std::string productsKey(const Scene& s) {
     const auto r = s.particleRequest();
-    return std::string(s.needsDensity() ? "density;" : "") + (r ? "particles:" + r->colour + "|" + r->radius + "|" + r->tensor : "");
+    const AmbientOcclusion& ao = s.ambientOcclusion;  // AO is a product too: toggling it reopens the cache
+    return std::string(s.needsDensity() ? "density;" : "") + (r ? "particles:" + r->colour + "|" + r->radius + "|" + r->tensor : "") +
+           (ao.enabled ? ";ao:" + std::to_string(ao.samples) + "|" + std::to_string(ao.distance) + "|" +
+                             std::to_string(s.particles.radius)
+                       : "");
 }
 
 /// The particle panel: mode, attribute, range, radius, shading, depth silhouettes.
@@ -174,7 +179,9 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
         FrameRenderer renderer;
         ViewerArrows arrows(options.arrows, options.kernelRadius);
         renderer.addGeometryPass([&](const Scene& sc, const ViewSetup& v, int, int) { arrows.draw(sc, v); });
+        ViewerQuery query(options.query, options.initialQuery);
         bool compare = false;
+        int aoSamples = scene.ambientOcclusion.samples;  // applied on release: each value is another AO product
         std::string products = productsKey(scene);
         auto applyPlayback = [&] {
             cache::Playback p = steps->playback();
@@ -258,6 +265,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                 reference.noteStep(hold->meta.maxDensity);
             }
             arrows.update(scene, shown);
+            query.update(shown, renderer);
 
             // Panels.
             ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
@@ -294,6 +302,16 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             if (ImGui::CollapsingHeader("particles", ImGuiTreeNodeFlags_DefaultOpen))
                 particlePanel(scene, options.attributes, renderer, compare);
             if (ImGui::CollapsingHeader("trajectory arrows")) arrows.panel(scene);
+            if (ImGui::CollapsingHeader("ambient occlusion")) {
+                ImGui::Checkbox("ambient occlusion", &scene.ambientOcclusion.enabled);
+                float strength = float(scene.ambientOcclusion.strength);
+                if (ImGui::SliderFloat("AO strength", &strength, 0.0f, 1.0f)) scene.ambientOcclusion.strength = strength;
+                ImGui::SliderInt("AO directions", &aoSamples, 1, 128, "%d", ImGuiSliderFlags_Logarithmic);
+                if (ImGui::IsItemDeactivatedAfterEdit()) scene.ambientOcclusion.samples = std::max(aoSamples, 1);
+                ImGui::TextDisabled("computed per step when on (cached on disk); strength needs no rebake");
+            }
+            if (ImGui::CollapsingHeader("find particles", query.startsOpen() ? ImGuiTreeNodeFlags_DefaultOpen : 0))
+                query.panel();
             ImGui::Text("gradient: %s", options.gradientBaked ? "baked" : "central differences");
             ImGui::Text("normalisation %.4g (%s)%s", reference.value(), cache::sourceName(reference.source()),
                         reference.pending() != reference.value() ? ", newer on pause" : "");

@@ -9,6 +9,7 @@
 
 #include "CliRun.h"
 #include "plume/ingest/H5PartWriter.h"
+#include "plume/render/Image.h"
 
 using namespace plume;
 using plume::test::runPlume;
@@ -100,3 +101,39 @@ TEST(QueryCli, BadQueriesAndFlagsAreClearErrors) {
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("go with --query"), std::string::npos) << r.err;
 }
+
+namespace {
+
+// Pixels in the highlight colour (magenta: ParticleRenderer's kHighlightColour, shaded).
+std::size_t highlighted(const std::filesystem::path& png) {
+    const render::Image img = render::readPng(png);
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < img.rgba.size(); p += 4)
+        n += img.rgba[p] > 120 && img.rgba[p + 1] < 90 && img.rgba[p + 2] > 90 && img.rgba[p] > 1.2 * img.rgba[p + 2];
+    return n;
+}
+
+std::string view(const std::string& file, const std::string& extra, const std::filesystem::path& png) {
+    const std::string cmd = "xvfb-run -a -s '-screen 0 800x600x24' " + std::string(PLUME_BINARY) + " view " + file +
+                            " --mode spheres --steps 0:0 --frames 40 --screenshot " + png.string() + " --cache " +
+                            (test::scratch() / "query-view-cache").string() + " " + extra + " >" +
+                            (test::scratch() / "query-view.out").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? "" : test::slurp(test::scratch() / "query-view.out");
+}
+
+}  // namespace
+
+TEST(QueryCli, ViewerHighlightsTheMatches) {
+    const std::string file = writeFile();
+    const auto plain = test::scratch() / "query-plain.png", found = test::scratch() / "query-found.png";
+    ASSERT_EQ(view(file, "", plain), "");
+    ASSERT_EQ(view(file, "--query 'top 50 by speed'", found), "");
+    EXPECT_EQ(highlighted(plain), 0u);
+    EXPECT_GT(highlighted(found), 20u);
+    // A bad query fails before the window opens, naming the column.
+    const auto r = runPlume("view " + file + " --query 'speed >' --frames 1");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("at column 8"), std::string::npos) << r.err;
+}
+

@@ -69,6 +69,15 @@ std::string text(const json& v) {
     return buf;
 }
 
+std::string rowText(const json& r) {
+    std::string line = "id " + text(r["id"]);
+    if (r.contains("absent")) return line + "  absent from this step";
+    if (r.contains("dropped")) line += "  DROPPED (non-finite position)";
+    line += "  pos " + text(r["position"]);
+    for (const auto& [k, v] : r["attributes"].items()) line += "  " + k + " " + text(v);
+    return line;
+}
+
 void printStep(const json& st, std::size_t limit) {
     std::printf("step %zu (t = %s): %zu of %zu particles match", st["index"].get<std::size_t>(),
                 text(st["time"]).c_str(), st["matches"].get<std::size_t>(), st["count"].get<std::size_t>());
@@ -82,19 +91,15 @@ void printStep(const json& st, std::size_t limit) {
             std::printf("  ... %zu more (--limit N shows more)\n", st["particles"].size() - limit);
             break;
         }
-        std::string line = "  id " + text(r["id"]);
-        if (r.contains("absent")) {
-            std::printf("%s  absent from this step\n", line.c_str());
-            continue;
-        }
-        if (r.contains("dropped")) line += "  DROPPED (non-finite position)";
-        line += "  pos " + text(r["position"]);
-        for (const auto& [k, v] : r["attributes"].items()) line += "  " + k + " " + text(v);
-        std::printf("%s\n", line.c_str());
+        std::printf("  %s\n", rowText(r).c_str());
     }
 }
 
 }  // namespace
+
+std::string matchText(const ingest::ParticleStep& step, std::size_t row, bool dropped) {
+    return rowText(dropped ? droppedRow(step, row) : keptRow(step, row));
+}
 
 int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, const InfoQueryArgs& args) {
     const ingest::Query query = ingest::Query::parse(args.query);  // bad query: a clear error first

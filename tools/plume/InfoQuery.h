@@ -15,6 +15,10 @@ struct InfoQueryArgs {
     std::size_t limit = 20;  ///< rows printed per step (JSON lists all)
 };
 
+/// One match as the table prints it: "id 42  pos (x, y, z)  NAME value ...", a dropped row
+/// (`dropped`: an index into step.dropped) marked "DROPPED (non-finite position)".
+std::string matchText(const ingest::ParticleStep& step, std::size_t row, bool dropped);
+
 /// `plume info FILE --query EXPR`: prints the matches; returns the exit code. Throws
 /// ingest::QueryError for a bad query, IngestError / plume::Error for a bad file or range.
 int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, const InfoQueryArgs& args);

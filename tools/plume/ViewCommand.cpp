@@ -7,6 +7,7 @@
 
 #include "BakeFlags.h"
 #include "Commands.h"
+#include "InfoQuery.h"
 #include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
@@ -14,13 +15,14 @@
 #include "plume/cache/Arrows.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
+#include "plume/ingest/Query.h"
 #include "plume/render/Viewer.h"
 
 namespace plume::cli {
 
 void addViewCommand(CLI::App& app, int& exitCode) {
     struct Args {
-        std::string file, demo, scene, steps, memory = "1GiB", screenshot, saveScene = "plume-scene.json";
+        std::string file, demo, scene, steps, memory = "1GiB", screenshot, saveScene = "plume-scene.json", query;
         double fps = 10;
         std::size_t frames = 0;
         bool play = false, loop = true;
@@ -37,6 +39,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--memory", args->memory, "Memory budget of the streaming cache")->capture_default_str();
     cmd->add_option("--fps", args->fps, "Playback rate, steps per second")->capture_default_str();
     cmd->add_flag("--play", args->play, "Start playing");
+    cmd->add_option("--query", args->query, "Start with this query in the find-particles box (docs/CLI.md grammar)");
     cmd->add_option("--frames", args->frames, "Close after this many frames (scripts, tests)");
     cmd->add_option("--screenshot", args->screenshot, "PNG the Screenshot button (and --frames) writes");
     cmd->add_option("--save-scene", args->saveScene, "Where the Save scene button writes")->capture_default_str();
@@ -53,6 +56,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         vo.play = args->play;
         vo.exitAfterFrames = args->frames;
         vo.screenshot = args->screenshot;
+        if (!args->query.empty()) vo.initialQuery = ingest::Query::parse(args->query).text();  // a bad one fails here
         vo.sceneFile = args->saveScene;
         // The gradient is baked when the starting scene needs it; shading switched on later uses
         // central differences, so toggling an effect never rebakes anything.
@@ -114,6 +118,22 @@ void addViewCommand(CLI::App& app, int& exitCode) {
             if (!side->baker || !(side->baker->params() == params))
                 side->baker = std::make_unique<cache::ArrowBaker>(side->ds, plan, params, &disk);
             return side->baker->get(step);
+        };
+        // The query box: the shown step read with every attribute from a dataset of its own, on
+        // the viewer's query worker (one call at a time).
+        auto querySide = std::make_shared<ingest::Dataset>(ingest::Dataset::open(file, args->dataset.options()));
+        vo.query = [querySide](std::size_t step, const std::string& text) {
+            const ingest::Query q = ingest::Query::parse(text);
+            const ingest::ParticleStep s = querySide->readStep(step, {.ids = true, .allAttributes = true});
+            const auto kept = q.evaluate(s), dropped = q.evaluateDropped(s);
+            render::QueryMatches m;
+            m.step = step, m.particles = s.count(), m.matches = kept.size(), m.droppedMatches = dropped.size();
+            m.mask = ingest::highlightMask(s.count(), kept);
+            for (const std::size_t d : dropped)
+                if (m.rows.size() < 500) m.rows.push_back(matchText(s, d, true));
+            for (const std::size_t k : kept)
+                if (m.rows.size() < 500) m.rows.push_back(matchText(s, k, false));
+            return m;
         };
         render::runViewer(steps, reference, vo);
         exitCode = 0;

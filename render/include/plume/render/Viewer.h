@@ -2,6 +2,7 @@
 // The interactive viewer (GLFW + Dear ImGui): plays a sequence through the streaming cache,
 // never waiting on a bake, with the scene editable live.
 #pragma once
+#include <cstdint>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -12,6 +13,17 @@
 #include "plume/render/Scene.h"
 
 namespace plume::render {
+
+/// What a query (ingest/Query.h) found in one step: the viewer's query box lists it and
+/// highlights the kept matches in the particle modes.
+struct QueryMatches {
+    std::size_t step = 0;
+    std::size_t particles = 0;       ///< kept particles of the step: the mask's length
+    std::vector<std::uint8_t> mask;  ///< ingest::highlightMask of the kept matches
+    std::size_t matches = 0;         ///< kept rows that match
+    std::size_t droppedMatches = 0;  ///< rows dropped at read (NaN/Inf position) that match
+    std::vector<std::string> rows;   ///< one line per match, dropped ones first (at most 500)
+};
 
 struct ViewerOptions {
     std::string title = "Plume";
@@ -32,6 +44,10 @@ struct ViewerOptions {
     /// makes them (the previous one may be destroyed; steps the viewer holds stay valid). Empty:
     /// such switches only change how the cached products are drawn.
     std::function<cache::StepCache&(const Scene&)> reopen;
+    /// Runs a query on a step (called off the render thread, one call at a time; throws with a
+    /// clear message for a bad query); empty: the query box is not offered.
+    std::function<QueryMatches(std::size_t, const std::string&)> query;
+    std::string initialQuery;  ///< run on the first step shown (the box starts open)
 };
 
 /// Opens the window and runs until it closes. Throws plume::Error when there is no display
