@@ -1,15 +1,15 @@
 #version 450 core
 // SPDX-License-Identifier: MIT
-// The plain point cloud (issue 8): one GL point per particle from the same storage buffers and
-// colour mapping as the spheres; highlighted particles are drawn again, larger, in their colour.
-layout(std430, binding = 0) readonly buffer Positions { float pos[]; };
-layout(std430, binding = 1) readonly buffer Colours { float colourValue[]; };
-layout(std430, binding = 4) readonly buffer Mask { uint mask[]; };
-layout(std430, binding = 5) readonly buffer Selected { uint selected[]; };
+// The plain point cloud (issue 8): one GL point per particle from the same buffers (as vertex
+// attributes) and colour mapping as the spheres; highlighted particles are drawn again, larger,
+// in their colour (an index list of them).
+layout(location = 0) in vec3 aPosition;
+layout(location = 1) in float aColour;
+layout(location = 6) in float aMask;  // 0 or 1 (uint8, normalised)
 
 uniform mat4 uViewProj;
 uniform float uPointSize;  // pixels
-uniform bool uHasColour, uHasMask, uHighlightPass;
+uniform bool uHasColour, uHighlightPass;
 uniform float uHighlightScale;
 uniform vec2 uColourRange;
 uniform vec3 uUniformColour, uHighlightColour;
@@ -24,13 +24,11 @@ vec3 mapColour(float v) {
 }
 
 void main() {
-    uint i = uHighlightPass ? selected[gl_VertexID] : uint(gl_VertexID);
-    bool highlighted = uHasMask && ((mask[i >> 2] >> (8u * (i & 3u))) & 0xffu) != 0u;
-    if (!uHighlightPass && highlighted) {
+    if (!uHighlightPass && aMask > 0.5) {
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
         return;
     }
-    vColour = uHighlightPass ? uHighlightColour : uHasColour ? mapColour(colourValue[i]) : uUniformColour;
+    vColour = uHighlightPass ? uHighlightColour : uHasColour ? mapColour(aColour) : uUniformColour;
     gl_PointSize = uHighlightPass ? uPointSize * uHighlightScale : uPointSize;
-    gl_Position = uViewProj * vec4(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u], 1.0);
+    gl_Position = uViewProj * vec4(aPosition, 1.0);
 }

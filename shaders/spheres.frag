@@ -3,10 +3,8 @@
 // Ray-cast sphere / ellipsoid impostor: the eye ray through this fragment against the glyph
 // (in unit-sphere space), exact window depth written, Phong or Gooch shading; the ambient and
 // diffuse terms are darkened by the particle's ambient occlusion when one is given.
-layout(depth_greater) out float gl_FragDepth;  // never nearer than the quad (its front plane)
-in vec3 vWorld;
+in vec3 vWorld;               // quads (spheres.vert): the fragment's point on the quad
 flat in vec3 vCentre;
-flat in float vRadius;
 flat in vec4 vColour;
 flat in mat3 vInvAxes;
 out vec4 fragColour;
@@ -15,9 +13,21 @@ uniform mat4 uViewProj;
 uniform vec3 uEye;
 uniform vec3 uLight;   // unit, towards the light
 uniform int uShading;  // 0 none, 1 Phong, 2 Gooch
+uniform bool uSprites;  // point sprites (sprites.vert): the ray from the fragment's window position
+uniform vec3 uRayOrigin, uRayDx, uRayDy;  // far-plane point at window (0, 0) minus the eye, per pixel in x, y
 
 void main() {
-    vec3 dir = normalize(vWorld - uEye);
+    vec3 dir;
+    if (uSprites) {
+        // The sprite bounds the glyph's bounding sphere, whose projection lies in the sprite's
+        // inscribed circle: fragments outside it cannot hit (a fifth of the sprite, unshaded).
+        vec2 q = gl_PointCoord * 2.0 - 1.0;
+        if (dot(q, q) > 1.0) discard;
+        // The eye ray through this pixel: rays are affine in window coordinates on the far plane.
+        dir = normalize(uRayOrigin + gl_FragCoord.x * uRayDx + gl_FragCoord.y * uRayDy);
+    } else {
+        dir = normalize(vWorld - uEye);
+    }
     vec3 o = vInvAxes * (uEye - vCentre), dd = vInvAxes * dir;
     float a = dot(dd, dd), b = dot(o, dd), cc = dot(o, o) - 1.0;
     float disc = b * b - a * cc;

@@ -21,12 +21,20 @@ uniform float uHighlightScale;
 uniform vec2 uColourRange;
 uniform vec3 uUniformColour, uHighlightColour;
 uniform sampler2D uColourMap;
+uniform float uPixelScale, uSpriteLimit;  // > 0: skip the glyphs sprites.vert draws (same size test)
 
 out vec3 vWorld;
 flat out vec3 vCentre;
-flat out float vRadius;
 flat out vec4 vColour;        // rgb, occlusion
 flat out mat3 vInvAxes;       // world -> unit-sphere space (ellipsoids); identity / radius for spheres
+
+// Conservative sprite size in pixels for a bounding sphere of radius R at view depth w and
+// distance d: its front at depth w - R, stretched off the view axis by 1 / cos^2 of the angle
+// to it (cos = w / d), 2 % and 1 pixel for rasterisation.
+float spriteSize(float R, float w, float d) {
+    float c = clamp(w / max(d, 1e-30), 0.05, 1.0);
+    return 2.04 * R * uPixelScale / (max(w - R, 1e-6 * w) * c * c) + 1.0;
+}
 
 vec3 mapColour(float v) {
     if (isnan(v) || isinf(v)) return vec3(0.55);  // a non-finite value: grey, never a colour of the map
@@ -53,6 +61,14 @@ void main() {
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
         return;
     }
+    if (uSpriteLimit > 0.0) {
+        vec4 clip = uViewProj * vec4(c, 1.0);
+        float size = spriteSize(R, clip.w, distance(uEye, c));
+        if (size <= uSpriteLimit) {
+            gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+            return;
+        }
+    }
     vec3 w = toEye / d;
     vec3 up = abs(w.z) < 0.9 ? vec3(0, 0, 1) : vec3(1, 0, 0);
     vec3 u = normalize(cross(up, w)), v = cross(w, u);
@@ -60,8 +76,8 @@ void main() {
     vec2 corner = vec2(gl_VertexID & 1, gl_VertexID >> 1) * 2.0 - 1.0;
     vWorld = c + w * R + halfSize * (corner.x * u + corner.y * v);
     vCentre = c;
-    vRadius = r;
-    vInvAxes = uHasAxes ? inverse(M) : mat3(1.0 / r);
+    if (uHasAxes) vInvAxes = inverse(M);
+    else vInvAxes = mat3(1.0 / r);
     vec3 col = uHighlightPass ? uHighlightColour : uHasColour ? mapColour(colourValue[i]) : uUniformColour;
     float ao = uHasOcclusion && !uHighlightPass ? float((occlusion[i >> 2] >> (8u * (i & 3u))) & 0xffu) / 255.0 : 0.0;
     vColour = vec4(col, ao);

@@ -47,6 +47,12 @@ target_link_libraries(plume_bench_ao PRIVATE plume::kernels plume::demo TBB::tbb
 add_executable(plume_bench_arrows bench/bench_arrows.cpp)
 target_link_libraries(plume_bench_arrows PRIVATE plume::kernels plume::demo CLI11::CLI11 plume::warnings)
 
+# Particles as spheres (issue 8): first render, re-render, step change from the cache, memory;
+# tools/bench/bench_spheres.sh runs it beside ParaView's Point Gaussian.
+add_executable(plume_bench_spheres bench/bench_spheres.cpp)
+target_link_libraries(plume_bench_spheres PRIVATE plume::render plume::kernels plume::demo CLI11::CLI11
+  plume::warnings)
+
 add_executable(plume_bench_read bench/bench_read.cpp)
 target_link_libraries(plume_bench_read PRIVATE plume::ingest hdf5::hdf5 CLI11::CLI11
   plume::warnings)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cmath>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -49,8 +50,10 @@ constexpr float kMarkerScale = 4.0f;           // markers inside the volume: see
 }  // namespace
 
 struct ParticleRenderer::Impl {
-    Program spheres, points;
-    gl::VertexArray vao;
+    Program spheres, sprites, points;
+    gl::VertexArray vao, attributes;  // empty (storage-buffer quads), vertex attributes (sprites, points)
+    float maxPointSize = 1;
+    bool quadsLastDraw = false, forceQuads = false;
     gl::Buffer dummy, positions, colours, radii, axes, mask, selected, occlusion;
     gl::Texture colourMap;
     std::string colourMapName;
@@ -60,21 +63,60 @@ struct ParticleRenderer::Impl {
     std::array<float, 3> lo{0, 0, 0}, hi{0, 0, 0};
     float spacing = 0, maxRadius = 0;
     ParticleStats stats;
+
+    void bindAttributes();
 };
 
 ParticleRenderer::ParticleRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the particle renderer needs OpenGL 4.5 core");
     Impl& m = *mImpl;
     m.spheres.program = gl::linkProgram(shaders::spheresVert, shaders::spheresFrag, "spheres");
+    m.sprites.program = gl::linkProgram(shaders::spritesVert, shaders::spheresFrag, "sprites");
     m.points.program = gl::linkProgram(shaders::pointsVert, shaders::pointsFrag, "points");
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     m.vao = gl::VertexArray(vao);
+    glCreateVertexArrays(1, &vao);
+    m.attributes = gl::VertexArray(vao);
+    GLfloat range[2] = {1, 1};
+    glGetFloatv(GL_POINT_SIZE_RANGE, range);
+    m.maxPointSize = std::max(range[1], 1.0f);
     m.dummy = storage(nullptr, 16);  // bound wherever a set has no such attribute
     gl::check("particle renderer set-up");
 }
 
 ParticleRenderer::~ParticleRenderer() = default;
+
+namespace {
+
+/// Attribute `loc` from `buffer` (binding = loc), or disabled (the shader then reads 0).
+void attribute(GLuint vao, GLuint loc, const gl::Buffer& buffer, GLint size, GLenum type, bool normalised, GLuint stride,
+               GLuint offset = 0, GLuint binding = ~0u) {
+    if (binding == ~0u) binding = loc;
+    if (!buffer) {
+        glDisableVertexArrayAttrib(vao, loc);
+        return;
+    }
+    glEnableVertexArrayAttrib(vao, loc);
+    glVertexArrayAttribFormat(vao, loc, size, type, normalised ? GL_TRUE : GL_FALSE, offset);
+    glVertexArrayAttribBinding(vao, loc, binding);
+    glVertexArrayVertexBuffer(vao, binding, buffer.get(), 0, GLsizei(stride));
+}
+
+}  // namespace
+
+void ParticleRenderer::Impl::bindAttributes() {
+    const GLuint a = attributes.get();
+    attribute(a, 0, positions, 3, GL_FLOAT, false, 12);
+    attribute(a, 1, colours, 1, GL_FLOAT, false, 4);
+    attribute(a, 2, radii, 1, GL_FLOAT, false, 4);
+    attribute(a, 3, axes, 3, GL_FLOAT, false, 36, 0, 3);
+    attribute(a, 4, axes, 3, GL_FLOAT, false, 36, 12, 3);
+    attribute(a, 5, axes, 3, GL_FLOAT, false, 36, 24, 3);
+    attribute(a, 6, mask, 1, GL_UNSIGNED_BYTE, true, 1);
+    attribute(a, 7, occlusion, 1, GL_UNSIGNED_BYTE, true, 1);
+    glVertexArrayElementBuffer(a, selected ? selected.get() : 0);
+}
 
 void ParticleRenderer::upload(const cache::ParticleSet& set) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -97,6 +139,7 @@ void ParticleRenderer::upload(const cache::ParticleSet& set) {
     m.stats = {};
     m.stats.particles = set.count;
     m.stats.gpuBytes = (set.xyz.size() + set.colour.size() + set.radius.size() + set.axes.size()) * sizeof(float);
+    m.bindAttributes();
     gl::check("particle upload");
     glFinish();
     m.stats.uploadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -114,6 +157,7 @@ void ParticleRenderer::setHighlight(std::span<const std::uint8_t> mask) {
     m.mask = indices.empty() ? gl::Buffer() : storage(bits.data(), bits.size() * 4);
     m.selected = indices.empty() ? gl::Buffer() : storage(indices.data(), indices.size() * 4);
     m.stats.highlighted = indices.size();
+    m.bindAttributes();
     gl::check("highlight upload");
 }
 
@@ -126,6 +170,7 @@ void ParticleRenderer::setOcclusion(std::span<const std::uint8_t> occlusion) {
     std::vector<std::uint8_t> padded(occlusion.begin(), occlusion.end());
     padded.resize((padded.size() + 3) / 4 * 4, 0);  // whole uints for the shader
     m.occlusion = m.hasOcclusion ? storage(padded.data(), padded.size()) : gl::Buffer();
+    m.bindAttributes();
 }
 
 double ParticleRenderer::radius(const Scene& scene) const noexcept {
@@ -155,60 +200,117 @@ const ParticleStats& ParticleRenderer::stats() const noexcept { return mImpl->st
 void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width, int height, bool highlightsOnly) {
     Impl& m = *mImpl;
     if (m.count == 0 || (highlightsOnly && m.selectedCount == 0)) return;
-    (void)width, (void)height;
     const ParticleStyle& style = scene.particles;
     updateColourMapTexture(m.colourMap, m.colourMapName, style.colourMap.empty() ? scene.colourMap : style.colourMap);
     const std::array<double, 2> range = colourRange(scene);
     const bool asPoints = scene.mode == RenderMode::Points && !highlightsOnly;
-    Program& p = asPoints ? m.points : m.spheres;
-    p.matrix("uViewProj", view.viewProj);
-    p.set("uHasColour", m.hasColour ? 1 : 0);
-    p.set("uHasMask", m.selectedCount ? 1 : 0);
-    p.set("uColourRange", float(range[0]), float(range[1]));
-    p.set3("uUniformColour", style.colour);
-    p.set3("uHighlightColour", kHighlightColour);
-    p.set("uHighlightScale", highlightsOnly ? kMarkerScale : kHighlightScale);
-    p.set("uColourMap", 0);
-    if (asPoints) {
+    const float highlightScale = highlightsOnly ? kMarkerScale : kHighlightScale;
+    // Pixels per unit of length / view depth, for the sprites' size.
+    const float pixelScale = float(0.5 * double(height) / std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0));
+    // Sprites when every glyph fits in a point: the largest glyph at the nearest corner of the
+    // padded bounds. Else the quads draw those that do not fit (same size test in both shaders).
+    bool quads = false;
+    if (!asPoints) {
+        double lo[3], hi[3];
+        bounds(scene, lo, hi);
+        double big = std::max(radius(scene), double(m.maxRadius)) * (m.hasAxes ? 4.0 : 1.0) * (m.selectedCount ? highlightScale : 1.0);
+        double zmin = 1e300;
+        for (int c = 0; c < 8; ++c) {
+            const double p[3] = {c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]};
+            zmin = std::min(zmin, -(double(view.view[2]) * p[0] + double(view.view[6]) * p[1] + double(view.view[10]) * p[2] +
+                                    double(view.view[14])));
+        }
+        // The widest angle off the view axis inside the picture bounds cos^2 from below.
+        const double tanY = std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0), tanX = tanY * double(width) / double(height);
+        const double cos2 = 1.0 / (1.0 + tanX * tanX + tanY * tanY);
+        quads = m.forceQuads || !(zmin - big > 0) || 2.04 * big * pixelScale / ((zmin - big) * cos2) + 1.0 > double(m.maxPointSize);
+    }
+    // The eye ray through window point (x, y) is (far-plane point) - eye, affine in x and y:
+    // the origin at window (0, 0) and the steps per pixel, in double from invViewProj.
+    double ray[3][3];
+    {
+        auto farPoint = [&](double wx, double wy, double out[3]) {
+            const double ndc[4] = {wx / width * 2 - 1, wy / height * 2 - 1, 1, 1};
+            double r[4] = {0, 0, 0, 0};
+            for (int row = 0; row < 4; ++row)
+                for (int col = 0; col < 4; ++col) r[row] += double(view.invViewProj[4 * col + row]) * ndc[col];
+            for (int a = 0; a < 3; ++a) out[a] = r[a] / r[3] - view.eye[a];
+        };
+        double o[3], x1[3], y1[3];
+        farPoint(0, 0, o), farPoint(1, 0, x1), farPoint(0, 1, y1);
+        for (int a = 0; a < 3; ++a) ray[0][a] = o[a], ray[1][a] = x1[a] - o[a], ray[2][a] = y1[a] - o[a];
+    }
+    auto common = [&](Program& p) {
+        p.matrix("uViewProj", view.viewProj);
+        p.set("uHasColour", m.hasColour ? 1 : 0);
+        p.set("uHasMask", m.selectedCount ? 1 : 0);
+        p.set("uColourRange", float(range[0]), float(range[1]));
+        p.set3("uUniformColour", style.colour);
+        p.set3("uHighlightColour", kHighlightColour);
+        p.set("uHighlightScale", highlightScale);
+        p.set("uColourMap", 0);
         p.set("uPointSize", float(style.pointSize));
-    } else {
         p.set("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
         p.set("uRadius", float(radius(scene)));
         p.set("uHasRadius", m.hasRadius && !highlightsOnly ? 1 : 0);
         p.set("uHasAxes", m.hasAxes && !highlightsOnly ? 1 : 0);
         p.set("uHasOcclusion", m.hasOcclusion ? 1 : 0);
         p.set("uShading", int(style.shading));
+        p.set("uPixelScale", pixelScale);
+        p.set("uMaxPointSize", m.maxPointSize);
+        p.set("uSpriteLimit", m.forceQuads ? 0.0f : m.maxPointSize);
+        p.set("uRayOrigin", float(ray[0][0]), float(ray[0][1]), float(ray[0][2]));
+        p.set("uRayDx", float(ray[1][0]), float(ray[1][1]), float(ray[1][2]));
+        p.set("uRayDy", float(ray[2][0]), float(ray[2][1]), float(ray[2][2]));
         const auto& l = scene.lightDirection;
         const double ll = std::max(std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]), 1e-30);
         p.set("uLight", float(l[0] / ll), float(l[1] / ll), float(l[2] / ll));
-    }
-    auto bind = [&](GLuint index, const gl::Buffer& b) { glBindBufferBase(GL_SHADER_STORAGE_BUFFER, index, b ? b.get() : m.dummy.get()); };
-    bind(0, m.positions), bind(1, m.colours), bind(2, m.radii), bind(3, m.axes);
-    bind(4, m.mask), bind(5, m.selected), bind(6, m.occlusion);
+    };
     glBindTextureUnit(0, m.colourMap.get());
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    // Points and sprites: vertex attributes, highlights through the index list.
+    Program& p = asPoints ? m.points : m.sprites;
+    common(p);
+    p.set("uSprites", 1);
     glUseProgram(p.program.get());
-    glBindVertexArray(m.vao.get());
-    for (int pass = highlightsOnly ? 1 : 0; pass < 2; ++pass) {
+    glBindVertexArray(m.attributes.get());
+    for (int pass = highlightsOnly ? 1 : 0; pass < 2 && !(m.forceQuads && !asPoints); ++pass) {
         if (pass == 1 && m.selectedCount == 0) break;
         p.set("uHighlightPass", pass);
-        const GLsizei n = GLsizei(pass ? m.selectedCount : m.count);
-        if (asPoints) {
-            glEnable(GL_PROGRAM_POINT_SIZE);
-            glDrawArrays(GL_POINTS, 0, n);
-            glDisable(GL_PROGRAM_POINT_SIZE);
-        } else {
-            glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, n);
-        }
+        if (pass == 0) glDrawArrays(GL_POINTS, 0, GLsizei(m.count));
+        else glDrawElements(GL_POINTS, GLsizei(m.selectedCount), GL_UNSIGNED_INT, nullptr);
     }
+    glDisable(GL_PROGRAM_POINT_SIZE);
+    if (quads) {  // glyphs too large for a sprite: instanced quads from the storage buffers
+        Program& q = m.spheres;
+        common(q);
+        q.set("uSprites", 0);
+        auto bind = [&](GLuint index, const gl::Buffer& b) {
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, index, b ? b.get() : m.dummy.get());
+        };
+        bind(0, m.positions), bind(1, m.colours), bind(2, m.radii), bind(3, m.axes);
+        bind(4, m.mask), bind(5, m.selected), bind(6, m.occlusion);
+        glUseProgram(q.program.get());
+        glBindVertexArray(m.vao.get());
+        for (int pass = highlightsOnly ? 1 : 0; pass < 2; ++pass) {
+            if (pass == 1 && m.selectedCount == 0) break;
+            q.set("uHighlightPass", pass);
+            glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(pass ? m.selectedCount : m.count));
+        }
+        for (GLuint i = 0; i < 7; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, 0);
+    }
+    m.quadsLastDraw = quads;
     glBindVertexArray(0);
     glUseProgram(0);
     glDisable(GL_DEPTH_TEST);
-    for (GLuint i = 0; i < 7; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, 0);
     gl::check("particle draw");
 }
+
+bool ParticleRenderer::usedQuads() const noexcept { return mImpl->quadsLastDraw; }
+void ParticleRenderer::setForceQuads(bool quads) noexcept { mImpl->forceQuads = quads; }
 
 }  // namespace plume::render

@@ -12,4 +12,5 @@ extern const char* const spheresFrag;
 extern const char* const pointsVert;
 extern const char* const pointsFrag;
 extern const char* const composeFrag;
+extern const char* const spritesVert;
 }  // namespace plume::render::shaders

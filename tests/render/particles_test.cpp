@@ -90,7 +90,8 @@ struct Glyph {
 
 // Renders `glyphs` (as the scene draws them) into a geometry layer and compares every pixel's
 // depth with the analytic nearest hit.
-void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs, Scene scene, const char* what) {
+void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs, Scene scene, const char* what,
+                double tolerance = 2e-5) {
     const int w = 160, h = 120;
     FrameRenderer& fr = gpu().renderer();
     fr.upload(stepOf(set));
@@ -128,8 +129,9 @@ void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs,
             ++compared;
         }
     EXPECT_GT(covered, 50) << what;
-    // Float32 window depth over a near/far ratio of a few: ~1e-6 of the depth range.
-    EXPECT_LT(maxErr, 2e-5 * (view.farPlane - view.nearPlane)) << what << ": " << compared << " pixels";
+    // Float32 window depth and a float ray over a near/far ratio of a few: ~1e-5 of the depth
+    // range (thin ellipsoids amplify the ray's rounding near their rims: 2e-4 there).
+    EXPECT_LT(maxErr, tolerance * (view.farPlane - view.nearPlane)) << what << ": " << compared << " pixels";
 }
 
 }  // namespace
@@ -163,7 +165,13 @@ TEST(Impostors, PerParticleRadiusAndEllipsoidDepth) {
         for (int col = 0; col < 3; ++col)
             for (int k = 0; k < 3; ++k) e.axes.push_back(float((*m)[col][k]));
     s.particles.radius = 0.15;
-    checkDepth(e, {{{0, 0, 0}, A * 0.15}, {{0.4, 0, 0}, B * 0.15}}, s, "ellipsoids");
+    checkDepth(e, {{{0, 0, 0}, A * 0.15}, {{0.4, 0, 0}, B * 0.15}}, s, "ellipsoids", 2e-4);
+    // Close up: the glyphs are too large for point sprites and the instanced quads draw them.
+    // The eye is inside the data's bounding sphere, so the near plane drops to 1e-3 of the
+    // distance and the float window depth resolves ~1e-4 of the range at the glyphs.
+    s.camera.distance = 0.5;
+    checkDepth(makeSet(xyz), {{{0, 0, 0}, glm::dmat3(0.15)}, {{0.4, 0, 0}, glm::dmat3(0.15)}}, s, "quads", 5e-4);
+    EXPECT_TRUE(gpu().renderer().particles().usedQuads());
 }
 
 TEST(Silhouettes, LaplacianMarksTheNearSideOnly) {
@@ -364,7 +372,7 @@ const Karman& karman() {
             const cache::Eigen3 e = cache::symmetricEigen(t);
             for (int col = 0; col < 3; ++col)
                 for (int k = 0; k < 3; ++k)
-                    p.axes.push_back(float(e.vectors[std::size_t(3 * col + k)] * std::abs(e.values[std::size_t(col)]) / 5.0));
+                    p.axes.push_back(float(e.vectors[std::size_t(3 * col + k)] * std::abs(e.values[std::size_t(col)]) / 2.5));
         }
         out.step.blocks = kernels::bakeBinned(xyz, {r, r / 4, false});
         out.step.frame = {{0, 0, 0}, r / 4};

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The particles themselves (issue 8): sphere or ellipsoid impostors ray-cast in the fragment
-// shader with exact depth, or plain points, colour-mapped by an attribute, drawn from shader
-// storage buffers with one instanced draw call (never one per particle). GL-free header; needs a
-// current OpenGL 4.5 core context.
+// shader with exact depth, or plain points, colour-mapped by an attribute: one draw call for all
+// particles (never one per particle). Glyphs are point sprites (one vertex each: llvmpipe shades
+// vertices on one thread) unless some are too large for a point, then instanced quads read from
+// storage buffers draw those. GL-free header; needs a current OpenGL 4.5 core context.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -54,6 +55,11 @@ public:
     std::size_t count() const noexcept;
     bool hasColour() const noexcept;
     const ParticleStats& stats() const noexcept;
+    /// Whether the last draw needed instanced quads for glyphs too large for a point sprite
+    /// (a close-up); otherwise every glyph was a sprite (one vertex per particle).
+    bool usedQuads() const noexcept;
+    /// Every glyph as an instanced quad (the sprites' alternative), for benchmarks and tests.
+    void setForceQuads(bool quads) noexcept;
 
 private:
     struct Impl;
