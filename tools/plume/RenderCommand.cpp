@@ -96,14 +96,17 @@ namespace {
 /// The step's arrows (from the disk cache, else computed) onto the GPU, and what they are.
 void printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer& gl, const render::ArrowStyle& style) {
     std::vector<std::string> warnings;
+    const std::size_t before = baker.computed();
     const cache::TrajectoryArrows a = baker.get(i, &warnings);
+    const bool computed = baker.computed() != before;
     for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     gl.upload(a);
     const cache::ArrowParams& p = baker.params();
     std::printf("  step %zu: arrows %zu of %zu clusters (window %zu of %zu, threshold %.4g, min length %.4g, min cluster %zu, "
-                "width %.4g): %zu pathlines, %zu missing in the window, %zu too short, %zu clusters dropped\n",
+                "width %.4g): %zu pathlines, %zu missing in the window, %zu too short, %zu clusters dropped; %s\n",
                 i, a.count(), a.clusters, a.window, p.window, p.threshold, p.minLength, p.minClusterSize, style.width,
-                a.pathlines, a.missing, a.tooShort, a.droppedClusters);
+                a.pathlines, a.missing, a.tooShort, a.droppedClusters,
+                computed ? ("read, matched and clustered in " + std::to_string(baker.lastSeconds()) + " s").c_str() : "from the disk cache");
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         std::string file, demo, scene, steps, memory = "1GiB", screenshot, saveScene = "plume-scene.json", query;
         double fps = 10;
         std::size_t frames = 0;
-        bool play = false, loop = true;
+        bool play = false, loop = true, arrows = false;
         DatasetFlags dataset;
         BakeFlags bake;
         ParticleFlags particles;
@@ -39,6 +39,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--memory", args->memory, "Memory budget of the streaming cache")->capture_default_str();
     cmd->add_option("--fps", args->fps, "Playback rate, steps per second")->capture_default_str();
     cmd->add_flag("--play", args->play, "Start playing");
+    cmd->add_flag("--arrows", args->arrows, "Start with trajectory arrows on (scene key arrows)");
     cmd->add_option("--query", args->query, "Start with this query in the find-particles box (docs/CLI.md grammar)");
     cmd->add_option("--frames", args->frames, "Close after this many frames (scripts, tests)");
     cmd->add_option("--screenshot", args->screenshot, "PNG the Screenshot button (and --frames) writes");
@@ -52,6 +53,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         render::ViewerOptions vo;
         vo.scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
         args->particles.apply(vo.scene);
+        if (args->arrows) vo.scene.arrows.enabled = true;
         vo.title = "Plume: " + file;
         vo.play = args->play;
         vo.exitAfterFrames = args->frames;
