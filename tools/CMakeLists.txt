@@ -41,7 +41,7 @@ target_link_libraries(plume_bench_sampling PRIVATE plume_bench_nanovdb plume::re
 
 # Ambient occlusion (issue 8): ours vs ray-traced sphere AO on a subset, accuracy sweep.
 add_executable(plume_bench_ao bench/bench_ao.cpp)
-target_link_libraries(plume_bench_ao PRIVATE plume::kernels plume::demo TBB::tbb CLI11::CLI11 plume::warnings)
+target_link_libraries(plume_bench_ao PRIVATE plume::cache plume::kernels plume::demo TBB::tbb CLI11::CLI11 plume::warnings)
 
 # Trajectory arrows (issue 7): pathline clustering, the paper's greedy loop vs the spatial hash.
 add_executable(plume_bench_arrows bench/bench_arrows.cpp)

@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "BenchCommon.h"
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
@@ -35,14 +36,6 @@ namespace {
 using namespace plume::kernels;
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-double peakRssMiB() {
-    std::ifstream f("/proc/self/status");
-    std::string line;
-    while (std::getline(f, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024;
-    return 0;
-}
 
 std::string loadAverage() {
     std::ifstream f("/proc/loadavg");
@@ -321,7 +314,7 @@ int main(int argc, char** argv) {
                     ao.computedVoxels, dens.activeVoxels, 100.0 * double(ao.computedVoxels) / double(std::max<std::size_t>(1, dens.activeVoxels)),
                     100.0 * double(ao.bytes()) / densBytes);
         std::printf("reference: %zu particles x %d rays in %.2f s; peak RSS %.0f MiB; load %s\n\n", pick.size(), refRays, tRef,
-                    peakRssMiB(), loadAverage().c_str());
+                    plume::bench::peakRssMiB(), loadAverage().c_str());
 
         // (4) accuracy sweep against the reference (docs/ACCURACY.md).
         std::printf("accuracy vs the ray-traced sphere AO (%zu particles, %d rays each; reference mean %.3f)\n",
@@ -350,7 +343,7 @@ int main(int argc, char** argv) {
                 report(c == 2 ? "density r/4 -> AO r/2 (volume)" : "density r/2 -> AO r/2 (spheres)", K, est, sec);
             }
         }
-        std::printf("peak RSS %.0f MiB, load %s\n", peakRssMiB(), loadAverage().c_str());
+        std::printf("peak RSS %.0f MiB, load %s\n", plume::bench::peakRssMiB(), loadAverage().c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_bench_ao: error: %s\n", e.what());
         return 1;
