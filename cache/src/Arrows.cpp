@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "AtomicFile.h"
+#include "BinaryEntry.h"
 #include "plume/Error.h"
 #include "plume/Hash.h"
 
@@ -92,34 +93,6 @@ namespace {
 constexpr char kMagic[8] = {'P', 'L', 'M', 'A', 'R', 'R', 'W', '1'};
 constexpr std::uint32_t kVersion = 1;
 
-struct Writer {
-    std::string bytes;
-    template <class T>
-    void put(const T& v) { bytes.append(reinterpret_cast<const char*>(&v), sizeof v); }
-    template <class T>
-    void putAll(const std::vector<T>& v) { bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)); }
-};
-
-struct Reader {
-    const std::string& bytes;
-    std::size_t at = 0;
-    template <class T>
-    T get() {
-        if (bytes.size() - at < sizeof(T)) throw plume::Error("truncated");
-        T v;
-        std::memcpy(&v, bytes.data() + at, sizeof v);
-        at += sizeof v;
-        return v;
-    }
-    template <class T>
-    void getAll(std::vector<T>& v, std::uint64_t n) {
-        if (n > (bytes.size() - at) / sizeof(T)) throw plume::Error("truncated");
-        v.resize(std::size_t(n));
-        std::memcpy(v.data(), bytes.data() + at, std::size_t(n) * sizeof(T));
-        at += std::size_t(n) * sizeof(T);
-    }
-};
-
 std::uint64_t paramsHash(const ArrowParams& p) {
     const double v[4] = {double(p.window), p.minLength, p.threshold, double(p.minClusterSize)};
     return fnv1a(v, sizeof v);
@@ -128,8 +101,7 @@ std::uint64_t paramsHash(const ArrowParams& p) {
 }  // namespace
 
 void writeArrows(const fs::path& path, const TrajectoryArrows& a, std::uint64_t key) {
-    Writer w;
-    w.bytes.append(kMagic, sizeof kMagic);
+    ByteWriter w;
     w.put(kVersion), w.put(std::uint32_t(0)), w.put(key);
     w.put(std::uint64_t(a.params.window)), w.put(a.params.minLength), w.put(a.params.threshold);
     w.put(std::uint64_t(a.params.minClusterSize));
@@ -137,24 +109,13 @@ void writeArrows(const fs::path& path, const TrajectoryArrows& a, std::uint64_t 
                           a.inDroppedClusters})
         w.put(std::uint64_t(v));
     w.putAll(a.xyz), w.putAll(a.members);
-    w.put(fnv1a(w.bytes.data(), w.bytes.size()));
-    publishAtomically(path, [&](const fs::path& tmp) {
-        std::FILE* f = std::fopen(tmp.c_str(), "wb");
-        if (!f) throw plume::Error(std::string("cannot create: ") + std::strerror(errno));
-        const bool ok = std::fwrite(w.bytes.data(), 1, w.bytes.size(), f) == w.bytes.size();
-        if (std::fclose(f) != 0 || !ok) throw plume::Error("short write");
-    });
+    writeEntry(path, kMagic, w.bytes);
 }
 
 TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
-    const std::string bytes = readSmallFile(path);
     try {
-        if (bytes.size() < sizeof kMagic + 8 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-            throw plume::Error("not an arrows entry");
-        std::uint64_t sum;
-        std::memcpy(&sum, bytes.data() + bytes.size() - 8, 8);
-        if (sum != fnv1a(bytes.data(), bytes.size() - 8)) throw plume::Error("checksum mismatch (the file is damaged)");
-        Reader r{bytes, sizeof kMagic};
+        const std::string bytes = readEntry(path, kMagic);
+        ByteReader r{bytes};
         if (r.get<std::uint32_t>() != kVersion) throw plume::Error("another format version");
         (void)r.get<std::uint32_t>();
         if (r.get<std::uint64_t>() != key) throw plume::Error("made for another source, step or parameters");
@@ -170,7 +131,7 @@ TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
         if (a.window > 1024) throw plume::Error("implausible window");
         r.getAll(a.xyz, count * 3 * a.window);
         r.getAll(a.members, count);
-        if (r.at != bytes.size() - 8) throw plume::Error("trailing bytes");
+        if (r.at != bytes.size()) throw plume::Error("trailing bytes");
         return a;
     } catch (const std::exception& e) {
         throw plume::Error(path.string() + ": " + e.what());

@@ -69,6 +69,14 @@ fs::path writeFile(const fs::path& dir, std::size_t steps) {
     return path;
 }
 
+/// The 4-step file in a temporary folder, opened, planned (r = 0.05), with a disk cache there.
+struct Sequence {
+    Temp tmp;
+    ingest::Dataset ds = ingest::Dataset::open(writeFile(tmp.path, 4));
+    ingest::BakePlan plan = ingest::planBake(ds, {.radius = 0.05});
+    DiskCache disk{tmp.path / "cache"};
+};
+
 }  // namespace
 
 TEST(ArrowPathlines, MatchedByIdWithShuffledIdsAndMissingParticles) {
@@ -129,11 +137,10 @@ TEST(ArrowProduct, ClustersTheTwoGroupsAndKeepsOneArrowEach) {
 }
 
 TEST(ArrowProduct, StoredOnceLoadedAfterAndRebuiltWhenDamaged) {
-    Temp tmp;
-    const fs::path file = writeFile(tmp.path, 4);
-    const ingest::Dataset ds = ingest::Dataset::open(file);
-    const ingest::BakePlan plan = ingest::planBake(ds, {.radius = 0.05});
-    DiskCache disk(tmp.path / "cache");
+    Sequence seq;
+    const ingest::Dataset& ds = seq.ds;
+    const ingest::BakePlan& plan = seq.plan;
+    DiskCache& disk = seq.disk;
     const ArrowParams params{3, 0.1, 3 * 0.2 * 0.2, 10};
     TrajectoryArrows first;
     {
@@ -177,11 +184,10 @@ TEST(ArrowProduct, StoredOnceLoadedAfterAndRebuiltWhenDamaged) {
 }
 
 TEST(ArrowProduct, NothingArrowRelatedUnlessAsked) {
-    Temp tmp;
-    const fs::path file = writeFile(tmp.path, 4);
-    const ingest::Dataset ds = ingest::Dataset::open(file);
-    const ingest::BakePlan plan = ingest::planBake(ds, {.radius = 0.05});
-    DiskCache disk(tmp.path / "cache");
+    Sequence seq;
+    const ingest::Dataset& ds = seq.ds;
+    const ingest::BakePlan& plan = seq.plan;
+    DiskCache& disk = seq.disk;
     auto arrowFiles = [&] {
         std::size_t n = 0;
         std::error_code ec;
