@@ -244,3 +244,28 @@ TEST(Arrows, ViewerComputesOnlyWhenOnAndNeverBlocks) {
     const GeometryLayerPixels none = f.target.readBack();
     EXPECT_EQ(std::count_if(none.depth.begin(), none.depth.end(), [](float d) { return d < 1.0f; }), 0);
 }
+
+TEST(Arrows, SceneKeysRoundTripAndDefaultsFollowTheKernelRadius) {
+    Scene s;
+    EXPECT_FALSE(s.arrows.enabled);
+    const cache::ArrowParams d = arrowParams(s.arrows, 0.5);
+    EXPECT_EQ(d.window, 3u);
+    EXPECT_DOUBLE_EQ(d.threshold, 3 * 1.0 * 1.0);  // window * (2 r)^2, a squared length
+    EXPECT_DOUBLE_EQ(d.minLength, 0.125);
+    EXPECT_DOUBLE_EQ(arrowWidth(s.arrows, 0.5), 0.5 / 3);
+    s.arrows = {true, 4, 0.2, 0.7, 3, 0.05, 2.5, {0.1, 0.2, 0.3}};
+    const Scene back = sceneFromJson(sceneToJson(s));
+    EXPECT_TRUE(back.arrows.enabled);
+    EXPECT_EQ(back.arrows.window, 4u);
+    EXPECT_EQ(back.arrows.minLength, 0.2);
+    EXPECT_EQ(back.arrows.threshold, 0.7);
+    EXPECT_EQ(back.arrows.minClusterSize, 3u);
+    EXPECT_EQ(back.arrows.width, 0.05);
+    EXPECT_EQ(back.arrows.headSize, 2.5);
+    EXPECT_EQ(back.arrows.colour, (std::array<double, 3>{0.1, 0.2, 0.3}));
+    EXPECT_EQ(arrowParams(back.arrows, 0.5), (cache::ArrowParams{4, 0.2, 0.7, 3}));
+    // null keeps the derived default
+    EXPECT_FALSE(sceneFromJson(R"({"arrows": {"threshold": null, "width": null}})").arrows.threshold.has_value());
+    EXPECT_THROW(sceneFromJson(R"({"arrows": {"window": 65}})"), plume::Error);
+    EXPECT_THROW(sceneFromJson(R"({"arrows": {"headSize": 0.5}})"), plume::Error);
+}
