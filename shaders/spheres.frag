@@ -3,6 +3,9 @@
 // Ray-cast sphere / ellipsoid impostor: the eye ray through this fragment against the glyph
 // (in unit-sphere space), exact window depth written, Phong or Gooch shading; the ambient and
 // diffuse terms are darkened by the particle's ambient occlusion when one is given.
+// Never nearer than the primitive: sprites sit at their bounding sphere's front, quads on its
+// front plane, so the depth test may run before the shader.
+layout(depth_greater) out float gl_FragDepth;
 in vec3 vWorld;               // quads (spheres.vert): the fragment's point on the quad
 flat in vec3 vCentre;
 flat in vec4 vColour;

@@ -65,7 +65,10 @@ void main() {
         return;
     }
     gl_PointSize = size;
-    gl_Position = clip;
+    // The sprite's own depth is the bounding sphere's front, never behind the glyph's surface:
+    // with spheres.frag's depth_greater layout the depth test may reject hidden sprites early.
+    vec4 front = uViewProj * vec4(aPosition + (uEye - aPosition) * (R / d), 1.0);
+    gl_Position = vec4(clip.xy, front.z / front.w * clip.w, clip.w);
     vWorld = aPosition;
     vCentre = aPosition;
     vec3 col = uHighlightPass ? uHighlightColour : uHasColour ? mapColour(aColour) : uUniformColour;
