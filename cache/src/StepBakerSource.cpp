@@ -38,6 +38,15 @@ TrajectoryArrows StepBakerSource::arrows(std::size_t i, const ArrowParams& param
     return mArrowBaker->get(i, warnings);
 }
 
+std::optional<TrajectoryArrows> StepBakerSource::arrowsOrWarning(std::size_t step, std::vector<std::string>& warnings) {
+    try {
+        return arrows(step, *mArrowParams, &warnings);
+    } catch (const std::exception& e) {  // a bad step in the window: the step shows without arrows
+        warnings.push_back("step " + std::to_string(step) + ": no trajectory arrows: " + e.what());
+        return std::nullopt;
+    }
+}
+
 std::size_t StepBakerSource::arrowComputations() {
     std::lock_guard lk(mReadMutex);
     return mArrowComputations + (mArrowBaker ? mArrowBaker->computed() : 0);
@@ -65,7 +74,7 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
     if (auto hit = mBaker.load(step, in)) {
         f.step = trimmed(std::move(hit->step));
         f.warnings = std::move(hit->warnings);
-        if (mArrowParams) f.step->arrows = arrows(step, *mArrowParams, &f.warnings);
+        if (mArrowParams) f.step->arrows = arrowsOrWarning(step, f.warnings);
         recycle(std::move(input));
         return f;
     }
@@ -88,7 +97,7 @@ BakedStep StepBakerSource::bake(std::size_t step, Input& input, std::vector<std:
     if (cancel.stop_requested()) throw StepCacheError("cancelled");
     StepOutcome o = mBaker.bake(in);
     warnings.insert(warnings.end(), o.warnings.begin(), o.warnings.end());
-    if (mArrowParams) o.step.arrows = arrows(step, *mArrowParams, &warnings);
+    if (mArrowParams) o.step.arrows = arrowsOrWarning(step, warnings);
     {
         std::lock_guard pl(mPoolMutex);
         mLastDevice = o.device;

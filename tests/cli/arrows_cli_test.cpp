@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "CliRun.h"
+#include "TestFiles.h"
 #include "plume/render/Image.h"
 
 using plume::test::runPlume;
@@ -86,4 +87,27 @@ TEST(ArrowsCli, BadSceneValuesNameTheKey) {
         EXPECT_NE(r.rc, 0) << bad;
         EXPECT_NE(r.err.find("'arrows."), std::string::npos) << bad << ": " << r.err;
     }
+}
+
+TEST(ArrowsCli, ABadStepInTheWindowIsAWarningAndThePictureIsStillWritten) {
+    // Steps 0 and 2 are fine; step 1 has no z: the arrows of step 2 cannot be made.
+    const std::string file = (scratch() / "arrows-bad-window.h5part").string();
+    {
+        plume::test::H5Builder b(file);
+        std::vector<double> xyz;
+        for (int i = 0; i < 300; ++i) xyz.insert(xyz.end(), {0.01 * (i % 10), 0.01 * (i / 10 % 10), 0.01 * (i / 100)});
+        plume::test::addH5PartStep(b, "/Step#0", xyz, 0.0);
+        b.group("/Step#1").doubles("/Step#1/x", std::vector<double>(300, 0.0)).doubles("/Step#1/y", std::vector<double>(300, 0.0));
+        b.attribute("/Step#1", "TimeValue", 1.0);
+        plume::test::addH5PartStep(b, "/Step#2", xyz, 2.0);
+        b.close();
+    }
+    const auto png = scratch() / "arrows-bad-window.png";
+    std::filesystem::remove(png);
+    const auto r = runPlume("render " + file + " --step 2 --arrows --radius 0.05 --size 96x64 -o " + png.string() +
+                            " --cache " + (scratch() / "arrows-cache-bad").string());
+    EXPECT_EQ(r.rc, 1) << r.out << r.err;
+    EXPECT_NE(r.err.find("step 2: no trajectory arrows"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("step 1"), std::string::npos) << r.err;  // the IngestError names the bad step
+    EXPECT_TRUE(std::filesystem::exists(png));
 }

@@ -94,10 +94,18 @@ void ParticleFlags::apply(render::Scene& scene) const {
 namespace {
 
 /// The step's arrows (from the disk cache, else computed) onto the GPU, and what they are.
-void printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer& gl, const render::ArrowStyle& style) {
+/// False when they could not be made (said on stderr; the picture is drawn without them).
+bool printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer& gl, const render::ArrowStyle& style) {
     std::vector<std::string> warnings;
     const std::size_t before = baker.computed();
-    const cache::TrajectoryArrows a = baker.get(i, &warnings);
+    cache::TrajectoryArrows a;
+    try {
+        a = baker.get(i, &warnings);
+    } catch (const std::exception& e) {  // e.g. a bad step in the window: this picture without arrows
+        std::fprintf(stderr, "warning: step %zu: no trajectory arrows: %s\n", i, e.what());
+        gl.upload(a);
+        return false;
+    }
     const bool computed = baker.computed() != before;
     for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     gl.upload(a);
@@ -107,6 +115,7 @@ void printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer&
                 i, a.count(), a.clusters, a.window, p.window, p.threshold, p.minLength, p.minClusterSize, style.width,
                 a.pathlines, a.missing, a.tooShort, a.droppedClusters,
                 computed ? ("read, matched and clustered in " + std::to_string(baker.lastSeconds()) + " s").c_str() : "from the disk cache");
+    return true;
 }
 
 }  // namespace
@@ -223,6 +232,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
 
         render::HeadlessFrameRenderer gpu;
         std::unique_ptr<render::ArrowRenderer> arrowsGl;
+        std::size_t arrowFailures = 0;
         const render::ArrowStyle arrowStyle = render::arrowStyle(scene.arrows, plan.radius);
         if (arrowBaker) {
             arrowsGl = std::make_unique<render::ArrowRenderer>();
@@ -256,7 +266,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             cache::BakedStep& s = steps[i - range.first];
             if (many) s = baker.get(i).step;
             gpu.renderer().upload(s);
-            if (arrowBaker) printArrows(i, *arrowBaker, *arrowsGl, arrowStyle);
+            if (arrowBaker && !printArrows(i, *arrowBaker, *arrowsGl, arrowStyle)) arrowFailures++;
             const render::Image img = gpu.renderer().render(scene, width, height, reference);
             char name[32];
             std::snprintf(name, sizeof name, "step_%06zu.png", i);
@@ -270,7 +280,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             if (many) s = {};
         }
         std::printf("done in %.2f s\n", since(t0));
-        exitCode = 0;
+        exitCode = arrowFailures ? 1 : 0;  // as plume bake: the other pictures are written
     });
 }
 

@@ -40,6 +40,7 @@ class StepBakerSource final : public StepSource {
 
   private:
     struct BakerInput;
+    std::optional<TrajectoryArrows> arrowsOrWarning(std::size_t step, std::vector<std::string>& warnings);
     std::unique_ptr<Input> takeInput();
 
     StepBaker mBaker;
