@@ -3,6 +3,7 @@
 # memory-budgeted streaming StepCache. PlayOrder.cpp and StepCache.cpp include no OpenVDB, HDF5
 # or TBB header: the thread-sanitizer test (plume_stepcache_tsan_tests) compiles them alone.
 add_library(plume_cache STATIC
+  src/Allocator.cpp
   src/Arrows.cpp
   src/AtomicFile.cpp
   src/BinaryEntry.cpp

@@ -3,12 +3,15 @@
 #include "plume/cache/DiskCache.h"
 
 #include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "AtomicFile.h"
 #include "plume/Error.h"
@@ -28,10 +31,22 @@ std::string paramsKey(const DensityParams& p) {
 
 template <class GridT>
 typename GridT::Ptr readGrid(const fs::path& path, const char* name) {
-    openvdb::io::File file(path.string());
-    file.open(false);  // no delayed loading: read it all now, and close the file
-    auto base = file.readGrid(name);
-    file.close();
+    // The whole file in one read, then parsed from memory: io::File's own stream reads leaf by
+    // leaf in small pieces (a syscall each), which cost ~15 % of a streamed step's load.
+    std::string bytes;
+    {
+        std::ifstream file(path, std::ios::binary | std::ios::ate);
+        if (!file) throw plume::Error("cannot open the file");
+        bytes.resize(std::size_t(file.tellg()));
+        file.seekg(0);
+        if (!file.read(bytes.data(), std::streamsize(bytes.size()))) throw plume::Error("cannot read the file");
+    }
+    std::istringstream in(std::move(bytes), std::ios::binary);
+    openvdb::io::Stream stream(in, false);
+    openvdb::GridBase::Ptr base;
+    for (const auto& g : *stream.getGrids())
+        if (g && g->getName() == name) base = g;
+    if (!base) throw plume::Error(std::string("no grid named '") + name + "'");
     auto grid = openvdb::gridPtrCast<GridT>(base);
     if (!grid) throw plume::Error(std::string("grid '") + name + "' has the wrong value type");
     return grid;
@@ -48,9 +63,7 @@ void checkEntry(const GridT& grid, const ingest::SourceIdentity& source, const D
     if (meta.radius != params.radius || meta.voxelSize != params.voxelSize ||
         frame.voxelSize != params.voxelSize || frame.origin != params.frameOrigin)
         throw plume::Error("baked with other parameters (radius, voxel size or frame)");
-    const auto stored = grid.template getMetadata<openvdb::StringMetadata>("plume_checksum");
-    if (!stored || stored->value() != hex16(kernels::gridChecksum(grid)))
-        throw plume::Error("checksum mismatch (the file is damaged)");
+    kernels::verifyChecksum(grid);
 }
 
 void writeGrid(const fs::path& target, const openvdb::GridBase::Ptr& grid) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "plume/kernels/VdbGrids.h"
 
+#include <cstring>
 #include <mutex>
 
 #include "plume/Error.h"
@@ -31,8 +32,10 @@ void attach(openvdb::GridBase& grid, const BakeMetadata& m) {
     grid.insertMeta("plume_source", openvdb::StringMetadata(m.source));
 }
 
+// The first format's checksum (entries written before plume_checksum2): byte-wise FNV-1a over
+// active voxels. Only checked, never written.
 template <class GridT>
-std::uint64_t checksumOf(const GridT& grid) {
+std::uint64_t checksumV1(const GridT& grid) {
     std::uint64_t h = kFnvOffset;
     for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
         const openvdb::Coord o = leaf->origin();
@@ -45,6 +48,34 @@ std::uint64_t checksumOf(const GridT& grid) {
         }
     }
     return h;
+}
+
+template <class GridT>
+std::uint64_t checksumOf(const GridT& grid) {
+    using Leaf = typename GridT::TreeType::LeafNodeType;
+    static_assert(sizeof(typename Leaf::ValueType) * Leaf::SIZE % 8 == 0);
+    WordHash h;
+    for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord o = leaf->origin();
+        h.add((std::uint64_t(std::uint32_t(o.x())) << 32) | std::uint32_t(o.y()));
+        h.add(std::uint64_t(std::uint32_t(o.z())));
+        const auto& mask = leaf->getValueMask();
+        for (openvdb::Index w = 0; w < Leaf::NodeMaskType::WORD_COUNT; ++w) h.add(mask.template getWord<std::uint64_t>(w));
+        std::uint64_t words[sizeof(typename Leaf::ValueType) * Leaf::SIZE / 8];
+        std::memcpy(words, leaf->buffer().data(), sizeof words);
+        h.add(words, sizeof words / 8);
+    }
+    return h.value();
+}
+
+template <class GridT>
+void verify(const GridT& grid) {
+    if (const auto v2 = grid.template getMetadata<openvdb::StringMetadata>("plume_checksum2")) {
+        if (v2->value() == hex16(checksumOf(grid))) return;
+    } else if (const auto v1 = grid.template getMetadata<openvdb::StringMetadata>("plume_checksum")) {
+        if (v1->value() == hex16(checksumV1(grid))) return;
+    }
+    throw plume::Error("checksum mismatch (the file is damaged)");
 }
 
 template <class T>
@@ -78,7 +109,7 @@ openvdb::FloatGrid::Ptr toDensityGrid(const KdeBlocks& blocks, const GridFrame& 
     }
     tree.prune();  // a block with no positive voxel leaves no leaf behind
     attach(*grid, meta);
-    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex16(checksumOf(*grid))));
+    grid->insertMeta("plume_checksum2", openvdb::StringMetadata(hex16(checksumOf(*grid))));
     return grid;
 }
 
@@ -102,7 +133,7 @@ openvdb::Vec3SGrid::Ptr toGradientGrid(const KdeBlocks& blocks, const GridFrame&
     }
     tree.prune();
     attach(*grid, meta);
-    grid->insertMeta("plume_checksum", openvdb::StringMetadata(hex16(checksumOf(*grid))));
+    grid->insertMeta("plume_checksum2", openvdb::StringMetadata(hex16(checksumOf(*grid))));
     return grid;
 }
 
@@ -115,21 +146,35 @@ KdeBlocks fromGrids(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid*
     out.origins.reserve(leaves);
     out.density.reserve(leaves * V);
     if (gradient) out.gradient.reserve(3 * leaves * V);
+    // Whole leaf buffers: the writer leaves inactive voxels at the background (0), and for
+    // entries checked by plume_checksum2 the buffers are covered whole; inactive voxels are
+    // zeroed anyway, so an entry checked by the older checksum (active voxels only) cannot
+    // bring in stray values.
     for (auto leaf = density.tree().cbeginLeaf(); leaf; ++leaf) {
         const openvdb::Coord o = leaf->origin();
         out.origins.push_back({o.x(), o.y(), o.z()});
         const std::size_t base = out.density.size();
-        out.density.resize(base + V, 0.0f);
-        for (auto it = leaf->cbeginValueOn(); it; ++it) {
-            out.density[base + it.pos()] = *it;
-            if (*it > 0) ++out.activeVoxels;
-            out.maxDensity = std::max(out.maxDensity, double(*it));
+        const auto& mask = leaf->getValueMask();
+        const bool full = mask.isOn();
+        out.density.resize(base + V);
+        float* rho = out.density.data() + base;
+        std::memcpy(rho, leaf->buffer().data(), V * sizeof(float));
+        float top = 0;
+        for (std::size_t v = 0; v < V; ++v) {
+            if (!full && !mask.isOn(openvdb::Index(v))) rho[v] = 0.0f;
+            top = std::max(top, rho[v]);
         }
+        out.activeVoxels += leaf->onVoxelCount();
+        out.maxDensity = std::max(out.maxDensity, double(top));
         if (!gradient) continue;
         out.gradient.resize(3 * (base + V), 0.0f);
         if (const auto* g = gradient->tree().probeConstLeaf(o)) {
-            for (auto it = g->cbeginValueOn(); it; ++it)
-                for (int c = 0; c < 3; ++c) out.gradient[3 * (base + it.pos()) + std::size_t(c)] = (*it)[c];
+            float* dst = out.gradient.data() + 3 * base;
+            std::memcpy(dst, g->buffer().data(), 3 * V * sizeof(float));
+            const auto& gm = g->getValueMask();
+            if (!gm.isOn())
+                for (std::size_t v = 0; v < V; ++v)
+                    if (!gm.isOn(openvdb::Index(v))) dst[3 * v] = dst[3 * v + 1] = dst[3 * v + 2] = 0.0f;
         }
     }
     return out;
@@ -156,5 +201,7 @@ BakeMetadata metadataOf(const openvdb::GridBase& grid) {
 
 std::uint64_t gridChecksum(const openvdb::FloatGrid& grid) { return checksumOf(grid); }
 std::uint64_t gridChecksum(const openvdb::Vec3SGrid& grid) { return checksumOf(grid); }
+void verifyChecksum(const openvdb::FloatGrid& grid) { verify(grid); }
+void verifyChecksum(const openvdb::Vec3SGrid& grid) { verify(grid); }
 
 }  // namespace plume::kernels

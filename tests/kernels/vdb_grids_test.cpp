@@ -6,6 +6,8 @@
 #include <random>
 #include <set>
 
+#include "plume/Error.h"
+#include "plume/Hash.h"
 #include "plume/kernels/VdbGrids.h"
 
 using namespace plume::kernels;
@@ -80,4 +82,67 @@ TEST(VdbGrids, AnEmptyBakeIsAnEmptyGrid) {
     EXPECT_THROW(toDensityGrid({}, {{0, 0, 0}, 0.0}, {}), std::exception);
     EXPECT_THROW(toGradientGrid(bakeBinned(std::vector<float>{0, 0, 0}, {1.0, 0.5, false}), {{0, 0, 0}, 0.5}, {}),
                  std::exception);
+}
+
+TEST(VdbGrids, ChecksumCatchesChangedActiveAndInactiveVoxelsAndStillReadsTheFirstFormat) {
+    const std::vector<float> xyz = {0.0f, 0.0f, 0.0f, 0.05f, 0.01f, 0.0f};
+    const KdeBlocks blocks = bakeBinned(xyz, {0.1, 0.02, true});
+    const auto d = toDensityGrid(blocks, {{0, 0, 0}, 0.02}, {});
+    const auto g = toGradientGrid(blocks, {{0, 0, 0}, 0.02}, {});
+    EXPECT_NO_THROW(verifyChecksum(*d));
+    EXPECT_NO_THROW(verifyChecksum(*g));
+    EXPECT_TRUE(d->getMetadata<openvdb::StringMetadata>("plume_checksum2"));
+
+    // An active value changed.
+    auto active = d->deepCopy();
+    auto it = active->tree().beginValueOn();
+    it.setValue(*it * 1.5f);
+    EXPECT_THROW(verifyChecksum(*active), plume::Error);
+    // An inactive voxel's stored value changed (the load copies whole leaf buffers).
+    auto inactive = d->deepCopy();
+    bool changed = false;
+    for (auto leaf = inactive->tree().beginLeaf(); leaf && !changed; ++leaf)
+        for (openvdb::Index v = 0; v < 512 && !changed; ++v)
+            if (!leaf->isValueOn(v)) leaf->buffer().setValue(v, 7.0f), changed = true;
+    ASSERT_TRUE(changed);
+    EXPECT_THROW(verifyChecksum(*inactive), plume::Error);
+    // No checksum at all.
+    auto none = d->deepCopy();
+    none->removeMeta("plume_checksum2");
+    EXPECT_THROW(verifyChecksum(*none), plume::Error);
+
+    // An entry of the first format: byte-wise FNV-1a over (origin, offset, value) of active voxels,
+    // computed here independently, stored as plume_checksum.
+    std::uint64_t h = 1469598103934665603ull;
+    auto fnv = [&](const void* p, std::size_t n) {
+        for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+    };
+    for (auto leaf = d->tree().cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord o = leaf->origin();
+        fnv(&o, sizeof o);
+        for (auto v = leaf->cbeginValueOn(); v; ++v) {
+            const openvdb::Index pos = v.pos();
+            const float value = *v;
+            fnv(&pos, sizeof pos), fnv(&value, sizeof value);
+        }
+    }
+    auto old = d->deepCopy();
+    old->removeMeta("plume_checksum2");
+    old->insertMeta("plume_checksum", openvdb::StringMetadata(plume::hex16(h)));
+    EXPECT_NO_THROW(verifyChecksum(*old));
+    old->insertMeta("plume_checksum", openvdb::StringMetadata(plume::hex16(h + 1)));
+    EXPECT_THROW(verifyChecksum(*old), plume::Error);
+}
+
+TEST(VdbGrids, LoadZeroesInactiveVoxelsWhateverTheBufferHolds) {
+    const std::vector<float> xyz = {0.0f, 0.0f, 0.0f};
+    const KdeBlocks blocks = bakeBinned(xyz, {0.1, 0.02, true});
+    auto d = toDensityGrid(blocks, {{0, 0, 0}, 0.02}, {});
+    for (auto leaf = d->tree().beginLeaf(); leaf; ++leaf)
+        for (openvdb::Index v = 0; v < 512; ++v)
+            if (!leaf->isValueOn(v)) leaf->buffer().setValue(v, 7.0f);
+    const KdeBlocks back = fromGrids(*d, nullptr);
+    EXPECT_EQ(back.activeVoxels, blocks.activeVoxels);
+    EXPECT_EQ(back.maxDensity, blocks.maxDensity);
+    for (float v : back.density) EXPECT_NE(v, 7.0f);
 }

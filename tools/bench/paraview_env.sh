@@ -3,7 +3,8 @@
 # Sourced by the benchmarks that measure ParaView 5.11 as a peer. ParaView is not a dependency
 # of Plume: it is installed here, on demand, never by tools/setup.sh.
 #   paraview_install           installs paraview, python3-paraview and xvfb when pvbatch is missing
-#   paraview_batch SCRIPT ARGS runs pvbatch under a private Xvfb server (ParaView needs X)
+#   paraview_batch SCRIPT ARGS runs pvbatch under a private Xvfb server (ParaView needs X);
+#                              the same command as an array, for /usr/bin/time: "${paraview_batch_cmd[@]}"
 paraview_install() {
   if command -v pvbatch >/dev/null && command -v xvfb-run >/dev/null &&
      python3 -c 'import sys; sys.path.insert(0, "/usr/lib/python3/dist-packages"); import paraview' 2>/dev/null; then
@@ -16,6 +17,7 @@ paraview_install() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends \
     paraview python3-paraview xvfb xauth
 }
+paraview_batch_cmd=(xvfb-run -a -s "-screen 0 1024x768x24" pvbatch)
 paraview_batch() {
-  xvfb-run -a -s "-screen 0 1024x768x24" pvbatch "$@"
+  "${paraview_batch_cmd[@]}" "$@"
 }

@@ -9,7 +9,7 @@ import resource
 import sys
 import time
 
-from paraview.simple import (GaussianResampling, GetActiveViewOrCreate, GetAnimationScene,
+from paraview.simple import (ColorBy, GaussianResampling, GetActiveViewOrCreate, GetAnimationScene,
                              GetSettingsProxy, H5PartReader, Render, SaveScreenshot, Show)
 
 
@@ -44,11 +44,16 @@ def main():
     splat.ScaleSplats = 0
     splat.EllipticalSplats = 0
 
+    # The first step's resampling, timed here: Show() below would run it untimed.
+    first_resample = time.perf_counter()
+    splat.UpdatePipeline(times[0])
+    first_resample = time.perf_counter() - first_resample
+
     view = GetActiveViewOrCreate("RenderView")
     view.ViewSize = [512, 512]
     display = Show(splat, view)
     display.SetRepresentationType("Volume")
-    display.ColorBy(("POINTS", "SplatterValues"))
+    ColorBy(display, ("POINTS", "SplatterValues"))
     scene = GetAnimationScene()
     scene.UpdateAnimationUsingDataTimeSteps()
 
@@ -63,7 +68,7 @@ def main():
         s2 = time.perf_counter()
         if i == 0:
             SaveScreenshot(prefix + "-step0.png", view, ImageResolution=[512, 512])
-        row = {"step": i, "resample_s": s1 - s0, "render_s": s2 - s1, "rss_mib": rss_mib(),
+        row = {"step": i, "resample_s": (first_resample if i == 0 else s1 - s0), "render_s": s2 - s1, "rss_mib": rss_mib(),
                "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
         results.append(row)
         print(json.dumps(row), flush=True)

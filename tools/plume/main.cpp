@@ -5,6 +5,7 @@
 #include <exception>
 
 #include "Commands.h"
+#include "plume/cache/Allocator.h"
 #include "plume/Error.h"
 
 namespace plume::cli {
@@ -53,6 +54,7 @@ ingest::OpenOptions DatasetFlags::options() const {
 }  // namespace plume::cli
 
 int main(int argc, char** argv) {
+    plume::cache::tuneAllocatorForStreaming();  // before any thread: steps reuse freed memory
     CLI::App app{"Plume: out-of-core streaming viewer for particle simulation time series"};
     app.set_version_flag("--version", plume::versionString());
     app.require_subcommand(1);

@@ -19,6 +19,25 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = kF
     return h;
 }
 
+/// FNV-1a's step on 64-bit words in four interleaved lanes (xor, multiply by the prime), folded
+/// with fnv1a at the end: ~8x the byte-wise speed. Each step is a bijection of the lane's state,
+/// so any change to one word changes that lane's result. For checksums of large buffers, not
+/// for keys that must match byte-wise FNV-1a.
+class WordHash {
+public:
+    void add(const std::uint64_t* w, std::size_t n) noexcept {
+        std::size_t i = 0;
+        for (; i + 4 <= n; i += 4)
+            for (int l = 0; l < 4; ++l) mLane[l] = (mLane[l] ^ w[i + std::size_t(l)]) * kFnvPrime;
+        for (; i < n; ++i) mLane[0] = (mLane[0] ^ w[i]) * kFnvPrime;
+    }
+    void add(std::uint64_t w) noexcept { add(&w, 1); }
+    std::uint64_t value() const noexcept { return fnv1a(mLane, sizeof mLane); }
+
+private:
+    std::uint64_t mLane[4] = {kFnvOffset, kFnvOffset ^ 1, kFnvOffset ^ 2, kFnvOffset ^ 3};
+};
+
 /// 16 lower-case hex digits.
 inline std::string hex16(std::uint64_t v) {
     char buf[17];

@@ -31,9 +31,14 @@ GridFrame frameOf(const openvdb::GridBase& grid);
 /// Reads the `plume_*` metadata; throws plume::Error naming what is missing.
 BakeMetadata metadataOf(const openvdb::GridBase& grid);
 
-/// FNV-1a over every leaf's origin, value mask and values: written as `plume_checksum` and
-/// checked on load, so a damaged file is rebaked rather than shown.
+/// The checksum written as `plume_checksum2`: WordHash over every leaf's origin, value mask
+/// and whole value buffer (inactive voxels included, so a load may copy buffers whole).
 std::uint64_t gridChecksum(const openvdb::FloatGrid& grid);
 std::uint64_t gridChecksum(const openvdb::Vec3SGrid& grid);
+/// Throws plume::Error ("checksum mismatch") unless the grid's stored checksum matches its
+/// contents: `plume_checksum2`, or for entries written before it `plume_checksum` (byte-wise
+/// FNV-1a over active voxels). A grid with neither fails.
+void verifyChecksum(const openvdb::FloatGrid& grid);
+void verifyChecksum(const openvdb::Vec3SGrid& grid);
 
 }  // namespace plume::kernels
