@@ -32,6 +32,7 @@ add_library(plume_render STATIC
   src/Image.cpp
   src/Legend.cpp
   src/ParticleRenderer.cpp
+  src/Products.cpp
   src/ReferenceRaycaster.cpp
   src/Scene.cpp
   src/Silhouettes.cpp

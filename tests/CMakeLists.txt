@@ -77,12 +77,12 @@ if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thre
 endif()
 
 add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp render/occlusion_render_test.cpp
-  render/emphasis_shader_test.cpp)
-target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo
+  render/emphasis_shader_test.cpp render/products_test.cpp ingest/TestFiles.cpp)
+target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo plume::ingest hdf5::hdf5
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
-# emphasis_shader_test runs the raycaster's own GLSL: it reads render/src's GL helpers.
-target_include_directories(plume_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
-target_include_directories(plume_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)  # ViewerArrows.h
+# emphasis_shader_test runs the raycaster's own GLSL and the viewer tests use ViewerArrows.h:
+# render/src's internals; products_test writes files with the ingest tests' helpers.
+target_include_directories(plume_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src ingest)
 target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
   PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The reference images are made on llvmpipe: baseline_test.cpp pins it (gtest_discover_tests

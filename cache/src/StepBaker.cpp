@@ -129,6 +129,7 @@ StepOutcome StepBaker::bake(StepInput& in) const {
     const kernels::KdeSettings settings{mPlan.radius, mPlan.voxelSize, mOptions.gradient};
     kernels::BakeOutcome baked = kernels::bake(mOptions.backend, in.xyz, settings);
     ++mDensityBakes;
+    if (settings.gradient) ++mGradientBakes;
     out.bakeSeconds = since(t0);
     out.backend = baked.used;
     out.device = baked.device;

@@ -84,6 +84,8 @@ public:
 
     /// Work done so far, for tests that check that only what a scene asks for is computed.
     std::size_t densityBakes() const noexcept { return mDensityBakes.load(); }
+    /// Of those, the bakes that also computed the gradient (eq. 2).
+    std::size_t gradientBakes() const noexcept { return mGradientBakes.load(); }
     std::size_t particleProducts() const noexcept { return mParticleProducts.load(); }
     std::size_t occlusionBakes() const noexcept { return mOcclusionBakes.load(); }
     /// Densities baked for the AO alone (the scene asked for no density).
@@ -99,7 +101,7 @@ private:
     DiskCache* mDisk;
     ingest::ParticleStep mStep;  // recycled between steps: no fresh pages per step
     StepInput mInput;            // get()'s, recycled too
-    mutable std::atomic<std::size_t> mDensityBakes{0}, mParticleProducts{0};
+    mutable std::atomic<std::size_t> mDensityBakes{0}, mGradientBakes{0}, mParticleProducts{0};
     mutable std::atomic<std::size_t> mOcclusionBakes{0}, mOcclusionDensityBakes{0};
     void attachOcclusion(StepOutcome& out, StepInput& in) const;
 };
