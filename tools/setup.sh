@@ -33,6 +33,9 @@ else
 fi
 
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.ccache}"
+# Paths relative to the checkout, and no working directory in the hash: a fresh clone elsewhere
+# (CI) or a second build folder reuses what an earlier build compiled.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-true}"
 cmake -S "$here" -B "$here/build" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" ${PLUME_CMAKE_ARGS:-}
 cmake --build "$here/build"
 echo "plume setup: built $here/build/tools/plume"
