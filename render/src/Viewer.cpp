@@ -301,7 +301,8 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             ImGui::SliderFloat("render scale", &renderScale, 0.2f, 1.0f, "%.2f");
             if (ImGui::CollapsingHeader("particles", ImGuiTreeNodeFlags_DefaultOpen))
                 particlePanel(scene, options.attributes, renderer, compare);
-            if (ImGui::CollapsingHeader("trajectory arrows")) arrows.panel(scene);
+            if (ImGui::CollapsingHeader("trajectory arrows", options.scene.arrows.enabled ? ImGuiTreeNodeFlags_DefaultOpen : 0))
+                arrows.panel(scene);
             if (ImGui::CollapsingHeader("ambient occlusion")) {
                 ImGui::Checkbox("ambient occlusion", &scene.ambientOcclusion.enabled);
                 float strength = float(scene.ambientOcclusion.strength);
