@@ -137,3 +137,24 @@ TEST(QueryCli, ViewerHighlightsTheMatches) {
     EXPECT_NE(r.err.find("at column 8"), std::string::npos) << r.err;
 }
 
+TEST(QueryCli, RenderHighlightsInEveryMode) {
+    const std::string file = writeFile();
+    const std::string cache = " --cache " + (test::scratch() / "query-render-cache").string();
+    for (const std::string mode : {"volume", "spheres", "points"}) {
+        SCOPED_TRACE(mode);
+        const auto plain = test::scratch() / ("query-" + mode + "-plain.png");
+        const auto found = test::scratch() / ("query-" + mode + "-found.png");
+        auto r = runPlume("render " + file + " --mode " + mode + " --size 200x150 -o " + plain.string() + cache);
+        ASSERT_EQ(r.rc, 0) << r.err;
+        r = runPlume("render " + file + " --mode " + mode + " --size 200x150 --query 'top 50 by speed' -o " +
+                     found.string() + cache);
+        ASSERT_EQ(r.rc, 0) << r.err;
+        EXPECT_NE(r.out.find("query 'top 50 by speed' highlights 50 particles"), std::string::npos) << r.out;
+        EXPECT_EQ(highlighted(plain), 0u);
+        EXPECT_GT(highlighted(found), 10u);
+    }
+    const auto r = runPlume("render " + file + " --query 'nan(' -o " + (test::scratch() / "x.png").string() + cache);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("at column 5: expected an attribute name"), std::string::npos) << r.err;
+}
+

@@ -101,6 +101,21 @@ std::string matchText(const ingest::ParticleStep& step, std::size_t row, bool dr
     return rowText(dropped ? droppedRow(step, row) : keptRow(step, row));
 }
 
+std::vector<std::uint8_t> queryMask(const ingest::Dataset& ds, std::size_t step, const ingest::Query& query,
+                                    std::size_t* matches) {
+    ingest::ReadRequest request{.ids = true, .allAttributes = query.needsAllAttributes()};
+    if (!request.allAttributes) {
+        const auto offered = ds.attributes();
+        for (const std::string& name : query.attributes())  // 'speed' lists candidates: only those present
+            for (const auto& a : offered)
+                if (a.name == name) request.attributes.push_back(name);
+    }
+    const ingest::ParticleStep s = ds.readStep(step, request);
+    const auto kept = query.evaluate(s);
+    if (matches) *matches = kept.size();
+    return ingest::highlightMask(s.count(), kept);
+}
+
 int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, const InfoQueryArgs& args) {
     const ingest::Query query = ingest::Query::parse(args.query);  // bad query: a clear error first
     const ingest::Dataset ds = ingest::Dataset::open(file, options);

@@ -8,6 +8,7 @@
 
 #include "BakeFlags.h"
 #include "Commands.h"
+#include "InfoQuery.h"
 #include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
@@ -122,7 +123,7 @@ bool printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer&
 
 void addRenderCommand(CLI::App& app, int& exitCode) {
     struct Args {
-        std::string file, demo, scene, steps, out, size = "800x600", saveScene;
+        std::string file, demo, scene, steps, out, size = "800x600", saveScene, query;
         std::optional<std::size_t> step;
         std::string colourMap, shading, emphasis;
         std::optional<double> rayStep, azimuth, elevation, reference;
@@ -149,6 +150,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_flag("--no-skip", args->noSkip, "No empty-space skipping (for comparisons)");
     cmd->add_flag("--arrows", args->arrows, "Trajectory arrows (scene key arrows, docs/SCENE.md)");
     cmd->add_flag("--ambient-occlusion", args->ao, "Ambient occlusion (scene key ambientOcclusion, docs/SCENE.md)");
+    cmd->add_option("--query", args->query, "Highlight the particles matching EXPR (docs/CLI.md), in every mode");
     cmd->add_option("--azimuth", args->azimuth, "Camera azimuth, degrees");
     cmd->add_option("--elevation", args->elevation, "Camera elevation, degrees");
     cmd->add_option("--density-reference", args->reference, "Fix the density normalisation (raw density units)");
@@ -183,6 +185,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         const auto [width, height] = parseSize(args->size);
         if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
 
+        std::optional<ingest::Query> query;  // parsed first: a bad query fails before any work
+        if (!args->query.empty()) query = ingest::Query::parse(args->query);
         const std::string file = args->bake.inputPath(args->file, args->demo);
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         const StepRange range = args->steps.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
@@ -199,6 +203,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         bo.density = scene.needsDensity();
         bo.particles = scene.particleRequest();
         bo.occlusion = scene.occlusionRequest(plan.radius, plan.k);  // only when the scene enables AO
+        if (query && !bo.particles) bo.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
         cache::StepBaker baker(ds, plan, bo, &disk);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         // Trajectory arrows (issue 7) only when the scene turns them on: none read, matched or
@@ -266,6 +271,11 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             cache::BakedStep& s = steps[i - range.first];
             if (many) s = baker.get(i).step;
             gpu.renderer().upload(s);
+            if (query) {
+                std::size_t n = 0;
+                gpu.renderer().setHighlight(queryMask(ds, i, *query, &n));
+                std::printf("  step %zu: query '%s' highlights %zu particles\n", i, query->text().c_str(), n);
+            }
             if (arrowBaker && !printArrows(i, *arrowBaker, *arrowsGl, arrowStyle)) arrowFailures++;
             const render::Image img = gpu.renderer().render(scene, width, height, reference);
             char name[32];
