@@ -86,6 +86,8 @@ void addViewCommand(CLI::App& app, int& exitCode) {
             // The starting scene's arrows are a product of each step (prefetched with it).
             if (sc.arrows.enabled) bo.arrows = render::arrowParams(sc.arrows, plan.radius);
             bo.occlusion = sc.occlusionRequest(plan.radius, plan.k);  // AO only when the scene enables it
+            // Started with a query in volume mode: the positions too, for the highlight markers.
+            if (!vo.initialQuery.empty() && !bo.particles) bo.particles = cache::ParticleRequest{};
             std::optional<cache::Playback> pb;
             if (pipe.steps) pb = pipe.steps->playback();
             pipe.steps.reset();  // joins its threads before its source goes
