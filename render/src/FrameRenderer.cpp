@@ -38,6 +38,24 @@ struct FrameRenderer::Impl {
     void uniform3(const char* n, const std::array<double, 3>& v) {
         glProgramUniform3f(compose.get(), glGetUniformLocation(compose.get(), n), float(v[0]), float(v[1]), float(v[2]));
     }
+    /// compose.frag over the bound framebuffer: `composite` the layer over the background (set
+    /// uBackground first), `edges` the depth silhouettes (threshold in world units).
+    void drawCompose(GLuint colourTex, GLuint depthTex, bool composite, bool edges, double threshold, double nearPlane,
+                     double farPlane, const std::array<double, 3>& edgeColour) {
+        uniform("uColour", 0), uniform("uDepth", 1);
+        uniform("uComposite", composite ? 1 : 0), uniform("uEdges", edges ? 1 : 0);
+        uniform("uThreshold", float(threshold));
+        uniform("uNear", float(nearPlane)), uniform("uFar", float(farPlane));
+        uniform3("uEdgeColour", edgeColour);
+        glUseProgram(compose.get());
+        glBindTextureUnit(0, colourTex);  // unused without `composite`
+        glBindTextureUnit(1, depthTex);
+        glBindVertexArray(vao.get());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glBindVertexArray(0);
+        glBindTextureUnit(0, 0), glBindTextureUnit(1, 0);
+        glUseProgram(0);
+    }
     void ensureTarget(int w, int h) {
         if (fbo && targetW == w && targetH == h) return;
         target = gl::createTexture(GL_TEXTURE_2D);
@@ -153,21 +171,9 @@ void FrameRenderer::draw(const Scene& scene, int width, int height, double densi
     glViewport(0, 0, width, height);
     const bool edges = scene.depthSilhouettes.enabled;
     if (!volumeMode || edges) {
-        m.uniform("uColour", 0), m.uniform("uDepth", 1);
-        m.uniform("uComposite", volumeMode ? 0 : 1);
-        m.uniform("uEdges", edges ? 1 : 0);
-        m.uniform("uThreshold", float(scene.depthSilhouettes.threshold * sceneRadius));
-        m.uniform("uNear", float(view.nearPlane)), m.uniform("uFar", float(view.farPlane));
         m.uniform3("uBackground", scene.background);
-        m.uniform3("uEdgeColour", {0, 0, 0});
-        glUseProgram(m.compose.get());
-        glBindTextureUnit(0, layer.colourTexture);
-        glBindTextureUnit(1, layer.depthTexture);
-        glBindVertexArray(m.vao.get());
-        glDrawArrays(GL_TRIANGLES, 0, 3);
-        glBindVertexArray(0);
-        glBindTextureUnit(0, 0), glBindTextureUnit(1, 0);
-        glUseProgram(0);
+        m.drawCompose(layer.colourTexture, layer.depthTexture, !volumeMode, edges,
+                      scene.depthSilhouettes.threshold * sceneRadius, view.nearPlane, view.farPlane, {0, 0, 0});
     }
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));
     glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
@@ -183,11 +189,7 @@ Image FrameRenderer::render(const Scene& scene, int width, int height, double de
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glGetTextureImage(m.target.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(img.rgba.size()), img.rgba.data());
     gl::check("frame read-back");
-    const std::size_t row = std::size_t(width) * 4;  // GL rows bottom to top; images top to bottom
-    for (int y = 0; y < height / 2; ++y)
-        std::swap_ranges(img.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row),
-                         img.rgba.begin() + std::ptrdiff_t(std::size_t(y + 1) * row),
-                         img.rgba.begin() + std::ptrdiff_t(std::size_t(height - 1 - y) * row));
+    flipRows(img);  // GL rows bottom to top; images top to bottom
     if (scene.mode != RenderMode::Volume && scene.particles.legend && m.particles.hasColour()) {
         const auto r = m.particles.colourRange(scene);
         const std::string& map = scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap;
@@ -228,18 +230,7 @@ std::vector<std::uint8_t> FrameRenderer::depthEdgesOnGpu(const std::vector<float
     glGetIntegerv(GL_VIEWPORT, viewport);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, f);
     glViewport(0, 0, w, h);
-    m.uniform("uColour", 0), m.uniform("uDepth", 1), m.uniform("uComposite", 0), m.uniform("uEdges", 1);
-    m.uniform("uThreshold", float(threshold));
-    m.uniform("uNear", float(nearPlane)), m.uniform("uFar", float(farPlane));
-    m.uniform3("uEdgeColour", {1, 1, 1});
-    glUseProgram(m.compose.get());
-    glBindTextureUnit(0, colour.get());  // unused with uComposite off
-    glBindTextureUnit(1, depth.get());
-    glBindVertexArray(m.vao.get());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glBindVertexArray(0);
-    glBindTextureUnit(0, 0), glBindTextureUnit(1, 0);
-    glUseProgram(0);
+    m.drawCompose(colour.get(), depth.get(), false, true, threshold, nearPlane, farPlane, {1, 1, 1});
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));
     glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
     std::vector<std::uint8_t> rgba(std::size_t(w) * std::size_t(h) * 4), edges(std::size_t(w) * std::size_t(h));

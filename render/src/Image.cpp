@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "plume/render/Image.h"
 
+#include <algorithm>
+
 #include <stb/stb_image.h>
 #include <stb/stb_image_write.h>
 
@@ -57,6 +59,14 @@ ImageDifference compareImages(const Image& a, const Image& b, int tolerance) {
     d.psnr = mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : std::numeric_limits<double>::infinity();
     d.fractionOver = double(over) / double(pixels);
     return d;
+}
+
+void flipRows(Image& img) noexcept {
+    const std::size_t row = std::size_t(img.width) * 4;
+    for (int y = 0; y < img.height / 2; ++y)
+        std::swap_ranges(img.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(y + 1) * row),
+                         img.rgba.begin() + std::ptrdiff_t(std::size_t(img.height - 1 - y) * row));
 }
 
 }  // namespace plume::render

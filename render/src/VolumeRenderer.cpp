@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "BrickVolume.h"
+#include "ColourMapTexture.h"
 #include "Gl.h"
 #include "GlContext.h"
 #include "Shaders.h"
@@ -145,12 +146,7 @@ Image VolumeRenderer::render(const Scene& scene, int width, int height, double d
     glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     gl::check("volume read-back");
-    // GL rows run bottom to top; images top to bottom.
-    const std::size_t row = std::size_t(width) * 4;
-    for (int y = 0; y < height / 2; ++y)
-        std::swap_ranges(img.rgba.begin() + std::ptrdiff_t(std::size_t(y) * row),
-                         img.rgba.begin() + std::ptrdiff_t(std::size_t(y + 1) * row),
-                         img.rgba.begin() + std::ptrdiff_t(std::size_t(height - 1 - y) * row));
+    flipRows(img);  // GL rows run bottom to top; images top to bottom
     mImpl->stats.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return img;
 }
@@ -177,21 +173,7 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
                            ") does not match the render size " + std::to_string(width) + "x" + std::to_string(height));
     const auto t0 = Clock::now();
     Impl& m = *mImpl;
-    if (m.colourMapName != scene.colourMap) {
-        const ColourMap& cm = colourMap(scene.colourMap);
-        m.colourMap = gl::createTexture(GL_TEXTURE_2D);
-        // RGBA8: llvmpipe's fast texture path; 8 bits per channel is what the picture holds anyway.
-        std::vector<std::uint8_t> rgba(256 * 4, 255);
-        for (std::size_t i = 0; i < 256; ++i)
-            for (std::size_t c = 0; c < 3; ++c) rgba[4 * i + c] = std::uint8_t(std::lround(cm.table[i][c] * 255.0f));
-        glTextureStorage2D(m.colourMap.get(), 1, GL_RGBA8, 256, 1);
-        glTextureSubImage2D(m.colourMap.get(), 0, 0, 0, 256, 1, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTextureParameteri(m.colourMap.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        m.colourMapName = scene.colourMap;
-    }
+    updateColourMapTexture(m.colourMap, m.colourMapName, scene.colourMap);
     if (m.targetW != width || m.targetH != height || !m.fbo) {
         m.target = gl::createTexture(GL_TEXTURE_2D);
         glTextureStorage2D(m.target.get(), 1, GL_RGBA8, width, height);

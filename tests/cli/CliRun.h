@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include "plume/render/Image.h"
+
 namespace plume::test {
 
 struct Result {
@@ -39,6 +41,16 @@ inline Result runPlume(const std::string& args) {
                             err.string();
     const int status = std::system(cmd.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+/// Share of a PNG's pixels that differ from its top-left pixel (the background) by more than 6
+/// levels in red + green: how much of the picture shows something.
+inline double coverage(const std::filesystem::path& png) {
+    const render::Image img = render::readPng(png);
+    std::size_t differ = 0;
+    for (std::size_t p = 0; p < img.rgba.size(); p += 4)
+        differ += std::abs(int(img.rgba[p]) - int(img.rgba[0])) + std::abs(int(img.rgba[p + 1]) - int(img.rgba[1])) > 6;
+    return double(differ) / double(img.rgba.size() / 4);
 }
 
 /// Files below `root` whose names end in `suffix` (0 when `root` does not exist).

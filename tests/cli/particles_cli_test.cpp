@@ -9,6 +9,7 @@
 #include "plume/render/Image.h"
 #include "plume/render/Scene.h"
 
+using plume::test::coverage;
 using plume::test::runPlume;
 using plume::test::scratch;
 
@@ -22,14 +23,6 @@ const std::string& particleDemo() {
         return (dir / "karman.h5part").string();
     }();
     return path;
-}
-
-double coverage(const std::filesystem::path& png) {
-    const plume::render::Image img = plume::render::readPng(png);
-    std::size_t differ = 0;
-    for (std::size_t p = 0; p < img.rgba.size(); p += 4)
-        differ += std::abs(int(img.rgba[p]) - int(img.rgba[0])) + std::abs(int(img.rgba[p + 1]) - int(img.rgba[1])) > 6;
-    return double(differ) / double(img.rgba.size() / 4);
 }
 
 }  // namespace

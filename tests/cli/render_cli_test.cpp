@@ -6,6 +6,7 @@
 #include "CliRun.h"
 #include "plume/render/Image.h"
 
+using plume::test::coverage;
 using plume::test::runPlume;
 using plume::test::scratch;
 
@@ -21,14 +22,6 @@ const std::string& smallDemo() {
     return path;
 }
 
-// Share of pixels that differ from the top-left pixel (the background).
-double coverage(const std::filesystem::path& png) {
-    const plume::render::Image img = plume::render::readPng(png);
-    std::size_t differ = 0;
-    for (std::size_t p = 0; p < img.rgba.size(); p += 4)
-        differ += std::abs(int(img.rgba[p]) - int(img.rgba[0])) + std::abs(int(img.rgba[p + 1]) - int(img.rgba[1])) > 6;
-    return double(differ) / double(img.rgba.size() / 4);
-}
 
 }  // namespace
 

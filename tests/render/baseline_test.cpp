@@ -1,13 +1,12 @@
 // SPDX-License-Identifier: MIT
-// Reference images: each effect on a small Karman demo step, compared with tests/baselines/.
-// Metric: PSNR over RGB >= 35 dB and at most 1 % of pixels off by more than 8 levels (llvmpipe
-// renders the baselines; another driver filters textures slightly differently). A missing
-// baseline is written from this run and the test fails, so that someone looks at it first.
+// Reference images: each effect on a small Karman demo step, compared with tests/baselines/
+// (metric and missing-baseline rule in RenderTestSupport.h).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 
+#include "RenderTestSupport.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
 #include "plume/render/VolumeRenderer.h"
@@ -17,14 +16,7 @@ using namespace plume::render;
 
 namespace {
 
-// The baselines are llvmpipe's pictures: pin Mesa's software rasteriser (also on a machine with a
-// GPU) before the first context is made. Values already set by the caller win.
-const bool kPinnedToLlvmpipe = [] {
-    ::setenv("EGL_PLATFORM", "surfaceless", 0);
-    ::setenv("GALLIUM_DRIVER", "llvmpipe", 0);
-    ::setenv("LIBGL_ALWAYS_SOFTWARE", "1", 0);
-    return true;
-}();
+const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
 
 const cache::BakedStep& karmanStep() {
     static const cache::BakedStep step = [] {
@@ -46,17 +38,7 @@ const cache::BakedStep& karmanStep() {
 void checkBaseline(const std::string& name, const Scene& scene) {
     static HeadlessRenderer gpu;
     gpu.renderer().upload(karmanStep());
-    const Image img = gpu.renderer().render(scene, 200, 150, karmanStep().meta.maxDensity);
-    const std::filesystem::path base = std::filesystem::path(PLUME_SOURCE_DIR) / "tests/baselines" / (name + ".png");
-    const std::filesystem::path got = std::filesystem::temp_directory_path() / ("plume-" + name + ".png");
-    writePng(img, got);
-    if (!std::filesystem::exists(base)) {
-        writePng(img, base);
-        FAIL() << "no baseline " << base << ": wrote this run's picture there; look at it, then commit it";
-    }
-    const ImageDifference d = compareImages(img, readPng(base), 8);
-    EXPECT_GE(d.psnr, 35.0) << name << ": this run's picture is " << got;
-    EXPECT_LE(d.fractionOver, 0.01) << name << ": this run's picture is " << got;
+    test::expectBaseline(name, gpu.renderer().render(scene, 200, 150, karmanStep().meta.maxDensity));
 }
 
 Scene base() {

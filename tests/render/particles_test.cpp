@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <random>
 
+#include "RenderTestSupport.h"
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
@@ -23,12 +24,7 @@ using namespace plume::render;
 
 namespace {
 
-const bool kPinned = [] {
-    ::setenv("EGL_PLATFORM", "surfaceless", 0);
-    ::setenv("GALLIUM_DRIVER", "llvmpipe", 0);
-    ::setenv("LIBGL_ALWAYS_SOFTWARE", "1", 0);
-    return true;
-}();
+const bool kPinned = test::pinLlvmpipe();
 
 HeadlessFrameRenderer& gpu() {
     static HeadlessFrameRenderer r;
@@ -337,8 +333,7 @@ TEST(Scenes, ParticleKeysRoundTripAndClearErrors) {
     }
 }
 
-// Reference images of each particle mode on a small Karman demo step (the metric and the
-// missing-baseline rule of baseline_test.cpp).
+// Reference images of each particle mode on a small Karman demo step (RenderTestSupport.h).
 namespace {
 
 struct Karman {
@@ -393,17 +388,7 @@ void checkParticleBaseline(const std::string& name, const Scene& scene, bool ell
         for (std::size_t i = 0; i < mask.size(); i += 500) mask[i] = 1;
         fr.setHighlight(mask);
     }
-    const Image img = fr.render(scene, 240, 160, s.meta.maxDensity);
-    const std::filesystem::path base = std::filesystem::path(PLUME_SOURCE_DIR) / "tests/baselines" / (name + ".png");
-    const std::filesystem::path got = std::filesystem::temp_directory_path() / ("plume-" + name + ".png");
-    writePng(img, got);
-    if (!std::filesystem::exists(base)) {
-        writePng(img, base);
-        FAIL() << "no baseline " << base << ": wrote this run's picture there; look at it, then commit it";
-    }
-    const ImageDifference d = compareImages(img, readPng(base), 8);
-    EXPECT_GE(d.psnr, 35.0) << name << ": this run's picture is " << got;
-    EXPECT_LE(d.fractionOver, 0.01) << name << ": this run's picture is " << got;
+    test::expectBaseline(name, fr.render(scene, 240, 160, s.meta.maxDensity));
 }
 
 Scene particleScene(RenderMode mode) {

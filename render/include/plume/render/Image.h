@@ -12,6 +12,9 @@ struct Image {
     std::vector<std::uint8_t> rgba;
 };
 
+/// Reverses the order of the rows in place (GL reads rows bottom to top; images run top to bottom).
+void flipRows(Image& image) noexcept;
+
 /// Writes a PNG (temp file + rename). Throws plume::Error naming the path.
 void writePng(const Image& image, const std::filesystem::path& path);
 /// Reads a PNG as RGBA8. Throws plume::Error naming the path.

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// What the reference-image tests share: llvmpipe pinned before the first context, and the
+// baseline comparison. Metric: PSNR over RGB >= 35 dB and at most 1 % of pixels off by more than
+// 8 levels (llvmpipe renders the baselines; another driver filters slightly differently). A
+// missing baseline is written from this run and the test fails, so that someone looks at it first.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "plume/render/Image.h"
+
+namespace plume::test {
+
+/// The baselines are llvmpipe's pictures: pin Mesa's software rasteriser (also on a machine with
+/// a GPU). Values already set by the caller win. Call before the first context is made.
+inline bool pinLlvmpipe() {
+    ::setenv("EGL_PLATFORM", "surfaceless", 0);
+    ::setenv("GALLIUM_DRIVER", "llvmpipe", 0);
+    ::setenv("LIBGL_ALWAYS_SOFTWARE", "1", 0);
+    return true;
+}
+
+/// Compares `img` with tests/baselines/NAME.png (see the metric above).
+inline void expectBaseline(const std::string& name, const render::Image& img) {
+    const std::filesystem::path base = std::filesystem::path(PLUME_SOURCE_DIR) / "tests/baselines" / (name + ".png");
+    const std::filesystem::path got = std::filesystem::temp_directory_path() / ("plume-" + name + ".png");
+    render::writePng(img, got);
+    if (!std::filesystem::exists(base)) {
+        render::writePng(img, base);
+        FAIL() << "no baseline " << base << ": wrote this run's picture there; look at it, then commit it";
+    }
+    const render::ImageDifference d = render::compareImages(img, render::readPng(base), 8);
+    EXPECT_GE(d.psnr, 35.0) << name << ": this run's picture is " << got;
+    EXPECT_LE(d.fractionOver, 0.01) << name << ": this run's picture is " << got;
+}
+
+}  // namespace plume::test
