@@ -12,6 +12,8 @@
 #include "plume/cache/DiskCache.h"
 #include "plume/cache/OcclusionProduct.h"
 #include "plume/cache/StepBaker.h"
+#include "plume/cache/StepBakerSource.h"
+#include "plume/cache/StepCache.h"
 #include "plume/ingest/H5PartWriter.h"
 
 namespace fs = std::filesystem;
@@ -170,4 +172,24 @@ TEST(OcclusionProduct, ParticleModeBakesADensityForTheAoAloneAndDropsIt) {
     EXPECT_EQ(again.occlusionBakes(), 0u);
     ASSERT_TRUE(back.step.occlusion);
     EXPECT_EQ(back.step.occlusion->values, out.step.occlusion->values);
+}
+
+TEST(OcclusionProduct, StreamsThroughTheCacheAndCountsInItsBudget) {
+    test::TempDir dir;
+    const auto ds = ingest::Dataset::open(writeBall(dir));
+    const auto plan = ingest::planBake(ds);
+    cache::DiskCache disk(dir.path() / "cache");
+    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
+    o.occlusion = aoParams(plan);
+    for (int pass = 0; pass < 2; ++pass) {  // baked, then from disk through the I/O threads
+        cache::StepBakerSource source(ds, plan, o, &disk);
+        cache::StepCache steps(source, {});
+        steps.request(0);
+        const cache::StepView v = steps.waitFor(0, std::chrono::seconds(30));
+        ASSERT_EQ(v.state, cache::StepView::State::Ready) << v.error;
+        ASSERT_TRUE(v.data->occlusion) << "pass " << pass;
+        EXPECT_FALSE(v.data->occlusion->empty());
+        EXPECT_EQ(source.baker().occlusionBakes(), pass == 0 ? 1u : 0u);
+        EXPECT_GE(steps.stats().residentBytes, v.data->bytes());
+    }
 }
