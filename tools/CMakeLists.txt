@@ -9,6 +9,7 @@ add_executable(plume
   plume/BakeCommand.cpp
   plume/BakeFlags.cpp
   plume/RenderCommand.cpp
+  plume/Movie.cpp
   plume/ViewCommand.cpp
   plume/PlayCommand.cpp
   plume/StepRange.cpp)

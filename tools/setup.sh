@@ -16,6 +16,7 @@ packages=(
   xvfb xauth mesa-utils libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev
   libpng-dev libstb-dev glslang-tools libnanoflann-dev clang-format
+  ffmpeg  # plume render --movie runs the ffmpeg program
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }

@@ -9,6 +9,7 @@
 #include "BakeFlags.h"
 #include "Commands.h"
 #include "InfoQuery.h"
+#include "Movie.h"
 #include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
@@ -17,6 +18,7 @@
 #include "plume/render/ArrowRenderer.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/FrameRenderer.h"
+#include "plume/render/Products.h"
 
 namespace plume::cli {
 
@@ -123,7 +125,8 @@ bool printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer&
 
 void addRenderCommand(CLI::App& app, int& exitCode) {
     struct Args {
-        std::string file, demo, scene, steps, out, size = "800x600", saveScene, query;
+        std::string file, demo, scene, steps, out, size = "800x600", saveScene, query, movie, ffmpeg;
+        double movieFps = 30;
         std::optional<std::size_t> step;
         std::string colourMap, shading, emphasis;
         std::optional<double> rayStep, azimuth, elevation, reference;
@@ -139,7 +142,10 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--scene", args->scene, "Scene file (JSON, docs/SCENE.md); flags below override it");
     cmd->add_option("--step", args->step, "The step to render (default: the first)");
     cmd->add_option("--steps", args->steps, "A range a:b (inclusive), a: or :b: one PNG per step into -o DIR");
-    cmd->add_option("-o,--out", args->out, "Output PNG, or a folder for a range")->required();
+    cmd->add_option("-o,--out", args->out, "Output PNG, or a folder for a range (optional with --movie)");
+    cmd->add_option("--movie", args->movie, "Also encode the range as a movie (e.g. out.mp4) with the ffmpeg program");
+    cmd->add_option("--movie-fps", args->movieFps, "Movie frames per second")->capture_default_str();
+    cmd->add_option("--ffmpeg", args->ffmpeg, "The ffmpeg program to use (default: ffmpeg on PATH)");
     cmd->add_option("--size", args->size, "Image size WxH")->capture_default_str();
     cmd->add_option("--colour-map,--colormap", args->colourMap, "viridis, magma, inferno, plasma, coolwarm, greys");
     cmd->add_option("--shading", args->shading, "none, phong or gooch");
@@ -164,6 +170,17 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         const auto t0 = Clock::now();
         auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
         if (args->step && !args->steps.empty()) throw plume::Error("--step and --steps exclude each other");
+        const bool movie = !args->movie.empty();
+        if (args->out.empty() && !movie) throw plume::Error("-o (an output PNG, or a folder for a range) is required");
+        if (movie) {  // checked before any work
+            if (std::filesystem::path(args->out).extension() == ".png")
+                throw plume::Error("with --movie, -o names the folder that keeps the frames, not a PNG");
+            if (!(args->movieFps > 0 && args->movieFps <= 1000)) throw plume::Error("--movie-fps must lie in (0, 1000]");
+            if (findFfmpeg(args->ffmpeg).empty())
+                throw plume::Error(args->ffmpeg.empty() ? "--movie needs the ffmpeg program, which is not on PATH "
+                                                          "(Debian: apt-get install ffmpeg); -o DIR/ writes the frames"
+                                                        : "--ffmpeg " + args->ffmpeg + ": not an executable program");
+        }
 
         render::Scene scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
         if (!args->colourMap.empty()) (void)render::colourMap(args->colourMap), scene.colourMap = args->colourMap;
@@ -189,20 +206,34 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         if (!args->query.empty()) query = ingest::Query::parse(args->query);
         const std::string file = args->bake.inputPath(args->file, args->demo);
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
-        const StepRange range = args->steps.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
-                                                    : parseStepRange(args->steps, ds.stepCount());
-        const bool many = !args->steps.empty();
-        if (many) std::filesystem::create_directories(args->out);
+        // A movie without a range plays every step.
+        const std::string rangeText = !args->steps.empty() ? args->steps : (movie && !args->step) ? std::string("0:") : "";
+        const StepRange range = rangeText.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
+                                                  : parseStepRange(rangeText, ds.stepCount());
+        const bool many = !rangeText.empty() || movie;
+        // The frames of a movie go to -o DIR when given, else to a folder removed afterwards.
+        const std::filesystem::path movieFile = args->movie;
+        const std::filesystem::path framesDir =
+            !args->out.empty() ? std::filesystem::path(args->out)
+                               : (movieFile.has_parent_path() ? movieFile.parent_path() : std::filesystem::path(".")) /
+                                     ("." + movieFile.filename().string() + ".frames");
+        const bool temporaryFrames = args->out.empty();
+        if (many) std::filesystem::create_directories(framesDir);
+        struct RemoveTemporary {  // also when a bake or the encoder fails
+            std::filesystem::path dir;
+            ~RemoveTemporary() {
+                std::error_code ec;
+                if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+            }
+        } removeFrames{temporaryFrames ? framesDir : std::filesystem::path()};
+        std::vector<std::filesystem::path> frames;
 
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         cache::DiskCache disk(args->bake.cacheRoot());
         // Only what the scene calls for: a density only in volume mode, a gradient only when it
         // shades or draws silhouettes, the particles (and just their drawn attributes) only in
         // the particle modes.
-        cache::StepBakerOptions bo{scene.needsGradient(), args->bake.backendChoice(), false};
-        bo.density = scene.needsDensity();
-        bo.particles = scene.particleRequest();
-        bo.occlusion = scene.occlusionRequest(plan.radius, plan.k);  // only when the scene enables AO
+        cache::StepBakerOptions bo = render::bakerOptions(scene, plan, args->bake.backendChoice());
         if (query && !bo.particles) bo.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
         cache::StepBaker baker(ds, plan, bo, &disk);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -280,14 +311,21 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             const render::Image img = gpu.renderer().render(scene, width, height, reference);
             char name[32];
             std::snprintf(name, sizeof name, "step_%06zu.png", i);
-            const std::filesystem::path out = many ? std::filesystem::path(args->out) / name : std::filesystem::path(args->out);
+            const std::filesystem::path out = many ? framesDir / name : std::filesystem::path(args->out);
             render::writePng(img, out);
+            frames.push_back(out);
             const auto& st = gpu.renderer().stats();
             std::printf("  step %zu: %s %.3f s, upload %.3f s (%zu bricks, %zu particles, %.1f MiB), render %.3f s -> %s\n", i,
                         scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first], st.uploadSeconds,
                         gpu.renderer().volume().stats().bricks, gpu.renderer().particles().count(),
                         double(st.gpuBytes) / 1048576.0, st.frameSeconds, out.string().c_str());
             if (many) s = {};
+        }
+        if (movie) {
+            const auto tm = Clock::now();
+            encodeMovie(frames, movieFile, args->movieFps, args->ffmpeg);
+            std::printf("  movie    %zu frames at %g fps -> %s (%.2f s)\n", frames.size(), args->movieFps,
+                        movieFile.string().c_str(), since(tm));
         }
         std::printf("done in %.2f s\n", since(t0));
         exitCode = arrowFailures ? 1 : 0;  // as plume bake: the other pictures are written
