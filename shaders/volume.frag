@@ -7,7 +7,11 @@
 // origin, so large offsets never reach float. render/src/ReferenceRaycaster.cpp is the same
 // algorithm in double precision: keep them in step.
 in vec2 vNdc;
-out vec4 fragColour;
+layout(location = 0) out vec4 fragColour;
+// The volume's first-hit depth (window depth where the accumulated opacity first reaches
+// uFirstHitAlpha; else the geometry layer's depth, else 1): what the image-space silhouettes of
+// compose.frag run over in volume mode.
+layout(location = 1) out float firstHit;
 
 uniform mat4 uInvViewProj;
 uniform vec3 uEye;
@@ -35,6 +39,8 @@ uniform vec3 uLight;            // unit vector towards the light
 // Geometry drawn first (render/include/plume/render/GeometryLayer.h): the ray stops at its depth
 // and its premultiplied colour is blended behind what the ray accumulated (paper 1, section 4.4).
 uniform bool uHasLayer;
+uniform mat4 uViewProj;
+uniform float uFirstHitAlpha;
 uniform sampler2D uLayerColour;
 uniform sampler2D uLayerDepth;  // window depth, 1 where no geometry
 
@@ -134,7 +140,7 @@ void main() {
         }
     }
     vec3 colour = vec3(0.0);
-    float alpha = 0.0;
+    float alpha = 0.0, hitT = -1.0;
     float step = uStepVoxels * uVoxel;
     if (span.y > max(span.x, 0.0)) {
         float t0 = max(span.x, 0.0);
@@ -178,6 +184,7 @@ void main() {
                     if (uSilhouettes && inRange && abs(dot(nrm, dir)) < uSilhouetteThreshold) {
                         colour += (1.0 - alpha) * vec3(0.0);
                         alpha = 1.0;
+                        if (hitT < 0.0) hitT = t;
                         break;
                     }
                     if (uShading == 1) {
@@ -195,8 +202,19 @@ void main() {
             if (uHasAo) c *= 1.0 - uAoStrength * occlusionAt(p);
             if (uStepVoxels != 1.0) a = 1.0 - exp2(log2(1.0 - min(a, 0.999999)) * uStepVoxels);
             colour += (1.0 - alpha) * a * c;
+            float before = alpha;
             alpha += (1.0 - alpha) * a;
+            // Between samples by the opacity gained, so the depth has no terraces of the ray step
+            // (a Laplacian would draw each terrace as a contour line).
+            if (hitT < 0.0 && alpha >= uFirstHitAlpha)
+                hitT = t - step * clamp((alpha - uFirstHitAlpha) / max(alpha - before, 1e-6), 0.0, 1.0);
         }
+    }
+    if (hitT >= 0.0) {
+        vec4 c = uViewProj * vec4(origin + hitT * dir, 1.0);
+        firstHit = clamp(0.5 * c.z / c.w + 0.5, 0.0, 1.0);
+    } else {
+        firstHit = uHasLayer ? texelFetch(uLayerDepth, ivec2(gl_FragCoord.xy), 0).r : 1.0;
     }
     if (uHasLayer) fragColour = vec4(colour + (1.0 - alpha) * (layer.rgb + (1.0 - layer.a) * uBackground), 1.0);
     else fragColour = vec4(colour + (1.0 - alpha) * uBackground, 1.0);

@@ -172,7 +172,8 @@ void FrameRenderer::draw(const Scene& scene, int width, int height, double densi
     const bool edges = scene.depthSilhouettes.enabled;
     if (!volumeMode || edges) {
         m.uniform3("uBackground", scene.background);
-        m.drawCompose(layer.colourTexture, layer.depthTexture, !volumeMode, edges,
+        // Volume mode: the silhouettes run over the volume's first-hit depth (geometry included).
+        m.drawCompose(layer.colourTexture, volumeMode ? m.volume.firstHitTexture() : layer.depthTexture, !volumeMode, edges,
                       scene.depthSilhouettes.threshold * sceneRadius, view.nearPlane, view.farPlane, {0, 0, 0});
     }
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));

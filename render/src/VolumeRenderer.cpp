@@ -24,7 +24,7 @@ struct VolumeRenderer::Impl {
     gl::Texture page, density, gradient, colourMap;
     std::string colourMapName;
     gl::Framebuffer fbo;
-    gl::Texture target;
+    gl::Texture target, firstHit;
     int targetW = 0, targetH = 0;
     // The uploaded step.
     bool hasGradient = false;
@@ -160,6 +160,8 @@ void VolumeRenderer::blitToCurrent(int x, int y, int width, int height) {
     gl::check("volume blit");
 }
 
+unsigned VolumeRenderer::firstHitTexture() const noexcept { return mImpl->firstHit.get(); }
+
 void VolumeRenderer::bounds(double lo[3], double hi[3], double origin[3]) const {
     for (int a = 0; a < 3; ++a) lo[a] = mImpl->boxLo[a], hi[a] = mImpl->boxHi[a], origin[a] = mImpl->origin[a];
 }
@@ -181,6 +183,14 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
         glCreateFramebuffers(1, &fbo);
         m.fbo = gl::Framebuffer(fbo);
         glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, m.target.get(), 0);
+        m.firstHit = gl::createTexture(GL_TEXTURE_2D);
+        glTextureStorage2D(m.firstHit.get(), 1, GL_R32F, width, height);
+        glTextureParameteri(m.firstHit.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(m.firstHit.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT1, m.firstHit.get(), 0);
+        const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+        glNamedFramebufferDrawBuffers(fbo, 2, buffers);
+        glNamedFramebufferReadBuffer(fbo, GL_COLOR_ATTACHMENT0);
         if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             throw plume::Error("the render target framebuffer is incomplete");
         m.targetW = width, m.targetH = height;
@@ -188,6 +198,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     const ViewSetup view = viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
     const GLuint p = m.program.get();
     glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uInvViewProj"), 1, GL_FALSE, view.invViewProj);
+    glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uViewProj"), 1, GL_FALSE, view.viewProj);
+    m.uniform("uFirstHitAlpha", 0.5f);
     m.uniform3("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
     m.uniform("uPage", 0), m.uniform("uDensity", 1), m.uniform("uGradient", 2), m.uniform("uColourMap", 3);
     m.uniform("uHasGradient", m.hasGradient ? 1 : 0);

@@ -424,3 +424,27 @@ TEST(ParticleBaselines, VolumeWithHighlightMarkers) {
     s.shading = Shading::None;
     checkParticleBaseline("particles_volume_markers", s, false, true);
 }
+
+TEST(Frames, DepthSilhouettesRunOverTheVolumesFirstHit) {
+    cache::BakedStep s = karman().step;
+    s.particles.reset();
+    FrameRenderer& fr = gpu().renderer();
+    fr.upload(s);
+    Scene sc;
+    sc.shading = Shading::None;
+    sc.camera.elevationDeg = 55;
+    const Image plain = fr.render(sc, 160, 120, s.meta.maxDensity);
+    sc.depthSilhouettes = {true, 0.05};
+    const Image edged = fr.render(sc, 160, 120, s.meta.maxDensity);
+    int black = 0, changed = 0;
+    for (std::size_t p = 0; p < edged.rgba.size(); p += 4) {
+        const bool isBlack = edged.rgba[p] == 0 && edged.rgba[p + 1] == 0 && edged.rgba[p + 2] == 0;
+        black += isBlack;
+        changed += !isBlack && (edged.rgba[p] != plain.rgba[p] || edged.rgba[p + 1] != plain.rgba[p + 1]);
+    }
+    EXPECT_GT(black, 100) << "the volume's outline";
+    EXPECT_EQ(changed, 0) << "silhouettes only add black lines";
+    // The same frame without silhouettes is the raycaster's own picture.
+    fr.volume().upload(s);
+    EXPECT_EQ(compareImages(plain, fr.volume().render(sc, 160, 120, s.meta.maxDensity), 0).maxAbs, 0.0);
+}

@@ -55,6 +55,10 @@ public:
     void draw(const Scene& scene, int width, int height, double densityReference,
               const GeometryLayer* layer = nullptr);
     void blitToCurrent(int x, int y, int width, int height);
+    /// The last draw's first-hit depth (GL texture, R32F window depth: where the accumulated
+    /// opacity first reached 0.5, else the geometry layer's depth, else 1), for image-space
+    /// silhouettes over the volume. 0 before the first draw.
+    unsigned firstHitTexture() const noexcept;
     /// The uploaded volume's box (frame-relative world units) and the frame origin.
     void bounds(double lo[3], double hi[3], double origin[3]) const;
     const RenderStats& stats() const noexcept;
