@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "Gl.h"
 
+#include <initializer_list>
 #include <vector>
 
 #include "plume/Error.h"
@@ -51,21 +52,13 @@ GLuint compile(GLenum type, const std::string& source, const char* name) {
 
 }  // namespace
 
-Program linkProgram(const std::string& vertex, const std::string& fragment, const char* name) {
-    const GLuint vs = compile(GL_VERTEX_SHADER, vertex, name);
-    GLuint fs = 0;
-    try {
-        fs = compile(GL_FRAGMENT_SHADER, fragment, name);
-    } catch (...) {
-        glDeleteShader(vs);
-        throw;
-    }
+namespace {
+
+Program link(std::initializer_list<GLuint> shaders, const char* name) {
     Program p(glCreateProgram());
-    glAttachShader(p.get(), vs);
-    glAttachShader(p.get(), fs);
+    for (GLuint s : shaders) glAttachShader(p.get(), s);
     glLinkProgram(p.get());
-    glDeleteShader(vs);
-    glDeleteShader(fs);
+    for (GLuint s : shaders) glDeleteShader(s);
     GLint ok = 0;
     glGetProgramiv(p.get(), GL_LINK_STATUS, &ok);
     if (!ok) {
@@ -76,6 +69,24 @@ Program linkProgram(const std::string& vertex, const std::string& fragment, cons
         throw plume::Error(std::string("program ") + name + " does not link: " + log.data());
     }
     return p;
+}
+
+}  // namespace
+
+Program linkProgram(const std::string& vertex, const std::string& fragment, const char* name) {
+    const GLuint vs = compile(GL_VERTEX_SHADER, vertex, name);
+    GLuint fs = 0;
+    try {
+        fs = compile(GL_FRAGMENT_SHADER, fragment, name);
+    } catch (...) {
+        glDeleteShader(vs);
+        throw;
+    }
+    return link({vs, fs}, name);
+}
+
+Program linkCompute(const std::string& source, const char* name) {
+    return link({compile(GL_COMPUTE_SHADER, source, name)}, name);
 }
 
 }  // namespace plume::render::gl

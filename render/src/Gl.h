@@ -50,5 +50,7 @@ using Program = Handle<deleteProgram>;
 Texture createTexture(GLenum target);
 /// Compiles and links a vertex + fragment program; throws plume::Error with the info log.
 Program linkProgram(const std::string& vertex, const std::string& fragment, const char* name);
+/// Compiles and links a compute program; throws plume::Error with the info log.
+Program linkCompute(const std::string& source, const char* name);
 
 }  // namespace plume::render::gl

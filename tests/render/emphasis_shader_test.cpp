@@ -34,25 +34,6 @@ std::string shaderEmphasisFunction() {
     return src.substr(begin, i + 1 - begin);
 }
 
-GLuint compileCompute(const std::string& source) {
-    const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
-    const char* text = source.c_str();
-    glShaderSource(shader, 1, &text, nullptr);
-    glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[4096];
-        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-        ADD_FAILURE() << "compute shader: " << log;
-    }
-    const GLuint program = glCreateProgram();
-    glAttachShader(program, shader);
-    glLinkProgram(program);
-    glDeleteShader(shader);
-    return program;
-}
-
 }  // namespace
 
 TEST(EmphasisShader, MatchesTheGoldenValues) {
@@ -76,7 +57,7 @@ TEST(EmphasisShader, MatchesTheGoldenValues) {
                                "    uEmphasis = vec4(c[5 * i + 1], c[5 * i + 2], c[5 * i + 3], c[5 * i + 4]);\n"
                                "    a[i] = emphasisAlpha(c[5 * i]);\n"
                                "}\n";
-    const GLuint program = compileCompute(source);
+    const gl::Program program = gl::linkCompute(source, "emphasis test");
     std::vector<float> input;
     for (const auto& c : cases)
         for (const char* key : {"rho", "rho_min", "rho_max", "alpha1", "alpha2"}) input.push_back(c.at(key).get<float>());
@@ -84,7 +65,7 @@ TEST(EmphasisShader, MatchesTheGoldenValues) {
     glCreateBuffers(2, buffers);
     glNamedBufferStorage(buffers[0], GLsizeiptr(input.size() * sizeof(float)), input.data(), 0);
     glNamedBufferStorage(buffers[1], GLsizeiptr(cases.size() * sizeof(float)), nullptr, GL_MAP_READ_BIT);
-    glUseProgram(program);
+    glUseProgram(program.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, buffers[0]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, buffers[1]);
     glDispatchCompute(GLuint(cases.size()), 1, 1);
@@ -99,5 +80,4 @@ TEST(EmphasisShader, MatchesTheGoldenValues) {
         EXPECT_NEAR(alpha[i], want, 2e-6 * std::max(want, 1e-6)) << cases[i].dump();
     }
     glDeleteBuffers(2, buffers);
-    glDeleteProgram(program);
 }

@@ -23,6 +23,7 @@
 #include "BenchCommon.h"
 #include "BenchNanoVdb.h"
 #include "BrickVolume.h"  // render/src: the renderer's own atlas builder
+#include "ColourMapTexture.h"
 #include "Gl.h"
 #include "GlContext.h"
 #include "Shaders.h"
@@ -213,17 +214,9 @@ int main(int argc, char** argv) {
                 texture3d(GL_R32UI, v.pageDim, GL_RED_INTEGER, GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
             // For the +colour map and +gradient rows: viridis as the renderer uploads it (RGBA8) and
             // the baked gradient in the renderer's RGBA16F atlas.
-            render::gl::Texture colourMap = render::gl::createTexture(GL_TEXTURE_2D);
-            {
-                const render::ColourMap& cm = render::colourMap("viridis");
-                std::vector<std::uint8_t> rgba(256 * 4, 255);
-                for (std::size_t i = 0; i < 256; ++i)
-                    for (std::size_t c = 0; c < 3; ++c) rgba[4 * i + c] = std::uint8_t(std::lround(cm.table[i][c] * 255.0f));
-                glTextureStorage2D(colourMap.get(), 1, GL_RGBA8, 256, 1);
-                glTextureSubImage2D(colourMap.get(), 0, 0, 0, 256, 1, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-                glTextureParameteri(colourMap.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-                glTextureParameteri(colourMap.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-            }
+            render::gl::Texture colourMap;
+            std::string colourMapName;
+            render::updateColourMapTexture(colourMap, colourMapName, "viridis");
             const render::gl::Texture gradient =
                 texture3d(GL_RGBA16F, v.atlasSize(), GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
 
