@@ -17,7 +17,9 @@ paraview_install() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends \
     paraview python3-paraview xvfb xauth
 }
-paraview_batch_cmd=(xvfb-run -a -s "-screen 0 1024x768x24" pvbatch)
+# A display number of our own: other xvfb-run users (the test suite) start at :99, and a server
+# that goes away mid-run aborts pvbatch ("bad X server connection").
+paraview_batch_cmd=(xvfb-run -a -n "$((200 + RANDOM % 700))" -s "-screen 0 1024x768x24" pvbatch)
 paraview_batch() {
   "${paraview_batch_cmd[@]}" "$@"
 }
