@@ -34,7 +34,7 @@ echo "   process: $(cat "$work/plume.time")"
 radius=$(sed -n 's/.*sphere radius \([0-9.eE+-]*\).*/\1/p' "$work/plume.log" | head -1)
 echo "== ParaView 5.11 pvbatch, Point Gaussian (Sphere) radius $radius (load $(load))"
 /usr/bin/time -f "%e s wall, peak RSS %M kB" -o "$work/paraview.time" \
-  xvfb-run -a -s "-screen 0 1024x768x24" pvbatch "$here/paraview_spheres.py" "$file" "$radius" "$steps" "$size_w" "$size_h" speed \
+  "${paraview_batch_cmd[@]}" "$here/paraview_spheres.py" "$file" "$radius" "$steps" "$size_w" "$size_h" speed \
   "$work/paraview-spheres.png" 5 | tee "$work/paraview.log"
 echo "   process: $(cat "$work/paraview.time")"
 
