@@ -19,6 +19,10 @@ uniform usampler3D uPage;       // 0: empty block, else brick slot + 1
 uniform sampler3D uDensity;     // atlas of 9^3 bricks, raw density
 uniform sampler3D uGradient;    // same layout, d rho / dx (world units), when baked
 uniform sampler2D uColourMap;   // 256 x 1
+// Compiled in variants (render/src/VolumeRenderer.cpp defines PLUME_SHADED, PLUME_GRADIENT and
+// PLUME_AO as 0 or 1 after the #version line): llvmpipe runs a fragment shader on SIMD groups
+// and pays for the code behind a uniform `if` even when it is false, so the unshaded picture
+// cost 3x what it needs (tools/bench/bench_sampling.cpp, PLUME_BENCH_DISSECT=1).
 uniform bool uHasGradient;
 uniform ivec3 uBlockLo;
 uniform ivec3 uPageDim;
@@ -95,13 +99,16 @@ float densityAt(vec3 u) {  // raw density, trilinear, 0 in empty blocks
 }
 
 vec3 gradientAt(vec3 u, uint slot, vec3 corner) {  // d rho / dx, world units
-    if (uHasGradient) return texture(uGradient, atlasCoord(slot, u - corner)).rgb;
+#if PLUME_GRADIENT
+    return texture(uGradient, atlasCoord(slot, u - corner)).rgb;
+#else
     // No gradient baked: central differences of the density, one voxel apart.
     vec3 g;
     g.x = densityAt(u + vec3(1, 0, 0)) - densityAt(u - vec3(1, 0, 0));
     g.y = densityAt(u + vec3(0, 1, 0)) - densityAt(u - vec3(0, 1, 0));
     g.z = densityAt(u + vec3(0, 0, 1)) - densityAt(u - vec3(0, 0, 1));
     return g / (2.0 * uVoxel);
+#endif
 }
 
 float occlusionAt(vec3 p) {  // A at frame-relative p, trilinear, 0 outside the AO grid
@@ -175,6 +182,7 @@ void main() {
             float a = emphasisAlpha(rhoHat);
             if (a <= 0.0) continue;
             vec3 c = texture(uColourMap, vec2(rhoHat * (255.0 / 256.0) + 0.5 / 256.0, 0.5)).rgb;
+#if PLUME_SHADED
             if (uShading != 0 || uSilhouettes) {
                 vec3 g = gradientAt(u, slot, corner) * uInvReference;
                 float gl = length(g);
@@ -199,7 +207,10 @@ void main() {
                     }
                 }
             }
+#endif
+#if PLUME_AO
             if (uHasAo) c *= 1.0 - uAoStrength * occlusionAt(p);
+#endif
             if (uStepVoxels != 1.0) a = 1.0 - exp2(log2(1.0 - min(a, 0.999999)) * uStepVoxels);
             colour += (1.0 - alpha) * a * c;
             float before = alpha;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 
 #include "BrickVolume.h"
 #include "ColourMapTexture.h"
@@ -19,7 +20,10 @@ namespace plume::render {
 using Clock = std::chrono::steady_clock;
 
 struct VolumeRenderer::Impl {
-    gl::Program program;
+    // The raycaster in variants (shaded or not, baked gradient or central differences, AO or
+    // not), compiled on first use: see the note in shaders/volume.frag.
+    std::map<unsigned, gl::Program> programs;
+    GLuint program = 0;  // the variant of the current draw
     gl::VertexArray vao;
     gl::Texture page, density, gradient, colourMap;
     std::string colourMapName;
@@ -39,13 +43,25 @@ struct VolumeRenderer::Impl {
     double aoVoxel = 1, aoShift[3] = {0, 0, 0};
     RenderStats stats;
 
-    void uniform(const char* name, int v) { glProgramUniform1i(program.get(), glGetUniformLocation(program.get(), name), v); }
-    void uniform(const char* name, float v) { glProgramUniform1f(program.get(), glGetUniformLocation(program.get(), name), v); }
+    void uniform(const char* name, int v) { glProgramUniform1i(program, glGetUniformLocation(program, name), v); }
+    void uniform(const char* name, float v) { glProgramUniform1f(program, glGetUniformLocation(program, name), v); }
     void uniform3(const char* name, float x, float y, float z) {
-        glProgramUniform3f(program.get(), glGetUniformLocation(program.get(), name), x, y, z);
+        glProgramUniform3f(program, glGetUniformLocation(program, name), x, y, z);
     }
     void uniform3i(const char* name, const std::array<int, 3>& v) {
-        glProgramUniform3i(program.get(), glGetUniformLocation(program.get(), name), v[0], v[1], v[2]);
+        glProgramUniform3i(program, glGetUniformLocation(program, name), v[0], v[1], v[2]);
+    }
+    GLuint variant(bool shaded, bool gradient, bool ao) {
+        const unsigned key = (shaded ? 1u : 0u) | (shaded && gradient ? 2u : 0u) | (ao ? 4u : 0u);
+        auto it = programs.find(key);
+        if (it == programs.end()) {
+            std::string source = shaders::volumeFrag;
+            const std::size_t line = source.find('\n') + 1;  // after #version
+            source.insert(line, std::string("#define PLUME_SHADED ") + (key & 1u ? "1" : "0") + "\n#define PLUME_GRADIENT " +
+                                    (key & 2u ? "1" : "0") + "\n#define PLUME_AO " + (key & 4u ? "1" : "0") + "\n");
+            it = programs.emplace(key, gl::linkProgram(shaders::fullscreenVert, source, "volume")).first;
+        }
+        return it->second.get();
     }
 
     static gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format, GLenum type, const void* data,
@@ -63,7 +79,7 @@ struct VolumeRenderer::Impl {
 
 VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the renderer needs OpenGL 4.5 core");
-    mImpl->program = gl::linkProgram(shaders::fullscreenVert, shaders::volumeFrag, "volume");
+    mImpl->program = mImpl->variant(false, false, false);  // compile errors show at construction
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);
@@ -196,7 +212,9 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
         m.targetW = width, m.targetH = height;
     }
     const ViewSetup view = viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
-    const GLuint p = m.program.get();
+    const bool ao = m.hasAo && scene.ambientOcclusion.enabled;
+    m.program = m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao);
+    const GLuint p = m.program;
     glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uInvViewProj"), 1, GL_FALSE, view.invViewProj);
     glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uViewProj"), 1, GL_FALSE, view.viewProj);
     m.uniform("uFirstHitAlpha", 0.5f);
@@ -223,7 +241,6 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform3("uLight", float(l[0] / ll), float(l[1] / ll), float(l[2] / ll));
     m.uniform("uHasLayer", layer ? 1 : 0);
     m.uniform("uLayerColour", 4), m.uniform("uLayerDepth", 5);
-    const bool ao = m.hasAo && scene.ambientOcclusion.enabled;
     m.uniform("uHasAo", ao ? 1 : 0);
     m.uniform("uAoPage", 6), m.uniform("uAo", 7);
     m.uniform3i("uAoBlockLo", m.aoBlockLo), m.uniform3i("uAoPageDim", m.aoPageDim), m.uniform3i("uAoSlots", m.aoSlots);

@@ -153,6 +153,8 @@ struct Form {
     float scale = 1;  // density per stored unit, before the normalisation
     std::array<float, 3> denseLo{0, 0, 0}, denseSize{1, 1, 1};
     bool extra = false;  // the atlas plus more per-sample work: timed, not compared
+    int raycaster = -1;  // >= 0: the renderer's own shaders/volume.frag with this shading model
+    std::vector<std::pair<std::string, std::string>> edits;  // text replaced in it (what costs what)
 };
 
 render::gl::Texture texture3d(GLenum internal, const std::array<int, 3>& size, GLenum format, GLenum type,
@@ -242,6 +244,37 @@ int main(int argc, char** argv) {
                     e.extra = true;
                     forms.push_back(std::move(e));
                 }
+                // The renderer's own fragment shader on the same atlas and camera (unshaded, Phong).
+                for (int shading : {0, 1}) {
+                    Form r{shading == 0 ? "raycaster" : " +Phong", ""};
+                    r.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR));
+                    r.bytes = v.density.size() * 4 + (shading ? v.gradient.size() * 2 : 0);
+                    r.scale = scale;
+                    r.extra = true;
+                    r.raycaster = shading;
+                    forms.push_back(std::move(r));
+                }
+                // What in it costs: the same shader with one part taken out (PLUME_BENCH_DISSECT=1).
+                if (std::getenv("PLUME_BENCH_DISSECT")) {
+                    const std::vector<std::pair<const char*, std::vector<std::pair<std::string, std::string>>>> cuts = {
+                        {" -first hit", {{"if (hitT < 0.0 && alpha >= uFirstHitAlpha)", "if (false)"}}},
+                        {" as one shader", {{"#if PLUME_SHADED", "#if 1"}, {"#if PLUME_AO", "#if 1"}}},
+                        {" -AO", {{"if (uHasAo) c *=", "if (false) c *="}}},
+                        {" -step corr.", {{"if (uStepVoxels != 1.0) a =", "if (false) a ="}}},
+                        {" -page cache", {{"if (corner != lastCorner) {", "if (true) {"}}},
+                        {" -layer", {{"if (uHasLayer) {", "if (false) {"}}},
+                    };
+                    for (const auto& [label, edits] : cuts) {
+                        Form r{label, ""};
+                        r.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR));
+                        r.bytes = v.density.size() * 4;
+                        r.scale = scale;
+                        r.extra = true;
+                        r.raycaster = 0;
+                        r.edits = edits;
+                        forms.push_back(std::move(r));
+                    }
+                }
                 Form g{"atlas-r16", "#define ATLAS\n"};
                 const auto u16 = toUnorm16(v.density, maxRho);
                 g.textures.push_back(texture3d(GL_R16, v.atlasSize(), GL_RED, GL_UNSIGNED_SHORT, u16.data(), GL_LINEAR));
@@ -317,6 +350,17 @@ int main(int argc, char** argv) {
             for (Form& f : forms) {
                 std::string frag = "#version 450 core\n" + f.defines + kSamplingFrag;
                 if (f.name == "nanovdb") frag.replace(frag.find("PNANOVDB_SOURCE"), 15, nanoSource);
+                if (f.raycaster >= 0) {
+                    frag = render::shaders::volumeFrag;
+                    // The variant the renderer compiles for this shading (VolumeRenderer.cpp).
+                    frag.insert(frag.find('\n') + 1, f.raycaster ? "#define PLUME_SHADED 1\n#define PLUME_GRADIENT 1\n#define PLUME_AO 0\n"
+                                                                   : "#define PLUME_SHADED 0\n#define PLUME_GRADIENT 0\n#define PLUME_AO 0\n");
+                    for (const auto& [from, to] : f.edits) {
+                        const std::size_t at = frag.find(from);
+                        if (at == std::string::npos) throw plume::Error("dissection: '" + from + "' not in volume.frag");
+                        frag.replace(at, from.size(), to);
+                    }
+                }
                 const render::gl::Program program = render::gl::linkProgram(render::shaders::fullscreenVert, frag, f.name.c_str());
                 const GLuint p = program.get();
                 auto loc = [&](const char* n) { return glGetUniformLocation(p, n); };
@@ -338,6 +382,25 @@ int main(int argc, char** argv) {
                 glProgramUniform3f(p, loc("uAtlasSize"), float(as[0]), float(as[1]), float(as[2]));
                 glProgramUniform3f(p, loc("uDenseLo"), f.denseLo[0], f.denseLo[1], f.denseLo[2]);
                 glProgramUniform3f(p, loc("uDenseSize"), f.denseSize[0], f.denseSize[1], f.denseSize[2]);
+                if (f.raycaster >= 0) {  // its own uniform names, at the renderer's defaults
+                    glProgramUniform1i(p, loc("uDensity"), 1);
+                    glProgramUniform1i(p, loc("uGradient"), 3);
+                    glProgramUniform1i(p, loc("uHasGradient"), 1);
+                    glProgramUniform1f(p, loc("uInvReference"), f.scale);
+                    glProgramUniform4f(p, loc("uEmphasis"), 0.0f, 1.0f, 0.5f, 0.05f);
+                    glProgramUniform1i(p, loc("uShading"), f.raycaster);
+                    glProgramUniform1f(p, loc("uStepVoxels"), 1.0f);
+                    glProgramUniform1i(p, loc("uSkipEmpty"), 1);
+                    glProgramUniform3f(p, loc("uBackground"), 1.0f, 1.0f, 1.0f);
+                    glProgramUniform3f(p, loc("uLight"), -0.4f / 1.0488f, -0.3f / 1.0488f, 0.85f / 1.0488f);
+                    glProgramUniform1f(p, loc("uFirstHitAlpha"), 0.5f);
+                    glProgramUniformMatrix4fv(p, loc("uViewProj"), 1, GL_FALSE, view.viewProj);
+                    // Samplers it does not use here still need units of their own (types per unit).
+                    glProgramUniform1i(p, loc("uLayerColour"), 4);
+                    glProgramUniform1i(p, loc("uLayerDepth"), 5);
+                    glProgramUniform1i(p, loc("uAoPage"), 6);
+                    glProgramUniform1i(p, loc("uAo"), 7);
+                }
                 double best = 1e30;
                 render::Image img{size, size, std::vector<std::uint8_t>(std::size_t(size) * std::size_t(size) * 4)};
                 for (int rep = 0; rep < repeats + 1; ++rep) {  // the first draw also compiles: not timed
