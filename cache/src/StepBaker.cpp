@@ -156,13 +156,20 @@ StepOutcome StepBaker::bake(StepInput& in) const {
     s.particles = std::move(in.particles);
     in.particles.reset();
 
-    if (mDisk) {
+    if (mDisk && mOptions.deferStore) {
+        out.pendingStore = StepOutcome::PendingStore{in.source, !in.densityOnDisk};
+    } else if (mDisk) {
         t0 = std::chrono::steady_clock::now();
         out.bytesWritten = mDisk->store(in.source, params(), mDataset.stepCount(), s, !in.densityOnDisk);
         out.writeSeconds = since(t0);
     }
     attachOcclusion(out, in);
     return out;
+}
+
+std::size_t StepBaker::store(const BakedStep& step, const StepOutcome::PendingStore& pending) const {
+    if (!mDisk) return 0;
+    return mDisk->store(pending.source, params(), mDataset.stepCount(), step, pending.writeDensity);
 }
 
 void StepBaker::attachOcclusion(StepOutcome& out, StepInput& in) const {

@@ -247,3 +247,20 @@ TEST(BakeCache, AnEmptyStepBakesToAnEmptyGridWithMaximumZero) {
     EXPECT_EQ(again.step.blocks.blockCount(), 0u);
     EXPECT_EQ(again.step.meta.maxDensity, 0.0);
 }
+
+TEST(BakeCache, ADeferredStoreWritesNothingUntilAskedThenLoadsTheSame) {
+    Fixture f;
+    cache::StepBakerOptions o{true, kernels::Backend::Tbb, false};
+    o.deferStore = true;
+    cache::StepBaker baker(f.ds, f.plan, o, &f.disk);
+    const cache::StepOutcome out = baker.get(0);
+    ASSERT_TRUE(out.pendingStore);
+    EXPECT_TRUE(out.pendingStore->writeDensity);
+    EXPECT_EQ(out.bytesWritten, 0u);
+    EXPECT_FALSE(f.disk.contains(f.ds.source(), baker.params(), 0, cache::Product::Density));
+    EXPECT_GT(baker.store(out.step, *out.pendingStore), 0u);
+    EXPECT_TRUE(f.disk.contains(f.ds.source(), baker.params(), 0, cache::Product::Gradient));
+    const cache::StepOutcome again = f.baker(true).get(0);
+    EXPECT_TRUE(again.fromDisk);
+    expectSameBlocks(again.step.blocks, out.step.blocks);
+}

@@ -234,6 +234,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         // shades or draws silhouettes, the particles (and just their drawn attributes) only in
         // the particle modes.
         cache::StepBakerOptions bo = render::bakerOptions(scene, plan, args->bake.backendChoice());
+        // One picture: its cache entry is written after the PNG (time to the first picture).
+        bo.deferStore = !many;
         if (query && !bo.particles) bo.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
         cache::StepBaker baker(ds, plan, bo, &disk);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -245,6 +247,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         // Bake (or load) every step first: one normalisation for the whole range, so colours
         // do not jump between the pictures of a sequence.
         std::vector<cache::BakedStep> steps;
+        std::optional<cache::StepOutcome::PendingStore> pendingStore;  // of the one step, when deferred
         std::vector<double> bakeSeconds;
         double seen = 0;
         for (std::size_t i = range.first; i <= range.last; ++i) {
@@ -258,6 +261,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                 steps.emplace_back();
             } else {
                 steps.push_back(std::move(o.step));
+                pendingStore = std::move(o.pendingStore);
             }
         }
         const cache::BakeIndex idx = disk.index(ds.source(), baker.params());
@@ -319,6 +323,13 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                         scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first], st.uploadSeconds,
                         gpu.renderer().volume().stats().bricks, gpu.renderer().particles().count(),
                         double(st.gpuBytes) / 1048576.0, st.frameSeconds, out.string().c_str());
+            if (pendingStore) {
+                const auto ts = Clock::now();
+                const std::size_t bytes = baker.store(s, *pendingStore);
+                std::printf("  step %zu: stored in the disk cache after the picture (%.1f MiB, %.3f s)\n", i,
+                            double(bytes) / 1048576.0, since(ts));
+                pendingStore.reset();
+            }
             if (many) s = {};
         }
         if (movie) {

@@ -23,6 +23,9 @@ struct StepBakerOptions {
     bool gradient = false;
     kernels::Backend backend = kernels::Backend::Auto;
     bool force = false;  ///< rebake even when the disk cache holds the step
+    /// Baked grids are not written by bake(): the outcome's `pendingStore` says what store()
+    /// writes later (a picture shown first, its cache entry written after it).
+    bool deferStore = false;
     /// Trajectory arrows with these parameters as a product of each step (StepBakerSource).
     std::optional<ArrowParams> arrows;
     bool density = true;  ///< false: no density at all (sphere/points modes without AO)
@@ -43,6 +46,12 @@ struct StepOutcome {
     std::size_t particles = 0;    ///< baked (after NaN/Inf and unplaceable drops)
     std::size_t dropped = 0;      ///< NaN/Inf rows and unplaceable particles
     std::vector<std::string> warnings;
+    /// With StepBakerOptions::deferStore: the grids still to be written by StepBaker::store.
+    struct PendingStore {
+        ingest::SourceIdentity source;
+        bool writeDensity = true;  ///< false: only the gradient was missing on disk
+    };
+    std::optional<PendingStore> pendingStore;
 };
 
 /// A step read and put in the plan's frame, waiting for its bake: what read() hands to bake().
@@ -81,6 +90,9 @@ public:
     /// for; the particle product is moved from `input` into the step). Thread-safe (the disk
     /// cache publishes atomically); throws plume::Error on a bake or write failure.
     StepOutcome bake(StepInput& input) const;
+    /// Writes what a deferred bake left (`pending`, of `step`) into the disk cache; returns the
+    /// bytes written. Nothing without a disk cache. Thread-safe like bake().
+    std::size_t store(const BakedStep& step, const StepOutcome::PendingStore& pending) const;
 
     /// Work done so far, for tests that check that only what a scene asks for is computed.
     std::size_t densityBakes() const noexcept { return mDensityBakes.load(); }
