@@ -16,6 +16,7 @@
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
 #include "plume/ingest/Query.h"
+#include "plume/render/Products.h"
 #include "plume/render/Viewer.h"
 
 namespace plume::cli {
@@ -80,12 +81,10 @@ void addViewCommand(CLI::App& app, int& exitCode) {
             std::unique_ptr<cache::StepCache> steps;
         } pipe;
         auto open = [&](const render::Scene& sc) {
-            cache::StepBakerOptions bo{vo.gradientBaked, args->bake.backendChoice(), false};
-            bo.density = sc.needsDensity();
-            bo.particles = sc.particleRequest();
+            cache::StepBakerOptions bo = render::bakerOptions(sc, plan, args->bake.backendChoice());
+            bo.gradient = vo.gradientBaked;  // the starting scene's: shading turned on later uses central differences
             // The starting scene's arrows are a product of each step (prefetched with it).
             if (sc.arrows.enabled) bo.arrows = render::arrowParams(sc.arrows, plan.radius);
-            bo.occlusion = sc.occlusionRequest(plan.radius, plan.k);  // AO only when the scene enables it
             // Started with a query in volume mode: the positions too, for the highlight markers.
             if (!vo.initialQuery.empty() && !bo.particles) bo.particles = cache::ParticleRequest{};
             std::optional<cache::Playback> pb;
