@@ -1,35 +1,16 @@
 // SPDX-License-Identifier: MIT
-// What the benchmark drivers share: the process's memory figures and a baked demo step.
+// What the benchmark drivers share: a baked demo step (and BenchProcess.h's process figures).
 #pragma once
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "BenchProcess.h"
 #include "plume/cache/BakedStep.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Bake.h"
 
 namespace plume::bench {
-
-/// A field of /proc/self/status in MiB ("VmHWM:" peak RSS, "VmRSS:" now); 0 when unknown.
-inline double statusMiB(const char* field) {
-    std::FILE* f = std::fopen("/proc/self/status", "r");
-    if (!f) return 0;
-    char line[256];
-    double kib = 0;
-    const std::size_t n = std::strlen(field);
-    while (std::fgets(line, sizeof line, f))
-        if (std::strncmp(line, field, n) == 0) {
-            kib = std::atof(line + n);
-            break;
-        }
-    std::fclose(f);
-    return kib / 1024.0;
-}
-inline double peakRssMiB() { return statusMiB("VmHWM:"); }
 
 /// The last of `steps` frames of demo `name`, baked at k neighbours, voxel r/4, frame origin 0.
 inline cache::BakedStep bakeDemoLastFrame(const std::string& name, std::size_t steps, double k, bool gradient) {

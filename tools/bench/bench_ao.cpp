@@ -37,14 +37,6 @@ using namespace plume::kernels;
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-std::string loadAverage() {
-    std::ifstream f("/proc/loadavg");
-    double a = 0, b = 0, c = 0;
-    f >> a >> b >> c;
-    char text[64];
-    std::snprintf(text, sizeof text, "%.2f %.2f %.2f", a, b, c);
-    return text;
-}
 
 struct Cloud {
     std::vector<float> xyz;
@@ -233,7 +225,7 @@ int main(int argc, char** argv) {
     if (quick) input = "ball", n = 20000, subset = 100, refRays = 64, peerRays = 32, sweep = "4,16";
     try {
         std::printf("plume_bench_ao: %zu particles (%s), k = %g, %u hardware threads, load %s\n", n, input.c_str(), k,
-                    std::thread::hardware_concurrency(), loadAverage().c_str());
+                    std::thread::hardware_concurrency(), plume::bench::loadAverage().c_str());
         double t0 = now();
         const Cloud cloud = makeCloud(input, n, steps);
         std::printf("input: %s, %zu particles, seed volume %.4g (made in %.1f s)\n", cloud.detail.c_str(), cloud.count(),
@@ -314,7 +306,7 @@ int main(int argc, char** argv) {
                     ao.computedVoxels, dens.activeVoxels, 100.0 * double(ao.computedVoxels) / double(std::max<std::size_t>(1, dens.activeVoxels)),
                     100.0 * double(ao.bytes()) / densBytes);
         std::printf("reference: %zu particles x %d rays in %.2f s; peak RSS %.0f MiB; load %s\n\n", pick.size(), refRays, tRef,
-                    plume::bench::peakRssMiB(), loadAverage().c_str());
+                    plume::bench::peakRssMiB(), plume::bench::loadAverage().c_str());
 
         // (4) accuracy sweep against the reference (docs/ACCURACY.md).
         std::printf("accuracy vs the ray-traced sphere AO (%zu particles, %d rays each; reference mean %.3f)\n",
@@ -343,7 +335,7 @@ int main(int argc, char** argv) {
                 report(c == 2 ? "density r/4 -> AO r/2 (volume)" : "density r/2 -> AO r/2 (spheres)", K, est, sec);
             }
         }
-        std::printf("peak RSS %.0f MiB, load %s\n", plume::bench::peakRssMiB(), loadAverage().c_str());
+        std::printf("peak RSS %.0f MiB, load %s\n", plume::bench::peakRssMiB(), plume::bench::loadAverage().c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_bench_ao: error: %s\n", e.what());
         return 1;

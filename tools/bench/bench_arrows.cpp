@@ -13,6 +13,7 @@
 #include <fstream>
 #include <string>
 
+#include "BenchProcess.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
 #include "plume/kernels/Pathlines.h"
@@ -30,12 +31,6 @@ double peakRssMiB() {
     return 0;
 }
 
-std::string loadAverage() {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a + " " + b + " " + c;
-}
 
 double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -133,7 +128,7 @@ int main(int argc, char** argv) {
         std::printf("%9zu %4.1f %9zu %8zu %8.2f %12llu %10.2f %12llu %12s %8.0fx %6s %s\n", count, f, ours.reference.size(), ours.kept.size(),
                     1e3 * best, static_cast<unsigned long long>(ours.pairTests), bruteTime,
                     static_cast<unsigned long long>(bruteTests), how.c_str(), bruteTime / best, same ? "yes" : "NO",
-                    loadAverage().c_str());
+                    bench::loadAverage().c_str());
         std::fflush(stdout);
         }
     }

@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "BenchProcess.h"
 #include "BakePeers.h"
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
@@ -55,21 +56,7 @@ double peakRssMiB() { return statusKiB("VmHWM:") / 1024; }
 // Resets the peak to the current RSS (Linux >= 4.0), so each row reports its own peak.
 void resetPeakRss() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
-double loadAverage1() {
-    std::ifstream f("/proc/loadavg");
-    double a = 0;
-    f >> a;
-    return a;
-}
 
-std::string loadAverage() {
-    std::ifstream f("/proc/loadavg");
-    double a = 0, b = 0, c = 0;
-    f >> a >> b >> c;
-    char text[64];
-    std::snprintf(text, sizeof text, "%.2f %.2f %.2f", a, b, c);
-    return text;
-}
 
 // ---- inputs ----------------------------------------------------------------------------
 
@@ -303,7 +290,7 @@ void printRow(const Row& r, std::size_t particles) {
     std::printf("%-8s %-4s %-30s %8s %8.3f %8.3f %3d %9.2f %8s %8.3f %10zu %7.0f %9s %9s %5.1f\n",
                 r.input.c_str(), r.voxel.c_str(), r.what.c_str(), build, r.bake, r.total(), r.runs,
                 double(particles) / r.total() / 1e6, speed, r.totalCpu(), r.active, r.rssMiB, eRho, eGrad,
-                loadAverage1());
+                bench::loadAverage1());
     std::fflush(stdout);
 }
 
@@ -353,7 +340,7 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
     const std::size_t n = in.count();
     const double r = plume::kernels::kernelRadius(in.seedVolume, n, opt.k);
     std::printf("\ninput %s: %zu particles, %s, k = %g -> r = %.5g (load average %s)\n",
-                in.name.c_str(), n, in.detail.c_str(), opt.k, r, loadAverage().c_str());
+                in.name.c_str(), n, in.detail.c_str(), opt.k, r, bench::loadAverage().c_str());
     printHeader();
     auto want = [&](const char* p) { return std::find(opt.peers.begin(), opt.peers.end(), p) != opt.peers.end(); };
     for (double div : opt.divisors) {
@@ -506,7 +493,7 @@ int run(const Options& opt) {
     std::printf("plume_bench_bake: %zu particles, k = %g, min of %d runs (a first run over %g s "
                 "is not repeated), %u hardware threads\n", opt.particles, opt.k, opt.repeats,
                 opt.singleRunLimit, std::thread::hardware_concurrency());
-    std::printf("load average at start: %s\n", loadAverage().c_str());
+    std::printf("load average at start: %s\n", bench::loadAverage().c_str());
     // The peak is measured at the start and again after the peers; the larger counts (another
     // process on the cores lowers it, nothing raises it).
     auto peaks = bench::measureFmaPeaks(opt.quick ? 0.2 : 1.0);
@@ -577,7 +564,7 @@ int run(const Options& opt) {
     }
     std::printf("\npeak RSS of the whole run: see the rows (reset per row); process VmHWM now %.0f MiB\n",
                 peakRssMiB());
-    std::printf("load average at end: %s\n", loadAverage().c_str());
+    std::printf("load average at end: %s\n", bench::loadAverage().c_str());
     for (const auto& f : failures)
         std::printf("ACCURACY FAILURE: %s beyond 1e-5 max rho / 1e-4 max |grad| of the float64 "
                     "reference\n", f.c_str());

@@ -199,11 +199,7 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
     try {
         render::HeadlessContext context;
-        std::printf("device: %s\nload average: %s", context.renderer().c_str(), [] {
-            static char l[64] = "?\n";
-            if (std::FILE* f = std::fopen("/proc/loadavg", "r")) std::fgets(l, sizeof l, f), std::fclose(f);
-            return l;
-        }());
+        std::printf("device: %s\nload average: %s\n", context.renderer().c_str(), bench::loadAverage().c_str());
         const std::string nanoSource = pnanovdbSource();
         for (const std::string& name : names) {
             const cache::BakedStep step = bench::bakeDemoLastFrame(name, steps, 12.0, true);
