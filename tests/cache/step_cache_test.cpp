@@ -518,6 +518,9 @@ TEST(StepCache, ShutdownIsPromptWhileABakeIsRunning) {
         StepCacheOptions o;
         o.ioThreads = 2;
         o.computeThreads = 2;
+        // Only step 0: with prefetch, steps 1 and 2 could be fetched first and take both compute
+        // threads in held bakes, so step 0's bake would never start (seen once under TSan in CI).
+        o.prefetch = false;
         StepCache c(src, o);
         c.request(0);
         ASSERT_TRUE(src.waitBakeStarted(0));
