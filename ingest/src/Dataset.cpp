@@ -193,6 +193,8 @@ SourceIdentity Dataset::source() const {
     return id;
 }
 
+std::vector<std::string> Dataset::files() const { return mImpl->reader->files(); }
+
 std::string SourceIdentity::key() const {
     return path + "|" + std::to_string(size) + "|" + std::to_string(mtimeNs) + "|" + layout;
 }

@@ -44,6 +44,7 @@ public:
     bool hasIds() const override { return mAllIds; }
     std::vector<std::string> warnings() const override { return mWarnings.lines(); }
     std::string layoutSignature() const override { return mSignature; }
+    std::vector<std::string> files() const override { return {mPath}; }
     std::optional<double> seedVolume() const override { return mSeedVolume; }
     std::vector<std::pair<std::string, std::string>> properties() const override {
         return mProperties;

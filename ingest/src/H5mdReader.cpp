@@ -53,6 +53,7 @@ public:
     }
     std::vector<std::string> warnings() const override { return mWarnings.lines(); }
     std::string layoutSignature() const override { return mSignature; }
+    std::vector<std::string> files() const override { return {mPath}; }
     std::vector<std::pair<std::string, std::string>> properties() const override {
         return mProperties;
     }

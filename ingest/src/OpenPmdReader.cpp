@@ -63,6 +63,7 @@ public:
     }
     std::vector<std::string> warnings() const override { return mWarnings.lines(); }
     std::string layoutSignature() const override { return mFingerprint.hex(); }
+    std::vector<std::string> files() const override { return mFiles.empty() ? std::vector<std::string>{mPath} : mFiles; }
     std::vector<std::pair<std::string, std::string>> properties() const override {
         return mProperties;
     }

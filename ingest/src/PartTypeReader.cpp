@@ -102,6 +102,11 @@ public:
     }
     std::vector<std::string> warnings() const override { return mWarnings.lines(); }
     std::string layoutSignature() const override { return mSignature; }
+    std::vector<std::string> files() const override {
+        std::vector<std::string> out;
+        for (const Snapshot& s : mSnapshots) out.push_back(s.file);
+        return out;
+    }
     std::vector<std::pair<std::string, std::string>> properties() const override {
         return mProperties;
     }

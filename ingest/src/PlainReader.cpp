@@ -81,6 +81,7 @@ public:
     std::vector<AttributeInfo> attributes() const override { return mAttributes; }
     bool hasIds() const override { return mIds.has_value(); }
     std::string layoutSignature() const override { return mSignature; }
+    std::vector<std::string> files() const override { return {mPath}; }
     std::vector<std::string> warnings() const override { return mWarnings.lines(); }
     std::vector<std::pair<std::string, std::string>> properties() const override {
         return {{"positions", mPositions.path}};

@@ -74,6 +74,8 @@ public:
     /// Scan warnings, plus the identity warning when counts differ without ids.
     std::vector<std::string> warnings() const;
     SourceIdentity source() const;
+    /// Every file the steps are read from (the file itself, or each member of a series).
+    std::vector<std::string> files() const;
 
     /// Reads step `i`: positions, ids and only the requested attributes. Throws IngestError.
     ParticleStep readStep(std::size_t i, const ReadRequest& request = {}) const;

@@ -87,6 +87,9 @@ public:
     virtual std::vector<std::string> warnings() const { return {}; }
     /// A cheap fingerprint of the file's layout (dataset names, shapes, types) for cache keys.
     virtual std::string layoutSignature() const = 0;
+    /// Every file the steps are read from (one for single-file layouts; each member of a
+    /// series, in step order): what outputs must never overwrite and the cache key hashes.
+    virtual std::vector<std::string> files() const = 0;
 };
 
 }  // namespace plume::ingest
