@@ -7,6 +7,7 @@ add_executable(plume
   plume/InfoQuery.cpp
   plume/DemoCommand.cpp
   plume/BakeCommand.cpp
+  plume/CacheCommand.cpp
   plume/BakeFlags.cpp
   plume/RenderCommand.cpp
   plume/Movie.cpp

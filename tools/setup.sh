@@ -11,6 +11,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libhdf5-dev hdf5-tools
   libopenvdb-dev libnanovdb-dev libblosc-dev libtbb-dev libboost-iostreams-dev
+  libopenvdb-tools  # vdb_print: the tests check that cache entries stay plain OpenVDB files
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libglfw3-dev libglm-dev libimgui-dev libegl-dev libgl-dev libepoxy-dev
   xvfb xauth mesa-utils libegl-mesa0 libgl1-mesa-dri

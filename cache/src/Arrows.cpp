@@ -90,7 +90,6 @@ TrajectoryArrows arrowsFromPathlines(const kernels::Pathlines& p, const ArrowPar
 
 namespace {
 
-constexpr char kMagic[8] = {'P', 'L', 'M', 'A', 'R', 'R', 'W', '1'};
 constexpr std::uint32_t kVersion = 1;
 
 std::uint64_t paramsHash(const ArrowParams& p) {
@@ -109,12 +108,12 @@ void writeArrows(const fs::path& path, const TrajectoryArrows& a, std::uint64_t 
                           a.inDroppedClusters})
         w.put(std::uint64_t(v));
     w.putAll(a.xyz), w.putAll(a.members);
-    writeEntry(path, kMagic, w.bytes);
+    writeEntry(path, EntryKind::Arrows, w.bytes, R"({"product":"arrows","key":")" + hex16(key) + "\"}");
 }
 
 TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
     try {
-        const std::string bytes = readEntry(path, kMagic);
+        const std::string bytes = readEntry(path, EntryKind::Arrows).payload;
         ByteReader r{bytes};
         if (r.get<std::uint32_t>() != kVersion) throw plume::Error("another format version");
         (void)r.get<std::uint32_t>();
@@ -202,7 +201,9 @@ TrajectoryArrows ArrowBaker::compute(std::size_t i, std::vector<std::string>* wa
     TrajectoryArrows a = arrowsFromPathlines(p, mParams, missing);
     a.params = mParams;
     ++mComputed;
-    if (mDisk) writeArrows(entryPath(i), a, entryKey(mDataset.source(), i, mParams));
+    if (mDisk)
+        mDisk->guardWrite([&] { writeArrows(entryPath(i), a, entryKey(mDataset.source(), i, mParams)); return std::size_t(0); },
+                          warnings);
     mLastSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return a;
 }

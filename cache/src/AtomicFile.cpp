@@ -2,17 +2,17 @@
 #include "AtomicFile.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
+#include <mutex>
 #include <random>
 #include <sstream>
-
-#include "plume/Error.h"
 
 namespace plume::cache {
 
@@ -20,68 +20,151 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr std::string_view kTmpMarker = ".tmp.";
+
+std::mutex gFaultMutex;
+std::optional<testing::WriteFault> gFault;
+
+std::optional<testing::WriteFault> currentFault() {
+    std::lock_guard lock(gFaultMutex);
+    return gFault;
+}
+
 std::string uniqueSuffix() {
     static std::atomic<unsigned> counter{0};
     std::random_device rd;
     std::ostringstream s;
-    s << ".tmp." << ::getpid() << '.' << counter++ << '.' << std::hex << rd();
+    s << kTmpMarker << ::getpid() << '.' << counter++ << '.' << std::hex << rd();
     return s.str();
 }
 
-void syncPath(const fs::path& path, bool directory) {
-    const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
-    if (fd < 0) {
-        if (directory) return;  // best effort for the folder
-        throw plume::Error(path.string() + ": cannot reopen to sync: " + std::strerror(errno));
+/// The OS's reason, in the cache's words where a user acts on it.
+std::string reason(int err, const fs::path& where) {
+    if (err == ENOSPC || err == EDQUOT) return "no space left on the device (" + where.string() + ")";
+    if (err == EROFS) return "the file system is read-only (" + where.string() + ")";
+    if (err == 0) return "short write (" + where.string() + ")";
+    return std::string(std::strerror(err)) + " (" + where.string() + ")";
+}
+
+[[noreturn]] void fail(const fs::path& target, const std::string& what, int err, const fs::path& where) {
+    throw CacheWriteError(target.string() + ": cannot write the cache entry: " + what + ": " + reason(err, where), err);
+}
+
+/// write(2) until done; the test fault, when set, strikes after its byte count.
+void writeAll(int fd, std::string_view bytes, std::size_t& written, const fs::path& target, const fs::path& tmp) {
+    const auto fault = currentFault();
+    std::size_t at = 0;
+    while (at < bytes.size()) {
+        std::size_t n = bytes.size() - at;
+        if (fault && written + n > fault->afterBytes) {
+            n = fault->afterBytes > written ? fault->afterBytes - written : 0;
+            if (n == 0) {
+                if (fault->kill) ::kill(::getpid(), SIGKILL);
+                fail(target, "write", fault->error, tmp);
+            }
+        }
+        const ssize_t r = ::write(fd, bytes.data() + at, n);
+        if (r < 0 && errno == EINTR) continue;
+        if (r < 0) fail(target, "write", errno, tmp);
+        if (r == 0) fail(target, "write", 0, tmp);
+        at += std::size_t(r), written += std::size_t(r);
     }
-    const int rc = ::fsync(fd);
-    const int err = errno;
+}
+
+void syncFolder(const fs::path& folder) {
+    const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) return;  // best effort: the entry itself is synced
+    (void)::fsync(fd);
     ::close(fd);
-    if (rc != 0 && !directory) throw plume::Error(path.string() + ": fsync failed: " + std::strerror(err));
 }
 
 }  // namespace
 
-void publishAtomically(const fs::path& target, const std::function<void(const fs::path&)>& write) {
+void publishAtomically(const fs::path& target, std::initializer_list<std::string_view> parts) {
+    const fs::path folder = target.parent_path();
     std::error_code ec;
-    fs::create_directories(target.parent_path(), ec);
-    if (ec) throw plume::Error(target.parent_path().string() + ": cannot create the cache folder: " + ec.message());
+    fs::create_directories(folder, ec);
+    if (ec) fail(target, "cannot create the cache folder", ec.value(), folder);
     const fs::path tmp = target.string() + uniqueSuffix();
-    try {
-        write(tmp);
-        syncPath(tmp, false);
-        fs::rename(tmp, target);
-    } catch (const std::exception& e) {
-        fs::remove(tmp, ec);
-        throw plume::Error(target.string() + ": cannot write: " + e.what());
-    }
-    syncPath(target.parent_path(), true);
-}
-
-std::string readSmallFile(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return {};
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-FileLock::FileLock(const fs::path& path) {
-    std::error_code ec;
-    fs::create_directories(path.parent_path(), ec);
-    mFd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (mFd < 0) throw plume::Error(path.string() + ": cannot open the lock file: " + std::strerror(errno));
-    while (::flock(mFd, LOCK_EX) != 0) {
-        if (errno != EINTR) {
-            const int err = errno;
-            ::close(mFd);
-            throw plume::Error(path.string() + ": cannot lock: " + std::strerror(err));
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) fail(target, "cannot create a temporary file", errno, folder);
+    struct Cleanup {  // until the rename: the temporary goes on any failure
+        const fs::path& tmp;
+        int fd;
+        bool published = false;
+        ~Cleanup() {
+            if (fd >= 0) ::close(fd);
+            if (!published) ::unlink(tmp.c_str());
         }
+    } cleanup{tmp, fd};
+    (void)::flock(fd, LOCK_EX | LOCK_NB);  // held until close: removeStaleTemporaries skips it
+    std::size_t expected = 0, written = 0;
+    for (std::string_view p : parts) {
+        expected += p.size();
+        writeAll(fd, p, written, target, tmp);
     }
+    if (::fsync(fd) != 0) fail(target, "fsync", errno, tmp);
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) fail(target, "stat", errno, tmp);
+    if (std::uint64_t(st.st_size) != expected)
+        throw CacheWriteError(target.string() + ": cannot write the cache entry: " + std::to_string(st.st_size) +
+                                  " bytes on disk, " + std::to_string(expected) + " written",
+                              EIO);
+    const int closed = ::close(fd);
+    cleanup.fd = -1;
+    if (closed != 0) fail(target, "close", errno, tmp);
+    if (::rename(tmp.c_str(), target.c_str()) != 0) fail(target, "rename", errno, target);
+    cleanup.published = true;
+    syncFolder(folder);
 }
 
-FileLock::~FileLock() {
-    if (mFd >= 0) ::flock(mFd, LOCK_UN), ::close(mFd);
+std::optional<std::string> readWholeFile(const fs::path& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) return std::nullopt;
+    struct Close {
+        int fd;
+        ~Close() { ::close(fd); }
+    } close{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw plume::Error("not a regular file");
+    std::string bytes(std::size_t(st.st_size), '\0');
+    std::size_t at = 0;
+    while (at < bytes.size()) {
+        const ssize_t r = ::read(fd, bytes.data() + at, bytes.size() - at);
+        if (r < 0 && errno == EINTR) continue;
+        if (r < 0) throw plume::Error(std::string("read failed: ") + std::strerror(errno));
+        if (r == 0) break;  // shrank while read: the envelope check reports it
+        at += std::size_t(r);
+    }
+    bytes.resize(at);
+    return bytes;
 }
+
+bool isTemporaryName(std::string_view fileName) { return fileName.find(kTmpMarker) != std::string_view::npos; }
+
+std::size_t removeStaleTemporaries(const fs::path& folder, std::chrono::seconds minAge) {
+    std::size_t removed = 0;
+    std::error_code ec;
+    const auto now = fs::file_time_type::clock::now();
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const fs::path p = it->path();
+        if (!isTemporaryName(p.filename().string())) continue;
+        std::error_code e2;
+        const auto mtime = fs::last_write_time(p, e2);
+        if (e2 || now - mtime < minAge) continue;
+        const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+        if (fd < 0) continue;
+        if (::flock(fd, LOCK_EX | LOCK_NB) == 0) removed += ::unlink(p.c_str()) == 0;  // no live writer
+        ::close(fd);
+    }
+    return removed;
+}
+
+namespace testing {
+void injectWriteFault(std::optional<WriteFault> fault) {
+    std::lock_guard lock(gFaultMutex);
+    gFault = fault;
+}
+}  // namespace testing
 
 }  // namespace plume::cache

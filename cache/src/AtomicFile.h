@@ -1,32 +1,55 @@
 // SPDX-License-Identifier: MIT
-// Whole-or-nothing files: write under a unique temporary name beside the target, fsync, rename
-// over the target, fsync the folder. Readers never see a partial file; concurrent writers of
-// the same target leave one of their complete files.
+// Whole-or-nothing files that cannot lie: bytes go to a unique temporary name beside the target
+// (locked while written, so a cleaner can tell a live writer from a killed one), every write,
+// fsync and close is checked, the size on disk is verified, then the temporary is renamed over
+// the target and the folder fsynced. Readers never see a partial file; concurrent writers of
+// one target leave one of their complete files.
 #pragma once
+#include <chrono>
+#include <cstddef>
 #include <filesystem>
-#include <functional>
+#include <initializer_list>
+#include <optional>
 #include <string>
+#include <string_view>
+
+#include "plume/Error.h"
 
 namespace plume::cache {
 
-/// Calls `write(tmpPath)` to produce the file, then publishes it as `target`. On any failure
-/// the temporary file is removed and plume::Error names `target` and the reason.
-void publishAtomically(const std::filesystem::path& target,
-                       const std::function<void(const std::filesystem::path&)>& write);
-
-/// Reads a whole small file; empty when it does not exist.
-std::string readSmallFile(const std::filesystem::path& path);
-
-/// An exclusive advisory lock on `path` (created if needed), released on destruction.
-class FileLock {
+/// A cache write that failed. `error()` is the errno (ENOSPC: "no space left on the device").
+class CacheWriteError : public plume::Error {
 public:
-    explicit FileLock(const std::filesystem::path& path);
-    ~FileLock();
-    FileLock(const FileLock&) = delete;
-    FileLock& operator=(const FileLock&) = delete;
+    CacheWriteError(const std::string& message, int error) : plume::Error(message), mError(error) {}
+    int error() const noexcept { return mError; }
 
 private:
-    int mFd = -1;
+    int mError;
 };
+
+/// Publishes the concatenation of `parts` as `target`. Throws CacheWriteError naming the target
+/// and the OS's reason; no temporary is left behind.
+void publishAtomically(const std::filesystem::path& target, std::initializer_list<std::string_view> parts);
+
+/// The whole file (one read); nullopt when it does not exist or cannot be opened. Throws
+/// plume::Error when a read fails midway.
+std::optional<std::string> readWholeFile(const std::filesystem::path& path);
+
+/// Whether `fileName` is one of publishAtomically's temporaries.
+bool isTemporaryName(std::string_view fileName);
+/// Removes the temporaries in `folder` that no writer holds (their writer was killed) and that
+/// are older than `minAge`; returns how many.
+std::size_t removeStaleTemporaries(const std::filesystem::path& folder, std::chrono::seconds minAge);
+
+/// Test hooks: make the next writes fail as a full disk, a short write or a killed process would.
+namespace testing {
+struct WriteFault {
+    std::size_t afterBytes = 0;  ///< bytes of a file written before the fault
+    int error = 28;              ///< errno of the failing write (ENOSPC); 0: a short write of 0
+    bool kill = false;           ///< SIGKILL the process at the fault (a kill -9 mid-write)
+};
+/// Applies to every write until cleared with nullopt (process-wide).
+void injectWriteFault(std::optional<WriteFault> fault);
+}  // namespace testing
 
 }  // namespace plume::cache

@@ -1,12 +1,22 @@
 // SPDX-License-Identifier: MIT
-// Small binary cache entries (trajectory arrows, ambient occlusion): a byte writer and a bounds-
-// checked reader of plain values, and the frame every entry shares: an 8-byte magic, the
-// payload, an FNV-1a checksum of everything before it, published atomically.
+// The envelope every cache entry shares (density and gradient .vdb files, ambient occlusion,
+// trajectory arrows, and the products that come next), and a byte writer and bounds-checked
+// reader of plain values for the binary payloads.
+//
+// An entry on disk is [payload][meta][trailer]: the payload is the product's own bytes (a plain
+// OpenVDB file for the grids, so OpenVDB tools still open it: they stop before the trailer),
+// meta a small JSON record (source key, step, parameters, the step's maximum density: what the
+// index is derived from), and a 48-byte trailer:
+//   magic "PLUMEENV" | u32 version | u32 kind | u64 payload bytes | u64 meta bytes |
+//   u64 WordHash of the payload | u64 FNV-1a of meta + the trailer's first 40 bytes.
+// Every byte is covered: the lengths must add up to the file's size and both checksums match
+// before any parser (OpenVDB included) sees the payload.
 #pragma once
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "plume/Error.h"
@@ -46,10 +56,26 @@ struct ByteReader {
     }
 };
 
-/// Writes magic + payload + checksum to `path` atomically. Throws plume::Error naming the file.
-void writeEntry(const std::filesystem::path& path, const char (&magic)[8], const std::string& payload);
-/// The payload of the entry at `path` (magic and checksum checked). Throws plume::Error (without
-/// the path: callers add it) for a missing, foreign or damaged file.
-std::string readEntry(const std::filesystem::path& path, const char (&magic)[8]);
+/// What an entry holds; a file read as the wrong kind is refused.
+enum class EntryKind : std::uint32_t { Density = 1, Gradient = 2, Occlusion = 3, Arrows = 4 };
+
+/// Publishes payload + meta + trailer at `path` atomically. Throws CacheWriteError (AtomicFile.h)
+/// naming the file and the OS's reason.
+void writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload, std::string_view meta);
+
+struct EntryBytes {
+    std::string payload;
+    std::string meta;
+};
+/// The verified payload and meta of the entry at `path`. Throws plume::Error (without the path:
+/// callers add it) for a missing, foreign, truncated or damaged file, or one written before
+/// the envelope ("an older format").
+EntryBytes readEntry(const std::filesystem::path& path, EntryKind kind);
+/// The meta record alone (the trailer and meta: two small reads; the payload is not checked).
+/// Throws like readEntry.
+std::string readEntryMeta(const std::filesystem::path& path, EntryKind kind);
+
+/// `text` cut to `max` bytes with "..." (messages built from file content stay short).
+std::string capped(std::string_view text, std::size_t max = 160);
 
 }  // namespace plume::cache

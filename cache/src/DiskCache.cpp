@@ -2,18 +2,22 @@
 // The only translation unit of the cache that sees OpenVDB: entries are .vdb files.
 #include "plume/cache/DiskCache.h"
 
-#include <openvdb/io/File.h>
+#include <openvdb/io/Archive.h>
 #include <openvdb/io/Stream.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "AtomicFile.h"
+#include "BinaryEntry.h"
 #include "plume/Error.h"
 #include "plume/Hash.h"
 #include "plume/kernels/VdbGrids.h"
@@ -21,27 +25,36 @@
 namespace plume::cache {
 
 namespace fs = std::filesystem;
+using json = nlohmann::json;
 
 namespace {
+
+constexpr auto kStaleTemporaryAge = std::chrono::seconds(60);
+constexpr const char* kSourceRecord = "source.json";
 
 std::string paramsKey(const DensityParams& p) {
     const double values[5] = {p.radius, p.voxelSize, p.frameOrigin[0], p.frameOrigin[1], p.frameOrigin[2]};
     return hex16(fnv1a(values, sizeof values));  // bit-exact: any change is another entry
 }
 
-template <class GridT>
-typename GridT::Ptr readGrid(const fs::path& path, const char* name) {
-    // The whole file in one read, then parsed from memory: io::File's own stream reads leaf by
-    // leaf in small pieces (a syscall each), which cost ~15 % of a streamed step's load.
-    std::string bytes;
-    {
-        std::ifstream file(path, std::ios::binary | std::ios::ate);
-        if (!file) throw plume::Error("cannot open the file");
-        bytes.resize(std::size_t(file.tellg()));
-        file.seekg(0);
-        if (!file.read(bytes.data(), std::streamsize(bytes.size()))) throw plume::Error("cannot read the file");
+EntryKind kindOf(Product p) { return p == Product::Density ? EntryKind::Density : EntryKind::Gradient; }
+
+/// The bytes io::File would write (seekable: grid offsets filled in), but into memory, so the
+/// envelope can checksum them and one checked write publishes them.
+class MemoryArchive : public openvdb::io::Archive {
+public:
+    std::string serialise(const openvdb::GridBase::Ptr& grid) const {
+        std::ostringstream out(std::ios::binary);
+        openvdb::GridCPtrVec grids{grid};
+        Archive::write(out, grids, /*seekable=*/true);
+        if (!out) throw plume::Error("OpenVDB could not serialise the grid");
+        return std::move(out).str();
     }
-    std::istringstream in(std::move(bytes), std::ios::binary);
+};
+
+template <class GridT>
+typename GridT::Ptr parseGrid(std::string payload, const char* name) {
+    std::istringstream in(std::move(payload), std::ios::binary);
     openvdb::io::Stream stream(in, false);
     openvdb::GridBase::Ptr base;
     for (const auto& g : *stream.getGrids())
@@ -52,29 +65,74 @@ typename GridT::Ptr readGrid(const fs::path& path, const char* name) {
     return grid;
 }
 
-template <class GridT>
-void checkEntry(const GridT& grid, const ingest::SourceIdentity& source, const DensityParams& params,
-                std::size_t step) {
-    const auto meta = kernels::metadataOf(grid);
-    if (meta.source != source.key()) throw plume::Error("baked from another source (" + meta.source + ")");
-    if (meta.step != std::int64_t(step))
-        throw plume::Error("holds step " + std::to_string(meta.step) + ", not " + std::to_string(step));
-    const auto frame = kernels::frameOf(grid);
-    if (meta.radius != params.radius || meta.voxelSize != params.voxelSize ||
-        frame.voxelSize != params.voxelSize || frame.origin != params.frameOrigin)
-        throw plume::Error("baked with other parameters (radius, voxel size or frame)");
-    kernels::verifyChecksum(grid);
+json metaRecord(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,
+                const std::string& product) {
+    return json{{"product", product},
+                {"source", source.key()},
+                {"step", step},
+                {"radius", params.radius},
+                {"voxelSize", params.voxelSize},
+                {"frameOrigin", params.frameOrigin},
+                {"version", plume::versionString()}};
 }
 
-void writeGrid(const fs::path& target, const openvdb::GridBase::Ptr& grid) {
-    publishAtomically(target, [&](const fs::path& tmp) {
-        openvdb::io::File file(tmp.string());
-        file.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-        grid->addStatsMetadata();  // bounding box and voxel count, shown by vdb_print & co.
-        openvdb::GridPtrVec grids{grid};
-        file.write(grids);
-        file.close();
-    });
+/// The key an entry's meta record must match before its payload is parsed.
+void checkMeta(const json& m, const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step) {
+    const std::string key = m.at("source").get<std::string>();
+    if (key != source.key()) throw plume::Error("baked from another source (" + capped(key) + ")");
+    const auto s = m.at("step").get<std::int64_t>();
+    if (s != std::int64_t(step)) throw plume::Error("holds step " + std::to_string(s) + ", not " + std::to_string(step));
+    if (m.at("radius").get<double>() != params.radius || m.at("voxelSize").get<double>() != params.voxelSize ||
+        m.at("frameOrigin").get<std::array<double, 3>>() != params.frameOrigin)
+        throw plume::Error("baked with other parameters (radius, voxel size or frame)");
+}
+
+template <class GridT>
+typename GridT::Ptr readGrid(const fs::path& path, Product product, const ingest::SourceIdentity& source,
+                             const DensityParams& params, std::size_t step, json* metaOut) {
+    EntryBytes e = readEntry(path, kindOf(product));  // every byte verified before OpenVDB sees one
+    json meta;
+    try {
+        meta = json::parse(e.meta);
+    } catch (const json::exception&) {
+        throw plume::Error("its metadata is not JSON");
+    }
+    checkMeta(meta, source, params, step);
+    auto grid = parseGrid<GridT>(std::move(e.payload), productName(product));
+    // The grid's own metadata must say the same as the envelope (written together).
+    const auto gm = kernels::metadataOf(*grid);
+    const auto frame = kernels::frameOf(*grid);
+    if (gm.step != std::int64_t(step) || frame.voxelSize != params.voxelSize || frame.origin != params.frameOrigin)
+        throw plume::Error("its grid does not match its envelope");
+    if (metaOut) *metaOut = std::move(meta);
+    return grid;
+}
+
+/// Why the source recorded in `record` no longer matches its files ("" when it does).
+std::string orphanReason(const json& record) {
+    try {
+        for (const auto& m : record.at("members")) {
+            const std::string path = m.at("path").get<std::string>();
+            struct stat st {};
+            if (::stat(path.c_str(), &st) != 0) return capped(path) + " is gone";
+            const std::int64_t mtime = std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+            if (std::uint64_t(st.st_size) != m.at("size").get<std::uint64_t>() || mtime != m.at("mtimeNs").get<std::int64_t>())
+                return capped(path) + " changed since it was baked";
+        }
+    } catch (const json::exception&) {
+        return "its source record is damaged";
+    }
+    return {};
+}
+
+std::uintmax_t folderBytes(const fs::path& dir) {
+    std::uintmax_t bytes = 0;
+    std::error_code ec;
+    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        std::error_code e2;
+        if (it->is_regular_file(e2)) bytes += it->file_size(e2);
+    }
+    return bytes;
 }
 
 }  // namespace
@@ -92,7 +150,16 @@ double BakeIndex::seenMax() const {
     return m;
 }
 
-DiskCache::DiskCache(fs::path root) : mRoot(std::move(root)) {}
+struct DiskCache::State {
+    std::mutex mutex;
+    std::set<fs::path> cleaned;   // kde-* folders whose stale temporaries were removed
+    std::set<fs::path> recorded;  // src-* folders whose source record is written or touched
+    std::atomic<bool> writesFailed{false};
+    bool warned = false;
+};
+
+DiskCache::DiskCache(fs::path root) : mRoot(std::move(root)), mState(std::make_unique<State>()) {}
+DiskCache::~DiskCache() = default;
 
 fs::path DiskCache::defaultRoot() {
     if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "plume";
@@ -118,23 +185,57 @@ bool DiskCache::contains(const ingest::SourceIdentity& source, const DensityPara
     return fs::is_regular_file(entryPath(source, params, step, product), ec);
 }
 
+void DiskCache::openFolder(const ingest::SourceIdentity& source, const fs::path& dir, bool writing) const {
+    const fs::path src = dir.parent_path(), path = src / kSourceRecord;
+    bool clean = false, known = false;
+    {
+        std::lock_guard lock(mState->mutex);
+        clean = mState->cleaned.insert(dir).second;
+        known = mState->recorded.count(src) > 0;
+    }
+    std::error_code ec;
+    if (clean && fs::is_directory(dir, ec)) removeStaleTemporaries(dir, kStaleTemporaryAge);
+    if (known) return;
+    // The source record: what `plume cache --list` names and `--prune` checks; its mtime is the
+    // source's last use.
+    if (fs::exists(path, ec)) {
+        (void)::utimensat(AT_FDCWD, path.c_str(), nullptr, 0);  // best effort: read-only caches are fine
+        std::lock_guard lock(mState->mutex);
+        mState->recorded.insert(src);
+        return;
+    }
+    if (!writing) return;
+    json members = json::array();
+    for (const ingest::SourceMember& m : source.members)
+        members.push_back({{"path", m.path}, {"size", m.size}, {"mtimeNs", m.mtimeNs}});
+    const std::string text =
+        json{{"key", source.key()}, {"path", source.path}, {"layout", source.layout}, {"members", members}}.dump(1);
+    try {
+        publishAtomically(path, {text});
+        std::lock_guard lock(mState->mutex);
+        mState->recorded.insert(src);
+    } catch (const CacheWriteError&) {
+        // the entry's own write reports the failure
+    }
+}
+
 std::optional<BakedStep> DiskCache::load(const ingest::SourceIdentity& source, const DensityParams& params,
                                          std::size_t step, bool gradient,
                                          std::vector<std::string>* warnings) const {
     const fs::path dPath = entryPath(source, params, step, Product::Density);
     const fs::path gPath = entryPath(source, params, step, Product::Gradient);
+    openFolder(source, dPath.parent_path(), false);
     std::error_code ec;
     if (!fs::is_regular_file(dPath, ec) || (gradient && !fs::is_regular_file(gPath, ec))) return std::nullopt;
     kernels::initializeOpenVdb();
     fs::path current = dPath;
     try {
-        const auto density = readGrid<openvdb::FloatGrid>(dPath, "density");
-        checkEntry(*density, source, params, step);
+        json meta;
+        const auto density = readGrid<openvdb::FloatGrid>(dPath, Product::Density, source, params, step, &meta);
         openvdb::Vec3SGrid::Ptr grad;
         if (gradient) {
             current = gPath;
-            grad = readGrid<openvdb::Vec3SGrid>(gPath, "gradient");
-            checkEntry(*grad, source, params, step);
+            grad = readGrid<openvdb::Vec3SGrid>(gPath, Product::Gradient, source, params, step, nullptr);
         }
         BakedStep out;
         out.blocks = kernels::fromGrids(*density, grad.get());
@@ -151,60 +252,178 @@ std::optional<BakedStep> DiskCache::load(const ingest::SourceIdentity& source, c
 std::size_t DiskCache::store(const ingest::SourceIdentity& source, const DensityParams& params,
                              std::size_t stepCount, const BakedStep& step, bool writeDensity) {
     const std::size_t index = std::size_t(step.meta.step);
+    openFolder(source, folder(source, params), true);
+    kernels::initializeOpenVdb();
+    const MemoryArchive archive = [] {
+        MemoryArchive a;
+        a.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+        return a;
+    }();
     std::size_t bytes = 0;
-    std::error_code ec;
-    if (writeDensity) {
-        const fs::path p = entryPath(source, params, index, Product::Density);
-        writeGrid(p, kernels::toDensityGrid(step.blocks, step.frame, step.meta));
-        bytes += std::size_t(fs::file_size(p, ec));
-    }
-    if (step.hasGradient) {
-        const fs::path p = entryPath(source, params, index, Product::Gradient);
-        writeGrid(p, kernels::toGradientGrid(step.blocks, step.frame, step.meta));
-        bytes += std::size_t(fs::file_size(p, ec));
-    }
-    noteMax(source, params, stepCount, index, step.meta.maxDensity);
+    auto write = [&](Product product, const openvdb::GridBase::Ptr& grid) {
+        grid->addStatsMetadata();  // bounding box and voxel count, shown by vdb_print & co.
+        const std::string payload = archive.serialise(grid);
+        json meta = metaRecord(source, params, index, productName(product));
+        meta["stepCount"] = stepCount;
+        meta["maxDensity"] = step.meta.maxDensity;
+        meta["time"] = step.meta.time;
+        const std::string metaText = meta.dump();
+        writeEntry(entryPath(source, params, index, product), kindOf(product), payload, metaText);
+        bytes += payload.size() + metaText.size() + 48;
+    };
+    // The gradient first: the density entry is what the index counts, so a step is in the index
+    // only once everything asked of it is on disk.
+    if (step.hasGradient) write(Product::Gradient, kernels::toGradientGrid(step.blocks, step.frame, step.meta));
+    if (writeDensity) write(Product::Density, kernels::toDensityGrid(step.blocks, step.frame, step.meta));
     return bytes;
+}
+
+std::size_t DiskCache::guardWrite(const std::function<std::size_t()>& write, std::vector<std::string>* warnings) const {
+    if (mState->writesFailed.load()) return 0;
+    try {
+        return write();
+    } catch (const CacheWriteError& e) {
+        std::lock_guard lock(mState->mutex);
+        mState->writesFailed = true;
+        if (!mState->warned && warnings)
+            warnings->push_back(std::string(e.what()) +
+                                "; the disk cache cannot be written: going on from memory, nothing more is stored");
+        mState->warned = mState->warned || warnings;
+        return 0;
+    }
+}
+
+bool DiskCache::writesFailed() const noexcept { return mState->writesFailed.load(); }
+
+std::string DiskCache::entryMeta(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,
+                                 const std::string& product) const {
+    openFolder(source, folder(source, params), true);
+    return metaRecord(source, params, step, product).dump();
 }
 
 BakeIndex DiskCache::index(const ingest::SourceIdentity& source, const DensityParams& params) const {
     BakeIndex out;
-    const std::string text = readSmallFile(folder(source, params) / "index.json");
-    if (text.empty()) return out;
-    try {
-        const auto j = nlohmann::json::parse(text);
-        if (j.at("source").get<std::string>() != source.key()) return out;
-        out.stepCount = j.at("stepCount").get<std::size_t>();
-        for (const auto& [k, v] : j.at("maxDensity").items()) out.maxDensity[std::stoul(k)] = v.get<double>();
-    } catch (const std::exception&) {
-        return {};  // a damaged index is rebuilt as steps are baked again
+    const fs::path dir = folder(source, params);
+    const std::string key = source.key();
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        unsigned long step = 0;
+        char rest[32] = {};
+        if (std::sscanf(name.c_str(), "step%lu.%31s", &step, rest) != 2 || std::strcmp(rest, "density.vdb") != 0)
+            continue;
+        try {  // an entry that fails here is rebaked when loaded; it just does not count yet
+            const json m = json::parse(readEntryMeta(it->path(), EntryKind::Density));
+            if (m.at("source").get<std::string>() != key || m.at("step").get<unsigned long>() != step) continue;
+            out.maxDensity[step] = m.at("maxDensity").get<double>();
+            out.stepCount = std::max(out.stepCount, m.at("stepCount").get<std::size_t>());
+        } catch (const std::exception&) {
+        }
     }
     return out;
 }
 
-void DiskCache::noteMax(const ingest::SourceIdentity& source, const DensityParams& params,
-                        std::size_t stepCount, std::size_t step, double maxDensity) {
-    const fs::path dir = folder(source, params);
-    FileLock lock(dir / "index.lock");  // read-modify-write: another process may bake too
-    BakeIndex idx = index(source, params);
-    idx.stepCount = stepCount;
-    idx.maxDensity[step] = maxDensity;
-    nlohmann::json j;
-    j["source"] = source.key();
-    j["radius"] = params.radius;
-    j["voxelSize"] = params.voxelSize;
-    j["frameOrigin"] = params.frameOrigin;
-    j["stepCount"] = idx.stepCount;
-    auto& m = j["maxDensity"] = nlohmann::json::object();
-    for (const auto& [s, v] : idx.maxDensity) m[std::to_string(s)] = v;
-    if (const auto all = idx.allStepsMax()) j["allStepsMax"] = *all;
-    const std::string text = j.dump(1);
-    publishAtomically(dir / "index.json", [&](const fs::path& tmp) {
-        std::FILE* f = std::fopen(tmp.c_str(), "wb");
-        if (!f) throw plume::Error(std::string("cannot create: ") + std::strerror(errno));
-        const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-        if (std::fclose(f) != 0 || !ok) throw plume::Error("short write");
-    });
+std::vector<CacheSourceSummary> DiskCache::list() const {
+    std::vector<CacheSourceSummary> out;
+    std::error_code ec;
+    for (fs::directory_iterator it(mRoot, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        std::error_code e1;
+        if (!name.starts_with("src-") || !it->is_directory(e1)) continue;
+        CacheSourceSummary s;
+        s.folder = it->path();
+        s.path = "(unknown: no source record)";
+        std::error_code e2;
+        if (const auto text = [&]() -> std::optional<std::string> {
+                try {
+                    return readWholeFile(s.folder / kSourceRecord);
+                } catch (const std::exception&) {
+                    return std::nullopt;
+                }
+            }()) {
+            try {
+                const json r = json::parse(*text);
+                s.path = r.at("path").get<std::string>();
+                s.layout = r.value("layout", std::string());
+                s.orphanReason = orphanReason(r);
+            } catch (const json::exception&) {
+                s.orphanReason = "its source record is damaged";
+            }
+            const auto t = fs::last_write_time(s.folder / kSourceRecord, e2);
+            if (!e2)
+                s.lastUsed = std::chrono::time_point_cast<std::chrono::system_clock::duration>(
+                    t - fs::file_time_type::clock::now() + std::chrono::system_clock::now());
+        } else {
+            s.orphanReason = "no source record (written by an older Plume)";
+        }
+        s.orphaned = !s.orphanReason.empty();
+        std::set<unsigned long> steps;
+        for (fs::directory_iterator p(s.folder, e2), pend; !e2 && p != pend; p.increment(e2)) {
+            std::error_code e4;
+            if (!p->is_directory(e4)) continue;
+            ++s.parameterSets;
+            std::error_code e3;
+            for (fs::directory_iterator f(p->path(), e3), fend; !e3 && f != fend; f.increment(e3)) {
+                const std::string fname = f->path().filename().string();
+                unsigned long step = 0;
+                char rest[64] = {};
+                if (isTemporaryName(fname) || std::sscanf(fname.c_str(), "step%lu.%63s", &step, rest) != 2) continue;
+                steps.insert(step);
+                std::string product = rest;
+                product = product.substr(0, product.find_first_of(".-"));
+                if (product == "ao") product = "ambient occlusion";
+                ++s.products[product];
+            }
+        }
+        s.steps = steps.size();
+        s.bytes = folderBytes(s.folder);
+        out.push_back(std::move(s));
+    }
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.lastUsed > b.lastUsed; });
+    return out;
+}
+
+CachePruneReport DiskCache::prune(const CachePruneOptions& options) {
+    CachePruneReport report;
+    std::vector<CacheSourceSummary> sources = list();  // newest use first
+    std::optional<std::string> wanted;
+    if (options.source) {
+        std::error_code ec;
+        const fs::path canon = fs::weakly_canonical(*options.source, ec);
+        wanted = (ec ? fs::absolute(*options.source) : canon).string();
+    }
+    const auto now = std::chrono::system_clock::now();
+    std::uintmax_t kept = 0;
+    for (CacheSourceSummary& s : sources) {
+        bool remove = (options.orphaned && s.orphaned) || (wanted && s.path == *wanted) ||
+                      (options.olderThan && now - s.lastUsed > *options.olderThan);
+        if (!remove && options.maxBytes && kept + s.bytes > *options.maxBytes) remove = true;
+        if (!remove) {
+            kept += s.bytes;
+            continue;
+        }
+        report.bytesFreed += s.bytes;
+        if (!options.dryRun) {
+            std::error_code ec;
+            fs::remove_all(s.folder, ec);
+            if (ec) throw plume::Error(s.folder.string() + ": cannot remove: " + ec.message());
+        }
+        report.removed.push_back(std::move(s));
+    }
+    // Temporaries of killed writers and the files of older versions, in what is left.
+    std::vector<fs::path> folders{mRoot}, legacy;
+    std::error_code ec;
+    for (fs::recursive_directory_iterator it(mRoot, ec), end; !ec && it != end; it.increment(ec)) {
+        std::error_code e2;
+        const std::string name = it->path().filename().string();
+        if (it->is_directory(e2)) folders.push_back(it->path());
+        else if (name == "index.json" || name == "index.lock") legacy.push_back(it->path());
+    }
+    if (!options.dryRun) {
+        for (const fs::path& f : folders) report.temporaries += removeStaleTemporaries(f, kStaleTemporaryAge);
+        for (const fs::path& f : legacy) report.legacy += fs::remove(f, ec);
+    }
+    return report;
 }
 
 }  // namespace plume::cache

@@ -17,7 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[8] = {'P', 'L', 'U', 'M', 'E', 'A', 'O', '1'};
 constexpr std::uint32_t kVersion = 1;
 
 /// The header fields that must match for an entry to be used.
@@ -55,7 +54,7 @@ std::optional<kernels::OcclusionGrid> loadOcclusion(const DiskCache& disk, const
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) return std::nullopt;
     try {
-        const std::string bytes = readEntry(path, kMagic);
+        const std::string bytes = readEntry(path, EntryKind::Occlusion).payload;
         ByteReader r{bytes};
         if (r.get<std::uint32_t>() != kVersion) throw plume::Error("another format version");
         ByteWriter key;
@@ -88,8 +87,9 @@ std::size_t storeOcclusion(const DiskCache& disk, const ingest::SourceIdentity& 
     w.put(std::uint64_t(grid.origins.size()));
     w.putAll(grid.origins);
     w.putAll(grid.values);
-    writeEntry(occlusionPath(disk, source, density, ao, step), kMagic, w.bytes);
-    return w.bytes.size() + sizeof kMagic + 8;
+    const std::string meta = disk.entryMeta(source, density, step, "ambient occlusion " + ao.key());
+    writeEntry(occlusionPath(disk, source, density, ao, step), EntryKind::Occlusion, w.bytes, meta);
+    return w.bytes.size() + meta.size() + 48;
 }
 
 }  // namespace plume::cache

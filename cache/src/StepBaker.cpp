@@ -160,16 +160,20 @@ StepOutcome StepBaker::bake(StepInput& in) const {
         out.pendingStore = StepOutcome::PendingStore{in.source, !in.densityOnDisk};
     } else if (mDisk) {
         t0 = std::chrono::steady_clock::now();
-        out.bytesWritten = mDisk->store(in.source, params(), mDataset.stepCount(), s, !in.densityOnDisk);
+        out.bytesWritten = mDisk->guardWrite(
+            [&] { return mDisk->store(in.source, params(), mDataset.stepCount(), s, !in.densityOnDisk); }, &out.warnings);
         out.writeSeconds = since(t0);
     }
     attachOcclusion(out, in);
     return out;
 }
 
-std::size_t StepBaker::store(const BakedStep& step, const StepOutcome::PendingStore& pending) const {
+std::size_t StepBaker::store(const BakedStep& step, const StepOutcome::PendingStore& pending,
+                             std::vector<std::string>* warnings) const {
     if (!mDisk) return 0;
-    return mDisk->store(pending.source, params(), mDataset.stepCount(), step, pending.writeDensity);
+    return mDisk->guardWrite(
+        [&] { return mDisk->store(pending.source, params(), mDataset.stepCount(), step, pending.writeDensity); },
+        warnings);
 }
 
 void StepBaker::attachOcclusion(StepOutcome& out, StepInput& in) const {
@@ -193,7 +197,9 @@ void StepBaker::attachOcclusion(StepOutcome& out, StepInput& in) const {
     }
     ++mOcclusionBakes;
     out.occlusionSeconds = since(t0);
-    if (mDisk) out.bytesWritten += storeOcclusion(*mDisk, in.source, params(), ao, in.step, grid);
+    if (mDisk)
+        out.bytesWritten += mDisk->guardWrite(
+            [&] { return storeOcclusion(*mDisk, in.source, params(), ao, in.step, grid); }, &out.warnings);
     out.step.occlusion = std::move(grid);
 }
 

@@ -6,7 +6,14 @@
 #include <filesystem>
 #include <mutex>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+
 #include "Readers.h"
+#include "plume/Hash.h"
 #include "Util.h"
 
 namespace plume::ingest {
@@ -64,6 +71,8 @@ struct Dataset::Impl {
     OpenOptions options;
     mutable std::mutex boundsMutex;
     mutable std::optional<Bounds> firstBounds;
+    mutable std::once_flag sourceOnce;
+    mutable SourceIdentity sourceId;
 };
 
 Dataset::Dataset(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
@@ -178,25 +187,84 @@ std::vector<std::string> Dataset::warnings() const {
     return out;
 }
 
+SourceMember stampFile(const std::string& path, bool light) {
+    SourceMember m;
+    m.path = path;
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) return m;
+    m.size = std::uintmax_t(st.st_size);
+    m.mtimeNs = std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+    if (!S_ISREG(st.st_mode)) return m;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) return m;
+    // The head holds the HDF5 superblock and, for most writers, the root group's metadata; the
+    // tail holds metadata written last (h5py, HDF5 1.10 paged files); the blocks between land
+    // in data chunks. Small files are hashed whole.
+    const std::size_t edge = light ? (16u << 10) : (64u << 10), block = 4u << 10;
+    const std::size_t blocks = light ? 4 : 32;
+    const std::uint64_t size = m.size;
+    std::vector<std::pair<std::uint64_t, std::size_t>> ranges;
+    if (size <= 2 * edge + blocks * block) {
+        ranges.emplace_back(0, std::size_t(size));
+    } else {
+        ranges.emplace_back(0, edge);
+        const std::uint64_t span = size - 2 * edge - block;
+        for (std::size_t b = 0; b < blocks; ++b)
+            ranges.emplace_back(edge + span * (2 * b + 1) / (2 * blocks), block);
+        ranges.emplace_back(size - edge, edge);
+    }
+    std::vector<char> buf;
+    std::uint64_t h = kFnvOffset;
+    for (const auto& [offset, n] : ranges) {
+        buf.resize(n);
+        std::size_t got = 0;
+        while (got < n) {
+            const ssize_t r = ::pread(fd, buf.data() + got, n - got, off_t(offset + got));
+            if (r < 0 && errno == EINTR) continue;
+            if (r <= 0) break;
+            got += std::size_t(r);
+        }
+        h = fnv1a(&offset, sizeof offset, h);
+        h = fnv1a(buf.data(), got, h);
+    }
+    ::close(fd);
+    m.sample = h;
+    return m;
+}
+
 SourceIdentity Dataset::source() const {
-    SourceIdentity id;
-    std::error_code ec;
-    std::filesystem::path abs = std::filesystem::weakly_canonical(mImpl->path, ec);
-    id.path = (ec ? std::filesystem::absolute(mImpl->path) : abs).string();
-    id.size = std::filesystem::file_size(mImpl->path, ec);
-    if (ec) id.size = 0;  // a folder or a pattern: the signature lists each member's size
-    const auto mtime = std::filesystem::last_write_time(mImpl->path, ec);
-    if (!ec)
-        id.mtimeNs = std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch())
-                         .count();
-    id.layout = layout() + ":" + mImpl->reader->layoutSignature();
-    return id;
+    // Computed once: the readers scanned the files when the dataset was opened, so a file
+    // changed after that is a new Dataset's business.
+    std::call_once(mImpl->sourceOnce, [this] {
+        SourceIdentity& id = mImpl->sourceId;
+        std::error_code ec;
+        std::filesystem::path abs = std::filesystem::weakly_canonical(mImpl->path, ec);
+        id.path = (ec ? std::filesystem::absolute(mImpl->path) : abs).string();
+        id.size = std::filesystem::file_size(mImpl->path, ec);
+        if (ec) id.size = 0;  // a folder or a pattern: the members say what changed
+        const auto mtime = std::filesystem::last_write_time(mImpl->path, ec);
+        if (!ec)
+            id.mtimeNs = std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch())
+                             .count();
+        id.layout = layout() + ":" + mImpl->reader->layoutSignature();
+        const std::vector<std::string> members = mImpl->reader->files();
+        const bool light = members.size() > 64;  // long series: ~32 KiB read per member
+        for (const std::string& f : members) id.members.push_back(stampFile(f, light));
+    });
+    return mImpl->sourceId;
 }
 
 std::vector<std::string> Dataset::files() const { return mImpl->reader->files(); }
 
 std::string SourceIdentity::key() const {
-    return path + "|" + std::to_string(size) + "|" + std::to_string(mtimeNs) + "|" + layout;
+    std::uint64_t h = kFnvOffset;
+    for (const SourceMember& m : members) {
+        h = fnv1a(m.path.data(), m.path.size(), h);
+        const std::uint64_t v[3] = {std::uint64_t(m.size), std::uint64_t(m.mtimeNs), m.sample};
+        h = fnv1a(v, sizeof v, h);
+    }
+    return path + "|" + std::to_string(size) + "|" + std::to_string(mtimeNs) + "|" + layout + "|" +
+           std::to_string(members.size()) + ":" + hex16(h);
 }
 
 ParticleStep Dataset::readStep(std::size_t i, const ReadRequest& request) const {

@@ -135,7 +135,11 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         else
             std::printf("  max rho  %.6g over the %zu of %zu steps baked so far\n", idx.seenMax(),
                         idx.maxDensity.size(), ds.stepCount());
-        exitCode = failed ? 1 : 0;
+        // Baking is for the cache: steps baked in memory only (the warning said why) are a failure.
+        if (disk.writesFailed())
+            std::fprintf(stderr, "plume bake: the disk cache could not be written: the steps were baked in memory "
+                                 "and not kept\n");
+        exitCode = failed || disk.writesFailed() ? 1 : 0;
     });
 }
 

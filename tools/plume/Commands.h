@@ -27,5 +27,6 @@ void addBakeCommand(CLI::App& app, int& exitCode);
 void addRenderCommand(CLI::App& app, int& exitCode);
 void addViewCommand(CLI::App& app, int& exitCode);
 void addPlayCommand(CLI::App& app, int& exitCode);
+void addCacheCommand(CLI::App& app, int& exitCode);
 
 }  // namespace plume::cli

@@ -325,7 +325,9 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                         double(st.gpuBytes) / 1048576.0, st.frameSeconds, out.string().c_str());
             if (pendingStore) {
                 const auto ts = Clock::now();
-                const std::size_t bytes = baker.store(s, *pendingStore);
+                std::vector<std::string> storeWarnings;
+                const std::size_t bytes = baker.store(s, *pendingStore, &storeWarnings);
+                for (const std::string& w : storeWarnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
                 std::printf("  step %zu: stored in the disk cache after the picture (%.1f MiB, %.3f s)\n", i,
                             double(bytes) / 1048576.0, since(ts));
                 pendingStore.reset();

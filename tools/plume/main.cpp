@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
     plume::cli::addRenderCommand(app, exitCode);
     plume::cli::addViewCommand(app, exitCode);
     plume::cli::addPlayCommand(app, exitCode);
+    plume::cli::addCacheCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

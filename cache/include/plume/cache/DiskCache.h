@@ -1,12 +1,18 @@
 // SPDX-License-Identifier: MIT
 // Baked steps on disk: one Blosc-compressed .vdb file per product per step, keyed by the source
-// identity, the step and only the parameters that product depends on. Entries are written to
-// a temporary name, fsynced and renamed, so a reader sees a whole file or none, and two
-// processes baking the same step leave one valid file. A damaged, stale or foreign file is
-// reported and treated as absent (the caller rebakes and the new file replaces it).
+// identity, the step and only the parameters that product depends on. Every entry carries the
+// envelope of BinaryEntry.h (lengths and checksums of every byte, checked before OpenVDB parses
+// it) and is published atomically, so a reader sees a whole, verified file or none, and two
+// processes (or machines) baking the same step leave one valid file. A damaged, stale, foreign
+// or old-format file is reported and treated as absent (the caller rebakes and replaces it).
+// The index (per-step maxima) is derived from the entries themselves: nothing else is written
+// per step, and no lock is held across processes. docs/RELIABILITY.md has the guarantees.
 #pragma once
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <map>
 #include <optional>
 #include <string>
@@ -31,10 +37,40 @@ struct BakeIndex {
     double seenMax() const;
 };
 
+/// One source in the cache, for `plume cache --list`.
+struct CacheSourceSummary {
+    std::filesystem::path folder;   ///< root/src-<hash>
+    std::string path;               ///< the source as recorded ("(unknown)" without a record)
+    std::string layout;
+    bool orphaned = false;          ///< its files changed or are gone: nothing here is served
+    std::string orphanReason;
+    std::size_t parameterSets = 0;  ///< kde-* folders (radius, voxel, frame)
+    std::size_t steps = 0;          ///< distinct steps with any entry
+    std::map<std::string, std::size_t> products;  ///< "density" -> entries, ...
+    std::uintmax_t bytes = 0;
+    std::chrono::system_clock::time_point lastUsed{};
+};
+
+struct CachePruneOptions {
+    bool orphaned = false;                      ///< sources whose files changed or are gone
+    std::optional<std::chrono::seconds> olderThan;  ///< sources unused for longer
+    std::optional<std::uintmax_t> maxBytes;     ///< least recently used sources first, until under
+    std::optional<std::string> source;          ///< every entry of this source path
+    bool dryRun = false;
+};
+
+struct CachePruneReport {
+    std::vector<CacheSourceSummary> removed;
+    std::uintmax_t bytesFreed = 0;
+    std::size_t temporaries = 0;  ///< left by killed writers
+    std::size_t legacy = 0;       ///< index.json / index.lock of older versions
+};
+
 class DiskCache {
 public:
     /// `root` is created when the first entry is stored.
     explicit DiskCache(std::filesystem::path root);
+    ~DiskCache();
     /// $XDG_CACHE_HOME/plume, else ~/.cache/plume.
     static std::filesystem::path defaultRoot();
 
@@ -47,24 +83,43 @@ public:
                   std::size_t step, Product product) const;
 
     /// Loads the density (and the gradient when `gradient`) of `step`. Returns nothing when an
-    /// entry is missing; a file that fails to read, checksum or match its key adds a warning
+    /// entry is missing; a file that fails its envelope, its key or its parse adds a warning
     /// naming it and returns nothing too.
     std::optional<BakedStep> load(const ingest::SourceIdentity& source, const DensityParams& params,
                                   std::size_t step, bool gradient,
                                   std::vector<std::string>* warnings = nullptr) const;
     /// Writes the step's density (unless `writeDensity` is false: asking for a gradient later
     /// never rewrites a valid density) and its gradient when it holds one. Returns the bytes
-    /// written. Updates the index. Throws plume::Error naming the file on an I/O failure (no partial file is left).
+    /// written. Throws CacheWriteError (a plume::Error) naming the file and the OS's reason; no
+    /// partial file is left.
     std::size_t store(const ingest::SourceIdentity& source, const DensityParams& params,
                       std::size_t stepCount, const BakedStep& step, bool writeDensity = true);
 
+    /// Runs a write of the cache (returns its bytes). The first failure is said once in
+    /// `warnings` and turns further writes of this DiskCache off: the caller goes on from
+    /// memory. Returns 0 for a failed or skipped write. Thread-safe.
+    std::size_t guardWrite(const std::function<std::size_t()>& write, std::vector<std::string>* warnings) const;
+    /// Whether a write failed (and writes are off).
+    bool writesFailed() const noexcept;
+
+    /// The per-step maxima of (source, params), read from the density entries' envelopes.
     BakeIndex index(const ingest::SourceIdentity& source, const DensityParams& params) const;
-    /// Records a step's maximum in the index (store() does this itself).
-    void noteMax(const ingest::SourceIdentity& source, const DensityParams& params,
-                 std::size_t stepCount, std::size_t step, double maxDensity);
+    /// The meta record of an entry of another product (AO, arrows) of `step`.
+    std::string entryMeta(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,
+                          const std::string& product) const;
+
+    /// Every source in the cache, newest use first.
+    std::vector<CacheSourceSummary> list() const;
+    /// Removes what `options` selects, and every stale temporary and legacy file.
+    CachePruneReport prune(const CachePruneOptions& options);
 
 private:
+    struct State;
     std::filesystem::path mRoot;
+    std::unique_ptr<State> mState;
+    /// Once per folder and process: stale temporaries removed, the source record written or
+    /// marked as used.
+    void openFolder(const ingest::SourceIdentity& source, const std::filesystem::path& folder, bool writing) const;
 };
 
 }  // namespace plume::cache

@@ -88,11 +88,14 @@ public:
     void read(std::size_t i, StepInput& input);
     /// Phase 3: bakes `input` and stores it in the disk cache (the density only when asked
     /// for; the particle product is moved from `input` into the step). Thread-safe (the disk
-    /// cache publishes atomically); throws plume::Error on a bake or write failure.
+    /// cache publishes atomically); throws plume::Error on a bake failure. A failed cache write
+    /// is one warning in the outcome, and the step goes on from memory.
     StepOutcome bake(StepInput& input) const;
     /// Writes what a deferred bake left (`pending`, of `step`) into the disk cache; returns the
-    /// bytes written. Nothing without a disk cache. Thread-safe like bake().
-    std::size_t store(const BakedStep& step, const StepOutcome::PendingStore& pending) const;
+    /// bytes written (0 when the cache cannot be written: said once in `warnings`). Nothing
+    /// without a disk cache. Thread-safe like bake().
+    std::size_t store(const BakedStep& step, const StepOutcome::PendingStore& pending,
+                      std::vector<std::string>* warnings = nullptr) const;
 
     /// Work done so far, for tests that check that only what a scene asks for is computed.
     std::size_t densityBakes() const noexcept { return mDensityBakes.load(); }

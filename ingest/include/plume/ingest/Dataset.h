@@ -38,14 +38,31 @@ struct OpenOptions {
     static std::size_t defaultMaxReadBytes();
 };
 
-/// What identifies the source for the cache: a changed file never serves stale bakes.
+/// One file of a source as the cache key sees it: what changes with the content and reads the
+/// same on every machine that mounts the file (no inode, no ctime).
+struct SourceMember {
+    std::string path;
+    std::uintmax_t size = 0;
+    std::int64_t mtimeNs = 0;  ///< modification time with nanoseconds
+    std::uint64_t sample = 0;  ///< FNV-1a of sampled bytes: the head (HDF5 superblock and root
+                               ///< metadata), the tail, and evenly spaced blocks between
+};
+
+/// What identifies the source for the cache: a changed file never serves stale bakes. Trusted:
+/// an edit that keeps the size, restores the mtime to the nanosecond and changes no sampled
+/// byte goes unnoticed (docs/RELIABILITY.md).
 struct SourceIdentity {
     std::string path;        ///< absolute, normalised
     std::uintmax_t size = 0;
     std::int64_t mtimeNs = 0;
     std::string layout;      ///< layout name + signature
+    std::vector<SourceMember> members;  ///< every file the steps are read from
     std::string key() const; ///< one string of all of the above
 };
+
+/// The stamp of one file (size, mtime, sampled bytes); `light` samples fewer bytes (members of
+/// long series). A file that cannot be read gets size 0 and sample 0.
+SourceMember stampFile(const std::string& path, bool light = false);
 
 /// A particle time series opened read-only from a path: detects the layout, answers
 /// metadata questions without reading particles, and reads one step at a time.
