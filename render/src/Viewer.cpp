@@ -166,6 +166,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
     const cache::BakedStep* shown = nullptr;
     std::shared_ptr<const cache::BakedStep> hold;
     std::string status;
+    std::vector<std::string> cacheWarnings;  // the latest few, shown in the cache panel (all go to stderr)
     double frameMs = 0, renderMs = 0;
     auto lastAdvance = Clock::now();
     std::size_t frames = 0;
@@ -328,7 +329,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
 
             const cache::StepCacheStats st = steps->stats();
             ImGui::SetNextWindowPos(ImVec2(float(fbw) - 330, 10), ImGuiCond_FirstUseEver);
-            ImGui::Begin("Cache");
+            ImGui::Begin("Cache", nullptr, ImGuiWindowFlags_AlwaysAutoResize);  // its lines are never clipped
             ImGui::Text("resident %.1f / %.1f MiB (%zu steps)", double(st.residentBytes) / 1048576.0,
                         double(st.budgetBytes) / 1048576.0, st.residentSteps);
             ImGui::Text("hits %llu  misses %llu  evictions %llu", static_cast<unsigned long long>(st.hits),
@@ -336,6 +337,15 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             ImGui::Text("prefetch depth %zu  queues io %zu / bake %zu", st.prefetchDepth, st.ioQueue, st.computeQueue);
             ImGui::Text("load %.0f ms  read %.0f ms  bake %.0f ms", 1e3 * st.loadSeconds, 1e3 * st.readSeconds, 1e3 * st.bakeSeconds);
             ImGui::Text("frame %.1f ms  volume %.1f ms", frameMs, renderMs);
+            // Damaged entries being rebaked, a cache that cannot be written: said, never silent.
+            for (std::string& w : steps->takeWarnings()) {
+                std::fprintf(stderr, "warning: %s\n", w.c_str());
+                cacheWarnings.push_back(std::move(w));
+                if (cacheWarnings.size() > 3) cacheWarnings.erase(cacheWarnings.begin());
+            }
+            ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 310.0f);
+            for (const std::string& w : cacheWarnings) ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s", w.c_str());
+            ImGui::PopTextWrapPos();
             ImGui::End();
 
             legendWindow(scene, renderer, float(fbw) - 260, float(fbh) - 200);

@@ -85,7 +85,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
 
         const bool bar = !args->quiet && ::isatty(2);
         std::size_t done = 0, fromDisk = 0, failed = 0, particles = 0, voxels = 0, bytes = 0;
-        double bakeSeconds = 0, workSeconds = 0;
+        double bakeSeconds = 0, workSeconds = 0, seenMax = 0;
         std::string device;
         if (args->stats)
             std::printf("%6s %10s %8s %8s %8s %8s %12s %12s %10s  %s\n", "step", "particles", "read s",
@@ -101,6 +101,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
                 voxels += o.step.blocks.activeVoxels;
                 bytes += o.bytesWritten;
                 bakeSeconds += o.bakeSeconds;
+                seenMax = std::max(seenMax, o.step.meta.maxDensity);
                 if (args->stats)
                     std::printf("%6zu %10zu %8.3f %8.3f %8.3f %8.3f %12zu %12.6g %10zu  %s\n", i, o.particles,
                                 o.readSeconds, o.bakeSeconds, o.writeSeconds, o.loadSeconds,
@@ -130,7 +131,9 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
                     human(double(voxels) / double(std::max<std::size_t>(done - failed, 1))).c_str(),
                     ingest::formatBytes(double(bytes)).c_str());
         const cache::BakeIndex idx = disk.index(ds.source(), baker.params());
-        if (const auto all = idx.allStepsMax())
+        if (disk.writesFailed())
+            std::printf("  max rho  %.6g over the %zu steps baked in memory (not kept)\n", seenMax, done - failed);
+        else if (const auto all = idx.allStepsMax())
             std::printf("  max rho  %.6g over all %zu steps (the normalisation reference)\n", *all, idx.stepCount);
         else
             std::printf("  max rho  %.6g over the %zu of %zu steps baked so far\n", idx.seenMax(),
