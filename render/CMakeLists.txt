@@ -31,6 +31,7 @@ add_library(plume_render STATIC
   src/GlContext.cpp
   src/Image.cpp
   src/Legend.cpp
+  src/OutputFile.cpp
   src/ParticleRenderer.cpp
   src/Products.cpp
   src/ReferenceRaycaster.cpp

@@ -8,23 +8,27 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "plume/Error.h"
+#include "plume/render/OutputFile.h"
 
 namespace plume::render {
 
 void writePng(const Image& image, const std::filesystem::path& path) {
-    if (image.width <= 0 || image.height <= 0 || image.rgba.size() != std::size_t(image.width) * std::size_t(image.height) * 4)
+    if (image.width <= 0 || image.height <= 0 ||
+        image.rgba.size() != std::size_t(image.width) * std::size_t(image.height) * 4)
         throw plume::Error(path.string() + ": cannot write an empty or malformed image");
-    const std::filesystem::path tmp = path.string() + ".tmp.png";
-    if (!stbi_write_png(tmp.c_str(), image.width, image.height, 4, image.rgba.data(), image.width * 4))
-        throw plume::Error(path.string() + ": cannot write the PNG");
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw plume::Error(path.string() + ": cannot write the PNG: " + ec.message());
-    }
+    // Encoded in memory, then written with every call checked: stb's own file writer says
+    // neither why it failed nor whether all bytes arrived.
+    std::string png;
+    auto append = [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
+    };
+    if (!stbi_write_png_to_func(append, &png, image.width, image.height, 4, image.rgba.data(),
+                                image.width * 4))
+        throw plume::Error("cannot write the PNG " + path.string() + ": the encoder failed");
+    writeFileAtomically(path, png, "the PNG");
 }
 
 Image readPng(const std::filesystem::path& path) {

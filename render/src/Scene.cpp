@@ -8,6 +8,7 @@
 
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
+#include "plume/render/OutputFile.h"
 
 namespace plume::render {
 
@@ -266,13 +267,7 @@ Scene loadScene(const std::filesystem::path& path) {
 }
 
 void saveScene(const Scene& scene, const std::filesystem::path& path) {
-    const std::filesystem::path tmp = path.string() + ".tmp";
-    {
-        std::ofstream out(tmp);
-        out << sceneToJson(scene) << "\n";
-        if (!out) throw plume::Error(path.string() + ": cannot write the scene file");
-    }
-    std::filesystem::rename(tmp, path);
+    writeFileAtomically(path, sceneToJson(scene) + "\n", "the scene file");
 }
 
 }  // namespace plume::render

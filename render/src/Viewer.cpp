@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 
 #include "plume/Error.h"
 #include "ViewerArrows.h"
@@ -165,7 +166,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
     float renderScale = 0.5f;
     const cache::BakedStep* shown = nullptr;
     std::shared_ptr<const cache::BakedStep> hold;
-    std::string status;
+    std::string status, leavingError;
     double frameMs = 0, renderMs = 0;
     auto lastAdvance = Clock::now();
     std::size_t frames = 0;
@@ -190,9 +191,18 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             p.stepsPerSecond = speed;
             steps->setPlayback(p);
         };
+        // A button that cannot write says why in the panel (issue 12); the viewer goes on.
+        bool statusFailed = false;
+        auto attempt = [&](const std::string& path, const std::function<void()>& write) {
+            try {
+                write();
+                status = "wrote " + path, statusFailed = false;
+            } catch (const std::exception& e) {
+                status = e.what(), statusFailed = true;
+            }
+        };
         auto screenshot = [&](const std::string& path, int w, int h) {
-            writePng(renderer.render(scene, w, h, reference.value()), path);
-            status = "wrote " + path;
+            attempt(path, [&] { writePng(renderer.render(scene, w, h, reference.value()), path); });
         };
         double lastX = 0, lastY = 0;
         glfwGetCursorPos(window, &lastX, &lastY);
@@ -317,13 +327,11 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             ImGui::Text("normalisation %.4g (%s)%s", reference.value(), cache::sourceName(reference.source()),
                         reference.pending() != reference.value() ? ", newer on pause" : "");
             if (ImGui::Button("update normalisation")) reference.refresh();
-            if (ImGui::Button("screenshot")) screenshot(options.screenshot.empty() ? "plume-screenshot.png" : options.screenshot, fbw, fbh);
+            if (ImGui::Button("screenshot")) screenshot(options.screenshot.empty() ? defaultScreenshot : options.screenshot, fbw, fbh);
             ImGui::SameLine();
-            if (ImGui::Button("save scene")) {
-                saveScene(scene, options.sceneFile);
-                status = "wrote " + options.sceneFile;
-            }
-            if (!status.empty()) ImGui::TextUnformatted(status.c_str());
+            if (ImGui::Button("save scene")) attempt(options.sceneFile, [&] { saveScene(scene, options.sceneFile); });
+            if (statusFailed) ImGui::TextColored(ImVec4(1.0f, 0.45f, 0.4f, 1.0f), "%s", status.c_str());
+            else if (!status.empty()) ImGui::TextUnformatted(status.c_str());
             ImGui::End();
 
             const cache::StepCacheStats st = steps->stats();
@@ -408,12 +416,14 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             int fbw = 0, fbh = 0;
             glfwGetFramebufferSize(window, &fbw, &fbh);
             screenshot(options.screenshot, fbw, fbh);
+            if (statusFailed) leavingError = status;
         }
     }
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();
     glfwDestroyWindow(window);
+    if (!leavingError.empty()) throw plume::Error(leavingError);  // scripts get exit status 1
 }
 
 }  // namespace plume::render

@@ -15,7 +15,8 @@ struct Image {
 /// Reverses the order of the rows in place (GL reads rows bottom to top; images run top to bottom).
 void flipRows(Image& image) noexcept;
 
-/// Writes a PNG (temp file + rename). Throws plume::Error naming the path.
+/// Writes a PNG (encoded in memory, then writeFileAtomically). Throws plume::Error
+/// "cannot write the PNG PATH: REASON".
 void writePng(const Image& image, const std::filesystem::path& path);
 /// Reads a PNG as RGBA8. Throws plume::Error naming the path.
 Image readPng(const std::filesystem::path& path);

@@ -117,6 +117,8 @@ struct Scene {
 /// Reads a scene file; keys absent keep their defaults. Throws plume::Error naming the file and
 /// the key on a bad value or an unknown key.
 Scene loadScene(const std::filesystem::path& path);
+/// Writes the scene as JSON (writeFileAtomically). Throws plume::Error
+/// "cannot write the scene file PATH: REASON".
 void saveScene(const Scene& scene, const std::filesystem::path& path);
 std::string sceneToJson(const Scene& scene);
 Scene sceneFromJson(const std::string& text, const std::string& where = "scene");

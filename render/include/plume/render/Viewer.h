@@ -25,6 +25,9 @@ struct QueryMatches {
     std::vector<std::string> rows;   ///< one line per match, dropped ones first (at most 500)
 };
 
+/// Where the Screenshot button writes when ViewerOptions::screenshot is empty.
+inline constexpr const char* defaultScreenshot = "plume-screenshot.png";
+
 struct ViewerOptions {
     std::string title = "Plume";
     int width = 1280, height = 800;
@@ -32,7 +35,9 @@ struct ViewerOptions {
     bool gradientBaked = false;     ///< else shading uses central differences (no rebake on toggle)
     bool play = false;              ///< start playing
     std::size_t exitAfterFrames = 0;  ///< 0: until the window closes (tests and demos use N)
-    std::string screenshot;         ///< written when leaving (and by the Screenshot button)
+    /// Written when leaving after exitAfterFrames (and by the Screenshot button; empty: the button
+    /// writes defaultScreenshot). A button that cannot write says why in the panel.
+    std::string screenshot;
     std::string sceneFile = "plume-scene.json";  ///< where "Save scene" writes
     /// Trajectory arrows of a step with given parameters (called off the render thread, one call
     /// at a time); empty: the arrows panel is not offered.
@@ -51,7 +56,8 @@ struct ViewerOptions {
 };
 
 /// Opens the window and runs until it closes. Throws plume::Error when there is no display
-/// (the message points to `plume render`) or no OpenGL 4.5 core context.
+/// (the message points to `plume render`) or no OpenGL 4.5 core context, and when the screenshot
+/// written on leaving (exitAfterFrames) cannot be written.
 void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference, const ViewerOptions& options);
 
 }  // namespace plume::render
