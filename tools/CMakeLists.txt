@@ -10,6 +10,7 @@ add_executable(plume
   plume/BakeFlags.cpp
   plume/RenderCommand.cpp
   plume/Movie.cpp
+  plume/OutputGuard.cpp
   plume/ViewCommand.cpp
   plume/PlayCommand.cpp
   plume/StepRange.cpp)

@@ -5,9 +5,30 @@
 #include <unistd.h>
 
 #include "Commands.h"
+#include "OutputGuard.h"
+#include "plume/Error.h"
+#include "plume/cache/DiskCache.h"
 #include "plume/demo/Demo.h"
 
 namespace plume::cli {
+
+namespace {
+
+/// Whether `path` is a file an earlier `plume demo NAME` wrote (its DemoName attribute says
+/// `name`); nullopt when it is, else why not.
+std::optional<std::string> notOurDemo(const std::filesystem::path& path, const std::string& name) {
+    try {
+        for (const auto& [key, value] : ingest::Dataset::open(path.string()).properties())
+            if (key == "DemoName")
+                return value == name ? std::nullopt
+                                     : std::optional<std::string>("it is the " + value + " demo");
+        return "it has no DemoName attribute";
+    } catch (const std::exception&) {
+        return "it is not an H5Part file Plume wrote";
+    }
+}
+
+}  // namespace
 
 void addDemoCommand(CLI::App& app, int& exitCode) {
     struct Args {
@@ -31,6 +52,20 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
         std::vector<std::string> names = args->names;
         if (names.empty())
             for (const demo::DemoSpec& d : demo::demos()) names.push_back(d.name);
+        // Before any demo runs (issue 12): the folder must take files, lie outside the cache (the
+        // dam break keeps its SPH run there) and hold no file of that name but an earlier demo's.
+        const OutputGuard guard({}, cache::DiskCache::defaultRoot());
+        guard.checkFolder({"--out", "the demo folder", args->out});
+        for (const std::string& name : names) {
+            const std::filesystem::path path = std::filesystem::path(args->out) / (name + ".h5part");
+            guard.checkFile({"--out", "the demo file", path}, false);
+            std::error_code ec;
+            if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) continue;
+            if (const auto why = notOurDemo(path, name))
+                throw plume::Error("--out " + args->out + ": refused: " + path.string() +
+                                   " exists and is not an earlier output of plume demo " + name +
+                                   " (" + *why + "); nothing was written");
+        }
         for (const std::string& name : names) {
             demo::DemoOptions o;
             o.particles = args->particles;

@@ -45,11 +45,22 @@ void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, dou
     std::error_code ec;
     const fs::path folder = movie.has_parent_path() ? movie.parent_path() : fs::path(".");
     fs::create_directories(folder, ec);
+    // Every temporary beside the movie is new and uniquely named (mkdtemp, mkstemps): nothing
+    // that was there before is removed or overwritten (issue 12).
+    auto unique = [&](const std::string& suffix, bool folderToo) {
+        // mkdtemp wants the X's last; mkstemps keeps the suffix (ffmpeg picks the format by it).
+        const std::string base = "." + movie.filename().string();
+        std::string name = (folder / (folderToo ? base + suffix + "-XXXXXX" : base + "-XXXXXX" + suffix)).string();
+        const bool ok = folderToo ? ::mkdtemp(name.data()) != nullptr : [&] {
+            const int fd = ::mkstemps(name.data(), int(suffix.size()));
+            return fd >= 0 && ::close(fd) == 0;
+        }();
+        if (!ok) throw plume::Error(movie.string() + ": cannot make a temporary file beside the movie: " + std::strerror(errno));
+        return fs::path(name);
+    };
     // The frames as a numbered sequence of links for ffmpeg's image2 input: exactly one video
     // frame per picture, whatever the pictures are called.
-    const fs::path list = folder / ("." + movie.filename().string() + ".links");
-    fs::remove_all(list, ec);
-    fs::create_directories(list, ec);
+    const fs::path list = unique(".links", true);
     for (std::size_t i = 0; i < frames.size(); ++i) {
         char name[32];
         std::snprintf(name, sizeof name, "%08zu.png", i);
@@ -60,8 +71,15 @@ void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, dou
         }
     }
     const std::string ext = movie.extension().string();
-    const fs::path tmp = folder / ("." + movie.stem().string() + ".partial" + ext);
-    const fs::path log = folder / ("." + movie.filename().string() + ".ffmpeg.log");
+    fs::path tmp, log;
+    try {
+        tmp = unique(".partial" + ext, false);  // ffmpeg -y writes over our own empty file
+        log = unique(".ffmpeg.log", false);
+    } catch (...) {
+        fs::remove_all(list, ec);
+        if (!tmp.empty()) fs::remove(tmp, ec);
+        throw;
+    }
     std::vector<std::string> args{ffmpeg, "-y", "-hide_banner", "-loglevel", "error", "-framerate", std::to_string(fps),
                                   "-start_number", "0", "-i", (list / "%08d.png").string()};
     if (ext == ".mp4" || ext == ".mov" || ext == ".mkv")  // even sizes and a pixel format players accept

@@ -1,15 +1,19 @@
 // SPDX-License-Identifier: MIT
 // plume render: headless pictures of baked steps (EGL), one PNG per step.
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 #include "BakeFlags.h"
 #include "Commands.h"
 #include "InfoQuery.h"
 #include "Movie.h"
+#include "OutputGuard.h"
 #include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
@@ -52,6 +56,12 @@ std::array<double, 2> parseRange(const std::string& text) {
     if (!(in >> a >> c >> b) || c != ',' || (in >> extra) || !std::isfinite(a) || !std::isfinite(b) || !(a < b))
         throw plume::Error("--colour-range '" + text + "': expected MIN,MAX with MIN < MAX");
     return {a, b};
+}
+
+std::string frameName(std::size_t step) {
+    char name[32];
+    std::snprintf(name, sizeof name, "step_%06zu.png", step);
+    return name;
 }
 
 }  // namespace
@@ -200,7 +210,6 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         if (args->reference) scene.densityReference = *args->reference;
         args->particles.apply(scene);
         const auto [width, height] = parseSize(args->size);
-        if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
 
         std::optional<ingest::Query> query;  // parsed first: a bad query fails before any work
         if (!args->query.empty()) query = ingest::Query::parse(args->query);
@@ -211,21 +220,55 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         const StepRange range = rangeText.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
                                                   : parseStepRange(rangeText, ds.stepCount());
         const bool many = !rangeText.empty() || movie;
-        // The frames of a movie go to -o DIR when given, else to a folder removed afterwards.
+        // The frames of a movie go to -o DIR when given, else to a new hidden folder beside the
+        // movie, removed afterwards.
         const std::filesystem::path movieFile = args->movie;
-        const std::filesystem::path framesDir =
-            !args->out.empty() ? std::filesystem::path(args->out)
-                               : (movieFile.has_parent_path() ? movieFile.parent_path() : std::filesystem::path(".")) /
-                                     ("." + movieFile.filename().string() + ".frames");
+        const std::filesystem::path movieFolder = movieFile.has_parent_path() ? movieFile.parent_path() : std::filesystem::path(".");
         const bool temporaryFrames = args->out.empty();
-        if (many) std::filesystem::create_directories(framesDir);
+        std::filesystem::path framesDir = args->out;
+
+        // Every output against the inputs (each series member, the cache folder) and for a folder
+        // that accepts it, before any work (issue 12): the scene is written and the bake starts
+        // only after this. A frames folder may be the series' own folder; no frame may be a member.
+        // The --scene file is an input too, except that --save-scene may update it.
+        std::vector<std::string> inputs = ds.files();
+        const OutputGuard sceneGuard(inputs, args->bake.cacheRoot());
+        if (!args->scene.empty()) inputs.push_back(args->scene);
+        const OutputGuard guard(inputs, args->bake.cacheRoot());
+        if (!many) guard.checkFile({"-o", "the PNG", args->out});
+        if (many && !temporaryFrames) {
+            guard.checkFolder({"-o", "the frames folder", framesDir});
+            for (std::size_t i = range.first; i <= range.last; ++i)
+                guard.checkFile({"-o", "the frame", framesDir / frameName(i)}, false);
+        }
+        if (movie) {  // its folder is made when missing
+            guard.checkFile({"--movie", "the movie", movieFile}, false);
+            guard.checkFolder({"--movie", "the movie's folder", movieFolder});
+        }
+        if (!args->saveScene.empty()) sceneGuard.checkFile({"--save-scene", "the scene file", args->saveScene});
+
+        if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
+        if (many && temporaryFrames) {
+            std::error_code ec;
+            std::filesystem::create_directories(movieFolder, ec);
+            if (ec) throw plume::Error("cannot write the movie " + movieFile.string() + " (--movie): " + ec.message());
+            std::string dir = (movieFolder / ("." + movieFile.filename().string() + ".frames-XXXXXX")).string();
+            if (!::mkdtemp(dir.data()))
+                throw plume::Error("cannot make a folder for the frames beside the movie " + movieFile.string() +
+                                   ": " + std::strerror(errno));
+            framesDir = dir;
+        } else if (many) {
+            std::error_code ec;
+            std::filesystem::create_directories(framesDir, ec);
+            if (ec) throw plume::Error("cannot write the frames folder " + framesDir.string() + " (-o): " + ec.message());
+        }
         struct RemoveTemporary {  // also when a bake or the encoder fails
             std::filesystem::path dir;
             ~RemoveTemporary() {
                 std::error_code ec;
                 if (!dir.empty()) std::filesystem::remove_all(dir, ec);
             }
-        } removeFrames{temporaryFrames ? framesDir : std::filesystem::path()};
+        } removeFrames{many && temporaryFrames ? framesDir : std::filesystem::path()};
         std::vector<std::filesystem::path> frames;
 
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
@@ -313,9 +356,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             }
             if (arrowBaker && !printArrows(i, *arrowBaker, *arrowsGl, arrowStyle)) arrowFailures++;
             const render::Image img = gpu.renderer().render(scene, width, height, reference);
-            char name[32];
-            std::snprintf(name, sizeof name, "step_%06zu.png", i);
-            const std::filesystem::path out = many ? framesDir / name : std::filesystem::path(args->out);
+            const std::filesystem::path out = many ? framesDir / frameName(i) : std::filesystem::path(args->out);
             render::writePng(img, out);
             frames.push_back(out);
             const auto& st = gpu.renderer().stats();

@@ -8,6 +8,7 @@
 #include "BakeFlags.h"
 #include "Commands.h"
 #include "InfoQuery.h"
+#include "OutputGuard.h"
 #include "ParticleFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
@@ -44,12 +45,13 @@ void addViewCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--query", args->query, "Start with this query in the find-particles box (docs/CLI.md grammar)");
     cmd->add_option("--frames", args->frames, "Close after this many frames (scripts, tests)");
     cmd->add_option("--screenshot", args->screenshot, "PNG the Screenshot button (and --frames) writes");
-    cmd->add_option("--save-scene", args->saveScene, "Where the Save scene button writes")->capture_default_str();
+    CLI::Option* saveScene =
+        cmd->add_option("--save-scene", args->saveScene, "Where the Save scene button writes")->capture_default_str();
     args->dataset.add(*cmd);
     args->bake.add(*cmd);
     args->particles.add(*cmd);
 
-    cmd->callback([args, &exitCode] {
+    cmd->callback([args, saveScene, &exitCode] {
         const std::string file = args->bake.inputPath(args->file, args->demo);
         render::ViewerOptions vo;
         vo.scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
@@ -67,6 +69,18 @@ void addViewCommand(CLI::App& app, int& exitCode) {
 
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
+        // The screenshot and the scene never overwrite an input (issue 12); named outputs must be
+        // writable before the window opens (the --frames screenshot is written on the way out);
+        // the defaults are only checked against the inputs: a button that cannot write says so
+        // in the viewer. The --scene file may be updated by Save scene, not by Screenshot.
+        std::vector<std::string> inputs = ds.files();
+        const OutputGuard sceneGuard(inputs, args->bake.cacheRoot());
+        if (!args->scene.empty()) inputs.push_back(args->scene);
+        const OutputGuard guard(inputs, args->bake.cacheRoot());
+        if (!args->screenshot.empty()) guard.checkFile({"--screenshot", "the screenshot", args->screenshot});
+        else guard.refuseInputs({"--screenshot (default)", "the screenshot", render::defaultScreenshot});
+        if (saveScene->count()) sceneGuard.checkFile({"--save-scene", "the scene file", args->saveScene});
+        else sceneGuard.refuseInputs({"--save-scene (default)", "the scene file", args->saveScene});
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         cache::DiskCache disk(args->bake.cacheRoot());
