@@ -146,9 +146,15 @@ TEST(OutputsCli, SaveSceneOverTheFileIsRefusedBeforeItIsWritten) {
     const std::string file = particleFile(dir);
     const auto before = fileBytes(file);
     const fs::path png = dir / "out.png";
-    const Result r = renderTo(file, png.string(), dir, " --save-scene " + file);
+    Result r = renderTo(file, png.string(), dir, " --save-scene " + file);
     expectRefused(r, file, file, "--save-scene", before);
     EXPECT_FALSE(fs::exists(png));
+    // The --scene file is an input of every output but --save-scene (which may update it).
+    const std::string scene = (dir / "scene.json").string();
+    std::ofstream(scene) << "{}\n";
+    const auto sceneBefore = fileBytes(scene);
+    r = renderTo(file, scene, dir, " --scene " + scene);
+    expectRefused(r, scene, scene, "-o", sceneBefore);
 }
 
 TEST(OutputsCli, AnOutputInsideTheCacheFolderIsRefused) {
