@@ -80,7 +80,7 @@ if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thre
 endif()
 
 add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp render/occlusion_render_test.cpp
-  render/emphasis_shader_test.cpp render/products_test.cpp ingest/TestFiles.cpp)
+  render/emphasis_shader_test.cpp render/products_test.cpp render/output_file_test.cpp ingest/TestFiles.cpp)
 target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo plume::ingest hdf5::hdf5
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
 # emphasis_shader_test runs the raycaster's own GLSL and the viewer tests use ViewerArrows.h:
@@ -102,7 +102,8 @@ if(TARGET plume_demo)
 endif()
 
 add_executable(plume_cli_tests cli/cli_test.cpp cli/bake_cli_test.cpp cli/render_cli_test.cpp cli/arrows_cli_test.cpp
-  cli/play_cli_test.cpp cli/particles_cli_test.cpp cli/query_cli_test.cpp cli/movie_cli_test.cpp ingest/TestFiles.cpp
+  cli/play_cli_test.cpp cli/particles_cli_test.cpp cli/query_cli_test.cpp cli/movie_cli_test.cpp cli/outputs_cli_test.cpp
+  ingest/TestFiles.cpp
   cli/cache_cli_test.cpp)
 target_include_directories(plume_cli_tests PRIVATE ingest)
 target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::hdf5 nlohmann_json::nlohmann_json
