@@ -75,10 +75,15 @@ struct Fixture {
     ingest::BakePlan plan;
     fs::path root;
     cache::DiskCache disk;
+    std::vector<char> sourceBytes;  // no fault may touch the source file
+    bool sourceRewritten = false;   // set by the tests that rewrite it on purpose
     explicit Fixture(std::size_t n = 3000, fs::path cacheRoot = {})
         : file(writeCloud(dir.file("cloud.h5part"), 3, n)), ds(ingest::Dataset::open(file)),
           plan(ingest::planBake(ds, {.k = 4.0})), root(cacheRoot.empty() ? dir.path() / "cache" : cacheRoot),
-          disk(root) {}
+          disk(root), sourceBytes(test::fileBytes(file)) {}
+    ~Fixture() {
+        if (!sourceRewritten) EXPECT_EQ(test::fileBytes(file), sourceBytes) << "the source file changed";
+    }
     cache::StepBaker baker(bool gradient = false) {
         return cache::StepBaker(ds, plan, {gradient, kernels::Backend::Tbb, false}, &disk);
     }
@@ -321,6 +326,7 @@ TEST(CacheIntegrity, AFileEditedInPlaceWithItsMtimeRestoredIsNotServed) {
     struct stat st {};
     ASSERT_EQ(::stat(f.file.c_str(), &st), 0);
     // Rewrite the same file with other positions: same size, then the old mtime put back.
+    f.sourceRewritten = true;
     writeCloud(f.file, 3, 3000, /*seed=*/99);
     ASSERT_EQ(fs::file_size(f.file), before.size());
     const timespec times[2] = {st.st_atim, st.st_mtim};
@@ -390,6 +396,7 @@ TEST(CacheIntegrity, ListAndPruneKnowSourcesTheirProductsAndOrphans) {
     EXPECT_GT(sources[0].bytes, 0u);
     // Nothing selected: nothing removed. The source changes: it is an orphan and goes.
     EXPECT_TRUE(f.disk.prune({.orphaned = true}).removed.empty());
+    f.sourceRewritten = true;
     writeCloud(f.file, 3, 3001);
     sources = f.disk.list();
     ASSERT_EQ(sources.size(), 1u);
