@@ -263,3 +263,18 @@ TEST(OutputsCli, AnUnwritableFolderGivesTheOsReason) {
               std::string::npos)
         << r.err;
 }
+
+TEST(OutputsCli, TwoOutputsOfOneCommandNamingOneFileAreRefused) {
+    const fs::path dir = folder("collide");
+    const std::string file = particleFile(dir);
+    const std::string png = (dir / "x.png").string();
+    Result r = renderTo(file, png, dir, " --save-scene " + png);
+    EXPECT_EQ(r.rc, 1) << r.out << r.err;
+    EXPECT_NE(r.err.find("the scene file would replace the PNG (-o " + png + ")"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(png)) << "nothing was written";
+    fs::create_symlink(png, dir / "alias.json");
+    r = runPlume("view " + file + " --screenshot " + png + " --save-scene " + (dir / "alias.json").string() +
+                 cacheFlag(dir));
+    EXPECT_EQ(r.rc, 1) << r.out << r.err;
+    EXPECT_NE(r.err.find("would replace the screenshot"), std::string::npos) << r.err;
+}

@@ -89,6 +89,19 @@ void OutputGuard::refuseInputs(const Output& o) const {
     }
 }
 
+void OutputGuard::refuseCollisions(const std::vector<Output>& outputs) {
+    std::vector<Resolved> at;
+    for (const Output& o : outputs) at.push_back(resolve(o.path));
+    for (std::size_t i = 0; i < outputs.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+            if (at[i].entry == at[j].entry || at[i].target == at[j].target ||
+                (at[i].id && at[j].id && *at[i].id == *at[j].id))
+                throw plume::Error(outputs[i].flag + " " + outputs[i].path.string() + ": refused: " +
+                                   outputs[i].what + " would replace " + outputs[j].what + " (" +
+                                   outputs[j].flag + " " + outputs[j].path.string() +
+                                   "); give them different names; nothing was written");
+}
+
 void OutputGuard::checkFile(const Output& o, bool probe) const {
     refuseInputs(o);
     const std::string head =

@@ -36,6 +36,10 @@ class OutputGuard {
     /// path is refused; the folder, or the nearest existing one above it, must accept a new file.
     void checkFolder(const Output& o) const;
 
+    /// Throws plume::Error when two of `outputs` name the same file (the second would replace the
+    /// first): e.g. `-o x.png --save-scene x.png`.
+    static void refuseCollisions(const std::vector<Output>& outputs);
+
     /// A path with its links followed: `entry` is the directory entry a rename replaces (its folder
     /// resolved), `target` where the links lead, `id` the device and inode there when it exists.
     struct Resolved {

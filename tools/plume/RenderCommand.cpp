@@ -246,6 +246,13 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             guard.checkFolder({"--movie", "the movie's folder", movieFolder});
         }
         if (!args->saveScene.empty()) sceneGuard.checkFile({"--save-scene", "the scene file", args->saveScene});
+        {
+            std::vector<Output> named;
+            if (!args->out.empty()) named.push_back({"-o", many ? "the frames folder" : "the PNG", args->out});
+            if (movie) named.push_back({"--movie", "the movie", movieFile});
+            if (!args->saveScene.empty()) named.push_back({"--save-scene", "the scene file", args->saveScene});
+            OutputGuard::refuseCollisions(named);
+        }
 
         if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
         if (many && temporaryFrames) {

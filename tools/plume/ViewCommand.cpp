@@ -81,6 +81,8 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         else guard.refuseInputs({"--screenshot (default)", "the screenshot", render::defaultScreenshot});
         if (saveScene->count()) sceneGuard.checkFile({"--save-scene", "the scene file", args->saveScene});
         else sceneGuard.refuseInputs({"--save-scene (default)", "the scene file", args->saveScene});
+        OutputGuard::refuseCollisions({{"--screenshot", "the screenshot", args->screenshot.empty() ? std::filesystem::path(render::defaultScreenshot) : std::filesystem::path(args->screenshot)},
+                                       {"--save-scene", "the scene file", args->saveScene}});
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         cache::DiskCache disk(args->bake.cacheRoot());
