@@ -21,6 +21,7 @@ add_executable(plume_ingest_tests
   ingest/parttype_test.cpp
   ingest/plain_test.cpp
   ingest/bad_input_test.cpp
+  ingest/reader_checks_test.cpp
   ingest/precision_test.cpp
   ingest/real_files_test.cpp
   ingest/util_test.cpp

@@ -280,8 +280,33 @@ void readAs(hid_t dataset, hid_t memType, const std::vector<hsize_t>& start,
     if (total == 0) return;
     Handle fileSpace(H5Dget_space(dataset));
     if (!fileSpace) where.fail(object, withHdf5("cannot read dataspace"));
-    if (!count.empty() && H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, start.data(),
-                                              nullptr, count.data(), nullptr) < 0)
+    // The selection must have the dataset's own rank: HDF5 1.10 reads `rank` entries of
+    // start and count whatever their length (a 1-D selection on a [N][1] dataset over-read
+    // the heap). Callers address rows; trailing dimensions of extent 1 ([N][1], [N][3][1])
+    // hold the same values in the same order, so they are selected whole.
+    const int rank = H5Sget_simple_extent_ndims(fileSpace.get());
+    if (rank < 0) where.fail(object, withHdf5("cannot read rank"));
+    std::vector<hsize_t> first = start, rows = count;
+    if (first.size() != rows.size())
+        where.fail(object, "internal: selection start and count differ in rank");
+    if (static_cast<std::size_t>(rank) != rows.size()) {
+        std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+        if (rank > 0 && H5Sget_simple_extent_dims(fileSpace.get(), dims.data(), nullptr) < 0)
+            where.fail(object, withHdf5("cannot read dimensions"));
+        bool ones = rows.size() < dims.size();
+        for (std::size_t d = rows.size(); ones && d < dims.size(); ++d) ones = dims[d] == 1;
+        if (!ones) {
+            std::string shape;
+            for (hsize_t d : dims) shape += "[" + std::to_string(d) + "]";
+            where.fail(object, "has shape " + (shape.empty() ? "[] (a scalar)" : shape) +
+                                   " (rank " + std::to_string(rank) + "), where rank " +
+                                   std::to_string(rows.size()) + " was expected");
+        }
+        first.resize(dims.size(), 0);
+        rows.resize(dims.size(), 1);
+    }
+    if (!rows.empty() && H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, first.data(), nullptr,
+                                             rows.data(), nullptr) < 0)
         where.fail(object, withHdf5("cannot select rows"));
     Handle memSpace(H5Screate_simple(1, &total, nullptr));
     if (H5Dread(dataset, memType, memSpace.get(), fileSpace.get(), H5P_DEFAULT, out) < 0)
