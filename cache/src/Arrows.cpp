@@ -25,7 +25,9 @@ kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>
     const ingest::ParticleStep& current = *steps.back();
     const std::size_t n = current.count();
     // Per step of the window, (id, row) sorted by id: one binary search per current particle.
-    // A repeated id is ambiguous: matched in no step.
+    // A repeated id is refused: skipping it would still draw the others, but an id that names
+    // two particles in one step may name a different pair (or none) in the next, and every
+    // pathline through such a file is suspect.
     std::vector<std::vector<std::pair<std::int64_t, std::uint32_t>>> byId(steps.size());
     for (std::size_t s = 0; s < steps.size(); ++s) {
         const ingest::ParticleStep& st = *steps[s];
@@ -36,12 +38,18 @@ kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>
         v.resize(st.count());
         for (std::size_t r = 0; r < st.count(); ++r) v[r] = {st.ids[r], std::uint32_t(r)};
         std::sort(v.begin(), v.end());
+        std::size_t repeated = 0;
+        for (std::size_t r = 1; r < v.size(); ++r) repeated += v[r].first == v[r - 1].first;
+        if (repeated > 0)
+            throw plume::Error("step " + std::to_string(st.index) + ": " +
+                               std::to_string(repeated) + " of " + std::to_string(st.count()) +
+                               " particles repeat an id of that step, so ids do not identify "
+                               "particles: no trajectories (arrows) for this file");
     }
     auto rowOf = [&](std::size_t s, std::int64_t id) -> std::int64_t {
         const auto& v = byId[s];
         auto it = std::lower_bound(v.begin(), v.end(), std::pair<std::int64_t, std::uint32_t>{id, 0});
         if (it == v.end() || it->first != id) return -1;
-        if (std::next(it) != v.end() && std::next(it)->first == id) return -1;  // repeated
         return it->second;
     };
     std::vector<std::array<double, 3>> shift(steps.size());

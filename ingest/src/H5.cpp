@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "H5.h"
 
+#include "Util.h"
+
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 
 namespace plume::ingest::h5 {
@@ -327,12 +331,6 @@ void readFloats(hid_t dataset, const std::vector<hsize_t>& start,
     readAs(dataset, H5T_NATIVE_FLOAT, start, count, out, object, where);
 }
 
-void readInt64s(hid_t dataset, const std::vector<hsize_t>& start,
-                const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
-                const Where& where) {
-    readAs(dataset, H5T_NATIVE_INT64, start, count, out, object, where);
-}
-
 void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& start,
                 const std::vector<hsize_t>& count, void* out, const std::string& object,
                 const Where& where) {
@@ -357,12 +355,36 @@ std::size_t sizeOf(ScalarType type) noexcept {
     return kSize[static_cast<int>(type)];
 }
 
-void readIds(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
-             std::int64_t* out, const std::string& object, const Where& where) {
+std::size_t readIds(hid_t dataset, const std::vector<hsize_t>& start,
+                    const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
+                    const Where& where) {
     Handle type(H5Dget_type(dataset));
-    const bool u64 = type && H5Tget_class(type.get()) == H5T_INTEGER &&
-                     H5Tget_size(type.get()) == 8 && H5Tget_sign(type.get()) == H5T_SGN_NONE;
-    readAs(dataset, u64 ? H5T_NATIVE_UINT64 : H5T_NATIVE_INT64, start, count, out, object, where);
+    if (!type) where.fail(object, withHdf5("cannot read type"));
+    const H5T_class_t cls = H5Tget_class(type.get());
+    if (cls != H5T_FLOAT) {
+        const bool u64 = cls == H5T_INTEGER && H5Tget_size(type.get()) == 8 &&
+                         H5Tget_sign(type.get()) == H5T_SGN_NONE;
+        readAs(dataset, u64 ? H5T_NATIVE_UINT64 : H5T_NATIVE_INT64, start, count, out, object,
+               where);
+        return 0;
+    }
+    // Float ids: read as double into the id buffer itself (same width) and convert here, so
+    // that NaN has a defined result (INT64_MIN) and is counted instead of HDF5's choice.
+    static_assert(sizeof(double) == sizeof(std::int64_t));
+    readAs(dataset, H5T_NATIVE_DOUBLE, start, count, out, object, where);
+    std::size_t n = 1, nonFinite = 0;
+    for (hsize_t c : count) n *= static_cast<std::size_t>(c);
+    constexpr double kLimit = 9.223372036854775e18;  // largest double below 2^63
+    for (std::size_t i = 0; i < n; ++i) {
+        double v;
+        std::memcpy(&v, out + i, sizeof v);
+        if (!std::isfinite(v)) ++nonFinite;
+        out[i] = std::isnan(v)  ? std::numeric_limits<std::int64_t>::min()
+                 : v >= kLimit  ? std::numeric_limits<std::int64_t>::max()
+                 : v <= -kLimit ? std::numeric_limits<std::int64_t>::min()
+                                : static_cast<std::int64_t>(v);
+    }
+    return nonFinite;
 }
 
 std::optional<std::int64_t> userFillValue(hid_t dataset, const std::string& object,

@@ -73,27 +73,28 @@ struct Shape {
 /// the step is marked unreadable at open rather than failing on read).
 Shape shapeOf(hid_t dataset, const std::string& object, const Where& where);
 
-/// Reads a hyperslab of a numeric dataset converting to double / float / int64.
-/// `start` and `count` have the dataset's rank; `out` receives prod(count) values.
+/// Reads a hyperslab of a numeric dataset converting to double / float.
+/// `start` and `count` have the dataset's rank, or fewer entries when every dimension left
+/// out has extent 1 (a [N][1] dataset read as [N]); any other rank is refused, naming the
+/// shape. `out` receives prod(count) values.
 void readDoubles(hid_t dataset, const std::vector<hsize_t>& start,
                  const std::vector<hsize_t>& count, double* out, const std::string& object,
                  const Where& where);
-void readFloats(hid_t dataset, const std::vector<hsize_t>& start,
-                const std::vector<hsize_t>& count, float* out, const std::string& object,
-                const Where& where);
-void readInt64s(hid_t dataset, const std::vector<hsize_t>& start,
-                const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
-                const Where& where);
+void readFloats(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
+                float* out, const std::string& object, const Where& where);
 /// Reads values as stored, into the native memory type of `type` (no conversion in HDF5).
 void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& start,
                 const std::vector<hsize_t>& count, void* out, const std::string& object,
                 const Where& where);
 /// Bytes of one value of `type`.
 std::size_t sizeOf(ScalarType type) noexcept;
-/// Particle ids: like readInt64s, but uint64 ids keep their bits (ids above 2^63 become
-/// negative instead of saturating into one value and merging particles).
-void readIds(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
-             std::int64_t* out, const std::string& object, const Where& where);
+/// Particle ids as stored: uint64 ids keep their bits (ids at or above 2^63 read as negative
+/// int64 instead of saturating into one value and merging particles), int types convert
+/// exactly, float ids truncate with NaN as INT64_MIN. Returns how many float ids were NaN or
+/// infinite (0 for integer datasets). Every reader reads ids through this.
+std::size_t readIds(hid_t dataset, const std::vector<hsize_t>& start,
+                    const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
+                    const Where& where);
 /// The fill value of a dataset when its writer set one explicitly (converted to int64).
 std::optional<std::int64_t> userFillValue(hid_t dataset, const std::string& object,
                                           const Where& where);

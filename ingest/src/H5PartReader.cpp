@@ -75,8 +75,9 @@ public:
         if (request.ids && !sl.id.empty()) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ds = h5::openDataset(group.get(), sl.id, where);
-            h5::readInt64s(ds.get(), {0}, {info.count}, ids.data(), sl.group + "/" + sl.id, where);
-            out.ids(std::move(ids));
+            const std::size_t nonFinite =
+                h5::readIds(ds.get(), {0}, {info.count}, ids.data(), sl.group + "/" + sl.id, where);
+            out.ids(std::move(ids), nonFinite);
         }
         for (const AttributeInfo* a : selectAttributes(sl, request, where))
             out.attribute(a->name, a->components,

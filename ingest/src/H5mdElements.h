@@ -43,14 +43,14 @@ std::vector<std::int64_t> matchFrames(const Element& reference, const Element& e
 /// Reads rows [first, first + n) of frame `frame` of `e`, every value per row, through
 /// `read` (h5::readFloats, readDoubles, readIds, ...).
 template <class T, class ReadFn>
-void readRows(hid_t dataset, const Element& e, std::size_t frame, std::size_t first, std::size_t n,
+auto readRows(hid_t dataset, const Element& e, std::size_t frame, std::size_t first, std::size_t n,
               T* out, const h5::Where& where, ReadFn read) {
     std::vector<hsize_t> start, count;
     if (e.timeDependent) start.push_back(frame), count.push_back(1);
     start.push_back(first), count.push_back(n);
     for (std::size_t d = start.size(); d < e.shape.dims.size(); ++d)
         start.push_back(0), count.push_back(e.shape.dims[d]);
-    read(dataset, start, count, out, e.value, where);
+    return read(dataset, start, count, out, e.value, where);
 }
 
 /// A particle group's box. `edges` holds D×D matrices, row k the k-th edge vector (a vector

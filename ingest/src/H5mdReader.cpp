@@ -132,14 +132,15 @@ public:
             streamPositions<double>(info.count, out, read);
         if (request.ids && haveIds) {
             std::vector<std::int64_t> ids = out.idBuffer();
+            std::size_t nonFinite = 0;
             if (masked) {
                 for (std::size_t k = 0; k < valid.size(); ++k) ids[k] = rawIds[valid[k]];
             } else {
                 const h5::Handle ds = h5::openDataset(mFile.get(), mId->value, where);
-                h5md::readRows(ds.get(), *mId, frame(mIdFrames, i), 0, rows, ids.data(), where,
-                               h5::readIds);
+                nonFinite = h5md::readRows(ds.get(), *mId, frame(mIdFrames, i), 0, rows, ids.data(),
+                                           where, h5::readIds);
             }
-            out.ids(std::move(ids));
+            out.ids(std::move(ids), nonFinite);
         }
         std::vector<AttributeInfo> available;
         std::vector<const Attribute*> present;

@@ -111,8 +111,9 @@ public:
         if (request.ids && l.id) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ds = h5::openDataset(file, l.id->path, where);
-            h5::readIds(ds.get(), {0}, {info.count}, ids.data(), l.id->path, where);
-            out.ids(std::move(ids));
+            const std::size_t nonFinite =
+                h5::readIds(ds.get(), {0}, {info.count}, ids.data(), l.id->path, where);
+            out.ids(std::move(ids), nonFinite);
         }
         std::vector<AttributeInfo> available;
         for (const auto& [a, comps] : l.attributes) available.push_back(a);

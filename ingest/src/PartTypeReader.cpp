@@ -139,8 +139,9 @@ public:
             std::vector<std::int64_t> ids = out.idBuffer();
             const std::string object = s.group + "/ParticleIDs";
             const h5::Handle idDs = h5::openDataset(file.get(), object, where);
-            h5::readIds(idDs.get(), {0}, {info.count}, ids.data(), object, where);
-            out.ids(std::move(ids));
+            const std::size_t nonFinite =
+                h5::readIds(idDs.get(), {0}, {info.count}, ids.data(), object, where);
+            out.ids(std::move(ids), nonFinite);
         }
         for (const AttributeInfo* a : chosen) {
             std::vector<float> values = out.attributeBuffer(a->name, a->components);

@@ -107,8 +107,9 @@ public:
         if (request.ids && mIds) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ids_ds = openFor(*mIds, t, where);
-            readRows(*mIds, ids_ds.get(), t, 0, info.count, 1, ids.data(), where, h5::readInt64s);
-            out.ids(std::move(ids));
+            const std::size_t nonFinite =
+                readRows(*mIds, ids_ds.get(), t, 0, info.count, 1, ids.data(), where, h5::readIds);
+            out.ids(std::move(ids), nonFinite);
         }
         for (std::size_t a = 0; a < mAttributes.size(); ++a) {
             const AttributeInfo& attr = mAttributes[a];
@@ -233,15 +234,17 @@ private:
     }
 
     template <class T, class ReadFn>
-    static void readRows(const Series& s, hid_t ds, std::size_t t, std::size_t first,
-                         std::size_t n, std::size_t comps, T* out, const h5::Where& where,
-                         ReadFn read) {
+    // Returns what `read` returns (readIds: the count of NaN ids). A trailing type: the body
+    // comes after its uses in this class.
+    static auto readRows(const Series& s, hid_t ds, std::size_t t, std::size_t first, std::size_t n,
+                         std::size_t comps, T* out, const h5::Where& where, ReadFn read)
+        -> decltype(read(ds, {}, {}, out, std::string(), where)) {
         const std::size_t rank = s.shapeOf(t).dims.size();
         std::vector<hsize_t> start, count;
         if (s.mode == Series::Mode::Stacked) start.push_back(t), count.push_back(1);
         start.push_back(first), count.push_back(n);
         if (rank > start.size()) start.push_back(0), count.push_back(comps);
-        read(ds, start, count, out, s.object(t), where);
+        return read(ds, start, count, out, s.object(t), where);
     }
 
     h5::Handle mFile;

@@ -191,7 +191,44 @@ std::vector<float> StepAssembler::attributeBuffer(const std::string& name, int c
     return buf;
 }
 
-void StepAssembler::ids(std::vector<std::int64_t> rowIds) {
+namespace {
+
+// Rows whose id equals an earlier row's. Linear for the common files: ids in increasing
+// order (one pass), or within a range at most 8x the count (a bitmap of range/8 bytes);
+// otherwise a sorted copy (8 bytes per id, n log n).
+std::size_t countDuplicates(const std::vector<std::int64_t>& ids) {
+    const std::size_t n = ids.size();
+    if (n < 2) return 0;
+    bool increasing = true;
+    std::int64_t lo = ids[0], hi = ids[0];
+    for (std::size_t i = 1; i < n; ++i) {
+        increasing = increasing && ids[i] > ids[i - 1];
+        lo = std::min(lo, ids[i]);
+        hi = std::max(hi, ids[i]);
+    }
+    if (increasing) return 0;
+    const auto range = static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo);
+    std::size_t repeated = 0;
+    if (range / 8 <= n) {
+        std::vector<std::uint64_t> seen(static_cast<std::size_t>(range / 64) + 1, 0);
+        for (std::int64_t id : ids) {
+            const auto bit = static_cast<std::uint64_t>(id) - static_cast<std::uint64_t>(lo);
+            std::uint64_t& word = seen[static_cast<std::size_t>(bit / 64)];
+            const std::uint64_t mask = std::uint64_t(1) << (bit % 64);
+            repeated += (word & mask) != 0;
+            word |= mask;
+        }
+        return repeated;
+    }
+    std::vector<std::int64_t> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t i = 1; i < n; ++i) repeated += sorted[i] == sorted[i - 1];
+    return repeated;
+}
+
+}  // namespace
+
+void StepAssembler::ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite) {
     Impl& m = *mImpl;
     if (rowIds.size() != m.declared)
         throw IngestError(m.context, "", m.step.index,
@@ -200,6 +237,19 @@ void StepAssembler::ids(std::vector<std::int64_t> rowIds) {
     m.keepDropped(&rowIds, nullptr, 1, nullptr);
     m.step.ids = m.compact(std::move(rowIds), 1);
     m.step.idsFromFile = true;
+    m.step.nonFiniteIds = nonFinite;
+    m.step.duplicateIds = countDuplicates(m.step.ids);
+    const std::string at = m.context + " (step " + std::to_string(m.step.index) + "): ";
+    if (nonFinite > 0)
+        m.step.warnings.push_back(at + std::to_string(nonFinite) + " of " +
+                                  std::to_string(m.declared) +
+                                  " particle ids are NaN or infinite (a float id dataset): they "
+                                  "cannot name particles");
+    if (m.step.duplicateIds > 0)
+        m.step.warnings.push_back(at + std::to_string(m.step.duplicateIds) + " of " +
+                                  std::to_string(m.step.ids.size()) +
+                                  " particles repeat an id of this step: ids do not identify "
+                                  "particles here (trajectories refuse this step)");
 }
 
 void StepAssembler::attribute(std::string name, int components, std::vector<float> rowValues) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Trajectory arrows as a product: pathlines matched by id (shuffled ids, missing particles,
-// repeated ids), the frame, the disk entry (written once, loaded after, a damaged one rebuilt),
-// and nothing arrow-related computed unless asked for.
+// repeated ids refused), the frame, the disk entry (written once, loaded after, a damaged one
+// rebuilt), and nothing arrow-related computed unless asked for.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -80,24 +80,39 @@ struct Sequence {
 }  // namespace
 
 TEST(ArrowPathlines, MatchedByIdWithShuffledIdsAndMissingParticles) {
-    // Ids 0..9; step 1 lacks id 4 and holds id 7 twice; steps are shuffled differently; the
-    // origins differ per step and from the frame.
+    // Ids 0..9; step 1 lacks id 4; steps are shuffled differently; the origins differ per
+    // step and from the frame.
     const auto s0 = makeStep(0, {3, 1, 4, 0, 9, 2, 8, 5, 6, 7}, {10, 0, 0});
-    const auto s1 = makeStep(1, {9, 8, 7, 6, 5, 3, 2, 1, 0, 7}, {0, 5, 0});
+    const auto s1 = makeStep(1, {9, 8, 7, 6, 5, 3, 2, 1, 0}, {0, 5, 0});
     const auto s2 = makeStep(2, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 0, -2});
     std::size_t missing = 0;
     const std::array<double, 3> frame{1, 1, 1};
     const kernels::Pathlines p = matchPathlines({&s0, &s1, &s2}, frame, &missing);
-    EXPECT_EQ(missing, 2u);  // id 4 (absent in step 1) and id 7 (repeated)
+    EXPECT_EQ(missing, 1u);  // id 4 (absent in step 1)
     ASSERT_EQ(p.window, 3u);
-    ASSERT_EQ(p.count(), 8u);
-    const std::vector<std::int64_t> expected{0, 1, 2, 3, 5, 6, 8, 9};  // the current step's order
+    ASSERT_EQ(p.count(), 9u);
+    const std::vector<std::int64_t> expected{0, 1, 2, 3, 5,
+                                             6, 7, 8, 9};  // the current step's order
     for (std::size_t i = 0; i < expected.size(); ++i)
         for (std::size_t s = 0; s < 3; ++s) {
             const auto q = where(expected[i], s);
             for (std::size_t a = 0; a < 3; ++a)
                 EXPECT_NEAR(p.xyz[3 * (i * 3 + s) + a], q[a] - frame[a], 1e-5) << "pathline " << i << " step " << s;
         }
+}
+
+TEST(ArrowPathlines, RepeatedIdsAreRefusedNamingTheStep) {
+    // Step 1 holds id 7 twice: matching by id would pair the wrong particles.
+    const auto s0 = makeStep(0, {3, 1, 4, 0, 9, 2, 8, 5, 6, 7}, {0, 0, 0});
+    const auto s1 = makeStep(1, {9, 8, 7, 6, 5, 3, 2, 1, 0, 7}, {0, 0, 0});
+    try {
+        (void)matchPathlines({&s0, &s1}, {0, 0, 0});
+        FAIL() << "repeated ids were matched";
+    } catch (const plume::Error& e) {
+        EXPECT_STREQ(e.what(),
+                     "step 1: 1 of 10 particles repeat an id of that step, so ids do not "
+                     "identify particles: no trajectories (arrows) for this file");
+    }
 }
 
 TEST(ArrowPathlines, HugeOffsetsStayExactInTheFrame) {

@@ -57,6 +57,74 @@ void step(H5Builder& b, const std::string& group, std::size_t n, double time) {
 
 }  // namespace
 
+// --- ids as stored ---------------------------------------------------------------------
+
+TEST(ReaderChecks, Uint64IdsAbove2To63KeepTheirBitsInH5PartAndThePlainLayout) {
+    TempDir dir;
+    // Exactly representable in double: 2^63, 2^63 + 4096, 2^64 - 4096, and a small one.
+    const std::vector<double> big = {9223372036854775808.0, 9223372036854779904.0,
+                                     18446744073709547520.0, 7.0};
+    const std::vector<std::uint64_t> bits = {9223372036854775808ull, 9223372036854779904ull,
+                                             18446744073709547520ull, 7ull};
+    std::vector<std::int64_t> expected;
+    for (std::uint64_t u : bits) expected.push_back(static_cast<std::int64_t>(u));
+    const std::string h5part = dir.file("big.h5part");
+    {
+        H5Builder b(h5part);
+        step(b, "/Step#0", 4, 0.0);
+        b.numbers("/Step#0/id", big, {}, H5T_STD_U64LE);
+    }
+    const ParticleStep a = Dataset::open(h5part).readStep(0);
+    EXPECT_EQ(a.ids, expected);
+    EXPECT_EQ(a.duplicateIds, 0u);
+    EXPECT_TRUE(a.warnings.empty()) << joined(a.warnings);
+
+    const std::string plain = dir.file("big.h5");
+    {
+        H5Builder b(plain);
+        std::vector<double> xyz;
+        for (int i = 0; i < 4; ++i) xyz.insert(xyz.end(), {double(i), 0.0, 0.0});
+        b.doubles("/pos", xyz, {4, 3});
+        b.numbers("/ids", big, {}, H5T_STD_U64LE);
+    }
+    OpenOptions options;
+    options.plain = PlainLayout{"/pos", "/ids", "", {}};
+    EXPECT_EQ(Dataset::open(plain, options).readStep(0).ids, expected);
+}
+
+TEST(ReaderChecks, NanAndRepeatedIdsAreWarnedWithCounts) {
+    TempDir dir;
+    const std::string path = dir.file("floatids.h5part");
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    {
+        H5Builder b(path);
+        step(b, "/Step#0", 6, 0.0);
+        b.numbers("/Step#0/id", {0, nan, 2, nan, 4, 5}, {}, H5T_IEEE_F64LE);
+        step(b, "/Step#1", 6, 1.0);
+        b.numbers("/Step#1/id", {10, 11, 10, 12, 11, 10}, {}, H5T_STD_I64LE);
+        step(b, "/Step#2", 4, 2.0);  // ids in a range wider than 8x the count: the sorted check
+        b.numbers("/Step#2/id", {1e12, 5, 1e12, -3e15}, {}, H5T_STD_I64LE);
+    }
+    const Dataset ds = Dataset::open(path);
+    const ParticleStep s0 = ds.readStep(0);
+    EXPECT_EQ(s0.nonFiniteIds, 2u);
+    EXPECT_EQ(s0.ids[1], std::numeric_limits<std::int64_t>::min());
+    EXPECT_EQ(s0.ids[2], 2);
+    EXPECT_EQ(s0.duplicateIds, 1u);  // the two NaN ids cannot be told apart either
+    expectLine(s0.warnings, {path, "(step 0)", "2 of 6 particle ids are NaN or infinite"});
+    expectLine(s0.warnings, {path, "(step 0)", "1 of 6 particles repeat an id"});
+
+    const ParticleStep s1 = ds.readStep(1);
+    EXPECT_EQ(s1.nonFiniteIds, 0u);
+    EXPECT_EQ(s1.duplicateIds, 3u);  // 10 three times, 11 twice
+    expectLine(s1.warnings, {"/Step#1 (step 1): 3 of 6 particles repeat an id of this step"});
+    EXPECT_EQ(ds.readStep(2).duplicateIds, 1u);
+
+    ReadRequest noIds;
+    noIds.ids = false;  // the check costs nothing when ids are not read
+    EXPECT_EQ(ds.readStep(1, noIds).duplicateIds, 0u);
+}
+
 // --- selections of the dataset's own rank ------------------------------------------------
 
 TEST(ReaderChecks, ColumnDatasetsOfShapeNx1AreReadAsTheirValues) {

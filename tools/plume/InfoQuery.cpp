@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "StepRange.h"
+#include "plume/Error.h"
 #include "plume/ingest/Query.h"
 
 namespace plume::cli {
@@ -130,6 +131,11 @@ int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, co
     json steps = json::array();
     for (std::size_t i = range.first; i <= range.last; ++i) {
         const ingest::ParticleStep s = ds.readStep(i, request);
+        if (args.follow && s.duplicateIds > 0)
+            throw plume::Error(file + ": step " + std::to_string(i) + ": " +
+                               std::to_string(s.duplicateIds) + " of " + std::to_string(s.count()) +
+                               " particles repeat an id of that step, so --follow cannot tell "
+                               "them apart (ids must be unique per step)");
         json st = {{"index", i}, {"time", s.time}, {"count", s.count()}, {"dropped", s.droppedNonFinite}};
         json rows = json::array();
         if (!args.follow || i == range.first) {

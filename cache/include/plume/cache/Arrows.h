@@ -23,7 +23,8 @@ namespace plume::cache {
 /// Pathlines through `steps` (oldest first; the last is the current step), in the current
 /// step's particle order, matched by `ParticleStep::ids` (the file's ids, or the row index
 /// where the layout has none), positions relative to `frameOrigin`. A current particle absent
-/// from a step of the window, or whose id repeats in a step, is skipped and counted in `missing`.
+/// from a step of the window is skipped and counted in `missing`. Throws plume::Error naming
+/// the step and the count when a step repeats an id (ids would match the wrong particles).
 kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>& steps,
                                   const std::array<double, 3>& frameOrigin, std::size_t* missing = nullptr);
 

@@ -46,6 +46,11 @@ struct ParticleStep {
     std::vector<float> offsets;       ///< xyz interleaved, 3 * count()
     std::vector<std::int64_t> ids;    ///< id from the file, or the file's row index
     bool idsFromFile = false;
+    /// Kept particles whose file id repeats an earlier one of this step (0 for row-index
+    /// ids): trajectories refuse such a step, since an id no longer names one particle.
+    std::size_t duplicateIds = 0;
+    /// Rows whose (float) file id was NaN or infinite (NaN reads as INT64_MIN).
+    std::size_t nonFiniteIds = 0;
     std::vector<AttributeData> attributes;  ///< only those requested
     Bounds bounds;                    ///< of the kept positions, in double
     std::size_t droppedNonFinite = 0; ///< rows dropped for a NaN/Inf coordinate

@@ -42,8 +42,9 @@ public:
                    std::size_t n);
     /// A buffer of `count` ids to fill and hand back through ids() (recycled when possible).
     std::vector<std::int64_t> idBuffer();
-    /// Ids of all `count` rows (before dropping).
-    void ids(std::vector<std::int64_t> rowIds);
+    /// Ids of all `count` rows (before dropping); `nonFinite` of them were NaN/Inf floats
+    /// (h5::readIds counts them). Counts repeated ids and warns about both, with counts.
+    void ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite = 0);
     /// A buffer of `count * components` values for attribute `name` (recycled when possible).
     std::vector<float> attributeBuffer(const std::string& name, int components);
     /// All `count` rows of one attribute, `components` values per row.
