@@ -7,6 +7,7 @@
 
 #include <glm/common.hpp>
 
+#include "Util.h"
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/Error.h"
 #include "plume/ingest/ParticleStep.h"
@@ -28,11 +29,12 @@ std::string composeMessage(const std::string& file, const std::string& object,
 
 IngestError::IngestError(std::string file, std::string object, std::optional<std::size_t> step,
                          std::string reason)
-    : plume::Error(composeMessage(file, object, step, reason)),
+    : plume::Error(composeMessage(file, util::shown(object, 512), step,
+                                  util::shown(reason, util::kMaxMessageBytes))),
       mFile(std::move(file)),
-      mObject(std::move(object)),
+      mObject(util::shown(object, 512)),
       mStep(step),
-      mReason(std::move(reason)) {}
+      mReason(util::shown(reason, util::kMaxMessageBytes)) {}
 
 const char* scalarTypeName(ScalarType type) noexcept {
     switch (type) {

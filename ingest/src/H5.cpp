@@ -37,6 +37,9 @@ void Handle::reset() noexcept {
 
 namespace {
 
+// String attributes are shown (plume info, the viewer) and put in JSON: escaped and capped.
+constexpr std::size_t kMaxStringBytes = 4096;
+
 // The most specific message on HDF5's error stack, e.g. "truncated file: eof = 1024, ...".
 std::string lastMessage() {
     std::string deepest;
@@ -448,7 +451,7 @@ std::optional<std::string> readString(hid_t loc, const std::string& name, bool v
         H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no ASCII <-> UTF-8
         char* str = nullptr;
         if (H5Aread(attr.get(), mem.get(), &str) < 0 || !str) return std::nullopt;
-        std::string out(str);
+        std::string out = util::shown(str, kMaxStringBytes);
         H5free_memory(str);
         return out;
     }
@@ -460,7 +463,7 @@ std::optional<std::string> readString(hid_t loc, const std::string& name, bool v
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
     if (H5Aread(attr.get(), mem.get(), out.data()) < 0) return std::nullopt;
     out.resize(std::strlen(out.c_str()));
-    return out;
+    return util::shown(out, kMaxStringBytes);
 }
 
 }  // namespace
@@ -497,7 +500,8 @@ std::optional<std::vector<std::string>> stringArrayAttribute(hid_t loc, const st
         H5Eclear2(H5E_DEFAULT);
         return std::nullopt;
     }
-    for (std::size_t i = 0; i < count; ++i) out.emplace_back(buf.data() + i * (size + 1));
+    for (std::size_t i = 0; i < count; ++i)
+        out.push_back(util::shown(buf.data() + i * (size + 1), kMaxStringBytes));
     return out;
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "Util.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 
@@ -51,11 +52,61 @@ bool parseIndex(std::string_view digits, std::uint64_t& out) {
     return true;
 }
 
+std::string shown(std::string_view text, std::size_t maxBytes) {
+    std::string out;
+    out.reserve(std::min(text.size(), maxBytes));
+    auto escape = [&out](unsigned char c) {
+        char buf[5];
+        std::snprintf(buf, sizeof buf, "\\x%02X", c);
+        out += buf;
+    };
+    std::size_t i = 0;
+    while (i < text.size()) {
+        if (out.size() >= maxBytes) {
+            out += "...";
+            break;
+        }
+        const auto c = static_cast<unsigned char>(text[i]);
+        if (c < 0x20 || c == 0x7F) {
+            escape(c);
+            ++i;
+            continue;
+        }
+        if (c < 0x80) {
+            out += char(c);
+            ++i;
+            continue;
+        }
+        // A UTF-8 sequence: lead byte, 1-3 continuation bytes, no overlong forms or
+        // surrogates (what nlohmann::json's dump checks).
+        const std::size_t len = c >= 0xC2 && c <= 0xDF   ? 2
+                                : c >= 0xE0 && c <= 0xEF ? 3
+                                : c >= 0xF0 && c <= 0xF4 ? 4
+                                                         : 0;
+        bool ok = len > 0 && i + len <= text.size();
+        for (std::size_t k = 1; ok && k < len; ++k)
+            ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+        if (ok && len >= 3) {
+            const auto c1 = static_cast<unsigned char>(text[i + 1]);
+            ok = !(c == 0xE0 && c1 < 0xA0) && !(c == 0xED && c1 >= 0xA0) &&
+                 !(c == 0xF0 && c1 < 0x90) && !(c == 0xF4 && c1 >= 0x90);
+        }
+        if (!ok) {
+            escape(c);
+            ++i;
+            continue;
+        }
+        out.append(text.substr(i, len));
+        i += len;
+    }
+    return out;
+}
+
 void WarningLog::add(const std::string& kind, std::string message) {
     auto [it, inserted] = mEntries.try_emplace(kind);
     if (inserted) {
         mOrder.push_back(kind);
-        it->second.first = std::move(message);
+        it->second.first = shown(message, kMaxMessageBytes);
     }
     ++it->second.count;
 }

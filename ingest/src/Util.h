@@ -17,6 +17,13 @@ bool naturalLess(std::string_view a, std::string_view b);
 /// Parses a non-empty run of decimal digits; false on anything else or overflow.
 bool parseIndex(std::string_view digits, std::uint64_t& out);
 
+/// Text from a file made safe to show and to put in JSON: valid UTF-8 is kept, control
+/// characters and bytes that are not UTF-8 become `\xNN`, and beyond `maxBytes` the text is
+/// cut (at a character) and ends in "...".
+std::string shown(std::string_view text, std::size_t maxBytes = 1024);
+/// Longest message text built from file content (names, strings) that readers emit.
+inline constexpr std::size_t kMaxMessageBytes = 2048;
+
 /// Collects repeated warnings as one line per kind with a count ("... (in 37 steps)").
 class WarningLog {
 public:

@@ -57,6 +57,41 @@ void step(H5Builder& b, const std::string& group, std::size_t n, double time) {
 
 }  // namespace
 
+// --- strings from files ---------------------------------------------------------------
+
+TEST(ReaderChecks, ShownTextEscapesControlsAndBytesThatAreNotUtf8AndIsCapped) {
+    using util::shown;
+    EXPECT_EQ(shown("plain ascii"), "plain ascii");
+    EXPECT_EQ(shown("unit \xC2\xB7 m"), "unit \xC2\xB7 m");  // valid UTF-8 is kept
+    EXPECT_EQ(shown("bad \xFF\xFE end"), "bad \\xFF\\xFE end");
+    EXPECT_EQ(shown("cut \xE2\x82"), "cut \\xE2\\x82");   // a truncated sequence
+    EXPECT_EQ(shown("\xC0\xAF"), "\\xC0\\xAF");           // overlong '/'
+    EXPECT_EQ(shown("\xED\xA0\x80"), "\\xED\\xA0\\x80");  // a surrogate
+    EXPECT_EQ(shown("tab\tnew\nline\x1B[31m"), "tab\\x09new\\x0Aline\\x1B[31m");
+    EXPECT_EQ(shown(std::string(5000, 'a'), 100), std::string(100, 'a') + "...");
+}
+
+TEST(ReaderChecks, StringAttributesThatAreNotUtf8AreEscapedAndMessagesCapped) {
+    TempDir dir;
+    const std::string path = dir.file("latin1.h5part");
+    const std::string longName(3000, 'q');
+    {
+        H5Builder b(path);
+        step(b, "/Step#0", 3, 0.0);
+        b.stringAttribute("/", "creator", "caf\xE9 \xFF\x01");  // Latin-1 bytes, a control
+        b.strings("/Step#0/" + longName, {"a", "b", "c"});      // skipped, with a warning
+    }
+    const Dataset ds = Dataset::open(path);
+    std::string creator;
+    for (const auto& [k, v] : ds.properties())
+        if (k == "creator") creator = v;
+    EXPECT_EQ(creator, "caf\\xE9 \\xFF\\x01");
+    const std::vector<std::string> warnings = ds.warnings();
+    expectLine(warnings, {path, "holds strings, expected numbers", "skipped"});
+    for (const std::string& w : warnings)
+        EXPECT_LE(w.size(), util::kMaxMessageBytes + 3) << "a message built from a 3000-byte name";
+}
+
 // --- ids as stored ---------------------------------------------------------------------
 
 TEST(ReaderChecks, Uint64IdsAbove2To63KeepTheirBitsInH5PartAndThePlainLayout) {

@@ -200,7 +200,9 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
             }
             all.push_back(std::move(d));
         }
-        if (args->json) std::cout << all.dump(2) << "\n";
+        // The readers escape file strings; user paths may still hold bytes that are not UTF-8.
+        if (args->json)
+            std::cout << all.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
     });
 }
 

@@ -174,7 +174,7 @@ int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, co
     }
     out["steps"] = std::move(steps);
     if (args.json) {
-        std::cout << out.dump(2) << "\n";
+        std::cout << out.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
         return 0;
     }
     std::printf("%s: query '%s'%s\n", file.c_str(), args.query.c_str(), args.follow ? " (following the ids of the first step)" : "");
