@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <mutex>
 
@@ -49,6 +50,21 @@ void checkSelections(const std::string& layout, const OpenOptions& options,
                                   " files, but this is " + layout);
 }
 
+// A file carrying the markers of several layouts is read as the first in probing order; the
+// others are named, since the choice decides which data is shown.
+std::optional<std::string> severalLayouts(hid_t file, const LayoutEntry& chosen) {
+    std::string others;
+    for (const LayoutEntry& layout : detectableLayouts())
+        if (&layout != &chosen && layout.probe(file))
+            others += (others.empty() ? "" : ", ") + std::string(layout.lookedFor);
+    if (others.empty()) return std::nullopt;
+    std::string order;
+    for (const LayoutEntry& layout : detectableLayouts())
+        order += (order.empty() ? "" : ", ") + std::string(layout.name);
+    return std::string("the file carries the markers of several layouts: read as ") +
+           chosen.lookedFor + ", the first in probing order (" + order + "); also found: " + others;
+}
+
 std::string lookedFor() {
     std::string looked;
     for (const LayoutEntry& layout : detectableLayouts())
@@ -64,6 +80,7 @@ struct Dataset::Impl {
     OpenOptions options;
     mutable std::mutex boundsMutex;
     mutable std::optional<Bounds> firstBounds;
+    std::vector<std::string> openWarnings;  // found by Dataset::open itself
 };
 
 Dataset::Dataset(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
@@ -91,6 +108,8 @@ Dataset Dataset::open(const std::filesystem::path& path, const OpenOptions& opti
         for (const LayoutEntry& layout : detectableLayouts()) {
             if (!layout.probe(file.get())) continue;
             checkSelections(layout.name, options, given);
+            if (auto w = severalLayouts(file.get(), layout))
+                impl->openWarnings.push_back(given + ": " + *w);
             impl->reader = layout.open(std::move(file), given, input, options);
             return Dataset(std::move(impl));
         }
@@ -126,6 +145,8 @@ Dataset Dataset::open(const std::filesystem::path& path, const OpenOptions& opti
                                       ", which keeps all steps in one file: open that file "
                                       "instead of a folder or a pattern");
             checkSelections(layout.name, options, given);
+            if (auto w = severalLayouts(file.get(), layout))
+                impl->openWarnings.push_back(candidate + ": " + *w);
             impl->reader = layout.open(std::move(file), candidate, input, options);
             return Dataset(std::move(impl));
         }
@@ -161,7 +182,18 @@ std::vector<std::pair<std::string, std::string>> Dataset::properties() const {
 }
 
 std::vector<std::string> Dataset::warnings() const {
-    std::vector<std::string> out = mImpl->reader->warnings();
+    std::vector<std::string> out = mImpl->openWarnings;
+    const std::vector<std::string> scanned = mImpl->reader->warnings();
+    out.insert(out.end(), scanned.begin(), scanned.end());
+    // A NaN time sorts nowhere and labels nothing: said once, with the count.
+    std::size_t nanTimes = 0, firstNan = 0;
+    for (std::size_t i = 0; i < stepCount(); ++i)
+        if (!std::isfinite(mImpl->reader->step(i).time) && nanTimes++ == 0) firstNan = i;
+    if (nanTimes > 0)
+        out.push_back(std::to_string(nanTimes) + " of " + std::to_string(stepCount()) +
+                      " steps have a NaN or infinite time (first: step " +
+                      std::to_string(firstNan) + ", " + mImpl->reader->step(firstNan).location +
+                      "): steps keep the file's order, their times are not usable");
     if (identity() == Identity::Index && stepCount() > 1) {
         const std::size_t n0 = mImpl->reader->step(0).count;
         for (std::size_t i = 1; i < stepCount(); ++i) {

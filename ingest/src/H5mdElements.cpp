@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "H5mdElements.h"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 
@@ -138,6 +139,32 @@ std::string Box::describe() const {
                           : " (static)");
 }
 
+namespace {
+
+// Why box edges (D×D, rows the edge vectors) cannot unwrap positions, or "" when they can:
+// every value finite and the box of positive volume, right-handed (a cuboid: each edge > 0).
+std::string edgeProblem(const std::array<double, 9>& m, std::size_t d, bool cuboid) {
+    for (std::size_t k = 0; k < 9; ++k)
+        if (!std::isfinite(m[k])) return "an edge value is not finite (" + num(m[k]) + ")";
+    if (cuboid) {
+        for (std::size_t k = 0; k < d; ++k)
+            if (!(m[k * 3 + k] > 0))
+                return "edge " + std::to_string(k) + " is " + num(m[k * 3 + k]) +
+                       " (edges must be positive)";
+        return "";
+    }
+    const double det = d == 2 ? m[0] * m[4] - m[1] * m[3]
+                              : m[0] * (m[4] * m[8] - m[5] * m[7]) -
+                                    m[1] * (m[3] * m[8] - m[5] * m[6]) +
+                                    m[2] * (m[3] * m[7] - m[4] * m[6]);
+    if (!(det > 0))
+        return "the edge vectors span a volume of " + num(det) +
+               " (they must span a positive volume)";
+    return "";
+}
+
+}  // namespace
+
 std::optional<Box> scanBox(hid_t file, const std::string& group, const Element& position,
                            const h5::Where& where, util::WarningLog& log) {
     const std::string path = group + "/box";
@@ -176,6 +203,23 @@ std::optional<Box> scanBox(hid_t file, const std::string& group, const Element& 
         box.edges.push_back(m);
     }
     box.frameOf = matchFrames(position, edges);
+    // Unwrapping adds image · edge: a zero, negative or non-finite edge would fold every
+    // image onto one place (or mirror it). Such frames are not used; their steps stay wrapped.
+    std::size_t badSteps = 0;
+    std::string example;
+    for (std::int64_t& f : box.frameOf) {
+        if (f < 0) continue;
+        const std::string why = edgeProblem(box.edges[std::size_t(f)], d, w == d);
+        if (why.empty()) continue;
+        if (example.empty()) example = "frame " + std::to_string(f) + ": " + why;
+        f = -1;
+        ++badSteps;
+    }
+    if (badSteps > 0)
+        log.add("badedges", edges.value + " " + example + "; positions of " +
+                                std::to_string(badSteps) + " of " +
+                                std::to_string(box.frameOf.size()) +
+                                " steps are left wrapped (not unwrapped with these edges)");
     return box;
 }
 

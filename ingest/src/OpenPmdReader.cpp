@@ -45,7 +45,7 @@ public:
                  openpmd::groupIterations(mFile.get(), mRoot, where, mWarnings))
                 scan(mPath, "", ref.number, &ref);
         }
-        mScanner->finish(where);
+        mScanner->finish(where, mSteps);
         mProperties = mScanner->properties(mFiles);
         mFingerprint.add(mRoot.encoding + "|" + mScanner->species());
         for (const StepInfo& s : mSteps)

@@ -135,9 +135,17 @@ Component Scanner::component(hid_t file, const std::string& path, const h5::Wher
             break;
         }
     }
-    if (auto u = h5::numericAttribute(obj.get(), "unitSI", path, where))
+    if (auto u = h5::numericAttribute(obj.get(), "unitSI", path, where)) {
         c.unitSI = *u;
-    else if (mRoot.major < 2)  // recommended, not required, from 2.0 on
+        // Kept as written (the file may mean it), but every value becomes 0 or NaN.
+        if (*u == 0.0 || !std::isfinite(*u))
+            mLog.add("badunit:" + path, path + " has unitSI " + num(*u) +
+                                            ": every value times it is " +
+                                            (*u == 0.0        ? "0"
+                                             : std::isnan(*u) ? "NaN (such positions are dropped)"
+                                                              : "infinite or NaN") +
+                                            " (a damaged or unfinished record?)");
+    } else if (mRoot.major < 2)  // recommended, not required, from 2.0 on
         mLog.add("unitSI", path + " has no unitSI (openPMD 1.x requires one): 1 assumed");
     return c;
 }
@@ -145,13 +153,17 @@ Component Scanner::component(hid_t file, const std::string& path, const h5::Wher
 void Scanner::scanIteration(hid_t file, const IterationRef& ref, const h5::Where& where,
                             StepInfo& info, Layout& l) {
     const h5::Handle it = h5::openGroup(file, ref.group, where);
-    if (auto t = h5::numericAttribute(it.get(), "time", ref.group, where)) {
-        const auto unit = h5::numericAttribute(it.get(), "timeUnitSI", ref.group, where);
-        if (unit && !mTimeUnitSI) mTimeUnitSI = *unit;
-        info.time = *t * unit.value_or(1.0);
-        info.timeFromFile = true;
-    } else {
-        mLog.add("notime", ref.group + " has no time attribute: the step index stands in");
+    try {  // a bad time costs the time, not the iteration's particles
+        if (auto t = h5::numericAttribute(it.get(), "time", ref.group, where)) {
+            const auto unit = h5::numericAttribute(it.get(), "timeUnitSI", ref.group, where);
+            if (unit && !mTimeUnitSI) mTimeUnitSI = *unit;
+            info.time = *t * unit.value_or(1.0);
+            info.timeFromFile = true;
+        } else {
+            mLog.add("notime", ref.group + " has no time attribute: the step index stands in");
+        }
+    } catch (const IngestError& e) {
+        mLog.add("badtime", std::string(e.what()) + ": the step index stands in for the time");
     }
     const std::string particles = ref.group + mRoot.particlesPath;
     std::vector<std::string> here;
@@ -266,8 +278,18 @@ void Scanner::scanRecords(hid_t file, const std::vector<std::string>& names, con
     }
 }
 
-void Scanner::finish(const h5::Where& where) const {
-    if (mSpecies.empty()) where.fail("", "no particle species in any iteration");
+void Scanner::finish(const h5::Where& where, const std::vector<StepInfo>& steps) const {
+    if (mSpecies.empty()) {
+        // Say why: iterations that could not be scanned never listed their species.
+        const auto bad = std::count_if(steps.begin(), steps.end(),
+                                       [](const StepInfo& s) { return s.problem.has_value(); });
+        const auto firstBad = std::find_if(steps.begin(), steps.end(),
+                                           [](const StepInfo& s) { return s.problem.has_value(); });
+        if (bad == 0) where.fail("", "no particle species in any iteration");
+        where.fail("", "no particle species found: " + std::to_string(bad) + " of " +
+                           std::to_string(steps.size()) + " iterations cannot be read (" +
+                           firstBad->location + ": " + *firstBad->problem + ")");
+    }
     if (std::find(mAllSpecies.begin(), mAllSpecies.end(), mSpecies) != mAllSpecies.end()) return;
     std::string have;
     for (const std::string& s : mAllSpecies) have += (have.empty() ? "" : ", ") + s;

@@ -66,8 +66,9 @@ public:
     /// Fills `info` (count, time, attribute names) and `l`. Throws IngestError.
     void scanIteration(hid_t file, const IterationRef& ref, const h5::Where& where, StepInfo& info,
                        Layout& l);
-    /// Throws when the requested species was in no iteration (listing those that were).
-    void finish(const h5::Where& where) const;
+    /// Throws when the requested species was in no iteration (listing those that were), or
+    /// no species was found (with the first reason an iteration of `steps` cannot be read).
+    void finish(const h5::Where& where, const std::vector<StepInfo>& steps) const;
     const std::string& species() const { return mSpecies; }
     const std::vector<AttributeInfo>& attributes() const { return mAttributes; }
     /// The layout's terms for `plume info`; `files` are the fileBased members.

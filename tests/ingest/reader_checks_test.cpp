@@ -160,6 +160,114 @@ TEST(ReaderChecks, NanAndRepeatedIdsAreWarnedWithCounts) {
     EXPECT_EQ(ds.readStep(1, noIds).duplicateIds, 0u);
 }
 
+// --- warnings for data that would be silently wrong --------------------------------------
+
+TEST(ReaderChecks, NanStepTimesAreWarned) {
+    TempDir dir;
+    const std::string path = dir.file("nantime.h5part");
+    {
+        H5Builder b(path);
+        step(b, "/Step#0", 2, 0.0);
+        step(b, "/Step#1", 2, std::nan(""));
+        step(b, "/Step#2", 2, std::nan(""));
+    }
+    const Dataset ds = Dataset::open(path);
+    expectLine(ds.warnings(), {"2 of 3 steps have a NaN or infinite time", "step 1, /Step#1"});
+}
+
+TEST(ReaderChecks, H5mdBoxEdgesThatAreZeroOrNegativeAreNotUsedToUnwrap) {
+    TempDir dir;
+    const std::string path = dir.file("box.h5");
+    {
+        H5Builder b(path);
+        b.group("/h5md");
+        b.attributeArray("/h5md", "version", {1, 1}, H5T_STD_I32LE);
+        b.numbers("/particles/p/position/value", {0.5, 0.5, 0.5, 0.25, 0.5, 0.5}, {1, 2, 3},
+                  H5T_IEEE_F64LE);
+        b.numbers("/particles/p/position/step", {0}, {}, H5T_STD_I64LE);
+        b.numbers("/particles/p/position/time", {0}, {}, H5T_IEEE_F64LE);
+        b.numbers("/particles/p/image/value", {1, 0, 0, -1, 0, 0}, {1, 2, 3}, H5T_STD_I32LE);
+        b.hardLink("/particles/p/image/step", "/particles/p/position/step");
+        b.group("/particles/p/box");
+        b.attribute("/particles/p/box", "dimension", 3);
+        b.numbers("/particles/p/box/edges", {2.0, 0.0, -1.0}, {}, H5T_IEEE_F64LE);
+    }
+    const Dataset ds = Dataset::open(path);
+    expectLine(ds.warnings(),
+               {"/particles/p/box/edges", "frame 0: edge 1 is 0 (edges must be positive)",
+                "1 of 1 steps are left wrapped"});
+    const ParticleStep s = ds.readStep(0);
+    EXPECT_DOUBLE_EQ(s.position(0).x, 0.5);  // not 0.5 + 1 * 2
+    EXPECT_DOUBLE_EQ(s.position(1).x, 0.25);
+}
+
+TEST(ReaderChecks, OpenPmdUnitSiZeroOrNanAndAStringTimeAreNamed) {
+    TempDir dir;
+    const std::string path = dir.file("units.h5");
+    {
+        H5Builder b(path);
+        b.stringAttribute("/", "openPMD", "1.1.0");
+        b.stringAttribute("/", "basePath", "/data/%T/");
+        b.stringAttribute("/", "iterationEncoding", "groupBased");
+        b.stringAttribute("/", "iterationFormat", "/data/%T/");
+        b.stringAttribute("/", "particlesPath", "particles/");
+        b.group("/data/0");
+        b.stringAttribute("/data/0", "time", "0.5");  // a string where a number belongs
+        const std::string s = "/data/0/particles/e";
+        const char* axes[] = {"x", "y", "z"};
+        const double units[] = {1.0, 0.0, std::nan("")};
+        for (int a = 0; a < 3; ++a) {
+            const std::string c = s + "/position/" + axes[a];
+            b.numbers(c, {1, 2, 3}, {}, H5T_IEEE_F64LE);
+            b.attribute(c, "unitSI", units[a]);
+        }
+    }
+    const Dataset ds = Dataset::open(path);  // "no particle species" before
+    ASSERT_EQ(ds.stepCount(), 1u);
+    EXPECT_FALSE(ds.step(0).problem) << *ds.step(0).problem;
+    EXPECT_EQ(ds.step(0).count, 3u);
+    const std::vector<std::string> w = ds.warnings();
+    expectLine(w, {path, "/data/0", "attribute time is not a number", "the step index stands in"});
+    expectLine(w, {"/data/0/particles/e/position/y has unitSI 0", "every value times it is 0"});
+    expectLine(w, {"/data/0/particles/e/position/z has unitSI nan", "NaN"});
+}
+
+TEST(ReaderChecks, OpenPmdWithNoReadableIterationSaysWhy) {
+    TempDir dir;
+    const std::string path = dir.file("broken.h5");
+    {
+        H5Builder b(path);
+        b.stringAttribute("/", "openPMD", "1.1.0");
+        b.stringAttribute("/", "basePath", "/data/%T/");
+        b.stringAttribute("/", "iterationEncoding", "groupBased");
+        b.stringAttribute("/", "iterationFormat", "/data/%T/");
+        b.stringAttribute("/", "particlesPath", "particles/");
+        b.group("/data/0");
+        b.externalLink("/data/0/particles", "elsewhere.h5", "/particles");
+    }
+    const std::string msg = openError(path);
+    EXPECT_NE(msg.find(path + ": no particle species found: 1 of 1 iterations cannot be read"),
+              std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("external link"), std::string::npos) << msg;
+}
+
+TEST(ReaderChecks, AFileWithSeveralLayoutsMarkersSaysWhichWasChosen) {
+    TempDir dir;
+    const std::string path = dir.file("both.h5");
+    {
+        H5Builder b(path);
+        step(b, "/Step#0", 2, 0.0);
+        b.stringAttribute("/", "openPMD", "1.1.0");
+    }
+    const Dataset ds = Dataset::open(path);
+    EXPECT_EQ(ds.layout(), "H5Part");
+    expectLine(ds.warnings(),
+               {path, "carries the markers of several layouts: read as H5Part (/Step#<n> groups)",
+                "first in probing order (H5Part, openPMD, H5MD, PartType)",
+                "also found: openPMD (root attribute openPMD)"});
+}
+
 // --- selections of the dataset's own rank ------------------------------------------------
 
 TEST(ReaderChecks, ColumnDatasetsOfShapeNx1AreReadAsTheirValues) {
