@@ -75,6 +75,21 @@ bool standardNumber(hid_t type) {
     return H5Tequal(type, H5T_NATIVE_LDOUBLE) > 0;
 }
 
+const char* fileKind(std::filesystem::file_type type) {
+    switch (type) {
+        case std::filesystem::file_type::fifo:
+            return "a FIFO (named pipe)";
+        case std::filesystem::file_type::character:
+            return "a character device";
+        case std::filesystem::file_type::block:
+            return "a block device";
+        case std::filesystem::file_type::socket:
+            return "a socket";
+        default:
+            return "not a regular file";
+    }
+}
+
 }  // namespace
 
 void Where::fail(const std::string& object, const std::string& reason) const {
@@ -84,6 +99,8 @@ void Where::fail(const std::string& object, const std::string& reason) const {
 bool hasHdf5Signature(const std::string& path) {
     // The superblock may follow a user block of 512 * 2^k bytes.
     static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return false;  // a FIFO would block
     std::ifstream in(path, std::ios::binary);
     if (!in) return false;
     in.seekg(0, std::ios::end);
@@ -102,9 +119,18 @@ Handle openFile(const std::string& path) {
     const Where where{path, std::nullopt};
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory)
+        where.fail("", "cannot access: " + ec.message());
     if (ec || !std::filesystem::exists(status)) where.fail("", "no such file");
     if (std::filesystem::is_directory(status)) where.fail("", "is a folder, not an HDF5 file");
-    if (std::filesystem::file_size(path, ec) == 0 && !ec) where.fail("", "empty file");
+    // A FIFO or a device would block the signature check (and HDF5) forever, or read a
+    // stream that is not a file: refused before anything opens it.
+    if (!std::filesystem::is_regular_file(status))
+        where.fail("", std::string("is ") + fileKind(status.type()) +
+                           ", not a regular file: refused (HDF5 files are regular files)");
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec) where.fail("", "cannot read its size: " + ec.message());
+    if (size == 0) where.fail("", "empty file");
     if (!hasHdf5Signature(path))
         where.fail("", "not an HDF5 file (no HDF5 signature; unreadable or another format)");
     // Default access properties: a different close degree would make HDF5 refuse a second

@@ -21,14 +21,24 @@ bool hasWildcard(const std::string& s) {
 
 // Directory entries that may be member files: anything but folders (a dangling link is kept,
 // so a missing member is reported for its step instead of vanishing from the series).
+// A folder that cannot be listed (permissions, removed meanwhile) is an error naming it:
+// an empty listing would read as "no files" and hide the cause.
 std::vector<std::string> filesIn(const fs::path& dir) {
     std::vector<std::string> names;
     std::error_code ec;
-    for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    auto fail = [&dir, &ec] {
+        throw IngestError(dir.string(), "", std::nullopt,
+                          "cannot list the folder: " + ec.message());
+    };
+    fs::directory_iterator it(dir, ec);
+    if (ec) fail();
+    for (; it != fs::directory_iterator(); it.increment(ec)) {
+        if (ec) fail();
         std::error_code ignored;
-        if (e.is_directory(ignored)) continue;
-        names.push_back(e.path().filename().string());
+        if (it->is_directory(ignored)) continue;
+        names.push_back(it->path().filename().string());
     }
+    if (ec) fail();
     std::sort(names.begin(), names.end(),
               [](const std::string& a, const std::string& b) { return util::naturalLess(a, b); });
     return names;

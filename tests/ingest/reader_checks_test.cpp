@@ -55,6 +55,16 @@ void step(H5Builder& b, const std::string& group, std::size_t n, double time) {
     plume::test::addH5PartStep(b, group, xyz, time);
 }
 
+// The root attributes of a groupBased openPMD 1.1 file and its iteration group /data/0.
+void openPmdRoot(H5Builder& b) {
+    b.stringAttribute("/", "openPMD", "1.1.0");
+    b.stringAttribute("/", "basePath", "/data/%T/");
+    b.stringAttribute("/", "iterationEncoding", "groupBased");
+    b.stringAttribute("/", "iterationFormat", "/data/%T/");
+    b.stringAttribute("/", "particlesPath", "particles/");
+    b.group("/data/0");
+}
+
 }  // namespace
 
 // --- strings from files ---------------------------------------------------------------
@@ -206,12 +216,7 @@ TEST(ReaderChecks, OpenPmdUnitSiZeroOrNanAndAStringTimeAreNamed) {
     const std::string path = dir.file("units.h5");
     {
         H5Builder b(path);
-        b.stringAttribute("/", "openPMD", "1.1.0");
-        b.stringAttribute("/", "basePath", "/data/%T/");
-        b.stringAttribute("/", "iterationEncoding", "groupBased");
-        b.stringAttribute("/", "iterationFormat", "/data/%T/");
-        b.stringAttribute("/", "particlesPath", "particles/");
-        b.group("/data/0");
+        openPmdRoot(b);
         b.stringAttribute("/data/0", "time", "0.5");  // a string where a number belongs
         const std::string s = "/data/0/particles/e";
         const char* axes[] = {"x", "y", "z"};
@@ -237,12 +242,7 @@ TEST(ReaderChecks, OpenPmdWithNoReadableIterationSaysWhy) {
     const std::string path = dir.file("broken.h5");
     {
         H5Builder b(path);
-        b.stringAttribute("/", "openPMD", "1.1.0");
-        b.stringAttribute("/", "basePath", "/data/%T/");
-        b.stringAttribute("/", "iterationEncoding", "groupBased");
-        b.stringAttribute("/", "iterationFormat", "/data/%T/");
-        b.stringAttribute("/", "particlesPath", "particles/");
-        b.group("/data/0");
+        openPmdRoot(b);
         b.externalLink("/data/0/particles", "elsewhere.h5", "/particles");
     }
     const std::string msg = openError(path);
@@ -315,4 +315,54 @@ TEST(ReaderChecks, ASelectionOfAnotherRankIsRefusedNamingTheShape) {
     h5::readDoubles(ds.get(), {1, 0}, {2, 2}, out.data(), "/wide", where);
     EXPECT_EQ(out[0], 3.0);
     EXPECT_EQ(out[3], 6.0);
+}
+
+// --- files that are not files, steps that all fail ----------------------------------------
+
+TEST(ReaderChecks, FifosAreRefusedBeforeAnythingOpensThem) {
+    TempDir dir;
+    const std::string fifo = dir.file("pipe.h5part");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    EXPECT_EQ(openError(fifo),
+              fifo +
+                  ": is a FIFO (named pipe), not a regular file: refused (HDF5 files are "
+                  "regular files)");
+    EXPECT_EQ(openError("/dev/null"),
+              "/dev/null: is a character device, not a regular file: refused (HDF5 files are "
+              "regular files)");
+    // In a folder, a FIFO is no candidate: the folder's own message, without blocking.
+    EXPECT_NE(openError(dir.path().string()).find("0 of them HDF5"), std::string::npos);
+}
+
+TEST(ReaderChecks, WhenNoStepCanBeReadTheMergedReasonsAreGiven) {
+    TempDir dir;
+    const std::string path = dir.file("strings.h5part");
+    {
+        H5Builder b(path);
+        for (int s = 0; s < 3; ++s) {
+            const std::string g = "/Step#" + std::to_string(s);
+            b.group(g);
+            b.strings(g + "/x", {"1", "2"});
+            b.doubles(g + "/y", {1, 2});
+            b.doubles(g + "/z", {1, 2});
+        }
+        b.group("/Step#3");  // and one of another kind
+        b.doubles("/Step#3/x", {1, 2}).doubles("/Step#3/y", {1}).doubles("/Step#3/z", {1, 2});
+    }
+    const Dataset ds = Dataset::open(path);
+    EXPECT_EQ(mergedStepProblems(ds),
+              (std::vector<std::string>{
+                  "step 0 (/Step#0): /Step#0/x: holds strings, expected numbers (and 2 more steps "
+                  "like it)",
+                  "step 3 (/Step#3): mismatched lengths: x has 2 rows, y has 1"}));
+    try {
+        requireReadableStep(ds);
+        FAIL() << "no readable step, no error";
+    } catch (const IngestError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  path +
+                      ": no step can be read (4 steps): step 0 (/Step#0): /Step#0/x: holds "
+                      "strings, expected numbers (and 2 more steps like it); step 3 (/Step#3): "
+                      "mismatched lengths: x has 2 rows, y has 1");
+    }
 }

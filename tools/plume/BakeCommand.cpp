@@ -61,6 +61,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         const ingest::Dataset ds = ingest::Dataset::open(args->file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
 
+        ingest::requireReadableStep(ds);  // else "no step has particles" hides why
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         cache::DiskCache disk(args->bake.cacheRoot());
         cache::StepBakerOptions bo;

@@ -228,6 +228,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         } removeFrames{temporaryFrames ? framesDir : std::filesystem::path()};
         std::vector<std::filesystem::path> frames;
 
+        ingest::requireReadableStep(ds);  // else "no step has particles" hides why
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         cache::DiskCache disk(args->bake.cacheRoot());
         // Only what the scene calls for: a density only in volume mode, a gradient only when it

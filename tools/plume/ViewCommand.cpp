@@ -67,6 +67,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
 
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
+        ingest::requireReadableStep(ds);  // else "no step has particles" hides why
         const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         cache::DiskCache disk(args->bake.cacheRoot());

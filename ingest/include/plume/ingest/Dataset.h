@@ -94,6 +94,14 @@ private:
     std::unique_ptr<Impl> mImpl;
 };
 
+/// Why the steps that cannot be read cannot be, one line per kind of problem (problems that
+/// differ only in numbers are one kind): "step 3 (/Step#3): REASON (and 7 more steps like
+/// it)", in step order. Empty when every step is readable.
+std::vector<std::string> mergedStepProblems(const Dataset& dataset);
+/// Throws IngestError when no step can be read (or there is none), giving the merged
+/// reasons: commands that need particles say why there are none.
+void requireReadableStep(const Dataset& dataset);
+
 /// Parses "512MiB", "2GiB", "1e9" into bytes. Throws plume::Error on anything else.
 std::size_t parseByteSize(const std::string& text);
 /// "1.50 GiB"
