@@ -47,9 +47,15 @@ void requireReadableStep(const Dataset& dataset) {
     for (std::size_t i = 0; i < n; ++i)
         if (!dataset.step(i).problem) return;
     if (n == 0) throw IngestError(dataset.path().string(), "", std::nullopt, "holds no steps");
+    // The first few kinds: a message, not a listing (plume info lists every step).
+    constexpr std::size_t kShown = 4;
+    const std::vector<std::string> lines = mergedStepProblems(dataset);
     std::string reasons;
-    for (const std::string& line : mergedStepProblems(dataset))
-        reasons += (reasons.empty() ? "" : "; ") + line;
+    for (std::size_t i = 0; i < lines.size() && i < kShown; ++i)
+        reasons += (reasons.empty() ? "" : "; ") + lines[i];
+    if (lines.size() > kShown)
+        reasons += "; and " + std::to_string(lines.size() - kShown) +
+                   " other kinds of problem (plume info lists every step)";
     throw IngestError(dataset.path().string(), "", std::nullopt,
                       "no step can be read (" + std::to_string(n) + " steps): " + reasons);
 }

@@ -366,3 +366,34 @@ TEST(ReaderChecks, WhenNoStepCanBeReadTheMergedReasonsAreGiven) {
                       "mismatched lengths: x has 2 rows, y has 1");
     }
 }
+
+TEST(ReaderChecks, TheNoReadableStepMessageListsAFewKindsOfProblemAndCountsTheRest) {
+    TempDir dir;
+    const std::string path = dir.file("kinds.h5part");
+    {
+        H5Builder b(path);
+        b.group("/Step#0");  // no coordinates
+        b.group("/Step#1").strings("/Step#1/x", {"1"}).doubles("/Step#1/y", {1});
+        b.doubles("/Step#1/z", {1});
+        b.group("/Step#2").doubles("/Step#2/x", {1, 2}).doubles("/Step#2/y", {1});
+        b.doubles("/Step#2/z", {1, 2});
+        b.group("/Step#3").group("/Step#3/x").doubles("/Step#3/y", {1}).doubles("/Step#3/z", {1});
+        b.group("/Step#4").doubles("/Step#4/x", {1, 2}, {1, 1, 2}).doubles("/Step#4/y", {1});
+        b.doubles("/Step#4/z", {1});
+        b.group("/Step#5").externalLink("/Step#5/x", "other.h5", "/x");
+        b.doubles("/Step#5/y", {1}).doubles("/Step#5/z", {1});
+    }
+    const Dataset ds = Dataset::open(path);
+    EXPECT_EQ(mergedStepProblems(ds).size(), 6u);
+    try {
+        requireReadableStep(ds);
+        FAIL() << "no readable step, no error";
+    } catch (const IngestError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("step 3 (/Step#3)"), std::string::npos) << msg;
+        EXPECT_EQ(msg.find("step 4 (/Step#4)"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("; and 2 other kinds of problem (plume info lists every step)"),
+                  std::string::npos)
+            << msg;
+    }
+}
