@@ -5,6 +5,7 @@
 #include <cctype>
 #include <map>
 
+#include "Util.h"
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/Error.h"
 
@@ -37,7 +38,7 @@ std::vector<std::string> mergedStepProblems(const Dataset& dataset) {
         if (k.count > 1)
             line += " (and " + std::to_string(k.count - 1) + " more step" +
                     (k.count > 2 ? "s" : "") + " like it)";
-        out.push_back(std::move(line));
+        out.push_back(util::shown(line, util::kMaxMessageBytes));  // locations are file names
     }
     return out;
 }
