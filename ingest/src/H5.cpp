@@ -58,7 +58,8 @@ std::string lastMessage() {
 // Every failure names a cause: HDF5's innermost message, or that it gave none.
 std::string withHdf5(const std::string& reason) {
     const std::string msg = lastMessage();
-    return reason + (msg.empty() ? " (HDF5 gave no reason: damaged file?)" : " (HDF5: " + msg + ")");
+    return reason +
+           (msg.empty() ? " (HDF5 gave no reason: damaged file?)" : " (HDF5: " + msg + ")");
 }
 
 // HDF5 converts numbers through the bit fields a type message declares, without checking
