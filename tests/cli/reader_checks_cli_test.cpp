@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // What only the command shows of the readers' checks (issue 13): `info --json` on a string
-// that is not UTF-8 prints JSON, `--follow` refuses repeated ids, and `bake` on a file whose
-// every step is unreadable says why.
+// that is not UTF-8 prints JSON, `--follow` refuses repeated ids, `bake` on a file whose
+// every step is unreadable says why, and `info` on a FIFO returns instead of blocking.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
 
@@ -62,4 +63,15 @@ TEST(ReaderChecksCli, BakeOfAFileWithoutAReadableStepSaysWhy) {
                                 "holds strings, expected numbers (and 1 more step like it)"),
               std::string::npos)
         << r.err;
+}
+
+TEST(ReaderChecksCli, InfoOnAFifoIsRefusedInsteadOfBlocking) {
+    const std::string fifo = (plume::test::scratch() / "pipe.h5part").string();
+    ::unlink(fifo.c_str());
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const auto r = runPlume("info " + fifo);  // blocked forever before
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find(fifo + ": is a FIFO (named pipe), not a regular file"), std::string::npos)
+        << r.err;
+    ::unlink(fifo.c_str());
 }
