@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "H5.h"
 
+#include "Util.h"
+
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 
 namespace plume::ingest::h5 {
@@ -33,6 +37,9 @@ void Handle::reset() noexcept {
 
 namespace {
 
+// String attributes are shown (plume info, the viewer) and put in JSON: escaped and capped.
+constexpr std::size_t kMaxStringBytes = 4096;
+
 // The most specific message on HDF5's error stack, e.g. "truncated file: eof = 1024, ...".
 std::string lastMessage() {
     std::string deepest;
@@ -48,9 +55,11 @@ std::string lastMessage() {
     return deepest;
 }
 
+// Every failure names a cause: HDF5's innermost message, or that it gave none.
 std::string withHdf5(const std::string& reason) {
     const std::string msg = lastMessage();
-    return msg.empty() ? reason : reason + " (HDF5: " + msg + ")";
+    return reason +
+           (msg.empty() ? " (HDF5 gave no reason: damaged file?)" : " (HDF5: " + msg + ")");
 }
 
 // HDF5 converts numbers through the bit fields a type message declares, without checking
@@ -68,6 +77,21 @@ bool standardNumber(hid_t type) {
     return H5Tequal(type, H5T_NATIVE_LDOUBLE) > 0;
 }
 
+const char* fileKind(std::filesystem::file_type type) {
+    switch (type) {
+        case std::filesystem::file_type::fifo:
+            return "a FIFO (named pipe)";
+        case std::filesystem::file_type::character:
+            return "a character device";
+        case std::filesystem::file_type::block:
+            return "a block device";
+        case std::filesystem::file_type::socket:
+            return "a socket";
+        default:
+            return "not a regular file";
+    }
+}
+
 }  // namespace
 
 void Where::fail(const std::string& object, const std::string& reason) const {
@@ -77,6 +101,8 @@ void Where::fail(const std::string& object, const std::string& reason) const {
 bool hasHdf5Signature(const std::string& path) {
     // The superblock may follow a user block of 512 * 2^k bytes.
     static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return false;  // a FIFO would block
     std::ifstream in(path, std::ios::binary);
     if (!in) return false;
     in.seekg(0, std::ios::end);
@@ -95,9 +121,18 @@ Handle openFile(const std::string& path) {
     const Where where{path, std::nullopt};
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory)
+        where.fail("", "cannot access: " + ec.message());
     if (ec || !std::filesystem::exists(status)) where.fail("", "no such file");
     if (std::filesystem::is_directory(status)) where.fail("", "is a folder, not an HDF5 file");
-    if (std::filesystem::file_size(path, ec) == 0 && !ec) where.fail("", "empty file");
+    // A FIFO or a device would block the signature check (and HDF5) forever, or read a
+    // stream that is not a file: refused before anything opens it.
+    if (!std::filesystem::is_regular_file(status))
+        where.fail("", std::string("is ") + fileKind(status.type()) +
+                           ", not a regular file: refused (HDF5 files are regular files)");
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec) where.fail("", "cannot read its size: " + ec.message());
+    if (size == 0) where.fail("", "empty file");
     if (!hasHdf5Signature(path))
         where.fail("", "not an HDF5 file (no HDF5 signature; unreadable or another format)");
     // Default access properties: a different close degree would make HDF5 refuse a second
@@ -280,8 +315,33 @@ void readAs(hid_t dataset, hid_t memType, const std::vector<hsize_t>& start,
     if (total == 0) return;
     Handle fileSpace(H5Dget_space(dataset));
     if (!fileSpace) where.fail(object, withHdf5("cannot read dataspace"));
-    if (!count.empty() && H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, start.data(),
-                                              nullptr, count.data(), nullptr) < 0)
+    // The selection must have the dataset's own rank: HDF5 1.10 reads `rank` entries of
+    // start and count whatever their length (a 1-D selection on a [N][1] dataset over-read
+    // the heap). Callers address rows; trailing dimensions of extent 1 ([N][1], [N][3][1])
+    // hold the same values in the same order, so they are selected whole.
+    const int rank = H5Sget_simple_extent_ndims(fileSpace.get());
+    if (rank < 0) where.fail(object, withHdf5("cannot read rank"));
+    std::vector<hsize_t> first = start, rows = count;
+    if (first.size() != rows.size())
+        where.fail(object, "internal: selection start and count differ in rank");
+    if (static_cast<std::size_t>(rank) != rows.size()) {
+        std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+        if (rank > 0 && H5Sget_simple_extent_dims(fileSpace.get(), dims.data(), nullptr) < 0)
+            where.fail(object, withHdf5("cannot read dimensions"));
+        bool ones = rows.size() < dims.size();
+        for (std::size_t d = rows.size(); ones && d < dims.size(); ++d) ones = dims[d] == 1;
+        if (!ones) {
+            std::string shape;
+            for (hsize_t d : dims) shape += "[" + std::to_string(d) + "]";
+            where.fail(object, "has shape " + (shape.empty() ? "[] (a scalar)" : shape) +
+                                   " (rank " + std::to_string(rank) + "), where rank " +
+                                   std::to_string(rows.size()) + " was expected");
+        }
+        first.resize(dims.size(), 0);
+        rows.resize(dims.size(), 1);
+    }
+    if (!rows.empty() && H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, first.data(), nullptr,
+                                             rows.data(), nullptr) < 0)
         where.fail(object, withHdf5("cannot select rows"));
     Handle memSpace(H5Screate_simple(1, &total, nullptr));
     if (H5Dread(dataset, memType, memSpace.get(), fileSpace.get(), H5P_DEFAULT, out) < 0)
@@ -300,12 +360,6 @@ void readFloats(hid_t dataset, const std::vector<hsize_t>& start,
                 const std::vector<hsize_t>& count, float* out, const std::string& object,
                 const Where& where) {
     readAs(dataset, H5T_NATIVE_FLOAT, start, count, out, object, where);
-}
-
-void readInt64s(hid_t dataset, const std::vector<hsize_t>& start,
-                const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
-                const Where& where) {
-    readAs(dataset, H5T_NATIVE_INT64, start, count, out, object, where);
 }
 
 void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& start,
@@ -332,12 +386,36 @@ std::size_t sizeOf(ScalarType type) noexcept {
     return kSize[static_cast<int>(type)];
 }
 
-void readIds(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
-             std::int64_t* out, const std::string& object, const Where& where) {
+std::size_t readIds(hid_t dataset, const std::vector<hsize_t>& start,
+                    const std::vector<hsize_t>& count, std::int64_t* out, const std::string& object,
+                    const Where& where) {
     Handle type(H5Dget_type(dataset));
-    const bool u64 = type && H5Tget_class(type.get()) == H5T_INTEGER &&
-                     H5Tget_size(type.get()) == 8 && H5Tget_sign(type.get()) == H5T_SGN_NONE;
-    readAs(dataset, u64 ? H5T_NATIVE_UINT64 : H5T_NATIVE_INT64, start, count, out, object, where);
+    if (!type) where.fail(object, withHdf5("cannot read type"));
+    const H5T_class_t cls = H5Tget_class(type.get());
+    if (cls != H5T_FLOAT) {
+        const bool u64 = cls == H5T_INTEGER && H5Tget_size(type.get()) == 8 &&
+                         H5Tget_sign(type.get()) == H5T_SGN_NONE;
+        readAs(dataset, u64 ? H5T_NATIVE_UINT64 : H5T_NATIVE_INT64, start, count, out, object,
+               where);
+        return 0;
+    }
+    // Float ids: read as double into the id buffer itself (same width) and convert here, so
+    // that NaN has a defined result (INT64_MIN) and is counted instead of HDF5's choice.
+    static_assert(sizeof(double) == sizeof(std::int64_t));
+    readAs(dataset, H5T_NATIVE_DOUBLE, start, count, out, object, where);
+    std::size_t n = 1, nonFinite = 0;
+    for (hsize_t c : count) n *= static_cast<std::size_t>(c);
+    constexpr double kLimit = 9.223372036854775e18;  // largest double below 2^63
+    for (std::size_t i = 0; i < n; ++i) {
+        double v;
+        std::memcpy(&v, out + i, sizeof v);
+        if (!std::isfinite(v)) ++nonFinite;
+        out[i] = std::isnan(v)  ? std::numeric_limits<std::int64_t>::min()
+                 : v >= kLimit  ? std::numeric_limits<std::int64_t>::max()
+                 : v <= -kLimit ? std::numeric_limits<std::int64_t>::min()
+                                : static_cast<std::int64_t>(v);
+    }
+    return nonFinite;
 }
 
 std::optional<std::int64_t> userFillValue(hid_t dataset, const std::string& object,
@@ -401,7 +479,7 @@ std::optional<std::string> readString(hid_t loc, const std::string& name, bool v
         H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no ASCII <-> UTF-8
         char* str = nullptr;
         if (H5Aread(attr.get(), mem.get(), &str) < 0 || !str) return std::nullopt;
-        std::string out(str);
+        std::string out = util::shown(str, kMaxStringBytes);
         H5free_memory(str);
         return out;
     }
@@ -413,7 +491,7 @@ std::optional<std::string> readString(hid_t loc, const std::string& name, bool v
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
     if (H5Aread(attr.get(), mem.get(), out.data()) < 0) return std::nullopt;
     out.resize(std::strlen(out.c_str()));
-    return out;
+    return util::shown(out, kMaxStringBytes);
 }
 
 }  // namespace
@@ -450,7 +528,8 @@ std::optional<std::vector<std::string>> stringArrayAttribute(hid_t loc, const st
         H5Eclear2(H5E_DEFAULT);
         return std::nullopt;
     }
-    for (std::size_t i = 0; i < count; ++i) out.emplace_back(buf.data() + i * (size + 1));
+    for (std::size_t i = 0; i < count; ++i)
+        out.push_back(util::shown(buf.data() + i * (size + 1), kMaxStringBytes));
     return out;
 }
 
