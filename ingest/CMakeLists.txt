@@ -3,6 +3,7 @@
 add_library(plume_ingest STATIC
   src/Common.cpp
   src/Dataset.cpp
+  src/Extent.cpp
   src/H5.cpp
   src/BakePlan.cpp
   src/H5PartReader.cpp

@@ -25,6 +25,7 @@ add_executable(plume_ingest_tests
   ingest/real_files_test.cpp
   ingest/util_test.cpp
   ingest/query_test.cpp
+  ingest/extent_test.cpp
   ingest/sanitizer_options.cpp)
 target_include_directories(plume_ingest_tests PRIVATE ingest ${PROJECT_SOURCE_DIR}/ingest/src)
 target_link_libraries(plume_ingest_tests PRIVATE plume::ingest hdf5::hdf5 GTest::gtest_main

@@ -63,7 +63,7 @@ struct Dataset::Impl {
     std::unique_ptr<Reader> reader;
     OpenOptions options;
     mutable std::mutex boundsMutex;
-    mutable std::optional<Bounds> firstBounds;
+    mutable std::optional<Extent> firstExtent;
 };
 
 Dataset::Dataset(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
@@ -231,15 +231,15 @@ void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& 
     into = out.finish();
 }
 
-Bounds Dataset::firstStepBounds() const {
+Bounds Dataset::firstStepBounds() const { return firstStepExtent().full; }
+
+Extent Dataset::firstStepExtent() const {
     std::lock_guard lock(mImpl->boundsMutex);
-    if (!mImpl->firstBounds) {
-        if (stepCount() == 0) return Bounds{};
-        ReadRequest positionsOnly;
-        positionsOnly.ids = false;
-        mImpl->firstBounds = readStep(0, positionsOnly).bounds;
+    if (!mImpl->firstExtent) {
+        if (stepCount() == 0) return Extent{};
+        mImpl->firstExtent = robustExtent(readStep(0));  // with ids: they name the outliers
     }
-    return *mImpl->firstBounds;
+    return *mImpl->firstExtent;
 }
 
 Bounds Dataset::allStepsBounds(std::vector<std::string>* failed) const {

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "plume/ingest/Extent.h"
 #include "plume/ingest/ParticleStep.h"
 #include "plume/ingest/Reader.h"
 #include "plume/ingest/Types.h"
@@ -84,6 +85,9 @@ public:
     void readStep(std::size_t i, const ReadRequest& request, ParticleStep& into) const;
     /// Bounds of the first step's finite positions (read once, then remembered).
     Bounds firstStepBounds() const;
+    /// The first step's robust extent (Extent.h: the box holding most particles, and the
+    /// outliers beyond it), from the same one read as firstStepBounds.
+    Extent firstStepExtent() const;
     /// Bounds over all steps (reads every step's positions; steps that fail are skipped and
     /// listed in `failed`).
     Bounds allStepsBounds(std::vector<std::string>* failed = nullptr) const;

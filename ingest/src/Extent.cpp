@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: MIT
+#include "plume/ingest/Extent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "plume/ingest/ParticleStep.h"
+
+namespace plume::ingest {
+
+namespace {
+
+std::string number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+// The q-quantile of `v` (sorted in place around it): the element at round(q (n - 1)), so 200
+// samples give the second smallest and the second largest, never an extreme.
+double quantile(std::vector<double>& v, double q) {
+    const auto at = static_cast<std::ptrdiff_t>(std::llround(q * double(v.size() - 1)));
+    std::nth_element(v.begin(), v.begin() + at, v.end());
+    return v[std::size_t(at)];
+}
+
+}  // namespace
+
+double Extent::reach() const noexcept {
+    if (outliers == 0 || box.empty() || full.empty()) return 0.0;
+    double r = 0;
+    for (int a = 0; a < 3; ++a) r = std::max({r, box.lo[a] - full.lo[a], full.hi[a] - box.hi[a]});
+    return r;
+}
+
+std::string Extent::warning(const std::string& what) const {
+    if (outliers == 0) return "";
+    std::string ids;
+    for (std::size_t i = 0; i < outlierIds.size(); ++i)
+        ids += (i ? ", " : "") + std::to_string(outlierIds[i]);
+    if (outliers > outlierIds.size()) ids += ", ...";
+    const bool one = outliers == 1;
+    return std::to_string(outliers) + (one ? " particle" : " particles") + " of " +
+           std::to_string(count) + " (" + (one ? "id " : "ids ") + ids + ") " +
+           (one ? "lies" : "lie") + " outside the box holding the others (" + boundsText(box) +
+           "), up to " + number(reach()) + " beyond it; " + what +
+           " use that box, not the full bounds (" + boundsText(full) + ")";
+}
+
+Extent robustExtent(const ParticleStep& step) {
+    Extent e;
+    e.full = step.bounds;
+    e.box = step.bounds;
+    const std::size_t n = step.count();
+    e.count = n;
+    if (n < Extent::kMinForFence) return e;
+
+    // The fence, per axis, in offsets from the step's origin (offsets are what is stored).
+    const std::size_t stride = std::max<std::size_t>(1, n / Extent::kSample);
+    std::vector<double> sample;
+    sample.reserve(n / stride + 1);
+    double lo[3], hi[3];
+    bool fenced = false;
+    for (std::size_t a = 0; a < 3; ++a) {
+        sample.clear();
+        for (std::size_t i = 0; i < n; i += stride)
+            sample.push_back(double(step.offsets[3 * i + a]));
+        const double qlo = quantile(sample, Extent::kQuantile);
+        const double qhi = quantile(sample, 1.0 - Extent::kQuantile);
+        const double width = qhi - qlo;
+        if (width > 0) {
+            lo[a] = qlo - width, hi[a] = qhi + width;
+            fenced = true;
+        } else {
+            lo[a] = -INFINITY, hi[a] = INFINITY;
+        }
+    }
+    if (!fenced) return e;
+
+    Bounds box;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float* p = &step.offsets[3 * i];
+        const double x = p[0], y = p[1], z = p[2];
+        if (x >= lo[0] && x <= hi[0] && y >= lo[1] && y <= hi[1] && z >= lo[2] && z <= hi[2]) {
+            box.extend(glm::dvec3(x, y, z));
+            continue;
+        }
+        if (e.outlierIds.size() < Extent::kNamed)
+            e.outlierIds.push_back(step.ids.size() == n ? step.ids[i] : std::int64_t(i));
+        ++e.outliers;
+    }
+    if (e.outliers == 0) return e;  // keep the exact double bounds
+    e.box.lo = step.origin + box.lo;
+    e.box.hi = step.origin + box.hi;
+    return e;
+}
+
+std::string boundsText(const Bounds& b) {
+    if (b.empty()) return "(empty)";
+    std::string s;
+    for (int a = 0; a < 3; ++a)
+        s += std::string(a ? " x " : "") + "[" + number(b.lo[a]) + ", " + number(b.hi[a]) + "]";
+    return s;
+}
+
+}  // namespace plume::ingest
