@@ -4,6 +4,7 @@ add_library(plume_kernels STATIC
   src/Bake.cpp
   src/ClRuntime.cpp
   src/ClSupport.cpp
+  src/GridEstimate.cpp
   src/KdeBinned.cpp
   src/KdeBins.cpp
   src/KdeBlockKernelAvx2.cpp

@@ -126,7 +126,7 @@ StepOutcome StepBaker::bake(StepInput& in) const {
     }
 
     auto t0 = std::chrono::steady_clock::now();
-    const kernels::KdeSettings settings{mPlan.radius, mPlan.voxelSize, mOptions.gradient};
+    const kernels::KdeSettings settings = mPlan.settings(mOptions.gradient);
     kernels::BakeOutcome baked = kernels::bake(mOptions.backend, in.xyz, settings);
     ++mDensityBakes;
     if (settings.gradient) ++mGradientBakes;
@@ -187,7 +187,9 @@ void StepBaker::attachOcclusion(StepOutcome& out, StepInput& in) const {
     } else {  // a density at the AO voxel (2h) for the AO alone, dropped once it is used
         const DensityParams p = params();
         const double h = occlusionDensityVoxel(p, ao);
-        const kernels::BakeOutcome d = kernels::bake(mOptions.backend, in.xyz, {mPlan.radius, h, false});
+        kernels::KdeSettings s = mPlan.settings(false);
+        s.voxelSize = h;
+        const kernels::BakeOutcome d = kernels::bake(mOptions.backend, in.xyz, s);
         ++mOcclusionDensityBakes;
         grid = kernels::bakeOcclusion(d.blocks, {mPlan.frameOrigin, h}, ao.settings());
     }

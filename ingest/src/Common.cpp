@@ -101,7 +101,7 @@ std::size_t parseByteSize(const std::string& text) {
     try {
         value = std::stod(text, &pos);
     } catch (const std::exception&) {
-        throw plume::Error("not a byte size: '" + text + "' (e.g. 512MiB, 2GiB, 1e9)");
+        throw plume::UsageError("not a byte size: '" + text + "' (e.g. 512MiB, 2GiB, 1e9)");
     }
     std::string unit = text.substr(pos);
     while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
@@ -115,9 +115,9 @@ std::size_t parseByteSize(const std::string& text) {
     else if (unit == "MB") scale = 1e6;
     else if (unit == "GB") scale = 1e9;
     else if (unit == "TB") scale = 1e12;
-    else throw plume::Error("unknown unit in byte size '" + text + "' (use KiB, MiB, GiB, TiB)");
+    else throw plume::UsageError("unknown unit in byte size '" + text + "' (use KiB, MiB, GiB, TiB)");
     if (!(value >= 0) || !std::isfinite(value) || value * scale > 1.8e19)
-        throw plume::Error("byte size out of range: '" + text + "'");
+        throw plume::UsageError("byte size out of range: '" + text + "'");
     return static_cast<std::size_t>(value * scale);
 }
 

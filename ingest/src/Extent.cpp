@@ -41,11 +41,12 @@ std::string Extent::warning(const std::string& what) const {
         ids += (i ? ", " : "") + std::to_string(outlierIds[i]);
     if (outliers > outlierIds.size()) ids += ", ...";
     const bool one = outliers == 1;
+    const std::string kind = idsFromFile ? (one ? "id " : "ids ") : (one ? "row " : "rows ");
     return std::to_string(outliers) + (one ? " particle" : " particles") + " of " +
-           std::to_string(count) + " (" + (one ? "id " : "ids ") + ids + ") " +
-           (one ? "lies" : "lie") + " outside the box holding the others (" + boundsText(box) +
-           "), up to " + number(reach()) + " beyond it; " + what +
-           " use that box, not the full bounds (" + boundsText(full) + ")";
+           std::to_string(count) + " (" + kind + ids + ") " + (one ? "lies" : "lie") +
+           " outside the box holding the others (" + boundsText(box) + "), up to " +
+           number(reach()) + " beyond it; " + what + " use that box, not the full bounds (" +
+           boundsText(full) + ")";
 }
 
 Extent robustExtent(const ParticleStep& step) {
@@ -54,6 +55,7 @@ Extent robustExtent(const ParticleStep& step) {
     e.box = step.bounds;
     const std::size_t n = step.count();
     e.count = n;
+    e.idsFromFile = step.idsFromFile && step.ids.size() == n;
     if (n < Extent::kMinForFence) return e;
 
     // The fence, per axis, in offsets from the step's origin (offsets are what is stored).
@@ -78,12 +80,14 @@ Extent robustExtent(const ParticleStep& step) {
     }
     if (!fenced) return e;
 
-    Bounds box;
+    Bounds box, all;  // in offsets: the inliers', and everyone's
     for (std::size_t i = 0; i < n; ++i) {
         const float* p = &step.offsets[3 * i];
-        const double x = p[0], y = p[1], z = p[2];
-        if (x >= lo[0] && x <= hi[0] && y >= lo[1] && y <= hi[1] && z >= lo[2] && z <= hi[2]) {
-            box.extend(glm::dvec3(x, y, z));
+        const glm::dvec3 q(p[0], p[1], p[2]);
+        all.extend(q);
+        if (q.x >= lo[0] && q.x <= hi[0] && q.y >= lo[1] && q.y <= hi[1] && q.z >= lo[2] &&
+            q.z <= hi[2]) {
+            box.extend(q);
             continue;
         }
         if (e.outlierIds.size() < Extent::kNamed)
@@ -91,8 +95,12 @@ Extent robustExtent(const ParticleStep& step) {
         ++e.outliers;
     }
     if (e.outliers == 0) return e;  // keep the exact double bounds
-    e.box.lo = step.origin + box.lo;
-    e.box.hi = step.origin + box.hi;
+    // A side no outlier lies beyond keeps the exact double bound; the others are float
+    // offsets from the origin (relative to the extent, not to the distance from zero).
+    for (int a = 0; a < 3; ++a) {
+        e.box.lo[a] = box.lo[a] == all.lo[a] ? step.bounds.lo[a] : step.origin[a] + box.lo[a];
+        e.box.hi[a] = box.hi[a] == all.hi[a] ? step.bounds.hi[a] : step.origin[a] + box.hi[a];
+    }
     return e;
 }
 

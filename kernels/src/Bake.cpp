@@ -3,10 +3,13 @@
 
 #include <tbb/info.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "plume/Error.h"
+#include "plume/kernels/GridEstimate.h"
 #include "plume/kernels/KdeOpenCl.h"
 
 namespace plume::kernels {
@@ -16,7 +19,7 @@ Backend parseBackend(std::string_view name) {
     if (name == "opencl") return Backend::OpenCl;
     if (name == "tbb") return Backend::Tbb;
     if (name == "reference") return Backend::Reference;
-    throw plume::Error("unknown backend '" + std::string(name) + "' (auto, opencl, tbb, reference)");
+    throw plume::UsageError("unknown backend '" + std::string(name) + "' (auto, opencl, tbb, reference)");
 }
 
 const char* backendName(Backend b) noexcept {
@@ -41,9 +44,34 @@ Backend resolveBackend(Backend backend, std::string* why) {
     return Backend::Tbb;
 }
 
+namespace {
+
+// The grid's bound from the particles' own box (one pass over them), refused beyond the limit
+// before any backend allocates it.
+void checkGridSize(std::span<const float> xyz, const KdeSettings& s) {
+    if (!(s.maxBytes > 0) || xyz.size() < 3) return;
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (std::size_t i = 0; i + 2 < xyz.size(); i += 3)
+        for (std::size_t a = 0; a < 3; ++a)
+            lo[a] = std::min(lo[a], xyz[i + a]), hi[a] = std::max(hi[a], xyz[i + a]);
+    const std::array<double, 3> span = {double(hi[0]) - lo[0], double(hi[1]) - lo[1], double(hi[2]) - lo[2]};
+    const GridEstimate e = estimateGrid(double(xyz.size() / 3), span, s.radius, s.voxelSize, s.gradient);
+    if (e.bytes <= s.maxBytes) return;
+    char what[160];
+    std::snprintf(what, sizeof what, "%.3g blocks of 8^3 voxels for %zu particles at r/h = %.3g", e.blocks,
+                  xyz.size() / 3, s.radius / s.voxelSize);
+    throw plume::Error("the grid would need up to " + formatGridBytes(e.bytes) + " (" + what +
+                       "), more than the limit of " + formatGridBytes(s.maxBytes) + ": raise " + s.limitFlag +
+                       " or coarsen --voxel");
+}
+
+}  // namespace
+
 BakeOutcome bake(Backend backend, std::span<const float> xyz, const KdeSettings& settings) {
     BakeOutcome out;
     out.used = resolveBackend(backend);
+    // The binned bake checks its exact candidate blocks and scratch; the others this bound.
+    if (out.used != Backend::Tbb && out.used != Backend::Auto) checkGridSize(xyz, settings);
     switch (out.used) {
         case Backend::OpenCl: {
             const OpenClStatus s = openClStatus();

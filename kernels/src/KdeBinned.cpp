@@ -8,6 +8,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "KdeBlockKernel.h"
 #include "HugePages.h"
 #include "plume/Error.h"
+#include "plume/kernels/GridEstimate.h"
 #include "plume/kernels/Kde.h"
 
 namespace plume::kernels {
@@ -86,6 +88,12 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
     params.scale = float(1.0 / R);
     params.gradient = s.gradient;
     params.gradScale = -6.0 / (R * h);
+    const double threads = double(tbb::this_task_arena::max_concurrency());
+    const double gridBytes = double(nb) * bytesPerBlock(s.gradient);
+    if (s.maxBytes > 0 && gridBytes > s.maxBytes)
+        throw plume::Error("the grid needs " + formatGridBytes(gridBytes) + " (" + std::to_string(nb) +
+                           " blocks of 8^3 voxels), more than the limit of " + formatGridBytes(s.maxBytes) +
+                           ": raise " + s.limitFlag + " or coarsen --voxel");
     std::vector<float> density, gradient;
     resizeHuge(density, nb * V);
     if (s.gradient) resizeHuge(gradient, 3 * nb * V);
@@ -109,6 +117,15 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
                     }
             const std::size_t capacity = (total + 47) / 16 * 16;
             if (capacity > std::size_t(UINT32_MAX) / 18) throw plume::Error("bakeBinned: too many particles near one block");
+            // The scratch lists are 18 floats per particle near the block, per thread: many
+            // coincident particles need more of it than the whole grid.
+            const double scratchBytes = 18.0 * double(capacity) * sizeof(float) * 1.25 * threads;
+            if (s.maxBytes > 0 && scratchBytes + gridBytes > s.maxBytes)
+                throw plume::Error(std::to_string(total) + " particles lie within the kernel's reach of one " +
+                                   "block: the bake would need " + formatGridBytes(scratchBytes + gridBytes) +
+                                   " of grid and scratch memory, more than the limit of " +
+                                   formatGridBytes(s.maxBytes) + ": raise " + s.limitFlag +
+                                   " (coincident particles need this too)");
             if (sc.lists.size() < 18 * capacity) sc.lists.reset(18 * capacity + 18 * capacity / 4);
             blockStats[c] = kernel.fn(sc.cells.data(), std::uint32_t(sc.cells.size()), params, sc.lists.data(),
                                       std::uint32_t(capacity), &density[c * V], s.gradient ? &gradient[3 * c * V] : nullptr);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "plume/kernels/VdbGrids.h"
 
+#include <cmath>
 #include <cstring>
 #include <mutex>
 
@@ -13,11 +14,30 @@ namespace {
 
 void fnv(std::uint64_t& h, const void* data, std::size_t n) { h = fnv1a(data, n, h); }
 
+// OpenVDB refuses a linear transform whose scale cubed is below 3e-15 ("Non-zero scale values
+// required": voxels under 1.44e-5, micrometre voxels of SI data). Such a grid is written in
+// world units times 2^k, which is exact, with k in plume_world_scale_log2; frameOf divides it
+// out. Larger voxels keep world units (and no such key), so their files are as before.
+int worldScaleLog2(double voxelSize) {
+    if (voxelSize >= 1e-4) return 0;
+    int e = 0;
+    std::frexp(voxelSize, &e);
+    return 1 - e;  // voxelSize * 2^k in [1, 2)
+}
+
 openvdb::math::Transform::Ptr transformOf(const GridFrame& frame) {
-    if (!(frame.voxelSize > 0)) throw plume::Error("grid frame: voxel size must be positive");
-    auto t = openvdb::math::Transform::createLinearTransform(frame.voxelSize);
-    t->postTranslate(openvdb::Vec3d(frame.origin[0], frame.origin[1], frame.origin[2]));
+    if (!(frame.voxelSize > 0) || !std::isfinite(frame.voxelSize))
+        throw plume::Error("grid frame: voxel size must be positive and finite");
+    const int k = worldScaleLog2(frame.voxelSize);
+    auto t = openvdb::math::Transform::createLinearTransform(std::ldexp(frame.voxelSize, k));
+    t->postTranslate(openvdb::Vec3d(std::ldexp(frame.origin[0], k), std::ldexp(frame.origin[1], k),
+                                    std::ldexp(frame.origin[2], k)));
     return t;
+}
+
+void attachScale(openvdb::GridBase& grid, const GridFrame& frame) {
+    if (const int k = worldScaleLog2(frame.voxelSize))
+        grid.insertMeta("plume_world_scale_log2", openvdb::Int64Metadata(k));
 }
 
 void attach(openvdb::GridBase& grid, const BakeMetadata& m) {
@@ -97,6 +117,7 @@ openvdb::FloatGrid::Ptr toDensityGrid(const KdeBlocks& blocks, const GridFrame& 
     initializeOpenVdb();
     auto grid = openvdb::FloatGrid::create(0.0f);
     grid->setTransform(transformOf(frame));
+    attachScale(*grid, frame);
     grid->setName("density");
     grid->setGridClass(openvdb::GRID_FOG_VOLUME);
     auto& tree = grid->tree();
@@ -120,6 +141,7 @@ openvdb::Vec3SGrid::Ptr toGradientGrid(const KdeBlocks& blocks, const GridFrame&
     initializeOpenVdb();
     auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
     grid->setTransform(transformOf(frame));
+    attachScale(*grid, frame);
     grid->setName("gradient");
     grid->setVectorType(openvdb::VEC_COVARIANT);  // a gradient: d rho / dx in world units
     auto& tree = grid->tree();
@@ -182,7 +204,10 @@ KdeBlocks fromGrids(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid*
 
 GridFrame frameOf(const openvdb::GridBase& grid) {
     const openvdb::Vec3d o = grid.transform().indexToWorld(openvdb::Vec3d(0.0));
-    return {{o.x(), o.y(), o.z()}, grid.transform().voxelSize().x()};
+    int k = 0;
+    if (const auto m = grid.getMetadata<openvdb::Int64Metadata>("plume_world_scale_log2")) k = int(m->value());
+    return {{std::ldexp(o.x(), -k), std::ldexp(o.y(), -k), std::ldexp(o.z(), -k)},
+            std::ldexp(grid.transform().voxelSize().x(), -k)};
 }
 
 BakeMetadata metadataOf(const openvdb::GridBase& grid) {

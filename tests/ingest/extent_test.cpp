@@ -16,6 +16,7 @@ namespace {
 // A step from double positions: origin 0, ids 1000 + row, bounds in double.
 ParticleStep stepOf(const std::vector<double>& xyz) {
     ParticleStep s;
+    s.idsFromFile = true;
     for (std::size_t i = 0; i < xyz.size(); ++i) s.offsets.push_back(float(xyz[i]));
     for (std::size_t i = 0; i < xyz.size() / 3; ++i) {
         s.ids.push_back(std::int64_t(1000 + i));
@@ -128,6 +129,7 @@ TEST(Extent, IsCheapAtTenMillionParticles) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_EQ(e.outliers, 1u);
     EXPECT_EQ(e.outlierIds, std::vector<std::int64_t>{0});  // no ids read: the row
+    EXPECT_NE(e.warning("x").find("(row 0)"), std::string::npos) << e.warning("x");
     EXPECT_LT(seconds, 1.5) << "one pass over 1e7 positions and a sort of 65,536 samples";
     std::printf("robustExtent of 1e7 particles: %.3f s\n", seconds);
 }

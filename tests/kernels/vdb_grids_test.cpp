@@ -146,3 +146,30 @@ TEST(VdbGrids, LoadZeroesInactiveVoxelsWhateverTheBufferHolds) {
     EXPECT_EQ(back.maxDensity, blocks.maxDensity);
     for (float v : back.density) EXPECT_NE(v, 7.0f);
 }
+
+TEST(VdbGrids, MicrometreVoxelsRoundTripExactly) {
+    // OpenVDB refuses a linear transform below 1.44e-5 ("Non-zero scale values required"):
+    // such grids are stored at a power-of-two scale, and frameOf gives the frame back bit for bit.
+    const std::vector<float> xyz = {0.0f, 0.0f, 0.0f, 2e-7f, -1e-7f, 3e-7f};
+    const KdeSettings s{1.2e-6, 3e-7, true};
+    const KdeBlocks blocks = bakeBinned(xyz, s);
+    ASSERT_GT(blocks.activeVoxels, 0u);
+    for (const GridFrame frame : {GridFrame{{1e8, -2.5, 0.125}, 3e-7}, GridFrame{{1e-6, 0, 0}, 1e-29}}) {
+        BakeMetadata meta;
+        meta.radius = 4 * frame.voxelSize, meta.voxelSize = frame.voxelSize, meta.source = "src";
+        const auto d = toDensityGrid(blocks, frame, meta);
+        const auto g = toGradientGrid(blocks, frame, meta);
+        for (const openvdb::GridBase* grid : {static_cast<const openvdb::GridBase*>(d.get()),
+                                              static_cast<const openvdb::GridBase*>(g.get())}) {
+            const GridFrame f = frameOf(*grid);
+            EXPECT_EQ(f.origin, frame.origin);
+            EXPECT_EQ(f.voxelSize, frame.voxelSize);
+        }
+        verifyChecksum(*d);
+        EXPECT_EQ(fromGrids(*d, g.get()).activeVoxels, blocks.activeVoxels);
+    }
+    // Voxels of ordinary size keep world units in the file.
+    const auto d = toDensityGrid(blocks, {{0, 0, 0}, 0.03}, {});
+    EXPECT_FALSE(d->getMetadata<openvdb::Int64Metadata>("plume_world_scale_log2"));
+    EXPECT_DOUBLE_EQ(d->transform().voxelSize().x(), 0.03);
+}

@@ -11,6 +11,14 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// A malformed command line: a value that does not parse (a number, a size, a step range, a
+/// name not among the choices), a missing argument, flags that do not go together. `plume`
+/// exits 2 for these, 1 for the other errors (docs/CLI.md, "Exit status").
+class UsageError : public Error {
+public:
+    using Error::Error;
+};
+
 /// Version string of this build ("0.1.0"), recorded in baked files and `--version`.
 const char* versionString() noexcept;
 

@@ -9,7 +9,10 @@
 #include <vector>
 
 #include "plume/ingest/Dataset.h"
+#include "plume/ingest/Extent.h"
 #include "plume/ingest/ParticleStep.h"
+#include "plume/kernels/GridEstimate.h"
+#include "plume/kernels/Kde.h"
 
 namespace plume::ingest {
 
@@ -29,6 +32,10 @@ struct BakePlanOptions {
     double voxelsPerRadius = 4.0;         ///< the default voxel rule: h = r / 4
     std::optional<SeedRegion> seedRegion; ///< overrides the file's recorded seeding volume
     std::optional<double> radius;         ///< overrides the rule entirely
+    /// Refuse a plan whose first step's grid may exceed this many bytes (and, through the
+    /// plan, any step's bake: KdeSettings::maxBytes); 0: no limit.
+    double maxGridBytes = 0;
+    std::string limitFlag = "--max-grid";  ///< the flag that raises the limit, for messages
 };
 
 /// Fixed for a whole sequence, so radius, cache keys and colours stay stable.
@@ -37,16 +44,29 @@ struct BakePlan {
     double radius = 0;       ///< world units
     double voxelSize = 0;    ///< world units
     double seedVolume = 0;   ///< V of the rule
-    std::string seedVolumeFrom;  ///< "file", "user (...)", "first step's bounding box", "radius given"
+    std::string seedVolumeFrom;  ///< "file", "user (...)", "first step's extent", "radius given"
     std::size_t seedCount = 0;   ///< N of the rule (the first non-empty step's particle count)
     /// World position of voxel (0, 0, 0)'s centre: the first step's centre snapped to the
     /// voxel lattice, so step coordinates stay small and exact in float.
     std::array<double, 3> frameOrigin{0, 0, 0};
+    /// The first readable step's robust extent (Extent.h): the radius rule's V when no
+    /// seeding volume is known, and the frame origin's centre.
+    Extent extent;
+    /// The first step's grid, bounded before the bake (density only; the gradient is 4x).
+    kernels::GridEstimate estimate;
+    double maxGridBytes = 0;   ///< the limit every bake of this plan checks (0: none)
+    std::string limitFlag;     ///< the flag that raises it
     std::vector<std::string> warnings;
+
+    /// kernels::KdeSettings for this plan: r, h, the gradient and the memory limit.
+    kernels::KdeSettings settings(bool gradient) const;
 };
 
 /// Derives the plan from the dataset's first step and the options. Throws plume::Error when no
-/// radius can be derived (no particles, a flat first step without --seed-volume, bad values).
+/// radius can be derived (no particles, a flat first step without --seed-volume, bad values),
+/// for degenerate scales (zero, denormal or non-finite volumes, radii and voxels; a cloud wider
+/// than a grid holds) naming the value and the flag, and when the first step's grid may exceed
+/// `maxGridBytes`.
 BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options = {});
 
 /// The step's positions relative to the plan's frame origin, in world units (float xyz

@@ -98,7 +98,7 @@ private:
     std::unique_ptr<Impl> mImpl;
 };
 
-/// Parses "512MiB", "2GiB", "1e9" into bytes. Throws plume::Error on anything else.
+/// Parses "512MiB", "2GiB", "1e9" into bytes. Throws plume::UsageError on anything else.
 std::size_t parseByteSize(const std::string& text);
 /// "1.50 GiB"
 std::string formatBytes(double bytes);

@@ -35,13 +35,14 @@ struct Extent {
     std::size_t outliers = 0;  ///< particles beyond the fence
     /// The ids (the file's, or row indices) of the first kNamed outliers, in step order.
     std::vector<std::int64_t> outlierIds;
+    bool idsFromFile = false;  ///< false: outlierIds are row indices
 
     /// How far the full bounds reach beyond `box` (the largest of the six gaps; 0 without
     /// outliers).
     double reach() const noexcept;
-    /// "1 particle of 200 (id 199) lies outside the box holding the others, up to 1e+06 beyond
-    /// it; ...": empty without outliers. `what` says what uses the box instead ("the radius
-    /// rule and the grid frame").
+    /// "1 particle of 200 (id 199, or row 199 without ids) lies outside the box holding the others,
+    /// up to 1e+06 beyond it; ...": empty without outliers. `what` says what uses the box instead
+    /// ("the radius rule and the grid frame").
     std::string warning(const std::string& what) const;
 };
 

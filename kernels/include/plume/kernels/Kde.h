@@ -30,6 +30,10 @@ struct KdeSettings {
     double radius = 0;     ///< r of eq. 1
     double voxelSize = 0;  ///< h: voxel (i, j, k) has its centre at (i, j, k) * h
     bool gradient = false; ///< also eq. 2
+    /// Refuse (plume::Error with the figure) a bake whose grid or scratch memory may exceed
+    /// this many bytes, before allocating it; 0: no limit.
+    double maxBytes = 0;
+    std::string limitFlag = "--max-grid";  ///< the flag that raises maxBytes, for the message
 };
 
 /// A sparse grid as 8^3 blocks (OpenVDB leaf layout: offset = x * 64 + y * 8 + z), only the
