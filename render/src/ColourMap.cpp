@@ -21,7 +21,7 @@ const ColourMap& colourMap(const std::string& name) {
         if (m.name == name) return m;
         known += (known.empty() ? "" : ", ") + m.name;
     }
-    throw plume::Error("unknown colour map '" + name + "' (" + known + ")");
+    throw plume::UsageError("unknown colour map '" + name + "' (" + known + ")");
 }
 
 std::array<float, 3> ColourMap::at(double t) const noexcept {

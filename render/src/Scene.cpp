@@ -26,7 +26,7 @@ Shading parseShading(const std::string& name) {
     if (name == "none") return Shading::None;
     if (name == "phong") return Shading::Phong;
     if (name == "gooch") return Shading::Gooch;
-    throw plume::Error("unknown shading '" + name + "' (none, phong, gooch)");
+    throw plume::UsageError("unknown shading '" + name + "' (none, phong, gooch)");
 }
 
 const char* renderModeName(RenderMode m) noexcept {
@@ -42,7 +42,7 @@ RenderMode parseRenderMode(const std::string& name) {
     if (name == "volume") return RenderMode::Volume;
     if (name == "spheres") return RenderMode::Spheres;
     if (name == "points") return RenderMode::Points;
-    throw plume::Error("unknown mode '" + name + "' (volume, spheres, points)");
+    throw plume::UsageError("unknown mode '" + name + "' (volume, spheres, points)");
 }
 
 std::optional<cache::ParticleRequest> Scene::particleRequest() const {

@@ -62,20 +62,21 @@ TEST(BakeCli, BadArgumentsAreClearErrors) {
     const auto cache = (scratch() / "bake-cache-3").string();
     struct Case {
         std::string args, says;
+        int rc;  // 1: a value that does not fit; 2: a malformed command line (docs/CLI.md)
     };
     for (const Case& c : std::vector<Case>{
-             {"--steps 9", "outside the sequence"},
-             {"--steps 2:1", "outside the sequence"},
-             {"--steps x", "expected i, a:b"},
-             {"--backend cuda", "unknown backend 'cuda'"},
-             {"--seed-volume sphere:1,2", "a sphere needs 4 numbers"},
-             {"--voxel r/0", "N must be positive"},
-             {"--voxel -1", "--voxel must be positive"},
-             {"--k 0", "--k must be positive"},
+             {"--steps 9", "outside the sequence", 1},
+             {"--steps 2:1", "outside the sequence", 1},
+             {"--steps x", "expected i, a:b", 2},
+             {"--backend cuda", "unknown backend 'cuda'", 2},
+             {"--seed-volume sphere:1,2", "a sphere needs 4 numbers", 2},
+             {"--voxel r/0", "N must be positive", 1},
+             {"--voxel -1", "--voxel -1", 1},
+             {"--k 0", "--k must be positive", 1},
          }) {
         SCOPED_TRACE(c.args);
         const auto r = runPlume("bake " + demoFile() + " " + c.args + " --cache " + cache);
-        EXPECT_EQ(r.rc, 1);
+        EXPECT_EQ(r.rc, c.rc);
         EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
     }
     const auto r = runPlume("bake " + (scratch() / "nope.h5part").string() + " --cache " + cache);
@@ -88,7 +89,7 @@ TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
     const auto cache = scratch() / "bake-cache-4";
     const auto r = runPlume("bake " + plume::test::data("sim/droplets.h5md") + " --steps 0:1 --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
-    EXPECT_NE(r.out.find("first step's bounding box"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("first step's extent"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("24%"), std::string::npos) << r.out;
     EXPECT_EQ(countFiles(cache, ".density.vdb"), 2u);
 }

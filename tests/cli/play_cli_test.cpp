@@ -102,7 +102,8 @@ TEST(PlayCli, ABudgetSmallerThanOneStepIsAClearError) {
     const auto cache = (scratch() / "play-cache-4").string();
     const auto r = runPlume(play(demoFile(), cache, "--memory 4KiB"));
     EXPECT_EQ(r.rc, 1);
-    EXPECT_NE(r.err.find("more than the whole memory budget of 4.0 KiB"), std::string::npos)
+    // Refused before the bake: the grid's estimate against the budget.
+    EXPECT_NE(r.err.find("more than the limit of 4.00 KiB: raise --memory"), std::string::npos)
         << r.err;
     EXPECT_NE(r.err.find("raise --memory"), std::string::npos) << r.err;
 }
@@ -210,6 +211,6 @@ TEST(PlayCli, BadArgumentsAreClearErrors) {
     EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.err.find("unknown backend 'cuda'"), std::string::npos) << r.err;
     r = runPlume("play " + demoFile() + " --cache " + cache);
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("needs --headless"), std::string::npos) << r.err;
 }

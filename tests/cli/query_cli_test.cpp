@@ -89,7 +89,7 @@ TEST(QueryCli, TopAndFollowAcrossSteps) {
 TEST(QueryCli, BadQueriesAndFlagsAreClearErrors) {
     const std::string file = writeFile();
     auto r = runPlume("info " + file + " --query 'speed >'");
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);  // a malformed command line
     EXPECT_NE(r.err.find("at column 8: expected a number after '>'"), std::string::npos) << r.err;
     r = runPlume("info " + file + " --query 'pressure > 1'");
     EXPECT_EQ(r.rc, 1);
@@ -98,7 +98,7 @@ TEST(QueryCli, BadQueriesAndFlagsAreClearErrors) {
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("outside the sequence"), std::string::npos) << r.err;
     r = runPlume("info " + file + " --follow");
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("go with --query"), std::string::npos) << r.err;
 }
 
@@ -133,7 +133,7 @@ TEST(QueryCli, ViewerHighlightsTheMatches) {
     EXPECT_GT(highlighted(found), 20u);
     // A bad query fails before the window opens, naming the column.
     const auto r = runPlume("view " + file + " --query 'speed >' --frames 1");
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("at column 8"), std::string::npos) << r.err;
 }
 
@@ -154,7 +154,7 @@ TEST(QueryCli, RenderHighlightsInEveryMode) {
         EXPECT_GT(highlighted(found), 10u);
     }
     const auto r = runPlume("render " + file + " --query 'nan(' -o " + (test::scratch() / "x.png").string() + cache);
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("at column 5: expected an attribute name"), std::string::npos) << r.err;
 }
 

@@ -61,24 +61,28 @@ TEST(RenderCli, ARangeWritesOnePngPerStepWithOneNormalisation) {
 
 TEST(RenderCli, BadArgumentsAreClearErrors) {
     const auto out = (scratch() / "x.png").string();
-    for (const auto& [args, says] : std::vector<std::pair<std::string, std::string>>{
-             {"--size 0x10", "--size"},
-             {"--size 100", "--size"},
-             {"--shading toon", "unknown shading"},
-             {"--colour-map jet", "unknown colour map"},
-             {"--emphasis 0.5,0.2,0.1,0.1", "rhoMin exceeds rhoMax"},
-             {"--emphasis 1,2", "--emphasis"},
-             {"--ray-step 0", "--ray-step"},
-             {"--step 99", "outside the sequence"},
-             {"--scene /nonexistent.json", "/nonexistent.json"}}) {
-        SCOPED_TRACE(args);
-        const auto r = runPlume("render " + smallDemo() + " " + args + " -o " + out + " --cache " +
+    struct Case {
+        std::string args, says;
+        int rc;  // 1: a value that does not fit; 2: a malformed command line (docs/CLI.md)
+    };
+    for (const Case& c : std::vector<Case>{
+             {"--size 0x10", "--size", 2},
+             {"--size 100", "--size", 2},
+             {"--shading toon", "unknown shading", 2},
+             {"--colour-map jet", "unknown colour map", 2},
+             {"--emphasis 0.5,0.2,0.1,0.1", "rhoMin exceeds rhoMax", 1},
+             {"--emphasis 1,2", "--emphasis", 2},
+             {"--ray-step 0", "--ray-step", 1},
+             {"--step 99", "outside the sequence", 1},
+             {"--scene /nonexistent.json", "/nonexistent.json", 1}}) {
+        SCOPED_TRACE(c.args);
+        const auto r = runPlume("render " + smallDemo() + " " + c.args + " -o " + out + " --cache " +
                                 (scratch() / "render-cache-3").string());
-        EXPECT_EQ(r.rc, 1);
-        EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+        EXPECT_EQ(r.rc, c.rc);
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
     }
     const auto r = runPlume("render -o " + out);
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("--demo"), std::string::npos) << r.err;
 }
 

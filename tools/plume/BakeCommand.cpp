@@ -58,10 +58,11 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
     cmd->callback([args, &exitCode] {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
+        const ingest::BakePlanOptions planOptions = args->bake.planOptions();  // malformed flags first
         const ingest::Dataset ds = ingest::Dataset::open(args->file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
 
-        const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
+        const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
         cache::DiskCache disk(args->bake.cacheRoot());
         cache::StepBakerOptions bo;
         bo.gradient = args->gradient;

@@ -1,12 +1,28 @@
 // SPDX-License-Identifier: MIT
 #include "BakeFlags.h"
 
+#include "Commands.h"
+
+#include <unistd.h>
+
+#include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 
 namespace plume::cli {
+
+namespace {
+
+double halfTheRam() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && pageSize > 0 ? 0.5 * double(pages) * double(pageSize) : double(std::size_t(4) << 30);
+}
+
+}  // namespace
 
 void BakeFlags::add(CLI::App& cmd) {
     cmd.add_option("--k", k, "Kernel width factor: r = k * r0 (the paper's rule)")->capture_default_str();
@@ -17,22 +33,23 @@ void BakeFlags::add(CLI::App& cmd) {
                    "sphere:cx,cy,cz,r (default: the file's record, else the first step's box)");
     cmd.add_option("--backend", backend, "auto, opencl, tbb or reference")->capture_default_str();
     cmd.add_option("--cache", cache, "Cache folder (default: $XDG_CACHE_HOME/plume)");
+    cmd.add_option("--max-grid", maxGrid,
+                   "Refuse bakes whose grid may exceed this, estimated before baking (default: "
+                   "half the RAM), e.g. 8GiB");
 }
 
-ingest::BakePlanOptions BakeFlags::planOptions() const {
+ingest::BakePlanOptions BakeFlags::planOptions(std::size_t memoryBudget) const {
     ingest::BakePlanOptions po;
     po.k = k;
     po.radius = radius;
     if (!seedVolume.empty()) po.seedRegion = ingest::SeedRegion::parse(seedVolume);
     auto number = [&](const std::string& text) {
-        std::size_t used = 0;
-        double v = 0;
-        try {
-            v = std::stod(text, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        if (used == 0 || used != text.size()) throw plume::Error("--voxel '" + voxel + "': expected r/N or a size");
+        // strtod, not stod: a denormal or an overflow is a number (refused later with its value).
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const std::size_t used = std::size_t(end - text.c_str());
+        if (text.empty() || used != text.size() || std::isspace(static_cast<unsigned char>(text[0])))
+            throw plume::UsageError("--voxel '" + voxel + "': expected r/N or a size");
         return v;
     };
     if (voxel.rfind("r/", 0) == 0) {
@@ -41,11 +58,17 @@ ingest::BakePlanOptions BakeFlags::planOptions() const {
     } else if (!voxel.empty()) {
         po.voxelSize = number(voxel);
     }
+    po.maxGridBytes = maxGrid.empty() ? halfTheRam() : double(byteSizeFlag("--max-grid", maxGrid));
+    if (!(po.maxGridBytes > 0)) throw plume::Error("--max-grid must be more than 0 bytes");
+    if (memoryBudget > 0 && double(memoryBudget) < po.maxGridBytes) {
+        po.maxGridBytes = double(memoryBudget);  // a step must fit the budget anyway
+        po.limitFlag = "--memory";
+    }
     return po;
 }
 
 std::string BakeFlags::inputPath(const std::string& file, const std::string& demo) const {
-    if (file.empty() == demo.empty()) throw plume::Error("give a FILE or --demo NAME (not both)");
+    if (file.empty() == demo.empty()) throw plume::UsageError("give a FILE or --demo NAME (not both)");
     if (demo.empty()) return file;
     const std::filesystem::path dir = cacheRoot() / "demo-files";
     const std::filesystem::path path = dir / (demo + ".h5part");

@@ -16,11 +16,13 @@ namespace plume::cli {
 struct BakeFlags {
     double k = 12.0;
     std::optional<double> radius;
-    std::string voxel, seedVolume, backend = "auto", cache;
+    std::string voxel, seedVolume, backend = "auto", cache, maxGrid;
 
     void add(CLI::App& command);
-    /// Throws plume::Error for a malformed --voxel or --seed-volume.
-    ingest::BakePlanOptions planOptions() const;
+    /// Throws plume::UsageError for a malformed --voxel, --seed-volume or --max-grid.
+    /// With a streaming cache's `memoryBudget` (play, view) the grid limit is the smaller of
+    /// it and --max-grid, and its messages name --memory.
+    ingest::BakePlanOptions planOptions(std::size_t memoryBudget = 0) const;
     kernels::Backend backendChoice() const { return kernels::parseBackend(backend); }
     /// FILE, or for `--demo NAME` the demo's file in the cache folder (written on first use).
     /// Throws plume::Error unless exactly one of them is given.

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "plume/ingest/Dataset.h"
+#include "plume/ingest/Query.h"
 
 namespace plume::cli {
 
@@ -20,6 +21,12 @@ struct DatasetFlags {
     /// Throws plume::Error for a malformed --attribute or --max-read.
     ingest::OpenOptions options() const;
 };
+
+/// ingest::parseByteSize for the value of `flag`; throws plume::UsageError naming the flag.
+std::size_t byteSizeFlag(const std::string& flag, const std::string& text);
+
+/// ingest::Query::parse for --query; a syntax error becomes a plume::UsageError.
+ingest::Query parseQueryFlag(const std::string& text);
 
 void addInfoCommand(CLI::App& app, int& exitCode);
 void addDemoCommand(CLI::App& app, int& exitCode);

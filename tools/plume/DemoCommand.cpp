@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "Commands.h"
+#include "plume/Error.h"
 #include "plume/demo/Demo.h"
 
 namespace plume::cli {
@@ -31,6 +32,13 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
         std::vector<std::string> names = args->names;
         if (names.empty())
             for (const demo::DemoSpec& d : demo::demos()) names.push_back(d.name);
+        for (const std::string& name : names) {  // every name known before anything is written
+            std::string known;
+            bool found = false;
+            for (const demo::DemoSpec& d : demo::demos())
+                found = found || d.name == name, known += (known.empty() ? "" : ", ") + d.name;
+            if (!found) throw plume::UsageError("unknown demo '" + name + "' (known: " + known + ")");
+        }
         for (const std::string& name : names) {
             demo::DemoOptions o;
             o.particles = args->particles;

@@ -21,6 +21,15 @@ json boundsJson(const ingest::Bounds& b) {
     return {{"lo", {b.lo.x, b.lo.y, b.lo.z}}, {"hi", {b.hi.x, b.hi.y, b.hi.z}}};
 }
 
+// The box holding most of the particles (ingest/Extent.h) and the outliers beyond it.
+json extentJson(const ingest::Extent& e) {
+    json j = boundsJson(e.box);
+    if (j.is_null()) return j;
+    j["outliers"] = e.outliers;
+    j["outlierIds"] = e.outlierIds;
+    return j;
+}
+
 // Everything `plume info` knows about one file; the table is printed from this too.
 json describe(const std::string& file, const ingest::OpenOptions& options, bool allBounds) {
     json out = {{"file", file}};
@@ -62,9 +71,13 @@ json describe(const std::string& file, const ingest::OpenOptions& options, bool 
     json bounds = json::object();
     try {
         if (ds.stepCount() > 0 && !ds.step(0).problem) {
-            const ingest::ParticleStep first = ds.readStep(0, {.ids = false});
+            const ingest::ParticleStep first = ds.readStep(0);  // ids name the outliers
             bounds["first"] = boundsJson(first.bounds);
+            const ingest::Extent extent = ingest::robustExtent(first);
+            bounds["extent"] = extentJson(extent);
             warnings.insert(warnings.end(), first.warnings.begin(), first.warnings.end());
+            if (extent.outliers)
+                warnings.push_back("step 0: " + extent.warning("the bake's radius rule and grid frame"));
         }
     } catch (const ingest::IngestError& e) {
         errors.push_back(e.what());
@@ -95,6 +108,13 @@ std::string boundsText(const json& b) {
     return s;
 }
 
+std::string extentText(const json& e) {
+    if (e.is_null()) return "(empty)";
+    const std::size_t n = e["outliers"];
+    return boundsText(e) + (n == 0 ? " (holds every particle)"
+                                   : " (" + std::to_string(n) + (n == 1 ? " outlier" : " outliers") + " beyond)");
+}
+
 void printTable(const json& d, std::size_t maxSteps) {
     auto row = [](const char* key, const std::string& value) {
         std::printf("  %-12s %s\n", key, value.c_str());
@@ -111,6 +131,7 @@ void printTable(const json& d, std::size_t maxSteps) {
                               : std::to_string(lo) + " .. " + std::to_string(hi) + " per step");
     row("identity", d["identity"] == "ids" ? "particle ids" : "row index (no ids)");
     if (d["bounds"].contains("first")) row("bounds", boundsText(d["bounds"]["first"]) + " (step 0)");
+    if (d["bounds"].contains("extent")) row("extent", extentText(d["bounds"]["extent"]));
     if (d["bounds"].contains("all")) row("bounds all", boundsText(d["bounds"]["all"]));
     if (!d["seedVolume"].is_null()) row("seed volume", fmt(d["seedVolume"]));
     std::printf("  attributes\n");
@@ -182,7 +203,7 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
             return;
         }
         if (args->query.follow || !args->query.steps.empty() || !args->step.empty())
-            throw plume::Error("--step, --steps and --follow go with --query");
+            throw plume::UsageError("--step, --steps and --follow go with --query");
         json all = json::array();
         for (const std::string& file : args->files) {
             json d;

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "Commands.h"
 #include "StepRange.h"
 #include "plume/ingest/Query.h"
 
@@ -117,7 +118,7 @@ std::vector<std::uint8_t> queryMask(const ingest::Dataset& ds, std::size_t step,
 }
 
 int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, const InfoQueryArgs& args) {
-    const ingest::Query query = ingest::Query::parse(args.query);  // bad query: a clear error first
+    const ingest::Query query = parseQueryFlag(args.query);  // bad query: a clear error first
     const ingest::Dataset ds = ingest::Dataset::open(file, options);
     const StepRange range = parseStepRange(args.steps.empty() ? "0" : args.steps, ds.stepCount());
     json out = {{"file", file}, {"query", args.query}, {"follow", args.follow}};

@@ -107,22 +107,23 @@ void addPlayCommand(CLI::App& app, int& exitCode) {
 
     cmd->callback([args, &exitCode] {
         if (!args->headless)
-            throw plume::Error(
+            throw plume::UsageError(
                 "plume play needs --headless for now: the windowed viewer comes with "
                 "plume view (`plume render` draws pictures of steps)");
         if (!(args->fps > 0) || !std::isfinite(args->fps))
             throw plume::Error("--fps must be positive");
         if (args->loop && args->pingPong)
-            throw plume::Error("--loop and --pingpong exclude each other");
+            throw plume::UsageError("--loop and --pingpong exclude each other");
         if (args->ioThreads == 0 || args->ioThreads > 64)
             throw plume::Error("--io-threads must be 1..64");
-        const std::size_t budget = ingest::parseByteSize(args->memory);
-        const std::size_t gpuBudget = ingest::parseByteSize(args->gpuMemory);
+        const std::size_t budget = byteSizeFlag("--memory", args->memory);
+        const std::size_t gpuBudget = byteSizeFlag("--gpu-memory", args->gpuMemory);
         if (budget == 0) throw plume::Error("--memory must be more than 0 bytes");
 
+        const ingest::BakePlanOptions planOptions = args->bake.planOptions(budget);
         const ingest::Dataset ds = ingest::Dataset::open(args->file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
-        const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
+        const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
         cache::DiskCache disk(args->bake.cacheRoot());
         cache::StepBakerOptions bo;
         bo.gradient = args->gradient;

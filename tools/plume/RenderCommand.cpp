@@ -29,7 +29,7 @@ std::pair<int, int> parseSize(const std::string& text) {
     char x = 0, extra = 0;
     std::istringstream in(text);
     if (!(in >> w >> x >> h) || x != 'x' || (in >> extra) || w <= 0 || h <= 0 || w > 16384 || h > 16384)
-        throw plume::Error("--size '" + text + "': expected WxH, e.g. 800x600");
+        throw plume::UsageError("--size '" + text + "': expected WxH, e.g. 800x600 (1 to 16384 each)");
     return {w, h};
 }
 
@@ -38,7 +38,7 @@ render::EmphasisRange parseEmphasis(const std::string& text) {
     char c1 = 0, c2 = 0, c3 = 0, extra = 0;
     std::istringstream in(text);
     if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || (in >> extra))
-        throw plume::Error("--emphasis '" + text + "': expected rhoMin,rhoMax,alpha1,alpha2");
+        throw plume::UsageError("--emphasis '" + text + "': expected rhoMin,rhoMax,alpha1,alpha2");
     for (double x : v)
         if (!(x >= 0 && x <= 1)) throw plume::Error("--emphasis '" + text + "': every value must lie in [0, 1]");
     if (v[0] > v[1]) throw plume::Error("--emphasis '" + text + "': rhoMin exceeds rhoMax");
@@ -50,7 +50,7 @@ std::array<double, 2> parseRange(const std::string& text) {
     char c = 0, extra = 0;
     std::istringstream in(text);
     if (!(in >> a >> c >> b) || c != ',' || (in >> extra) || !std::isfinite(a) || !std::isfinite(b) || !(a < b))
-        throw plume::Error("--colour-range '" + text + "': expected MIN,MAX with MIN < MAX");
+        throw plume::UsageError("--colour-range '" + text + "': expected MIN,MAX with MIN < MAX");
     return {a, b};
 }
 
@@ -169,12 +169,12 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-        if (args->step && !args->steps.empty()) throw plume::Error("--step and --steps exclude each other");
+        if (args->step && !args->steps.empty()) throw plume::UsageError("--step and --steps exclude each other");
         const bool movie = !args->movie.empty();
-        if (args->out.empty() && !movie) throw plume::Error("-o (an output PNG, or a folder for a range) is required");
+        if (args->out.empty() && !movie) throw plume::UsageError("-o (an output PNG, or a folder for a range) is required");
         if (movie) {  // checked before any work
             if (std::filesystem::path(args->out).extension() == ".png")
-                throw plume::Error("with --movie, -o names the folder that keeps the frames, not a PNG");
+                throw plume::UsageError("with --movie, -o names the folder that keeps the frames, not a PNG");
             if (!(args->movieFps > 0 && args->movieFps <= 1000)) throw plume::Error("--movie-fps must lie in (0, 1000]");
             if (findFfmpeg(args->ffmpeg).empty())
                 throw plume::Error(args->ffmpeg.empty() ? "--movie needs the ffmpeg program, which is not on PATH "
@@ -203,7 +203,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         if (!args->saveScene.empty()) render::saveScene(scene, args->saveScene);
 
         std::optional<ingest::Query> query;  // parsed first: a bad query fails before any work
-        if (!args->query.empty()) query = ingest::Query::parse(args->query);
+        if (!args->query.empty()) query = parseQueryFlag(args->query);
+        const ingest::BakePlanOptions planOptions = args->bake.planOptions();
         const std::string file = args->bake.inputPath(args->file, args->demo);
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         // A movie without a range plays every step.
@@ -228,7 +229,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         } removeFrames{temporaryFrames ? framesDir : std::filesystem::path()};
         std::vector<std::filesystem::path> frames;
 
-        const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
+        const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
         cache::DiskCache disk(args->bake.cacheRoot());
         // Only what the scene calls for: a density only in volume mode, a gradient only when it
         // shades or draws silhouettes, the particles (and just their drawn attributes) only in

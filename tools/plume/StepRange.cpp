@@ -32,7 +32,7 @@ StepRange parseStepRange(const std::string& text, std::size_t stepCount) {
         if (!a.empty()) ok = parseIndex(a, r.first);
         if (ok && !b.empty()) ok = parseIndex(b, r.last);
     }
-    if (!ok) throw plume::Error("--steps '" + text + "': expected i, a:b, a: or :b" + valid);
+    if (!ok) throw plume::UsageError("--steps '" + text + "': expected i, a:b, a: or :b" + valid);
     if (r.first > r.last || r.last >= stepCount)
         throw plume::Error("--steps '" + text + "' is outside the sequence" + valid);
     return r;

@@ -59,20 +59,21 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         vo.play = args->play;
         vo.exitAfterFrames = args->frames;
         vo.screenshot = args->screenshot;
-        if (!args->query.empty()) vo.initialQuery = ingest::Query::parse(args->query).text();  // a bad one fails here
+        if (!args->query.empty()) vo.initialQuery = parseQueryFlag(args->query).text();  // a bad one fails here
         vo.sceneFile = args->saveScene;
         // The gradient is baked when the starting scene needs it; shading switched on later uses
         // central differences, so toggling an effect never rebakes anything.
         vo.gradientBaked = vo.scene.needsGradient();
 
+        cache::StepCacheOptions co;
+        co.memoryBudget = byteSizeFlag("--memory", args->memory);
+        if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
+        const ingest::BakePlanOptions planOptions = args->bake.planOptions(co.memoryBudget);
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
-        const ingest::BakePlan plan = ingest::planBake(ds, args->bake.planOptions());
+        const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         cache::DiskCache disk(args->bake.cacheRoot());
-        cache::StepCacheOptions co;
-        co.memoryBudget = ingest::parseByteSize(args->memory);
-        if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
         co.ioThreads = 2;
         // Only what the scene draws: the density in volume mode, the particles and their drawn
         // attributes in the particle modes. A switch in the viewer makes a new source and cache.

@@ -3,6 +3,8 @@
 // one clean message and a non-zero exit.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <new>
 
 #include "Commands.h"
 #include "plume/cache/Allocator.h"
@@ -28,15 +30,31 @@ void DatasetFlags::add(CLI::App& command) {
                        "or $PLUME_MAX_READ), e.g. 8GiB");
 }
 
+std::size_t byteSizeFlag(const std::string& flag, const std::string& text) {
+    try {
+        return ingest::parseByteSize(text);
+    } catch (const plume::Error& e) {
+        throw plume::UsageError(flag + " '" + text + "': " + e.what());
+    }
+}
+
+ingest::Query parseQueryFlag(const std::string& text) {
+    try {
+        return ingest::Query::parse(text);
+    } catch (const ingest::QueryError& e) {
+        throw plume::UsageError(std::string("--query: ") + e.what());
+    }
+}
+
 ingest::OpenOptions DatasetFlags::options() const {
     ingest::OpenOptions o;
-    if (!maxRead.empty()) o.maxReadBytes = ingest::parseByteSize(maxRead);
+    if (!maxRead.empty()) o.maxReadBytes = byteSizeFlag("--max-read", maxRead);
     o.species = species;
     o.group = group;
     o.partType = partType;
     if (positions.empty()) {
         if (!ids.empty() || !time.empty() || !attributes.empty())
-            throw plume::Error("--ids, --time and --attribute belong to the plain layout: "
+            throw plume::UsageError("--ids, --time and --attribute belong to the plain layout: "
                                "name the positions with --positions too");
         return o;
     }
@@ -44,7 +62,7 @@ ingest::OpenOptions DatasetFlags::options() const {
     for (const std::string& a : attributes) {
         const auto eq = a.find('=');
         if (eq == std::string::npos || eq == 0 || eq + 1 == a.size())
-            throw plume::Error("--attribute wants NAME=PATH, got '" + a + "'");
+            throw plume::UsageError("--attribute wants NAME=PATH, got '" + a + "'");
         plain.attributes.emplace_back(a.substr(0, eq), a.substr(eq + 1));
     }
     o.plain = std::move(plain);
@@ -65,12 +83,38 @@ int main(int argc, char** argv) {
     plume::cli::addRenderCommand(app, exitCode);
     plume::cli::addViewCommand(app, exitCode);
     plume::cli::addPlayCommand(app, exitCode);
+    // Exit status (docs/CLI.md): 0 ok; 1 a problem in the data, or a value that does not fit
+    // it; 2 a malformed command line; 70 a bug.
     try {
+        // CLI11 says only "A subcommand is required" for a misspelt one.
+        if (argc > 1 && argv[1][0] != '-') {
+            std::string known;
+            bool found = false;
+            for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+                found = found || sub->get_name() == argv[1], known += (known.empty() ? "" : ", ") + sub->get_name();
+            if (!found) throw plume::UsageError("unknown command '" + std::string(argv[1]) + "' (" + known + ")");
+        }
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // CLI11's own codes (105-109) say which parse error it was; ours say that it was one.
+        // --help and --version are "errors" of code 0.
+        return app.exit(e) == 0 ? 0 : 2;
+    } catch (const plume::UsageError& e) {
+        std::fprintf(stderr, "plume: error: %s\nRun with --help for more information.\n", e.what());
+        return 2;
     } catch (const plume::Error& e) {
         std::fprintf(stderr, "plume: error: %s\n", e.what());
+        return 1;
+    } catch (const std::filesystem::filesystem_error& e) {
+        // A path the user gave (an output folder, a cache folder) that cannot be made or read.
+        std::string paths = e.path1().string();
+        if (!e.path2().empty()) paths += " -> " + e.path2().string();
+        std::fprintf(stderr, "plume: error: %s: %s\n", paths.c_str(), e.code().message().c_str());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr,
+                     "plume: error: out of memory: the input needs more than this machine gives "
+                     "(--max-read bounds a step's read, --max-grid or --memory a grid)\n");
         return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume: internal error: %s\n", e.what());

@@ -34,7 +34,7 @@ const DemoSpec& findSpec(std::string_view name) {
         if (spec.name == name) return spec;
     std::string known;
     for (const DemoSpec& spec : demos()) known += (known.empty() ? "" : ", ") + spec.name;
-    throw plume::Error("unknown demo '" + std::string(name) + "' (known: " + known + ")");
+    throw plume::UsageError("unknown demo '" + std::string(name) + "' (known: " + known + ")");
 }
 
 }  // namespace
