@@ -90,6 +90,7 @@ struct Dataset::Impl {
     mutable std::once_flag sourceOnce;
     mutable SourceIdentity sourceId;
     std::vector<std::string> openWarnings;  // found by Dataset::open itself
+    mutable std::optional<Extent> firstExtent;
 };
 
 Dataset::Dataset(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
@@ -331,15 +332,15 @@ void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& 
     into = out.finish();
 }
 
-Bounds Dataset::firstStepBounds() const {
+Bounds Dataset::firstStepBounds() const { return firstStepExtent().full; }
+
+Extent Dataset::firstStepExtent() const {
     std::lock_guard lock(mImpl->boundsMutex);
-    if (!mImpl->firstBounds) {
-        if (stepCount() == 0) return Bounds{};
-        ReadRequest positionsOnly;
-        positionsOnly.ids = false;
-        mImpl->firstBounds = readStep(0, positionsOnly).bounds;
+    if (!mImpl->firstExtent) {
+        if (stepCount() == 0) return Extent{};
+        mImpl->firstExtent = robustExtent(readStep(0));  // with ids: they name the outliers
     }
-    return *mImpl->firstBounds;
+    return *mImpl->firstExtent;
 }
 
 Bounds Dataset::allStepsBounds(std::vector<std::string>* failed) const {

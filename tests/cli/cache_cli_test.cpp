@@ -71,15 +71,17 @@ TEST(CacheCli, ListNamesSourcesStepsAndProductsThenPruneRemovesOrphans) {
     EXPECT_EQ(countFiles(cache, ".density.vdb"), 0u);
 }
 
-TEST(CacheCli, BadCacheArgumentsAreClearErrors) {
+TEST(CacheCli, BadCacheArgumentsAreClearErrors) {  // malformed command lines: exit 2
     auto r = runPlume("cache --cache " + (scratch() / "x").string());
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("exactly one of --list and --prune"), std::string::npos) << r.err;
     r = runPlume("cache --prune --older-than soon --cache " + (scratch() / "x").string());
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("--older-than 'soon'"), std::string::npos) << r.err;
     r = runPlume("cache --list --max-size 1GiB --cache " + (scratch() / "x").string());
-    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.rc, 2);
+    r = runPlume("cache --prune --max-size lots --cache " + (scratch() / "x").string());
+    EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("belong to --prune"), std::string::npos) << r.err;
 }
 

@@ -29,7 +29,7 @@ std::chrono::seconds parseAge(const std::string& text) {
     else if (unit == "m") scale = 60;
     else if (unit == "s") scale = 1;
     if (used == 0 || !(v >= 0) || scale == 0 || v * scale > 1e12)
-        throw plume::Error("--older-than '" + text + "': expected an age such as 30d, 12h, 45m or 90s");
+        throw plume::UsageError("--older-than '" + text + "': expected an age such as 30d, 12h, 45m or 90s");
     return std::chrono::seconds(std::int64_t(v * scale));
 }
 
@@ -69,9 +69,9 @@ void addCacheCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--source", args->source, "With --prune: every entry of this particle file (or series)");
     cmd->add_flag("--dry-run", args->dryRun, "With --prune: say what would go, remove nothing");
     cmd->callback([args, &exitCode] {
-        if (args->list == args->prune) throw plume::Error("plume cache: give exactly one of --list and --prune");
+        if (args->list == args->prune) throw plume::UsageError("plume cache: give exactly one of --list and --prune");
         if (!args->prune && (!args->olderThan.empty() || !args->maxSize.empty() || !args->source.empty() || args->dryRun))
-            throw plume::Error("--older-than, --max-size, --source and --dry-run belong to --prune");
+            throw plume::UsageError("--older-than, --max-size, --source and --dry-run belong to --prune");
         cache::DiskCache disk(args->cache.empty() ? cache::DiskCache::defaultRoot() : std::filesystem::path(args->cache));
         if (args->list) {
             const auto sources = disk.list();

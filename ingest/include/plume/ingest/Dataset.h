@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "plume/ingest/Extent.h"
 #include "plume/ingest/ParticleStep.h"
 #include "plume/ingest/Reader.h"
 #include "plume/ingest/Types.h"
@@ -101,6 +102,9 @@ public:
     void readStep(std::size_t i, const ReadRequest& request, ParticleStep& into) const;
     /// Bounds of the first step's finite positions (read once, then remembered).
     Bounds firstStepBounds() const;
+    /// The first step's robust extent (Extent.h: the box holding most particles, and the
+    /// outliers beyond it), from the same one read as firstStepBounds.
+    Extent firstStepExtent() const;
     /// Bounds over all steps (reads every step's positions; steps that fail are skipped and
     /// listed in `failed`).
     Bounds allStepsBounds(std::vector<std::string>* failed = nullptr) const;
@@ -119,7 +123,7 @@ std::vector<std::string> mergedStepProblems(const Dataset& dataset);
 /// reasons: commands that need particles say why there are none.
 void requireReadableStep(const Dataset& dataset);
 
-/// Parses "512MiB", "2GiB", "1e9" into bytes. Throws plume::Error on anything else.
+/// Parses "512MiB", "2GiB", "1e9" into bytes. Throws plume::UsageError on anything else.
 std::size_t parseByteSize(const std::string& text);
 /// "1.50 GiB"
 std::string formatBytes(double bytes);
