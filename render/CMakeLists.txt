@@ -36,6 +36,7 @@ add_library(plume_render STATIC
   src/Products.cpp
   src/ReferenceRaycaster.cpp
   src/Scene.cpp
+  src/ShaderPrograms.cpp
   src/Silhouettes.cpp
   src/View.cpp
   src/Viewer.cpp

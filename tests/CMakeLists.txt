@@ -92,6 +92,20 @@ target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME
 # cannot pass more than one ENVIRONMENT entry).
 gtest_discover_tests(plume_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
+# Every shader program the renderer links, each raycaster variant with its preamble, validated
+# and linked by glslangValidator as GLSL 4.50 core (labels unit, shaders; no GL context needed).
+find_program(PLUME_GLSLANG_VALIDATOR glslangValidator)
+if(NOT PLUME_GLSLANG_VALIDATOR)
+  message(WARNING "glslangValidator not found (Debian: glslang-tools): the shader validation tests will fail")
+  set(PLUME_GLSLANG_VALIDATOR "")
+endif()
+add_executable(plume_shader_tests render/shader_validation_test.cpp)
+target_include_directories(plume_shader_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
+target_link_libraries(plume_shader_tests PRIVATE plume::render GTest::gtest_main plume::warnings)
+target_compile_definitions(plume_shader_tests PRIVATE PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PLUME_GLSLANG_VALIDATOR="${PLUME_GLSLANG_VALIDATOR}" PLUME_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}")
+gtest_discover_tests(plume_shader_tests TEST_PREFIX "shaders." PROPERTIES LABELS "unit;shaders" DISCOVERY_TIMEOUT 60)
+
 if(TARGET plume_demo)
   add_executable(plume_demo_tests
     demo/karman_test.cpp

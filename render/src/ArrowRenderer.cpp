@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "Gl.h"
-#include "Shaders.h"
+#include "ShaderPrograms.h"
 #include "plume/Error.h"
 
 namespace plume::render {
@@ -23,7 +23,7 @@ struct ArrowRenderer::Impl {
 
 ArrowRenderer::ArrowRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the arrow renderer needs OpenGL 4.5 core");
-    mImpl->program = gl::linkProgram(shaders::arrowVert, shaders::arrowFrag, "arrow");
+    mImpl->program = gl::linkProgram(shaders::program("arrow"));
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);

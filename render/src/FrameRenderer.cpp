@@ -8,7 +8,7 @@
 
 #include "Gl.h"
 #include "GlContext.h"
-#include "Shaders.h"
+#include "ShaderPrograms.h"
 #include "plume/Error.h"
 #include "plume/kernels/Occlusion.h"
 
@@ -71,7 +71,7 @@ struct FrameRenderer::Impl {
 };
 
 FrameRenderer::FrameRenderer() : mImpl(std::make_unique<Impl>()) {
-    mImpl->compose = gl::linkProgram(shaders::fullscreenVert, shaders::composeFrag, "compose");
+    mImpl->compose = gl::linkProgram(shaders::program("compose"));
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);

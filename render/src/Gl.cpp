@@ -85,6 +85,10 @@ Program linkProgram(const std::string& vertex, const std::string& fragment, cons
     return link({vs, fs}, name);
 }
 
+Program linkProgram(const shaders::ProgramSource& source) {
+    return linkProgram(source.vertex, source.fragment, source.name.c_str());
+}
+
 Program linkCompute(const std::string& source, const char* name) {
     return link({compile(GL_COMPUTE_SHADER, source, name)}, name);
 }

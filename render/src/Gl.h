@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "ShaderPrograms.h"
+
 namespace plume::render::gl {
 
 /// Throws plume::Error naming `what` when glGetError reports something.
@@ -50,6 +52,8 @@ using Program = Handle<deleteProgram>;
 Texture createTexture(GLenum target);
 /// Compiles and links a vertex + fragment program; throws plume::Error with the info log.
 Program linkProgram(const std::string& vertex, const std::string& fragment, const char* name);
+/// Compiles and links one of the renderer's programs (ShaderPrograms.h); throws as above.
+Program linkProgram(const shaders::ProgramSource& source);
 /// Compiles and links a compute program; throws plume::Error with the info log.
 Program linkCompute(const std::string& source, const char* name);
 

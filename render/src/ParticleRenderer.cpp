@@ -11,7 +11,7 @@
 
 #include "ColourMapTexture.h"
 #include "Gl.h"
-#include "Shaders.h"
+#include "ShaderPrograms.h"
 #include "plume/Error.h"
 
 namespace plume::render {
@@ -70,9 +70,9 @@ struct ParticleRenderer::Impl {
 ParticleRenderer::ParticleRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the particle renderer needs OpenGL 4.5 core");
     Impl& m = *mImpl;
-    m.spheres.program = gl::linkProgram(shaders::spheresVert, shaders::spheresFrag, "spheres");
-    m.sprites.program = gl::linkProgram(shaders::spritesVert, shaders::spheresFrag, "sprites");
-    m.points.program = gl::linkProgram(shaders::pointsVert, shaders::pointsFrag, "points");
+    m.spheres.program = gl::linkProgram(shaders::program("spheres"));
+    m.sprites.program = gl::linkProgram(shaders::program("sprites"));
+    m.points.program = gl::linkProgram(shaders::program("points"));
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     m.vao = gl::VertexArray(vao);

@@ -11,7 +11,7 @@
 #include "ColourMapTexture.h"
 #include "Gl.h"
 #include "GlContext.h"
-#include "Shaders.h"
+#include "ShaderPrograms.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
 
@@ -52,15 +52,9 @@ struct VolumeRenderer::Impl {
         glProgramUniform3i(program, glGetUniformLocation(program, name), v[0], v[1], v[2]);
     }
     GLuint variant(bool shaded, bool gradient, bool ao) {
-        const unsigned key = (shaded ? 1u : 0u) | (shaded && gradient ? 2u : 0u) | (ao ? 4u : 0u);
+        const unsigned key = shaders::volumeVariantKey(shaded, gradient, ao);
         auto it = programs.find(key);
-        if (it == programs.end()) {
-            std::string source = shaders::volumeFrag;
-            const std::size_t line = source.find('\n') + 1;  // after #version
-            source.insert(line, std::string("#define PLUME_SHADED ") + (key & 1u ? "1" : "0") + "\n#define PLUME_GRADIENT " +
-                                    (key & 2u ? "1" : "0") + "\n#define PLUME_AO " + (key & 4u ? "1" : "0") + "\n");
-            it = programs.emplace(key, gl::linkProgram(shaders::fullscreenVert, source, "volume")).first;
-        }
+        if (it == programs.end()) it = programs.emplace(key, gl::linkProgram(shaders::volumeProgram(key))).first;
         return it->second.get();
     }
 

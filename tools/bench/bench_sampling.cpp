@@ -26,6 +26,7 @@
 #include "ColourMapTexture.h"
 #include "Gl.h"
 #include "GlContext.h"
+#include "ShaderPrograms.h"
 #include "Shaders.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
@@ -347,10 +348,8 @@ int main(int argc, char** argv) {
                 std::string frag = "#version 450 core\n" + f.defines + kSamplingFrag;
                 if (f.name == "nanovdb") frag.replace(frag.find("PNANOVDB_SOURCE"), 15, nanoSource);
                 if (f.raycaster >= 0) {
-                    frag = render::shaders::volumeFrag;
-                    // The variant the renderer compiles for this shading (VolumeRenderer.cpp).
-                    frag.insert(frag.find('\n') + 1, f.raycaster ? "#define PLUME_SHADED 1\n#define PLUME_GRADIENT 1\n#define PLUME_AO 0\n"
-                                                                   : "#define PLUME_SHADED 0\n#define PLUME_GRADIENT 0\n#define PLUME_AO 0\n");
+                    // The variant the renderer compiles for this shading (ShaderPrograms.h).
+                    frag = render::shaders::volumeProgram(render::shaders::volumeVariantKey(f.raycaster != 0, true, false)).fragment;
                     for (const auto& [from, to] : f.edits) {
                         const std::size_t at = frag.find(from);
                         if (at == std::string::npos) throw plume::Error("dissection: '" + from + "' not in volume.frag");
