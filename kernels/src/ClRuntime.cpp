@@ -218,4 +218,20 @@ Program buildProgram(Runtime& rt, std::string_view source, const std::string& op
     return out;
 }
 
+detail::OpenClCompileCheck compileFromSource(Runtime& rt, std::string_view source, const std::string& options) {
+    const char* text = source.data();
+    const std::size_t length = source.size();
+    cl_int status = CL_SUCCESS;
+    ClProgram program(clCreateProgramWithSource(rt.context.get(), 1, &text, &length, &status));
+    check(status, "clCreateProgramWithSource");
+    detail::OpenClCompileCheck out;
+    out.options = options;
+    out.device = rt.status.device;
+    status = clBuildProgram(program.get(), 1, &rt.device, options.c_str(), nullptr, nullptr);
+    out.built = status == CL_SUCCESS;
+    out.status = statusName(status);
+    out.log = buildLog(program.get(), rt.device);
+    return out;
+}
+
 }  // namespace plume::kernels::cl

@@ -77,7 +77,7 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
 cl::Program& ensureProgram(cl::Runtime& rt) {
     auto& program = kdeProgram();
     if (!program)
-        program = cl::buildProgram(rt, detail::kKdeClSource, "-cl-std=CL1.2", kKernelNames,
+        program = cl::buildProgram(rt, detail::kKdeClSource, detail::kKdeBuildOptions, kKernelNames,
                                    [&rt](const std::vector<cl::ClKernel>& k) { warmUp(rt, k); });
     return *program;
 }
@@ -132,6 +132,14 @@ OpenClProgramInfo openClProgram() {
     cl::Runtime& rt = availableRuntime("openClProgram");
     std::lock_guard lock(rt.mutex);
     return ensureProgram(rt).info;
+}
+
+OpenClCompileCheck compileOpenClSource(const std::string& extraOptions, const char* source) {
+    cl::Runtime& rt = availableRuntime("compileOpenClSource");
+    std::lock_guard lock(rt.mutex);
+    std::string options = kKdeBuildOptions;
+    if (!extraOptions.empty()) options += " " + extraOptions;
+    return cl::compileFromSource(rt, source ? source : kKdeClSource, options);
 }
 
 void forgetOpenClProgram() {

@@ -18,6 +18,22 @@ struct OpenClProgramInfo {
 /// Throws plume::Error like bakeOpenCl when there is no device or the build fails.
 OpenClProgramInfo openClProgram();
 
+/// The bake's OpenCL build options (kernels/src/KdeOpenCl.cpp builds kde.cl with these).
+inline constexpr const char* kKdeBuildOptions = "-cl-std=CL1.2";
+
+struct OpenClCompileCheck {
+    bool built = false;
+    std::string status;   ///< clBuildProgram's status name
+    std::string log;      ///< the driver's build log, warnings included
+    std::string options;  ///< as passed to clBuildProgram
+    std::string device;
+};
+
+/// Builds `source` (default: kernels/kde.cl) from source for the process's device with the
+/// bake's options followed by `extraOptions` (e.g. "-Werror"), never through the program cache.
+/// Throws plume::Error when there is no OpenCL device.
+OpenClCompileCheck compileOpenClSource(const std::string& extraOptions, const char* source = nullptr);
+
 /// Forgets the built program, so that the next bake loads or builds it again (cache tests).
 void forgetOpenClProgram();
 

@@ -7,6 +7,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -379,4 +380,29 @@ TEST(KdeOpenClBench, DISABLED_ThroughputOnAMillionUniformParticles) {
                         1 / f, grad ? "yes" : "no", t, cpu, pairs / t * 1e-9, flops / t * 1e-9, tb, cpub,
                         load[0], load[1], load[2]);
         }
+}
+
+// kernels/kde.cl compiled with warnings as errors (issue 21): what a stricter GPU compiler
+// would reject should fail here first. The build log is scanned too, for a compiler that
+// ignores -Werror.
+TEST(OpenClKernels, KdeBuildsWithWarningsAsErrors) {
+    PLUME_REQUIRE_OPENCL();
+    const detail::OpenClCompileCheck c = detail::compileOpenClSource("-Werror");
+    EXPECT_TRUE(c.built) << "kde.cl with '" << c.options << "' on " << c.device << ": " << c.status << "\n" << c.log;
+    std::string lower = c.log;
+    for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    EXPECT_EQ(lower.find("warning"), std::string::npos) << "kde.cl build log on " << c.device << ":\n" << c.log;
+}
+
+// The device's compiler honours -Werror: a planted #warning builds without it and fails with it.
+TEST(OpenClKernels, WarningsAsErrorsIsHonoured) {
+    PLUME_REQUIRE_OPENCL();
+    const char* planted = "#warning plume planted warning\n__kernel void planted(__global int* out) { out[0] = 1; }\n";
+    const detail::OpenClCompileCheck lax = detail::compileOpenClSource("", planted);
+    ASSERT_TRUE(lax.built) << lax.status << "\n" << lax.log;
+    EXPECT_NE(lax.log.find("planted warning"), std::string::npos) << "no warning in the log:\n" << lax.log;
+    const detail::OpenClCompileCheck strict = detail::compileOpenClSource("-Werror", planted);
+    if (strict.built)
+        GTEST_SKIP() << strict.device << " ignores -Werror; KdeBuildsWithWarningsAsErrors still scans the build log";
+    EXPECT_NE(strict.log.find("planted warning"), std::string::npos) << strict.log;
 }
