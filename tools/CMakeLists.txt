@@ -24,6 +24,8 @@ target_link_libraries(plume_accuracy_bake PRIVATE plume::kernels plume::demo glm
   plume::warnings)
 
 add_executable(plume_bench_render bench/bench_render.cpp)
+# render/src's GL helpers for the upload-bandwidth row (--upload-mib).
+target_include_directories(plume_bench_render PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 target_link_libraries(plume_bench_render PRIVATE plume::render plume::kernels plume::demo CLI11::CLI11
   plume::warnings)
 
@@ -41,6 +43,7 @@ target_include_directories(plume_bench_sampling PRIVATE ${PROJECT_SOURCE_DIR}/re
 target_compile_definitions(plume_bench_sampling PRIVATE PLUME_PNANOVDB_HEADER="${PLUME_PNANOVDB_HEADER}")
 target_link_libraries(plume_bench_sampling PRIVATE plume_bench_nanovdb plume::render plume::kernels plume::demo
   PkgConfig::BENCH_EPOXY CLI11::CLI11 plume::warnings)
+target_link_libraries(plume_bench_render PRIVATE PkgConfig::BENCH_EPOXY)
 
 # Ambient occlusion (issue 8): ours vs ray-traced sphere AO on a subset, accuracy sweep.
 add_executable(plume_bench_ao bench/bench_ao.cpp)

@@ -1,63 +1,135 @@
 // SPDX-License-Identifier: MIT
 // Frame times of the volume raycaster on this machine's GL (llvmpipe here): per demo, image
 // size, effect, with and without empty-space skipping (same picture: PSNR printed), and the ray
-// step's price in accuracy (PSNR against a fine-step reference) and time.
+// step's price in accuracy (PSNR against a fine-step reference) and time; with --upload-mib, the
+// host-to-GPU bandwidth of a plain buffer upload (glNamedBufferSubData, then glFinish).
+// Sizes are N (N x N) or WxH: --sizes 512,1920x1080.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "BenchCommon.h"
+#include "Gl.h"
+#include "plume/Error.h"
+#include "plume/kernels/KdeOpenCl.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
 
+namespace {
+
+struct Size {
+    int w = 0, h = 0;
+    std::string label() const { return w == h ? std::to_string(w) : std::to_string(w) + "x" + std::to_string(h); }
+};
+
+Size parseSize(const std::string& text) {
+    Size s;
+    if (std::sscanf(text.c_str(), "%dx%d", &s.w, &s.h) == 2 && s.w > 0 && s.h > 0) return s;
+    if (std::sscanf(text.c_str(), "%d", &s.w) == 1 && s.w > 0 && text.find('x') == std::string::npos) return {s.w, s.w};
+    throw plume::Error("bad size '" + text + "' (N or WxH)");
+}
+
+// Host-to-GPU bandwidth: `mib` MiB into one buffer, best of `repeats` timed uploads after one
+// warm-up, each ended by glFinish (the driver may copy asynchronously).
+void uploadBandwidth(int mib, int repeats) {
+    const std::size_t bytes = std::size_t(mib) << 20;
+    std::vector<unsigned char> host(bytes);
+    for (std::size_t i = 0; i < bytes; ++i) host[i] = static_cast<unsigned char>(i * 2654435761u >> 24);
+    GLuint id = 0;
+    glCreateBuffers(1, &id);
+    const render::gl::Buffer buffer(id);
+    glNamedBufferStorage(id, GLsizeiptr(bytes), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    double best = 1e30;
+    for (int rep = 0; rep <= repeats; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        glNamedBufferSubData(id, 0, GLsizeiptr(bytes), host.data());
+        glFinish();
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (rep > 0) best = std::min(best, t);
+    }
+    render::gl::check("upload bandwidth");
+    std::printf("upload: %d MiB buffer, best of %d: %.1f ms, %.2f GB/s\n", mib, repeats, 1e3 * best,
+                double(bytes) / best / 1e9);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
     CLI::App app{"Volume raycaster frame times and ray-step accuracy"};
     std::vector<std::string> names{"karman", "jet", "dambreak"};
-    std::vector<int> sizes{512, 1024};
+    std::vector<std::string> sizeArgs{"512", "1024"};
+    std::vector<std::string> effectNames{"none", "phong", "gooch", "silhouettes"};
+    bool noRayStep = false;
+    int uploadMib = 0;
+    bool devicesOnly = false;
     std::size_t steps = 20;
     int repeats = 3;
     app.add_option("--demos", names, "Demos (their last of --steps frames)");
-    app.add_option("--sizes", sizes, "Square image sizes");
+    app.add_option("--sizes", sizeArgs, "Image sizes: N (square) or WxH")->delimiter(',');
+    app.add_option("--effects", effectNames, "Effects: none,phong,gooch,silhouettes")->delimiter(',');
+    app.add_flag("--no-ray-step", noRayStep, "Skip the ray-step table");
+    app.add_flag("--devices", devicesOnly, "Only print the GL renderer and the OpenCL device, then exit");
+    app.add_option("--upload-mib", uploadMib, "Also time a buffer upload of this many MiB (0: no)");
     app.add_option("--steps", steps, "Demo steps generated")->capture_default_str();
     app.add_option("--repeats", repeats, "Timed repetitions (min)")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     try {
+        std::vector<Size> sizes;
+        for (const std::string& a : sizeArgs) sizes.push_back(parseSize(a));
+        if (sizes.empty()) throw plume::Error("no --sizes");
         render::HeadlessRenderer gpu;
         std::printf("device: %s\n", gpu.device().c_str());
+        if (devicesOnly) {
+            const kernels::OpenClStatus cl = kernels::openClStatus();
+            if (cl.available)
+                std::printf("opencl: %s (%s), %s\n", cl.device.c_str(), cl.platform.c_str(), cl.gpu ? "gpu" : "cpu");
+            else
+                std::printf("opencl: none (%s)\n", cl.reason.c_str());
+            return 0;
+        }
+        if (uploadMib > 0) uploadBandwidth(uploadMib, repeats);
         for (const std::string& name : names) {
             const cache::BakedStep s = bench::bakeDemoLastFrame(name, steps, 12.0, true);
             gpu.renderer().upload(s);
             std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n", name.c_str(),
                         static_cast<unsigned long long>(s.meta.particles), gpu.renderer().stats().bricks,
                         double(gpu.renderer().stats().gpuBytes) / 1048576.0, gpu.renderer().stats().uploadSeconds);
-            std::printf("%-12s %6s %10s %10s %8s %8s\n", "effect", "size", "skip ms", "no-skip ms", "speed-up", "PSNR dB");
+            std::printf("%-12s %9s %10s %10s %8s %8s\n", "effect", "size", "skip ms", "no-skip ms", "speed-up", "PSNR dB");
             struct Effect {
                 const char* name;
                 render::Scene scene;
             };
-            std::vector<Effect> effects;
+            std::vector<Effect> all;
             render::Scene plain;
             plain.shading = render::Shading::None;
-            effects.push_back({"none", plain});
+            all.push_back({"none", plain});
             render::Scene phong;
             phong.shading = render::Shading::Phong;
-            effects.push_back({"phong", phong});
+            all.push_back({"phong", phong});
             render::Scene gooch;
             gooch.shading = render::Shading::Gooch;
-            effects.push_back({"gooch", gooch});
+            all.push_back({"gooch", gooch});
             render::Scene sil = phong;
             sil.silhouettes = true;
             sil.emphasis = {0.3, 0.6, 0.6, 0.05};
-            effects.push_back({"silhouettes", sil});
+            all.push_back({"silhouettes", sil});
+            std::vector<Effect> effects;
+            for (const std::string& n : effectNames) {
+                const auto it = std::find_if(all.begin(), all.end(), [&](const Effect& e) { return n == e.name; });
+                if (it == all.end()) throw plume::Error("unknown effect '" + n + "'");
+                effects.push_back(*it);
+            }
             for (const Effect& e : effects)
-                for (int size : sizes) {
+                for (const Size& size : sizes) {
                     auto timed = [&](render::Scene sc, render::Image* out) {
                         double best = 1e30;
                         for (int rep = 0; rep < repeats; ++rep) {
-                            *out = gpu.renderer().render(sc, size, size, s.meta.maxDensity);
+                            *out = gpu.renderer().render(sc, size.w, size.h, s.meta.maxDensity);
                             best = std::min(best, gpu.renderer().stats().renderSeconds);
                         }
                         return best;
@@ -66,18 +138,19 @@ int main(int argc, char** argv) {
                     render::Scene noSkip = e.scene;
                     noSkip.emptySpaceSkipping = false;
                     const double ts = timed(e.scene, &a), tn = timed(noSkip, &b);
-                    std::printf("%-12s %6d %10.1f %10.1f %8.2f %8.1f\n", e.name, size, 1e3 * ts, 1e3 * tn, tn / ts,
+                    std::printf("%-12s %9s %10.1f %10.1f %8.2f %8.1f\n", e.name, size.label().c_str(), 1e3 * ts, 1e3 * tn, tn / ts,
                                 render::compareImages(a, b, 0).psnr);
                     std::fflush(stdout);
                 }
+            if (noRayStep) continue;
             // Ray step: PSNR against a 1/16-voxel step, and time, at the first size.
             render::Scene ref = phong;
             ref.rayStep = 1.0 / 16.0;
             render::Image fine;
-            gpu.renderer().render(ref, sizes[0], sizes[0], s.meta.maxDensity);
-            fine = gpu.renderer().render(ref, sizes[0], sizes[0], s.meta.maxDensity);
+            gpu.renderer().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
+            fine = gpu.renderer().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
             const double tFine = gpu.renderer().stats().renderSeconds;
-            std::printf("ray step (phong, %d^2): reference 1/16 voxel %.0f ms\n", sizes[0], 1e3 * tFine);
+            std::printf("ray step (phong, %s): reference 1/16 voxel %.0f ms\n", sizes[0].label().c_str(), 1e3 * tFine);
             std::printf("%10s %10s %10s %12s\n", "step vox", "ms", "PSNR dB", "max |diff|");
             for (double st : {2.0, 1.0, 0.5, 0.25, 0.125}) {
                 render::Scene sc = phong;
@@ -85,7 +158,7 @@ int main(int argc, char** argv) {
                 double best = 1e30;
                 render::Image img;
                 for (int rep = 0; rep < repeats; ++rep) {
-                    img = gpu.renderer().render(sc, sizes[0], sizes[0], s.meta.maxDensity);
+                    img = gpu.renderer().render(sc, sizes[0].w, sizes[0].h, s.meta.maxDensity);
                     best = std::min(best, gpu.renderer().stats().renderSeconds);
                 }
                 const auto d = render::compareImages(img, fine, 0);
