@@ -14,6 +14,18 @@
 
 namespace plume::test {
 
+/// The checkout (for tests/baselines) and the shared test data: the paths this build was
+/// configured with, unless $PLUME_SOURCE_DIR / $PLUME_SHARED_DATA name others (a prebuilt test
+/// binary carried to another machine, tools/gpu-check.sh).
+inline std::filesystem::path sourceDir() {
+    const char* v = std::getenv("PLUME_SOURCE_DIR");
+    return v && *v ? std::filesystem::path(v) : std::filesystem::path(PLUME_SOURCE_DIR);
+}
+inline std::filesystem::path sharedData() {
+    const char* v = std::getenv("PLUME_SHARED_DATA");
+    return v && *v ? std::filesystem::path(v) : std::filesystem::path(PLUME_SHARED_DATA);
+}
+
 /// The baselines are llvmpipe's pictures: pin Mesa's software rasteriser (also on a machine with
 /// a GPU). Values already set by the caller win. Call before the first context is made.
 inline bool pinLlvmpipe() {
@@ -25,7 +37,7 @@ inline bool pinLlvmpipe() {
 
 /// Compares `img` with tests/baselines/NAME.png (see the metric above).
 inline void expectBaseline(const std::string& name, const render::Image& img) {
-    const std::filesystem::path base = std::filesystem::path(PLUME_SOURCE_DIR) / "tests/baselines" / (name + ".png");
+    const std::filesystem::path base = sourceDir() / "tests/baselines" / (name + ".png");
     const std::filesystem::path got = std::filesystem::temp_directory_path() / ("plume-" + name + ".png");
     render::writePng(img, got);
     if (!std::filesystem::exists(base)) {

@@ -16,6 +16,7 @@
 #include <random>
 #include <thread>
 
+#include "RenderTestSupport.h"
 #include "ViewerArrows.h"  // render/src: the viewer's arrows without a window
 
 #include "plume/Error.h"
@@ -153,7 +154,7 @@ TEST(Arrows, FrontInsideAndBehindADenseRegion) {
     EXPECT_GT(d.psnr, 38.0);
 
     // A baseline, as tests/render/baseline_test.cpp (PSNR >= 35 dB, <= 1 % off by > 8).
-    const auto base = std::filesystem::path(PLUME_SOURCE_DIR) / "tests/baselines/arrows_dense_ball.png";
+    const auto base = plume::test::sourceDir() / "tests/baselines/arrows_dense_ball.png";
     if (!std::filesystem::exists(base)) {
         writePng(with, base);
         FAIL() << "no baseline " << base << ": wrote this run's picture there; look at it, then commit it";

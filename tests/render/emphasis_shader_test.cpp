@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "RenderTestSupport.h"
 #include "Gl.h"
 #include "GlContext.h"
 #include "Shaders.h"
@@ -38,7 +39,7 @@ std::string shaderEmphasisFunction() {
 
 TEST(EmphasisShader, MatchesTheGoldenValues) {
     setenv("GALLIUM_DRIVER", "llvmpipe", 1);  // as the other render tests: one device for all
-    std::ifstream in(std::string(PLUME_SHARED_DATA) + "/golden/kde_eq1_eq2_eq3.json");
+    std::ifstream in(plume::test::sharedData() / "golden/kde_eq1_eq2_eq3.json");
     ASSERT_TRUE(in) << "golden file missing";
     const nlohmann::json cases = nlohmann::json::parse(in).at("emphasis").at("cases");
     ASSERT_GE(cases.size(), 10u);

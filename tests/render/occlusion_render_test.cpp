@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 
+#include "RenderTestSupport.h"
 #include "plume/kernels/Kde.h"
 #include "plume/kernels/Occlusion.h"
 #include "plume/render/VolumeRenderer.h"
@@ -127,7 +128,7 @@ TEST(OcclusionRender, ReferenceImage) {
     const cache::BakedStep s = balls();
     gpu().renderer().upload(s);
     const Image img = gpu().renderer().render(scene(true), 200, 150, s.meta.maxDensity);
-    const std::filesystem::path base = std::filesystem::path(PLUME_SOURCE_DIR) / "tests/baselines/balls_ao.png";
+    const std::filesystem::path base = plume::test::sourceDir() / "tests/baselines/balls_ao.png";
     const std::filesystem::path got = std::filesystem::temp_directory_path() / "plume-balls_ao.png";
     writePng(img, got);
     writePng(gpu().renderer().render(scene(false), 200, 150, s.meta.maxDensity),
