@@ -145,3 +145,12 @@ if(TARGET plume_bench_arrows)
   add_test(NAME bench_arrows_quick COMMAND plume_bench_arrows --sizes 3000 --steps 3 --repeats 1)
   set_tests_properties(bench_arrows_quick PROPERTIES LABELS bench TIMEOUT 120)
 endif()
+
+# tools/gpu-check.sh --quick (issue 21, label gpu-check): the first-GPU-run script at small sizes
+# on this machine's llvmpipe and PoCL (it says so in its report), so the script cannot rot. It
+# fails when a step fails; timings are printed, never judged.
+if(TARGET plume_bench_render AND TARGET plume_bench_bake AND TARGET plume_bench_spheres)
+  add_test(NAME gpu_check_quick COMMAND bash ${PROJECT_SOURCE_DIR}/tools/gpu-check.sh --quick
+    --build ${PROJECT_BINARY_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/gpu-check-quick)
+  set_tests_properties(gpu_check_quick PROPERTIES LABELS gpu-check TIMEOUT 120 RUN_SERIAL TRUE)
+endif()
