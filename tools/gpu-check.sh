@@ -215,7 +215,7 @@ done
 step "raycaster ($render_demo, sizes $render_sizes) and upload" $t_render "
   run '$bin_render' --demos $render_demo --steps $render_steps --sizes $render_sizes --effects none,phong,silhouettes \
     --no-ray-step --repeats $repeats --upload-mib $upload_mib | tee '$work/render.txt'"
-while read -r line; do summary+=("$line"); done < <(awk '/^upload:/ { print } $1 ~ /^(none|phong|silhouettes)$/ { printf "raycaster %-11s %9s: %s ms\n", $1, $2, $3 }' "$work/render.txt" 2>/dev/null)
+while read -r line; do summary+=("$line"); done < <(awk '/^upload:/ { print } $1 ~ /^(none|phong|silhouettes)$/ { printf "raycaster %-11s %9s: %s ms (empty-space skipping on)\n", $1, $2, $3 }' "$work/render.txt" 2>/dev/null)
 
 # 5. Spheres; 6. play. One demo file per size (jet: the multi-threaded demo writer).
 for n in "${sphere_sizes[@]}"; do
