@@ -5,11 +5,11 @@
 # shared library they load that is not the C library (glibc and libstdc++ ride in folders of
 # their own, used only if that machine's are too old), and the golden file the render tests
 # read. The checkout's tests/baselines travel with the tree itself.
-# Usage: tools/gpu-bundle.sh [BUILD_DIR] [OUT]   (default build, .gpu/plume-gpu.tar.xz)
+# Usage: tools/gpu-bundle.sh [BUILD_DIR] [OUT]   (default build, .gpu/plume-gpu.tar.gz)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build=${1:-$here/build}
-out=${2:-$here/.gpu/plume-gpu.tar.xz}
+out=${2:-$here/.gpu/plume-gpu.tar.gz}
 limit_mib=${PLUME_BUNDLE_LIMIT_MIB:-56}  # what travels is 64 MiB with the checkout (about 3 MiB)
 bins=(tools/plume tools/plume_bench_bake tools/plume_bench_render tools/plume_bench_spheres
   tests/plume_render_tests)
@@ -49,7 +49,7 @@ cp "$golden" "$stage/data/golden/"
   for b in "$stage"/bin/*; do echo "$(basename "$b"): $(ldd "$b" | awk '$2 == "=>" { printf "%s ", $1 }')"; done
 } >"$stage/MANIFEST"
 mkdir -p "$(dirname "$out")"
-tar -C "$stage" -cJf "$out" .
+tar -C "$stage" -czf "$out" .
 size_mib=$(( $(stat -c %s "$out") / 1048576 ))
 echo "gpu-bundle: $out, ${size_mib} MiB ($(ls "$stage/lib" | wc -l) libraries, $(du -sm "$stage" | cut -f1) MiB unpacked)"
 if [ "$size_mib" -gt "$limit_mib" ]; then

@@ -15,7 +15,7 @@
 # Usage: tools/gpu-check.sh [--quick] [--build DIR | --bundle TAR] [--report FILE] [--work DIR]
 #   --quick    small sizes (the ctest test gpu_check_quick, well under 2 minutes on 2 cores)
 #   --build    a build folder (default build/, when its binaries run here)
-#   --bundle   an archive made by tools/gpu-bundle.sh (default .gpu/plume-gpu.tar.xz when the
+#   --bundle   an archive made by tools/gpu-bundle.sh (default .gpu/plume-gpu.tar.gz when the
 #              build folder is absent or its binaries do not run here)
 #   --report   the report file (default WORK/gpu-check-report.txt)
 #   --work     scratch folder for inputs, caches and the unpacked bundle (default /tmp/plume-gpu-check)
@@ -86,7 +86,7 @@ from_build() {
 }
 from_bundle() {
   local tar=$1 dir=$work/bundle
-  rm -rf "$dir" && mkdir -p "$dir" && tar -C "$dir" -xJf "$tar" || return 1
+  rm -rf "$dir" && mkdir -p "$dir" && tar -C "$dir" -xzf "$tar" || return 1
   bin_plume=$dir/bin/plume bin_bake=$dir/bin/plume_bench_bake bin_render=$dir/bin/plume_bench_render
   bin_spheres=$dir/bin/plume_bench_spheres bin_tests=$dir/bin/plume_render_tests shared_data=$dir/data
   local nv=""
@@ -111,8 +111,8 @@ if [ -n "$bundle" ]; then
   source_desc="bundle $bundle (libraries: $bundle_mode)"
 elif from_build "${build:-$here/build}"; then
   source_desc="build folder ${build:-$here/build}"
-elif [ -f "$here/.gpu/plume-gpu.tar.xz" ] && from_bundle "$here/.gpu/plume-gpu.tar.xz"; then
-  source_desc="bundle $here/.gpu/plume-gpu.tar.xz (libraries: $bundle_mode)"
+elif [ -f "$here/.gpu/plume-gpu.tar.gz" ] && from_bundle "$here/.gpu/plume-gpu.tar.gz"; then
+  source_desc="bundle $here/.gpu/plume-gpu.tar.gz (libraries: $bundle_mode)"
 else
   say "gpu-check: FAILED: no runnable build in ${build:-$here/build} and no bundle (tools/gpu-bundle.sh makes one)"
   exit 1
