@@ -46,7 +46,8 @@ ProgramSource volumeProgram(unsigned key) {
     auto define = [&](const char* name, unsigned bit) {
         return std::string("#define ") + name + ((key & bit) ? " 1\n" : " 0\n");
     };
-    source.insert(line, define("PLUME_SHADED", kShaded) + define("PLUME_GRADIENT", kGradient) + define("PLUME_AO", kAo));
+    source.insert(line, define("PLUME_SHADED", kShaded) + define("PLUME_GRADIENT", kGradient) +
+                            define("PLUME_AO", kAo));
     std::string name = "volume";
     if (key & kShaded) name += "_shaded";
     if (key & kGradient) name += "_gradient";

@@ -5,6 +5,7 @@
 // compiler accepts more than the language allows; glslang is the reference front end.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -12,13 +13,14 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 #include "ShaderPrograms.h"
 
 namespace plume::render::shaders {
 // Test names and failure lines show the program's name, not its bytes.
-void PrintTo(const ProgramSource& p, std::ostream* os) { *os << p.name; }
+void PrintTo(const ProgramSource& p, std::ostream* os) {
+    *os << p.name;
+}
 }  // namespace plume::render::shaders
 
 namespace fs = std::filesystem;
@@ -58,7 +60,8 @@ ToolRun validate(const std::string& name, const std::string& vertex, const std::
     const fs::path vs = folder() / (name + ".vert"), fs_ = folder() / (name + ".frag");
     write(vs, vertex);
     write(fs_, fragment);
-    return run("'" + std::string(PLUME_GLSLANG_VALIDATOR) + "' -l '" + vs.string() + "' '" + fs_.string() + "'");
+    return run("'" + std::string(PLUME_GLSLANG_VALIDATOR) + "' -l '" + vs.string() + "' '" +
+               fs_.string() + "'");
 }
 
 std::string slurp(const fs::path& path) {
@@ -74,18 +77,25 @@ class ShaderProgram : public ::testing::TestWithParam<ProgramSource> {};
 
 TEST_P(ShaderProgram, ValidatesAsGlsl450Core) {
     ASSERT_NE(std::string(PLUME_GLSLANG_VALIDATOR), "")
-        << "glslangValidator was not found at configure time (Debian: glslang-tools, which tools/setup.sh installs)";
+        << "glslangValidator was not found at configure time (Debian: glslang-tools, which "
+           "tools/setup.sh installs)";
     const ProgramSource& p = GetParam();
-    ASSERT_EQ(p.vertex.rfind("#version 450 core\n", 0), 0u) << p.vertexFile << " must start with #version 450 core";
-    ASSERT_EQ(p.fragment.rfind("#version 450 core\n", 0), 0u) << p.fragmentFile << " must start with #version 450 core";
+    ASSERT_EQ(p.vertex.rfind("#version 450 core\n", 0), 0u)
+        << p.vertexFile << " must start with #version 450 core";
+    ASSERT_EQ(p.fragment.rfind("#version 450 core\n", 0), 0u)
+        << p.fragmentFile << " must start with #version 450 core";
     const ToolRun r = validate(p.name, p.vertex, p.fragment);
     EXPECT_EQ(r.status, 0) << p.name << " (" << p.vertexFile << " + " << p.fragmentFile
-                           << ") rejected; sources as compiled in " << folder() << ":\n" << r.output;
+                           << ") rejected; sources as compiled in " << folder() << ":\n"
+                           << r.output;
     EXPECT_EQ(r.output.find("WARNING"), std::string::npos) << p.name << ":\n" << r.output;
 }
 
-INSTANTIATE_TEST_SUITE_P(Renderer, ShaderProgram, ::testing::ValuesIn(plume::render::shaders::everyProgram()),
-                         [](const ::testing::TestParamInfo<ProgramSource>& i) { return i.param.name; });
+INSTANTIATE_TEST_SUITE_P(Renderer, ShaderProgram,
+                         ::testing::ValuesIn(plume::render::shaders::everyProgram()),
+                         [](const ::testing::TestParamInfo<ProgramSource>& i) {
+                             return i.param.name;
+                         });
 
 TEST(ShaderPrograms, EveryFileInShadersIsInAProgram) {
     std::set<std::string> used;
@@ -94,13 +104,16 @@ TEST(ShaderPrograms, EveryFileInShadersIsInAProgram) {
         used.insert(p.fragmentFile);
         // The embedded text is the file's (a stale embed would validate the wrong source).
         if (p.name.rfind("volume", 0) != 0) {
-            EXPECT_EQ(p.fragment, slurp(fs::path(PLUME_SOURCE_DIR) / "shaders" / p.fragmentFile)) << p.fragmentFile;
+            EXPECT_EQ(p.fragment, slurp(fs::path(PLUME_SOURCE_DIR) / "shaders" / p.fragmentFile))
+                << p.fragmentFile;
         }
-        EXPECT_EQ(p.vertex, slurp(fs::path(PLUME_SOURCE_DIR) / "shaders" / p.vertexFile)) << p.vertexFile;
+        EXPECT_EQ(p.vertex, slurp(fs::path(PLUME_SOURCE_DIR) / "shaders" / p.vertexFile))
+            << p.vertexFile;
     }
     for (const auto& e : fs::directory_iterator(fs::path(PLUME_SOURCE_DIR) / "shaders"))
         EXPECT_TRUE(used.count(e.path().filename().string()))
-            << e.path() << " is in no program of render/src/ShaderPrograms.cpp, so nothing validates it";
+            << e.path()
+            << " is in no program of render/src/ShaderPrograms.cpp, so nothing validates it";
 }
 
 TEST(ShaderPrograms, RaycasterVariantsAreEveryKeyTheRendererAsksFor) {
@@ -110,17 +123,37 @@ TEST(ShaderPrograms, RaycasterVariantsAreEveryKeyTheRendererAsksFor) {
     for (bool shaded : {false, true})
         for (bool gradient : {false, true})
             for (bool ao : {false, true})
-                EXPECT_NE(std::find(keys.begin(), keys.end(), s::volumeVariantKey(shaded, gradient, ao)), keys.end());
+                EXPECT_NE(
+                    std::find(keys.begin(), keys.end(), s::volumeVariantKey(shaded, gradient, ao)),
+                    keys.end());
     const std::string f = s::volumeProgram(s::volumeVariantKey(true, true, false)).fragment;
-    EXPECT_NE(f.find("#version 450 core\n#define PLUME_SHADED 1\n#define PLUME_GRADIENT 1\n#define PLUME_AO 0\n"), std::string::npos);
+    EXPECT_NE(f.find("#version 450 core\n#define PLUME_SHADED 1\n#define PLUME_GRADIENT 1\n#define "
+                     "PLUME_AO 0\n"),
+              std::string::npos);
 }
 
 // The validator is strict where it matters: a compatibility-profile built-in is an error in a
 // core shader, and a stage interface mismatch fails the link.
 TEST(ShaderPrograms, ValidatorRejectsWhatCoreForbids) {
     ASSERT_NE(std::string(PLUME_GLSLANG_VALIDATOR), "") << "glslangValidator not found";
-    const std::string vs = "#version 450 core\nout vec2 vUv;\nvoid main() { vUv = vec2(0); gl_Position = vec4(0); }\n";
-    EXPECT_NE(validate("bad_core", vs, "#version 450 core\nin vec2 vUv;\nvoid main() { gl_FragColor = vec4(vUv, 0, 1); }\n").status, 0);
-    EXPECT_NE(validate("bad_link", vs, "#version 450 core\nin vec3 vUv;\nout vec4 c;\nvoid main() { c = vec4(vUv, 1); }\n").status, 0);
-    EXPECT_EQ(validate("good", vs, "#version 450 core\nin vec2 vUv;\nout vec4 c;\nvoid main() { c = vec4(vUv, 0, 1); }\n").status, 0);
+    const std::string vs =
+        "#version 450 core\nout vec2 vUv;\nvoid main() { vUv = vec2(0); gl_Position = vec4(0); }\n";
+    EXPECT_NE(
+        validate(
+            "bad_core", vs,
+            "#version 450 core\nin vec2 vUv;\nvoid main() { gl_FragColor = vec4(vUv, 0, 1); }\n")
+            .status,
+        0);
+    EXPECT_NE(
+        validate(
+            "bad_link", vs,
+            "#version 450 core\nin vec3 vUv;\nout vec4 c;\nvoid main() { c = vec4(vUv, 1); }\n")
+            .status,
+        0);
+    EXPECT_EQ(
+        validate(
+            "good", vs,
+            "#version 450 core\nin vec2 vUv;\nout vec4 c;\nvoid main() { c = vec4(vUv, 0, 1); }\n")
+            .status,
+        0);
 }
