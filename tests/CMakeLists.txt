@@ -94,6 +94,20 @@ target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME
 # cannot pass more than one ENVIRONMENT entry).
 gtest_discover_tests(plume_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
+# Every shader program the renderer links, each raycaster variant with its preamble, validated
+# and linked by glslangValidator as GLSL 4.50 core (labels unit, shaders; no GL context needed).
+find_program(PLUME_GLSLANG_VALIDATOR glslangValidator)
+if(NOT PLUME_GLSLANG_VALIDATOR)
+  message(WARNING "glslangValidator not found (Debian: glslang-tools): the shader validation tests will fail")
+  set(PLUME_GLSLANG_VALIDATOR "")
+endif()
+add_executable(plume_shader_tests render/shader_validation_test.cpp)
+target_include_directories(plume_shader_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
+target_link_libraries(plume_shader_tests PRIVATE plume::render GTest::gtest_main plume::warnings)
+target_compile_definitions(plume_shader_tests PRIVATE PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PLUME_GLSLANG_VALIDATOR="${PLUME_GLSLANG_VALIDATOR}" PLUME_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}")
+gtest_discover_tests(plume_shader_tests TEST_PREFIX "shaders." PROPERTIES LABELS "unit;shaders" DISCOVERY_TIMEOUT 60)
+
 if(TARGET plume_demo)
   add_executable(plume_demo_tests
     demo/karman_test.cpp
@@ -132,4 +146,13 @@ endif()
 if(TARGET plume_bench_arrows)
   add_test(NAME bench_arrows_quick COMMAND plume_bench_arrows --sizes 3000 --steps 3 --repeats 1)
   set_tests_properties(bench_arrows_quick PROPERTIES LABELS bench TIMEOUT 120)
+endif()
+
+# tools/gpu-check.sh --quick (issue 21, label gpu-check): the first-GPU-run script at small sizes
+# on this machine's llvmpipe and PoCL (it says so in its report), so the script cannot rot. It
+# fails when a step fails; timings are printed, never judged.
+if(TARGET plume_bench_render AND TARGET plume_bench_bake AND TARGET plume_bench_spheres)
+  add_test(NAME gpu_check_quick COMMAND bash ${PROJECT_SOURCE_DIR}/tools/gpu-check.sh --quick
+    --build ${PROJECT_BINARY_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/gpu-check-quick)
+  set_tests_properties(gpu_check_quick PROPERTIES LABELS gpu-check TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
