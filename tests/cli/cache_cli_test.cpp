@@ -80,9 +80,10 @@ TEST(CacheCli, BadCacheArgumentsAreClearErrors) {  // malformed command lines: e
     EXPECT_NE(r.err.find("--older-than 'soon'"), std::string::npos) << r.err;
     r = runPlume("cache --list --max-size 1GiB --cache " + (scratch() / "x").string());
     EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("belong to --prune"), std::string::npos) << r.err;
     r = runPlume("cache --prune --max-size lots --cache " + (scratch() / "x").string());
     EXPECT_EQ(r.rc, 2);
-    EXPECT_NE(r.err.find("belong to --prune"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("'lots'"), std::string::npos) << r.err;
 }
 
 TEST(CacheCli, AnUnwritableCacheIsOneWarningAndTheWorkGoesOnFromMemory) {
