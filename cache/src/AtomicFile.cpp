@@ -118,16 +118,25 @@ void publishAtomically(const fs::path& target, std::initializer_list<std::string
     syncFolder(folder);
 }
 
-std::optional<std::string> readWholeFile(const fs::path& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-    if (fd < 0) return std::nullopt;
-    struct Close {
-        int fd;
-        ~Close() { ::close(fd); }
-    } close{fd};
+ReadOnlyFile::ReadOnlyFile(const fs::path& path) : mFd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)) {
+    if (mFd < 0) return;
     struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw plume::Error("not a regular file");
-    std::string bytes(std::size_t(st.st_size), '\0');
+    if (::fstat(mFd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        ::close(mFd);
+        throw plume::Error("not a regular file");
+    }
+    mSize = std::uint64_t(st.st_size);
+}
+
+ReadOnlyFile::~ReadOnlyFile() {
+    if (mFd >= 0) ::close(mFd);
+}
+
+std::optional<std::string> readWholeFile(const fs::path& path) {
+    const ReadOnlyFile file(path);
+    if (file.fd() < 0) return std::nullopt;
+    const int fd = file.fd();
+    std::string bytes(std::size_t(file.size()), '\0');
     std::size_t at = 0;
     while (at < bytes.size()) {
         const ssize_t r = ::read(fd, bytes.data() + at, bytes.size() - at);

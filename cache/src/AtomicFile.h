@@ -7,6 +7,7 @@
 #pragma once
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
@@ -30,6 +31,22 @@ private:
 /// Publishes the concatenation of `parts` as `target`. Throws CacheWriteError naming the target
 /// and the OS's reason; no temporary is left behind.
 void publishAtomically(const std::filesystem::path& target, std::initializer_list<std::string_view> parts);
+
+/// A regular file opened read-only (FIFOs never block it), closed on destruction.
+class ReadOnlyFile {
+public:
+    /// fd() < 0 when `path` cannot be opened; throws plume::Error("not a regular file").
+    explicit ReadOnlyFile(const std::filesystem::path& path);
+    ~ReadOnlyFile();
+    ReadOnlyFile(const ReadOnlyFile&) = delete;
+    ReadOnlyFile& operator=(const ReadOnlyFile&) = delete;
+    int fd() const noexcept { return mFd; }
+    std::uint64_t size() const noexcept { return mSize; }
+
+private:
+    int mFd = -1;
+    std::uint64_t mSize = 0;
+};
 
 /// The whole file (one read); nullopt when it does not exist or cannot be opened. Throws
 /// plume::Error when a read fails midway.

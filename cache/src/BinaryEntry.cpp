@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "BinaryEntry.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -112,15 +110,10 @@ EntryBytes readEntry(const std::filesystem::path& path, EntryKind kind) {
 }
 
 std::string readEntryMeta(const std::filesystem::path& path, EntryKind kind) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-    if (fd < 0) throw plume::Error("missing");
-    struct Close {
-        int fd;
-        ~Close() { ::close(fd); }
-    } close{fd};
-    struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw plume::Error("not a regular file");
-    const std::uint64_t size = std::uint64_t(st.st_size);
+    const ReadOnlyFile file(path);
+    if (file.fd() < 0) throw plume::Error("missing");
+    const int fd = file.fd();
+    const std::uint64_t size = file.size();
     char tail[kTrailerBytes] = {};
     if (size >= kTrailerBytes && ::pread(fd, tail, kTrailerBytes, off_t(size - kTrailerBytes)) != ssize_t(kTrailerBytes))
         throw plume::Error("cannot read its envelope");
