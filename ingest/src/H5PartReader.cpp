@@ -313,6 +313,10 @@ private:
                     std::snprintf(buf, sizeof buf, "%.10g", *v);
                     mProperties.emplace_back(name, buf);
                     if (name == "SeedVolume" && *v > 0 && std::isfinite(*v)) mSeedVolume = *v;
+                    else if (name == "SeedVolume")
+                        mWarnings.add("seedvolume", "file attribute SeedVolume = " + std::string(buf) +
+                                                        " is not a positive volume: ignored (the radius rule uses "
+                                                        "the first step's extent; give --seed-volume to set it)");
                 }
             } catch (const IngestError&) {
                 // Non-numeric, non-string file attributes are shown by h5dump, not here.

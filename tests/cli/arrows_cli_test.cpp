@@ -80,7 +80,7 @@ TEST(ArrowsCli, AlsoInSpheresMode) {
 
 TEST(ArrowsCli, BadSceneValuesNameTheKey) {
     const auto scene = scratch() / "bad-arrows.json";
-    for (const std::string& bad : {R"({"arrows": {"window": 1}})", R"({"arrows": {"threshold": -1}})",
+    for (const char* bad : {R"({"arrows": {"window": 1}})", R"({"arrows": {"threshold": -1}})",
                                    R"({"arrows": {"minClusterSize": 2.5}})", R"({"arrows": {"size": 3}})"}) {
         std::ofstream(scene) << bad;
         const auto r = runPlume("render " + arrowsDemo() + " --scene " + scene.string() + " -o " + (scratch() / "x.png").string());

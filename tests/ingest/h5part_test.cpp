@@ -309,3 +309,22 @@ TEST(H5Part, SourceIdentityChangesWhenTheFileChanges) {
     }
     EXPECT_NE(Dataset::open(path).source().key(), k1);
 }
+
+TEST(H5Part, ASeedVolumeThatIsNoVolumeIsIgnoredWithAWarning) {
+    for (const double bad : {0.0, -2.0, std::numeric_limits<double>::quiet_NaN()}) {
+        SCOPED_TRACE(bad);
+        TempDir dir;
+        const std::string path = dir.file("seed.h5part");
+        {
+            H5PartWriter w(path);
+            w.writeStep(0, 0.0, std::span<const float>(std::vector<float>{0, 0, 0, 1, 1, 1}), std::vector<std::int64_t>{1, 2});
+            w.setFileAttribute("SeedVolume", bad);
+            w.commit();
+        }
+        const Dataset ds = Dataset::open(path);
+        EXPECT_FALSE(ds.seedVolume());
+        bool warned = false;
+        for (const std::string& w : ds.warnings()) warned |= w.find("SeedVolume") != std::string::npos && w.find("ignored") != std::string::npos;
+        EXPECT_TRUE(warned);
+    }
+}

@@ -366,8 +366,8 @@ const Karman& karman() {
                 for (int b = 0; b < 3; ++b) t[std::size_t(3 * a + b)] = (a == b ? 1.0 : 0.0) + 4.0 * v[a] * v[b] / vv;
             const cache::Eigen3 e = cache::symmetricEigen(t);
             for (int col = 0; col < 3; ++col)
-                for (int k = 0; k < 3; ++k)
-                    p.axes.push_back(float(e.vectors[std::size_t(3 * col + k)] * std::abs(e.values[std::size_t(col)]) / 2.5));
+                for (int c = 0; c < 3; ++c)
+                    p.axes.push_back(float(e.vectors[std::size_t(3 * col + c)] * std::abs(e.values[std::size_t(col)]) / 2.5));
         }
         out.step.blocks = kernels::bakeBinned(xyz, {r, r / 4, false});
         out.step.frame = {{0, 0, 0}, r / 4};
