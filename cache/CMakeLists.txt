@@ -7,6 +7,7 @@ add_library(plume_cache STATIC
   src/Arrows.cpp
   src/AtomicFile.cpp
   src/BinaryEntry.cpp
+  src/CheckedWrite.cpp
   src/DensityReference.cpp
   src/DiskCache.cpp
   src/OcclusionProduct.cpp

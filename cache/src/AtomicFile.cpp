@@ -2,7 +2,6 @@
 #include "AtomicFile.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -10,7 +9,6 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
-#include <mutex>
 #include <random>
 #include <sstream>
 
@@ -21,14 +19,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::string_view kTmpMarker = ".tmp.";
-
-std::mutex gFaultMutex;
-std::optional<testing::WriteFault> gFault;
-
-std::optional<testing::WriteFault> currentFault() {
-    std::lock_guard lock(gFaultMutex);
-    return gFault;
-}
 
 std::string uniqueSuffix() {
     static std::atomic<unsigned> counter{0};
@@ -48,27 +38,6 @@ std::string reason(int err, const fs::path& where) {
 
 [[noreturn]] void fail(const fs::path& target, const std::string& what, int err, const fs::path& where) {
     throw CacheWriteError(target.string() + ": cannot write the cache entry: " + what + ": " + reason(err, where), err);
-}
-
-/// write(2) until done; the test fault, when set, strikes after its byte count.
-void writeAll(int fd, std::string_view bytes, std::size_t& written, const fs::path& target, const fs::path& tmp) {
-    const auto fault = currentFault();
-    std::size_t at = 0;
-    while (at < bytes.size()) {
-        std::size_t n = bytes.size() - at;
-        if (fault && written + n > fault->afterBytes) {
-            n = fault->afterBytes > written ? fault->afterBytes - written : 0;
-            if (n == 0) {
-                if (fault->kill) ::kill(::getpid(), SIGKILL);
-                fail(target, "write", fault->error, tmp);
-            }
-        }
-        const ssize_t r = ::write(fd, bytes.data() + at, n);
-        if (r < 0 && errno == EINTR) continue;
-        if (r < 0) fail(target, "write", errno, tmp);
-        if (r == 0) fail(target, "write", 0, tmp);
-        at += std::size_t(r), written += std::size_t(r);
-    }
 }
 
 void syncFolder(const fs::path& folder) {
@@ -98,18 +67,13 @@ void publishAtomically(const fs::path& target, std::initializer_list<std::string
         }
     } cleanup{tmp, fd};
     (void)::flock(fd, LOCK_EX | LOCK_NB);  // held until close: removeStaleTemporaries skips it
-    std::size_t expected = 0, written = 0;
-    for (std::string_view p : parts) {
-        expected += p.size();
-        writeAll(fd, p, written, target, tmp);
+    if (const auto f = writeChecked(fd, parts)) {
+        if (std::string_view(f->call) == "size")
+            throw CacheWriteError(target.string() + ": cannot write the cache entry: " + std::to_string(f->onDisk) +
+                                      " bytes on disk, " + std::to_string(f->expected) + " written",
+                                  EIO);
+        fail(target, f->call, f->error, tmp);
     }
-    if (::fsync(fd) != 0) fail(target, "fsync", errno, tmp);
-    struct stat st {};
-    if (::fstat(fd, &st) != 0) fail(target, "stat", errno, tmp);
-    if (std::uint64_t(st.st_size) != expected)
-        throw CacheWriteError(target.string() + ": cannot write the cache entry: " + std::to_string(st.st_size) +
-                                  " bytes on disk, " + std::to_string(expected) + " written",
-                              EIO);
     const int closed = ::close(fd);
     cleanup.fd = -1;
     if (closed != 0) fail(target, "close", errno, tmp);
@@ -169,11 +133,5 @@ std::size_t removeStaleTemporaries(const fs::path& folder, std::chrono::seconds 
     return removed;
 }
 
-namespace testing {
-void injectWriteFault(std::optional<WriteFault> fault) {
-    std::lock_guard lock(gFaultMutex);
-    gFault = fault;
-}
-}  // namespace testing
 
 }  // namespace plume::cache

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "plume/Error.h"
+#include "plume/cache/CheckedWrite.h"  // and its test hook, testing::injectWriteFault
 
 namespace plume::cache {
 
@@ -58,15 +59,5 @@ bool isTemporaryName(std::string_view fileName);
 /// are older than `minAge`; returns how many.
 std::size_t removeStaleTemporaries(const std::filesystem::path& folder, std::chrono::seconds minAge);
 
-/// Test hooks: make the next writes fail as a full disk, a short write or a killed process would.
-namespace testing {
-struct WriteFault {
-    std::size_t afterBytes = 0;  ///< bytes of a file written before the fault
-    int error = 28;              ///< errno of the failing write (ENOSPC); 0: a short write of 0
-    bool kill = false;           ///< SIGKILL the process at the fault (a kill -9 mid-write)
-};
-/// Applies to every write until cleared with nullopt (process-wide).
-void injectWriteFault(std::optional<WriteFault> fault);
-}  // namespace testing
 
 }  // namespace plume::cache

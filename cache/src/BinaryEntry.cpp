@@ -82,7 +82,7 @@ std::string capped(std::string_view text, std::size_t max) {
     return std::string(text.substr(0, max)) + "...";
 }
 
-void writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload, std::string_view meta) {
+std::size_t writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload, std::string_view meta) {
     Trailer t{};
     std::memcpy(t.magic, kMagic, sizeof kMagic);
     t.version = kVersion;
@@ -92,6 +92,7 @@ void writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_v
     t.payloadSum = payloadChecksum(payload);
     t.headerSum = headerChecksum(meta, t);
     publishAtomically(path, {payload, meta, std::string_view(reinterpret_cast<const char*>(&t), sizeof t)});
+    return payload.size() + meta.size() + sizeof t;
 }
 
 EntryBytes readEntry(const std::filesystem::path& path, EntryKind kind) {

@@ -59,9 +59,9 @@ struct ByteReader {
 /// What an entry holds; a file read as the wrong kind is refused.
 enum class EntryKind : std::uint32_t { Density = 1, Gradient = 2, Occlusion = 3, Arrows = 4 };
 
-/// Publishes payload + meta + trailer at `path` atomically. Throws CacheWriteError (AtomicFile.h)
-/// naming the file and the OS's reason.
-void writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload, std::string_view meta);
+/// Publishes payload + meta + trailer at `path` atomically; returns the file's bytes. Throws
+/// CacheWriteError (AtomicFile.h) naming the file and the OS's reason.
+std::size_t writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload, std::string_view meta);
 
 struct EntryBytes {
     std::string payload;

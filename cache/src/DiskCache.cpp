@@ -268,8 +268,7 @@ std::size_t DiskCache::store(const ingest::SourceIdentity& source, const Density
         meta["maxDensity"] = step.meta.maxDensity;
         meta["time"] = step.meta.time;
         const std::string metaText = meta.dump();
-        writeEntry(entryPath(source, params, index, product), kindOf(product), payload, metaText);
-        bytes += payload.size() + metaText.size() + 48;
+        bytes += writeEntry(entryPath(source, params, index, product), kindOf(product), payload, metaText);
     };
     // The gradient first: the density entry is what the index counts, so a step is in the index
     // only once everything asked of it is on disk.

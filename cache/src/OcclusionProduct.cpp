@@ -88,8 +88,7 @@ std::size_t storeOcclusion(const DiskCache& disk, const ingest::SourceIdentity& 
     w.putAll(grid.origins);
     w.putAll(grid.values);
     const std::string meta = disk.entryMeta(source, density, step, "ambient occlusion " + ao.key());
-    writeEntry(occlusionPath(disk, source, density, ao, step), EntryKind::Occlusion, w.bytes, meta);
-    return w.bytes.size() + meta.size() + 48;
+    return writeEntry(occlusionPath(disk, source, density, ao, step), EntryKind::Occlusion, w.bytes, meta);
 }
 
 }  // namespace plume::cache

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "plume/Error.h"
+#include "plume/cache/CheckedWrite.h"
 
 namespace plume::render {
 
@@ -53,23 +54,13 @@ void writeFileAtomically(const fs::path& path, std::string_view bytes, const std
         ::unlink(tmp.c_str());
         throw plume::Error(head + why);
     };
-    const char* p = bytes.data();
-    std::size_t left = bytes.size();
-    while (left > 0) {
-        const ssize_t n = ::write(fd, p, left);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) fail(reason(errno), true);
-        if (n == 0) fail("the write made no progress", true);
-        p += n;
-        left -= std::size_t(n);
+    if (const auto f = cache::writeChecked(fd, {bytes})) {
+        if (std::string_view(f->call) == "size")
+            fail("short write: " + std::to_string(f->onDisk) + " of " + std::to_string(f->expected) +
+                     " bytes on disk",
+                 true);
+        fail(f->error ? reason(f->error) : "the write made no progress", true);
     }
-    if (::fsync(fd) != 0) fail(reason(errno), true);
-    struct stat st {};
-    if (::fstat(fd, &st) != 0) fail(reason(errno), true);
-    if (std::uint64_t(st.st_size) != bytes.size())
-        fail("short write: " + std::to_string(st.st_size) + " of " + std::to_string(bytes.size()) +
-                 " bytes on disk",
-             true);
     if (::close(fd) != 0) fail(reason(errno), false);
     if (::rename(tmp.c_str(), path.c_str()) != 0) fail(reason(errno), false);
 }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The files a user asks for (pictures, scenes), written so that a failure says why and leaves
-// nothing half-written (issue 12). A minimal writer of render's own: cache/'s AtomicFile is
-// private to cache.
+// nothing half-written (issue 12): cache::writeChecked does the writing, as for cache entries;
+// here the names (a hidden temporary that a folder series skips) and the messages.
 #pragma once
 #include <filesystem>
 #include <optional>
