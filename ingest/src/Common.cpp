@@ -132,11 +132,15 @@ std::string formatBytes(double bytes) {
     return buf;
 }
 
-std::size_t OpenOptions::defaultMaxReadBytes() {
-    if (const char* env = std::getenv("PLUME_MAX_READ"); env && *env) return parseByteSize(env);
+std::size_t halfThePhysicalMemory() {
     const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
     if (pages <= 0 || pageSize <= 0) return std::size_t(4) << 30;
     return static_cast<std::size_t>(pages) * static_cast<std::size_t>(pageSize) / 2;
+}
+
+std::size_t OpenOptions::defaultMaxReadBytes() {
+    if (const char* env = std::getenv("PLUME_MAX_READ"); env && *env) return parseByteSize(env);
+    return halfThePhysicalMemory();
 }
 
 }  // namespace plume::ingest

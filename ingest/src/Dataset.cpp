@@ -86,7 +86,6 @@ struct Dataset::Impl {
     std::unique_ptr<Reader> reader;
     OpenOptions options;
     mutable std::mutex boundsMutex;
-    mutable std::optional<Bounds> firstBounds;
     mutable std::once_flag sourceOnce;
     mutable SourceIdentity sourceId;
     std::vector<std::string> openWarnings;  // found by Dataset::open itself

@@ -71,7 +71,7 @@ BakeOutcome bake(Backend backend, std::span<const float> xyz, const KdeSettings&
     BakeOutcome out;
     out.used = resolveBackend(backend);
     // The binned bake checks its exact candidate blocks and scratch; the others this bound.
-    if (out.used != Backend::Tbb && out.used != Backend::Auto) checkGridSize(xyz, settings);
+    if (out.used != Backend::Tbb) checkGridSize(xyz, settings);  // resolveBackend never gives Auto
     switch (out.used) {
         case Backend::OpenCl: {
             const OpenClStatus s = openClStatus();

@@ -3,7 +3,6 @@
 
 #include "Commands.h"
 
-#include <unistd.h>
 
 #include <cctype>
 #include <cmath>
@@ -14,15 +13,6 @@
 #include "plume/demo/Demo.h"
 
 namespace plume::cli {
-
-namespace {
-
-double halfTheRam() {
-    const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGE_SIZE);
-    return pages > 0 && pageSize > 0 ? 0.5 * double(pages) * double(pageSize) : double(std::size_t(4) << 30);
-}
-
-}  // namespace
 
 void BakeFlags::add(CLI::App& cmd) {
     cmd.add_option("--k", k, "Kernel width factor: r = k * r0 (the paper's rule)")->capture_default_str();
@@ -58,7 +48,7 @@ ingest::BakePlanOptions BakeFlags::planOptions(std::size_t memoryBudget) const {
     } else if (!voxel.empty()) {
         po.voxelSize = number(voxel);
     }
-    po.maxGridBytes = maxGrid.empty() ? halfTheRam() : double(byteSizeFlag("--max-grid", maxGrid));
+    po.maxGridBytes = maxGrid.empty() ? double(ingest::halfThePhysicalMemory()) : double(byteSizeFlag("--max-grid", maxGrid));
     if (!(po.maxGridBytes > 0)) throw plume::Error("--max-grid must be more than 0 bytes");
     if (memoryBudget > 0 && double(memoryBudget) < po.maxGridBytes) {
         po.maxGridBytes = double(memoryBudget);  // a step must fit the budget anyway
