@@ -82,7 +82,9 @@ struct Fixture {
           plan(ingest::planBake(ds, {.k = 4.0})), root(cacheRoot.empty() ? dir.path() / "cache" : cacheRoot),
           disk(root), sourceBytes(test::fileBytes(file)) {}
     ~Fixture() {
-        if (!sourceRewritten) EXPECT_EQ(test::fileBytes(file), sourceBytes) << "the source file changed";
+        if (!sourceRewritten) {
+            EXPECT_EQ(test::fileBytes(file), sourceBytes) << "the source file changed";
+        }
     }
     cache::StepBaker baker(bool gradient = false) {
         return cache::StepBaker(ds, plan, {gradient, kernels::Backend::Tbb, false}, &disk);
