@@ -13,9 +13,12 @@ add_library(plume_cache STATIC
   src/OcclusionProduct.cpp
   src/ParticleSet.cpp
   src/PlayOrder.cpp
+  src/ProductRequest.cpp
   src/StepBaker.cpp
   src/StepBakerSource.cpp
-  src/StepCache.cpp)
+  src/StepProducts.cpp
+  src/StepCache.cpp
+  src/Workspace.cpp)
 add_library(plume::cache ALIAS plume_cache)
 target_include_directories(plume_cache PUBLIC include)
 target_link_libraries(plume_cache PUBLIC plume::ingest plume::kernels

@@ -107,7 +107,7 @@ std::uint64_t paramsHash(const ArrowParams& p) {
 
 }  // namespace
 
-void writeArrows(const fs::path& path, const TrajectoryArrows& a, std::uint64_t key) {
+std::size_t writeArrows(const fs::path& path, const TrajectoryArrows& a, std::uint64_t key) {
     ByteWriter w;
     w.put(kVersion), w.put(std::uint32_t(0)), w.put(key);
     w.put(std::uint64_t(a.params.window)), w.put(a.params.minLength), w.put(a.params.threshold);
@@ -116,7 +116,7 @@ void writeArrows(const fs::path& path, const TrajectoryArrows& a, std::uint64_t 
                           a.inDroppedClusters})
         w.put(std::uint64_t(v));
     w.putAll(a.xyz), w.putAll(a.members);
-    writeEntry(path, EntryKind::Arrows, w.bytes, R"({"product":"arrows","key":")" + hex16(key) + "\"}");
+    return writeEntry(path, EntryKind::Arrows, w.bytes, R"({"product":"arrows","key":")" + hex16(key) + "\"}");
 }
 
 TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
@@ -156,9 +156,11 @@ ArrowBaker::ArrowBaker(const ingest::Dataset& dataset, const ingest::BakePlan& p
         throw plume::Error("arrows: the threshold and the minimum length must be numbers >= 0");
 }
 
+std::string ArrowBaker::key() const { return hex16(paramsHash(mParams)); }
+
 fs::path ArrowBaker::entryPath(std::size_t i) const {
     char name[64];
-    std::snprintf(name, sizeof name, "step%06zu.arrows-%s.bin", i, hex16(paramsHash(mParams)).c_str());
+    std::snprintf(name, sizeof name, "step%06zu.arrows-%s.bin", i, key().c_str());
     const fs::path root = mDisk ? mDisk->root() : fs::path();
     return DiskCache(root).folder(mDataset.source(), mDensityParams) / name;
 }
@@ -190,7 +192,7 @@ std::optional<TrajectoryArrows> ArrowBaker::load(std::size_t i, std::vector<std:
     }
 }
 
-TrajectoryArrows ArrowBaker::compute(std::size_t i, std::vector<std::string>* warnings) {
+TrajectoryArrows ArrowBaker::cluster(std::size_t i, std::vector<std::string>* warnings) {
     const auto t0 = std::chrono::steady_clock::now();
     if (i >= mDataset.stepCount())
         throw plume::Error("arrows: step " + std::to_string(i) + " is beyond the last step " +
@@ -209,10 +211,17 @@ TrajectoryArrows ArrowBaker::compute(std::size_t i, std::vector<std::string>* wa
     TrajectoryArrows a = arrowsFromPathlines(p, mParams, missing);
     a.params = mParams;
     ++mComputed;
-    if (mDisk)
-        mDisk->guardWrite([&] { writeArrows(entryPath(i), a, entryKey(mDataset.source(), i, mParams)); return std::size_t(0); },
-                          warnings);
     mLastSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return a;
+}
+
+std::size_t ArrowBaker::store(std::size_t i, const TrajectoryArrows& a) const {
+    return mDisk ? writeArrows(entryPath(i), a, entryKey(mDataset.source(), i, mParams)) : 0;
+}
+
+TrajectoryArrows ArrowBaker::compute(std::size_t i, std::vector<std::string>* warnings) {
+    TrajectoryArrows a = cluster(i, warnings);
+    if (mDisk) mDisk->guardWrite([&] { return store(i, a); }, warnings);
     return a;
 }
 

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "plume/cache/StepBaker.h"
 
+#include <algorithm>
 #include <chrono>
 
+#include "StepProducts.h"
 #include "plume/Error.h"
 
 namespace plume::cache {
@@ -13,17 +15,46 @@ double since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+constexpr std::uint32_t bit(std::size_t k) { return std::uint32_t(1) << k; }
+
 }  // namespace
 
 StepBaker::StepBaker(const ingest::Dataset& dataset, ingest::BakePlan plan, StepBakerOptions options,
                      DiskCache* disk)
-    : mDataset(dataset), mPlan(std::move(plan)), mOptions(options), mDisk(disk) {
+    : mDataset(dataset), mOptions(std::move(options)), mDisk(disk) {
+    if (const auto why = mOptions.products.problem()) throw plume::Error(*why);
     // The AO comes from the step's density when there is one, else from its own: say which in its key.
-    if (mOptions.occlusion) mOptions.occlusion->fromStepDensity = mOptions.density;
+    if (mOptions.products.occlusion) mOptions.products.occlusion->fromStepDensity = mOptions.products.density;
+    const DensityParams p{plan.radius, plan.voxelSize, plan.frameOrigin};
+    mContext.reset(new StepContext{dataset, std::move(plan), p, disk, mOptions.backend, mOptions.products, {}});
+    mProducts = makeProducts(*mContext);
+    for (std::size_t k = 0; k < mProducts.size(); ++k)
+        if (!mProducts[k]->key().empty()) mStorable |= bit(k);
 }
 
-DensityParams StepBaker::params() const noexcept {
-    return {mPlan.radius, mPlan.voxelSize, mPlan.frameOrigin};
+StepBaker::~StepBaker() = default;
+StepBaker::StepBaker(StepBaker&&) noexcept = default;
+
+const ingest::BakePlan& StepBaker::plan() const noexcept { return mContext->plan; }
+DensityParams StepBaker::params() const noexcept { return mContext->params; }
+
+std::size_t StepBaker::densityBakes() const noexcept { return mContext->counters.densityBakes; }
+std::size_t StepBaker::gradientBakes() const noexcept { return mContext->counters.gradientBakes; }
+std::size_t StepBaker::particleProducts() const noexcept { return mContext->counters.particleProducts; }
+std::size_t StepBaker::occlusionBakes() const noexcept { return mContext->counters.occlusionBakes; }
+std::size_t StepBaker::occlusionDensityBakes() const noexcept { return mContext->counters.occlusionDensityBakes; }
+std::size_t StepBaker::arrowComputations() const noexcept { return mContext->counters.arrowComputations; }
+
+std::vector<std::pair<ProductKind, std::size_t>> StepBaker::productBytes(const BakedStep& step) const {
+    std::vector<std::pair<ProductKind, std::size_t>> out;
+    for (const auto& p : mProducts) out.emplace_back(p->kind(), p->bytes(step));
+    return out;
+}
+
+std::vector<std::string> StepBaker::productKeys() const {
+    std::vector<std::string> out;
+    for (const auto& p : mProducts) out.push_back(p->key());
+    return out;
 }
 
 StepOutcome StepBaker::get(std::size_t i) {
@@ -32,177 +63,121 @@ StepOutcome StepBaker::get(std::size_t i) {
     return bake(mInput);
 }
 
-std::optional<StepOutcome> StepBaker::load(std::size_t i, StepInput& input) const {
-    using Clock = std::chrono::steady_clock;
-    input.step = i;
-    input.source = mDataset.source();
-    input.densityOnDisk = false;
-    input.fromDisk.reset();
-    input.particles.reset();
-    input.occlusion.reset();
-    input.readSeconds = 0;
-    input.warnings.clear();
-    if (mDisk && !mOptions.force && mOptions.occlusion)
-        input.occlusion = loadOcclusion(*mDisk, input.source, params(), *mOptions.occlusion, i, &input.warnings);
-    if (!mDisk || mOptions.force || !mOptions.density) return std::nullopt;
-    const DensityParams p = params();
-    const auto t0 = Clock::now();
-    if (auto hit = mDisk->load(input.source, p, i, mOptions.gradient, &input.warnings)) {
-        // The density is on disk; the particles come from the file, a missing AO from bake().
-        if (mOptions.particles || (mOptions.occlusion && !input.occlusion)) {
-            input.fromDisk = std::move(*hit);
-            return std::nullopt;
-        }
-        StepOutcome out;
-        out.step = std::move(*hit);
-        out.fromDisk = true;
-        out.loadSeconds = since(t0);
-        out.particles = out.step.meta.particles;
-        out.step.occlusion = std::move(input.occlusion);
-        input.occlusion.reset();
-        return out;
-    }
-    // The density alone may be there when the gradient is asked for later: keep it.
-    input.densityOnDisk = mOptions.gradient && mDisk->load(input.source, p, i, false, nullptr).has_value();
-    return std::nullopt;
+void StepBaker::start(std::size_t i, StepInput& in) const {
+    in.step = i;
+    in.source = mDataset.source();
+    in.assembled = BakedStep{};
+    in.loaded = in.made = 0;
+    in.rowsRead = in.densityOnDisk = in.densityLoaded = false;
+    in.time = 0;
+    in.count = in.droppedNonFinite = 0;
+    in.readSeconds = in.loadSeconds = 0;
+    in.warnings.clear();
 }
 
-void StepBaker::read(std::size_t i, StepInput& input) {
+std::optional<StepOutcome> StepBaker::load(std::size_t i, StepInput& in) const {
+    start(i, in);
+    if (!mDisk || mOptions.force) return std::nullopt;
     const auto t0 = std::chrono::steady_clock::now();
-    if (input.step != i || input.source.path.empty()) {  // read without load(): start afresh
-        input.step = i;
-        input.source = mDataset.source();
-        input.densityOnDisk = false;
-        input.fromDisk.reset();
-        input.warnings.clear();
+    for (std::size_t k = 0; k < mProducts.size(); ++k)
+        if (mProducts[k]->load(*mContext, in)) in.loaded |= bit(k);
+    in.loadSeconds = since(t0);
+    // Whole from disk only with the density: without one, the step's time and counts come from its rows.
+    if (in.loaded != all() || !in.densityLoaded) return std::nullopt;
+    StepOutcome out;
+    out.step = std::move(in.assembled);
+    in.assembled = BakedStep{};
+    out.fromDisk = true;
+    out.loadSeconds = in.loadSeconds;
+    out.particles = out.step.meta.particles;
+    out.warnings = std::move(in.warnings);
+    in.warnings.clear();
+    return out;
+}
+
+void StepBaker::read(std::size_t i, StepInput& in) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (in.step != i || in.source.path.empty()) start(i, in);  // read without load(): start afresh
+    ReadNeeds needs;
+    for (std::size_t k = 0; k < mProducts.size(); ++k)
+        if (!(in.loaded & bit(k))) mProducts[k]->needs(*mContext, in, needs);
+    needs.rows = needs.rows || !in.densityLoaded;  // the step's time and counts
+    if (needs.rows) {
+        ingest::ReadRequest request;
+        for (const std::string& a : needs.attributes)
+            if (std::find(request.attributes.begin(), request.attributes.end(), a) == request.attributes.end())
+                request.attributes.push_back(a);
+        mDataset.readStep(i, request, mRows);
+        if (needs.positions) ingest::bakeInput(mRows, mContext->plan, in.xyz);
+        else in.xyz.clear();
+        in.rowsRead = true;
+        in.time = mRows.time;
+        in.count = mRows.count();
+        in.droppedNonFinite = mRows.droppedNonFinite;
+        in.warnings.insert(in.warnings.end(), mRows.warnings.begin(), mRows.warnings.end());
     }
-    ingest::ReadRequest request;
-    if (mOptions.particles) request.attributes = attributesToRead(*mOptions.particles);
-    mDataset.readStep(i, request, mStep);
-    const bool aoDensity = mOptions.occlusion && !mOptions.density && !input.occlusion;  // AO needs its own
-    if ((mOptions.density && !input.fromDisk) || aoDensity) ingest::bakeInput(mStep, mPlan, input.xyz);
-    else input.xyz.clear();
-    if (mOptions.particles) {
-        input.particles = makeParticleSet(mStep, *mOptions.particles, mPlan.frameOrigin,
-                                          float(mPlan.k > 0 ? mPlan.radius / mPlan.k : mPlan.radius));
-        ++mParticleProducts;
-    } else {
-        input.particles.reset();
-    }
-    input.time = mStep.time;
-    input.count = mStep.count();
-    input.droppedNonFinite = mStep.droppedNonFinite;
-    input.readSeconds = since(t0);
-    input.warnings.insert(input.warnings.end(), mStep.warnings.begin(), mStep.warnings.end());
+    for (std::size_t k = 0; k < mProducts.size(); ++k)
+        if (!(in.loaded & bit(k)) && mProducts[k]->read(*mContext, needs.rows ? &mRows : nullptr, in)) in.made |= bit(k);
+    in.readSeconds = since(t0);
 }
 
 StepOutcome StepBaker::bake(StepInput& in) const {
     StepOutcome out;
     out.readSeconds = in.readSeconds;
-    out.warnings = in.warnings;
-    const std::size_t i = in.step;
-    if (in.fromDisk || !mOptions.density) {  // nothing to bake: the density is on disk or not wanted
-        if (in.fromDisk) {
-            out.step = std::move(*in.fromDisk);
-            out.fromDisk = true;
-            in.fromDisk.reset();
+    out.loadSeconds = in.densityLoaded ? in.loadSeconds : 0;
+    out.warnings = std::move(in.warnings);
+    in.warnings.clear();
+    out.step = std::move(in.assembled);
+    in.assembled = BakedStep{};
+    out.fromDisk = in.densityLoaded;
+    std::uint32_t computed = in.made;
+    for (std::size_t k = 0; k < mProducts.size(); ++k) {
+        if ((in.loaded | in.made) & bit(k)) continue;
+        mProducts[k]->compute(*mContext, in, out);
+        computed |= bit(k);
+    }
+    finishMeta(in, out);
+    const StepStore what{in.source, in.step, computed & mStorable, !in.densityOnDisk};
+    if (mDisk && what.products) {
+        if (mOptions.deferStore) {
+            out.pendingStore = what;
         } else {
-            out.step.frame = {mPlan.frameOrigin, mPlan.voxelSize};
-            out.step.meta.step = std::int64_t(i);
-            out.step.meta.time = in.time;
-            out.step.meta.radius = mPlan.radius;
-            out.step.meta.k = mPlan.k;
-            out.step.meta.voxelSize = mPlan.voxelSize;
-            out.step.meta.particles = in.count;
-            out.step.meta.version = plume::versionString();
-            out.step.meta.source = in.source.key();
+            const auto t0 = std::chrono::steady_clock::now();
+            out.bytesWritten = store(out.step, what, &out.warnings);
+            out.writeSeconds = since(t0);
         }
-        out.particles = out.step.meta.particles;
-        out.dropped = in.droppedNonFinite;
-        out.step.particles = std::move(in.particles);
-        in.particles.reset();
-        attachOcclusion(out, in);
-        return out;
     }
-
-    auto t0 = std::chrono::steady_clock::now();
-    const kernels::KdeSettings settings = mPlan.settings(mOptions.gradient);
-    kernels::BakeOutcome baked = kernels::bake(mOptions.backend, in.xyz, settings);
-    ++mDensityBakes;
-    if (settings.gradient) ++mGradientBakes;
-    out.bakeSeconds = since(t0);
-    out.backend = baked.used;
-    out.device = baked.device;
-    out.dropped = in.droppedNonFinite + baked.skipped;
-    out.particles = in.count - baked.skipped;
-    if (baked.skipped)
-        out.warnings.push_back("step " + std::to_string(i) + ": " + std::to_string(baked.skipped) +
-                               " particles lie too far from the grid frame to be placed (beyond "
-                               "2^23 voxels) and were skipped");
-
-    BakedStep& s = out.step;
-    s.blocks = std::move(baked.blocks);
-    s.frame = {mPlan.frameOrigin, mPlan.voxelSize};
-    s.hasGradient = mOptions.gradient;
-    s.meta.step = std::int64_t(i);
-    s.meta.time = in.time;
-    s.meta.radius = mPlan.radius;
-    s.meta.k = mPlan.k;
-    s.meta.voxelSize = mPlan.voxelSize;
-    s.meta.maxDensity = s.blocks.maxDensity;
-    s.meta.particles = out.particles;
-    s.meta.version = plume::versionString();
-    s.meta.source = in.source.key();
-    s.particles = std::move(in.particles);
-    in.particles.reset();
-
-    if (mDisk && mOptions.deferStore) {
-        out.pendingStore = StepOutcome::PendingStore{in.source, !in.densityOnDisk};
-    } else if (mDisk) {
-        t0 = std::chrono::steady_clock::now();
-        out.bytesWritten = mDisk->guardWrite(
-            [&] { return mDisk->store(in.source, params(), mDataset.stepCount(), s, !in.densityOnDisk); }, &out.warnings);
-        out.writeSeconds = since(t0);
-    }
-    attachOcclusion(out, in);
     return out;
 }
 
-std::size_t StepBaker::store(const BakedStep& step, const StepOutcome::PendingStore& pending,
-                             std::vector<std::string>* warnings) const {
-    if (!mDisk) return 0;
-    return mDisk->guardWrite(
-        [&] { return mDisk->store(pending.source, params(), mDataset.stepCount(), step, pending.writeDensity); },
-        warnings);
-}
-
-void StepBaker::attachOcclusion(StepOutcome& out, StepInput& in) const {
-    if (!mOptions.occlusion) return;
-    if (in.occlusion) {  // from disk
-        out.step.occlusion = std::move(in.occlusion);
-        in.occlusion.reset();
+void StepBaker::finishMeta(StepInput& in, StepOutcome& out) const {
+    BakedStep& s = out.step;
+    const std::size_t skipped = out.dropped;  // by the bake: too far from the frame
+    out.dropped += in.droppedNonFinite;
+    if (in.densityLoaded) {  // the entry's record
+        out.particles = s.meta.particles;
         return;
     }
-    const OcclusionParams& ao = *mOptions.occlusion;
-    const auto t0 = std::chrono::steady_clock::now();
-    kernels::OcclusionGrid grid;
-    if (mOptions.density) {
-        grid = kernels::bakeOcclusion(out.step.blocks, out.step.frame, ao.settings());
-    } else {  // a density at the AO voxel (2h) for the AO alone, dropped once it is used
-        const DensityParams p = params();
-        const double h = occlusionDensityVoxel(p, ao);
-        kernels::KdeSettings s = mPlan.settings(false);
-        s.voxelSize = h;
-        const kernels::BakeOutcome d = kernels::bake(mOptions.backend, in.xyz, s);
-        ++mOcclusionDensityBakes;
-        grid = kernels::bakeOcclusion(d.blocks, {mPlan.frameOrigin, h}, ao.settings());
-    }
-    ++mOcclusionBakes;
-    out.occlusionSeconds = since(t0);
-    if (mDisk)
-        out.bytesWritten += mDisk->guardWrite(
-            [&] { return storeOcclusion(*mDisk, in.source, params(), ao, in.step, grid); }, &out.warnings);
-    out.step.occlusion = std::move(grid);
+    const ingest::BakePlan& plan = mContext->plan;
+    s.frame = {plan.frameOrigin, plan.voxelSize};
+    s.meta.step = std::int64_t(in.step);
+    s.meta.time = in.time;
+    s.meta.radius = plan.radius;
+    s.meta.k = plan.k;
+    s.meta.voxelSize = plan.voxelSize;
+    s.meta.particles = in.count - skipped;
+    s.meta.version = plume::versionString();
+    s.meta.source = in.source.key();
+    out.particles = s.meta.particles;
+}
+
+std::size_t StepBaker::store(const BakedStep& step, const StepStore& pending, std::vector<std::string>* warnings) const {
+    if (!mDisk) return 0;
+    std::size_t bytes = 0;
+    for (std::size_t k = 0; k < mProducts.size(); ++k)
+        if (pending.products & bit(k))
+            bytes += mDisk->guardWrite([&] { return mProducts[k]->store(*mContext, pending, step); }, warnings);
+    return bytes;
 }
 
 }  // namespace plume::cache

@@ -23,34 +23,7 @@ BakedStep trimmed(BakedStep s) {
 
 StepBakerSource::StepBakerSource(const ingest::Dataset& dataset, ingest::BakePlan plan,
                                  StepBakerOptions options, DiskCache* disk)
-    : mBaker(dataset, std::move(plan), options, disk),
-      mDataset(dataset),
-      mDisk(disk),
-      mArrowParams(options.arrows),
-      mStepCount(dataset.stepCount()) {}
-
-TrajectoryArrows StepBakerSource::arrows(std::size_t i, const ArrowParams& params, std::vector<std::string>* warnings) {
-    std::lock_guard lk(mReadMutex);  // ArrowBaker reads the dataset, which is not for two threads
-    if (!mArrowBaker || !(mArrowBaker->params() == params)) {
-        if (mArrowBaker) mArrowComputations += mArrowBaker->computed();
-        mArrowBaker = std::make_unique<ArrowBaker>(mDataset, mBaker.plan(), params, mDisk);
-    }
-    return mArrowBaker->get(i, warnings);
-}
-
-std::optional<TrajectoryArrows> StepBakerSource::arrowsOrWarning(std::size_t step, std::vector<std::string>& warnings) {
-    try {
-        return arrows(step, *mArrowParams, &warnings);
-    } catch (const std::exception& e) {  // a bad step in the window: the step shows without arrows
-        warnings.push_back("step " + std::to_string(step) + ": no trajectory arrows: " + e.what());
-        return std::nullopt;
-    }
-}
-
-std::size_t StepBakerSource::arrowComputations() {
-    std::lock_guard lk(mReadMutex);
-    return mArrowComputations + (mArrowBaker ? mArrowBaker->computed() : 0);
-}
+    : mBaker(dataset, std::move(plan), std::move(options), disk), mStepCount(dataset.stepCount()) {}
 
 std::unique_ptr<StepSource::Input> StepBakerSource::takeInput() {
     std::lock_guard lk(mPoolMutex);
@@ -74,7 +47,6 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
     if (auto hit = mBaker.load(step, in)) {
         f.step = trimmed(std::move(hit->step));
         f.warnings = std::move(hit->warnings);
-        if (mArrowParams) f.step->arrows = arrowsOrWarning(step, f.warnings);
         recycle(std::move(input));
         return f;
     }
@@ -90,14 +62,13 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
     return f;
 }
 
-BakedStep StepBakerSource::bake(std::size_t step, Input& input, std::vector<std::string>& warnings,
+BakedStep StepBakerSource::bake(std::size_t /*step*/, Input& input, std::vector<std::string>& warnings,
                                 std::stop_token cancel) {
     StepInput& in = static_cast<BakerInput&>(input).in;
     std::lock_guard lk(mBakeMutex);
     if (cancel.stop_requested()) throw StepCacheError("cancelled");
     StepOutcome o = mBaker.bake(in);
     warnings.insert(warnings.end(), o.warnings.begin(), o.warnings.end());
-    if (mArrowParams) o.step.arrows = arrowsOrWarning(step, warnings);
     {
         std::lock_guard pl(mPoolMutex);
         mLastDevice = o.device;

@@ -86,6 +86,7 @@ struct Dataset::Impl {
     std::unique_ptr<Reader> reader;
     OpenOptions options;
     mutable std::mutex boundsMutex;
+    mutable std::mutex readMutex;  // one read at a time: the reader's handles and buffers (Dataset.h)
     mutable std::once_flag sourceOnce;
     mutable SourceIdentity sourceId;
     std::vector<std::string> openWarnings;  // found by Dataset::open itself
@@ -327,6 +328,7 @@ void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& 
     StepAssembler out(i, info.time, info.count, mImpl->path.string() + ": " + info.location,
                       std::move(into));
     into = ParticleStep{};
+    std::lock_guard lock(mImpl->readMutex);
     mImpl->reader->readStep(i, request, out);
     into = out.finish();
 }

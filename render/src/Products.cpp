@@ -3,14 +3,14 @@
 
 namespace plume::render {
 
-cache::StepBakerOptions bakerOptions(const Scene& scene, const ingest::BakePlan& plan, kernels::Backend backend) {
-    cache::StepBakerOptions o;
-    o.gradient = scene.needsGradient();
-    o.backend = backend;
-    o.density = scene.needsDensity();
-    o.particles = scene.particleRequest();
-    o.occlusion = scene.occlusionRequest(plan.radius, plan.k);
-    return o;
+cache::ProductRequest productsFor(const Scene& scene, const ingest::BakePlan& plan) {
+    cache::ProductRequest r;
+    r.density = scene.needsDensity();
+    r.gradient = scene.needsGradient();
+    r.particles = scene.particleRequest();
+    r.occlusion = scene.occlusionRequest(plan.radius, plan.k);
+    if (scene.arrows.enabled) r.arrows = arrowParams(scene.arrows, plan.radius);
+    return r;
 }
 
 }  // namespace plume::render

@@ -57,16 +57,6 @@ ImU32 stateColour(cache::StepState s) {
 
 namespace {
 
-/// What a scene needs baked or read: a change means another cache (ViewerOptions::reopen).
-std::string productsKey(const Scene& s) {
-    const auto r = s.particleRequest();
-    const AmbientOcclusion& ao = s.ambientOcclusion;  // AO is a product too: toggling it reopens the cache
-    return std::string(s.needsDensity() ? "density;" : "") + (r ? "particles:" + r->colour + "|" + r->radius + "|" + r->tensor : "") +
-           (ao.enabled ? ";ao:" + std::to_string(ao.samples) + "|" + std::to_string(ao.distance) + "|" +
-                             std::to_string(s.particles.radius)
-                       : "");
-}
-
 /// The particle panel: mode, attribute, range, radius, shading, depth silhouettes.
 void particlePanel(Scene& scene, const std::vector<std::string>& attributes, FrameRenderer& renderer, bool& compare) {
     int mode = int(scene.mode);
@@ -184,7 +174,8 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
         ViewerQuery query(options.query, options.initialQuery);
         bool compare = false;
         int aoSamples = scene.ambientOcclusion.samples;  // applied on release: each value is another AO product
-        std::string products = productsKey(scene);
+        std::optional<cache::ProductRequest> products;  // what the running cache makes
+        if (options.products) products = options.products(scene);
         auto applyPlayback = [&] {
             cache::Playback p = steps->playback();
             p.order.loop = loop, p.order.pingPong = pingPong;
@@ -248,8 +239,8 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             }
 
             // A mode or attribute switch that needs other products: another cache makes them.
-            if (options.reopen && productsKey(scene) != products) {
-                products = productsKey(scene);
+            if (options.reopen && products && options.products(scene) != *products) {
+                products = options.products(scene);
                 steps = &options.reopen(scene);
                 shown = nullptr;
             }

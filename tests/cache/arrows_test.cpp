@@ -212,7 +212,7 @@ TEST(ArrowProduct, NothingArrowRelatedUnlessAsked) {
     };
     auto run = [&](std::optional<ArrowParams> arrows) {
         StepBakerOptions o;
-        o.arrows = arrows;
+        o.products.arrows = arrows;
         StepBakerSource source(ds, plan, o, &disk);
         std::vector<std::string> w;
         auto f = source.fetch(3, {});

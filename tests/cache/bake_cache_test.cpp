@@ -60,7 +60,7 @@ struct Fixture {
         : file(writeSequence(dir, steps, n)), ds(ingest::Dataset::open(file)),
           plan(ingest::planBake(ds, {.k = 4.0})), disk(dir.path() / "cache") {}
     cache::StepBaker baker(bool gradient, bool force = false) {
-        return cache::StepBaker(ds, plan, {gradient, kernels::Backend::Tbb, force}, &disk);
+        return cache::StepBaker(ds, plan, {{.gradient = gradient}, kernels::Backend::Tbb, force}, &disk);
     }
 };
 
@@ -238,7 +238,7 @@ TEST(BakeCache, AnEmptyStepBakesToAnEmptyGridWithMaximumZero) {
     }
     const auto ds = ingest::Dataset::open(path);
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBaker baker(ds, ingest::planBake(ds), {true, kernels::Backend::Tbb, false}, &disk);
+    cache::StepBaker baker(ds, ingest::planBake(ds), {{.gradient = true}, kernels::Backend::Tbb}, &disk);
     const auto o = baker.get(1);
     EXPECT_EQ(o.step.blocks.blockCount(), 0u);
     EXPECT_EQ(o.step.meta.maxDensity, 0.0);
@@ -250,7 +250,7 @@ TEST(BakeCache, AnEmptyStepBakesToAnEmptyGridWithMaximumZero) {
 
 TEST(BakeCache, ADeferredStoreWritesNothingUntilAskedThenLoadsTheSame) {
     Fixture f;
-    cache::StepBakerOptions o{true, kernels::Backend::Tbb, false};
+    cache::StepBakerOptions o{{.gradient = true}, kernels::Backend::Tbb};
     o.deferStore = true;
     cache::StepBaker baker(f.ds, f.plan, o, &f.disk);
     const cache::StepOutcome out = baker.get(0);

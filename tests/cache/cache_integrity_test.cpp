@@ -87,7 +87,7 @@ struct Fixture {
         }
     }
     cache::StepBaker baker(bool gradient = false) {
-        return cache::StepBaker(ds, plan, {gradient, kernels::Backend::Tbb, false}, &disk);
+        return cache::StepBaker(ds, plan, {{.gradient = gradient}, kernels::Backend::Tbb}, &disk);
     }
     fs::path density(std::size_t step) {
         return disk.entryPath(ds.source(), baker().params(), step, cache::Product::Density);
@@ -298,7 +298,7 @@ TEST(CacheIntegrity, TheIndexIsDerivedFromTheEntriesOfEveryWriter) {
     Fixture f;
     auto a = f.baker();
     cache::DiskCache second(f.root);  // another process (or machine) writing the same cache
-    cache::StepBaker b(f.ds, f.plan, {false, kernels::Backend::Tbb, false}, &second);
+    cache::StepBaker b(f.ds, f.plan, {{}, kernels::Backend::Tbb}, &second);
     const double m0 = a.get(0).step.meta.maxDensity;
     const double m1 = b.get(1).step.meta.maxDensity;
     EXPECT_FALSE(f.disk.index(f.ds.source(), a.params()).allStepsMax());
@@ -337,7 +337,7 @@ TEST(CacheIntegrity, AFileEditedInPlaceWithItsMtimeRestoredIsNotServed) {
     EXPECT_EQ(reopened.source().size, f.ds.source().size);
     EXPECT_EQ(reopened.source().mtimeNs, f.ds.source().mtimeNs);
     EXPECT_NE(reopened.source().key(), f.ds.source().key());
-    cache::StepBaker again(reopened, f.plan, {false, kernels::Backend::Tbb, false}, &f.disk);
+    cache::StepBaker again(reopened, f.plan, {{}, kernels::Backend::Tbb}, &f.disk);
     EXPECT_FALSE(again.get(0).fromDisk) << "the stale entry was served";
 }
 
@@ -367,7 +367,7 @@ TEST(CacheIntegrity, ARewrittenSeriesMemberWithTheSameSizeIsNotServed) {
     ASSERT_EQ(ds.stepCount(), 2u);
     const ingest::BakePlan plan = ingest::planBake(ds, {.k = 4.0});
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBaker baker(ds, plan, {false, kernels::Backend::Tbb, false}, &disk);
+    cache::StepBaker baker(ds, plan, {{}, kernels::Backend::Tbb}, &disk);
     baker.get(1);
     ASSERT_TRUE(baker.get(1).fromDisk);
     struct stat st {};
@@ -379,7 +379,7 @@ TEST(CacheIntegrity, ARewrittenSeriesMemberWithTheSameSizeIsNotServed) {
     ASSERT_EQ(::utimensat(AT_FDCWD, member.c_str(), times, 0), 0);
     const ingest::Dataset reopened = ingest::Dataset::open(dir.path());
     EXPECT_NE(reopened.source().key(), ds.source().key());
-    cache::StepBaker again(reopened, plan, {false, kernels::Backend::Tbb, false}, &disk);
+    cache::StepBaker again(reopened, plan, {{}, kernels::Backend::Tbb}, &disk);
     EXPECT_FALSE(again.get(1).fromDisk) << "the stale step was served";
 }
 
@@ -420,7 +420,7 @@ TEST(CacheIntegrity, PruneBySizeKeepsTheMostRecentlyUsedSources) {
     for (int k = 0; k < 3; ++k) {
         files.push_back(writeCloud(dir.file("c" + std::to_string(k) + ".h5part"), 1, 2000, std::uint32_t(k + 1)));
         const ingest::Dataset ds = ingest::Dataset::open(files.back());
-        cache::StepBaker b(ds, ingest::planBake(ds, {.k = 4.0}), {false, kernels::Backend::Tbb, false}, &disk);
+        cache::StepBaker b(ds, ingest::planBake(ds, {.k = 4.0}), {{}, kernels::Backend::Tbb}, &disk);
         b.get(0);
     }
     auto sources = disk.list();

@@ -64,7 +64,7 @@ TEST(OcclusionProduct, OffMeansNothingComputedStoredOrResident) {
     const auto ds = ingest::Dataset::open(writeBall(dir));
     const auto plan = ingest::planBake(ds);
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBaker baker(ds, plan, {false, kernels::Backend::Tbb, false}, &disk);
+    cache::StepBaker baker(ds, plan, {{}, kernels::Backend::Tbb}, &disk);
     const auto out = baker.get(0);
     EXPECT_EQ(baker.densityBakes(), 1u);
     EXPECT_EQ(baker.occlusionBakes(), 0u);
@@ -79,11 +79,11 @@ TEST(OcclusionProduct, VolumeModeComputesOnceStoresAndLoadsBack) {
     const auto ds = ingest::Dataset::open(writeBall(dir));
     const auto plan = ingest::planBake(ds);
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-    o.occlusion = aoParams(plan);
+    cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+    o.products.occlusion = aoParams(plan);
     std::size_t withoutAo = 0;
     {
-        cache::StepBaker plain(ds, plan, {false, kernels::Backend::Tbb, false}, nullptr);
+        cache::StepBaker plain(ds, plan, {{}, kernels::Backend::Tbb}, nullptr);
         withoutAo = plain.get(0).step.bytes();
     }
     kernels::OcclusionGrid first;
@@ -114,7 +114,7 @@ TEST(OcclusionProduct, VolumeModeComputesOnceStoresAndLoadsBack) {
     }
     {  // other AO parameters: another entry, the density still from disk
         cache::StepBakerOptions o2 = o;
-        o2.occlusion->samples = 8;
+        o2.products.occlusion->samples = 8;
         cache::StepBaker other(ds, plan, o2, &disk);
         const auto out = other.get(0);
         EXPECT_EQ(other.densityBakes(), 0u);
@@ -124,7 +124,7 @@ TEST(OcclusionProduct, VolumeModeComputesOnceStoresAndLoadsBack) {
     }
     {  // a damaged entry: reported, recomputed, replaced
         const fs::path path = cache::occlusionPath(disk, ds.source(), {plan.radius, plan.voxelSize, plan.frameOrigin},
-                                                   *o.occlusion, 0);
+                                                   *o.products.occlusion, 0);
         ASSERT_TRUE(fs::exists(path));
         {
             std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
@@ -147,10 +147,10 @@ TEST(OcclusionProduct, ParticleModeBakesADensityForTheAoAloneAndDropsIt) {
     const auto ds = ingest::Dataset::open(writeBall(dir));
     const auto plan = ingest::planBake(ds);
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-    o.density = false;
-    o.particles = cache::ParticleRequest{};
-    o.occlusion = aoParams(plan);
+    cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+    o.products.density = false;
+    o.products.particles = cache::ParticleRequest{};
+    o.products.occlusion = aoParams(plan);
     cache::StepBaker baker(ds, plan, o, &disk);
     const auto out = baker.get(0);
     EXPECT_EQ(baker.densityBakes(), 0u);
@@ -179,8 +179,8 @@ TEST(OcclusionProduct, StreamsThroughTheCacheAndCountsInItsBudget) {
     const auto ds = ingest::Dataset::open(writeBall(dir));
     const auto plan = ingest::planBake(ds);
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-    o.occlusion = aoParams(plan);
+    cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+    o.products.occlusion = aoParams(plan);
     for (int pass = 0; pass < 2; ++pass) {  // baked, then from disk through the I/O threads
         cache::StepBakerSource source(ds, plan, o, &disk);
         cache::StepCache steps(source, {});

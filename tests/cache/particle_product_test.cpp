@@ -60,9 +60,9 @@ TEST(ParticleProduct, SphereModeReadsParticlesAndBakesNoDensity) {
     const auto ds = ingest::Dataset::open(writeParticles(dir, 500));
     const auto plan = ingest::planBake(ds, {.k = 4.0});
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-    o.density = false;
-    o.particles = cache::ParticleRequest{"speed", "", ""};
+    cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+    o.products.density = false;
+    o.products.particles = cache::ParticleRequest{"speed", "", ""};
     cache::StepBaker baker(ds, plan, o, &disk);
     const cache::StepOutcome out = baker.get(1);
     EXPECT_EQ(baker.densityBakes(), 0u);
@@ -96,9 +96,9 @@ TEST(ParticleProduct, VectorMagnitudeComponentsAndTensorAxes) {
     test::TempDir dir;
     const auto ds = ingest::Dataset::open(writeParticles(dir, 50));
     const auto plan = ingest::planBake(ds, {.k = 4.0});
-    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-    o.density = false;
-    o.particles = cache::ParticleRequest{"velocity", "speed", "stress"};
+    cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+    o.products.density = false;
+    o.products.particles = cache::ParticleRequest{"velocity", "speed", "stress"};
     cache::StepBaker baker(ds, plan, o, nullptr);
     const cache::ParticleSet p = *baker.get(0).step.particles;
     const ingest::ParticleStep raw = ds.readStep(0, {.attributes = {"speed"}});
@@ -113,7 +113,7 @@ TEST(ParticleProduct, VectorMagnitudeComponentsAndTensorAxes) {
     EXPECT_NEAR(len[1], 0.5, 1e-6);
     EXPECT_NEAR(len[2], 1.0, 1e-6);
 
-    o.particles = cache::ParticleRequest{"velocity[2]", "", ""};
+    o.products.particles = cache::ParticleRequest{"velocity[2]", "", ""};
     cache::StepBaker one(ds, plan, o, nullptr);
     const cache::ParticleSet q = *one.get(0).step.particles;
     const ingest::ParticleStep rawv = ds.readStep(0, {.attributes = {"velocity"}});
@@ -125,9 +125,9 @@ TEST(ParticleProduct, BadAttributesAreClearErrors) {
     const auto ds = ingest::Dataset::open(writeParticles(dir, 20));
     const auto plan = ingest::planBake(ds, {.k = 4.0});
     auto fails = [&](cache::ParticleRequest r, const std::string& needle) {
-        cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-        o.density = false;
-        o.particles = r;
+        cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+        o.products.density = false;
+        o.products.particles = r;
         cache::StepBaker baker(ds, plan, o, nullptr);
         try {
             baker.get(0);
@@ -147,13 +147,13 @@ TEST(ParticleProduct, VolumeModeWithParticlesKeepsTheDiskDensity) {
     const auto ds = ingest::Dataset::open(writeParticles(dir, 300));
     const auto plan = ingest::planBake(ds, {.k = 4.0});
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBaker volumeOnly(ds, plan, {false, kernels::Backend::Tbb, false}, &disk);
+    cache::StepBaker volumeOnly(ds, plan, {{}, kernels::Backend::Tbb}, &disk);
     const cache::StepOutcome v = volumeOnly.get(0);
     EXPECT_FALSE(v.step.particles) << "no particles unless asked for";
     EXPECT_EQ(volumeOnly.particleProducts(), 0u);
     EXPECT_EQ(volumeOnly.densityBakes(), 1u);
-    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-    o.particles = cache::ParticleRequest{"speed", "", ""};
+    cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+    o.products.particles = cache::ParticleRequest{"speed", "", ""};
     cache::StepBaker both(ds, plan, o, &disk);
     const cache::StepOutcome b = both.get(0);
     EXPECT_EQ(both.densityBakes(), 0u) << "the density came from disk";
@@ -167,9 +167,9 @@ TEST(ParticleProduct, StreamsThroughTheCacheWithoutDensity) {
     test::TempDir dir;
     const auto ds = ingest::Dataset::open(writeParticles(dir, 400));
     const auto plan = ingest::planBake(ds, {.k = 4.0});
-    cache::StepBakerOptions o{false, kernels::Backend::Tbb, false};
-    o.density = false;
-    o.particles = cache::ParticleRequest{"speed", "", ""};
+    cache::StepBakerOptions o{{}, kernels::Backend::Tbb};
+    o.products.density = false;
+    o.products.particles = cache::ParticleRequest{"speed", "", ""};
     cache::StepBakerSource source(ds, plan, o, nullptr);
     cache::StepCache steps(source, {});
     steps.request(0);

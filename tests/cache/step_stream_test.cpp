@@ -54,7 +54,7 @@ struct Fixture {
     ingest::Dataset ds;
     ingest::BakePlan plan;
     cache::DiskCache disk;
-    cache::StepBakerOptions options{false, kernels::Backend::Tbb, false};
+    cache::StepBakerOptions options{{}, kernels::Backend::Tbb};
     explicit Fixture(std::size_t steps = 6, std::size_t n = 3000)
         : file(writeSequence(dir, steps, n)),
           ds(ingest::Dataset::open(file)),
@@ -165,7 +165,7 @@ TEST(StepStream, AMalformedStepIsAnErrorForThatStepAndPlaybackGoesOn) {
     ASSERT_EQ(ds.stepCount(), 5u);
     const ingest::BakePlan plan = ingest::planBake(ds, {.k = 4.0});
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBakerSource src(ds, plan, {false, kernels::Backend::Tbb, false}, &disk);
+    cache::StepBakerSource src(ds, plan, {{}, kernels::Backend::Tbb}, &disk);
     StepCache c(src, {});
     for (std::size_t i = 0; i < 5; ++i) {
         const StepView v = play(c, i);

@@ -11,6 +11,7 @@
 
 #include "TestFiles.h"
 #include "plume/ingest/H5PartWriter.h"
+#include "plume/cache/StepBaker.h"
 #include "plume/render/Products.h"
 
 namespace fs = std::filesystem;
@@ -57,7 +58,7 @@ struct Fixture {
     /// Bakes step 0 for `scene` into the disk cache at `cache`; returns the work done.
     Counts bake(const render::Scene& scene, const fs::path& cache, cache::StepOutcome* out = nullptr) {
         cache::DiskCache disk(cache);
-        cache::StepBaker baker(ds, plan, render::bakerOptions(scene, plan, kernels::Backend::Tbb), &disk);
+        cache::StepBaker baker(ds, plan, {render::productsFor(scene, plan), kernels::Backend::Tbb}, &disk);
         cache::StepOutcome o = baker.get(0);
         if (out) *out = std::move(o);
         return {baker.densityBakes(), baker.gradientBakes(), baker.particleProducts(), baker.occlusionBakes(),

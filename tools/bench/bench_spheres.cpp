@@ -64,9 +64,7 @@ int main(int argc, char** argv) {
         scene.particles.colourAttribute = colour;
         const ingest::Dataset ds = ingest::Dataset::open(file);
         const ingest::BakePlan plan = ingest::planBake(ds);
-        cache::StepBakerOptions bo{false, kernels::Backend::Tbb, false};
-        bo.density = false;
-        bo.particles = scene.particleRequest();
+        cache::StepBakerOptions bo{{.density = false, .particles = scene.particleRequest()}, kernels::Backend::Tbb};
         cache::StepBakerSource source(ds, plan, bo, nullptr);
         cache::StepCacheOptions co;
         co.memoryBudget = std::size_t(512) << 20;

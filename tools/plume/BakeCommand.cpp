@@ -10,7 +10,7 @@
 #include "BakeFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
-#include "plume/cache/StepBaker.h"
+#include "plume/cache/Workspace.h"
 
 namespace plume::cli {
 
@@ -59,30 +59,19 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         const ingest::BakePlanOptions planOptions = args->bake.planOptions();  // malformed flags first
-        const ingest::Dataset ds = ingest::Dataset::open(args->file, args->dataset.options());
+        cache::Workspace ws(args->bake.workspace(args->file, args->dataset.options()));
+        const ingest::Dataset& ds = ws.dataset();
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
-
-        ingest::requireReadableStep(ds);  // else "no step has particles" hides why
-        const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
-        cache::DiskCache disk(args->bake.cacheRoot());
-        cache::StepBakerOptions bo;
-        bo.gradient = args->gradient;
-        bo.backend = args->bake.backendChoice();
-        bo.force = args->force;
-        std::string why;
-        const kernels::Backend resolved = kernels::resolveBackend(bo.backend, &why);
-        cache::StepBaker baker(ds, plan, bo, &disk);
+        ws.plan(planOptions);
+        cache::ProductRequest products;
+        products.gradient = args->gradient;
+        cache::StepBaker baker = ws.baker(products, args->force);
+        cache::DiskCache& disk = ws.disk();
 
         std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", args->file.c_str(),
                     ds.layout().c_str(), ds.stepCount(), range.first, range.last);
-        std::printf("  kernel   r = %.6g (k = %g, V = %.6g from %s, N = %zu)\n", plan.radius, plan.k,
-                    plan.seedVolume, plan.seedVolumeFrom.c_str(), plan.seedCount);
-        std::printf("  voxel    h = %.6g (r/%.3g)%s\n", plan.voxelSize, plan.radius / plan.voxelSize,
-                    args->gradient ? ", with gradient" : "");
-        std::printf("  backend  %s%s\n", kernels::backendName(resolved),
-                    why.empty() ? "" : (" (" + why + ")").c_str());
-        std::printf("  cache    %s\n", disk.folder(ds.source(), baker.params()).string().c_str());
-        for (const std::string& w : plan.warnings) std::printf("  warning: %s\n", w.c_str());
+        for (const std::string& line : ws.header(products)) std::printf("%s\n", line.c_str());
+        for (const std::string& w : ws.warnings()) std::printf("  warning: %s\n", w.c_str());
         std::fflush(stdout);
 
         const bool bar = !args->quiet && ::isatty(2);
@@ -132,7 +121,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         std::printf("  voxels   %s active per step (mean); %s written\n",
                     human(double(voxels) / double(std::max<std::size_t>(done - failed, 1))).c_str(),
                     ingest::formatBytes(double(bytes)).c_str());
-        const cache::BakeIndex idx = disk.index(ds.source(), baker.params());
+        const cache::BakeIndex idx = ws.index();
         if (disk.writesFailed())
             std::printf("  max rho  %.6g over the %zu steps baked in memory (not kept)\n", seenMax, done - failed);
         else if (const auto all = idx.allStepsMax())

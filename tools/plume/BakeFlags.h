@@ -8,6 +8,7 @@
 #include <string>
 
 #include "plume/cache/DiskCache.h"
+#include "plume/cache/Workspace.h"
 #include "plume/ingest/BakePlan.h"
 #include "plume/kernels/Bake.h"
 
@@ -27,6 +28,10 @@ struct BakeFlags {
     /// FILE, or for `--demo NAME` the demo's file in the cache folder (written on first use).
     /// Throws plume::Error unless exactly one of them is given.
     std::string inputPath(const std::string& file, const std::string& demo) const;
+    /// What a cache::Workspace on `file` needs from these flags (backend, cache folder).
+    cache::WorkspaceOptions workspace(const std::string& file, const ingest::OpenOptions& open) const {
+        return {file, open, cacheRoot(), backendChoice()};
+    }
     std::filesystem::path cacheRoot() const {
         return cache.empty() ? cache::DiskCache::defaultRoot() : std::filesystem::path(cache);
     }

@@ -215,7 +215,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         if (!args->query.empty()) query = parseQueryFlag(args->query);
         const ingest::BakePlanOptions planOptions = args->bake.planOptions();
         const std::string file = args->bake.inputPath(args->file, args->demo);
-        const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
+        cache::Workspace ws(args->bake.workspace(file, args->dataset.options()));
+        const ingest::Dataset& ds = ws.dataset();
         // A movie without a range plays every step.
         const std::string rangeText = !args->steps.empty() ? args->steps : (movie && !args->step) ? std::string("0:") : "";
         const StepRange range = rangeText.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
@@ -279,18 +280,17 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         } removeFrames{many && temporaryFrames ? framesDir : std::filesystem::path()};
         std::vector<std::filesystem::path> frames;
 
-        ingest::requireReadableStep(ds);  // else "no step has particles" hides why
-        const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
-        cache::DiskCache disk(args->bake.cacheRoot());
+        const ingest::BakePlan& plan = ws.plan(planOptions);
+        cache::DiskCache& disk = ws.disk();
         // Only what the scene calls for: a density only in volume mode, a gradient only when it
         // shades or draws silhouettes, the particles (and just their drawn attributes) only in
         // the particle modes.
-        cache::StepBakerOptions bo = render::bakerOptions(scene, plan, args->bake.backendChoice());
+        cache::ProductRequest products = render::productsFor(scene, plan);
+        products.arrows.reset();  // drawn and reported step by step below (printArrows)
+        if (query && !products.particles) products.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
         // One picture: its cache entry is written after the PNG (time to the first picture).
-        bo.deferStore = !many;
-        if (query && !bo.particles) bo.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
-        cache::StepBaker baker(ds, plan, bo, &disk);
-        for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        cache::StepBaker baker = ws.baker(products, false, !many);
+        for (const std::string& w : ws.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
         // Trajectory arrows (issue 7) only when the scene turns them on: none read, matched or
         // clustered otherwise. Cached beside the .vdb files per window and thresholds.
         std::optional<cache::ArrowBaker> arrowBaker;
@@ -299,7 +299,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         // Bake (or load) every step first: one normalisation for the whole range, so colours
         // do not jump between the pictures of a sequence.
         std::vector<cache::BakedStep> steps;
-        std::optional<cache::StepOutcome::PendingStore> pendingStore;  // of the one step, when deferred
+        std::optional<cache::StepStore> pendingStore;  // of the one step, when deferred
         std::vector<double> bakeSeconds;
         double seen = 0;
         for (std::size_t i = range.first; i <= range.last; ++i) {
@@ -316,11 +316,10 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                 pendingStore = std::move(o.pendingStore);
             }
         }
-        const cache::BakeIndex idx = disk.index(ds.source(), baker.params());
         double reference = seen;
         std::string refFrom = "the rendered steps";
         if (scene.densityReference) reference = *scene.densityReference, refFrom = "the scene";
-        else if (const auto all = idx.allStepsMax()) reference = *all, refFrom = "all steps";
+        else if (const auto all = ws.allStepsMax()) reference = *all, refFrom = "all steps";
 
         render::HeadlessFrameRenderer gpu;
         std::unique_ptr<render::ArrowRenderer> arrowsGl;
@@ -350,9 +349,9 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                         scene.needsGradient() ? ", gradient baked" : ", no gradient (not needed)");
         else
             std::printf("  density  not baked (not needed in %s mode)\n", render::renderModeName(scene.mode));
-        if (bo.occlusion)
-            std::printf("  ambient occlusion  %d directions, distance %.4g, strength %g, from %s\n", bo.occlusion->samples,
-                        bo.occlusion->distance, scene.ambientOcclusion.strength,
+        if (const auto& ao = products.occlusion)
+            std::printf("  ambient occlusion  %d directions, distance %.4g, strength %g, from %s\n", ao->samples,
+                        ao->distance, scene.ambientOcclusion.strength,
                         scene.needsDensity() ? "the step's density (AO voxel 2h)" : "a density baked for it alone (voxel 2h)");
         for (std::size_t i = range.first; i <= range.last; ++i) {
             cache::BakedStep& s = steps[i - range.first];

@@ -16,6 +16,7 @@
 #include "plume/cache/Arrows.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
+#include "plume/cache/Workspace.h"
 #include "plume/ingest/Query.h"
 #include "plume/render/Products.h"
 #include "plume/render/Viewer.h"
@@ -71,7 +72,8 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         co.memoryBudget = byteSizeFlag("--memory", args->memory);
         if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
         const ingest::BakePlanOptions planOptions = args->bake.planOptions(co.memoryBudget);
-        const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
+        cache::Workspace ws(args->bake.workspace(file, args->dataset.options()));
+        const ingest::Dataset& ds = ws.dataset();
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
         // The screenshot and the scene never overwrite an input (issue 12); named outputs must be
         // writable before the window opens (the --frames screenshot is written on the way out);
@@ -87,10 +89,8 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         else sceneGuard.refuseInputs({"--save-scene (default)", "the scene file", args->saveScene});
         OutputGuard::refuseCollisions({{"--screenshot", "the screenshot", args->screenshot.empty() ? std::filesystem::path(render::defaultScreenshot) : std::filesystem::path(args->screenshot)},
                                        {"--save-scene", "the scene file", args->saveScene}});
-        ingest::requireReadableStep(ds);  // else "no step has particles" hides why
-        const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
-        for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-        cache::DiskCache disk(args->bake.cacheRoot());
+        const ingest::BakePlan& plan = ws.plan(planOptions);
+        for (const std::string& w : ws.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
         co.ioThreads = 2;
         // Only what the scene draws: the density in volume mode, the particles and their drawn
         // attributes in the particle modes. A switch in the viewer makes a new source and cache.
@@ -98,17 +98,23 @@ void addViewCommand(CLI::App& app, int& exitCode) {
             std::unique_ptr<cache::StepBakerSource> source;
             std::unique_ptr<cache::StepCache> steps;
         } pipe;
-        auto open = [&](const render::Scene& sc) {
-            cache::StepBakerOptions bo = render::bakerOptions(sc, plan, args->bake.backendChoice());
-            bo.gradient = vo.gradientBaked;  // the starting scene's: shading turned on later uses central differences
-            // The starting scene's arrows are a product of each step (prefetched with it).
-            if (sc.arrows.enabled) bo.arrows = render::arrowParams(sc.arrows, plan.radius);
+        // What the viewer's scene asks of each step. Shading switched on later uses central
+        // differences, and arrows switched on later are computed on the viewer's worker, so
+        // neither reopens the cache: only the starting scene's gradient and arrows are products.
+        const render::Scene start = vo.scene;
+        vo.products = [&plan, start, gradient = vo.gradientBaked, query = !vo.initialQuery.empty()](const render::Scene& sc) {
+            cache::ProductRequest r = render::productsFor(sc, plan);
+            r.gradient = gradient && r.density;
+            r.arrows = start.arrows.enabled ? std::optional(render::arrowParams(start.arrows, plan.radius)) : std::nullopt;
             // Started with a query in volume mode: the positions too, for the highlight markers.
-            if (!vo.initialQuery.empty() && !bo.particles) bo.particles = cache::ParticleRequest{};
+            if (query && !r.particles) r.particles = cache::ParticleRequest{};
+            return r;
+        };
+        auto open = [&](const render::Scene& sc) {
             std::optional<cache::Playback> pb;
             if (pipe.steps) pb = pipe.steps->playback();
             pipe.steps.reset();  // joins its threads before its source goes
-            pipe.source = std::make_unique<cache::StepBakerSource>(ds, plan, bo, &disk);
+            pipe.source = ws.source(vo.products(sc));
             pipe.steps = std::make_unique<cache::StepCache>(*pipe.source, co);
             if (pb) pipe.steps->setPlayback(*pb);
             return std::ref(*pipe.steps);
@@ -125,27 +131,20 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         }
         cache::DensityReference reference;
         if (vo.scene.densityReference) reference.setUser(vo.scene.densityReference);
-        else if (const auto all = disk.index(ds.source(), pipe.source->baker().params()).allStepsMax()) reference.setAllSteps(*all);
-        // Arrows switched on (or re-tuned) in the viewer: computed on the viewer's worker from a
-        // dataset of their own (a Dataset is for one thread at a time), cached on disk like the
-        // streaming cache's.
-        struct ArrowSide {
-            ingest::Dataset ds;
-            std::unique_ptr<cache::ArrowBaker> baker;
-        };
-        auto side = std::make_shared<ArrowSide>(ArrowSide{ingest::Dataset::open(file, args->dataset.options()), nullptr});
+        else if (const auto all = ws.allStepsMax()) reference.setAllSteps(*all);
+        // Arrows switched on (or re-tuned) in the viewer: computed on the viewer's worker (the
+        // workspace's dataset serialises its reads), cached on disk like the streaming cache's.
+        auto arrowBaker = std::make_shared<std::unique_ptr<cache::ArrowBaker>>();
         vo.kernelRadius = plan.radius;
-        vo.arrows = [side, plan, &disk](std::size_t step, const cache::ArrowParams& params) {
-            if (!side->baker || !(side->baker->params() == params))
-                side->baker = std::make_unique<cache::ArrowBaker>(side->ds, plan, params, &disk);
-            return side->baker->get(step);
+        vo.arrows = [arrowBaker, &ws](std::size_t step, const cache::ArrowParams& params) {
+            std::unique_ptr<cache::ArrowBaker>& b = *arrowBaker;
+            if (!b || !(b->params() == params)) b = std::make_unique<cache::ArrowBaker>(ws.dataset(), ws.plan(), params, &ws.disk());
+            return b->get(step);
         };
-        // The query box: the shown step read with every attribute from a dataset of its own, on
-        // the viewer's query worker (one call at a time).
-        auto querySide = std::make_shared<ingest::Dataset>(ingest::Dataset::open(file, args->dataset.options()));
-        vo.query = [querySide](std::size_t step, const std::string& text) {
+        // The query box: the shown step read with every attribute, on the viewer's query worker.
+        vo.query = [&ds](std::size_t step, const std::string& text) {
             const ingest::Query q = ingest::Query::parse(text);
-            const ingest::ParticleStep s = querySide->readStep(step, {.ids = true, .allAttributes = true});
+            const ingest::ParticleStep s = ds.readStep(step, {.ids = true, .allAttributes = true});
             const auto kept = q.evaluate(s), dropped = q.evaluateDropped(s);
             render::QueryMatches m;
             m.step = step, m.particles = s.count(), m.matches = kept.size(), m.droppedMatches = dropped.size();

@@ -41,11 +41,19 @@ public:
     ArrowBaker(const ingest::Dataset& dataset, const ingest::BakePlan& plan, ArrowParams params, DiskCache* disk);
 
     const ArrowParams& params() const noexcept { return mParams; }
+    /// 16 hex digits over the parameters: what names its entries besides the step.
+    std::string key() const;
     /// The disk entry of step `i`.
     std::filesystem::path entryPath(std::size_t i) const;
     /// Step `i`'s arrows from disk, or nothing (a damaged or foreign file adds a warning).
     std::optional<TrajectoryArrows> load(std::size_t i, std::vector<std::string>* warnings = nullptr) const;
-    /// Reads the window ending at step `i`, clusters and stores. Throws IngestError / plume::Error.
+    /// Reads the window ending at step `i` and clusters it (nothing stored). Not for two threads
+    /// at once (it recycles the window's buffers). Throws IngestError / plume::Error.
+    TrajectoryArrows cluster(std::size_t i, std::vector<std::string>* warnings = nullptr);
+    /// Writes step `i`'s arrows to the disk cache (nothing without one); returns the bytes.
+    /// Throws CacheWriteError / plume::Error naming the file.
+    std::size_t store(std::size_t i, const TrajectoryArrows& arrows) const;
+    /// cluster(), then store() under the disk cache's write guard.
     TrajectoryArrows compute(std::size_t i, std::vector<std::string>* warnings = nullptr);
     /// load(), else compute().
     TrajectoryArrows get(std::size_t i, std::vector<std::string>* warnings = nullptr);
@@ -69,7 +77,8 @@ private:
 
 /// Writes / reads the small binary entry (magic, version, key, checksum). Throws plume::Error
 /// naming the file (read: also for a wrong key or a damaged file).
-void writeArrows(const std::filesystem::path& path, const TrajectoryArrows& arrows, std::uint64_t key);
+/// writeArrows returns the bytes written.
+std::size_t writeArrows(const std::filesystem::path& path, const TrajectoryArrows& arrows, std::uint64_t key);
 TrajectoryArrows readArrows(const std::filesystem::path& path, std::uint64_t key);
 
 }  // namespace plume::cache

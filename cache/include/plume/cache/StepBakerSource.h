@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "plume/cache/Arrows.h"
 #include "plume/cache/StepBaker.h"
 #include "plume/cache/StepCache.h"
 
@@ -30,25 +29,16 @@ class StepBakerSource final : public StepSource {
     void recycle(std::unique_ptr<Input> input) override;
 
     const StepBaker& baker() const noexcept { return mBaker; }
-    /// Step `i`'s trajectory arrows with `params`: the disk entry, else the window is read (under
-    /// the source's read lock) and clustered, and stored. Thread-safe; throws like a fetch.
-    TrajectoryArrows arrows(std::size_t i, const ArrowParams& params, std::vector<std::string>* warnings = nullptr);
     /// Arrow computations (not disk loads) so far: zero unless a scene turned arrows on.
-    std::size_t arrowComputations();
+    std::size_t arrowComputations() const noexcept { return mBaker.arrowComputations(); }
     /// The device of the last bake ("" before the first).
     std::string lastDevice() const;
 
   private:
     struct BakerInput;
-    std::optional<TrajectoryArrows> arrowsOrWarning(std::size_t step, std::vector<std::string>& warnings);
     std::unique_ptr<Input> takeInput();
 
     StepBaker mBaker;
-    const ingest::Dataset& mDataset;
-    DiskCache* mDisk;
-    std::optional<ArrowParams> mArrowParams;
-    std::unique_ptr<ArrowBaker> mArrowBaker;  // for the last parameters asked for, under mReadMutex
-    std::size_t mArrowComputations = 0;       // of earlier ArrowBakers
     std::size_t mStepCount;
     std::mutex mReadMutex;  // StepBaker::read recycles one ParticleStep; HDF5 serialises anyway
     std::mutex mBakeMutex;  // one bake at a time

@@ -67,6 +67,11 @@ SourceMember stampFile(const std::string& path, bool light = false);
 
 /// A particle time series opened read-only from a path: detects the layout, answers
 /// metadata questions without reading particles, and reads one step at a time.
+///
+/// Threads: every const member may be called from any thread. Reads are serialised by the
+/// dataset's own lock (a second reader waits): Debian's HDF5 serialises every call under one
+/// global lock anyway, so a second Dataset on the same file would gain nothing but handles.
+/// Callers share one Dataset and keep their own ParticleStep buffers.
 class Dataset {
 public:
     /// Opens `path` read-only: a file, or for layouts with one file per step (fileBased

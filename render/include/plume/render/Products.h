@@ -2,17 +2,15 @@
 // What a scene asks the bake for: one mapping from the scene to the products of each step, used
 // by `plume render`, `plume view` and the tests that check that skipped work is skipped.
 #pragma once
-#include "plume/cache/StepBaker.h"
+#include "plume/cache/ProductRequest.h"
 #include "plume/ingest/BakePlan.h"
-#include "plume/kernels/Bake.h"
 #include "plume/render/Scene.h"
 
 namespace plume::render {
 
 /// The density only in volume mode; its gradient only when the volume is shaded or has
 /// silhouettes; the particles (and only their drawn attributes) only in the particle modes;
-/// ambient occlusion only when the scene enables it. Arrows are not included: they are a
-/// product of a window of steps (cache::ArrowBaker, or StepBakerOptions::arrows for streaming).
-cache::StepBakerOptions bakerOptions(const Scene& scene, const ingest::BakePlan& plan, kernels::Backend backend);
+/// ambient occlusion only when the scene enables it; trajectory arrows only when it draws them.
+cache::ProductRequest productsFor(const Scene& scene, const ingest::BakePlan& plan);
 
 }  // namespace plume::render

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "plume/cache/OcclusionProduct.h"
+#include "plume/cache/OcclusionParams.h"
 #include "plume/cache/ParticleSet.h"
 #include "plume/cache/TrajectoryArrows.h"
 #include "plume/render/Emphasis.h"

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "plume/cache/DensityReference.h"
+#include "plume/cache/ProductRequest.h"
 #include "plume/cache/StepCache.h"
 #include "plume/render/Scene.h"
 
@@ -44,10 +45,13 @@ struct ViewerOptions {
     std::function<cache::TrajectoryArrows(std::size_t, const cache::ArrowParams&)> arrows;
     double kernelRadius = 0;  ///< what the arrow defaults derive from
     std::vector<std::string> attributes;  ///< offered for colour and radius (NAME, NAME[k])
-    /// When the scene comes to need other products than the running cache makes (a switch to or
-    /// from volume mode, another colour, radius or tensor attribute): returns the cache that
-    /// makes them (the previous one may be destroyed; steps the viewer holds stay valid). Empty:
-    /// such switches only change how the cached products are drawn.
+    /// What a scene asks of each step (render::productsFor, with what the command fixes).
+    std::function<cache::ProductRequest(const Scene&)> products;
+    /// When the scene comes to need other products than the running cache makes (the request
+    /// sets differ: a switch to or from volume mode, another colour, radius or tensor attribute,
+    /// AO on or off): returns the cache that makes them (the previous one may be destroyed;
+    /// steps the viewer holds stay valid). Empty: such switches only change how the cached
+    /// products are drawn.
     std::function<cache::StepCache&(const Scene&)> reopen;
     /// Runs a query on a step (called off the render thread, one call at a time; throws with a
     /// clear message for a bad query); empty: the query box is not offered.
