@@ -2,15 +2,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# The shared test data lives beside the checkout; a clone elsewhere finds the workplace copy.
-set(_plume_data "${PROJECT_SOURCE_DIR}/../shared/data")
-if(NOT EXISTS "${_plume_data}/README.md" AND EXISTS "/work/shared/data/README.md")
-  set(_plume_data "/work/shared/data")
+# The test data is part of the repository (tests/data, README.md there says where each file
+# comes from): a clone anywhere tests the same files. PLUME_TEST_DATA names another folder.
+set(PLUME_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH
+  "Folder with the test data (real/, sim/, golden/); default: the checkout's tests/data")
+if(NOT EXISTS "${PLUME_TEST_DATA}/README.md")
+  message(FATAL_ERROR "PLUME_TEST_DATA=${PLUME_TEST_DATA} holds no test data (no README.md)")
 endif()
-set(PLUME_SHARED_DATA "${_plume_data}" CACHE PATH "Folder with real/, sim/ and golden/ test data")
-if(NOT EXISTS "${PLUME_SHARED_DATA}/README.md")
-  message(WARNING "PLUME_SHARED_DATA=${PLUME_SHARED_DATA} has no test data: the real-file tests will fail")
-endif()
+add_compile_definitions(PLUME_TEST_DATA="${PLUME_TEST_DATA}")
 
 # One executable per module; labels: unit (fast), cli (runs the plume binary), demo.
 add_executable(plume_ingest_tests
@@ -31,8 +30,6 @@ add_executable(plume_ingest_tests
 target_include_directories(plume_ingest_tests PRIVATE ingest ${PROJECT_SOURCE_DIR}/ingest/src)
 target_link_libraries(plume_ingest_tests PRIVATE plume::ingest hdf5::hdf5 GTest::gtest_main
   plume::warnings)
-target_compile_definitions(plume_ingest_tests PRIVATE
-  PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
 gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
@@ -45,7 +42,7 @@ target_link_libraries(plume_kernels_tests PRIVATE plume::kernels nlohmann_json::
 # PoCL's kernel cache and Plume's program cache under the build folder: repeatable runs. (The
 # second is set by the tests themselves: gtest_discover_tests passes one ENVIRONMENT entry
 # intact, not a list.)
-target_compile_definitions(plume_kernels_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
+target_compile_definitions(plume_kernels_tests PRIVATE
   PLUME_TEST_CL_CACHE="${CMAKE_CURRENT_BINARY_DIR}/plume-cl-cache")
 gtest_discover_tests(plume_kernels_tests PROPERTIES LABELS unit
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache" DISCOVERY_TIMEOUT 60)
@@ -88,7 +85,7 @@ target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels pl
 # emphasis_shader_test runs the raycaster's own GLSL and the viewer tests use ViewerArrows.h:
 # render/src's internals; products_test writes files with the ingest tests' helpers.
 target_include_directories(plume_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src ingest)
-target_compile_definitions(plume_render_tests PRIVATE PLUME_SHARED_DATA="${PLUME_SHARED_DATA}"
+target_compile_definitions(plume_render_tests PRIVATE
   PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The reference images are made on llvmpipe: baseline_test.cpp pins it (gtest_discover_tests
 # cannot pass more than one ENVIRONMENT entry).
@@ -125,7 +122,7 @@ target_include_directories(plume_cli_tests PRIVATE ingest)
 target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::hdf5 nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)
 target_compile_definitions(plume_cli_tests PRIVATE
-  PLUME_BINARY="$<TARGET_FILE:plume>" PLUME_SHARED_DATA="${PLUME_SHARED_DATA}")
+  PLUME_BINARY="$<TARGET_FILE:plume>")
 add_dependencies(plume_cli_tests plume)
 gtest_discover_tests(plume_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
 

@@ -40,8 +40,7 @@ for name in libEGL.so.1 libGLdispatch.so.0 libOpenGL.so.0 libGL.so.1 libGLX.so.0
   [ -n "$lib" ] || { echo "gpu-bundle: $name not found (Debian: libegl1 libopengl0 libgl1 libglx0)" >&2; exit 1; }
   cp -L "$lib" "$stage/lib/$name"
 done
-golden="${PLUME_SHARED_DATA:-$here/../shared/data}/golden/kde_eq1_eq2_eq3.json"
-[ -f "$golden" ] || golden=/work/shared/data/golden/kde_eq1_eq2_eq3.json
+golden="${PLUME_TEST_DATA:-$here/tests/data}/golden/kde_eq1_eq2_eq3.json"
 cp "$golden" "$stage/data/golden/"
 {
   echo "built $(date -u +%FT%TZ) from $(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo '?') on $(. /etc/os-release; echo "$PRETTY_NAME")"

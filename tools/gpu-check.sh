@@ -80,15 +80,14 @@ from_build() {
   local b=$1
   bin_plume=$b/tools/plume bin_bake=$b/tools/plume_bench_bake bin_render=$b/tools/plume_bench_render
   bin_spheres=$b/tools/plume_bench_spheres bin_tests=$b/tests/plume_render_tests
-  shared_data=${PLUME_SHARED_DATA:-$here/../shared/data}
-  [ -f "$shared_data/README.md" ] || shared_data=/work/shared/data
+  test_data=${PLUME_TEST_DATA:-$here/tests/data}
   "$bin_plume" --help >/dev/null 2>&1
 }
 from_bundle() {
   local tar=$1 dir=$work/bundle
   rm -rf "$dir" && mkdir -p "$dir" && tar -C "$dir" -xzf "$tar" || return 1
   bin_plume=$dir/bin/plume bin_bake=$dir/bin/plume_bench_bake bin_render=$dir/bin/plume_bench_render
-  bin_spheres=$dir/bin/plume_bench_spheres bin_tests=$dir/bin/plume_render_tests shared_data=$dir/data
+  bin_spheres=$dir/bin/plume_bench_spheres bin_tests=$dir/bin/plume_render_tests test_data=$dir/data
   local nv=""
   for d in /usr/local/nvidia/lib64 /usr/local/nvidia/lib /usr/lib/x86_64-linux-gnu; do [ -d "$d" ] && nv="$nv:$d"; done
   # This machine's C and C++ libraries first; the carried ones only if those are too old.
@@ -189,11 +188,11 @@ devices() {
 }
 # 2. The render tests with their reference images (the baselines of this checkout).
 render_tests() {
-  PLUME_SOURCE_DIR=$here PLUME_SHARED_DATA=$shared_data run "$bin_tests" --gtest_filter="$test_filter" \
+  PLUME_SOURCE_DIR=$here PLUME_TEST_DATA=$test_data run "$bin_tests" --gtest_filter="$test_filter" \
     --gtest_brief=1 | tee "$work/render-tests.txt"
 }
 export -f run devices render_tests
-export libpath loader gpu work here shared_data test_filter bin_plume bin_bake bin_render bin_spheres bin_tests
+export libpath loader gpu work here test_data test_filter bin_plume bin_bake bin_render bin_spheres bin_tests
 step "devices" $t_dev devices
 summary+=("devices: GL $(sed -n 's/^device: //p' "$work/devices.txt" 2>/dev/null); OpenCL $(sed -n 's/^opencl: //p' "$work/devices.txt" 2>/dev/null)")
 

@@ -61,6 +61,6 @@ inline std::size_t countFiles(const std::filesystem::path& root, const std::stri
     return n;
 }
 
-inline std::string data(const std::string& rel) { return std::string(PLUME_SHARED_DATA) + "/" + rel; }
+inline std::string data(const std::string& rel) { return std::string(PLUME_TEST_DATA) + "/" + rel; }
 
 }  // namespace plume::test

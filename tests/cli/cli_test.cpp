@@ -25,11 +25,11 @@ TEST(Cli, InfoJsonOnTheLammpsRun) {
     ASSERT_EQ(j.size(), 1u);
     const auto& d = j[0];
     EXPECT_EQ(d["layout"], "H5Part");
-    EXPECT_EQ(d["steps"], 26);
+    EXPECT_EQ(d["steps"], 4);  // tests/data keeps the run's first 4 frames
     EXPECT_EQ(d["identity"], "ids");
     EXPECT_EQ(d["particles"]["min"], 21883);
-    EXPECT_EQ(d["stepList"].size(), 26u);
-    EXPECT_DOUBLE_EQ(d["stepList"][25]["time"].get<double>(), 225.0);
+    EXPECT_EQ(d["stepList"].size(), 4u);
+    EXPECT_DOUBLE_EQ(d["stepList"][3]["time"].get<double>(), 27.0);
     EXPECT_TRUE(d["bounds"]["first"].contains("lo"));
     bool vx = false;
     for (const auto& a : d["attributes"]) vx = vx || a["name"] == "vx";

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The readers on files written by other programs (../shared/data/real, ../shared/data/sim).
+// The readers on files written by other programs (tests/data/real, tests/data/sim).
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -15,8 +15,8 @@ using namespace plume::ingest;
 namespace {
 
 std::string data(const std::string& rel) {
-    const std::string path = std::string(PLUME_SHARED_DATA) + "/" + rel;
-    if (!std::filesystem::exists(path)) ADD_FAILURE() << "missing shared test data " << path;
+    const std::string path = std::string(PLUME_TEST_DATA) + "/" + rel;
+    if (!std::filesystem::exists(path)) ADD_FAILURE() << "missing test data (tests/data) " << path;
     return path;
 }
 
@@ -79,9 +79,10 @@ TEST(RealFiles, AgnSubsetFromPvMeshless) {
 }
 
 TEST(RealFiles, JetFromPvMeshlessJoinsVectorParts) {
+    // The first 10,000 of its 31,065 particles (tests/data/README.md: how it was cut).
     const Dataset ds = Dataset::open(data("real/jet.h5part"));
     ASSERT_EQ(ds.stepCount(), 1u);
-    EXPECT_EQ(ds.step(0).count, 31065u);
+    EXPECT_EQ(ds.step(0).count, 10000u);
     EXPECT_TRUE(ds.step(0).timeFromFile);  // a 1-element TimeValue array
     const std::vector<AttributeInfo> attrs = ds.attributes();
     const AttributeInfo* grad = find(attrs, "FLUID_gradRHO");
@@ -95,15 +96,17 @@ TEST(RealFiles, JetFromPvMeshlessJoinsVectorParts) {
 }
 
 TEST(RealFiles, LammpsDropletsMatchTheRawHdf5Values) {
+    // The run's first 4 of 26 frames (tests/data/README.md): t = 0, 9, 18, 27.
     const std::string path = data("sim/droplets.h5part");
     const Dataset ds = Dataset::open(path);
-    ASSERT_EQ(ds.stepCount(), 26u);
+    ASSERT_EQ(ds.stepCount(), 4u);
+    EXPECT_EQ(rawAttribute(path, "/", "NumSteps"), 4.0);
     EXPECT_EQ(ds.identity(), Identity::Ids);
     for (std::size_t i = 0; i < ds.stepCount(); ++i) {
         EXPECT_EQ(ds.step(i).count, 21883u);
         EXPECT_NEAR(ds.step(i).time, 9.0 * double(i), 1e-6) << i;
     }
-    const ParticleStep s = ds.readStep(20, {.attributes = {"vx", "ke"}});
+    const ParticleStep s = ds.readStep(3, {.attributes = {"vx", "ke"}});
     ASSERT_EQ(s.count(), 21883u);
 
     // Independent read of the same datasets through the raw C API.
@@ -112,7 +115,7 @@ TEST(RealFiles, LammpsDropletsMatchTheRawHdf5Values) {
     ASSERT_GE(f, 0);
     std::vector<float> x(21883), vx(21883);
     std::vector<long long> id(21883);
-    const std::string group = ds.step(20).location;
+    const std::string group = ds.step(3).location;
     hid_t d = H5Dopen2(f, (group + "/x").c_str(), H5P_DEFAULT);
     H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data());
     H5Dclose(d);

@@ -83,9 +83,9 @@ inline std::array<double, 3> gradientAt(const KdeBlocks& b, std::int32_t i, std:
 }
 
 /// Checks a backend against the independent float64 values of eq. 1-2 in
-/// $PLUME_SHARED_DATA/golden/kde_eq1_eq2_eq3.json, on the particles as given and shifted by 1e6.
+/// $PLUME_TEST_DATA/golden/kde_eq1_eq2_eq3.json, on the particles as given and shifted by 1e6.
 inline void expectMatchesGolden(const std::function<KdeBlocks(std::span<const float>, const KdeSettings&)>& bake) {
-    std::ifstream in(std::string(PLUME_SHARED_DATA) + "/golden/kde_eq1_eq2_eq3.json");
+    std::ifstream in(std::string(PLUME_TEST_DATA) + "/golden/kde_eq1_eq2_eq3.json");
     ASSERT_TRUE(in) << "missing golden file";
     const auto g = nlohmann::json::parse(in);
     const double r = g["radius"];

@@ -15,7 +15,7 @@ using namespace plume::kernels;
 namespace {
 
 nlohmann::json golden() {
-    std::ifstream in(std::string(PLUME_SHARED_DATA) + "/golden/kde_eq1_eq2_eq3.json");
+    std::ifstream in(std::string(PLUME_TEST_DATA) + "/golden/kde_eq1_eq2_eq3.json");
     if (!in) ADD_FAILURE() << "missing golden file";
     return nlohmann::json::parse(in);
 }

@@ -14,16 +14,16 @@
 
 namespace plume::test {
 
-/// The checkout (for tests/baselines) and the shared test data: the paths this build was
-/// configured with, unless $PLUME_SOURCE_DIR / $PLUME_SHARED_DATA name others (a prebuilt test
+/// The checkout (for tests/baselines) and the test data (tests/data): the paths this build was
+/// configured with, unless $PLUME_SOURCE_DIR / $PLUME_TEST_DATA name others (a prebuilt test
 /// binary carried to another machine, tools/gpu-check.sh).
 inline std::filesystem::path sourceDir() {
     const char* v = std::getenv("PLUME_SOURCE_DIR");
     return v && *v ? std::filesystem::path(v) : std::filesystem::path(PLUME_SOURCE_DIR);
 }
-inline std::filesystem::path sharedData() {
-    const char* v = std::getenv("PLUME_SHARED_DATA");
-    return v && *v ? std::filesystem::path(v) : std::filesystem::path(PLUME_SHARED_DATA);
+inline std::filesystem::path testData() {
+    const char* v = std::getenv("PLUME_TEST_DATA");
+    return v && *v ? std::filesystem::path(v) : std::filesystem::path(PLUME_TEST_DATA);
 }
 
 /// The baselines are llvmpipe's pictures: pin Mesa's software rasteriser (also on a machine with

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Eq. 3 as the GPU evaluates it: the raycaster's own emphasisAlpha(), cut out of the embedded
 // shaders/volume.frag and run in a compute shader on every golden case of
-// ../shared/data/golden/kde_eq1_eq2_eq3.json (float64 values computed independently), so a
+// tests/data/golden/kde_eq1_eq2_eq3.json (float64 values computed independently), so a
 // change to the shader's copy of eq. 3 that the C++ reference does not share fails here.
 #include <gtest/gtest.h>
 
@@ -39,7 +39,7 @@ std::string shaderEmphasisFunction() {
 
 TEST(EmphasisShader, MatchesTheGoldenValues) {
     setenv("GALLIUM_DRIVER", "llvmpipe", 1);  // as the other render tests: one device for all
-    std::ifstream in(plume::test::sharedData() / "golden/kde_eq1_eq2_eq3.json");
+    std::ifstream in(plume::test::testData() / "golden/kde_eq1_eq2_eq3.json");
     ASSERT_TRUE(in) << "golden file missing";
     const nlohmann::json cases = nlohmann::json::parse(in).at("emphasis").at("cases");
     ASSERT_GE(cases.size(), 10u);

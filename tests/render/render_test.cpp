@@ -53,7 +53,7 @@ void expectClose(const Image& a, const Image& b, const std::string& what) {
 }  // namespace
 
 TEST(Emphasis, MatchesTheGoldenValues) {
-    std::ifstream in(plume::test::sharedData() / "golden/kde_eq1_eq2_eq3.json");
+    std::ifstream in(plume::test::testData() / "golden/kde_eq1_eq2_eq3.json");
     ASSERT_TRUE(in) << "golden file missing";
     const auto j = nlohmann::json::parse(in);
     int n = 0;
