@@ -31,11 +31,14 @@ set_source_files_properties(src/KdeBlockKernelAvx2.cpp PROPERTIES COMPILE_OPTION
 set_source_files_properties(src/KdeBlockKernelAvx512.cpp PROPERTIES COMPILE_OPTIONS
   "-O3;-fno-trapping-math;-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mavx2;-mfma;-mbmi2;-mpopcnt")
 
-# kde.cl is compiled into the library as a string, so the binary never needs the source tree.
+# kde.cl and the header it shares with the host (src/ClShared.h, put ahead of it when the
+# program is built) are compiled into the library as strings: the binary never needs the source tree.
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
-    -DNAMESPACE=plume::kernels::detail -DINPUTS=${CMAKE_CURRENT_SOURCE_DIR}/kde.cl -DSYMBOLS=kKdeClSource
+    -DNAMESPACE=plume::kernels::detail
+    "-DINPUTS=${CMAKE_CURRENT_SOURCE_DIR}/src/ClShared.h|${CMAKE_CURRENT_SOURCE_DIR}/kde.cl"
+    "-DSYMBOLS=kClSharedSource|kKdeClSource"
     -P ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
-  DEPENDS kde.cl ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
-  COMMENT "Embedding kernels/kde.cl" VERBATIM)
+  DEPENDS kde.cl src/ClShared.h ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
+  COMMENT "Embedding kernels/src/ClShared.h and kernels/kde.cl" VERBATIM)
 target_link_libraries(plume_kernels PRIVATE OpenCL::OpenCL)

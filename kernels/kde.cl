@@ -21,10 +21,12 @@
 //
 // Coordinates are in voxel units, relative to the corner of the particle's own leaf (in
 // [0, 8]); w carries that leaf's z index.
+//
+// The host/device contract (leaf keys, the table's hash, the particle and cell-range layouts,
+// the voxel order, the kernels' argument list) is kernels/src/ClShared.h, whose text is put
+// ahead of this file's when the program is built (KdeOpenCl.cpp): plume_* and PLUME_* below.
 
 #define FLUSH 64
-#define KEY_BIAS 1048576
-#define EMPTY_KEY 0xFFFFFFFFFFFFFFFFUL
 #define NEAR 2
 #define NEAR_SIDE (2 * NEAR + 1)
 
@@ -33,14 +35,13 @@ inline int floorDiv(int a, int b) { return (a >= 0 ? a : a - b + 1) / b; }
 
 // Slot of an occupied leaf in the host-built hash table (linear probing); -1 when empty.
 inline int findLeaf(global const ulong* keys, global const int* slots, uint bits, int3 leaf) {
-    const ulong key = ((ulong)(leaf.x + KEY_BIAS) << 42) | ((ulong)(leaf.y + KEY_BIAS) << 21) |
-                      (ulong)(leaf.z + KEY_BIAS);
+    const ulong key = plume_pack_leaf(leaf.x, leaf.y, leaf.z);
     const uint mask = (1u << bits) - 1u;
-    uint slot = (uint)((key * 0x9E3779B97F4A7C15UL) >> (64 - bits));
+    uint slot = plume_leaf_slot(key, bits);
     for (;;) {
         const ulong k = keys[slot];
         if (k == key) return slots[slot];
-        if (k == EMPTY_KEY) return -1;
+        if (k == PLUME_LEAF_KEY_EMPTY) return -1;
         slot = (slot + 1u) & mask;
     }
 }
@@ -87,9 +88,9 @@ inline void twoSum(float16* hi, float16* lo, float16 x) {
         storeGradientSlice((gxHi##i + gxLo##i) * gradScale, (gyHi##i + gyLo##i) * gradScale, \
                            (gzHi##i + gzLo##i) * gradScale, leafGrad, sx + i, sy, sz);
 
-// Writes one x-slice (lanes = 4 y by 4 z) into the leaf's x * 64 + y * 8 + z layout.
+// Writes one x-slice (lanes = 4 y by 4 z) into the leaf's voxel order (plume_leaf_voxel).
 inline void storeSlice(float16 v, global float* leafOut, int x, int sy, int sz) {
-    global float* row = leafOut + x * 64 + sy * 8 + sz;
+    global float* row = leafOut + plume_leaf_voxel(x, sy, sz);
     vstore4(v.s0123, 0, row);
     vstore4(v.s4567, 0, row + 8);
     vstore4(v.s89ab, 0, row + 16);
@@ -103,7 +104,7 @@ inline void storeGradientSlice(float16 gx, float16 gy, float16 gz, global float*
     vstore16(gy, 0, ay);
     vstore16(gz, 0, az);
     for (int l = 0; l < 16; ++l) {
-        const int v = x * 64 + (sy + (l >> 2)) * 8 + sz + (l & 3);
+        const int v = plume_leaf_voxel(x, sy + (l >> 2), sz + (l & 3));
         vstore3((float3)(ax[l], ay[l], az[l]), v, leafGrad);
     }
 }
@@ -131,7 +132,6 @@ inline void gather(global const float4* particles, global const uint* cellRange,
     const int cx0 = (int)floor((sx - R) * invC), cx1 = (int)floor((sx + 3 + R) * invC);
     const int cy0 = (int)floor((sy - R) * invC), cy1 = (int)floor((sy + 3 + R) * invC);
     const int czMin = (int)floor((sz - R) * invC), czMax = (int)floor((sz + 3 + R) * invC);
-    const uint leafStride = (uint)(K * K * (K + 1)), columnStride = (uint)(K + 1);
 
     // The neighbouring leaves this sub-block can reach, looked up once (NEAR leaves each way).
     int3 nLo = (int3)(floorDiv(cx0, K), floorDiv(cy0, K), floorDiv(czMin, K));
@@ -184,8 +184,8 @@ inline void gather(global const float4* particles, global const uint* cellRange,
                 last = cell, zLast = min(cz1 - K * lz, K - 1);
             }
             if (first < 0) continue;
-            uint p = cellRange[(uint)first * leafStride + (uint)column * columnStride + (uint)zFirst];
-            const uint end = cellRange[(uint)last * leafStride + (uint)column * columnStride + (uint)zLast + 1u];
+            uint p = cellRange[plume_cell_range_start((uint)first, (uint)column, (uint)K) + (uint)zFirst];
+            const uint end = cellRange[plume_cell_range_start((uint)last, (uint)column, (uint)K) + (uint)zLast + 1u];
             // Particle position relative to the sub-block's corner; w holds the particle's leaf z.
             const float ox = (float)(8 * lx - sx), oy = (float)(8 * ly - sy);
             while (p < end) {
@@ -224,21 +224,17 @@ inline void gather(global const float4* particles, global const uint* cellRange,
     PLUME_SLICES(PLUME_STORE)
 }
 
-// Global size: 8 work-items per candidate leaf (rounded up to the work-group size).
-kernel void kdeDensity(global const float4* particles, global const uint* cellRange,
-                       global const ulong* keys, global const int* slots, uint bits,
-                       int4 occupiedLo, int4 occupiedHi, global const int4* leaves,
-                       uint leafBase, uint leafCount, int K, float R, float gradScale, global float* density,
-                       global float* gradient) {
+// Global size: 8 work-items per candidate leaf (rounded up to the work-group size). The
+// parameters are ClShared.h's PLUME_KDE_ARGUMENTS, in its order; the host sets them by name.
+#define PLUME_CL_BUFFER(name, type) global type* name
+#define PLUME_CL_VALUE(name, type) type name
+
+kernel void kdeDensity(PLUME_KDE_ARGUMENTS(PLUME_CL_BUFFER, PLUME_CL_VALUE, PLUME_SHARED_COMMA)) {
     gather(particles, cellRange, keys, slots, bits, occupiedLo.xyz, occupiedHi.xyz, leaves,
            leafBase, leafCount, K, R, gradScale, density, gradient, false);
 }
 
-kernel void kdeDensityGradient(global const float4* particles, global const uint* cellRange,
-                               global const ulong* keys, global const int* slots, uint bits,
-                               int4 occupiedLo, int4 occupiedHi, global const int4* leaves,
-                               uint leafBase, uint leafCount, int K, float R, float gradScale, global float* density,
-                               global float* gradient) {
+kernel void kdeDensityGradient(PLUME_KDE_ARGUMENTS(PLUME_CL_BUFFER, PLUME_CL_VALUE, PLUME_SHARED_COMMA)) {
     gather(particles, cellRange, keys, slots, bits, occupiedLo.xyz, occupiedHi.xyz, leaves,
            leafBase, leafCount, K, R, gradScale, density, gradient, true);
 }

@@ -34,11 +34,12 @@ gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
   kernels/kde_binned_test.cpp
-  kernels/vdb_grids_test.cpp kernels/kde_opencl_test.cpp kernels/occlusion_test.cpp)
+  kernels/vdb_grids_test.cpp kernels/kde_opencl_test.cpp kernels/occlusion_test.cpp
+  kernels/cl_shared_test.cpp)
 # kernels/src for the OpenCL program cache's private (CL-free) headers.
 target_include_directories(plume_kernels_tests PRIVATE kernels ${PROJECT_SOURCE_DIR}/kernels/src)
 target_link_libraries(plume_kernels_tests PRIVATE plume::kernels nlohmann_json::nlohmann_json
-  GTest::gtest_main plume::warnings)
+  GTest::gtest_main plume::warnings OpenCL::OpenCL)
 # PoCL's kernel cache and Plume's program cache under the build folder: repeatable runs. (The
 # second is set by the tests themselves: gtest_discover_tests passes one ENVIRONMENT entry
 # intact, not a list.)

@@ -4,6 +4,7 @@
 // sort of (key, index) pairs otherwise. Both give the same order: block, then input order.
 #include "KdeBins.h"
 
+#include "ClShared.h"
 #include "HugePages.h"
 
 #include <tbb/blocked_range.h>
@@ -19,21 +20,17 @@ namespace plume::kernels::detail {
 
 namespace {
 
-constexpr int kBits = 21;
-constexpr std::int64_t kBias = std::int64_t(1) << (kBits - 1);
-constexpr std::uint64_t kMask = (std::uint64_t(1) << kBits) - 1;
+// Block keys are the OpenCL bake's leaf keys (ClShared.h): the same packing, written once.
+constexpr std::int64_t kBias = PLUME_LEAF_KEY_BIAS;
 constexpr double kLimit = double(kBias - 2);  // blocks beyond +-2^20 cannot be placed
 constexpr std::size_t kChunk = 1 << 14;       // particles per parallel task
 
-std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (std::uint64_t(x + kBias) << (2 * kBits)) | (std::uint64_t(y + kBias) << kBits) |
-           std::uint64_t(z + kBias);
+constexpr std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return shared::plume_pack_leaf(x, y, z);
 }
 
 std::array<std::int32_t, 3> unpack(std::uint64_t key) {
-    return {std::int32_t(std::int64_t((key >> (2 * kBits)) & kMask) - kBias),
-            std::int32_t(std::int64_t((key >> kBits) & kMask) - kBias),
-            std::int32_t(std::int64_t(key & kMask) - kBias)};
+    return {shared::plume_unpack_leaf(key, 0), shared::plume_unpack_leaf(key, 1), shared::plume_unpack_leaf(key, 2)};
 }
 
 constexpr std::uint64_t kNoKey = ~std::uint64_t(0);  // a particle that cannot be placed

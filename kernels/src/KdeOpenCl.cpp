@@ -17,6 +17,7 @@
 #include <sys/resource.h>
 
 #include "ClRuntime.h"
+#include "ClShared.h"
 #include "KdeOpenClSource.h"
 #include "OpenClBins.h"
 #include "plume/Error.h"
@@ -36,9 +37,34 @@ constexpr std::size_t kMaxLeavesPerLaunch = 16384;  // 128 MiB of output with th
 
 constexpr const char* kKernelNames[] = {"kdeDensity", "kdeDensityGradient"};
 
-template <typename T>
-void setArg(cl_kernel k, cl_uint index, const T& value) {
-    check(clSetKernelArg(k, index, sizeof(T), &value), "clSetKernelArg");
+// The kernels' arguments by name (ClShared.h's PLUME_KDE_ARGUMENTS, from which kde.cl declares
+// them): setArg<KdeArg::bits>(k, v) compiles only when v has that argument's host type.
+using shared::KdeArg;
+template <KdeArg A>
+struct ArgType;
+#define PLUME_HOST_TYPE_uint cl_uint
+#define PLUME_HOST_TYPE_int cl_int
+#define PLUME_HOST_TYPE_int4 cl_int4
+#define PLUME_HOST_TYPE_float cl_float
+#define PLUME_HOST_BUFFER(name, type) \
+    template <>                       \
+    struct ArgType<KdeArg::name> {    \
+        using T = cl_mem;             \
+    };
+#define PLUME_HOST_VALUE(name, type)     \
+    template <>                          \
+    struct ArgType<KdeArg::name> {       \
+        using T = PLUME_HOST_TYPE_##type; \
+    };
+PLUME_KDE_ARGUMENTS(PLUME_HOST_BUFFER, PLUME_HOST_VALUE, )
+static_assert(sizeof(cl_int4) == 16 && sizeof(cl_ulong) == sizeof(shared::plume_u64) &&
+              sizeof(cl_float4) == PLUME_KDE_PARTICLE_FLOATS * sizeof(float) &&
+              KdeBlocks::kVoxels == PLUME_LEAF_DIM * PLUME_LEAF_DIM * PLUME_LEAF_DIM);
+
+template <KdeArg A, typename V>
+void setArg(cl_kernel k, const V& value) {
+    static_assert(std::is_same_v<V, typename ArgType<A>::T>, "not the type of this kde.cl argument (ClShared.h)");
+    check(clSetKernelArg(k, static_cast<cl_uint>(A), sizeof(V), &value), "clSetKernelArg");
 }
 
 // The KDE program of the runtime, built on first use (rt.mutex held). Never destroyed, like the
@@ -56,19 +82,16 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
     const cl::ClBuffer dummy(clCreateBuffer(rt.context.get(), CL_MEM_READ_WRITE, 64, nullptr, &status));
     check(status, "clCreateBuffer");
     const cl_mem m = dummy.get();
-    const cl_uint zero = 0;
-    const cl_int4 box{{0, 0, 0, 0}};
-    const float one = 1.0f;
-    for (const auto& k : kernels) {
-        for (cl_uint i : {0u, 1u, 2u, 3u, 7u, 13u, 14u}) setArg(k.get(), i, m);
-        for (cl_uint i : {4u, 8u, 9u}) setArg(k.get(), i, zero);
-        setArg(k.get(), 5, box);
-        setArg(k.get(), 6, box);
-        setArg(k.get(), 10, cl_int(4));
-        setArg(k.get(), 11, one);
-        setArg(k.get(), 12, one);
+    for (const auto& kernel : kernels) {
+        const cl_kernel k = kernel.get();
+        // Every buffer the dummy, every value zero (leafCount 0: no work-item reads anything).
+#define PLUME_WARM_BUFFER(name, type) setArg<KdeArg::name>(k, m);
+#define PLUME_WARM_VALUE(name, type) setArg<KdeArg::name>(k, ArgType<KdeArg::name>::T{});
+        PLUME_KDE_ARGUMENTS(PLUME_WARM_BUFFER, PLUME_WARM_VALUE, )
+        setArg<KdeArg::K>(k, cl_int(4));
+        setArg<KdeArg::R>(k, cl_float(1));
         for (const std::size_t global : {kWorkGroup, std::size_t(1) << 20})
-            check(clEnqueueNDRangeKernel(rt.queue.get(), k.get(), 1, nullptr, &global, &kWorkGroup, 0, nullptr, nullptr),
+            check(clEnqueueNDRangeKernel(rt.queue.get(), k, 1, nullptr, &global, &kWorkGroup, 0, nullptr, nullptr),
                   "clEnqueueNDRangeKernel(warm-up)");
     }
     check(clFinish(rt.queue.get()), "clFinish");
@@ -77,7 +100,7 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
 cl::Program& ensureProgram(cl::Runtime& rt) {
     auto& program = kdeProgram();
     if (!program)
-        program = cl::buildProgram(rt, detail::kKdeClSource, detail::kKdeBuildOptions, kKernelNames,
+        program = cl::buildProgram(rt, detail::kdeProgramSource(), detail::kKdeBuildOptions, kKernelNames,
                                    [&rt](const std::vector<cl::ClKernel>& k) { warmUp(rt, k); });
     return *program;
 }
@@ -128,6 +151,11 @@ OpenClStatus openClStatus() { return cl::runtime().status; }
 
 namespace detail {
 
+const std::string& kdeProgramSource() {
+    static const std::string source = std::string(kClSharedSource) + "\n#line 1 \"kde.cl\"\n" + kKdeClSource;
+    return source;
+}
+
 OpenClProgramInfo openClProgram() {
     cl::Runtime& rt = availableRuntime("openClProgram");
     std::lock_guard lock(rt.mutex);
@@ -139,7 +167,7 @@ OpenClCompileCheck compileOpenClSource(const std::string& extraOptions, const ch
     std::lock_guard lock(rt.mutex);
     std::string options = kKdeBuildOptions;
     if (!extraOptions.empty()) options += " " + extraOptions;
-    return cl::compileFromSource(rt, source ? source : kKdeClSource, options);
+    return cl::compileFromSource(rt, source ? std::string(source) : kdeProgramSource(), options);
 }
 
 void forgetOpenClProgram() {
@@ -193,19 +221,19 @@ KdeBlocks bakeOpenCl(std::span<const float> xyz, const KdeSettings& s, std::size
     cl::ClBuffer gradientBuf;
     if (s.gradient)
         gradientBuf = hostBuffer(rt, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR, gradient.data(), gradient.bytes());
-    setArg(kernel, 0, particles.get());
-    setArg(kernel, 1, cellRange.get());
-    setArg(kernel, 2, keys.get());
-    setArg(kernel, 3, slots.get());
-    setArg(kernel, 4, bits);
-    setArg(kernel, 5, lo);
-    setArg(kernel, 6, hi);
-    setArg(kernel, 7, leaves.get());
-    setArg(kernel, 10, cl_int(bins.cellsPerAxis));
-    setArg(kernel, 11, Rf);
-    setArg(kernel, 12, gradScale);
-    setArg(kernel, 13, densityBuf.get());
-    setArg(kernel, 14, gradientBuf.get());
+    setArg<KdeArg::particles>(kernel, particles.get());
+    setArg<KdeArg::cellRange>(kernel, cellRange.get());
+    setArg<KdeArg::keys>(kernel, keys.get());
+    setArg<KdeArg::slots>(kernel, slots.get());
+    setArg<KdeArg::bits>(kernel, bits);
+    setArg<KdeArg::occupiedLo>(kernel, lo);
+    setArg<KdeArg::occupiedHi>(kernel, hi);
+    setArg<KdeArg::leaves>(kernel, leaves.get());
+    setArg<KdeArg::K>(kernel, cl_int(bins.cellsPerAxis));
+    setArg<KdeArg::R>(kernel, Rf);
+    setArg<KdeArg::gradScale>(kernel, gradScale);
+    setArg<KdeArg::density>(kernel, densityBuf.get());
+    setArg<KdeArg::gradient>(kernel, gradientBuf.get());
     clock.lap("buffers");
 
     out.origins.reserve(nc);
@@ -218,8 +246,8 @@ KdeBlocks bakeOpenCl(std::span<const float> xyz, const KdeSettings& s, std::size
     double tDevice = 0;
     for (std::size_t first = 0; first < nc; first += batch) {
         const cl_uint count = cl_uint(std::min(batch, nc - first));
-        setArg(kernel, 8, cl_uint(first));
-        setArg(kernel, 9, count);
+        setArg<KdeArg::leafBase>(kernel, cl_uint(first));
+        setArg<KdeArg::leafCount>(kernel, count);
         const std::size_t global = (std::size_t(count) * 8 + kWorkGroup - 1) / kWorkGroup * kWorkGroup;
         cl_event done = nullptr;
         check(clEnqueueNDRangeKernel(rt.queue.get(), kernel, 1, nullptr, &global, &kWorkGroup, 0, nullptr, &done),

@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <unordered_map>
 
+#include "ClShared.h"
 #include "plume/Error.h"
 
 namespace plume::kernels {
@@ -27,7 +29,7 @@ std::int32_t floorDiv(std::int32_t a, std::int32_t b) {
 }
 
 /// Block coordinates (voxel index / 8) -> block number: a dense table over the bounding box
-/// when it is small, else a hash map.
+/// when it is small, else a hash map keyed by the bake's leaf keys (ClShared.h).
 class BlockTable {
 public:
     BlockTable() = default;
@@ -45,7 +47,13 @@ public:
             for (std::size_t n = 0; n < blockCoords.size(); ++n) mTable[denseIndex(blockCoords[n])] = std::int32_t(n);
         } else {
             mMap.reserve(blockCoords.size());
-            for (std::size_t n = 0; n < blockCoords.size(); ++n) mMap.emplace(key(blockCoords[n]), std::int32_t(n));
+            for (std::size_t n = 0; n < blockCoords.size(); ++n) {
+                const auto& b = blockCoords[n];
+                if (!shared::plume_leaf_in_range(b[0], b[1], b[2]))
+                    throw plume::Error("ambient occlusion: block (" + std::to_string(b[0]) + ", " + std::to_string(b[1]) +
+                                       ", " + std::to_string(b[2]) + ") lies beyond +-2^20 blocks, where blocks cannot be keyed");
+                mMap.emplace(shared::plume_pack_leaf(b[0], b[1], b[2]), std::int32_t(n));
+            }
         }
     }
     /// Block number of block coordinates (bx, by, bz), or -1.
@@ -56,15 +64,12 @@ public:
             if (x < 0 || y < 0 || z < 0 || x >= mDim[0] || y >= mDim[1] || z >= mDim[2]) return -1;
             return mTable[std::size_t((x * mDim[1] + y) * mDim[2] + z)];
         }
-        const auto it = mMap.find(key({bx, by, bz}));
+        if (!shared::plume_leaf_in_range(bx, by, bz)) return -1;  // no block is stored there
+        const auto it = mMap.find(shared::plume_pack_leaf(bx, by, bz));
         return it == mMap.end() ? -1 : it->second;
     }
 
 private:
-    static std::uint64_t key(const std::array<std::int32_t, 3>& b) {
-        return (std::uint64_t(std::uint32_t(b[0]) & 0x1FFFFF) << 42) |
-               (std::uint64_t(std::uint32_t(b[1]) & 0x1FFFFF) << 21) | (std::uint32_t(b[2]) & 0x1FFFFF);
-    }
     std::size_t denseIndex(const std::array<std::int32_t, 3>& b) const {
         return std::size_t(((std::int64_t(b[0]) - mLo[0]) * mDim[1] + (std::int64_t(b[1]) - mLo[1])) * mDim[2] +
                            (std::int64_t(b[2]) - mLo[2]));

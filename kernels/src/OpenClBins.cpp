@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <utility>
 
 #include "plume/Error.h"
@@ -83,7 +84,7 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
                 slot[i] = kEmpty, ++skipped[c];
                 continue;
             }
-            slot[i] = packLeaf(leaf[0], leaf[1], leaf[2]);
+            slot[i] = plume_pack_leaf(leaf[0], leaf[1], leaf[2]);
             if (slot[i] != last && seen.find(slot[i]) < 0) {
                 seen.findOrInsert(slot[i], 0);
                 distinct[c].push_back(slot[i]);
@@ -136,7 +137,8 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
     leafStart[L] = total;
 
     // Pass 3: by leaf, input order within a leaf.
-    HostArray<float> byLeaf(4 * std::size_t(total));
+    constexpr std::size_t P = PLUME_KDE_PARTICLE_FLOATS;
+    HostArray<float> byLeaf(P * std::size_t(total));
     tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
         std::vector<std::uint32_t>& cursor = count[c];
         const auto [b, e] = chunkRange(c, chunks);
@@ -145,7 +147,7 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
             std::int64_t leaf[3];
             float local[3];
             placeParticle(&xyz[3 * i], invH, leaf, local);
-            float* p = byLeaf.data() + 4 * std::size_t(cursor[slot[i]]++);
+            float* p = byLeaf.data() + P * std::size_t(cursor[slot[i]]++);
             p[0] = local[0], p[1] = local[1], p[2] = local[2], p[3] = float(leaf[2]);
         }
     });
@@ -157,9 +159,12 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
             groups.push_back(l);
     groups.push_back(L);
     const std::uint32_t K = std::uint32_t(cellsPerAxis), columns = K * K;
+    // kde.cl indexes cellRange with 32-bit arithmetic (plume_cell_range_start).
+    if (std::uint64_t(L) * columns * (K + 1) >= (std::uint64_t(1) << 32))
+        throw plume::Error("bakeOpenCl: " + std::to_string(L) + " occupied leaves are too many for 32-bit cell offsets");
     bins.cellsPerAxis = cellsPerAxis;
     bins.cellRange.assign(L * columns * (K + 1), 0);
-    bins.particles = HostArray<float>(4 * std::size_t(total));
+    bins.particles = HostArray<float>(P * std::size_t(total));
     tbb::parallel_for(std::size_t(0), groups.size() - 1, [&](std::size_t g) {
         const std::size_t l0 = groups[g], l1 = groups[g + 1], nl = l1 - l0;
         std::vector<std::uint32_t> cursor(nl * columns * K, 0);  // (column, leaf, z)
@@ -169,11 +174,12 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
         };
         const float* src = byLeaf.data();
         for (std::size_t l = l0; l < l1; ++l)
-            for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p) ++cursor[bin(l - l0, src + 4 * p)];
+            for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p) ++cursor[bin(l - l0, src + P * p)];
         std::uint32_t at = leafStart[l0];
         for (std::uint32_t col = 0; col < columns; ++col)
             for (std::size_t l = l0; l < l1; ++l) {
-                std::uint32_t* range = bins.cellRange.data() + (l * columns + col) * (K + 1);
+                std::uint32_t* range =
+                    bins.cellRange.data() + shared::plume_cell_range_start(std::uint32_t(l), col, K);
                 for (std::uint32_t z = 0; z < K; ++z) {
                     std::uint32_t& c = cursor[(col * nl + (l - l0)) * K + z];
                     range[z] = at;
@@ -186,8 +192,8 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
         float* dst = bins.particles.data();
         for (std::size_t l = l0; l < l1; ++l)
             for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p) {
-                const float* q = src + 4 * p;
-                std::memcpy(dst + 4 * std::size_t(cursor[bin(l - l0, q)]++), q, 4 * sizeof(float));
+                const float* q = src + P * p;
+                std::memcpy(dst + P * std::size_t(cursor[bin(l - l0, q)]++), q, P * sizeof(float));
             }
     });
     return bins;

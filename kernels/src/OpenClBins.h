@@ -11,20 +11,18 @@
 #include <span>
 #include <vector>
 
+#include "ClShared.h"
+
 namespace plume::kernels::clbake {
 
-constexpr std::int64_t kBias = std::int64_t(1) << 20;  // leaf coordinates are packed in 21 bits
-constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
-
-/// Leaf coordinates (each within +-2^20) packed in 21 bits each; packed keys sort like (x, y, z).
-inline std::uint64_t packLeaf(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (std::uint64_t(x + kBias) << 42) | (std::uint64_t(y + kBias) << 21) | std::uint64_t(z + kBias);
-}
+// Leaf keys, their hash and the layouts kde.cl reads: ClShared.h, shared with the kernel.
+constexpr std::int64_t kBias = PLUME_LEAF_KEY_BIAS;
+constexpr std::uint64_t kEmpty = PLUME_LEAF_KEY_EMPTY;
+using shared::plume_pack_leaf;
+using shared::plume_unpack_leaf;
 
 inline std::array<std::int32_t, 3> unpackLeaf(std::uint64_t key) {
-    constexpr std::uint64_t m = (std::uint64_t(1) << 21) - 1;
-    return {std::int32_t(std::int64_t(key >> 42 & m) - kBias), std::int32_t(std::int64_t(key >> 21 & m) - kBias),
-            std::int32_t(std::int64_t(key & m) - kBias)};
+    return {plume_unpack_leaf(key, 0), plume_unpack_leaf(key, 1), plume_unpack_leaf(key, 2)};
 }
 
 // Asks for transparent huge pages over [p, p + bytes): page faults on fresh memory are a
@@ -89,7 +87,7 @@ public:
 private:
     std::uint32_t mask() const noexcept { return std::uint32_t(mKeys.size() - 1); }
     std::uint32_t slot(std::uint64_t key) const noexcept {
-        return std::uint32_t((key * 0x9E3779B97F4A7C15ull) >> (64 - mBits));
+        return shared::plume_leaf_slot(key, mBits);
     }
     void rehash(unsigned bits) {
         std::vector<std::uint64_t> oldKeys = std::move(mKeys);
@@ -116,9 +114,10 @@ struct Bins {
     std::array<std::int32_t, 3> lo{}, hi{};            // their bounding box (in leaves)
     int cellsPerAxis = 4;  // K: cells per leaf axis (4 or 8), each 8 / K voxels wide
     // Per leaf, per column of cells (K x K columns), K + 1 offsets into particles: the starts
-    // of the column's K cells in this leaf and the end of the last.
+    // of the column's K cells in this leaf and the end of the last (plume_cell_range_start).
     std::vector<std::uint32_t> cellRange;
-    HostArray<float> particles;  // per particle: leaf-local x, y, z in voxels, and the leaf's z
+    // Per particle PLUME_KDE_PARTICLE_FLOATS: leaf-local x, y, z in voxels, and the leaf's z.
+    HostArray<float> particles;
     LeafTable table;             // leaf key -> index into leaves
 };
 

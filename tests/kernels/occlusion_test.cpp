@@ -8,7 +8,9 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
+#include "plume/Error.h"
 #include "plume/kernels/Kde.h"
 #include "plume/kernels/Occlusion.h"
 
@@ -158,4 +160,50 @@ TEST(Occlusion, MoreSamplesConvergeAndSettingsAreChecked) {
     bad.samples = 0;
     EXPECT_THROW(bakeOcclusion(coarse.density, coarse.frame, bad), std::exception);
     EXPECT_EQ(occlusionDirections(64).size(), 192u);
+}
+
+// Blocks spread over a box too large for the dense block table (> 2^22 blocks) go through the
+// hash table keyed by the bake's leaf keys (ClShared.h): a second ball 100 away in every axis,
+// far beyond the occlusion distance, must leave the first ball's occlusion exactly as it was.
+TEST(Occlusion, FarApartClustersUseTheKeyedTableAndDoNotInteract) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+    std::vector<float> ball;
+    while (ball.size() < 3 * 3000) {
+        const float x = u(rng), y = u(rng), z = u(rng);
+        if (x * x + y * y + z * z <= 0.25f) ball.insert(ball.end(), {x, y, z});
+    }
+    std::vector<float> two = ball;
+    for (std::size_t i = 0; i < ball.size(); ++i) two.push_back(ball[i] + 100.f);
+    const double r = 0.1, a = r / 4;
+    const Baked one = bake(ball, r, a, 0.3), both = bake(two, r, a, 0.3);
+    ASSERT_GT(both.ao.origins.size(), one.ao.origins.size());
+    // The (coarse) blocks' bounding box: 100 / (8 voxels x 2 x r/4) = 250 blocks per axis.
+    EXPECT_GT(std::pow(100.0 / (16 * r / 4), 3), double(1 << 22));
+    for (const std::array<double, 3> p : {std::array<double, 3>{0, 0, 0}, {0.3, 0, 0}, {0, -0.45, 0.1}, {0.2, 0.2, 0.2}}) {
+        EXPECT_EQ(occlusionAt(both.ao, p), occlusionAt(one.ao, p)) << p[0] << " " << p[1] << " " << p[2];
+        const std::array<double, 3> q{p[0] + 100, p[1] + 100, p[2] + 100};
+        EXPECT_NEAR(occlusionAt(both.ao, q), occlusionAt(one.ao, p), 3.0 / 255) << "shifted " << p[0];
+    }
+    EXPECT_GT(occlusionAt(one.ao, {0, 0, 0}), 0.1f);
+}
+
+// A block past +-2^20 blocks cannot be keyed: a clear error, not a silently aliased block.
+TEST(Occlusion, ABlockBeyondTheKeyableRangeIsAnError) {
+    KdeBlocks d;
+    // Block x = 2^20, and a bounding box of (2^20 + 1) x 5 x 5 blocks: past the dense table.
+    d.origins = {{0, 0, 0}, {8 << 20, 32, 32}};
+    d.density.assign(2 * KdeBlocks::kVoxels, 1.f);
+    d.maxDensity = 1;
+    d.activeVoxels = 2 * KdeBlocks::kVoxels;
+    OcclusionSettings s;
+    s.distance = 1;
+    s.extinction = 1;
+    s.coarsen = 1;
+    try {
+        (void)bakeOcclusion(d, {{0, 0, 0}, 1.0}, s);
+        ADD_FAILURE() << "no error";
+    } catch (const plume::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("beyond +-2^20 blocks"), std::string::npos) << e.what();
+    }
 }
