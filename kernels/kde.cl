@@ -184,8 +184,10 @@ inline void gather(global const float4* particles, global const uint* cellRange,
                 last = cell, zLast = min(cz1 - K * lz, K - 1);
             }
             if (first < 0) continue;
-            uint p = cellRange[plume_cell_range_start((uint)first, (uint)column, (uint)K) + (uint)zFirst];
-            const uint end = cellRange[plume_cell_range_start((uint)last, (uint)column, (uint)K) + (uint)zLast + 1u];
+            const uint firstRange = plume_cell_range_start((uint)first, (uint)column, (uint)K);
+            const uint lastRange = plume_cell_range_start((uint)last, (uint)column, (uint)K);
+            uint p = cellRange[firstRange + (uint)zFirst];
+            const uint end = cellRange[lastRange + (uint)zLast + 1u];
             // Particle position relative to the sub-block's corner; w holds the particle's leaf z.
             const float ox = (float)(8 * lx - sx), oy = (float)(8 * ly - sy);
             while (p < end) {
@@ -229,12 +231,14 @@ inline void gather(global const float4* particles, global const uint* cellRange,
 #define PLUME_CL_BUFFER(name, type) global type* name
 #define PLUME_CL_VALUE(name, type) type name
 
-kernel void kdeDensity(PLUME_KDE_ARGUMENTS(PLUME_CL_BUFFER, PLUME_CL_VALUE, PLUME_SHARED_COMMA)) {
+kernel void kdeDensity(
+    PLUME_KDE_ARGUMENTS(PLUME_CL_BUFFER, PLUME_CL_VALUE, PLUME_SHARED_COMMA)) {
     gather(particles, cellRange, keys, slots, bits, occupiedLo.xyz, occupiedHi.xyz, leaves,
            leafBase, leafCount, K, R, gradScale, density, gradient, false);
 }
 
-kernel void kdeDensityGradient(PLUME_KDE_ARGUMENTS(PLUME_CL_BUFFER, PLUME_CL_VALUE, PLUME_SHARED_COMMA)) {
+kernel void kdeDensityGradient(
+    PLUME_KDE_ARGUMENTS(PLUME_CL_BUFFER, PLUME_CL_VALUE, PLUME_SHARED_COMMA)) {
     gather(particles, cellRange, keys, slots, bits, occupiedLo.xyz, occupiedHi.xyz, leaves,
            leafBase, leafCount, K, R, gradScale, density, gradient, true);
 }

@@ -92,6 +92,7 @@ PLUME_SHARED_FN int plume_leaf_voxel(int x, int y, int z) {
 // parameters from this list and the host sets them by these names (KdeOpenCl.cpp), so the two
 // cannot drift apart. BUFFER(name, element type): a global pointer (host: a cl_mem);
 // VALUE(name, type): a value (host: the cl_ type of that name). SEP goes between entries.
+// clang-format off
 #define PLUME_KDE_ARGUMENTS(BUFFER, VALUE, SEP)                                                   \
     BUFFER(particles, const float4) SEP /* the binned particles, PLUME_KDE_PARTICLE_FLOATS each */ \
     BUFFER(cellRange, const uint) SEP   /* offsets into particles, plume_cell_range_start */      \
@@ -108,6 +109,7 @@ PLUME_SHARED_FN int plume_leaf_voxel(int x, int y, int z) {
     VALUE(gradScale, float) SEP         /* -6 / (R^2 h): eq. 2's factor */                        \
     BUFFER(density, float) SEP          /* out: 512 floats per launched leaf */                   \
     BUFFER(gradient, float)             /* out: 3 x 512 floats per launched leaf (if asked) */
+// clang-format on
 #define PLUME_KDE_ARGUMENT_COUNT 15
 #define PLUME_SHARED_COMMA ,
 #define PLUME_SHARED_PLUS +
@@ -121,24 +123,28 @@ PLUME_SHARED_ASSERT(sizeof(float4) == PLUME_KDE_PARTICLE_FLOATS * sizeof(float),
 PLUME_SHARED_ASSERT(sizeof(ulong) == 8 && sizeof(int4) == 16, key_and_leaf_sizes);
 #else
 // The same rules evaluated by the C++ compiler.
-PLUME_SHARED_ASSERT(plume_pack_leaf(-PLUME_LEAF_KEY_BIAS, -PLUME_LEAF_KEY_BIAS, -PLUME_LEAF_KEY_BIAS) == 0,
+PLUME_SHARED_ASSERT(plume_pack_leaf(-PLUME_LEAF_KEY_BIAS, -PLUME_LEAF_KEY_BIAS,
+                                    -PLUME_LEAF_KEY_BIAS) == 0,
                     lowest_leaf_is_key_0);
-PLUME_SHARED_ASSERT(plume_pack_leaf(PLUME_LEAF_KEY_BIAS - 1, PLUME_LEAF_KEY_BIAS - 1, PLUME_LEAF_KEY_BIAS - 1) ==
-                        (PLUME_U64(1) << 63) - 1,
+PLUME_SHARED_ASSERT(plume_pack_leaf(PLUME_LEAF_KEY_BIAS - 1, PLUME_LEAF_KEY_BIAS - 1,
+                                    PLUME_LEAF_KEY_BIAS - 1) == (PLUME_U64(1) << 63) - 1,
                     highest_leaf_fills_63_bits);
 PLUME_SHARED_ASSERT(plume_pack_leaf(-1, PLUME_LEAF_KEY_BIAS - 1, PLUME_LEAF_KEY_BIAS - 1) <
                             plume_pack_leaf(0, -PLUME_LEAF_KEY_BIAS, -PLUME_LEAF_KEY_BIAS) &&
-                        plume_pack_leaf(3, -1, PLUME_LEAF_KEY_BIAS - 1) < plume_pack_leaf(3, 0, -PLUME_LEAF_KEY_BIAS),
+                        plume_pack_leaf(3, -1, PLUME_LEAF_KEY_BIAS - 1) <
+                            plume_pack_leaf(3, 0, -PLUME_LEAF_KEY_BIAS),
                     keys_sort_like_xyz);
-PLUME_SHARED_ASSERT(plume_unpack_leaf(plume_pack_leaf(-PLUME_LEAF_KEY_BIAS, 7, PLUME_LEAF_KEY_BIAS - 1), 0) ==
-                            -PLUME_LEAF_KEY_BIAS &&
-                        plume_unpack_leaf(plume_pack_leaf(-PLUME_LEAF_KEY_BIAS, 7, PLUME_LEAF_KEY_BIAS - 1), 1) == 7 &&
-                        plume_unpack_leaf(plume_pack_leaf(-PLUME_LEAF_KEY_BIAS, 7, PLUME_LEAF_KEY_BIAS - 1), 2) ==
-                            PLUME_LEAF_KEY_BIAS - 1,
+inline constexpr plume_u64 kProbeKey =
+    plume_pack_leaf(-PLUME_LEAF_KEY_BIAS, 7, PLUME_LEAF_KEY_BIAS - 1);
+PLUME_SHARED_ASSERT(plume_unpack_leaf(kProbeKey, 0) == -PLUME_LEAF_KEY_BIAS &&
+                        plume_unpack_leaf(kProbeKey, 1) == 7 &&
+                        plume_unpack_leaf(kProbeKey, 2) == PLUME_LEAF_KEY_BIAS - 1,
                     unpack_inverts_pack);
-PLUME_SHARED_ASSERT(plume_leaf_slot(PLUME_LEAF_KEY_EMPTY - 1, 10) < (1u << 10) && plume_leaf_slot(12345, 32) != 0,
+PLUME_SHARED_ASSERT(plume_leaf_slot(PLUME_LEAF_KEY_EMPTY - 1, 10) < (1u << 10) &&
+                        plume_leaf_slot(12345, 32) != 0,
                     slot_in_table);
-PLUME_SHARED_ASSERT(plume_cell_range_start(1, 0, 4) == 4 * 4 * 5 && plume_leaf_voxel(7, 7, 7) == 511,
+PLUME_SHARED_ASSERT(plume_cell_range_start(1, 0, 4) == 4 * 4 * 5 &&
+                        plume_leaf_voxel(7, 7, 7) == 511,
                     layouts);
 
 /// The kernels' arguments by name: KdeArg::particles is index 0, and so on.
@@ -146,7 +152,9 @@ PLUME_SHARED_ASSERT(plume_cell_range_start(1, 0, 4) == 4 * 4 * 5 && plume_leaf_v
 #define PLUME_SHARED_STRING(name, type) #name
 #define PLUME_SHARED_TRUE(name, type) true
 #define PLUME_SHARED_FALSE(name, type) false
-enum class KdeArg : unsigned { PLUME_KDE_ARGUMENTS(PLUME_SHARED_NAME, PLUME_SHARED_NAME, PLUME_SHARED_COMMA) };
+enum class KdeArg : unsigned {
+    PLUME_KDE_ARGUMENTS(PLUME_SHARED_NAME, PLUME_SHARED_NAME, PLUME_SHARED_COMMA)
+};
 inline constexpr const char* kKdeArgumentNames[] = {
     PLUME_KDE_ARGUMENTS(PLUME_SHARED_STRING, PLUME_SHARED_STRING, PLUME_SHARED_COMMA)};
 inline constexpr bool kKdeArgumentIsBuffer[] = {
