@@ -57,6 +57,8 @@ struct ArgType;
         using T = PLUME_HOST_TYPE_##type; \
     };
 PLUME_KDE_ARGUMENTS(PLUME_HOST_BUFFER, PLUME_HOST_VALUE, )
+#undef PLUME_HOST_BUFFER
+#undef PLUME_HOST_VALUE
 static_assert(sizeof(cl_int4) == 16 && sizeof(cl_ulong) == sizeof(shared::plume_u64) &&
               sizeof(cl_float4) == PLUME_KDE_PARTICLE_FLOATS * sizeof(float) &&
               KdeBlocks::kVoxels == PLUME_LEAF_DIM * PLUME_LEAF_DIM * PLUME_LEAF_DIM);
@@ -88,6 +90,8 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
 #define PLUME_WARM_BUFFER(name, type) setArg<KdeArg::name>(k, m);
 #define PLUME_WARM_VALUE(name, type) setArg<KdeArg::name>(k, ArgType<KdeArg::name>::T{});
         PLUME_KDE_ARGUMENTS(PLUME_WARM_BUFFER, PLUME_WARM_VALUE, )
+#undef PLUME_WARM_BUFFER
+#undef PLUME_WARM_VALUE
         setArg<KdeArg::K>(k, cl_int(4));
         setArg<KdeArg::R>(k, cl_float(1));
         for (const std::size_t global : {kWorkGroup, std::size_t(1) << 20})
