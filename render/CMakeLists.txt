@@ -30,8 +30,10 @@ add_library(plume_render STATIC
   src/Gl.cpp
   src/GlContext.cpp
   src/Image.cpp
+  src/ImageDraw.cpp
   src/Legend.cpp
   src/OutputFile.cpp
+  src/Overlays.cpp
   src/ParticleRenderer.cpp
   src/Products.cpp
   src/ReferenceRaycaster.cpp
@@ -41,7 +43,12 @@ add_library(plume_render STATIC
   src/View.cpp
   src/Viewer.cpp
   src/ViewerArrows.cpp
+  src/ViewerCamera.cpp
+  src/ViewerDraw.cpp
+  src/ViewerPanels.cpp
+  src/ViewerPlayer.cpp
   src/ViewerQuery.cpp
+  src/ViewerWindow.cpp
   src/VolumeRenderer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp)
 add_library(plume::render ALIAS plume_render)

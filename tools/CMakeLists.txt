@@ -9,6 +9,7 @@ add_executable(plume
   plume/BakeCommand.cpp
   plume/CacheCommand.cpp
   plume/BakeFlags.cpp
+  plume/CameraFlags.cpp
   plume/RenderCommand.cpp
   plume/Movie.cpp
   plume/OutputGuard.cpp

@@ -32,6 +32,7 @@ struct FrameRenderer::Impl {
     // The step's AO at each particle's centre (1 byte each), and the strength it was sent with.
     std::vector<std::uint8_t> particleAo;
     double aoSent = -1;
+    bool colourIsVector = false;  // the legend says |v|: setColourIsVector
 
     void uniform(const char* n, int v) { glProgramUniform1i(compose.get(), glGetUniformLocation(compose.get(), n), v); }
     void uniform(const char* n, float v) { glProgramUniform1f(compose.get(), glGetUniformLocation(compose.get(), n), v); }
@@ -83,6 +84,7 @@ FrameRenderer::~FrameRenderer() = default;
 VolumeRenderer& FrameRenderer::volume() noexcept { return mImpl->volume; }
 ParticleRenderer& FrameRenderer::particles() noexcept { return mImpl->particles; }
 const FrameStats& FrameRenderer::stats() const noexcept { return mImpl->stats; }
+void FrameRenderer::setColourIsVector(bool vector) { mImpl->colourIsVector = vector; }
 void FrameRenderer::addGeometryPass(GeometryPass pass) { mImpl->passes.push_back(std::move(pass)); }
 void FrameRenderer::setHighlight(std::span<const std::uint8_t> mask) { mImpl->particles.setHighlight(mask); }
 void FrameRenderer::setOcclusion(std::span<const std::uint8_t> occlusion) { mImpl->particles.setOcclusion(occlusion); }
@@ -194,7 +196,9 @@ Image FrameRenderer::render(const Scene& scene, int width, int height, double de
     if (scene.mode != RenderMode::Volume && scene.particles.legend && m.particles.hasColour()) {
         const auto r = m.particles.colourRange(scene);
         const std::string& map = scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap;
-        drawLegend(img, colourMap(map), scene.particles.colourAttribute, r[0], r[1]);
+        const std::string& a = scene.particles.colourAttribute;
+        const std::string label = (mImpl->colourIsVector ? "|" + a + "|" : a) + "  " + colourRangeNote(scene.particles);
+        drawLegend(img, colourMap(map), label, r[0], r[1]);
     }
     m.stats.frameSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return img;

@@ -1,85 +1,79 @@
 // SPDX-License-Identifier: MIT
-// The colour legend drawn into a rendered picture on the CPU (bar, range, attribute name): a
-// headless picture carries its own key. Text from stb_easy_font (quads, no font files).
+// The colour legend drawn into a rendered picture on the CPU (bar, ticks, range, attribute
+// name): a headless picture carries its own key, its text scaled with the picture.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "ImageDraw.h"
 #include "plume/render/FrameRenderer.h"
-
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#pragma GCC diagnostic ignored "-Wold-style-cast"
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wdouble-promotion"
-#pragma GCC diagnostic ignored "-Wuseless-cast"
-#endif
-#include <stb/stb_easy_font.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 namespace plume::render {
 
 namespace {
 
-void fill(Image& img, int x0, int y0, int x1, int y1, const std::array<std::uint8_t, 3>& c) {
-    x0 = std::max(x0, 0), y0 = std::max(y0, 0), x1 = std::min(x1, img.width), y1 = std::min(y1, img.height);
-    for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x) {
-            std::uint8_t* p = &img.rgba[(std::size_t(y) * std::size_t(img.width) + std::size_t(x)) * 4];
-            p[0] = c[0], p[1] = c[1], p[2] = c[2], p[3] = 255;
-        }
-}
-
-/// Text with its top left at (x, y), `scale` pixels per font unit.
-void text(Image& img, int x, int y, const std::string& s, int scale, const std::array<std::uint8_t, 3>& c) {
-    std::vector<char> buf(s.size() * 300 + 64);
-    std::string copy = s;
-    const int quads = stb_easy_font_print(0, 0, copy.data(), nullptr, buf.data(), int(buf.size()));
-    const float* v = reinterpret_cast<const float*>(buf.data());
-    for (int q = 0; q < quads; ++q) {
-        const float* a = v + q * 16;  // 4 vertices of 16 bytes: x, y, z, rgba
-        const float qx0 = a[0], qy0 = a[1], qx1 = a[8], qy1 = a[9];
-        fill(img, x + int(std::lround(qx0 * float(scale))), y + int(std::lround(qy0 * float(scale))),
-             x + int(std::lround(qx1 * float(scale))), y + int(std::lround(qy1 * float(scale))), c);
-    }
-}
-
-int textWidth(const std::string& s, int scale) {
-    std::string copy = s;
-    return stb_easy_font_width(copy.data()) * scale;
-}
-
 std::string number(double v) {
     char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
+    std::snprintf(b, sizeof b, "%.4g", std::abs(v) < 1e-12 ? 0.0 : v);
     return b;
 }
 
 }  // namespace
 
+std::vector<double> legendTicks(double lo, double hi, int most) {
+    std::vector<double> ticks;
+    if (!(hi > lo) || !std::isfinite(hi - lo) || most < 2) return {lo, hi};
+    const double raw = (hi - lo) / double(most - 1);
+    const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+    double step = mag;
+    for (const double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+        if (m * mag >= raw) {
+            step = m * mag;
+            break;
+        }
+    for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * step; t += step) ticks.push_back(t);
+    return ticks;
+}
+
 void drawLegend(Image& img, const ColourMap& map, const std::string& label, double lo, double hi) {
     if (img.width < 64 || img.height < 40) return;  // too small to carry a key
-    const int scale = img.height >= 400 ? 2 : 1;
-    const int barW = std::max(img.width / 3, 48), barH = 8 * scale, margin = 6 * scale;
-    const int x0 = img.width - barW - margin, y0 = img.height - margin - barH - 9 * scale;
-    const std::array<std::uint8_t, 3> ink{20, 20, 20}, paper{255, 255, 255};
-    fill(img, x0 - 2 * scale, y0 - 11 * scale, img.width - margin + 2 * scale, img.height - margin + 2 * scale, paper);
+    const int s = draw::textScale(img.width, img.height);
+    const int margin = 6 * s, pad = 3 * s, barH = 8 * s, tickH = 3 * s, textH = 7 * s;
+    const int barW = std::min(std::max(img.width / 3, 48 * s), img.width - 2 * margin - 2 * pad);
+    // The end labels stick out of the bar by half their width: the box makes room for them.
+    const std::string loText = number(lo), hiText = number(hi);
+    const int overhang = std::max(draw::textWidth(loText, s), draw::textWidth(hiText, s)) / 2 + s;
+    const int boxW = std::max(barW + 2 * overhang, draw::textWidth(label, s)) + 2 * pad;
+    const int boxH = pad + textH + 2 * s + barH + tickH + s + textH + pad;
+    const int bx1 = img.width - margin, by1 = img.height - margin, bx0 = std::max(bx1 - boxW, 0), by0 = by1 - boxH;
+    const draw::Rgb ink{20, 20, 20}, paper{255, 255, 255};
+    draw::fill(img, bx0, by0, bx1, by1, paper);
+    const int x0 = bx1 - pad - overhang - barW, y0 = by0 + pad + textH + 2 * s;
+    draw::text(img, bx0 + pad, by0 + pad, label, s, ink);
     for (int x = 0; x < barW; ++x) {
         const auto c = map.at(double(x) / double(std::max(barW - 1, 1)));
-        fill(img, x0 + x, y0, x0 + x + 1, y0 + barH,
-             {std::uint8_t(std::lround(c[0] * 255)), std::uint8_t(std::lround(c[1] * 255)), std::uint8_t(std::lround(c[2] * 255))});
+        draw::fill(img, x0 + x, y0, x0 + x + 1, y0 + barH,
+                   {std::uint8_t(std::lround(c[0] * 255)), std::uint8_t(std::lround(c[1] * 255)), std::uint8_t(std::lround(c[2] * 255))});
     }
-    text(img, x0, y0 - 10 * scale, label, scale, ink);
-    text(img, x0, y0 + barH + 2 * scale, number(lo), scale, ink);
-    const std::string h = number(hi);
-    text(img, x0 + barW - textWidth(h, scale), y0 + barH + 2 * scale, h, scale, ink);
+    // Ticks at round numbers between the ends, labelled where they do not crowd the ends.
+    auto xOf = [&](double v) { return x0 + int(std::lround((v - lo) / (hi - lo) * double(barW - 1))); };
+    auto tick = [&](double v, const std::string& t) {
+        const int x = hi > lo ? xOf(v) : x0;
+        draw::fill(img, x - (s - 1) / 2, y0 + barH, x + s / 2 + 1, y0 + barH + tickH, ink);
+        draw::text(img, x - draw::textWidth(t, s) / 2, y0 + barH + tickH + s, t, s, ink);
+        return std::pair(x - draw::textWidth(t, s) / 2, x + draw::textWidth(t, s) / 2);
+    };
+    const auto left = tick(lo, loText);
+    const auto right = hi > lo ? tick(hi, hiText) : left;
+    int lastEnd = left.second;
+    for (const double v : legendTicks(lo, hi, 5)) {
+        const std::string t = number(v);
+        const int x = xOf(v), w = draw::textWidth(t, s);
+        if (x - w / 2 < lastEnd + 3 * s || x + w / 2 > right.first - 3 * s) continue;
+        lastEnd = tick(v, t).second;
+    }
 }
 
 }  // namespace plume::render

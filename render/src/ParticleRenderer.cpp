@@ -60,6 +60,7 @@ struct ParticleRenderer::Impl {
     std::size_t count = 0, selectedCount = 0;
     bool hasColour = false, hasRadius = false, hasAxes = false, hasOcclusion = false;
     std::array<float, 2> range{0, 0};
+    std::array<float, 2> percentiles{0, 0};  // the 1st and 99th of the finite colour values
     std::array<float, 3> lo{0, 0, 0}, hi{0, 0, 0};
     float spacing = 0, maxRadius = 0;
     ParticleStats stats;
@@ -118,6 +119,23 @@ void ParticleRenderer::Impl::bindAttributes() {
     glVertexArrayElementBuffer(a, selected ? selected.get() : 0);
 }
 
+std::array<float, 2> colourPercentiles(const std::vector<float>& values, std::array<float, 2> minMax) {
+    // An even stride through at most 2^16 finite values: the 1st and 99th percentiles move by
+    // well under a percent of the range from the exact ones.
+    std::vector<float> sample;
+    const std::size_t stride = std::max<std::size_t>(1, values.size() >> 16);
+    for (std::size_t i = 0; i < values.size(); i += stride)
+        if (std::isfinite(values[i])) sample.push_back(values[i]);
+    if (sample.size() < 2) return minMax;
+    auto at = [&](double q) {
+        const std::size_t k = std::min(sample.size() - 1, std::size_t(q * double(sample.size() - 1) + 0.5));
+        std::nth_element(sample.begin(), sample.begin() + std::ptrdiff_t(k), sample.end());
+        return sample[k];
+    };
+    const float lo = at(0.01), hi = at(0.99);
+    return lo < hi ? std::array<float, 2>{lo, hi} : minMax;  // a constant bulk: the full range
+}
+
 void ParticleRenderer::upload(const cache::ParticleSet& set) {
     const auto t0 = std::chrono::steady_clock::now();
     Impl& m = *mImpl;
@@ -132,6 +150,7 @@ void ParticleRenderer::upload(const cache::ParticleSet& set) {
     m.mask = {}, m.selected = {}, m.occlusion = {};
     m.selectedCount = 0, m.hasOcclusion = false;
     m.range = set.colourRange;
+    m.percentiles = colourPercentiles(set.colour, set.colourRange);
     m.lo = set.lo, m.hi = set.hi;
     m.spacing = set.spacing;
     m.maxRadius = 0;
@@ -181,7 +200,8 @@ double ParticleRenderer::radius(const Scene& scene) const noexcept {
 
 std::array<double, 2> ParticleRenderer::colourRange(const Scene& scene) const noexcept {
     if (scene.particles.colourRange) return *scene.particles.colourRange;
-    return {double(mImpl->range[0]), double(mImpl->range[1])};
+    const std::array<float, 2> r = scene.particles.autoRange == AutoRange::Percentiles ? mImpl->percentiles : mImpl->range;
+    return {double(r[0]), double(r[1])};
 }
 
 bool ParticleRenderer::bounds(const Scene& scene, double lo[3], double hi[3]) const noexcept {

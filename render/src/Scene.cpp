@@ -30,6 +30,11 @@ Shading parseShading(const std::string& name) {
     throw plume::UsageError("unknown shading '" + name + "' (none, phong, gooch)");
 }
 
+const char* colourRangeNote(const ParticleStyle& p) noexcept {
+    if (p.colourRange) return "(fixed)";
+    return p.autoRange == AutoRange::Percentiles ? "(1st-99th percentile)" : "(min-max)";
+}
+
 const char* renderModeName(RenderMode m) noexcept {
     switch (m) {
         case RenderMode::Volume: return "volume";
@@ -85,11 +90,14 @@ double number(const json& j, const std::string& key, double lo, double hi) {
 std::string sceneToJson(const Scene& s) {
     json j;
     j["mode"] = renderModeName(s.mode);
+    j["overlays"] = {{"timeLabel", s.overlays.timeLabel}, {"axes", s.overlays.axes}, {"outline", s.overlays.outline}};
+    if (s.step) j["step"] = *s.step;
     const ParticleStyle& p = s.particles;
     j["particles"] = {{"radius", p.radius},
                       {"radiusAttribute", p.radiusAttribute},
                       {"colourAttribute", p.colourAttribute},
                       {"colourRange", p.colourRange ? json(*p.colourRange) : json(nullptr)},
+                      {"autoRange", p.autoRange == AutoRange::Percentiles ? "percentiles" : "minmax"},
                       {"colourMap", p.colourMap},
                       {"tensorAttribute", p.tensorAttribute},
                       {"shading", shadingName(p.shading)},
@@ -98,8 +106,8 @@ std::string sceneToJson(const Scene& s) {
                       {"colour", p.colour}};
     j["depthSilhouettes"] = {{"enabled", s.depthSilhouettes.enabled}, {"threshold", s.depthSilhouettes.threshold}};
     json cam = {{"azimuth", s.camera.azimuthDeg}, {"elevation", s.camera.elevationDeg},
-                {"distance", s.camera.distance},  {"fov", s.camera.fovDeg},
-                {"up", s.camera.up}};
+                {"distance", s.camera.distance},  {"zoom", s.camera.zoom},
+                {"fov", s.camera.fovDeg},         {"up", s.camera.up}};
     if (s.camera.target) cam["target"] = *s.camera.target;
     j["camera"] = cam;
     j["colourMap"] = s.colourMap;
@@ -133,6 +141,17 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
             key = k;
             if (k == "mode") {
                 s.mode = parseRenderMode(v.get<std::string>());
+            } else if (k == "step") {
+                s.step = v.is_null() ? std::nullopt : std::optional(std::size_t(number(v, key, 0, 1e15)));
+                if (s.step && double(*s.step) != v.get<double>()) throw plume::Error("must be a whole number");
+            } else if (k == "overlays") {
+                for (const auto& [ok, ov] : v.items()) {
+                    key = "overlays." + ok;
+                    if (ok == "timeLabel") s.overlays.timeLabel = ov.get<bool>();
+                    else if (ok == "axes") s.overlays.axes = ov.get<bool>();
+                    else if (ok == "outline") s.overlays.outline = ov.get<bool>();
+                    else throw plume::Error("unknown key");
+                }
             } else if (k == "particles") {
                 ParticleStyle& p = s.particles;
                 for (const auto& [pk, pv] : v.items()) {
@@ -147,6 +166,10 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
                             if (pv.size() != 2 || !(r[0] < r[1])) throw plume::Error("expected [min, max] with min < max");
                             p.colourRange = r;
                         }
+                    } else if (pk == "autoRange") {
+                        const std::string a = pv.get<std::string>();
+                        if (a != "percentiles" && a != "minmax") throw plume::Error("expected \"percentiles\" or \"minmax\"");
+                        p.autoRange = a == "percentiles" ? AutoRange::Percentiles : AutoRange::MinMax;
                     } else if (pk == "colourMap") {
                         p.colourMap = pv.get<std::string>();
                         if (!p.colourMap.empty()) colourMap(p.colourMap);
@@ -180,6 +203,7 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
                     if (ck == "azimuth") s.camera.azimuthDeg = number(cv, key, -1e6, 1e6);
                     else if (ck == "elevation") s.camera.elevationDeg = number(cv, key, -89.9, 89.9);
                     else if (ck == "distance") s.camera.distance = number(cv, key, 0, 1e300);
+                    else if (ck == "zoom") s.camera.zoom = number(cv, key, 1e-6, 1e6);
                     else if (ck == "fov") s.camera.fovDeg = number(cv, key, 1, 170);
                     else if (ck == "target") s.camera.target = cv.is_null() ? std::nullopt : std::optional(vec3(cv));
                     else if (ck == "up") s.camera.up = vec3(cv);

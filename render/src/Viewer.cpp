@@ -1,61 +1,32 @@
 // SPDX-License-Identifier: MIT
+// runViewer: the window, the ImGui context and one ViewerLoop, which puts the pieces together
+// once per frame: the camera (ViewerCamera), the playhead (ViewerPlayer), the panels
+// (ViewerPanels) and the picture (ViewerDraw).
 #include "plume/render/Viewer.h"
 
-#include <epoxy/gl.h>
-// GLFW after epoxy: epoxy provides the GL declarations.
-#include <GLFW/glfw3.h>
 #include <imgui.h>
-#include <imgui_impl_glfw.h>
-#include <imgui_impl_opengl3.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <optional>
 #include <functional>
+#include <memory>
 
+#include "ViewerCamera.h"
+#include "ViewerDraw.h"
+#include "ViewerPanels.h"
+#include "ViewerPlayer.h"
+#include "ViewerWindow.h"
 #include "plume/Error.h"
-#include "ViewerArrows.h"
-#include "ViewerQuery.h"
 #include "plume/render/ColourMap.h"
-#include "plume/render/FrameRenderer.h"
+#include "plume/render/Overlays.h"
 
 namespace plume::render {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-struct Glfw {
-    Glfw() {
-        if (!glfwInit()) {
-            const char* display = std::getenv("DISPLAY");
-            throw plume::Error(std::string("cannot open a window: ") +
-                               (display && *display ? "the X display " + std::string(display) + " refused"
-                                                    : "no display (DISPLAY is not set)") +
-                               "; `plume render` makes pictures without a window, or run the viewer "
-                               "under xvfb-run");
-        }
-    }
-    ~Glfw() { glfwTerminate(); }
-};
-
-ImU32 stateColour(cache::StepState s) {
-    switch (s) {
-        case cache::StepState::Ready: return IM_COL32(70, 180, 90, 255);
-        case cache::StepState::Baking: return IM_COL32(230, 160, 40, 255);
-        case cache::StepState::Loading: return IM_COL32(90, 150, 230, 255);
-        case cache::StepState::Queued: return IM_COL32(150, 150, 170, 255);
-        case cache::StepState::Failed: return IM_COL32(220, 50, 50, 255);
-        case cache::StepState::Absent: break;
-    }
-    return IM_COL32(60, 60, 60, 255);
-}
-
-}  // namespace
-
-namespace {
 
 /// What a scene needs baked or read: a change means another cache (ViewerOptions::reopen).
 std::string productsKey(const Scene& s) {
@@ -67,372 +38,259 @@ std::string productsKey(const Scene& s) {
                        : "");
 }
 
-/// The particle panel: mode, attribute, range, radius, shading, depth silhouettes.
-void particlePanel(Scene& scene, const std::vector<std::string>& attributes, FrameRenderer& renderer, bool& compare) {
-    int mode = int(scene.mode);
-    ImGui::RadioButton("volume", &mode, 0), ImGui::SameLine();
-    ImGui::RadioButton("spheres", &mode, 1), ImGui::SameLine();
-    ImGui::RadioButton("points", &mode, 2);
-    scene.mode = RenderMode(mode);
-    ParticleStyle& p = scene.particles;
-    auto attributeCombo = [&](const char* label, std::string& value) {
-        if (ImGui::BeginCombo(label, value.empty() ? "(none)" : value.c_str())) {
-            if (ImGui::Selectable("(none)", value.empty())) value.clear();
-            for (const std::string& a : attributes)
-                if (ImGui::Selectable(a.c_str(), a == value)) value = a;
-            ImGui::EndCombo();
-        }
-    };
-    attributeCombo("colour by", p.colourAttribute);
-    const auto range = renderer.particles().colourRange(scene);
-    bool autoRange = !p.colourRange;
-    if (ImGui::Checkbox("auto range", &autoRange)) p.colourRange = autoRange ? std::nullopt : std::optional(range);
-    if (p.colourRange) {
-        float r[2] = {float((*p.colourRange)[0]), float((*p.colourRange)[1])};
-        const float speed = std::max(std::abs(r[1] - r[0]) * 0.005f, 1e-6f);
-        if (ImGui::DragFloat2("range", r, speed) && r[0] < r[1]) p.colourRange = std::array<double, 2>{r[0], r[1]};
-    } else {
-        ImGui::Text("range %.4g .. %.4g", range[0], range[1]);
-    }
-    float radius = float(renderer.particles().radius(scene));
-    if (ImGui::SliderFloat("radius", &radius, radius * 0.5f + 1e-9f, radius * 2.0f + 1e-9f, "%.4g", ImGuiSliderFlags_Logarithmic))
-        p.radius = radius;
-    attributeCombo("radius by", p.radiusAttribute);
-    attributeCombo("tensor", p.tensorAttribute);
-    int shading = int(p.shading);
-    ImGui::RadioButton("flat##p", &shading, 0), ImGui::SameLine();
-    ImGui::RadioButton("Phong##p", &shading, 1), ImGui::SameLine();
-    ImGui::RadioButton("Gooch##p", &shading, 2);
-    p.shading = Shading(shading);
-    float pointSize = float(p.pointSize);
-    ImGui::SliderFloat("point size", &pointSize, 1, 16, "%.0f px");
-    p.pointSize = pointSize;
-    ImGui::Checkbox("points | spheres side by side", &compare);
-    ImGui::Checkbox("depth silhouettes", &scene.depthSilhouettes.enabled);
-    float t = float(scene.depthSilhouettes.threshold);
-    ImGui::SliderFloat("depth edge threshold", &t, 1e-4f, 1.0f, "%.4f", ImGuiSliderFlags_Logarithmic);
-    scene.depthSilhouettes.threshold = t;
-    ImGui::Text("%zu particles, %zu highlighted", renderer.particles().count(), renderer.particles().stats().highlighted);
+/// What the legend's colours show: "|velocity|" for a vector's magnitude, "velocity[0]" for a
+/// component, and how the range was chosen.
+std::string legendLabel(const Scene& scene, const std::vector<std::string>& attributes, FrameRenderer& renderer) {
+    const std::string& a = scene.particles.colourAttribute;
+    const bool vector = std::find(attributes.begin(), attributes.end(), a + "[0]") != attributes.end();
+    (void)renderer;
+    return (vector ? "|" + a + "|" : a) + "  " + colourRangeNote(scene.particles);
 }
 
-/// The colour legend of the particle modes.
-void legendWindow(const Scene& scene, FrameRenderer& renderer, float x, float y) {
-    if (scene.mode == RenderMode::Volume || !renderer.particles().hasColour()) return;
-    const ColourMap& map = colourMap(scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap);
-    const auto range = renderer.particles().colourRange(scene);
-    ImGui::SetNextWindowPos(ImVec2(x, y), ImGuiCond_FirstUseEver);
-    ImGui::Begin("Legend", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-    ImGui::TextUnformatted(scene.particles.colourAttribute.c_str());
-    ImDrawList* dl = ImGui::GetWindowDrawList();
-    const ImVec2 p0 = ImGui::GetCursorScreenPos();
-    const int n = 64;
-    const float w = 220, h = 14;
-    for (int i = 0; i < n; ++i) {
-        const auto c = map.at((double(i) + 0.5) / n);
-        dl->AddRectFilled(ImVec2(p0.x + w * float(i) / n, p0.y), ImVec2(p0.x + w * float(i + 1) / n + 1, p0.y + h),
-                          IM_COL32(int(c[0] * 255), int(c[1] * 255), int(c[2] * 255), 255));
-    }
-    ImGui::Dummy(ImVec2(w, h));
-    ImGui::Text("%-12.4g %30.4g", range[0], range[1]);
+/// The timeline along the bottom: playback, scrubber, cells, and the status line.
+void timelineWindow(const ViewerLayout& layout, ViewerPlayer& player, cache::StepCache& steps, const std::string& status) {
+    ImGui::SetNextWindowPos(ImVec2(0, float(layout.pictureHeight)), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(float(layout.pictureX + layout.pictureWidth), layout.timelineHeight), ImGuiCond_Always);
+    ImGui::Begin("Timeline", nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar |
+                     ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoScrollbar);
+    player.timeline(steps);
+    ImGui::TextUnformatted(status.c_str());
     ImGui::End();
 }
+
+int colourMapIndex(const std::string& name) {
+    const auto& maps = colourMaps();
+    for (std::size_t i = 0; i < maps.size(); ++i)
+        if (maps[i].name == name) return int(i);
+    return 0;
+}
+
+/// One viewer session inside an open window: its scene, renderer, panels and playhead.
+class ViewerLoop {
+public:
+    ViewerLoop(ViewerWindow& window, cache::StepCache& steps, cache::DensityReference& reference, const ViewerOptions& options)
+        : mWindow(window),
+          mSteps(&steps),
+          mReference(reference),
+          mOptions(options),
+          mScene(options.scene),
+          mArrows(options.arrows, options.kernelRadius),
+          mQuery(options.query, options.initialQuery),
+          mCamera(window.get()),
+          mPlayer(steps.playback(), options.play, reference, options.startStep),
+          mProducts(productsKey(mScene)) {
+        mUi.aoSamples = mScene.ambientOcclusion.samples;
+        mUi.colourIndex = colourMapIndex(mScene.colourMap);
+        mRenderer.addGeometryPass([this](const Scene& sc, const ViewSetup& v, int, int) { mArrows.draw(sc, v); });
+    }
+
+    /// One frame: input, products, playhead, panels, picture.
+    void frame() {
+        const auto frameStart = Clock::now();
+        int fbw = 0, fbh = 0;
+        mWindow.framebufferSize(fbw, fbh);
+        mLayout = viewerLayout(fbw, fbh);
+        mCamera.update(mScene, mRenderer, pictureAspect());
+        followProducts();
+        act(keyboardActions(mUi, mScene));
+        const cache::StepView view = mPlayer.advance(*mSteps);
+        show(view);
+        mPlayhead = view.state == cache::StepView::State::Failed ? Playhead::Failed
+                    : view.state == cache::StepView::State::Ready && view.data.get() == mShown ? Playhead::Shown
+                                                                                             : Playhead::Pending;
+        if (mPlayhead == Playhead::Failed) mPlayheadError = stepStateText(view, mPlayer.current());
+        panels(view);
+        // GL's rows go up: the picture's bottom edge sits on the timeline.
+        const DrawRequest request{mLayout.pictureX, fbh - mLayout.pictureHeight, mLayout.pictureWidth, mLayout.pictureHeight,
+                                  mUi.renderScale, mUi.compare, mShown != nullptr, mReference.value()};
+        mUi.renderMs = 1e3 * drawPicture(mRenderer, mScene, request, fbw, fbh);
+        // The frame period, ImGui's drawing and the swap included.
+        mUi.frameMs = 1e3 * std::chrono::duration<double>(frameStart - mLastFrame).count();
+        mLastFrame = frameStart;
+    }
+
+    /// Whether the step under the playhead is on the screen, failed, or still on its way.
+    enum class Playhead { Pending, Shown, Failed };
+    Playhead playhead() const noexcept { return mPlayhead; }
+    /// Stops the playhead where it is (a scripted run waiting for its screenshot).
+    void stopPlaying() {
+        if (mPlayer.playing()) mPlayer.togglePlay();
+    }
+
+    /// The screenshot written on leaving (exitAfterFrames) of the step under the playhead, only
+    /// once it is shown; why it was not written as a message ("" none).
+    std::string leave(double waitedSeconds) {
+        if (mOptions.screenshot.empty() || !mOptions.exitAfterFrames) return "";
+        const std::string step = "step " + std::to_string(mPlayer.current());
+        if (mPlayhead == Playhead::Failed) return mPlayheadError + ": no screenshot written (" + mOptions.screenshot + ")";
+        if (mPlayhead == Playhead::Pending)
+            return step + " was not ready after " + std::to_string(int(waitedSeconds)) +
+                   " s (the window closed, or the wait ran out): no screenshot written (" + mOptions.screenshot + ")";
+        screenshot(mOptions.screenshot);
+        if (mUi.statusFailed) return mUi.status;
+        std::printf("screenshot of %s written to %s\n", step.c_str(), mOptions.screenshot.c_str());
+        return "";
+    }
+
+private:
+    /// A mode or attribute switch that needs other products: another cache makes them.
+    void followProducts() {
+        if (!mOptions.reopen || productsKey(mScene) == mProducts) return;
+        mProducts = productsKey(mScene);
+        mSteps = &mOptions.reopen(mScene);
+        mShown = nullptr;
+    }
+
+    /// Uploads the step the playhead shows when it changed; the arrows and the query follow it.
+    void show(const cache::StepView& view) {
+        if (view.data && view.data.get() != mShown) {
+            mHold = view.data;
+            mShown = mHold.get();
+            mRenderer.upload(*mHold);
+            mReference.noteStep(mHold->meta.maxDensity);
+        }
+        mArrows.update(mScene, mShown);
+        mQuery.update(mShown, mRenderer);
+    }
+
+    double pictureAspect() const { return double(mLayout.pictureWidth) / double(mLayout.pictureHeight); }
+
+    void panels(const cache::StepView& view) {
+        PanelContext context{mScene, mUi, mRenderer, mArrows, mQuery, mReference, mOptions};
+        mLastView = view;
+        act(sideBar(context, *mSteps, mLayout));
+        legendWindow(mScene, mRenderer, legendLabel(mScene, mOptions.attributes, mRenderer), mLayout);
+        timelineWindow(mLayout, mPlayer, *mSteps, statusLine(view));
+        overlays();
+        helpPanel(mUi, mLayout);
+    }
+
+    /// "t = 0.45  step 3 of 0..59  |  58 fps  |  cache: 12 steps, 310 / 1024 MiB, step 3 ready"
+    std::string statusLine(const cache::StepView& view) const {
+        const cache::StepCacheStats st = mSteps->stats();
+        char b[256];
+        std::snprintf(b, sizeof b, "   |   %.0f fps (%.1f ms)   |   cache: %zu steps, %.0f / %.0f MiB, %zu queued", 
+                      mUi.frameMs > 0 ? 1e3 / mUi.frameMs : 0.0, mUi.frameMs, st.residentSteps,
+                      double(st.residentBytes) / 1048576.0, double(st.budgetBytes) / 1048576.0, st.ioQueue + st.computeQueue);
+        const cache::PlayOrder order = mSteps->playback().order;
+        const std::string time = mShown ? timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last)
+                                        : "step " + std::to_string(mPlayer.current());
+        return time + b + (view.state == cache::StepView::State::Ready ? "" : "   |   " + stepStateText(view, mPlayer.current()));
+    }
+
+    /// The time label, triad and outline over the picture (Overlays.h), ImGui's font.
+    void overlays() {
+        if (!mShown) return;
+        double lo[3], hi[3], origin[3];
+        mRenderer.bounds(mScene, lo, hi, origin);
+        const cache::PlayOrder order = mSteps->playback().order;
+        const OverlayPicture o =
+            overlayGeometry(mScene, mRenderer.view(mScene, pictureAspect()), lo, hi, origin, mLayout.pictureWidth,
+                            mLayout.pictureHeight, timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last), 1);
+        ImDrawList* dl = ImGui::GetBackgroundDrawList();
+        const float x0 = float(mLayout.pictureX), y0 = float(mLayout.pictureY);
+        auto colour = [](const std::array<std::uint8_t, 3>& c) { return IM_COL32(c[0], c[1], c[2], 255); };
+        for (const OverlayLine& l : o.lines)
+            dl->AddLine(ImVec2(x0 + float(l.x0), y0 + float(l.y0)), ImVec2(x0 + float(l.x1), y0 + float(l.y1)), colour(l.colour), 1.5f);
+        for (const OverlayText& t : o.texts) dl->AddText(ImVec2(x0 + float(t.x), y0 + float(t.y)), colour(t.colour), t.text.c_str());
+    }
+
+    /// What a button or a key asked for.
+    void act(const PanelActions& a) {
+        if (a.togglePlay) mPlayer.togglePlay();
+        if (a.stepBy) mPlayer.stepBy(a.stepBy, *mSteps);
+        if (a.jumpToLast) mPlayer.jumpToEnd(*a.jumpToLast, *mSteps);
+        if (a.resetCamera) resetCamera(mScene.camera);
+        if (a.view) applyViewDirection(mScene.camera, *a.view);
+        if (a.quit) mWindow.close();
+        if (a.screenshot && !mShown)
+            mUi.status = "no screenshot: " + stepStateText(mLastView, mPlayer.current()) + ", nothing is shown yet",
+            mUi.statusFailed = true;
+        else if (a.screenshot)
+            screenshot(mOptions.screenshot.empty() ? defaultScreenshot : mOptions.screenshot);
+        if (a.saveScene) {
+            Scene saved = mScene;
+            saved.step = mPlayer.current();  // the scene file holds the step (issue 19)
+            attempt([&] { saveScene(saved, mOptions.sceneFile); }, mOptions.sceneFile);
+        }
+    }
+
+    /// A button that cannot write says why in the panel (issue 12); the viewer goes on.
+    void attempt(const std::function<void()>& write, const std::string& path) {
+        try {
+            write();
+            mUi.status = "wrote " + path, mUi.statusFailed = false;
+        } catch (const std::exception& e) {
+            mUi.status = e.what(), mUi.statusFailed = true;
+        }
+    }
+
+    /// The picture as it is on the screen (its size, the overlays drawn in), into a PNG.
+    void screenshot(const std::string& path) {
+        attempt(
+            [&] {
+                const int w = mLayout.pictureWidth, h = mLayout.pictureHeight;
+                Image img = mRenderer.render(mScene, w, h, mReference.value());
+                double lo[3], hi[3], origin[3];
+                mRenderer.bounds(mScene, lo, hi, origin);
+                const cache::PlayOrder order = mSteps->playback().order;
+                const int scale = overlayScale(w, h);
+                const std::string label =
+                    mShown ? timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last) : "";
+                drawOverlays(img, overlayGeometry(mScene, mRenderer.view(mScene, double(w) / h), lo, hi, origin, w, h, label, scale),
+                             scale);
+                writePng(img, path);
+            },
+            path);
+    }
+
+    ViewerWindow& mWindow;
+    cache::StepCache* mSteps;
+    cache::DensityReference& mReference;
+    const ViewerOptions& mOptions;
+    Scene mScene;
+    ViewerUi mUi;
+    FrameRenderer mRenderer;
+    ViewerArrows mArrows;
+    ViewerQuery mQuery;
+    ViewerCamera mCamera;
+    ViewerPlayer mPlayer;
+    std::string mProducts;
+    ViewerLayout mLayout;
+    cache::StepView mLastView;
+    const cache::BakedStep* mShown = nullptr;
+    std::shared_ptr<const cache::BakedStep> mHold;
+    Clock::time_point mLastFrame = Clock::now();
+    Playhead mPlayhead = Playhead::Pending;
+    std::string mPlayheadError;
+};
 
 }  // namespace
 
 void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference, const ViewerOptions& options) {
-    cache::StepCache* steps = &initialSteps;
-    Glfw glfw;
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
-    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-    GLFWwindow* window = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
-    if (!window) throw plume::Error("cannot create an OpenGL 4.5 core window");
-    glfwMakeContextCurrent(window);
-    glfwSwapInterval(1);
-
-    IMGUI_CHECKVERSION();
-    ImGui::CreateContext();
-    ImGui::StyleColorsDark();
-    ImGui::GetIO().IniFilename = nullptr;  // never write imgui.ini into the user's folder
-    ImGui_ImplGlfw_InitForOpenGL(window, true);
-    ImGui_ImplOpenGL3_Init("#version 450");
-
-    Scene scene = options.scene;
-    const cache::Playback initial = steps->playback();
-    std::size_t current = initial.order.first;
-    int direction = initial.direction;
-    bool playing = options.play, loop = initial.order.loop, pingPong = initial.order.pingPong;
-    float speed = float(initial.stepsPerSecond > 0 ? initial.stepsPerSecond : 10.0);
-    float renderScale = 0.5f;
-    const cache::BakedStep* shown = nullptr;
-    std::shared_ptr<const cache::BakedStep> hold;
-    std::string status, leavingError;
-    std::vector<std::string> cacheWarnings;  // the latest few, shown in the cache panel (all go to stderr)
-    double frameMs = 0, renderMs = 0;
-    auto lastAdvance = Clock::now();
-    std::size_t frames = 0;
-    int colourIndex = 0;
-    const auto& maps = colourMaps();
-    for (std::size_t i = 0; i < maps.size(); ++i)
-        if (maps[i].name == scene.colourMap) colourIndex = int(i);
-    reference.setPlaying(playing);
-
+    ViewerWindow window(options.width, options.height, options.title);
+    ImGuiSession imgui(window);
+    std::string leavingError;
     {
-        FrameRenderer renderer;
-        ViewerArrows arrows(options.arrows, options.kernelRadius);
-        renderer.addGeometryPass([&](const Scene& sc, const ViewSetup& v, int, int) { arrows.draw(sc, v); });
-        ViewerQuery query(options.query, options.initialQuery);
-        bool compare = false;
-        int aoSamples = scene.ambientOcclusion.samples;  // applied on release: each value is another AO product
-        std::string products = productsKey(scene);
-        auto applyPlayback = [&] {
-            cache::Playback p = steps->playback();
-            p.order.loop = loop, p.order.pingPong = pingPong;
-            p.direction = direction;
-            p.stepsPerSecond = speed;
-            steps->setPlayback(p);
-        };
-        // A button that cannot write says why in the panel (issue 12); the viewer goes on.
-        bool statusFailed = false;
-        auto attempt = [&](const std::string& path, const std::function<void()>& write) {
-            try {
-                write();
-                status = "wrote " + path, statusFailed = false;
-            } catch (const std::exception& e) {
-                status = e.what(), statusFailed = true;
-            }
-        };
-        auto screenshot = [&](const std::string& path, int w, int h) {
-            attempt(path, [&] { writePng(renderer.render(scene, w, h, reference.value()), path); });
-        };
-        double lastX = 0, lastY = 0;
-        glfwGetCursorPos(window, &lastX, &lastY);
-        while (!glfwWindowShouldClose(window)) {
-            const auto frameStart = Clock::now();
-            glfwPollEvents();
-            ImGui_ImplOpenGL3_NewFrame();
-            ImGui_ImplGlfw_NewFrame();
-            ImGui::NewFrame();
-            ImGuiIO& io = ImGui::GetIO();
-
-            int fbw = 0, fbh = 0;
-            glfwGetFramebufferSize(window, &fbw, &fbh);
-            const double aspect = fbh > 0 ? double(fbw) / double(fbh) : 1.0;
-
-            // Camera: left drag orbits, right drag pans, wheel zooms.
-            double x = 0, y = 0;
-            glfwGetCursorPos(window, &x, &y);
-            const double dx = x - lastX, dy = y - lastY;
-            lastX = x, lastY = y;
-            double lo[3], hi[3], origin[3];
-            renderer.bounds(scene, lo, hi, origin);
-            if (!io.WantCaptureMouse) {
-                Camera& cam = scene.camera;
-                if (cam.distance <= 0 && (io.MouseWheel != 0 || glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT)))
-                    cam.distance = fitDistance(scene, lo, hi, aspect);
-                if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
-                    cam.azimuthDeg -= 0.3 * dx;
-                    cam.elevationDeg = std::clamp(cam.elevationDeg + 0.3 * dy, -89.0, 89.0);
-                }
-                if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS) {
-                    if (!cam.target)
-                        cam.target = std::array<double, 3>{origin[0] + 0.5 * (lo[0] + hi[0]), origin[1] + 0.5 * (lo[1] + hi[1]),
-                                                           origin[2] + 0.5 * (lo[2] + hi[2])};
-                    const double az = cam.azimuthDeg * M_PI / 180, el = cam.elevationDeg * M_PI / 180;
-                    const double right[3] = {-std::sin(az), std::cos(az), 0};
-                    const double up[3] = {-std::sin(el) * std::cos(az), -std::sin(el) * std::sin(az), std::cos(el)};
-                    const double k = cam.distance * 0.0015;
-                    for (int a = 0; a < 3; ++a) (*cam.target)[std::size_t(a)] += k * (-dx * right[a] + dy * up[a]);
-                }
-                if (io.MouseWheel != 0) cam.distance *= std::pow(0.9, io.MouseWheel);
-            }
-
-            // A mode or attribute switch that needs other products: another cache makes them.
-            if (options.reopen && productsKey(scene) != products) {
-                products = productsKey(scene);
-                steps = &options.reopen(scene);
-                shown = nullptr;
-            }
-
-            // Playback: the playhead moves at the target rate once the step it is on is ready;
-            // the window never waits for a bake.
-            cache::StepView view = steps->request(current);
-            if (playing && view.state != cache::StepView::State::Pending &&
-                std::chrono::duration<double>(Clock::now() - lastAdvance).count() >= 1.0 / std::max(speed, 0.1f)) {
-                int d = direction;
-                if (const auto next = steps->playback().order.next(current, d)) {
-                    current = *next, direction = d;
-                    view = steps->request(current);
-                } else {
-                    playing = false;
-                    reference.setPlaying(false);
-                }
-                lastAdvance = Clock::now();
-            }
-            if (view.data && view.data.get() != shown) {
-                hold = view.data;
-                shown = hold.get();
-                renderer.upload(*hold);
-                reference.noteStep(hold->meta.maxDensity);
-            }
-            arrows.update(scene, shown);
-            query.update(shown, renderer);
-
-            // Panels.
-            ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-            ImGui::Begin("Scene");
-            if (ImGui::BeginCombo("colour map", maps[std::size_t(colourIndex)].name.c_str())) {
-                for (std::size_t i = 0; i < maps.size(); ++i)
-                    if (ImGui::Selectable(maps[i].name.c_str(), int(i) == colourIndex)) colourIndex = int(i);
-                ImGui::EndCombo();
-            }
-            scene.colourMap = maps[std::size_t(colourIndex)].name;
-            float e[4] = {float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax), float(scene.emphasis.alpha1),
-                          float(scene.emphasis.alpha2)};
-            ImGui::SliderFloat("rho min", &e[0], 0, 1);
-            ImGui::SliderFloat("rho max", &e[1], 0, 1);
-            ImGui::SliderFloat("alpha 1", &e[2], 0, 1);
-            ImGui::SliderFloat("alpha 2", &e[3], 0, 1);
-            e[1] = std::max(e[1], e[0]);
-            scene.emphasis = {e[0], e[1], e[2], e[3]};
-            int shading = int(scene.shading);
-            ImGui::RadioButton("none", &shading, 0), ImGui::SameLine();
-            ImGui::RadioButton("Phong", &shading, 1), ImGui::SameLine();
-            ImGui::RadioButton("Gooch", &shading, 2);
-            scene.shading = Shading(shading);
-            ImGui::Checkbox("silhouettes", &scene.silhouettes);
-            float threshold = float(scene.silhouetteThreshold), stepVox = float(scene.rayStep);
-            ImGui::SliderFloat("edge threshold", &threshold, 0, 1);
-            ImGui::SliderFloat("ray step (voxels)", &stepVox, 0.1f, 4.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
-            scene.silhouetteThreshold = threshold, scene.rayStep = stepVox;
-            ImGui::Checkbox("empty-space skipping", &scene.emptySpaceSkipping);
-            float bg[3] = {float(scene.background[0]), float(scene.background[1]), float(scene.background[2])};
-            ImGui::ColorEdit3("background", bg);
-            scene.background = {bg[0], bg[1], bg[2]};
-            ImGui::SliderFloat("render scale", &renderScale, 0.2f, 1.0f, "%.2f");
-            if (ImGui::CollapsingHeader("particles", ImGuiTreeNodeFlags_DefaultOpen))
-                particlePanel(scene, options.attributes, renderer, compare);
-            if (ImGui::CollapsingHeader("trajectory arrows", options.scene.arrows.enabled ? ImGuiTreeNodeFlags_DefaultOpen : 0))
-                arrows.panel(scene);
-            if (ImGui::CollapsingHeader("ambient occlusion")) {
-                ImGui::Checkbox("ambient occlusion", &scene.ambientOcclusion.enabled);
-                float strength = float(scene.ambientOcclusion.strength);
-                if (ImGui::SliderFloat("AO strength", &strength, 0.0f, 1.0f)) scene.ambientOcclusion.strength = strength;
-                ImGui::SliderInt("AO directions", &aoSamples, 1, 128, "%d", ImGuiSliderFlags_Logarithmic);
-                if (ImGui::IsItemDeactivatedAfterEdit()) scene.ambientOcclusion.samples = std::max(aoSamples, 1);
-                ImGui::TextDisabled("computed per step when on (cached on disk); strength needs no rebake");
-            }
-            if (ImGui::CollapsingHeader("find particles", query.startsOpen() ? ImGuiTreeNodeFlags_DefaultOpen : 0))
-                query.panel();
-            ImGui::Text("gradient: %s", options.gradientBaked ? "baked" : "central differences");
-            ImGui::Text("normalisation %.4g (%s)%s", reference.value(), cache::sourceName(reference.source()),
-                        reference.pending() != reference.value() ? ", newer on pause" : "");
-            if (ImGui::Button("update normalisation")) reference.refresh();
-            if (ImGui::Button("screenshot")) screenshot(options.screenshot.empty() ? defaultScreenshot : options.screenshot, fbw, fbh);
-            ImGui::SameLine();
-            if (ImGui::Button("save scene")) attempt(options.sceneFile, [&] { saveScene(scene, options.sceneFile); });
-            if (statusFailed) ImGui::TextColored(ImVec4(1.0f, 0.45f, 0.4f, 1.0f), "%s", status.c_str());
-            else if (!status.empty()) ImGui::TextUnformatted(status.c_str());
-            ImGui::End();
-
-            const cache::StepCacheStats st = steps->stats();
-            ImGui::SetNextWindowPos(ImVec2(float(fbw) - 330, 10), ImGuiCond_FirstUseEver);
-            ImGui::Begin("Cache", nullptr, ImGuiWindowFlags_AlwaysAutoResize);  // its lines are never clipped
-            ImGui::Text("resident %.1f / %.1f MiB (%zu steps)", double(st.residentBytes) / 1048576.0,
-                        double(st.budgetBytes) / 1048576.0, st.residentSteps);
-            ImGui::Text("hits %llu  misses %llu  evictions %llu", static_cast<unsigned long long>(st.hits),
-                        static_cast<unsigned long long>(st.misses), static_cast<unsigned long long>(st.evictions));
-            ImGui::Text("prefetch depth %zu  queues io %zu / bake %zu", st.prefetchDepth, st.ioQueue, st.computeQueue);
-            ImGui::Text("load %.0f ms  read %.0f ms  bake %.0f ms", 1e3 * st.loadSeconds, 1e3 * st.readSeconds, 1e3 * st.bakeSeconds);
-            ImGui::Text("frame %.1f ms  volume %.1f ms", frameMs, renderMs);
-            // Damaged entries being rebaked, a cache that cannot be written: said, never silent.
-            for (std::string& w : steps->takeWarnings()) {
-                std::fprintf(stderr, "warning: %s\n", w.c_str());
-                cacheWarnings.push_back(std::move(w));
-                if (cacheWarnings.size() > 3) cacheWarnings.erase(cacheWarnings.begin());
-            }
-            ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 310.0f);
-            for (const std::string& w : cacheWarnings) ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s", w.c_str());
-            ImGui::PopTextWrapPos();
-            ImGui::End();
-
-            legendWindow(scene, renderer, float(fbw) - 260, float(fbh) - 200);
-            ImGui::SetNextWindowPos(ImVec2(10, float(fbh) - 120), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(float(fbw) - 20, 110), ImGuiCond_FirstUseEver);
-            ImGui::Begin("Timeline");
-            if (ImGui::Button(playing ? "pause" : "play")) {
-                playing = !playing;
-                reference.setPlaying(playing);
-                lastAdvance = Clock::now();
-            }
-            ImGui::SameLine();
-            bool changed = false;
-            if (ImGui::Button(direction > 0 ? "forward" : "backward")) direction = -direction, changed = true;
-            ImGui::SameLine();
-            changed |= ImGui::Checkbox("loop", &loop);
-            ImGui::SameLine();
-            changed |= ImGui::Checkbox("ping-pong", &pingPong);
-            ImGui::SameLine();
-            ImGui::SetNextItemWidth(150);
-            changed |= ImGui::SliderFloat("steps/s", &speed, 0.5f, 60.0f, "%.1f");
-            if (changed) applyPlayback();
-            const cache::PlayOrder order = steps->playback().order;
-            int scrub = int(current);
-            ImGui::SetNextItemWidth(-1);
-            if (ImGui::SliderInt("##step", &scrub, int(order.first), int(order.last))) current = std::size_t(scrub);
-            // One cell per step: absent, queued, loading, baking, ready, failed.
-            ImDrawList* dl = ImGui::GetWindowDrawList();
-            const ImVec2 p0 = ImGui::GetCursorScreenPos();
-            const float w = ImGui::GetContentRegionAvail().x, cell = w / float(order.size());
-            for (std::size_t s = order.first; s <= order.last; ++s) {
-                const float x0 = p0.x + cell * float(s - order.first);
-                dl->AddRectFilled(ImVec2(x0, p0.y), ImVec2(x0 + std::max(cell - 1, 1.0f), p0.y + 10), stateColour(steps->state(s)));
-            }
-            ImGui::Dummy(ImVec2(w, 12));
-            ImGui::Text("step %zu%s", current,
-                        view.state == cache::StepView::State::Ready     ? ""
-                        : view.state == cache::StepView::State::Failed ? (" failed: " + view.error).c_str()
-                        : view.data                                    ? (" pending, showing " + std::to_string(view.shown)).c_str()
-                                                                       : " pending");
-            ImGui::End();
-
-            // The volume under the panels.
-            const auto tr = Clock::now();
-            glBindFramebuffer(GL_FRAMEBUFFER, 0);
-            glViewport(0, 0, fbw, fbh);
-            glClearColor(float(scene.background[0]), float(scene.background[1]), float(scene.background[2]), 1);
-            glClear(GL_COLOR_BUFFER_BIT);
-            const int rw = std::max(1, int(float(fbw) * renderScale)), rh = std::max(1, int(float(fbh) * renderScale));
-            if (shown && compare && scene.mode != RenderMode::Volume) {
-                // The papers' comparison: the point cloud left, the spheres right, one camera.
-                Scene left = scene, right = scene;
-                left.mode = RenderMode::Points, right.mode = RenderMode::Spheres;
-                renderer.draw(left, std::max(1, rw / 2), rh, reference.value());
-                renderer.blitToCurrent(0, 0, fbw / 2, fbh);
-                renderer.draw(right, std::max(1, rw / 2), rh, reference.value());
-                renderer.blitToCurrent(fbw / 2, 0, fbw - fbw / 2, fbh);
-            } else if (shown) {
-                renderer.draw(scene, rw, rh, reference.value());
-                renderer.blitToCurrent(0, 0, fbw, fbh);
-            }
-            renderMs = 1e3 * std::chrono::duration<double>(Clock::now() - tr).count();
-            ImGui::Render();
-            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-            glfwSwapBuffers(window);
-            frameMs = 1e3 * std::chrono::duration<double>(Clock::now() - frameStart).count();
-            if (options.exitAfterFrames && ++frames >= options.exitAfterFrames) break;
+        ViewerLoop loop(window, initialSteps, reference, options);  // its GL objects go before the context
+        std::size_t frames = 0;
+        std::optional<Clock::time_point> waitingSince;
+        while (!window.shouldClose()) {
+            imgui.beginFrame();
+            loop.frame();
+            imgui.endFrame();
+            window.swapBuffers();
+            if (!options.exitAfterFrames || ++frames < options.exitAfterFrames) continue;
+            // A scripted screenshot waits for the step under the playhead (issue 19: never an
+            // empty picture), at most screenshotWaitSeconds.
+            if (options.screenshot.empty() || loop.playhead() != ViewerLoop::Playhead::Pending) break;
+            if (!waitingSince) waitingSince = Clock::now(), loop.stopPlaying();
+            if (std::chrono::duration<double>(Clock::now() - *waitingSince).count() > options.screenshotWaitSeconds) break;
         }
-        if (!options.screenshot.empty() && options.exitAfterFrames) {
-            int fbw = 0, fbh = 0;
-            glfwGetFramebufferSize(window, &fbw, &fbh);
-            screenshot(options.screenshot, fbw, fbh);
-            if (statusFailed) leavingError = status;
-        }
+        const double waited = waitingSince ? std::chrono::duration<double>(Clock::now() - *waitingSince).count() : 0.0;
+        leavingError = loop.leave(waited);
     }
-    ImGui_ImplOpenGL3_Shutdown();
-    ImGui_ImplGlfw_Shutdown();
-    ImGui::DestroyContext();
-    glfwDestroyWindow(window);
     if (!leavingError.empty()) throw plume::Error(leavingError);  // scripts get exit status 1
 }
 

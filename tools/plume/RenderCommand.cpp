@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "BakeFlags.h"
+#include "CameraFlags.h"
 #include "Commands.h"
 #include "InfoQuery.h"
 #include "Movie.h"
@@ -22,6 +23,7 @@
 #include "plume/render/ArrowRenderer.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/FrameRenderer.h"
+#include "plume/render/Overlays.h"
 #include "plume/render/Products.h"
 
 namespace plume::cli {
@@ -54,7 +56,7 @@ std::array<double, 2> parseRange(const std::string& text) {
     char c = 0, extra = 0;
     std::istringstream in(text);
     if (!(in >> a >> c >> b) || c != ',' || (in >> extra) || !std::isfinite(a) || !std::isfinite(b) || !(a < b))
-        throw plume::UsageError("--colour-range '" + text + "': expected MIN,MAX with MIN < MAX");
+        throw plume::UsageError("--colour-range '" + text + "': expected MIN,MAX with MIN < MAX, percentiles or minmax");
     return {a, b};
 }
 
@@ -70,7 +72,8 @@ std::string frameName(std::size_t step) {
 void ParticleFlags::add(CLI::App& cmd) {
     cmd.add_option("--mode", mode, "volume, spheres or points");
     cmd.add_option("--colour-by,--color-by", colourBy, "Particle attribute that drives the colour (NAME, NAME[k]; a vector's magnitude)");
-    cmd.add_option("--colour-range,--color-range", colourRange, "Colour range MIN,MAX (default: the step's)");
+    cmd.add_option("--colour-range,--color-range", colourRange,
+                   "Colour range: MIN,MAX (fixed), percentiles (the step's 1st to 99th, the default) or minmax");
     cmd.add_option("--sphere-radius", sphereRadius, "Sphere radius, world units (default: half the mean particle spacing)");
     cmd.add_option("--radius-by", radiusBy, "Per-particle radius attribute (world units)");
     cmd.add_option("--tensor", tensor, "Symmetric tensor attribute (6 or 9 components): ellipsoids");
@@ -84,7 +87,12 @@ void ParticleFlags::add(CLI::App& cmd) {
 void ParticleFlags::apply(render::Scene& scene) const {
     if (!mode.empty()) scene.mode = render::parseRenderMode(mode);
     if (!colourBy.empty()) scene.particles.colourAttribute = colourBy;
-    if (!colourRange.empty()) scene.particles.colourRange = parseRange(colourRange);
+    if (colourRange == "percentiles" || colourRange == "minmax") {
+        scene.particles.colourRange.reset();
+        scene.particles.autoRange = colourRange == "minmax" ? render::AutoRange::MinMax : render::AutoRange::Percentiles;
+    } else if (!colourRange.empty()) {
+        scene.particles.colourRange = parseRange(colourRange);
+    }
     if (sphereRadius) {
         if (!(*sphereRadius > 0 && std::isfinite(*sphereRadius))) throw plume::Error("--sphere-radius must be positive");
         scene.particles.radius = *sphereRadius;
@@ -102,9 +110,24 @@ void ParticleFlags::apply(render::Scene& scene) const {
         scene.depthSilhouettes.threshold = *depthThreshold;
     }
     if (noLegend) scene.particles.legend = false;
+    // Not silently ignored (issue 19): the volume is coloured by density alone for now.
+    if (!colourBy.empty() && scene.mode == render::RenderMode::Volume)
+        std::fprintf(stderr, "warning: --colour-by %s is not supported in volume mode yet (the volume is coloured by "
+                             "its density); --mode spheres or points colours the particles by it\n",
+                     colourBy.c_str());
 }
 
 namespace {
+
+/// The time label, triad and outline the scene asks for, into the picture.
+void drawOverlays(render::Image& img, const render::FrameRenderer& fr, const render::Scene& scene, const std::string& label) {
+    if (!scene.overlays.timeLabel && !scene.overlays.axes && !scene.overlays.outline) return;
+    double lo[3], hi[3], origin[3];
+    fr.bounds(scene, lo, hi, origin);
+    const int scale = render::overlayScale(img.width, img.height);
+    const render::ViewSetup view = fr.view(scene, double(img.width) / double(img.height));
+    render::drawOverlays(img, render::overlayGeometry(scene, view, lo, hi, origin, img.width, img.height, label, scale), scale);
+}
 
 /// The step's arrows (from the disk cache, else computed) onto the GPU, and what they are.
 /// False when they could not be made (said on stderr; the picture is drawn without them).
@@ -139,11 +162,12 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         double movieFps = 30;
         std::optional<std::size_t> step;
         std::string colourMap, shading, emphasis;
-        std::optional<double> rayStep, azimuth, elevation, reference;
+        std::optional<double> rayStep, reference;
         bool silhouettes = false, noSilhouettes = false, noSkip = false, arrows = false, ao = false;
         DatasetFlags dataset;
         BakeFlags bake;
         ParticleFlags particles;
+        CameraFlags camera;
     };
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("render", "Render steps to PNG without a window (EGL)");
@@ -167,13 +191,12 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_flag("--arrows", args->arrows, "Trajectory arrows (scene key arrows, docs/SCENE.md)");
     cmd->add_flag("--ambient-occlusion", args->ao, "Ambient occlusion (scene key ambientOcclusion, docs/SCENE.md)");
     cmd->add_option("--query", args->query, "Highlight the particles matching EXPR (docs/CLI.md), in every mode");
-    cmd->add_option("--azimuth", args->azimuth, "Camera azimuth, degrees");
-    cmd->add_option("--elevation", args->elevation, "Camera elevation, degrees");
     cmd->add_option("--density-reference", args->reference, "Fix the density normalisation (raw density units)");
     cmd->add_option("--save-scene", args->saveScene, "Write the effective scene as JSON");
     args->dataset.add(*cmd);
     args->bake.add(*cmd);
     args->particles.add(*cmd);
+    args->camera.add(*cmd);
 
     cmd->callback([args, &exitCode] {
         using Clock = std::chrono::steady_clock;
@@ -205,8 +228,6 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         if (args->noSkip) scene.emptySpaceSkipping = false;
         if (args->arrows) scene.arrows.enabled = true;
         if (args->ao) scene.ambientOcclusion.enabled = true;
-        if (args->azimuth) scene.camera.azimuthDeg = *args->azimuth;
-        if (args->elevation) scene.camera.elevationDeg = std::clamp(*args->elevation, -89.9, 89.9);
         if (args->reference) scene.densityReference = *args->reference;
         args->particles.apply(scene);
         const auto [width, height] = parseSize(args->size);
@@ -218,9 +239,17 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         // A movie without a range plays every step.
         const std::string rangeText = !args->steps.empty() ? args->steps : (movie && !args->step) ? std::string("0:") : "";
-        const StepRange range = rangeText.empty() ? parseStepRange(std::to_string(args->step.value_or(0)), ds.stepCount())
-                                                  : parseStepRange(rangeText, ds.stepCount());
+        // The step a scene file was saved at, unless --step / --steps say otherwise.
+        const std::size_t oneStep = args->step.value_or(scene.step.value_or(0));
+        const StepRange range = rangeText.empty()
+                                    ? parseStepRange(std::to_string(oneStep), ds.stepCount(), args->step ? "--step" : "the scene's step")
+                                    : parseStepRange(rangeText, ds.stepCount());
         const bool many = !rangeText.empty() || movie;
+        // One PNG named for a range would silently become a folder of that name.
+        if (many && !args->out.empty() && std::filesystem::path(args->out).extension() == ".png")
+            throw plume::UsageError("-o " + args->out + " names a PNG, but --steps " + args->steps +
+                                    " makes one picture per step: give a folder (-o DIR), or --step N for one picture");
+        args->camera.apply(scene, ds, !args->scene.empty());
         // The frames of a movie go to -o DIR when given, else to a new hidden folder beside the
         // movie, removed afterwards.
         const std::filesystem::path movieFile = args->movie;
@@ -281,6 +310,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
 
         ingest::requireReadableStep(ds);  // else "no step has particles" hides why
         const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
+        // One camera for every picture: fitted to the robust extent of the range (or its first step).
+        args->camera.frameScene(scene, ds, range, 0.5 * plan.radius);
         cache::DiskCache disk(args->bake.cacheRoot());
         // Only what the scene calls for: a density only in volume mode, a gradient only when it
         // shades or draws silhouettes, the particles (and just their drawn attributes) only in
@@ -323,6 +354,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         else if (const auto all = idx.allStepsMax()) reference = *all, refFrom = "all steps";
 
         render::HeadlessFrameRenderer gpu;
+        for (const ingest::AttributeInfo& a : ds.attributes())
+            if (a.name == scene.particles.colourAttribute && a.components > 1) gpu.renderer().setColourIsVector(true);
         std::unique_ptr<render::ArrowRenderer> arrowsGl;
         std::size_t arrowFailures = 0;
         const render::ArrowStyle arrowStyle = render::arrowStyle(scene.arrows, plan.radius);
@@ -364,7 +397,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                 std::printf("  step %zu: query '%s' highlights %zu particles\n", i, query->text().c_str(), n);
             }
             if (arrowBaker && !printArrows(i, *arrowBaker, *arrowsGl, arrowStyle)) arrowFailures++;
-            const render::Image img = gpu.renderer().render(scene, width, height, reference);
+            render::Image img = gpu.renderer().render(scene, width, height, reference);
+            drawOverlays(img, gpu.renderer(), scene, render::timeLabel(s.meta.time, i, range.first, range.last));
             const std::filesystem::path out = many ? framesDir / frameName(i) : std::filesystem::path(args->out);
             render::writePng(img, out);
             frames.push_back(out);

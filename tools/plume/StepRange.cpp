@@ -17,7 +17,7 @@ bool parseIndex(const std::string& s, std::size_t& out) {
 
 }  // namespace
 
-StepRange parseStepRange(const std::string& text, std::size_t stepCount) {
+StepRange parseStepRange(const std::string& text, std::size_t stepCount, const std::string& flag) {
     if (stepCount == 0) throw plume::Error("the sequence has no steps");
     const std::string valid = " (steps are 0.." + std::to_string(stepCount - 1) + ")";
     StepRange r{0, stepCount - 1};
@@ -32,9 +32,9 @@ StepRange parseStepRange(const std::string& text, std::size_t stepCount) {
         if (!a.empty()) ok = parseIndex(a, r.first);
         if (ok && !b.empty()) ok = parseIndex(b, r.last);
     }
-    if (!ok) throw plume::UsageError("--steps '" + text + "': expected i, a:b, a: or :b" + valid);
+    if (!ok) throw plume::UsageError(flag + " '" + text + "': expected " + (flag == "--step" ? "a step number" : "i, a:b, a: or :b") + valid);
     if (r.first > r.last || r.last >= stepCount)
-        throw plume::Error("--steps '" + text + "' is outside the sequence" + valid);
+        throw plume::Error(flag + " '" + text + "' is outside the sequence" + valid);
     return r;
 }
 

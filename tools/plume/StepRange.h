@@ -12,7 +12,7 @@ struct StepRange {
 };
 
 /// Parses `text` against a sequence of `stepCount` steps (an empty text is every step).
-/// Throws plume::Error naming the range and the valid steps.
-StepRange parseStepRange(const std::string& text, std::size_t stepCount);
+/// Throws plume::Error naming `flag`, the range and the valid steps.
+StepRange parseStepRange(const std::string& text, std::size_t stepCount, const std::string& flag = "--steps");
 
 }  // namespace plume::cli

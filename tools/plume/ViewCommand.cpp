@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "BakeFlags.h"
+#include "CameraFlags.h"
 #include "Commands.h"
 #include "InfoQuery.h"
 #include "OutputGuard.h"
@@ -31,6 +32,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         DatasetFlags dataset;
         BakeFlags bake;
         ParticleFlags particles;
+        CameraFlags camera;
     };
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("view", "Open the interactive viewer (GLFW + ImGui) on a sequence");
@@ -50,15 +52,19 @@ void addViewCommand(CLI::App& app, int& exitCode) {
     args->dataset.add(*cmd);
     args->bake.add(*cmd);
     args->particles.add(*cmd);
+    args->camera.add(*cmd);
 
     cmd->callback([args, saveScene, &exitCode] {
         const std::string file = args->bake.inputPath(args->file, args->demo);
         render::ViewerOptions vo;
         vo.scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
+        // The viewer starts with the time label and the triad (a scene file says for itself).
+        if (args->scene.empty()) vo.scene.overlays.timeLabel = vo.scene.overlays.axes = true;
         args->particles.apply(vo.scene);
         if (args->arrows) vo.scene.arrows.enabled = true;
         vo.title = "Plume: " + file;
         vo.play = args->play;
+        vo.startStep = vo.scene.step;
         vo.exitAfterFrames = args->frames;
         vo.screenshot = args->screenshot;
         if (!args->query.empty()) vo.initialQuery = parseQueryFlag(args->query).text();  // a bad one fails here
@@ -73,6 +79,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         const ingest::BakePlanOptions planOptions = args->bake.planOptions(co.memoryBudget);
         const ingest::Dataset ds = ingest::Dataset::open(file, args->dataset.options());
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
+        args->camera.apply(vo.scene, ds, !args->scene.empty());
         // The screenshot and the scene never overwrite an input (issue 12); named outputs must be
         // writable before the window opens (the --frames screenshot is written on the way out);
         // the defaults are only checked against the inputs: a button that cannot write says so
@@ -90,6 +97,8 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         ingest::requireReadableStep(ds);  // else "no step has particles" hides why
         const ingest::BakePlan plan = ingest::planBake(ds, planOptions);
         for (const std::string& w : plan.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        // One camera for the whole range, fitted to the data's robust extent (issue 19).
+        args->camera.frameScene(vo.scene, ds, range, 0.5 * plan.radius);
         cache::DiskCache disk(args->bake.cacheRoot());
         co.ioThreads = 2;
         // Only what the scene draws: the density in volume mode, the particles and their drawn

@@ -102,6 +102,12 @@ std::filesystem::path writeDemo(std::string_view name, const DemoOptions& option
     writer.setFileAttribute("DemoName", spec.name);
     writer.setFileAttribute("DemoSeed", static_cast<double>(options.seed));
     writer.setFileAttribute("DemoModel", spec.description);
+    // The view that shows the phenomenon (issue 19), read by `plume render` and `plume view`
+    // when no direction is given: the street from above, the dam break from the side; framed
+    // over all steps, as each flow spreads far beyond its seed.
+    if (spec.name == "karman") writer.setFileAttribute("PlumeView", std::string("-z"));
+    if (spec.name == "dambreak") writer.setFileAttribute("PlumeView", std::string("+y"));
+    writer.setFileAttribute("PlumeFrame", std::string("range"));
     writer.commit();
     return path;
 }

@@ -48,6 +48,9 @@ public:
     void setHighlight(std::span<const std::uint8_t> mask);
     /// Per-particle ambient occlusion (0..255) for the spheres (ParticleRenderer::setOcclusion).
     void setOcclusion(std::span<const std::uint8_t> occlusion);
+    /// The colour attribute is a vector's magnitude: the legend says |name| (what the commands
+    /// know from the dataset's attributes).
+    void setColourIsVector(bool vector);
     /// Adds a geometry pass drawn in every mode after the particles (e.g. ArrowRenderer).
     void addGeometryPass(GeometryPass pass);
 
@@ -89,7 +92,10 @@ private:
     std::unique_ptr<Impl> mImpl;
 };
 
-/// Draws the colour legend (bar, range, attribute name) into the bottom right of `image`.
+/// Draws the colour legend (label, bar, the range's ends and round ticks between them) into the
+/// bottom right of `image`, its text scaled with the picture (ImageDraw.h textScale).
 void drawLegend(Image& image, const ColourMap& map, const std::string& label, double lo, double hi);
+/// Round numbers (1, 2, 2.5, 5 x 10^k apart) in [lo, hi], at most about `most` of them.
+std::vector<double> legendTicks(double lo, double hi, int most);
 
 }  // namespace plume::render

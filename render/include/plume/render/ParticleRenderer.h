@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include "plume/cache/ParticleSet.h"
 #include "plume/render/Scene.h"
@@ -22,6 +23,10 @@ struct ParticleStats {
     std::size_t gpuBytes = 0;  ///< storage buffers of the uploaded set
     double uploadSeconds = 0;
 };
+
+/// The 1st and 99th percentiles of the finite `values` (an even sample of at most 2^16 of them);
+/// `minMax` when there are fewer than two or the two coincide.
+std::array<float, 2> colourPercentiles(const std::vector<float>& values, std::array<float, 2> minMax);
 
 class ParticleRenderer {
 public:
@@ -48,7 +53,8 @@ public:
 
     /// The global sphere radius the scene gives (world units).
     double radius(const Scene& scene) const noexcept;
-    /// The colour range in use: the scene's, else the uploaded step's finite range.
+    /// The colour range in use: the scene's, else the uploaded step's 1st to 99th percentile
+    /// (AutoRange::Percentiles) or its finite min and max (AutoRange::MinMax).
     std::array<double, 2> colourRange(const Scene& scene) const noexcept;
     /// Bounds of the uploaded positions padded by the radius (frame-relative); false when empty.
     bool bounds(const Scene& scene, double lo[3], double hi[3]) const noexcept;

@@ -26,12 +26,21 @@ const char* renderModeName(RenderMode m) noexcept;
 /// "volume", "spheres", "points"; throws plume::Error listing them.
 RenderMode parseRenderMode(const std::string& name);
 
+/// How the colour range is found when none is fixed: from the step's 1st to 99th percentile (one
+/// outlier does not make everything one colour), or its finite min and max.
+enum class AutoRange { Percentiles, MinMax };
+
+struct ParticleStyle;
+/// How the legend names the range: "(fixed)", "(1st-99th percentile)", "(min-max)".
+const char* colourRangeNote(const ParticleStyle& style) noexcept;
+
 /// How particles are drawn in the spheres and points modes (issue 8).
 struct ParticleStyle {
     double radius = 0;            ///< world units; 0: half the mean particle spacing, (V / N)^(1/3) / 2
     std::string radiusAttribute;  ///< per-particle radius (world units) instead of `radius`
     std::string colourAttribute;  ///< NAME, or NAME[k]; a vector's magnitude; "": one colour
-    std::optional<std::array<double, 2>> colourRange;  ///< null: the step's finite range
+    std::optional<std::array<double, 2>> colourRange;  ///< fixed; null: from the step (autoRange)
+    AutoRange autoRange = AutoRange::Percentiles;
     std::string colourMap;        ///< "": the scene's colourMap
     std::string tensorAttribute;  ///< symmetric tensor (6 or 9 components): ellipsoids
     Shading shading = Shading::Phong;
@@ -75,18 +84,43 @@ struct AmbientOcclusion {
     double strength = 1;  ///< how far full occlusion darkens the colour (0..1); a render setting, no rebake
 };
 
-/// An orbit camera around `target` (world units; empty: the volume's centre).
+/// An axis-aligned box in world units.
+struct Box {
+    std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+    bool operator==(const Box&) const = default;
+};
+
+/// An orbit camera around `target` (world units; empty: the framed box's centre).
 struct Camera {
     std::optional<std::array<double, 3>> target;
     double azimuthDeg = 30.0;    ///< about +z, from +x
     double elevationDeg = 20.0;  ///< above the xy plane
-    double distance = 0.0;       ///< world units; 0: fit the volume (2.2 x its bounding radius)
+    double distance = 0.0;       ///< world units; 0: fit the framed box (Framing.h), then divide by `zoom`
+    double zoom = 1.0;           ///< > 1 nearer than the fit (only with distance 0)
     double fovDeg = 35.0;        ///< vertical field of view
     std::array<double, 3> up{0, 0, 1};
+    /// The box the fit frames tightly (Framing.h): the data's robust extent, set by `plume render`
+    /// and `plume view` (ingest/Extent.h), one box for every mode and every step. Null: the
+    /// bounding sphere of what is drawn (the volume, or the particles). Not in scene files: it
+    /// comes from the data.
+    std::optional<Box> frame;
+};
+
+/// What a picture shows besides the data (Overlays.h); `plume view` starts with the time label
+/// and the triad on.
+struct Overlays {
+    bool timeLabel = false;  ///< t and the step, top left
+    bool axes = false;       ///< the x, y, z triad, bottom left
+    bool outline = false;    ///< the framed box's edges
+    bool operator==(const Overlays&) const = default;
 };
 
 struct Scene {
     RenderMode mode = RenderMode::Volume;
+    Overlays overlays;
+    /// The step shown when the scene was saved (the viewer's playhead); `plume render --scene`
+    /// and `plume view --scene` start there unless --step / --steps say otherwise.
+    std::optional<std::size_t> step;
     ParticleStyle particles;
     DepthSilhouettes depthSilhouettes;
     Camera camera;

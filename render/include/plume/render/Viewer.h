@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,10 +35,13 @@ struct ViewerOptions {
     Scene scene;
     bool gradientBaked = false;     ///< else shading uses central differences (no rebake on toggle)
     bool play = false;              ///< start playing
+    std::optional<std::size_t> startStep;  ///< where the playhead starts (inside the range); null: its first step
     std::size_t exitAfterFrames = 0;  ///< 0: until the window closes (tests and demos use N)
     /// Written when leaving after exitAfterFrames (and by the Screenshot button; empty: the button
-    /// writes defaultScreenshot). A button that cannot write says why in the panel.
+    /// writes defaultScreenshot). A button that cannot write says why in the panel. On leaving,
+    /// the viewer first waits (playback stopped) until the step under the playhead is shown.
     std::string screenshot;
+    double screenshotWaitSeconds = 600;  ///< how long leaving waits for that step
     std::string sceneFile = "plume-scene.json";  ///< where "Save scene" writes
     /// Trajectory arrows of a step with given parameters (called off the render thread, one call
     /// at a time); empty: the arrows panel is not offered.
@@ -57,7 +61,8 @@ struct ViewerOptions {
 
 /// Opens the window and runs until it closes. Throws plume::Error when there is no display
 /// (the message points to `plume render`) or no OpenGL 4.5 core context, and when the screenshot
-/// written on leaving (exitAfterFrames) cannot be written.
+/// written on leaving (exitAfterFrames) cannot be written, or its step failed or was not ready
+/// within screenshotWaitSeconds (no file is written then).
 void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference, const ViewerOptions& options);
 
 }  // namespace plume::render
