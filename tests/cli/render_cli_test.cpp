@@ -108,3 +108,59 @@ TEST(ViewCli, WithoutADisplayItPointsToRender) {
     EXPECT_NE(out.find("no display"), std::string::npos) << out;
     EXPECT_NE(out.find("plume render"), std::string::npos) << out;
 }
+
+// Issue 19, item 4: with unbaked steps and one frame, the scripted screenshot waits for the step
+// under the playhead instead of writing the background alone.
+TEST(ViewCli, AScriptedScreenshotWaitsForItsStep) {
+    const auto png = scratch() / "view-wait.png";
+    const auto cache = scratch() / "view-cache-wait";  // fresh: nothing baked yet
+    const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(PLUME_BINARY) + " view " +
+                            smallDemo() + " --frames 1 --steps 2 --screenshot " + png.string() + " --cache " +
+                            cache.string() + " >" + (scratch() / "view-wait.out").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    const std::string out = plume::test::slurp(scratch() / "view-wait.out");
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+    EXPECT_GT(coverage(png), 0.01) << "an empty picture";
+    EXPECT_NE(out.find("screenshot of step 2 written to " + png.string()), std::string::npos) << out;
+}
+
+// Issue 19: a range named like a PNG is refused (it used to become a folder of that name), and
+// --step says --step.
+TEST(RenderCli, ARangeIntoAPngNameAndAStepOutsideSayWhatIsWrong) {
+    const auto png = scratch() / "range.png";
+    auto r = runPlume("render " + smallDemo() + " --steps 0:1 -o " + png.string() + " --cache " +
+                      (scratch() / "render-cache-range").string());
+    EXPECT_EQ(r.rc, 2) << r.err;
+    EXPECT_NE(r.err.find("names a PNG"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(png));
+    r = runPlume("render " + smallDemo() + " --step 100 -o " + png.string() + " --cache " +
+                 (scratch() / "render-cache-range").string());
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("--step '100' is outside the sequence (steps are 0..2)"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("--steps"), std::string::npos) << r.err;
+}
+
+// Issue 19: the camera flags reach the picture (a bad value is a usage error), the overlays are
+// drawn, and --colour-by in volume mode says it is not supported.
+TEST(RenderCli, CameraFlagsOverlaysAndTheVolumeColourWarning) {
+    const auto cache = (scratch() / "render-cache-camera").string();
+    const auto top = scratch() / "top.png", near = scratch() / "near.png";
+    auto r = runPlume("render " + smallDemo() + " --view -z -o " + top.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    r = runPlume("render " + smallDemo() + " --view -z --zoom 2 -o " + near.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_GT(coverage(near), 1.5 * coverage(top));  // twice as near: the data covers more of the picture
+    r = runPlume("render " + smallDemo() + " --view sideways -o " + top.string() + " --cache " + cache);
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("expected +x, -x, +y, -y, +z, -z or iso"), std::string::npos) << r.err;
+    r = runPlume("render " + smallDemo() + " --target 1,2 -o " + top.string() + " --cache " + cache);
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("--target '1,2': expected X,Y,Z"), std::string::npos) << r.err;
+    r = runPlume("render " + smallDemo() + " --colour-by speed -o " + top.string() + " --cache " + cache);
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.err.find("--colour-by speed is not supported in volume mode yet"), std::string::npos) << r.err;
+    const auto plain = scratch() / "plain-overlays.png", marked = scratch() / "marked-overlays.png";
+    ASSERT_EQ(runPlume("render " + smallDemo() + " -o " + plain.string() + " --cache " + cache).rc, 0);
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --axes --time-label --outline -o " + marked.string() + " --cache " + cache).rc, 0);
+    EXPECT_GT(coverage(marked), coverage(plain) + 0.002);
+}
