@@ -69,8 +69,10 @@ int colourMapIndex(const std::string& name) {
 /// One viewer session inside an open window: its scene, renderer, panels and playhead.
 class ViewerLoop {
 public:
-    ViewerLoop(ViewerWindow& window, cache::StepCache& steps, cache::DensityReference& reference, const ViewerOptions& options)
+    ViewerLoop(ViewerWindow& window, ImGuiSession& keys, cache::StepCache& steps, cache::DensityReference& reference,
+               const ViewerOptions& options)
         : mWindow(window),
+          mKeys(keys),
           mSteps(&steps),
           mReference(reference),
           mOptions(options),
@@ -93,7 +95,7 @@ public:
         mLayout = viewerLayout(fbw, fbh);
         mCamera.update(mScene, mRenderer, pictureAspect());
         followProducts();
-        act(keyboardActions(mUi, mScene));
+        act(keyboardActions(mKeys.takeKeyPresses(), mUi, mScene));
         const cache::StepView view = mPlayer.advance(*mSteps);
         show(view);
         mPlayhead = view.state == cache::StepView::State::Failed ? Playhead::Failed
@@ -246,6 +248,7 @@ private:
     }
 
     ViewerWindow& mWindow;
+    ImGuiSession& mKeys;
     cache::StepCache* mSteps;
     cache::DensityReference& mReference;
     const ViewerOptions& mOptions;
@@ -273,7 +276,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
     ImGuiSession imgui(window);
     std::string leavingError;
     {
-        ViewerLoop loop(window, initialSteps, reference, options);  // its GL objects go before the context
+        ViewerLoop loop(window, imgui, initialSteps, reference, options);  // its GL objects go before the context
         std::size_t frames = 0;
         std::optional<Clock::time_point> waitingSince;
         while (!window.shouldClose()) {

@@ -243,28 +243,32 @@ void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string
     ImGui::End();
 }
 
-PanelActions keyboardActions(ViewerUi& ui, Scene& scene) {
+PanelActions keyboardActions(const std::vector<KeyPress>& presses, ViewerUi& ui, Scene& scene) {
     PanelActions act;
-    const ImGuiIO& io = ImGui::GetIO();
-    if (io.WantCaptureKeyboard) return act;
-    auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
-    act.togglePlay = pressed(GLFW_KEY_SPACE);
-    if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) act.stepBy = io.KeyShift ? 10 : 1;
-    if (ImGui::IsKeyPressed(GLFW_KEY_LEFT)) act.stepBy = io.KeyShift ? -10 : -1;
-    if (pressed(GLFW_KEY_HOME)) act.jumpToLast = false;
-    if (pressed(GLFW_KEY_END)) act.jumpToLast = true;
-    act.resetCamera = pressed(GLFW_KEY_R);
-    if (pressed(GLFW_KEY_X)) act.view = io.KeyShift ? ViewDirection::MinusX : ViewDirection::PlusX;
-    if (pressed(GLFW_KEY_Y)) act.view = io.KeyShift ? ViewDirection::MinusY : ViewDirection::PlusY;
-    if (pressed(GLFW_KEY_Z)) act.view = io.KeyShift ? ViewDirection::MinusZ : ViewDirection::PlusZ;
-    if (pressed(GLFW_KEY_I)) act.view = ViewDirection::Iso;
-    if (pressed(GLFW_KEY_T)) scene.overlays.timeLabel = !scene.overlays.timeLabel;
-    if (pressed(GLFW_KEY_A)) scene.overlays.axes = !scene.overlays.axes;
-    if (pressed(GLFW_KEY_B)) scene.overlays.outline = !scene.overlays.outline;
-    act.screenshot = pressed(GLFW_KEY_S);
-    if (pressed(GLFW_KEY_H) || pressed(GLFW_KEY_F1)) ui.help = !ui.help;
-    if (pressed(GLFW_KEY_ESCAPE)) ui.help = false;
-    act.quit = pressed(GLFW_KEY_Q);
+    for (const KeyPress& k : presses) {
+        const bool shift = (k.mods & GLFW_MOD_SHIFT) != 0;
+        switch (k.key) {
+            case GLFW_KEY_SPACE: act.togglePlay = !act.togglePlay; break;
+            case GLFW_KEY_RIGHT: act.stepBy += shift ? 10 : 1; break;
+            case GLFW_KEY_LEFT: act.stepBy -= shift ? 10 : 1; break;
+            case GLFW_KEY_HOME: act.jumpToLast = false; break;
+            case GLFW_KEY_END: act.jumpToLast = true; break;
+            case GLFW_KEY_R: act.resetCamera = true; break;
+            case GLFW_KEY_X: act.view = shift ? ViewDirection::MinusX : ViewDirection::PlusX; break;
+            case GLFW_KEY_Y: act.view = shift ? ViewDirection::MinusY : ViewDirection::PlusY; break;
+            case GLFW_KEY_Z: act.view = shift ? ViewDirection::MinusZ : ViewDirection::PlusZ; break;
+            case GLFW_KEY_I: act.view = ViewDirection::Iso; break;
+            case GLFW_KEY_T: scene.overlays.timeLabel = !scene.overlays.timeLabel; break;
+            case GLFW_KEY_A: scene.overlays.axes = !scene.overlays.axes; break;
+            case GLFW_KEY_B: scene.overlays.outline = !scene.overlays.outline; break;
+            case GLFW_KEY_S: act.screenshot = true; break;
+            case GLFW_KEY_H:
+            case GLFW_KEY_F1: ui.help = !ui.help; break;
+            case GLFW_KEY_ESCAPE: ui.help = false; break;
+            case GLFW_KEY_Q: act.quit = true; break;
+            default: break;
+        }
+    }
     return act;
 }
 

@@ -10,6 +10,7 @@
 
 #include "ViewerArrows.h"
 #include "ViewerQuery.h"
+#include "ViewerWindow.h"
 #include "plume/cache/DensityReference.h"
 #include "plume/cache/StepCache.h"
 #include "plume/render/FrameRenderer.h"
@@ -47,8 +48,9 @@ struct PanelActions {
     long stepBy = 0;                  ///< arrow keys
     std::optional<bool> jumpToLast;   ///< Home (false), End (true)
 };
-/// The keyboard shortcuts (when ImGui does not want the keyboard), listed by helpPanel.
-PanelActions keyboardActions(ViewerUi& ui, Scene& scene);
+/// The keyboard shortcuts of `presses` (GLFW key codes and modifier bits, ImGuiSession's queue),
+/// listed by helpPanel.
+PanelActions keyboardActions(const std::vector<KeyPress>& presses, ViewerUi& ui, Scene& scene);
 /// The shortcuts, centred over the picture, while ui.help.
 void helpPanel(ViewerUi& ui, const ViewerLayout& layout);
 

@@ -51,13 +51,27 @@ void ViewerWindow::close() { glfwSetWindowShouldClose(mWindow, GLFW_TRUE); }
 void ViewerWindow::framebufferSize(int& width, int& height) const { glfwGetFramebufferSize(mWindow, &width, &height); }
 void ViewerWindow::swapBuffers() { glfwSwapBuffers(mWindow); }
 
-ImGuiSession::ImGuiSession(const ViewerWindow& window) {
+ImGuiSession::ImGuiSession(ViewerWindow& window) {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::StyleColorsDark();
     ImGui::GetIO().IniFilename = nullptr;  // never write imgui.ini into the user's folder
     ImGui_ImplGlfw_InitForOpenGL(window.get(), true);
     ImGui_ImplOpenGL3_Init("#version 450");
+    glfwSetWindowUserPointer(window.get(), this);
+    glfwSetKeyCallback(window.get(), &ImGuiSession::onKey);  // onKey passes every key on to ImGui
+}
+
+void ImGuiSession::onKey(GLFWwindow* window, int key, int scancode, int action, int mods) {
+    ImGui_ImplGlfw_KeyCallback(window, key, scancode, action, mods);
+    auto* self = static_cast<ImGuiSession*>(glfwGetWindowUserPointer(window));
+    if (self && action != GLFW_RELEASE && !ImGui::GetIO().WantCaptureKeyboard) self->mPresses.push_back({key, mods});
+}
+
+std::vector<KeyPress> ImGuiSession::takeKeyPresses() {
+    std::vector<KeyPress> out;
+    out.swap(mPresses);
+    return out;
 }
 
 ImGuiSession::~ImGuiSession() {

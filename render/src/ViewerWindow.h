@@ -4,6 +4,7 @@
 // right order whatever leaves the viewer (a return or an exception). Private to render/.
 #pragma once
 #include <string>
+#include <vector>
 
 struct GLFWwindow;
 
@@ -30,10 +31,15 @@ private:
     GLFWwindow* mWindow = nullptr;
 };
 
+/// A key press as GLFW reported it (GLFW_KEY_*, GLFW_MOD_* bits).
+struct KeyPress {
+    int key = 0, mods = 0;
+};
+
 /// ImGui's context, dark style, no imgui.ini, the GLFW and OpenGL 3 back ends. Move-only.
 class ImGuiSession {
 public:
-    explicit ImGuiSession(const ViewerWindow& window);
+    explicit ImGuiSession(ViewerWindow& window);
     ~ImGuiSession();
     ImGuiSession(const ImGuiSession&) = delete;
     ImGuiSession& operator=(const ImGuiSession&) = delete;
@@ -42,6 +48,14 @@ public:
     void beginFrame();
     /// Draws the frame's ImGui windows over what is in the framebuffer.
     void endFrame();
+    /// The keys pressed since the last call, in order, when ImGui did not want the keyboard.
+    /// Queued from GLFW's callback: ImGui 1.86 polls key states once a frame, so a tap shorter
+    /// than a frame (5 fps on llvmpipe) would be lost.
+    std::vector<KeyPress> takeKeyPresses();
+
+private:
+    static void onKey(GLFWwindow* window, int key, int scancode, int action, int mods);
+    std::vector<KeyPress> mPresses;
 };
 
 }  // namespace plume::render
