@@ -65,7 +65,11 @@ void ViewerQuery::panel() {
     if (ImGui::Button("clear")) mActive.clear(), mResult.reset(), mError.clear(), mHighlightSent = false;
     ImGui::TextDisabled("speed > 5, nonfinite, top 10 by density, id == 42 or nan(x)");
     if (mPending.valid()) ImGui::Text("searching step %zu ...", mPendingStep);
-    if (!mError.empty()) ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "%s", mError.c_str());
+    if (!mError.empty()) {  // wrapped: a parse error names the query and where it went wrong (issue 19: it was cut)
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.35f, 0.3f, 1));
+        ImGui::TextWrapped("%s", mError.c_str());
+        ImGui::PopStyleColor();
+    }
     if (!mResult) return;
     ImGui::Text("step %zu: %zu of %zu particles match%s", mResult->step, mResult->matches, mResult->particles,
                 mResult->droppedMatches ? (", " + std::to_string(mResult->droppedMatches) +
