@@ -91,15 +91,15 @@ void volumePanel(Scene& scene, ViewerUi& ui) {
 /// Camera reset and axis views, overlays, background, render scale.
 void viewPanel(Scene& scene, ViewerUi& ui, PanelActions& act) {
     act.resetCamera |= ImGui::Button("reset camera (r)");
-    const ViewDirection dirs[] = {ViewDirection::PlusX, ViewDirection::MinusX, ViewDirection::PlusY, ViewDirection::MinusY,
-                                  ViewDirection::PlusZ, ViewDirection::MinusZ, ViewDirection::Iso};
-    for (const ViewDirection d : dirs) {
-        ImGui::SameLine(0, d == ViewDirection::PlusX ? -1.0f : 4.0f);
-        if (d == ViewDirection::PlusZ) ImGui::NewLine();
+    ImGui::SameLine();
+    ImGui::TextDisabled("fit the data");
+    ImGui::AlignTextToFramePadding();
+    ImGui::TextUnformatted("look along");
+    for (const ViewDirection d : {ViewDirection::PlusX, ViewDirection::MinusX, ViewDirection::PlusY, ViewDirection::MinusY,
+                                  ViewDirection::PlusZ, ViewDirection::MinusZ, ViewDirection::Iso}) {
+        ImGui::SameLine(0, 4.0f);
         if (ImGui::Button(viewDirectionName(d))) act.view = d;
     }
-    ImGui::SameLine();
-    ImGui::TextDisabled("look along");
     ImGui::Checkbox("time label (t)", &scene.overlays.timeLabel), ImGui::SameLine();
     ImGui::Checkbox("axes (a)", &scene.overlays.axes), ImGui::SameLine();
     ImGui::Checkbox("outline (b)", &scene.overlays.outline);
@@ -116,7 +116,9 @@ void occlusionPanel(Scene& scene, ViewerUi& ui) {
     if (ImGui::SliderFloat("AO strength", &strength, 0.0f, 1.0f)) scene.ambientOcclusion.strength = strength;
     ImGui::SliderInt("AO directions", &ui.aoSamples, 1, 128, "%d", ImGuiSliderFlags_Logarithmic);
     if (ImGui::IsItemDeactivatedAfterEdit()) scene.ambientOcclusion.samples = std::max(ui.aoSamples, 1);
-    ImGui::TextDisabled("computed per step when on (cached on disk); strength needs no rebake");
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));  // wrapped, never cut
+    ImGui::TextWrapped("computed per step when on (cached on disk); strength needs no rebake");
+    ImGui::PopStyleColor();
 }
 
 void cacheSection(cache::StepCache& steps, ViewerUi& ui) {

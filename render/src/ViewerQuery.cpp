@@ -63,7 +63,9 @@ void ViewerQuery::panel() {
     }
     ImGui::SameLine();
     if (ImGui::Button("clear")) mActive.clear(), mResult.reset(), mError.clear(), mHighlightSent = false;
-    ImGui::TextDisabled("speed > 5, nonfinite, top 10 by density, id == 42 or nan(x)");
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));  // wrapped, never cut
+    ImGui::TextWrapped("speed > 5, nonfinite, top 10 by density, id == 42 or nan(x)");
+    ImGui::PopStyleColor();
     if (mPending.valid()) ImGui::Text("searching step %zu ...", mPendingStep);
     if (!mError.empty()) {  // wrapped: a parse error names the query and where it went wrong (issue 19: it was cut)
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.35f, 0.3f, 1));
