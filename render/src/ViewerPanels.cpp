@@ -27,6 +27,11 @@ void attributeCombo(const char* label, std::string& value, const std::vector<std
 void particlePanel(Scene& scene, const std::vector<std::string>& attributes, FrameRenderer& renderer, bool& compare) {
     ParticleStyle& p = scene.particles;
     attributeCombo("colour by", p.colourAttribute, attributes);
+    if (scene.mode == RenderMode::Volume && !p.colourAttribute.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.75f, 0.3f, 1.0f));
+        ImGui::TextWrapped("colour by is not supported in volume mode yet: the volume is coloured by its density");
+        ImGui::PopStyleColor();
+    }
     const auto range = renderer.particles().colourRange(scene);
     bool autoRange = !p.colourRange;
     if (ImGui::Checkbox("auto range", &autoRange)) p.colourRange = autoRange ? std::nullopt : std::optional(range);

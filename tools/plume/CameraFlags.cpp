@@ -44,8 +44,8 @@ void CameraFlags::add(CLI::App& cmd) {
     cmd.add_option("--target", target, "Point the camera looks at, X,Y,Z in world units (default: the data's centre)");
     cmd.add_option("--up", up, "The picture's up direction X,Y,Z (default 0,0,1)");
     cmd.add_option("--frame", frame,
-                   "What the one camera of a range fits: first (the robust extent of its first step, the default) or "
-                   "range (over the range's steps; the demos' default)");
+                   "What the camera fits: first (the robust extent of the file's first step, the default: one camera "
+                   "for every picture of a file) or range (over the steps drawn; the demos' default)");
     cmd.add_flag("--time-label", timeLabel, "Show t and the step, top left");
     cmd.add_flag("--axes", axes, "Show the x, y, z axes triad, bottom left");
     cmd.add_flag("--outline", outline, "Show the outline of the framed box");
@@ -83,10 +83,11 @@ void CameraFlags::frameScene(render::Scene& scene, const ingest::Dataset& datase
     const auto fromFile = fileSays(dataset, "PlumeFrame");
     const std::string how = !frame.empty() ? frame : fromFile == "range" ? "range" : "first";
     ingest::Bounds box;
-    // Over a range: at most kFrameSamples steps spread evenly over it, both ends included.
+    // "first": the file's first step, whatever is drawn (one camera for every picture of a
+    // file); "range": at most kFrameSamples steps spread evenly over it, both ends included.
     const std::size_t n = how == "first" ? 1 : std::min(range.size(), kFrameSamples);
     for (std::size_t k = 0; k < n; ++k) {
-        const std::size_t i = n == 1 ? range.first : range.first + k * (range.size() - 1) / (n - 1);
+        const std::size_t i = how == "first" ? 0 : n == 1 ? range.first : range.first + k * (range.size() - 1) / (n - 1);
         try {
             box.extend(i == 0 ? dataset.firstStepExtent().box : ingest::robustExtent(dataset.readStep(i, {.ids = false})).box);
         } catch (const std::exception&) {

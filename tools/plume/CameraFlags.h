@@ -25,7 +25,7 @@ struct CameraFlags {
     /// and no scene file, a demo's own view (its file attribute PlumeView) is used. Throws
     /// plume::UsageError for a bad value.
     void apply(render::Scene& scene, const ingest::Dataset& dataset, bool fromSceneFile) const;
-    /// Sets scene.camera.frame: the robust extent (ingest/Extent.h) of the range's first step, or
+    /// Sets scene.camera.frame: the robust extent (ingest/Extent.h) of the file's first step, or
     /// with --frame range (or a file attribute PlumeFrame = range, as the demos have) the union
     /// over `range` (at most kFrameSamples steps spread evenly over it, each read once, positions
     /// only); grown by `pad` (the commands give half the kernel radius: the density's visible rim,
