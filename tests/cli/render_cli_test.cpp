@@ -164,3 +164,18 @@ TEST(RenderCli, CameraFlagsOverlaysAndTheVolumeColourWarning) {
     ASSERT_EQ(runPlume("render " + smallDemo() + " --axes --time-label --outline -o " + marked.string() + " --cache " + cache).rc, 0);
     EXPECT_GT(coverage(marked), coverage(plain) + 0.002);
 }
+
+// Issue 19: a demo carries its view (Karman: from above) and its framing (over the range) in its
+// file; flags override both.
+TEST(RenderCli, ADemoOpensWithTheViewItsFileCarries) {
+    const auto cache = (scratch() / "render-cache-demo-view").string();
+    const auto byDefault = scratch() / "demo-default", fromAbove = scratch() / "demo-top", side = scratch() / "demo-side";
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --steps 0:2 -o " + byDefault.string() + " --cache " + cache).rc, 0);
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --steps 0:2 --view -z --frame range -o " + fromAbove.string() + " --cache " + cache).rc, 0);
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --steps 0:2 --view +y -o " + side.string() + " --cache " + cache).rc, 0);
+    const plume::render::Image a = plume::render::readPng(byDefault / "step_000002.png"),
+                               b = plume::render::readPng(fromAbove / "step_000002.png"),
+                               c = plume::render::readPng(side / "step_000002.png");
+    EXPECT_EQ(a.rgba, b.rgba);  // the file's PlumeView -z and PlumeFrame range
+    EXPECT_NE(a.rgba, c.rgba);
+}
