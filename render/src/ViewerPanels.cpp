@@ -40,6 +40,10 @@ void particlePanel(Scene& scene, const std::vector<std::string>& attributes, Fra
         const float speed = std::max(std::abs(r[1] - r[0]) * 0.005f, 1e-6f);
         if (ImGui::DragFloat2("range", r, speed) && r[0] < r[1]) p.colourRange = std::array<double, 2>{r[0], r[1]};
     } else {
+        int autoRangeMode = int(p.autoRange);
+        ImGui::RadioButton("1st-99th percentile", &autoRangeMode, int(AutoRange::Percentiles)), ImGui::SameLine();
+        ImGui::RadioButton("min-max", &autoRangeMode, int(AutoRange::MinMax));
+        p.autoRange = AutoRange(autoRangeMode);
         ImGui::Text("range %.4g .. %.4g", range[0], range[1]);
     }
     float radius = float(renderer.particles().radius(scene));
