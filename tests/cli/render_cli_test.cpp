@@ -3,7 +3,10 @@
 // it, a range with one normalisation, and clear errors.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "CliRun.h"
+#include "TestFiles.h"
 #include "plume/render/Image.h"
 
 using plume::test::coverage;
@@ -178,4 +181,36 @@ TEST(RenderCli, ADemoOpensWithTheViewItsFileCarries) {
                                c = plume::render::readPng(side / "step_000002.png");
     EXPECT_EQ(a.rgba, b.rgba);  // the file's PlumeView -z and PlumeFrame range
     EXPECT_NE(a.rgba, c.rgba);
+}
+
+// Issue 19, item 4: a step that cannot be shown is exit status 1 with the reason, and no picture.
+TEST(ViewCli, AScriptedScreenshotOfAFailedStepSaysWhyAndWritesNothing) {
+    plume::test::TempDir dir;
+    const std::string path = dir.file("bad.h5part");
+    {
+        plume::test::H5Builder b(path);
+        b.attribute("/", "SeedVolume", 1.0);
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        for (int s = 0; s < 3; ++s) {
+            if (s == 2) {  // x, y and z of different lengths
+                b.group("/Step#2");
+                b.floats("/Step#2/x", {0.1f, 0.2f, 0.3f}).floats("/Step#2/y", {0.1f}).floats("/Step#2/z", {0.5f});
+                continue;
+            }
+            std::vector<double> xyz(3 * 400);
+            for (double& v : xyz) v = u(rng);
+            plume::test::addH5PartStep(b, "/Step#" + std::to_string(s), xyz, 0.1 * s);
+        }
+    }
+    const auto png = scratch() / "view-failed.png";
+    const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(PLUME_BINARY) + " view " + path +
+                            " --frames 1 --steps 2 --screenshot " + png.string() + " --cache " + dir.file("cache") + " >" +
+                            (scratch() / "view-failed.out").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    const std::string out = plume::test::slurp(scratch() / "view-failed.out");
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << out;
+    EXPECT_NE(out.find("step 2 failed"), std::string::npos) << out;
+    EXPECT_NE(out.find("no screenshot written"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(png));
 }
