@@ -214,3 +214,16 @@ TEST(ViewCli, AScriptedScreenshotOfAFailedStepSaysWhyAndWritesNothing) {
     EXPECT_NE(out.find("no screenshot written"), std::string::npos) << out;
     EXPECT_FALSE(std::filesystem::exists(png));
 }
+
+// Issue 19: a scene file holds the step; `plume render --scene` starts there, --step overrides.
+TEST(RenderCli, TheSceneFilesStepIsTheDefaultStep) {
+    const auto scene = scratch() / "with-step.json", png = scratch() / "scene-step.png";
+    std::ofstream(scene) << R"({"step": 2, "overlays": {"timeLabel": true}})";
+    const auto cache = (scratch() / "render-cache-scene-step").string();
+    auto r = runPlume("render " + smallDemo() + " --scene " + scene.string() + " -o " + png.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("steps 2..2"), std::string::npos) << r.out;
+    r = runPlume("render " + smallDemo() + " --scene " + scene.string() + " --step 1 -o " + png.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("steps 1..1"), std::string::npos) << r.out;
+}
