@@ -3,7 +3,10 @@
 // it, a range with one normalisation, and clear errors.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "CliRun.h"
+#include "TestFiles.h"
 #include "plume/render/Image.h"
 
 using plume::test::coverage;
@@ -107,4 +110,120 @@ TEST(ViewCli, WithoutADisplayItPointsToRender) {
     const std::string out = plume::test::slurp(scratch() / "view2.out");
     EXPECT_NE(out.find("no display"), std::string::npos) << out;
     EXPECT_NE(out.find("plume render"), std::string::npos) << out;
+}
+
+// Issue 19, item 4: with unbaked steps and one frame, the scripted screenshot waits for the step
+// under the playhead instead of writing the background alone.
+TEST(ViewCli, AScriptedScreenshotWaitsForItsStep) {
+    const auto png = scratch() / "view-wait.png";
+    const auto cache = scratch() / "view-cache-wait";  // fresh: nothing baked yet
+    const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(PLUME_BINARY) + " view " +
+                            smallDemo() + " --frames 1 --steps 2 --screenshot " + png.string() + " --cache " +
+                            cache.string() + " >" + (scratch() / "view-wait.out").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    const std::string out = plume::test::slurp(scratch() / "view-wait.out");
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+    EXPECT_GT(coverage(png), 0.01) << "an empty picture";
+    EXPECT_NE(out.find("screenshot of step 2 written to " + png.string()), std::string::npos) << out;
+}
+
+// Issue 19: a range named like a PNG is refused (it used to become a folder of that name), and
+// --step says --step.
+TEST(RenderCli, ARangeIntoAPngNameAndAStepOutsideSayWhatIsWrong) {
+    const auto png = scratch() / "range.png";
+    auto r = runPlume("render " + smallDemo() + " --steps 0:1 -o " + png.string() + " --cache " +
+                      (scratch() / "render-cache-range").string());
+    EXPECT_EQ(r.rc, 2) << r.err;
+    EXPECT_NE(r.err.find("names a PNG"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(png));
+    r = runPlume("render " + smallDemo() + " --step 100 -o " + png.string() + " --cache " +
+                 (scratch() / "render-cache-range").string());
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("--step '100' is outside the sequence (steps are 0..2)"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("--steps"), std::string::npos) << r.err;
+}
+
+// Issue 19: the camera flags reach the picture (a bad value is a usage error), the overlays are
+// drawn, and --colour-by in volume mode says it is not supported.
+TEST(RenderCli, CameraFlagsOverlaysAndTheVolumeColourWarning) {
+    const auto cache = (scratch() / "render-cache-camera").string();
+    const auto top = scratch() / "top.png", near = scratch() / "near.png";
+    auto r = runPlume("render " + smallDemo() + " --view -z -o " + top.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    r = runPlume("render " + smallDemo() + " --view -z --zoom 2 -o " + near.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_GT(coverage(near), 1.5 * coverage(top));  // twice as near: the data covers more of the picture
+    r = runPlume("render " + smallDemo() + " --view sideways -o " + top.string() + " --cache " + cache);
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("expected +x, -x, +y, -y, +z, -z or iso"), std::string::npos) << r.err;
+    r = runPlume("render " + smallDemo() + " --target 1,2 -o " + top.string() + " --cache " + cache);
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("--target '1,2': expected X,Y,Z"), std::string::npos) << r.err;
+    r = runPlume("render " + smallDemo() + " --colour-by speed -o " + top.string() + " --cache " + cache);
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.err.find("--colour-by speed is not supported in volume mode yet"), std::string::npos) << r.err;
+    const auto plain = scratch() / "plain-overlays.png", marked = scratch() / "marked-overlays.png";
+    ASSERT_EQ(runPlume("render " + smallDemo() + " -o " + plain.string() + " --cache " + cache).rc, 0);
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --axes --time-label --outline -o " + marked.string() + " --cache " + cache).rc, 0);
+    EXPECT_GT(coverage(marked), coverage(plain) + 0.002);
+}
+
+// Issue 19: a demo carries its view (Karman: from above) and its framing (over the range) in its
+// file; flags override both.
+TEST(RenderCli, ADemoOpensWithTheViewItsFileCarries) {
+    const auto cache = (scratch() / "render-cache-demo-view").string();
+    const auto byDefault = scratch() / "demo-default", fromAbove = scratch() / "demo-top", side = scratch() / "demo-side";
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --steps 0:2 -o " + byDefault.string() + " --cache " + cache).rc, 0);
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --steps 0:2 --view -z --frame range -o " + fromAbove.string() + " --cache " + cache).rc, 0);
+    ASSERT_EQ(runPlume("render " + smallDemo() + " --steps 0:2 --view +y -o " + side.string() + " --cache " + cache).rc, 0);
+    const plume::render::Image a = plume::render::readPng(byDefault / "step_000002.png"),
+                               b = plume::render::readPng(fromAbove / "step_000002.png"),
+                               c = plume::render::readPng(side / "step_000002.png");
+    EXPECT_EQ(a.rgba, b.rgba);  // the file's PlumeView -z and PlumeFrame range
+    EXPECT_NE(a.rgba, c.rgba);
+}
+
+// Issue 19, item 4: a step that cannot be shown is exit status 1 with the reason, and no picture.
+TEST(ViewCli, AScriptedScreenshotOfAFailedStepSaysWhyAndWritesNothing) {
+    plume::test::TempDir dir;
+    const std::string path = dir.file("bad.h5part");
+    {
+        plume::test::H5Builder b(path);
+        b.attribute("/", "SeedVolume", 1.0);
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        for (int s = 0; s < 3; ++s) {
+            if (s == 2) {  // x, y and z of different lengths
+                b.group("/Step#2");
+                b.floats("/Step#2/x", {0.1f, 0.2f, 0.3f}).floats("/Step#2/y", {0.1f}).floats("/Step#2/z", {0.5f});
+                continue;
+            }
+            std::vector<double> xyz(3 * 400);
+            for (double& v : xyz) v = u(rng);
+            plume::test::addH5PartStep(b, "/Step#" + std::to_string(s), xyz, 0.1 * s);
+        }
+    }
+    const auto png = scratch() / "view-failed.png";
+    const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(PLUME_BINARY) + " view " + path +
+                            " --frames 1 --steps 2 --screenshot " + png.string() + " --cache " + dir.file("cache") + " >" +
+                            (scratch() / "view-failed.out").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    const std::string out = plume::test::slurp(scratch() / "view-failed.out");
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << out;
+    EXPECT_NE(out.find("step 2 failed"), std::string::npos) << out;
+    EXPECT_NE(out.find("no screenshot written"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(png));
+}
+
+// Issue 19: a scene file holds the step; `plume render --scene` starts there, --step overrides.
+TEST(RenderCli, TheSceneFilesStepIsTheDefaultStep) {
+    const auto scene = scratch() / "with-step.json", png = scratch() / "scene-step.png";
+    std::ofstream(scene) << R"({"step": 2, "overlays": {"timeLabel": true}})";
+    const auto cache = (scratch() / "render-cache-scene-step").string();
+    auto r = runPlume("render " + smallDemo() + " --scene " + scene.string() + " -o " + png.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("steps 2..2"), std::string::npos) << r.out;
+    r = runPlume("render " + smallDemo() + " --scene " + scene.string() + " --step 1 -o " + png.string() + " --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("steps 1..1"), std::string::npos) << r.out;
 }
