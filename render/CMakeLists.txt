@@ -37,6 +37,7 @@ add_library(plume_render STATIC
   src/ReferenceRaycaster.cpp
   src/Scene.cpp
   src/ShaderPrograms.cpp
+  src/VolumeTransfer.cpp
   src/Silhouettes.cpp
   src/View.cpp
   src/Viewer.cpp

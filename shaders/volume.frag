@@ -62,6 +62,20 @@ uniform vec3 uAoShift;          // AO voxel (0, 0, 0)'s centre, frame-relative
 uniform float uAoStrength;
 
 const int kBrick = 9;
+// A page entry's high bit: the brick maps to (almost) no opacity under the current colour map and
+// emphasis (render/src/VolumeTransfer.h), so the march may skip it like an empty block.
+const uint kTransparent = 0x80000000u;
+const uint kSlotMask = 0x7fffffffu;
+
+// PLUME_SILHOUETTES (pre-integrated variants only): the continuous silhouette test is compiled in.
+// Pre-integrated classification (issue 20, Engel et al. 2001): the segment integral between the
+// front and back sample's normalised density, premultiplied colour and opacity, for this step.
+uniform sampler2D uPreint;
+uniform float uPreintN;         // entries per axis
+// Jittered ray starts: a per-pixel offset in [0, 1) of the sample lattice (the R2 sequence over
+// the pixel grid in 32-bit fixed point: exact on every device and in the CPU reference), the same
+// every frame. Off: 0.5, samples at the centres of the steps.
+uniform bool uJitter;
 
 // Eq. 3 with its continuous limits at rhoMin = 0 and rhoMax = 1 (see render/src/Emphasis.cpp).
 float emphasisAlpha(float rho) {
@@ -76,7 +90,61 @@ float emphasisAlpha(float rho) {
     return clamp(a, 0.0, 1.0);
 }
 
-// Brick slot + 1 of the block containing voxel-space point u (0: empty or outside).
+float rayOffset() {
+    if (!uJitter) return 0.5;
+    uvec2 px = uvec2(gl_FragCoord.xy);
+    uint h = px.x * 3242174889u + px.y * 2447445414u;
+    return float(h >> 8) * (1.0 / 16777216.0);
+}
+
+// Shading as an affine map of the sample's colour, c' = c * k + s, so that it applies to a
+// pre-integrated (premultiplied) segment colour as C * k + A * s. `strength`: |grad rho_hat| per
+// voxel. Issue 20: Phong's diffuse term wraps (0.5 (1 + n . l), one-sided) instead of |n . l|,
+// whose zero at the terminator drew a dark seam along the droplets' axis; Gooch keeps the colour
+// map (k from 0.55 to 1, small cool/warm tints) instead of replacing it with blue and yellow; both
+// fade out where the gradient vanishes (the density's ridges, where the normal flips).
+void shadingTerms(vec3 nrm, vec3 dir, float strength, out vec3 k, out vec3 s) {
+    k = vec3(1.0), s = vec3(0.0);
+    float w = 0.5 * (1.0 + dot(nrm, uLight));
+    if (uShading == 1) {
+        vec3 h = normalize(uLight - dir);
+        float spec = pow(max(dot(nrm, h), 0.0), 24.0);
+        k = vec3(0.35 + 0.65 * w), s = vec3(0.25 * spec);
+    } else if (uShading == 2) {
+        k = vec3(mix(0.55, 1.0, w)), s = mix(vec3(0.0, 0.0, 0.12), vec3(0.1, 0.08, 0.0), w);
+    }
+    float fade = smoothstep(0.0, 0.02, strength);
+    k = mix(vec3(1.0), k, fade), s *= fade;
+}
+
+// Pre-integrated silhouettes: where along the segment (s in [0, 1], front to back) the
+// silhouette condition first holds, with the density and n . v linear between the samples:
+// rho inside the range of emphasis and |n . v| below the threshold. -1: nowhere. Stopping the ray
+// there rather than at a sample makes the edge continuous in depth: no rings of the ray step.
+// A segment whose linear model comes near the condition (silhouetteCandidate: the curvature
+// between two samples can hide a grazing edge) is tested in uRefine parts with real samples
+// (refineSilhouette). render/src/VolumeTransfer.cpp has the same two functions.
+uniform int uRefine;            // Scene::silhouetteRefine: parts a candidate segment is tested in
+vec2 openInterval(float f0, float f1, float lo, float hi) {  // {s : lo < f0 + s (f1 - f0) < hi}
+    float df = f1 - f0;
+    if (abs(df) < 1e-12) return (f0 > lo && f0 < hi) ? vec2(0.0, 1.0) : vec2(1.0, 0.0);
+    float a = (lo - f0) / df, b = (hi - f0) / df;
+    return vec2(min(a, b), max(a, b));
+}
+float silhouetteStart(float rhoF, float rhoB, float dotF, float dotB) {
+    vec2 r = openInterval(rhoF, rhoB, uEmphasis.x, uEmphasis.y);
+    vec2 d = openInterval(dotF, dotB, -uSilhouetteThreshold, uSilhouetteThreshold);
+    float start = max(max(r.x, d.x), 0.0), end = min(min(r.y, d.y), 1.0);
+    return start < end ? start : -1.0;
+}
+bool silhouetteCandidate(float rhoF, float rhoB, float dotF, float dotB) {
+    float mr = 0.5 * abs(rhoB - rhoF) + 0.02, md = 0.5 * abs(dotB - dotF) + 0.1;
+    return min(rhoF, rhoB) - mr < uEmphasis.y && max(rhoF, rhoB) + mr > uEmphasis.x &&
+           min(dotF, dotB) - md < uSilhouetteThreshold && max(dotF, dotB) + md > -uSilhouetteThreshold;
+}
+
+// Brick slot + 1 of the block containing voxel-space point u (0: empty or outside; the high bit:
+// transparent).
 uint pageAt(vec3 u, out vec3 blockCorner) {
     vec3 b = floor(u / 8.0);
     blockCorner = b * 8.0;
@@ -93,7 +161,7 @@ vec3 atlasCoord(uint slot, vec3 local) {
 
 float densityAt(vec3 u) {  // raw density, trilinear, 0 in empty blocks
     vec3 corner;
-    uint slot = pageAt(u, corner);
+    uint slot = pageAt(u, corner) & kSlotMask;
     if (slot == 0u) return 0.0;
     return texture(uDensity, atlasCoord(slot, u - corner)).r;
 }
@@ -109,6 +177,30 @@ vec3 gradientAt(vec3 u, uint slot, vec3 corner) {  // d rho / dx, world units
     g.z = densityAt(u + vec3(0, 0, 1)) - densityAt(u - vec3(0, 0, 1));
     return g / (2.0 * uVoxel);
 #endif
+}
+
+// A candidate segment with real samples: uRefine sub-segments, each tested as silhouetteStart()
+// tests a segment. Returns s in [0, 1] of the first edge, or -1.
+float refineSilhouette(vec3 uBack, vec3 dir, float rhoF, float dotF, float rhoB, float dotB) {
+    float r0 = rhoF, d0 = dotF;
+    for (int i = 0; i < uRefine; ++i) {
+        float r1 = rhoB, d1 = dotB;
+        if (i + 1 < uRefine) {
+            vec3 u = uBack - dir * (uStepVoxels * (1.0 - float(i + 1) / float(uRefine)));
+            vec3 corner;
+            uint sl = pageAt(u, corner) & kSlotMask;
+            r1 = 0.0, d1 = d0;
+            if (sl != 0u) {
+                r1 = clamp(texture(uDensity, atlasCoord(sl, u - corner)).r * uInvReference, 0.0, 1.0);
+                vec3 g = gradientAt(u, sl, corner);
+                if (length(g) * uInvReference * uVoxel > 1e-6) d1 = dot(-normalize(g), dir);
+            }
+        }
+        float e = silhouetteStart(r0, r1, d0, d1);
+        if (e >= 0.0) return (float(i) + e) / float(uRefine);
+        r0 = r1, d0 = d1;
+    }
+    return -1.0;
 }
 
 float occlusionAt(vec3 p) {  // A at frame-relative p, trilinear, 0 outside the AO grid
@@ -149,13 +241,21 @@ void main() {
     vec3 colour = vec3(0.0);
     float alpha = 0.0, hitT = -1.0;
     float step = uStepVoxels * uVoxel;
+    float j = rayOffset();
     if (span.y > max(span.x, 0.0)) {
         float t0 = max(span.x, 0.0);
-        float n = 0.0;  // sample k sits at t0 + (k + 0.5) * step
+        float n = 0.0;  // sample k sits at t0 + (k + j) * step
         vec3 lastCorner = vec3(1e30);
         uint lastSlot = 0u;
+        // Pre-integration: the segment from the previous sample to this one. Before the box and
+        // across an empty block the density is 0; after a skipped transparent brick the segment is
+        // taken as constant.
+        float rhoFront = 0.0;
+        bool frontKnown = true;
+        float dotFront = 0.0;  // n . v at the previous sample, when it had a normal
+        bool dotKnown = false;
         for (int guard = 0; guard < 100000; ++guard) {
-            float t = t0 + (n + 0.5) * step;
+            float t = t0 + (n + j) * step;
             if (t > span.y || alpha >= 0.96) break;
             vec3 p = origin + t * dir;
             vec3 u = p / uVoxel;
@@ -166,22 +266,66 @@ void main() {
                 lastSlot = pageAt(u, corner);
             }
             uint slot = lastSlot;
-            if (slot == 0u) {
+            if (slot == 0u || (uSkipEmpty && slot >= kTransparent)) {
                 if (uSkipEmpty) {
-                    // Jump to the first sample past this empty block (the sample lattice stays
-                    // the same, so skipping never changes the picture).
+                    // Jump to the first sample past this block (the sample lattice stays the
+                    // same, so skipping an empty block never changes the picture).
                     vec2 b = intersectBox(p, dir, corner * uVoxel, (corner + 8.0) * uVoxel);
-                    n = max(n + 1.0, ceil((t + b.y - t0) / step - 0.5));
+                    n = max(n + 1.0, ceil((t + b.y - t0) / step - j));
                 } else {
                     n += 1.0;
                 }
+                rhoFront = 0.0;
+                frontKnown = slot == 0u;
+                dotKnown = false;
                 continue;
             }
+            slot &= kSlotMask;
             n += 1.0;
             float rhoHat = clamp(texture(uDensity, atlasCoord(slot, u - corner)).r * uInvReference, 0.0, 1.0);
+#if PLUME_PREINT
+            // After a skipped transparent brick: a constant segment (no extra lookup, which
+            // llvmpipe would pay on every sample).
+            float rhoF = frontKnown ? rhoFront : rhoHat;
+            frontKnown = true;
+            vec4 seg = texture(uPreint, (vec2(rhoF, rhoHat) * (uPreintN - 1.0) + 0.5) / uPreintN);
+            float a = seg.a;
+            vec3 c = seg.rgb;  // premultiplied by a
+            vec3 k = vec3(1.0), sh = vec3(0.0);
+            float edge = -1.0;
+#if PLUME_SHADED
+            vec3 g = gradientAt(u, slot, corner) * uInvReference;
+            float gl = length(g);
+            // A zero gradient has no normal: no shading, no edge.
+            bool hasNormal = gl * uVoxel > 1e-6 && (uShading != 0 || uSilhouettes);
+            vec3 nrm = hasNormal ? -g / gl : vec3(0.0);
+            if (hasNormal) shadingTerms(nrm, dir, gl * uVoxel, k, sh);
+#if PLUME_SILHOUETTES
+            float d = dot(nrm, dir), dF = dotKnown ? dotFront : d;
+            if (hasNormal) {
+                edge = silhouetteCandidate(rhoF, rhoHat, dF, d) ? refineSilhouette(u, dir, rhoF, dF, rhoHat, d)
+                                                                 : -1.0;
+            }
+            dotFront = d, dotKnown = hasNormal;
+#endif
+#endif
+            rhoFront = rhoHat;
+            float segLen = 1.0;
+            if (edge >= 0.0) {  // the segment's part in front of the edge, then opaque black
+                float part = 1.0 - pow(1.0 - min(a, 0.999999), edge);
+                c *= a > 0.0 ? part / a : 0.0, a = part;
+                colour += (1.0 - alpha) * (c * k + a * sh);
+                alpha = 1.0;
+                if (hitT < 0.0) hitT = t - step * segLen * (1.0 - edge);
+                break;
+            }
+            if (a <= 0.0) continue;
+            c = c * k + a * sh;
+#else
             float a = emphasisAlpha(rhoHat);
             if (a <= 0.0) continue;
             vec3 c = texture(uColourMap, vec2(rhoHat * (255.0 / 256.0) + 0.5 / 256.0, 0.5)).rgb;
+            float segLen = 1.0;
 #if PLUME_SHADED
             if (uShading != 0 || uSilhouettes) {
                 vec3 g = gradientAt(u, slot, corner) * uInvReference;
@@ -195,30 +339,28 @@ void main() {
                         if (hitT < 0.0) hitT = t;
                         break;
                     }
-                    if (uShading == 1) {
-                        float diffuse = abs(dot(nrm, uLight));
-                        vec3 h = normalize(uLight - dir);
-                        float spec = pow(abs(dot(nrm, h)), 24.0);
-                        c = c * (0.35 + 0.65 * diffuse) + vec3(0.25 * spec);
-                    } else if (uShading == 2) {
-                        float w = 0.5 * (1.0 + dot(nrm, uLight));
-                        vec3 cool = vec3(0.0, 0.0, 0.55) + 0.25 * c, warm = vec3(0.3, 0.3, 0.0) + 0.5 * c;
-                        c = mix(cool, warm, w);
-                    }
+                    vec3 k, sh;
+                    shadingTerms(nrm, dir, gl * uVoxel, k, sh);
+                    c = c * k + sh;
                 }
             }
+#endif
 #endif
 #if PLUME_AO
             if (uHasAo) c *= 1.0 - uAoStrength * occlusionAt(p);
 #endif
+            float before = alpha;
+#if PLUME_PREINT
+            colour += (1.0 - alpha) * c;
+#else
             if (uStepVoxels != 1.0) a = 1.0 - exp2(log2(1.0 - min(a, 0.999999)) * uStepVoxels);
             colour += (1.0 - alpha) * a * c;
-            float before = alpha;
+#endif
             alpha += (1.0 - alpha) * a;
             // Between samples by the opacity gained, so the depth has no terraces of the ray step
             // (a Laplacian would draw each terrace as a contour line).
             if (hitT < 0.0 && alpha >= uFirstHitAlpha)
-                hitT = t - step * clamp((alpha - uFirstHitAlpha) / max(alpha - before, 1e-6), 0.0, 1.0);
+                hitT = t - step * segLen * clamp((alpha - uFirstHitAlpha) / max(alpha - before, 1e-6), 0.0, 1.0);
         }
     }
     if (hitT >= 0.0) {

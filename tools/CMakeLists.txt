@@ -26,7 +26,7 @@ target_link_libraries(plume_accuracy_bake PRIVATE plume::kernels plume::demo glm
 add_executable(plume_bench_render bench/bench_render.cpp)
 # render/src's GL helpers for the upload-bandwidth row (--upload-mib).
 target_include_directories(plume_bench_render PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
-target_link_libraries(plume_bench_render PRIVATE plume::render plume::kernels plume::demo CLI11::CLI11
+target_link_libraries(plume_bench_render PRIVATE plume::render plume::cache plume::ingest plume::kernels plume::demo CLI11::CLI11
   plume::warnings)
 
 # Sampling forms of a sparse step on this GL (issue 6): brick atlas vs dense texture vs NanoVDB

@@ -59,6 +59,8 @@ BrickVolume buildBrickVolume(const cache::BakedStep& step) {
     const bool grad = !b.gradient.empty();
     if (grad) v.gradient.assign(3 * texels, 0.0f);
     v.page.assign(pages, 0);
+    v.brickMin.assign(n, 0.0f);
+    v.brickMax.assign(n, 0.0f);
 
     constexpr int B = BrickVolume::kBrick;
     for (std::size_t i = 0; i < n; ++i) {
@@ -68,6 +70,7 @@ BrickVolume buildBrickVolume(const cache::BakedStep& step) {
         v.page[p] = std::uint32_t(i + 1);
         const int sx = int(i % std::size_t(v.slots[0])), sy = int(i / std::size_t(v.slots[0]) % std::size_t(v.slots[1])),
                   sz = int(i / std::size_t(v.slots[0] * v.slots[1]));
+        float dmin = INFINITY, dmax = -INFINITY;
         // The brick's 9^3 texels: voxel (x, y, z) of this block, x, y or z = 8 from a neighbour.
         for (int z = 0; z < B; ++z)
             for (int y = 0; y < B; ++y)
@@ -76,7 +79,10 @@ BrickVolume buildBrickVolume(const cache::BakedStep& step) {
                     int lx = x, ly = y, lz = z;
                     if (x == 8 || y == 8 || z == 8) {
                         const auto it = index.find(key(cx + (x == 8), cy + (y == 8), cz + (z == 8)));
-                        if (it == index.end()) continue;  // empty neighbour: stays 0
+                        if (it == index.end()) {  // empty neighbour: stays 0, and 0 is in the range
+                            dmin = std::min(dmin, 0.0f), dmax = std::max(dmax, 0.0f);
+                            continue;
+                        }
                         src = it->second;
                         lx = x & 7, ly = y & 7, lz = z & 7;
                     }
@@ -84,9 +90,11 @@ BrickVolume buildBrickVolume(const cache::BakedStep& step) {
                     const std::size_t t = (std::size_t(sz * B + z) * std::size_t(as[1]) + std::size_t(sy * B + y)) *
                                               std::size_t(as[0]) + std::size_t(sx * B + x);
                     v.density[t] = b.density[src * 512 + off];
+                    dmin = std::min(dmin, v.density[t]), dmax = std::max(dmax, v.density[t]);
                     if (grad)
                         for (int c = 0; c < 3; ++c) v.gradient[3 * t + std::size_t(c)] = b.gradient[3 * (src * 512 + off) + std::size_t(c)];
                 }
+        v.brickMin[i] = dmin, v.brickMax[i] = dmax;
     }
     return v;
 }

@@ -24,6 +24,9 @@ struct BrickVolume {
     std::array<int, 3> slots{0, 0, 0};     ///< bricks per atlas axis
     std::vector<float> density;            ///< atlas texels, x fastest, raw density
     std::vector<float> gradient;           ///< 3 per texel, or empty
+    /// Per brick slot: the raw density range of its 9^3 texels (apron included), which bounds
+    /// every trilinear sample inside the block: transfer-function-aware skipping reads these.
+    std::vector<float> brickMin, brickMax;
     std::size_t bricks = 0;
 
     std::array<int, 3> atlasSize() const noexcept {

@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: MIT
 // shaders/volume.frag in double precision on the CPU, sample for sample: the tests hold the GPU
-// path to this. Same sample lattice, same eq. 3, same shading and silhouettes.
+// path to this. Same sample lattice (jitter included), same eq. 3 or the same pre-integration
+// table, same shading, silhouettes and transfer-function-aware skipping.
 #include <glm/glm.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "BrickVolume.h"
+#include "VolumeTransfer.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/VolumeRenderer.h"
@@ -22,10 +25,38 @@ glm::dvec2 intersectBox(const glm::dvec3& o, const glm::dvec3& d, const glm::dve
     return {std::max({tmin.x, tmin.y, tmin.z}), std::min({tmax.x, tmax.y, tmax.z})};
 }
 
+// The shader's rayOffset(): the R2 sequence over the pixel grid in 32-bit fixed point.
+double rayOffset(int x, int y, bool jitter) {
+    if (!jitter) return 0.5;
+    const std::uint32_t hsh = std::uint32_t(x) * 3242174889u + std::uint32_t(y) * 2447445414u;
+    return double(hsh >> 8) * (1.0 / 16777216.0);
+}
+
+struct ShadingTerms {
+    glm::dvec3 k{1.0}, s{0.0};
+};
+
+// The shader's shadingTerms(): shading as c' = c k + s (wrapped Phong, colour-keeping Gooch,
+// both fading out where the gradient vanishes).
+ShadingTerms shadingTerms(const Scene& scene, const glm::dvec3& nrm, const glm::dvec3& dir, const glm::dvec3& light,
+                          double strength) {
+    ShadingTerms t;
+    const double w = 0.5 * (1.0 + glm::dot(nrm, light));
+    if (scene.shading == Shading::Phong) {
+        const double spec = std::pow(std::max(glm::dot(nrm, glm::normalize(light - dir)), 0.0), 24.0);
+        t.k = glm::dvec3(0.35 + 0.65 * w), t.s = glm::dvec3(0.25 * spec);
+    } else if (scene.shading == Shading::Gooch) {
+        t.k = glm::dvec3(glm::mix(0.55, 1.0, w)), t.s = glm::mix(glm::dvec3(0, 0, 0.12), glm::dvec3(0.1, 0.08, 0), w);
+    }
+    const double x = std::clamp(strength / 0.02, 0.0, 1.0), fade = x * x * (3 - 2 * x);  // smoothstep
+    t.k = glm::mix(glm::dvec3(1.0), t.k, fade), t.s *= fade;
+    return t;
+}
+
 }  // namespace
 
 Image renderReference(const cache::BakedStep& baked, const Scene& scene, int width, int height, double densityReference,
-                      const GeometryLayerPixels* layer) {
+                      const GeometryLayerPixels* layer, ReferenceStats* stats) {
     if (layer && (layer->width != width || layer->height != height ||
                   layer->rgba.size() != 4 * std::size_t(width) * std::size_t(height) ||
                   layer->depth.size() != std::size_t(width) * std::size_t(height)))
@@ -53,6 +84,52 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
     auto densityAt = [&](const glm::dvec3& u) { const double p[3] = {u.x, u.y, u.z}; return v.sample(p, 0); };
     // Ambient occlusion as the shader applies it (the same trilinear A between voxel centres).
     const kernels::OcclusionGrid* ao = scene.ambientOcclusion.enabled && baked.occlusion ? &*baked.occlusion : nullptr;
+    // Pre-integration and transfer-function-aware skipping as the GPU path builds them.
+    std::optional<PreintegrationTable> preint;
+    if (scene.preintegration) preint = buildPreintegrationTable(cm, scene.emphasis, scene.rayStep);
+    const PreintegrationTable* table = preint ? &*preint : nullptr;
+    const std::vector<std::uint8_t> transparent =
+        scene.emptySpaceSkipping ? transparentBricks(v, scene.emphasis, invRef, scene.skipOpacity)
+                                 : std::vector<std::uint8_t>{};
+    if (stats) *stats = {};
+    // The shader's gradientAt(): the baked gradient, else central differences; d rho_hat / dx.
+    auto gradientAt = [&](const glm::dvec3& u) {
+        const double up[3] = {u.x, u.y, u.z};
+        glm::dvec3 g;
+        if (hasGradient) {
+            g = {v.sample(up, 1), v.sample(up, 2), v.sample(up, 3)};
+        } else {
+            g.x = densityAt(u + glm::dvec3(1, 0, 0)) - densityAt(u - glm::dvec3(1, 0, 0));
+            g.y = densityAt(u + glm::dvec3(0, 1, 0)) - densityAt(u - glm::dvec3(0, 1, 0));
+            g.z = densityAt(u + glm::dvec3(0, 0, 1)) - densityAt(u - glm::dvec3(0, 0, 1));
+            g /= 2.0 * h;
+        }
+        return g * invRef;
+    };
+    // The shader's refineSilhouette(): a candidate segment in silhouetteRefine parts, real samples.
+    auto refineSilhouette = [&](const glm::dvec3& uBack, const glm::dvec3& dir, double rhoF, double dotF, double rhoB,
+                                double dotB) {
+        const int parts = scene.silhouetteRefine;
+        double r0 = rhoF, d0 = dotF;
+        for (int i = 0; i < parts; ++i) {
+            double r1 = rhoB, d1 = dotB;
+            if (i + 1 < parts) {
+                const glm::dvec3 u = uBack - dir * (scene.rayStep * (1.0 - double(i + 1) / parts));
+                const double up[3] = {u.x, u.y, u.z};
+                r1 = 0, d1 = d0;
+                if (v.pageAt(up) != 0) {
+                    r1 = std::clamp(v.sample(up, 0) * invRef, 0.0, 1.0);
+                    const glm::dvec3 g = gradientAt(u);
+                    if (glm::length(g) * h > 1e-6) d1 = glm::dot(-glm::normalize(g), dir);
+                }
+            }
+            const double e = silhouetteStart(r0, r1, d0, d1, scene.emphasis, scene.silhouetteThreshold);
+            if (e >= 0) return (i + e) / parts;
+            r0 = r1, d0 = d1;
+        }
+        return -1.0;
+    };
+    if (stats) for (std::uint8_t b : transparent) stats->transparentBricks += b;
 
     Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4, 255)};
     for (int y = 0; y < height; ++y)
@@ -74,54 +151,74 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
             }
             if (span.y > std::max(span.x, 0.0)) {
                 const double t0 = std::max(span.x, 0.0);
+                const double j = rayOffset(x, y, scene.jitter);
+                double rhoFront = 0, dotFront = 0;  // the segment's front sample (as the shader)
+                bool frontKnown = true, dotKnown = false;
                 for (double n = 0;;) {
-                    const double t = t0 + (n + 0.5) * step;
+                    const double t = t0 + (n + j) * step;
                     if (t > span.y || alpha >= 0.96) break;
                     const glm::dvec3 u = (eye + t * dir) / h;
                     const double up[3] = {u.x, u.y, u.z};
-                    if (v.pageAt(up) == 0) {
+                    const std::uint32_t entry = v.pageAt(up);
+                    const bool clear = entry != 0 && !transparent.empty() && transparent[entry - 1];
+                    if (entry == 0 || clear) {
                         if (scene.emptySpaceSkipping) {
                             const glm::dvec3 corner = glm::floor(u / 8.0) * 8.0;
                             const glm::dvec2 e = intersectBox(eye + t * dir, dir, corner * h, (corner + 8.0) * h);
-                            n = std::max(n + 1.0, std::ceil((t + e.y - t0) / step - 0.5));
+                            n = std::max(n + 1.0, std::ceil((t + e.y - t0) / step - j));
+                            if (stats && clear) ++stats->transparentJumps;
                         } else {
                             n += 1;
                         }
+                        rhoFront = 0, frontKnown = entry == 0, dotKnown = false;
                         continue;
                     }
                     n += 1;
+                    if (stats) ++stats->samples;
                     const double rhoHat = std::clamp(v.sample(up, 0) * invRef, 0.0, 1.0);
-                    double al = emphasisAlpha(rhoHat, scene.emphasis);
-                    if (al <= 0) continue;
-                    const auto c3 = cm.at(rhoHat);
-                    glm::dvec3 c(c3[0], c3[1], c3[2]);
-                    if (scene.needsGradient()) {
-                        glm::dvec3 g;
-                        if (hasGradient) {
-                            g = {v.sample(up, 1), v.sample(up, 2), v.sample(up, 3)};
-                        } else {
-                            g.x = densityAt(u + glm::dvec3(1, 0, 0)) - densityAt(u - glm::dvec3(1, 0, 0));
-                            g.y = densityAt(u + glm::dvec3(0, 1, 0)) - densityAt(u - glm::dvec3(0, 1, 0));
-                            g.z = densityAt(u + glm::dvec3(0, 0, 1)) - densityAt(u - glm::dvec3(0, 0, 1));
-                            g /= 2.0 * h;
+                    glm::dvec3 g(0.0);
+                    if (scene.needsGradient()) g = gradientAt(u);
+                    const double gl = glm::length(g);
+                    const bool hasNormal = scene.needsGradient() && gl * h > 1e-6;
+                    const glm::dvec3 nrm = hasNormal ? -g / gl : glm::dvec3(0.0);
+                    const ShadingTerms st = hasNormal ? shadingTerms(scene, nrm, dir, light, gl * h) : ShadingTerms{};
+                    double al;
+                    glm::dvec3 c;  // premultiplied when pre-integrated
+                    if (table) {
+                        const double rhoF = frontKnown ? rhoFront : rhoHat;  // after a transparent brick: constant
+                        frontKnown = true;
+                        const auto seg = table->at(rhoF, rhoHat);
+                        al = seg[3];
+                        c = {seg[0], seg[1], seg[2]};
+                        double edge = -1;
+                        if (scene.silhouettes && hasNormal) {
+                            const double d = glm::dot(nrm, dir), dF = dotKnown ? dotFront : d;
+                            if (silhouetteCandidate(rhoF, rhoHat, dF, d, scene.emphasis, scene.silhouetteThreshold))
+                                edge = refineSilhouette(u, dir, rhoF, dF, rhoHat, d);
                         }
-                        g *= invRef;
-                        const double gl = glm::length(g);
-                        if (gl * h > 1e-6) {
-                            const glm::dvec3 nrm = -g / gl;
+                        dotFront = hasNormal ? glm::dot(nrm, dir) : 0.0, dotKnown = hasNormal;
+                        rhoFront = rhoHat;
+                        if (edge >= 0) {  // the part in front of the edge, then opaque black
+                            const double part = 1 - std::pow(1 - std::min(al, 0.999999), edge);
+                            c *= al > 0 ? part / al : 0.0, al = part;
+                            colour += (1 - alpha) * (c * st.k + al * st.s);
+                            alpha = 1;
+                            break;
+                        }
+                        if (al <= 0) continue;
+                        c = c * st.k + al * st.s;
+                    } else {
+                        al = emphasisAlpha(rhoHat, scene.emphasis);
+                        if (al <= 0) continue;
+                        const auto c3 = cm.at(rhoHat);
+                        c = {c3[0], c3[1], c3[2]};
+                        if (hasNormal) {
                             const bool inRange = rhoHat > scene.emphasis.rhoMin && rhoHat < scene.emphasis.rhoMax;
                             if (scene.silhouettes && inRange && std::abs(glm::dot(nrm, dir)) < scene.silhouetteThreshold) {
                                 alpha = 1;
                                 break;
                             }
-                            if (scene.shading == Shading::Phong) {
-                                const double diffuse = std::abs(glm::dot(nrm, light));
-                                const double spec = std::pow(std::abs(glm::dot(nrm, glm::normalize(light - dir))), 24.0);
-                                c = c * (0.35 + 0.65 * diffuse) + glm::dvec3(0.25 * spec);
-                            } else if (scene.shading == Shading::Gooch) {
-                                const double w = 0.5 * (1.0 + glm::dot(nrm, light));
-                                c = glm::mix(glm::dvec3(0, 0, 0.55) + 0.25 * c, glm::dvec3(0.3, 0.3, 0) + 0.5 * c, w);
-                            }
+                            c = c * st.k + st.s;
                         }
                     }
                     if (ao) {
@@ -129,8 +226,12 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                         c *= 1.0 - scene.ambientOcclusion.strength *
                                        kernels::occlusionAt(*ao, {v.origin[0] + w.x, v.origin[1] + w.y, v.origin[2] + w.z});
                     }
-                    al = 1.0 - std::pow(1.0 - std::min(al, 0.999999), scene.rayStep);
-                    colour += (1 - alpha) * al * c;
+                    if (table) {
+                        colour += (1 - alpha) * c;
+                    } else {
+                        al = 1.0 - std::pow(1.0 - std::min(al, 0.999999), scene.rayStep);
+                        colour += (1 - alpha) * al * c;
+                    }
                     alpha += (1 - alpha) * al;
                 }
             }

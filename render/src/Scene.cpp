@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "plume/render/Scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -109,6 +110,11 @@ std::string sceneToJson(const Scene& s) {
     j["silhouettes"] = {{"enabled", s.silhouettes}, {"threshold", s.silhouetteThreshold}};
     j["rayStep"] = s.rayStep;
     j["emptySpaceSkipping"] = s.emptySpaceSkipping;
+    j["skipOpacity"] = s.skipOpacity;
+    j["preintegration"] = s.preintegration;
+    j["jitter"] = s.jitter;
+    j["silhouetteRefine"] = s.silhouetteRefine;
+    j["motion"] = {{"enabled", s.motion.enabled}, {"rayStep", s.motion.rayStep}, {"scale", s.motion.scale}};
     j["background"] = s.background;
     j["lightDirection"] = s.lightDirection;
     j["densityReference"] = s.densityReference ? json(*s.densityReference) : json(nullptr);
@@ -212,6 +218,23 @@ Scene sceneFromJson(const std::string& text, const std::string& where) {
                 s.rayStep = number(v, k, 0.01, 16);
             } else if (k == "emptySpaceSkipping") {
                 s.emptySpaceSkipping = v.get<bool>();
+            } else if (k == "skipOpacity") {
+                s.skipOpacity = number(v, k, 0, 1);
+            } else if (k == "preintegration") {
+                s.preintegration = v.get<bool>();
+            } else if (k == "jitter") {
+                s.jitter = v.get<bool>();
+            } else if (k == "silhouetteRefine") {
+                s.silhouetteRefine = int(number(v, k, 1, 16));
+                if (v.get<double>() != std::floor(v.get<double>())) throw plume::Error("must be a whole number");
+            } else if (k == "motion") {
+                for (const auto& [mk, mv] : v.items()) {
+                    key = "motion." + mk;
+                    if (mk == "enabled") s.motion.enabled = mv.get<bool>();
+                    else if (mk == "rayStep") s.motion.rayStep = number(mv, key, 0.01, 16);
+                    else if (mk == "scale") s.motion.scale = number(mv, key, 0.1, 1);
+                    else throw plume::Error("unknown key");
+                }
             } else if (k == "background") {
                 s.background = vec3(v);
             } else if (k == "lightDirection") {
@@ -257,6 +280,12 @@ cache::ArrowParams arrowParams(const ArrowSettings& a, double radius) {
 }
 
 double arrowWidth(const ArrowSettings& a, double radius) { return a.width.value_or(radius / 3); }
+
+Scene whileMoving(const Scene& scene) {
+    Scene s = scene;
+    if (s.motion.enabled) s.rayStep = std::max(s.rayStep, s.motion.rayStep);
+    return s;
+}
 
 Scene loadScene(const std::filesystem::path& path) {
     std::ifstream in(path);

@@ -25,18 +25,19 @@ const Fixed kFixed[] = {
     {"points", &pointsVert, &pointsFrag, "points.vert", "points.frag"},
 };
 
-constexpr unsigned kShaded = 1u, kGradient = 2u, kAo = 4u;
+constexpr unsigned kShaded = 1u, kGradient = 2u, kAo = 4u, kPreint = 8u, kSilhouettes = 16u;
 
 }  // namespace
 
-unsigned volumeVariantKey(bool shaded, bool gradient, bool ao) noexcept {
-    return (shaded ? kShaded : 0u) | (shaded && gradient ? kGradient : 0u) | (ao ? kAo : 0u);
+unsigned volumeVariantKey(bool shaded, bool gradient, bool ao, bool preintegrated, bool silhouettes) noexcept {
+    return (shaded ? kShaded : 0u) | (shaded && gradient ? kGradient : 0u) | (ao ? kAo : 0u) |
+           (preintegrated ? kPreint : 0u) | (shaded && preintegrated && silhouettes ? kSilhouettes : 0u);
 }
 
 std::vector<unsigned> volumeVariantKeys() {
     std::vector<unsigned> keys;
-    for (unsigned k = 0; k < 8; ++k)
-        if (volumeVariantKey(k & kShaded, k & kGradient, k & kAo) == k) keys.push_back(k);
+    for (unsigned k = 0; k < 32; ++k)
+        if (volumeVariantKey(k & kShaded, k & kGradient, k & kAo, k & kPreint, k & kSilhouettes) == k) keys.push_back(k);
     return keys;
 }
 
@@ -47,11 +48,14 @@ ProgramSource volumeProgram(unsigned key) {
         return std::string("#define ") + name + ((key & bit) ? " 1\n" : " 0\n");
     };
     source.insert(line, define("PLUME_SHADED", kShaded) + define("PLUME_GRADIENT", kGradient) +
-                            define("PLUME_AO", kAo));
+                            define("PLUME_AO", kAo) + define("PLUME_PREINT", kPreint) +
+                            define("PLUME_SILHOUETTES", kSilhouettes));
     std::string name = "volume";
     if (key & kShaded) name += "_shaded";
     if (key & kGradient) name += "_gradient";
     if (key & kAo) name += "_ao";
+    if (key & kPreint) name += "_preint";
+    if (key & kSilhouettes) name += "_silhouettes";
     return {name, fullscreenVert, source, "fullscreen.vert", "volume.frag"};
 }
 

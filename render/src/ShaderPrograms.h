@@ -17,12 +17,15 @@ struct ProgramSource {
     std::string vertexFile, fragmentFile;  ///< the files in shaders/ they come from
 };
 
-/// Key of a raycaster variant (shaders/volume.frag): the gradient counts only when shaded.
-unsigned volumeVariantKey(bool shaded, bool gradient, bool ao) noexcept;
+/// Key of a raycaster variant (shaders/volume.frag): the gradient counts only when shaded;
+/// `preintegrated`: segments from the pre-integration table (issue 20) instead of point samples;
+/// `silhouettes` counts only when shaded and pre-integrated (the continuous silhouette test).
+unsigned volumeVariantKey(bool shaded, bool gradient, bool ao, bool preintegrated = false,
+                          bool silhouettes = false) noexcept;
 /// Every key volumeVariantKey() can return, i.e. every variant the raycaster may compile.
 std::vector<unsigned> volumeVariantKeys();
-/// The raycaster variant `key`: volume.frag with PLUME_SHADED, PLUME_GRADIENT and PLUME_AO
-/// defined as 0 or 1 after its #version line.
+/// The raycaster variant `key`: volume.frag with PLUME_SHADED, PLUME_GRADIENT, PLUME_AO,
+/// PLUME_PREINT and PLUME_SILHOUETTES defined as 0 or 1 after its #version line.
 ProgramSource volumeProgram(unsigned key);
 /// A fixed program by name: "arrow", "compose", "spheres", "sprites", "points". Throws
 /// plume::Error for another name.

@@ -246,6 +246,9 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                 }
                 if (io.MouseWheel != 0) cam.distance *= std::pow(0.9, io.MouseWheel);
             }
+            // Issue 20: a coarser ray step and resolution while the camera moves (Scene::motion).
+            const bool moving = scene.motion.enabled && !io.WantCaptureMouse && (io.MouseWheel != 0 ||
+                ((dx != 0 || dy != 0) && (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) || glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT))));
 
             // A mode or attribute switch that needs other products: another cache makes them.
             if (options.reopen && productsKey(scene) != products) {
@@ -402,7 +405,8 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             glViewport(0, 0, fbw, fbh);
             glClearColor(float(scene.background[0]), float(scene.background[1]), float(scene.background[2]), 1);
             glClear(GL_COLOR_BUFFER_BIT);
-            const int rw = std::max(1, int(float(fbw) * renderScale)), rh = std::max(1, int(float(fbh) * renderScale));
+            const float drawScale = renderScale * (moving ? float(scene.motion.scale) : 1.0f);
+            const int rw = std::max(1, int(float(fbw) * drawScale)), rh = std::max(1, int(float(fbh) * drawScale));
             if (shown && compare && scene.mode != RenderMode::Volume) {
                 // The papers' comparison: the point cloud left, the spheres right, one camera.
                 Scene left = scene, right = scene;
@@ -412,7 +416,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                 renderer.draw(right, std::max(1, rw / 2), rh, reference.value());
                 renderer.blitToCurrent(fbw / 2, 0, fbw - fbw / 2, fbh);
             } else if (shown) {
-                renderer.draw(scene, rw, rh, reference.value());
+                renderer.draw(moving ? whileMoving(scene) : scene, rw, rh, reference.value());
                 renderer.blitToCurrent(0, 0, fbw, fbh);
             }
             renderMs = 1e3 * std::chrono::duration<double>(Clock::now() - tr).count();

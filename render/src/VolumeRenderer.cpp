@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -12,6 +13,7 @@
 #include "Gl.h"
 #include "GlContext.h"
 #include "ShaderPrograms.h"
+#include "VolumeTransfer.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
 
@@ -42,6 +44,58 @@ struct VolumeRenderer::Impl {
     std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoSlots{1, 1, 1}, aoAtlasSize{1, 1, 1};
     double aoVoxel = 1, aoShift[3] = {0, 0, 0};
     RenderStats stats;
+    // Pre-integration tables (issue 20) by colour map, emphasis and step: the viewer alternates
+    // between the still and the moving step, so a few stay resident.
+    std::map<std::string, gl::Texture> preintTables;
+    GLuint preintCurrent = 0;
+    // Transfer-function-aware skipping: the uploaded page table and brick ranges, and the
+    // classification the GPU's page table now carries (the high bit of each entry).
+    std::vector<std::uint32_t> pageHost;
+    BrickVolume ranges;  // only brickMin / brickMax
+    std::string transparencyKey;
+
+    GLuint preintTable(const Scene& scene) {
+        char key[160];
+        std::snprintf(key, sizeof key, "%s %.17g %.17g %.17g %.17g %.17g", scene.colourMap.c_str(), scene.emphasis.rhoMin,
+                      scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, scene.rayStep);
+        auto it = preintTables.find(key);
+        if (it == preintTables.end()) {
+            const auto t0 = Clock::now();
+            if (preintTables.size() >= 4) preintTables.clear();
+            const PreintegrationTable t = buildPreintegrationTable(render::colourMap(scene.colourMap), scene.emphasis, scene.rayStep);
+            gl::Texture tex = gl::createTexture(GL_TEXTURE_2D);
+            glTextureStorage2D(tex.get(), 1, GL_RGBA32F, t.n, t.n);
+            glTextureSubImage2D(tex.get(), 0, 0, 0, t.n, t.n, GL_RGBA, GL_FLOAT, t.rgba.data());
+            glTextureParameteri(tex.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+            glTextureParameteri(tex.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+            glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+            glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+            it = preintTables.emplace(key, std::move(tex)).first;
+            stats.preintegrationSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        }
+        return it->second.get();
+    }
+
+    // Marks the page entries of bricks the scene makes transparent (re-uploads the page table
+    // only when the emphasis, the normalisation, the threshold or skipping changed).
+    void classify(const Scene& scene, double invRef) {
+        if (pageHost.empty()) return;
+        const bool on = scene.emptySpaceSkipping;
+        char key[160];
+        std::snprintf(key, sizeof key, "%d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0, scene.emphasis.rhoMin,
+                      scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, invRef, scene.skipOpacity);
+        if (transparencyKey == key) return;
+        transparencyKey = key;
+        std::vector<std::uint32_t> marked = pageHost;
+        stats.transparentBricks = 0;
+        if (on) {
+            const std::vector<std::uint8_t> clear = transparentBricks(ranges, scene.emphasis, invRef, scene.skipOpacity);
+            for (std::uint32_t& e : marked)
+                if (e != 0 && clear[e - 1]) e |= 0x80000000u, ++stats.transparentBricks;
+        }
+        glTextureSubImage3D(page.get(), 0, 0, 0, 0, pageDim[0], pageDim[1], pageDim[2], GL_RED_INTEGER, GL_UNSIGNED_INT,
+                            marked.data());
+    }
 
     void uniform(const char* name, int v) { glProgramUniform1i(program, glGetUniformLocation(program, name), v); }
     void uniform(const char* name, float v) { glProgramUniform1f(program, glGetUniformLocation(program, name), v); }
@@ -51,8 +105,8 @@ struct VolumeRenderer::Impl {
     void uniform3i(const char* name, const std::array<int, 3>& v) {
         glProgramUniform3i(program, glGetUniformLocation(program, name), v[0], v[1], v[2]);
     }
-    GLuint variant(bool shaded, bool gradient, bool ao) {
-        const unsigned key = shaders::volumeVariantKey(shaded, gradient, ao);
+    GLuint variant(bool shaded, bool withGradient, bool withAo, bool preintegrated, bool silhouettes) {
+        const unsigned key = shaders::volumeVariantKey(shaded, withGradient, withAo, preintegrated, silhouettes);
         auto it = programs.find(key);
         if (it == programs.end()) it = programs.emplace(key, gl::linkProgram(shaders::volumeProgram(key))).first;
         return it->second.get();
@@ -73,7 +127,7 @@ struct VolumeRenderer::Impl {
 
 VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the renderer needs OpenGL 4.5 core");
-    mImpl->program = mImpl->variant(false, false, false);  // compile errors show at construction
+    mImpl->program = mImpl->variant(false, false, false, false, false);  // compile errors show at construction
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);
@@ -100,6 +154,10 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
     for (int a = 0; a < 3; ++a) m.origin[a] = v.origin[std::size_t(a)];
     m.stats.bricks = v.bricks;
     m.stats.gpuBytes = 0;
+    m.stats.transparentBricks = 0;
+    m.pageHost = v.page;
+    m.ranges.brickMin = v.brickMin, m.ranges.brickMax = v.brickMax;
+    m.transparencyKey.clear();
     if (v.empty()) {
         m.boxLo[0] = m.boxLo[1] = m.boxLo[2] = 0;
         m.boxHi[0] = m.boxHi[1] = m.boxHi[2] = 0;
@@ -207,7 +265,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     }
     const ViewSetup view = viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
     const bool ao = m.hasAo && scene.ambientOcclusion.enabled;
-    m.program = m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao);
+    m.program = m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao, scene.preintegration,
+                          scene.silhouettes);
     const GLuint p = m.program;
     glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uInvViewProj"), 1, GL_FALSE, view.invViewProj);
     glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uViewProj"), 1, GL_FALSE, view.viewProj);
@@ -221,7 +280,14 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform3("uBoxLo", float(m.boxLo[0]), float(m.boxLo[1]), float(m.boxLo[2]));
     m.uniform3("uBoxHi", float(m.boxHi[0]), float(m.boxHi[1]), float(m.boxHi[2]));
     const double ref = scene.densityReference.value_or(densityReference);
-    m.uniform("uInvReference", ref > 0 && std::isfinite(ref) ? float(1.0 / ref) : 0.0f);
+    const double invRef = ref > 0 && std::isfinite(ref) ? 1.0 / ref : 0.0;
+    m.uniform("uInvReference", float(invRef));
+    m.classify(scene, invRef);
+    if (scene.preintegration) m.preintCurrent = m.preintTable(scene);
+    m.uniform("uPreint", 8);
+    m.uniform("uPreintN", 256.0f);
+    m.uniform("uJitter", scene.jitter ? 1 : 0);
+    m.uniform("uRefine", scene.silhouetteRefine);
     glProgramUniform4f(p, glGetUniformLocation(p, "uEmphasis"), float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax),
                        float(scene.emphasis.alpha1), float(scene.emphasis.alpha2));
     m.uniform("uShading", int(scene.shading));
@@ -255,6 +321,7 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     glBindTextureUnit(2, m.gradient.get());
     glBindTextureUnit(3, m.colourMap.get());
     glBindTextureUnit(6, m.aoPage.get()), glBindTextureUnit(7, m.ao.get());
+    if (scene.preintegration) glBindTextureUnit(8, m.preintCurrent);
     if (layer) glBindTextureUnit(4, layer->colourTexture), glBindTextureUnit(5, layer->depthTexture);
     glBindVertexArray(m.vao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);

@@ -50,10 +50,17 @@ Scene base() {
 
 }  // namespace
 
+// Point samples without jitter: the picture before issue 20, against the baselines made then
+// (and held tighter than the others: at most one level of rounding).
 TEST(Baselines, Plain) {
     Scene s = base();
     s.shading = Shading::None;
+    s.preintegration = false, s.jitter = false;
     checkBaseline("karman_plain", s);
+    static HeadlessRenderer gpu;
+    gpu.renderer().upload(karmanStep());
+    EXPECT_LE(compareImages(gpu.renderer().render(s, 200, 150, karmanStep().meta.maxDensity),
+                            readPng(test::sourceDir() / "tests/baselines/karman_plain.png"), 0).maxAbs, 1.0);
 }
 
 TEST(Baselines, RangeOfEmphasis) {
@@ -61,7 +68,24 @@ TEST(Baselines, RangeOfEmphasis) {
     s.shading = Shading::None;
     s.emphasis = {0.25, 0.5, 0.8, 0.02};
     s.colourMap = "inferno";
+    s.preintegration = false, s.jitter = false;
     checkBaseline("karman_emphasis", s);
+}
+
+// The defaults since issue 20: pre-integrated segments.
+TEST(Baselines, PlainPreintegrated) {
+    Scene s = base();
+    s.shading = Shading::None;
+    checkBaseline("karman_plain_preint", s);
+}
+
+TEST(Baselines, RangeOfEmphasisPreintegratedJittered) {
+    Scene s = base();
+    s.shading = Shading::None;
+    s.emphasis = {0.25, 0.5, 0.8, 0.02};
+    s.colourMap = "inferno";
+    s.jitter = true;
+    checkBaseline("karman_emphasis_preint_jitter", s);
 }
 
 TEST(Baselines, Phong) {

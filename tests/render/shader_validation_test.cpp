@@ -119,16 +119,18 @@ TEST(ShaderPrograms, EveryFileInShadersIsInAProgram) {
 TEST(ShaderPrograms, RaycasterVariantsAreEveryKeyTheRendererAsksFor) {
     namespace s = plume::render::shaders;
     const std::vector<unsigned> keys = s::volumeVariantKeys();
-    EXPECT_EQ(keys.size(), 6u);  // shaded x gradient (only when shaded) x AO
+    // shaded x gradient (only when shaded) x AO x pre-integration x silhouettes (only when both)
+    EXPECT_EQ(keys.size(), 16u);
     for (bool shaded : {false, true})
         for (bool gradient : {false, true})
             for (bool ao : {false, true})
-                EXPECT_NE(
-                    std::find(keys.begin(), keys.end(), s::volumeVariantKey(shaded, gradient, ao)),
-                    keys.end());
+                for (bool preint : {false, true})
+                    for (bool sil : {false, true})
+                        EXPECT_NE(std::find(keys.begin(), keys.end(), s::volumeVariantKey(shaded, gradient, ao, preint, sil)),
+                                  keys.end());
     const std::string f = s::volumeProgram(s::volumeVariantKey(true, true, false)).fragment;
     EXPECT_NE(f.find("#version 450 core\n#define PLUME_SHADED 1\n#define PLUME_GRADIENT 1\n#define "
-                     "PLUME_AO 0\n"),
+                     "PLUME_AO 0\n#define PLUME_PREINT 0\n#define PLUME_SILHOUETTES 0\n"),
               std::string::npos);
 }
 

@@ -4,6 +4,12 @@
 // step's price in accuracy (PSNR against a fine-step reference) and time; with --upload-mib, the
 // host-to-GPU bandwidth of a plain buffer upload (glNamedBufferSubData, then glFinish).
 // Sizes are N (N x N) or WxH: --sizes 512,1920x1080.
+// Issue 20: --quality prints, per integration (point samples or pre-integrated segments, with or
+// without jittered ray starts) and ray step, the frame time and the PSNR against point samples
+// at 1/16 voxel (the converged picture), in the scene of --scene (a scene file: camera, emphasis,
+// shading, silhouettes); --file PATH --file-step N renders a data file's step (baked with the
+// same plan as `plume bake`) instead of a demo. The skip table prints the bricks classified
+// transparent under the scene's emphasis (--emphasis overrides it).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -15,7 +21,11 @@
 #include "BenchCommon.h"
 #include "Gl.h"
 #include "plume/Error.h"
+#include "plume/cache/StepBaker.h"
+#include "plume/ingest/BakePlan.h"
+#include "plume/ingest/Dataset.h"
 #include "plume/kernels/KdeOpenCl.h"
+#include "plume/render/Products.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
@@ -57,6 +67,55 @@ void uploadBandwidth(int mib, int repeats) {
                 double(bytes) / best / 1e9);
 }
 
+// Step `index` of a data file, baked as `plume bake` plans it (gradient included).
+cache::BakedStep bakeFileStep(const std::string& file, std::size_t index, const render::Scene& scene) {
+    const ingest::Dataset ds = ingest::Dataset::open(file);
+    const ingest::BakePlan plan = ingest::planBake(ds, {});
+    render::Scene shaded = scene;
+    if (shaded.shading == render::Shading::None) shaded.shading = render::Shading::Phong;  // bake the gradient
+    cache::StepBaker baker(ds, plan, render::bakerOptions(shaded, plan, kernels::Backend::Auto), nullptr);
+    return baker.get(index).step;
+}
+
+// Frame time (min of `repeats`) and the picture.
+double timedRender(render::HeadlessRenderer& gpu, const render::Scene& sc, Size size, double ref, int repeats,
+                   render::Image* out) {
+    double best = 1e30;
+    for (int rep = 0; rep < repeats; ++rep) {
+        *out = gpu.renderer().render(sc, size.w, size.h, ref);
+        best = std::min(best, gpu.renderer().stats().renderSeconds);
+    }
+    return best;
+}
+
+// Issue 20's table: integration x ray step against point samples at 1/16 voxel.
+void qualityTable(render::HeadlessRenderer& gpu, const render::Scene& scene, Size size, double ref, int repeats,
+                  const std::string& pngPrefix) {
+    render::Scene fine = scene;
+    fine.preintegration = false, fine.jitter = false, fine.rayStep = 1.0 / 16.0;
+    render::Image reference;
+    const double tFine = timedRender(gpu, fine, size, ref, 1, &reference);
+    if (!pngPrefix.empty()) render::writePng(reference, pngPrefix + "reference.png");
+    std::printf("quality (%s, %s): reference point samples at 1/16 voxel, %.0f ms\n", render::shadingName(scene.shading),
+                size.label().c_str(), 1e3 * tFine);
+    std::printf("%-16s %8s %10s %10s %10s %12s\n", "integration", "step vox", "ms", "x default", "PSNR dB", "max |diff|");
+    double tDefault = 0;
+    for (int config = 0; config < 4; ++config)
+        for (double st : {1.0, 0.5, 0.25}) {
+            render::Scene sc = scene;
+            sc.preintegration = config >= 2, sc.jitter = config % 2 == 1, sc.rayStep = st;
+            render::Image img;
+            const double t = timedRender(gpu, sc, size, ref, repeats, &img);
+            if (config == 0 && st == 1.0) tDefault = t;
+            const auto d = render::compareImages(img, reference, 0);
+            const char* names[4] = {"point", "point+jitter", "preint", "preint+jitter"};
+            std::printf("%-16s %8.3f %10.1f %10.2f %10.1f %12.0f\n", names[config], st, 1e3 * t, t / tDefault, d.psnr, d.maxAbs);
+            std::fflush(stdout);
+            if (!pngPrefix.empty() && st == 1.0)
+                render::writePng(img, pngPrefix + std::string(names[config]) + ".png");
+        }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -64,7 +123,10 @@ int main(int argc, char** argv) {
     std::vector<std::string> names{"karman", "jet", "dambreak"};
     std::vector<std::string> sizeArgs{"512", "1024"};
     std::vector<std::string> effectNames{"none", "phong", "gooch", "silhouettes"};
-    bool noRayStep = false;
+    bool noRayStep = false, quality = false;
+    std::string file, sceneFile, emphasis, pngPrefix;
+    std::size_t fileStep = 0;
+    double skipOpacity = -1;
     int uploadMib = 0;
     bool devicesOnly = false;
     std::size_t steps = 20;
@@ -73,6 +135,13 @@ int main(int argc, char** argv) {
     app.add_option("--sizes", sizeArgs, "Image sizes: N (square) or WxH")->delimiter(',');
     app.add_option("--effects", effectNames, "Effects: none,phong,gooch,silhouettes")->delimiter(',');
     app.add_flag("--no-ray-step", noRayStep, "Skip the ray-step table");
+    app.add_flag("--quality", quality, "Issue 20's table: integration x ray step vs point samples at 1/16 voxel");
+    app.add_option("--scene", sceneFile, "Scene file for the quality and skip tables (camera, emphasis, shading)");
+    app.add_option("--file", file, "Render this data file's step instead of the demos");
+    app.add_option("--file-step", fileStep, "The file's step")->capture_default_str();
+    app.add_option("--emphasis", emphasis, "rhoMin,rhoMax,alpha1,alpha2 for every effect (else the scene's)");
+    app.add_option("--skip-opacity", skipOpacity, "Scene::skipOpacity for every effect (else the scene's)");
+    app.add_option("--png", pngPrefix, "Write the quality table's 1-voxel pictures with this path prefix");
     app.add_flag("--devices", devicesOnly, "Only print the GL renderer and the OpenCL device, then exit");
     app.add_option("--upload-mib", uploadMib, "Also time a buffer upload of this many MiB (0: no)");
     app.add_option("--steps", steps, "Demo steps generated")->capture_default_str();
@@ -93,25 +162,33 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (uploadMib > 0) uploadBandwidth(uploadMib, repeats);
+        const render::Scene sceneBase = sceneFile.empty() ? render::Scene{} : render::loadScene(sceneFile);
+        if (!file.empty()) names = {file};
         for (const std::string& name : names) {
-            const cache::BakedStep s = bench::bakeDemoLastFrame(name, steps, 12.0, true);
+            const cache::BakedStep s = file.empty() ? bench::bakeDemoLastFrame(name, steps, 12.0, true)
+                                                    : bakeFileStep(file, fileStep, sceneBase);
             gpu.renderer().upload(s);
             std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n", name.c_str(),
                         static_cast<unsigned long long>(s.meta.particles), gpu.renderer().stats().bricks,
                         double(gpu.renderer().stats().gpuBytes) / 1048576.0, gpu.renderer().stats().uploadSeconds);
-            std::printf("%-12s %9s %10s %10s %8s %8s\n", "effect", "size", "skip ms", "no-skip ms", "speed-up", "PSNR dB");
+            if (quality) {
+                qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
+                continue;
+            }
+            std::printf("%-12s %9s %10s %10s %8s %8s %12s\n", "effect", "size", "skip ms", "no-skip ms", "speed-up", "PSNR dB",
+                        "transparent");
             struct Effect {
                 const char* name;
                 render::Scene scene;
             };
             std::vector<Effect> all;
-            render::Scene plain;
+            render::Scene plain = sceneBase;
             plain.shading = render::Shading::None;
             all.push_back({"none", plain});
-            render::Scene phong;
+            render::Scene phong = sceneBase;
             phong.shading = render::Shading::Phong;
             all.push_back({"phong", phong});
-            render::Scene gooch;
+            render::Scene gooch = sceneBase;
             gooch.shading = render::Shading::Gooch;
             all.push_back({"gooch", gooch});
             render::Scene sil = phong;
@@ -123,6 +200,15 @@ int main(int argc, char** argv) {
                 const auto it = std::find_if(all.begin(), all.end(), [&](const Effect& e) { return n == e.name; });
                 if (it == all.end()) throw plume::Error("unknown effect '" + n + "'");
                 effects.push_back(*it);
+            }
+            for (Effect& e : effects) {
+                if (!emphasis.empty()) {
+                    double v[4];
+                    if (std::sscanf(emphasis.c_str(), "%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3]) != 4)
+                        throw plume::Error("--emphasis wants rhoMin,rhoMax,alpha1,alpha2");
+                    e.scene.emphasis = {v[0], v[1], v[2], v[3]};
+                }
+                if (skipOpacity >= 0) e.scene.skipOpacity = skipOpacity;
             }
             for (const Effect& e : effects)
                 for (const Size& size : sizes) {
@@ -137,9 +223,11 @@ int main(int argc, char** argv) {
                     render::Image a, b;
                     render::Scene noSkip = e.scene;
                     noSkip.emptySpaceSkipping = false;
-                    const double ts = timed(e.scene, &a), tn = timed(noSkip, &b);
-                    std::printf("%-12s %9s %10.1f %10.1f %8.2f %8.1f\n", e.name, size.label().c_str(), 1e3 * ts, 1e3 * tn, tn / ts,
-                                render::compareImages(a, b, 0).psnr);
+                    const double ts = timed(e.scene, &a);
+                    const std::size_t clear = gpu.renderer().stats().transparentBricks;
+                    const double tn = timed(noSkip, &b);
+                    std::printf("%-12s %9s %10.1f %10.1f %8.2f %8.1f %12zu\n", e.name, size.label().c_str(), 1e3 * ts, 1e3 * tn,
+                                tn / ts, render::compareImages(a, b, 0).psnr, clear);
                     std::fflush(stdout);
                 }
             if (noRayStep) continue;

@@ -139,8 +139,10 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
         double movieFps = 30;
         std::optional<std::size_t> step;
         std::string colourMap, shading, emphasis;
-        std::optional<double> rayStep, azimuth, elevation, reference;
+        std::optional<double> rayStep, azimuth, elevation, reference, skipOpacity;
         bool silhouettes = false, noSilhouettes = false, noSkip = false, arrows = false, ao = false;
+        bool noPreintegration = false, jitter = false, noJitter = false, moving = false;
+        std::optional<int> silhouetteRefine;
         DatasetFlags dataset;
         BakeFlags bake;
         ParticleFlags particles;
@@ -164,6 +166,14 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_flag("--no-silhouettes", args->noSilhouettes, "No silhouettes");
     cmd->add_option("--ray-step", args->rayStep, "Ray step in voxels (opacity is corrected for it)");
     cmd->add_flag("--no-skip", args->noSkip, "No empty-space skipping (for comparisons)");
+    cmd->add_option("--skip-opacity", args->skipOpacity,
+                    "Also skip bricks through which a ray gathers less opacity than this (0: only transparent ones)");
+    cmd->add_flag("--no-preintegration", args->noPreintegration, "Point samples instead of pre-integrated segments");
+    cmd->add_flag("--jitter", args->jitter, "A per-pixel offset of the ray's samples (fixed: no shimmer)");
+    cmd->add_flag("--no-jitter", args->noJitter, "No per-pixel offset of the ray's samples");
+    cmd->add_option("--silhouette-refine", args->silhouetteRefine,
+                    "Parts a segment near a silhouette is tested in, with real samples (1..16)");
+    cmd->add_flag("--moving", args->moving, "The picture the viewer draws while the camera moves (scene key motion)");
     cmd->add_flag("--arrows", args->arrows, "Trajectory arrows (scene key arrows, docs/SCENE.md)");
     cmd->add_flag("--ambient-occlusion", args->ao, "Ambient occlusion (scene key ambientOcclusion, docs/SCENE.md)");
     cmd->add_option("--query", args->query, "Highlight the particles matching EXPR (docs/CLI.md), in every mode");
@@ -203,6 +213,19 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
             scene.rayStep = *args->rayStep;
         }
         if (args->noSkip) scene.emptySpaceSkipping = false;
+        if (args->skipOpacity) {
+            if (!(*args->skipOpacity >= 0 && *args->skipOpacity <= 1)) throw plume::Error("--skip-opacity must lie in [0, 1]");
+            scene.skipOpacity = *args->skipOpacity;
+        }
+        if (args->noPreintegration) scene.preintegration = false;
+        if (args->jitter) scene.jitter = true;
+        if (args->noJitter) scene.jitter = false;
+        if (args->silhouetteRefine) {
+            if (!(*args->silhouetteRefine >= 1 && *args->silhouetteRefine <= 16))
+                throw plume::Error("--silhouette-refine must lie in [1, 16]");
+            scene.silhouetteRefine = *args->silhouetteRefine;
+        }
+        if (args->moving) scene = render::whileMoving(scene);
         if (args->arrows) scene.arrows.enabled = true;
         if (args->ao) scene.ambientOcclusion.enabled = true;
         if (args->azimuth) scene.camera.azimuthDeg = *args->azimuth;

@@ -85,6 +85,14 @@ struct Camera {
     std::array<double, 3> up{0, 0, 1};
 };
 
+/// While the camera moves (issue 20): the viewer draws at a coarser ray step and resolution, and
+/// at full quality again as soon as it stops.
+struct MotionQuality {
+    bool enabled = true;
+    double rayStep = 2.0;  ///< voxels, at least the scene's rayStep
+    double scale = 0.5;    ///< of the viewer's render scale (0.1..1)
+};
+
 struct Scene {
     RenderMode mode = RenderMode::Volume;
     ParticleStyle particles;
@@ -97,6 +105,23 @@ struct Scene {
     double silhouetteThreshold = 0.25;  ///< |n . v| below this inside the range: opaque black
     double rayStep = 1.0;               ///< in voxels; opacity is corrected to a 1-voxel step (docs/ACCURACY.md)
     bool emptySpaceSkipping = true;
+    /// With emptySpaceSkipping, bricks through which a ray can gather at most this opacity under
+    /// the colour map and emphasis are skipped too (per-brick density range; 0: only bricks
+    /// that are exactly transparent). docs/ACCURACY.md measures the price.
+    double skipOpacity = 0.002;
+    /// Pre-integrated classification (Engel et al. 2001): each ray segment's colour and opacity
+    /// from a table of the transfer function's integral between its front and back density,
+    /// instead of one point sample per step.
+    bool preintegration = true;
+    /// A per-pixel offset of the ray's sample lattice (the same every frame, so a still camera
+    /// never shimmers): wood-grain rings become fine noise. Off: samples at the step's centres.
+    /// Off by default: with pre-integration it measures a little below (docs/ACCURACY.md).
+    bool jitter = false;
+    /// Pre-integrated silhouettes: a segment near the silhouette condition is tested in this many
+    /// parts with real samples (1..16; 1: the linear model between the samples only). Time grows
+    /// with it on llvmpipe, which runs this code on every sample (docs/ACCURACY.md).
+    int silhouetteRefine = 4;
+    MotionQuality motion;
     std::array<double, 3> background{1.0, 1.0, 1.0};
     std::array<double, 3> lightDirection{-0.4, -0.3, 0.85};  ///< towards the light, world space
     std::optional<double> densityReference;  ///< fixes the normalisation (raw density units)
@@ -113,6 +138,10 @@ struct Scene {
     /// is off. Spheres of the style's radius (or r0 / 2) set the extinction in both modes.
     std::optional<cache::OcclusionParams> occlusionRequest(double radius, double k) const;
 };
+
+/// The scene the viewer draws while the camera moves: the ray step at least motion.rayStep
+/// (the scene itself when motion is off).
+Scene whileMoving(const Scene& scene);
 
 /// Reads a scene file; keys absent keep their defaults. Throws plume::Error naming the file and
 /// the key on a bad value or an unknown key.

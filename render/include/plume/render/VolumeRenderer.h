@@ -18,6 +18,10 @@ struct RenderStats {
     double renderSeconds = 0;   ///< draw + glFinish + read back
     std::size_t gpuBytes = 0;   ///< textures of the uploaded step
     std::size_t bricks = 0;
+    /// Bricks the last draw skipped as transparent under its colour map and emphasis
+    /// (Scene::skipOpacity), besides the empty blocks.
+    std::size_t transparentBricks = 0;
+    double preintegrationSeconds = 0;  ///< the last pre-integration table built
 };
 
 /// The view a scene gives on a volume: everything in frame-relative world units.
@@ -83,7 +87,14 @@ private:
 
 /// The CPU reference of the same raycast in double precision (slow: small images only), with the
 /// same ray stop and blend at a geometry layer's depth when `layer` is given.
+/// `stats`, when given, counts what the march did (the tests' proof that skipping skips).
+struct ReferenceStats {
+    std::size_t samples = 0;            ///< density samples taken inside non-skipped bricks
+    std::size_t transparentJumps = 0;   ///< jumps over bricks classified transparent
+    std::size_t transparentBricks = 0;  ///< bricks classified transparent
+};
 Image renderReference(const cache::BakedStep& step, const Scene& scene, int width, int height,
-                      double densityReference, const GeometryLayerPixels* layer = nullptr);
+                      double densityReference, const GeometryLayerPixels* layer = nullptr,
+                      ReferenceStats* stats = nullptr);
 
 }  // namespace plume::render
