@@ -5,6 +5,7 @@
 
 #include "CliRun.h"
 #include "plume/render/Image.h"
+#include "plume/render/Scene.h"
 
 using plume::test::coverage;
 using plume::test::runPlume;
@@ -59,6 +60,23 @@ TEST(RenderCli, ARangeWritesOnePngPerStepWithOneNormalisation) {
     EXPECT_NE(again.out.find("silhouettes on"), std::string::npos) << again.out;
 }
 
+// Issue 20's knobs reach the scene: what --save-scene writes is what the flags asked for.
+TEST(RenderCli, VolumeQualityFlagsReachTheScene) {
+    const auto scene = scratch() / "quality-scene.json";
+    const auto png = scratch() / "quality.png";
+    const auto r = runPlume("render " + smallDemo() + " --step 1 --size 96x64 --no-preintegration --jitter "
+                            "--silhouette-refine 2 --skip-opacity 0.01 --moving --save-scene " + scene.string() +
+                            " -o " + png.string() + " --cache " + (scratch() / "render-cache-4").string());
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_GT(coverage(png), 0.02);
+    const plume::render::Scene s = plume::render::loadScene(scene);
+    EXPECT_FALSE(s.preintegration);
+    EXPECT_TRUE(s.jitter);
+    EXPECT_EQ(s.silhouetteRefine, 2);
+    EXPECT_EQ(s.skipOpacity, 0.01);
+    EXPECT_EQ(s.rayStep, 2.0);  // --moving: the viewer's step while the camera moves
+}
+
 TEST(RenderCli, BadArgumentsAreClearErrors) {
     const auto out = (scratch() / "x.png").string();
     struct Case {
@@ -73,6 +91,8 @@ TEST(RenderCli, BadArgumentsAreClearErrors) {
              {"--emphasis 0.5,0.2,0.1,0.1", "rhoMin exceeds rhoMax", 1},
              {"--emphasis 1,2", "--emphasis", 2},
              {"--ray-step 0", "--ray-step", 1},
+             {"--silhouette-refine 0", "--silhouette-refine", 1},
+             {"--skip-opacity 2", "--skip-opacity", 1},
              {"--step 99", "outside the sequence", 1},
              {"--scene /nonexistent.json", "/nonexistent.json", 1}}) {
         SCOPED_TRACE(c.args);
