@@ -122,8 +122,8 @@ void shadingTerms(vec3 nrm, vec3 dir, float strength, out vec3 k, out vec3 s) {
 // rho inside the range of emphasis and |n . v| below the threshold. -1: nowhere. Stopping the ray
 // there rather than at a sample makes the edge continuous in depth: no rings of the ray step.
 // A segment whose linear model comes near the condition (silhouetteCandidate: the curvature
-// between two samples can hide a grazing edge) is tested in uRefine parts with real samples
-// (refineSilhouette). render/src/VolumeTransfer.cpp has the same two functions.
+// between two samples can hide a grazing edge) is redone in uRefine parts with real samples
+// (in the march loop). render/src/VolumeTransfer.cpp has the same two functions.
 uniform int uRefine;            // Scene::silhouetteRefine: parts a candidate segment is tested in
 vec2 openInterval(float f0, float f1, float lo, float hi) {  // {s : lo < f0 + s (f1 - f0) < hi}
     float df = f1 - f0;
@@ -179,30 +179,6 @@ vec3 gradientAt(vec3 u, uint slot, vec3 corner) {  // d rho / dx, world units
 #endif
 }
 
-// A candidate segment with real samples: uRefine sub-segments, each tested as silhouetteStart()
-// tests a segment. Returns s in [0, 1] of the first edge, or -1.
-float refineSilhouette(vec3 uBack, vec3 dir, float rhoF, float dotF, float rhoB, float dotB) {
-    float r0 = rhoF, d0 = dotF;
-    for (int i = 0; i < uRefine; ++i) {
-        float r1 = rhoB, d1 = dotB;
-        if (i + 1 < uRefine) {
-            vec3 u = uBack - dir * (uStepVoxels * (1.0 - float(i + 1) / float(uRefine)));
-            vec3 corner;
-            uint sl = pageAt(u, corner) & kSlotMask;
-            r1 = 0.0, d1 = d0;
-            if (sl != 0u) {
-                r1 = clamp(texture(uDensity, atlasCoord(sl, u - corner)).r * uInvReference, 0.0, 1.0);
-                vec3 g = gradientAt(u, sl, corner);
-                if (length(g) * uInvReference * uVoxel > 1e-6) d1 = dot(-normalize(g), dir);
-            }
-        }
-        float e = silhouetteStart(r0, r1, d0, d1);
-        if (e >= 0.0) return (float(i) + e) / float(uRefine);
-        r0 = r1, d0 = d1;
-    }
-    return -1.0;
-}
-
 float occlusionAt(vec3 p) {  // A at frame-relative p, trilinear, 0 outside the AO grid
     vec3 u = (p - uAoShift) / uAoVoxel;
     vec3 b = floor(u / 8.0);
@@ -254,6 +230,10 @@ void main() {
         bool frontKnown = true;
         float dotFront = 0.0;  // n . v at the previous sample, when it had a normal
         bool dotKnown = false;
+        // Silhouette refinement: the current segment's length in steps (1, or 1 / uRefine while
+        // a segment near an edge is redone in parts with real samples) and the parts left.
+        float len = 1.0;
+        int refineLeft = 0;
         for (int guard = 0; guard < 100000; ++guard) {
             float t = t0 + (n + j) * step;
             if (t > span.y || alpha >= 0.96) break;
@@ -271,17 +251,18 @@ void main() {
                     // Jump to the first sample past this block (the sample lattice stays the
                     // same, so skipping an empty block never changes the picture).
                     vec2 b = intersectBox(p, dir, corner * uVoxel, (corner + 8.0) * uVoxel);
-                    n = max(n + 1.0, ceil((t + b.y - t0) / step - j));
+                    n = max(floor(n) + 1.0, ceil((t + b.y - t0) / step - j));
                 } else {
-                    n += 1.0;
+                    n = floor(n) + 1.0;  // back on the lattice after a refined segment
                 }
+                len = 1.0, refineLeft = 0;
                 rhoFront = 0.0;
                 frontKnown = slot == 0u;
                 dotKnown = false;
                 continue;
             }
             slot &= kSlotMask;
-            n += 1.0;
+            n += len;
             float rhoHat = clamp(texture(uDensity, atlasCoord(slot, u - corner)).r * uInvReference, 0.0, 1.0);
 #if PLUME_PREINT
             // After a skipped transparent brick: a constant segment (no extra lookup, which
@@ -303,14 +284,29 @@ void main() {
 #if PLUME_SILHOUETTES
             float d = dot(nrm, dir), dF = dotKnown ? dotFront : d;
             if (hasNormal) {
-                edge = silhouetteCandidate(rhoF, rhoHat, dF, d) ? refineSilhouette(u, dir, rhoF, dF, rhoHat, d)
-                                                                 : -1.0;
+                if (refineLeft == 0 && uRefine > 1 && silhouetteCandidate(rhoF, rhoHat, dF, d)) {
+                    // Near an edge: this segment again, in uRefine parts. A loop is real control
+                    // flow on llvmpipe, so only the rays near an edge pay for it.
+                    n += 1.0 / float(uRefine) - 2.0;  // n is past the back sample already
+                    len = 1.0 / float(uRefine), refineLeft = uRefine;
+                    rhoFront = rhoF;
+                    continue;
+                }
+                edge = silhouetteStart(rhoF, rhoHat, dF, d);
             }
             dotFront = d, dotKnown = hasNormal;
 #endif
 #endif
             rhoFront = rhoHat;
-            float segLen = 1.0;
+            float segLen = len;  // in steps
+            if (refineLeft > 0 && --refineLeft == 0) {
+                len = 1.0;
+                n += 1.0 - segLen;  // the next sample a whole step on, on the lattice again
+            }
+            if (segLen < 1.0 && a > 0.0) {  // a part of a step: exact for a constant density
+                float part = 1.0 - pow(1.0 - min(a, 0.999999), segLen);
+                c *= part / a, a = part;
+            }
             if (edge >= 0.0) {  // the segment's part in front of the edge, then opaque black
                 float part = 1.0 - pow(1.0 - min(a, 0.999999), edge);
                 c *= a > 0.0 ? part / a : 0.0, a = part;

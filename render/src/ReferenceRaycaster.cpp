@@ -106,29 +106,6 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
         }
         return g * invRef;
     };
-    // The shader's refineSilhouette(): a candidate segment in silhouetteRefine parts, real samples.
-    auto refineSilhouette = [&](const glm::dvec3& uBack, const glm::dvec3& dir, double rhoF, double dotF, double rhoB,
-                                double dotB) {
-        const int parts = scene.silhouetteRefine;
-        double r0 = rhoF, d0 = dotF;
-        for (int i = 0; i < parts; ++i) {
-            double r1 = rhoB, d1 = dotB;
-            if (i + 1 < parts) {
-                const glm::dvec3 u = uBack - dir * (scene.rayStep * (1.0 - double(i + 1) / parts));
-                const double up[3] = {u.x, u.y, u.z};
-                r1 = 0, d1 = d0;
-                if (v.pageAt(up) != 0) {
-                    r1 = std::clamp(v.sample(up, 0) * invRef, 0.0, 1.0);
-                    const glm::dvec3 g = gradientAt(u);
-                    if (glm::length(g) * h > 1e-6) d1 = glm::dot(-glm::normalize(g), dir);
-                }
-            }
-            const double e = silhouetteStart(r0, r1, d0, d1, scene.emphasis, scene.silhouetteThreshold);
-            if (e >= 0) return (i + e) / parts;
-            r0 = r1, d0 = d1;
-        }
-        return -1.0;
-    };
     if (stats) for (std::uint8_t b : transparent) stats->transparentBricks += b;
 
     Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4, 255)};
@@ -154,6 +131,8 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                 const double j = rayOffset(x, y, scene.jitter);
                 double rhoFront = 0, dotFront = 0;  // the segment's front sample (as the shader)
                 bool frontKnown = true, dotKnown = false;
+                double len = 1;  // silhouette refinement: segment length in steps, parts left
+                int refineLeft = 0;
                 for (double n = 0;;) {
                     const double t = t0 + (n + j) * step;
                     if (t > span.y || alpha >= 0.96) break;
@@ -165,15 +144,16 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                         if (scene.emptySpaceSkipping) {
                             const glm::dvec3 corner = glm::floor(u / 8.0) * 8.0;
                             const glm::dvec2 e = intersectBox(eye + t * dir, dir, corner * h, (corner + 8.0) * h);
-                            n = std::max(n + 1.0, std::ceil((t + e.y - t0) / step - j));
+                            n = std::max(std::floor(n) + 1.0, std::ceil((t + e.y - t0) / step - j));
                             if (stats && clear) ++stats->transparentJumps;
                         } else {
-                            n += 1;
+                            n = std::floor(n) + 1;
                         }
                         rhoFront = 0, frontKnown = entry == 0, dotKnown = false;
+                        len = 1, refineLeft = 0;
                         continue;
                     }
-                    n += 1;
+                    n += len;
                     if (stats) ++stats->samples;
                     const double rhoHat = std::clamp(v.sample(up, 0) * invRef, 0.0, 1.0);
                     glm::dvec3 g(0.0);
@@ -193,11 +173,24 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                         double edge = -1;
                         if (scene.silhouettes && hasNormal) {
                             const double d = glm::dot(nrm, dir), dF = dotKnown ? dotFront : d;
-                            if (silhouetteCandidate(rhoF, rhoHat, dF, d, scene.emphasis, scene.silhouetteThreshold))
-                                edge = refineSilhouette(u, dir, rhoF, dF, rhoHat, d);
+                            const int parts = scene.silhouetteRefine;
+                            if (refineLeft == 0 && parts > 1 &&
+                                silhouetteCandidate(rhoF, rhoHat, dF, d, scene.emphasis, scene.silhouetteThreshold)) {
+                                n += 1.0 / parts - 2.0;  // this segment again, in parts (as the shader)
+                                len = 1.0 / parts, refineLeft = parts;
+                                rhoFront = rhoF;
+                                continue;
+                            }
+                            edge = silhouetteStart(rhoF, rhoHat, dF, d, scene.emphasis, scene.silhouetteThreshold);
                         }
                         dotFront = hasNormal ? glm::dot(nrm, dir) : 0.0, dotKnown = hasNormal;
                         rhoFront = rhoHat;
+                        const double segLen = len;
+                        if (refineLeft > 0 && --refineLeft == 0) len = 1, n += 1.0 - segLen;
+                        if (segLen < 1 && al > 0) {
+                            const double part = 1 - std::pow(1 - std::min(al, 0.999999), segLen);
+                            c *= part / al, al = part;
+                        }
                         if (edge >= 0) {  // the part in front of the edge, then opaque black
                             const double part = 1 - std::pow(1 - std::min(al, 0.999999), edge);
                             c *= al > 0 ? part / al : 0.0, al = part;
