@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // shaders/volume.frag in double precision on the CPU, sample for sample: the tests hold the GPU
 // path to this. Same sample lattice (jitter included), same eq. 3 or the same pre-integration
-// table, same shading, silhouettes and transfer-function-aware skipping.
+// table, same shading, silhouettes (with the same refinement) and transfer-function-aware
+// skipping.
 #include <glm/glm.hpp>
 
 #include <algorithm>
