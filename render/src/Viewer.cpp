@@ -83,7 +83,8 @@ public:
         int fbw = 0, fbh = 0;
         mWindow.framebufferSize(fbw, fbh);
         mLayout = viewerLayout(fbw, fbh);
-        mCamera.update(mScene, mRenderer, pictureAspect());
+        // Issue 20: a coarser ray step and resolution while the camera moves (Scene::motion).
+        const bool moving = mCamera.update(mScene, mRenderer, pictureAspect()) && mScene.motion.enabled;
         followProducts();
         act(keyboardActions(mKeys.takeKeyPresses(), mUi, mScene));
         const cache::StepView view = mPlayer.advance(*mSteps);
@@ -95,8 +96,9 @@ public:
         panels(view);
         // GL's rows go up: the picture's bottom edge sits on the timeline.
         const DrawRequest request{mLayout.pictureX, fbh - mLayout.pictureHeight, mLayout.pictureWidth, mLayout.pictureHeight,
-                                  mUi.renderScale, mUi.compare, mShown != nullptr, mReference.value()};
-        mUi.renderMs = 1e3 * drawPicture(mRenderer, mScene, request, fbw, fbh);
+                                  mUi.renderScale * (moving ? float(mScene.motion.scale) : 1.0f), mUi.compare,
+                                  mShown != nullptr, mReference.value()};
+        mUi.renderMs = 1e3 * drawPicture(mRenderer, moving ? whileMoving(mScene) : mScene, request, fbw, fbh);
         // The frame period, ImGui's drawing and the swap included.
         mUi.frameMs = 1e3 * std::chrono::duration<double>(frameStart - mLastFrame).count();
         mLastFrame = frameStart;

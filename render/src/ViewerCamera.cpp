@@ -12,16 +12,16 @@ namespace plume::render {
 
 ViewerCamera::ViewerCamera(GLFWwindow* window) : mWindow(window) { glfwGetCursorPos(mWindow, &mLastX, &mLastY); }
 
-void ViewerCamera::update(Scene& scene, const FrameRenderer& renderer, double aspect) {
+bool ViewerCamera::update(Scene& scene, const FrameRenderer& renderer, double aspect) {
     double x = 0, y = 0;
     glfwGetCursorPos(mWindow, &x, &y);
     const double dx = x - mLastX, dy = y - mLastY;
     mLastX = x, mLastY = y;
     const ImGuiIO& io = ImGui::GetIO();
-    if (io.WantCaptureMouse) return;
+    if (io.WantCaptureMouse) return false;
     const bool left = glfwGetMouseButton(mWindow, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
     const bool right = glfwGetMouseButton(mWindow, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
-    if (!left && !right && io.MouseWheel == 0) return;
+    if (!left && !right && io.MouseWheel == 0) return false;
     double lo[3], hi[3], origin[3];
     renderer.bounds(scene, lo, hi, origin);
     Camera& cam = scene.camera;
@@ -37,6 +37,7 @@ void ViewerCamera::update(Scene& scene, const FrameRenderer& renderer, double as
         for (std::size_t a = 0; a < 3; ++a) (*cam.target)[a] += k * (-dx * b.right[a] + dy * b.up[a]);
     }
     if (io.MouseWheel != 0) cam.distance *= std::pow(0.9, io.MouseWheel);
+    return io.MouseWheel != 0 || dx != 0 || dy != 0;
 }
 
 }  // namespace plume::render

@@ -16,8 +16,9 @@ public:
     explicit ViewerCamera(GLFWwindow* window);
 
     /// Once per frame: the mouse's moves since the last frame, unless ImGui wants the mouse.
-    /// `aspect` is the picture's width / height.
-    void update(Scene& scene, const FrameRenderer& renderer, double aspect);
+    /// `aspect` is the picture's width / height. Returns whether the camera moved this frame
+    /// (a drag that moved the mouse, or the wheel): the frame is then drawn at Scene::motion.
+    bool update(Scene& scene, const FrameRenderer& renderer, double aspect);
 
 private:
     GLFWwindow* mWindow;
