@@ -10,6 +10,7 @@ add_executable(plume
   plume/CacheCommand.cpp
   plume/BakeFlags.cpp
   plume/CameraFlags.cpp
+  plume/SceneFlags.cpp
   plume/RenderCommand.cpp
   plume/Movie.cpp
   plume/OutputGuard.cpp

@@ -263,3 +263,24 @@ TEST(ExitCodes, ARunawayParticleIsNamedAndDoesNotSetTheRadius) {
     EXPECT_GT(radius, 1.0);  // 12 r0 for 200 particles in the unit cube: 1.27 (was 1.27e6)
     EXPECT_LT(radius, 1.3);
 }
+
+// Issue 18 item 1 / issue 14: one definition of the scene flags, so `plume view` takes every
+// scene flag `plume render` takes (it had none of the volume's).
+TEST(SceneFlags, ViewTakesEverySceneFlagRenderTakes) {
+    const Result render = runPlume("render --help"), view = runPlume("view --help");
+    ASSERT_EQ(render.rc, 0) << render.err;
+    ASSERT_EQ(view.rc, 0) << view.err;
+    for (const char* flag : {"--colour-map", "--shading", "--emphasis", "--silhouettes", "--no-silhouettes", "--ray-step",
+                             "--no-skip", "--skip-opacity", "--no-preintegration", "--jitter", "--no-jitter",
+                             "--silhouette-refine", "--arrows", "--ambient-occlusion", "--density-reference", "--mode",
+                             "--colour-by", "--sphere-radius", "--depth-silhouettes", "--view", "--zoom"}) {
+        EXPECT_NE(render.out.find(flag), std::string::npos) << "render lacks " << flag;
+        EXPECT_NE(view.out.find(flag), std::string::npos) << "view lacks " << flag;
+    }
+    // A bad value is refused the same way by both, before any file is opened.
+    const Result r = runPlume("render /nonexistent/x.h5part --shading glossy -o /tmp/x.png");
+    const Result v = runPlume("view /nonexistent/x.h5part --shading glossy");
+    EXPECT_EQ(r.rc, v.rc);
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(v.err.find("glossy"), std::string::npos) << v.err;
+}

@@ -73,7 +73,7 @@ cache::BakedStep bakeFileStep(const std::string& file, std::size_t index, const 
     const ingest::BakePlan plan = ingest::planBake(ds, {});
     render::Scene shaded = scene;
     if (shaded.shading == render::Shading::None) shaded.shading = render::Shading::Phong;  // bake the gradient
-    cache::StepBaker baker(ds, plan, render::bakerOptions(shaded, plan, kernels::Backend::Auto), nullptr);
+    cache::StepBaker baker(ds, plan, {render::productsFor(shaded, plan), kernels::Backend::Auto}, nullptr);
     return baker.get(index).step;
 }
 

@@ -10,7 +10,7 @@
 #include "Commands.h"
 #include "InfoQuery.h"
 #include "OutputGuard.h"
-#include "ParticleFlags.h"
+#include "SceneFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
 #include "plume/cache/DensityReference.h"
@@ -29,9 +29,10 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         std::string file, demo, scene, steps, memory = "1GiB", screenshot, saveScene = "plume-scene.json", query;
         double fps = 10;
         std::size_t frames = 0;
-        bool play = false, loop = true, arrows = false;
+        bool play = false, loop = true;
         DatasetFlags dataset;
         BakeFlags bake;
+        VolumeFlags volume;
         ParticleFlags particles;
         CameraFlags camera;
     };
@@ -44,7 +45,6 @@ void addViewCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--memory", args->memory, "Memory budget of the streaming cache")->capture_default_str();
     cmd->add_option("--fps", args->fps, "Playback rate, steps per second")->capture_default_str();
     cmd->add_flag("--play", args->play, "Start playing");
-    cmd->add_flag("--arrows", args->arrows, "Start with trajectory arrows on (scene key arrows)");
     cmd->add_option("--query", args->query, "Start with this query in the find-particles box (docs/CLI.md grammar)");
     cmd->add_option("--frames", args->frames, "Close after this many frames (scripts, tests)");
     cmd->add_option("--screenshot", args->screenshot, "PNG the Screenshot button (and --frames) writes");
@@ -52,6 +52,7 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         cmd->add_option("--save-scene", args->saveScene, "Where the Save scene button writes")->capture_default_str();
     args->dataset.add(*cmd);
     args->bake.add(*cmd);
+    args->volume.add(*cmd);  // every scene flag of plume render
     args->particles.add(*cmd);
     args->camera.add(*cmd);
 
@@ -61,8 +62,8 @@ void addViewCommand(CLI::App& app, int& exitCode) {
         vo.scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
         // The viewer starts with the time label and the triad (a scene file says for itself).
         if (args->scene.empty()) vo.scene.overlays.timeLabel = vo.scene.overlays.axes = true;
+        args->volume.apply(vo.scene);
         args->particles.apply(vo.scene);
-        if (args->arrows) vo.scene.arrows.enabled = true;
         vo.title = "Plume: " + file;
         vo.play = args->play;
         vo.startStep = vo.scene.step;
