@@ -24,150 +24,170 @@
 
 namespace plume::cli {
 
-void addViewCommand(CLI::App& app, int& exitCode) {
-    struct Args {
-        std::string file, demo, scene, steps, memory = "1GiB", screenshot, saveScene = "plume-scene.json", query;
-        double fps = 10;
-        std::size_t frames = 0;
-        bool play = false, loop = true;
-        DatasetFlags dataset;
-        BakeFlags bake;
-        VolumeFlags volume;
-        ParticleFlags particles;
-        CameraFlags camera;
+namespace {
+
+struct ViewArgs {
+    std::string file, demo, scene, steps, memory = "1GiB", screenshot, saveScene = "plume-scene.json", query;
+    double fps = 10;
+    std::size_t frames = 0;
+    bool play = false, loop = true;
+    DatasetFlags dataset;
+    BakeFlags bake;
+    VolumeFlags volume;
+    ParticleFlags particles;
+    CameraFlags camera;
+};
+
+/// The flags; returns --save-scene's option (whether it was given decides how it is checked).
+CLI::Option* addViewFlags(CLI::App& cmd, ViewArgs& a) {
+    cmd.add_option("FILE", a.file, "Particle file (or folder / pattern of a series)");
+    cmd.add_option("--demo", a.demo, "View a built-in demo (karman, jet, dambreak) instead of a file");
+    cmd.add_option("--scene", a.scene, "Scene file to start from (docs/SCENE.md)");
+    cmd.add_option("--steps", a.steps, "Range a:b to play (default: all)");
+    cmd.add_option("--memory", a.memory, "Memory budget of the streaming cache")->capture_default_str();
+    cmd.add_option("--fps", a.fps, "Playback rate, steps per second")->capture_default_str();
+    cmd.add_flag("--play", a.play, "Start playing");
+    cmd.add_option("--query", a.query, "Start with this query in the find-particles box (docs/CLI.md grammar)");
+    cmd.add_option("--frames", a.frames, "Close after this many frames (scripts, tests)");
+    cmd.add_option("--screenshot", a.screenshot, "PNG the Screenshot button (and --frames) writes");
+    CLI::Option* saveScene = cmd.add_option("--save-scene", a.saveScene, "Where the Save scene button writes")->capture_default_str();
+    a.dataset.add(cmd);
+    a.bake.add(cmd);
+    a.volume.add(cmd);  // every scene flag of plume render
+    a.particles.add(cmd);
+    a.camera.add(cmd);
+    return saveScene;
+}
+
+/// The screenshot and the scene never overwrite an input (issue 12); named outputs must be
+/// writable before the window opens (the --frames screenshot is written on the way out); the
+/// defaults are only checked against the inputs: a button that cannot write says so in the
+/// viewer. The --scene file may be updated by Save scene, not by Screenshot.
+void checkViewOutputs(const ViewArgs& a, const ingest::Dataset& ds, bool saveSceneGiven) {
+    std::vector<std::string> inputs = ds.files();
+    const OutputGuard sceneGuard(inputs, a.bake.cacheRoot());
+    if (!a.scene.empty()) inputs.push_back(a.scene);
+    const OutputGuard guard(inputs, a.bake.cacheRoot());
+    if (!a.screenshot.empty()) guard.checkFile({"--screenshot", "the screenshot", a.screenshot});
+    else guard.refuseInputs({"--screenshot (default)", "the screenshot", render::defaultScreenshot});
+    if (saveSceneGiven) sceneGuard.checkFile({"--save-scene", "the scene file", a.saveScene});
+    else sceneGuard.refuseInputs({"--save-scene (default)", "the scene file", a.saveScene});
+    OutputGuard::refuseCollisions({{"--screenshot", "the screenshot", a.screenshot.empty() ? std::filesystem::path(render::defaultScreenshot) : std::filesystem::path(a.screenshot)},
+                                   {"--save-scene", "the scene file", a.saveScene}});
+}
+
+/// The query box: the shown step read with every attribute, on the viewer's query worker.
+std::function<render::QueryMatches(std::size_t, const std::string&)> queryProvider(const ingest::Dataset& ds) {
+    return [&ds](std::size_t step, const std::string& text) {
+        const ingest::Query q = ingest::Query::parse(text);
+        const ingest::ParticleStep s = ds.readStep(step, {.ids = true, .allAttributes = true});
+        const auto kept = q.evaluate(s), dropped = q.evaluateDropped(s);
+        render::QueryMatches m;
+        m.step = step, m.particles = s.count(), m.matches = kept.size(), m.droppedMatches = dropped.size();
+        m.mask = ingest::highlightMask(s.count(), kept);
+        for (const std::size_t d : dropped)
+            if (m.rows.size() < 500) m.rows.push_back(matchText(s, d, true));
+        for (const std::size_t k : kept)
+            if (m.rows.size() < 500) m.rows.push_back(matchText(s, k, false));
+        return m;
     };
-    auto args = std::make_shared<Args>();
+}
+
+void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
+    const std::string file = a.bake.inputPath(a.file, a.demo);
+    render::ViewerOptions vo;
+    vo.scene = a.scene.empty() ? render::Scene{} : render::loadScene(a.scene);
+    // The viewer starts with the time label and the triad (a scene file says for itself).
+    if (a.scene.empty()) vo.scene.overlays.timeLabel = vo.scene.overlays.axes = true;
+    a.volume.apply(vo.scene);
+    a.particles.apply(vo.scene);
+    vo.title = "Plume: " + file;
+    vo.play = a.play;
+    vo.startStep = vo.scene.step;
+    vo.exitAfterFrames = a.frames;
+    vo.screenshot = a.screenshot;
+    if (!a.query.empty()) vo.initialQuery = parseQueryFlag(a.query).text();  // a bad one fails here
+    vo.sceneFile = a.saveScene;
+    // The gradient is baked when the starting scene needs it; shading switched on later uses
+    // central differences, so toggling an effect never rebakes anything.
+    vo.gradientBaked = vo.scene.needsGradient();
+
+    cache::StepCacheOptions co;
+    co.memoryBudget = byteSizeFlag("--memory", a.memory);
+    if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
+    const ingest::BakePlanOptions planOptions = a.bake.planOptions(co.memoryBudget);
+    cache::Workspace ws(a.bake.workspace(file, a.dataset.options()));
+    const ingest::Dataset& ds = ws.dataset();
+    const StepRange range = parseStepRange(a.steps, ds.stepCount());
+    a.camera.apply(vo.scene, ds, !a.scene.empty());
+    checkViewOutputs(a, ds, saveSceneGiven);
+    const ingest::BakePlan& plan = ws.plan(planOptions);
+    for (const std::string& w : ws.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    // One camera for the whole range, fitted to the data's robust extent (issue 19).
+    a.camera.frameScene(vo.scene, ds, range, 0.5 * plan.radius);
+    co.ioThreads = 2;
+    // Only what the scene draws: the density in volume mode, the particles and their drawn
+    // attributes in the particle modes. A switch in the viewer makes a new source and cache.
+    struct Pipeline {
+        std::unique_ptr<cache::StepBakerSource> source;
+        std::unique_ptr<cache::StepCache> steps;
+    } pipe;
+    // What the viewer's scene asks of each step. Shading switched on later uses central
+    // differences, and arrows switched on later are computed on the viewer's worker, so
+    // neither reopens the cache: only the starting scene's gradient and arrows are products.
+    const render::Scene start = vo.scene;
+    vo.products = [&plan, start, gradient = vo.gradientBaked, query = !vo.initialQuery.empty()](const render::Scene& sc) {
+        cache::ProductRequest r = render::productsFor(sc, plan);
+        r.gradient = gradient && r.density;
+        r.arrows = start.arrows.enabled ? std::optional(render::arrowParams(start.arrows, plan.radius)) : std::nullopt;
+        // Started with a query in volume mode: the positions too, for the highlight markers.
+        if (query && !r.particles) r.particles = cache::ParticleRequest{};
+        return r;
+    };
+    auto open = [&](const render::Scene& sc) {
+        std::optional<cache::Playback> pb;
+        if (pipe.steps) pb = pipe.steps->playback();
+        pipe.steps.reset();  // joins its threads before its source goes
+        pipe.source = ws.source(vo.products(sc));
+        pipe.steps = std::make_unique<cache::StepCache>(*pipe.source, co);
+        if (pb) pipe.steps->setPlayback(*pb);
+        return std::ref(*pipe.steps);
+    };
+    cache::StepCache& steps = open(vo.scene);
+    cache::Playback pb;
+    pb.order = {range.first, range.last, a.loop, false};
+    pb.stepsPerSecond = a.fps;
+    steps.setPlayback(pb);
+    vo.reopen = [&](const render::Scene& sc) -> cache::StepCache& { return open(sc); };
+    for (const ingest::AttributeInfo& attr : ds.attributes()) {
+        vo.attributes.push_back(attr.name);
+        for (int c = 0; attr.components > 1 && c < attr.components; ++c)
+            vo.attributes.push_back(attr.name + "[" + std::to_string(c) + "]");
+    }
+    cache::DensityReference reference;
+    if (vo.scene.densityReference) reference.setUser(vo.scene.densityReference);
+    else if (const auto all = ws.allStepsMax()) reference.setAllSteps(*all);
+    // Arrows switched on (or re-tuned) in the viewer: computed on the viewer's worker (the
+    // workspace's dataset serialises its reads), cached on disk like the streaming cache's.
+    auto arrowBaker = std::make_shared<std::unique_ptr<cache::ArrowBaker>>();
+    vo.kernelRadius = plan.radius;
+    vo.arrows = [arrowBaker, &ws](std::size_t step, const cache::ArrowParams& params) {
+        std::unique_ptr<cache::ArrowBaker>& b = *arrowBaker;
+        if (!b || !(b->params() == params)) b = std::make_unique<cache::ArrowBaker>(ws.dataset(), ws.plan(), params, &ws.disk());
+        return b->get(step);
+    };
+    vo.query = queryProvider(ds);
+    render::runViewer(steps, reference, vo);
+    exitCode = 0;
+}
+
+}  // namespace
+
+void addViewCommand(CLI::App& app, int& exitCode) {
+    auto args = std::make_shared<ViewArgs>();
     CLI::App* cmd = app.add_subcommand("view", "Open the interactive viewer (GLFW + ImGui) on a sequence");
-    cmd->add_option("FILE", args->file, "Particle file (or folder / pattern of a series)");
-    cmd->add_option("--demo", args->demo, "View a built-in demo (karman, jet, dambreak) instead of a file");
-    cmd->add_option("--scene", args->scene, "Scene file to start from (docs/SCENE.md)");
-    cmd->add_option("--steps", args->steps, "Range a:b to play (default: all)");
-    cmd->add_option("--memory", args->memory, "Memory budget of the streaming cache")->capture_default_str();
-    cmd->add_option("--fps", args->fps, "Playback rate, steps per second")->capture_default_str();
-    cmd->add_flag("--play", args->play, "Start playing");
-    cmd->add_option("--query", args->query, "Start with this query in the find-particles box (docs/CLI.md grammar)");
-    cmd->add_option("--frames", args->frames, "Close after this many frames (scripts, tests)");
-    cmd->add_option("--screenshot", args->screenshot, "PNG the Screenshot button (and --frames) writes");
-    CLI::Option* saveScene =
-        cmd->add_option("--save-scene", args->saveScene, "Where the Save scene button writes")->capture_default_str();
-    args->dataset.add(*cmd);
-    args->bake.add(*cmd);
-    args->volume.add(*cmd);  // every scene flag of plume render
-    args->particles.add(*cmd);
-    args->camera.add(*cmd);
-
-    cmd->callback([args, saveScene, &exitCode] {
-        const std::string file = args->bake.inputPath(args->file, args->demo);
-        render::ViewerOptions vo;
-        vo.scene = args->scene.empty() ? render::Scene{} : render::loadScene(args->scene);
-        // The viewer starts with the time label and the triad (a scene file says for itself).
-        if (args->scene.empty()) vo.scene.overlays.timeLabel = vo.scene.overlays.axes = true;
-        args->volume.apply(vo.scene);
-        args->particles.apply(vo.scene);
-        vo.title = "Plume: " + file;
-        vo.play = args->play;
-        vo.startStep = vo.scene.step;
-        vo.exitAfterFrames = args->frames;
-        vo.screenshot = args->screenshot;
-        if (!args->query.empty()) vo.initialQuery = parseQueryFlag(args->query).text();  // a bad one fails here
-        vo.sceneFile = args->saveScene;
-        // The gradient is baked when the starting scene needs it; shading switched on later uses
-        // central differences, so toggling an effect never rebakes anything.
-        vo.gradientBaked = vo.scene.needsGradient();
-
-        cache::StepCacheOptions co;
-        co.memoryBudget = byteSizeFlag("--memory", args->memory);
-        if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
-        const ingest::BakePlanOptions planOptions = args->bake.planOptions(co.memoryBudget);
-        cache::Workspace ws(args->bake.workspace(file, args->dataset.options()));
-        const ingest::Dataset& ds = ws.dataset();
-        const StepRange range = parseStepRange(args->steps, ds.stepCount());
-        args->camera.apply(vo.scene, ds, !args->scene.empty());
-        // The screenshot and the scene never overwrite an input (issue 12); named outputs must be
-        // writable before the window opens (the --frames screenshot is written on the way out);
-        // the defaults are only checked against the inputs: a button that cannot write says so
-        // in the viewer. The --scene file may be updated by Save scene, not by Screenshot.
-        std::vector<std::string> inputs = ds.files();
-        const OutputGuard sceneGuard(inputs, args->bake.cacheRoot());
-        if (!args->scene.empty()) inputs.push_back(args->scene);
-        const OutputGuard guard(inputs, args->bake.cacheRoot());
-        if (!args->screenshot.empty()) guard.checkFile({"--screenshot", "the screenshot", args->screenshot});
-        else guard.refuseInputs({"--screenshot (default)", "the screenshot", render::defaultScreenshot});
-        if (saveScene->count()) sceneGuard.checkFile({"--save-scene", "the scene file", args->saveScene});
-        else sceneGuard.refuseInputs({"--save-scene (default)", "the scene file", args->saveScene});
-        OutputGuard::refuseCollisions({{"--screenshot", "the screenshot", args->screenshot.empty() ? std::filesystem::path(render::defaultScreenshot) : std::filesystem::path(args->screenshot)},
-                                       {"--save-scene", "the scene file", args->saveScene}});
-        const ingest::BakePlan& plan = ws.plan(planOptions);
-        for (const std::string& w : ws.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
-        // One camera for the whole range, fitted to the data's robust extent (issue 19).
-        args->camera.frameScene(vo.scene, ds, range, 0.5 * plan.radius);
-        co.ioThreads = 2;
-        // Only what the scene draws: the density in volume mode, the particles and their drawn
-        // attributes in the particle modes. A switch in the viewer makes a new source and cache.
-        struct Pipeline {
-            std::unique_ptr<cache::StepBakerSource> source;
-            std::unique_ptr<cache::StepCache> steps;
-        } pipe;
-        // What the viewer's scene asks of each step. Shading switched on later uses central
-        // differences, and arrows switched on later are computed on the viewer's worker, so
-        // neither reopens the cache: only the starting scene's gradient and arrows are products.
-        const render::Scene start = vo.scene;
-        vo.products = [&plan, start, gradient = vo.gradientBaked, query = !vo.initialQuery.empty()](const render::Scene& sc) {
-            cache::ProductRequest r = render::productsFor(sc, plan);
-            r.gradient = gradient && r.density;
-            r.arrows = start.arrows.enabled ? std::optional(render::arrowParams(start.arrows, plan.radius)) : std::nullopt;
-            // Started with a query in volume mode: the positions too, for the highlight markers.
-            if (query && !r.particles) r.particles = cache::ParticleRequest{};
-            return r;
-        };
-        auto open = [&](const render::Scene& sc) {
-            std::optional<cache::Playback> pb;
-            if (pipe.steps) pb = pipe.steps->playback();
-            pipe.steps.reset();  // joins its threads before its source goes
-            pipe.source = ws.source(vo.products(sc));
-            pipe.steps = std::make_unique<cache::StepCache>(*pipe.source, co);
-            if (pb) pipe.steps->setPlayback(*pb);
-            return std::ref(*pipe.steps);
-        };
-        cache::StepCache& steps = open(vo.scene);
-        cache::Playback pb;
-        pb.order = {range.first, range.last, args->loop, false};
-        pb.stepsPerSecond = args->fps;
-        steps.setPlayback(pb);
-        vo.reopen = [&](const render::Scene& sc) -> cache::StepCache& { return open(sc); };
-        for (const ingest::AttributeInfo& a : ds.attributes()) {
-            vo.attributes.push_back(a.name);
-            for (int c = 0; a.components > 1 && c < a.components; ++c) vo.attributes.push_back(a.name + "[" + std::to_string(c) + "]");
-        }
-        cache::DensityReference reference;
-        if (vo.scene.densityReference) reference.setUser(vo.scene.densityReference);
-        else if (const auto all = ws.allStepsMax()) reference.setAllSteps(*all);
-        // Arrows switched on (or re-tuned) in the viewer: computed on the viewer's worker (the
-        // workspace's dataset serialises its reads), cached on disk like the streaming cache's.
-        auto arrowBaker = std::make_shared<std::unique_ptr<cache::ArrowBaker>>();
-        vo.kernelRadius = plan.radius;
-        vo.arrows = [arrowBaker, &ws](std::size_t step, const cache::ArrowParams& params) {
-            std::unique_ptr<cache::ArrowBaker>& b = *arrowBaker;
-            if (!b || !(b->params() == params)) b = std::make_unique<cache::ArrowBaker>(ws.dataset(), ws.plan(), params, &ws.disk());
-            return b->get(step);
-        };
-        // The query box: the shown step read with every attribute, on the viewer's query worker.
-        vo.query = [&ds](std::size_t step, const std::string& text) {
-            const ingest::Query q = ingest::Query::parse(text);
-            const ingest::ParticleStep s = ds.readStep(step, {.ids = true, .allAttributes = true});
-            const auto kept = q.evaluate(s), dropped = q.evaluateDropped(s);
-            render::QueryMatches m;
-            m.step = step, m.particles = s.count(), m.matches = kept.size(), m.droppedMatches = dropped.size();
-            m.mask = ingest::highlightMask(s.count(), kept);
-            for (const std::size_t d : dropped)
-                if (m.rows.size() < 500) m.rows.push_back(matchText(s, d, true));
-            for (const std::size_t k : kept)
-                if (m.rows.size() < 500) m.rows.push_back(matchText(s, k, false));
-            return m;
-        };
-        render::runViewer(steps, reference, vo);
-        exitCode = 0;
-    });
+    CLI::Option* saveScene = addViewFlags(*cmd, *args);
+    cmd->callback([args, saveScene, &exitCode] { runView(*args, saveScene->count() > 0, exitCode); });
 }
 
 }  // namespace plume::cli
