@@ -111,6 +111,7 @@ void addRenderFlags(CLI::App& cmd, RenderArgs& a) {
     cmd.add_option("--ffmpeg", a.ffmpeg, "The ffmpeg program to use (default: ffmpeg on PATH)");
     cmd.add_option("--size", a.size, "Image size WxH")->capture_default_str();
     a.volume.add(cmd);
+    cmd.add_option("--query", a.query, "Highlight the particles matching EXPR (docs/CLI.md), in every mode");
     cmd.add_option("--save-scene", a.saveScene, "Write the effective scene as JSON");
     a.dataset.add(cmd);
     a.bake.add(cmd);
