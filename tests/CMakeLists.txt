@@ -24,6 +24,7 @@ add_executable(plume_ingest_tests
   ingest/reader_checks_test.cpp
   ingest/precision_test.cpp
   ingest/real_files_test.cpp
+  ingest/read_identity_test.cpp
   ingest/util_test.cpp
   ingest/query_test.cpp
   ingest/extent_test.cpp
@@ -112,8 +113,9 @@ if(TARGET plume_demo)
   add_executable(plume_demo_tests
     demo/karman_test.cpp
     demo/jet_test.cpp
-    demo/dambreak_test.cpp)
-  target_link_libraries(plume_demo_tests PRIVATE plume::demo GTest::gtest_main plume::warnings)
+    demo/dambreak_test.cpp
+    demo/synthetic_test.cpp)
+  target_link_libraries(plume_demo_tests PRIVATE plume::demo plume::ingest hdf5::hdf5 GTest::gtest_main plume::warnings)
   gtest_discover_tests(plume_demo_tests PROPERTIES LABELS demo DISCOVERY_TIMEOUT 60)
 endif()
 

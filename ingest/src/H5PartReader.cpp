@@ -75,9 +75,13 @@ public:
         if (request.ids && !sl.id.empty()) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ds = h5::openDataset(group.get(), sl.id, where);
-            const std::size_t nonFinite =
-                h5::readIds(ds.get(), {0}, {info.count}, ids.data(), sl.group + "/" + sl.id, where);
-            out.ids(std::move(ids), nonFinite);
+            const std::string object = sl.group + "/" + sl.id;
+            StepAssembler::IdOrder order;
+            const std::size_t nonFinite = readIdChunks(
+                info.count, ids.data(), order, [&](std::size_t f, std::size_t n, std::int64_t* p) {
+                    return h5::readIds(ds.get(), {f}, {n}, p, object, where);
+                });
+            out.ids(std::move(ids), nonFinite, &order);
         }
         for (const AttributeInfo* a : selectAttributes(sl, request, where))
             out.attribute(a->name, a->components,
@@ -369,6 +373,26 @@ void streamPositions(std::size_t count, StepAssembler& out,
         out.positions(first, x, y, z, n);
     }
 }
+
+template <class T>
+void streamPositionRows(std::size_t count, std::size_t dim, StepAssembler& out,
+                        const std::function<void(std::size_t, std::size_t, T*)>& read) {
+    thread_local std::vector<T> scratch;  // as above
+    const std::size_t chunk = std::min(count, kChunkRows);
+    if (scratch.size() < dim * chunk) scratch.resize(dim * chunk);
+    for (std::size_t first = 0; first < count; first += chunk) {
+        const std::size_t n = std::min(chunk, count - first);
+        read(first, n, scratch.data());
+        out.positionRows(first, scratch.data(), dim, n);
+    }
+}
+
+template void streamPositionRows<double>(
+    std::size_t, std::size_t, StepAssembler&,
+    const std::function<void(std::size_t, std::size_t, double*)>&);
+template void streamPositionRows<float>(
+    std::size_t, std::size_t, StepAssembler&,
+    const std::function<void(std::size_t, std::size_t, float*)>&);
 
 template void streamPositions<double>(
     std::size_t, StepAssembler&,

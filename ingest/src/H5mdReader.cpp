@@ -126,21 +126,48 @@ public:
                 }
             }
         };
-        if (mPosition.shape.type == ScalarType::Float32 && !unwrap)
+        // Unmasked (every row a particle): the [N][dim] rows go to the offsets as they are.
+        auto readRows = [&](std::size_t first, std::size_t n, auto* dst) {
+            using T = std::remove_pointer_t<decltype(dst)>;
+            if constexpr (std::is_same_v<T, float>) {
+                h5md::readRows(posDs.get(), mPosition, i, first, n, dst, where, h5::readFloats);
+            } else {
+                h5md::readRows(posDs.get(), mPosition, i, first, n, dst, where, h5::readDoubles);
+                if (unwrap) {
+                    thread_local std::vector<double> img;
+                    img.resize(n * dim);
+                    h5md::readRows(imgDs.get(), *mImage, frame(mImageFrames, i), first, n,
+                                   img.data(), where, h5::readDoubles);
+                    unwrapRows(dst, img.data(), n, dim, mBox->edges[std::size_t(boxFrame)]);
+                }
+            }
+        };
+        const bool float32 = mPosition.shape.type == ScalarType::Float32 && !unwrap;
+        if (!masked && (dim == 2 || dim == 3)) {
+            if (float32)
+                streamPositionRows<float>(info.count, dim, out, readRows);
+            else
+                streamPositionRows<double>(info.count, dim, out, readRows);
+        } else if (float32) {
             streamPositions<float>(info.count, out, read);
-        else
+        } else {
             streamPositions<double>(info.count, out, read);
+        }
         if (request.ids && haveIds) {
             std::vector<std::int64_t> ids = out.idBuffer();
             std::size_t nonFinite = 0;
+            StepAssembler::IdOrder order;
             if (masked) {
                 for (std::size_t k = 0; k < valid.size(); ++k) ids[k] = rawIds[valid[k]];
             } else {
                 const h5::Handle ds = h5::openDataset(mFile.get(), mId->value, where);
-                nonFinite = h5md::readRows(ds.get(), *mId, frame(mIdFrames, i), 0, rows, ids.data(),
-                                           where, h5::readIds);
+                nonFinite = readIdChunks(
+                    rows, ids.data(), order, [&](std::size_t f, std::size_t n, std::int64_t* p) {
+                        return h5md::readRows(ds.get(), *mId, frame(mIdFrames, i), f, n, p, where,
+                                              h5::readIds);
+                    });
             }
-            out.ids(std::move(ids), nonFinite);
+            out.ids(std::move(ids), nonFinite, masked ? nullptr : &order);
         }
         std::vector<AttributeInfo> available;
         std::vector<const Attribute*> present;

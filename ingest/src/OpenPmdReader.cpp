@@ -76,6 +76,14 @@ public:
         h5::Handle own;
         if (!mFile && info.count > 0) own = h5::openFile(l.file);
         const hid_t file = mFile ? mFile.get() : own.get();
+        // Every position and offset dataset opened once for the step, not once per chunk.
+        h5::Handle pos[3], off[3];
+        for (int a = 0; a < 3; ++a) {
+            if (l.position[a] && !l.position[a]->constant)
+                pos[a] = h5::openDataset(file, l.position[a]->path, where);
+            if (l.offset[a] && !l.offset[a]->constant)
+                off[a] = h5::openDataset(file, l.offset[a]->path, where);
+        }
         if (l.float32) {
             streamPositions<float>(
                 info.count, out,
@@ -86,8 +94,7 @@ public:
                             std::fill(dst[a], dst[a] + n, 0.0f);
                             continue;
                         }
-                        const h5::Handle ds = h5::openDataset(file, l.position[a]->path, where);
-                        h5::readFloats(ds.get(), {first}, {n}, dst[a], l.position[a]->path, where);
+                        h5::readFloats(pos[a].get(), {first}, {n}, dst[a], l.position[a]->path, where);
                     }
                 });
         } else {
@@ -98,10 +105,11 @@ public:
                     double* dst[3] = {x, y, z};
                     for (int a = 0; a < 3; ++a) {
                         bool written = false;
-                        for (const auto* c : {&l.position[a], &l.offset[a]}) {
+                        const std::pair<const std::optional<openpmd::Component>*, hid_t> parts[] = {
+                            {&l.position[a], pos[a].get()}, {&l.offset[a], off[a].get()}};
+                        for (const auto& [c, ds] : parts) {
                             if (!*c) continue;
-                            openpmd::readComponent(file, **c, first, n, dst[a], written, tmp,
-                                                   where);
+                            openpmd::readComponent(ds, **c, first, n, dst[a], written, tmp, where);
                             written = true;
                         }
                         if (!written) std::fill(dst[a], dst[a] + n, 0.0);
@@ -111,9 +119,12 @@ public:
         if (request.ids && l.id) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ds = h5::openDataset(file, l.id->path, where);
-            const std::size_t nonFinite =
-                h5::readIds(ds.get(), {0}, {info.count}, ids.data(), l.id->path, where);
-            out.ids(std::move(ids), nonFinite);
+            StepAssembler::IdOrder order;
+            const std::size_t nonFinite = readIdChunks(
+                info.count, ids.data(), order, [&](std::size_t f, std::size_t n, std::int64_t* p) {
+                    return h5::readIds(ds.get(), {f}, {n}, p, l.id->path, where);
+                });
+            out.ids(std::move(ids), nonFinite, &order);
         }
         std::vector<AttributeInfo> available;
         for (const auto& [a, comps] : l.attributes) available.push_back(a);

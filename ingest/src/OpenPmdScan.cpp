@@ -328,8 +328,8 @@ std::vector<std::pair<std::string, std::string>> Scanner::properties(
     return p;
 }
 
-void readComponent(hid_t file, const Component& c, std::size_t first, std::size_t n, double* dst,
-                   bool add, std::vector<char>& scratch, const h5::Where& where) {
+void readComponent(hid_t dataset, const Component& c, std::size_t first, std::size_t n,
+                   double* dst, bool add, std::vector<char>& scratch, const h5::Where& where) {
     const double u = c.unitSI;
     if (c.constant) {
         const double v = c.value * u;
@@ -338,9 +338,8 @@ void readComponent(hid_t file, const Component& c, std::size_t first, std::size_
     }
     // Read as stored and convert here: HDF5's own float32/int32 -> double conversion costs
     // several times this loop (PIConGPU writes float32 positions with int32 offsets).
-    const h5::Handle ds = h5::openDataset(file, c.path, where);
     scratch.resize(n * h5::sizeOf(c.type));
-    h5::readStored(ds.get(), c.type, {first}, {n}, scratch.data(), c.path, where);
+    h5::readStored(dataset, c.type, {first}, {n}, scratch.data(), c.path, where);
     auto convert = [&](const auto* src) {
         if (add)
             for (std::size_t i = 0; i < n; ++i) dst[i] += static_cast<double>(src[i]) * u;

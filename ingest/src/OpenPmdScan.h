@@ -91,8 +91,9 @@ private:
 };
 
 /// Rows [first, first + n) of `c` in SI (value · unitSI) into `dst`, or added to it (`add`).
-void readComponent(hid_t file, const Component& c, std::size_t first, std::size_t n, double* dst,
-                   bool add, std::vector<char>& scratch, const h5::Where& where);
+/// `dataset` is c.path opened (ignored for a constant record): readers open it once per step.
+void readComponent(hid_t dataset, const Component& c, std::size_t first, std::size_t n,
+                   double* dst, bool add, std::vector<char>& scratch, const h5::Where& where);
 /// All `count` rows of an attribute's components, interleaved, in SI.
 void readAttribute(hid_t file, const std::vector<Component>& components, std::size_t count,
                    std::vector<float>& values, const h5::Where& where);

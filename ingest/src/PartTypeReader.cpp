@@ -121,27 +121,28 @@ public:
         const h5::Handle file = h5::openFile(s.file);
         const std::string coords = s.group + "/Coordinates";
         const h5::Handle ds = h5::openDataset(file.get(), coords, where);
-        auto read = [&](std::size_t first, std::size_t n, auto* x, auto* y, auto* z) {
-            using T = std::remove_pointer_t<decltype(x)>;
-            thread_local std::vector<T> rows;
-            rows.resize(n * s.dim);
+        // (N, dim) rows go to the offsets as they are: no split into x, y, z.
+        auto read = [&](std::size_t first, std::size_t n, auto* rows) {
+            using T = std::remove_pointer_t<decltype(rows)>;
             if constexpr (std::is_same_v<T, float>)
-                h5::readFloats(ds.get(), {first, 0}, {n, s.dim}, rows.data(), coords, where);
+                h5::readFloats(ds.get(), {first, 0}, {n, s.dim}, rows, coords, where);
             else
-                h5::readDoubles(ds.get(), {first, 0}, {n, s.dim}, rows.data(), coords, where);
-            splitRows(rows.data(), n, s.dim, x, y, z);
+                h5::readDoubles(ds.get(), {first, 0}, {n, s.dim}, rows, coords, where);
         };
         if (s.float32)
-            streamPositions<float>(info.count, out, read);
+            streamPositionRows<float>(info.count, s.dim, out, read);
         else
-            streamPositions<double>(info.count, out, read);
+            streamPositionRows<double>(info.count, s.dim, out, read);
         if (request.ids && s.ids) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const std::string object = s.group + "/ParticleIDs";
             const h5::Handle idDs = h5::openDataset(file.get(), object, where);
-            const std::size_t nonFinite =
-                h5::readIds(idDs.get(), {0}, {info.count}, ids.data(), object, where);
-            out.ids(std::move(ids), nonFinite);
+            StepAssembler::IdOrder order;
+            const std::size_t nonFinite = readIdChunks(
+                info.count, ids.data(), order, [&](std::size_t f, std::size_t n, std::int64_t* p) {
+                    return h5::readIds(idDs.get(), {f}, {n}, p, object, where);
+                });
+            out.ids(std::move(ids), nonFinite, &order);
         }
         for (const AttributeInfo* a : chosen) {
             std::vector<float> values = out.attributeBuffer(a->name, a->components);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Private to ingest: the layout adapters and how Dataset finds them.
 #pragma once
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <string>
@@ -13,8 +14,11 @@
 
 namespace plume::ingest {
 
-/// Rows per chunk when streaming positions: bounds the transient double buffers to 24 MiB.
-inline constexpr std::size_t kChunkRows = std::size_t(1) << 20;
+/// Rows per chunk when streaming positions: small enough that a chunk read from the file is
+/// still in cache when it is converted to offsets (64 Ki rows: 768 KiB of float32 x, y, z,
+/// 1.5 MiB of double), large enough that HDF5's cost per call stays small. The origin is
+/// chosen from the first chunk (StepAssembler).
+inline constexpr std::size_t kChunkRows = std::size_t(1) << 16;
 /// More steps than any real series has: a damaged header claiming more is refused before
 /// anything is allocated per step.
 inline constexpr std::size_t kMaxSteps = std::size_t(1) << 24;
@@ -24,6 +28,34 @@ inline constexpr std::size_t kMaxSteps = std::size_t(1) << 24;
 template <class T>
 void streamPositions(std::size_t count, StepAssembler& out,
                      const std::function<void(std::size_t, std::size_t, T*, T*, T*)>& read);
+
+/// Streams `count` interleaved rows of `dim` values (2 or 3) to `out` in chunks;
+/// `read(first, n, rows)` fills n * dim values of T.
+template <class T>
+void streamPositionRows(std::size_t count, std::size_t dim, StepAssembler& out,
+                        const std::function<void(std::size_t, std::size_t, T*)>& read);
+
+/// The order of n ids (one vectorised pass; StepAssembler.cpp).
+StepAssembler::IdOrder idOrder(const std::int64_t* ids, std::size_t n);
+/// Extends `all` (the order of the rows before) by `next` (`first`: there were none).
+void joinIdOrder(StepAssembler::IdOrder& all, const StepAssembler::IdOrder& next,
+                 std::int64_t lastBefore, std::int64_t firstOfNext, bool first);
+
+/// Reads `count` ids into `out` in chunks of kChunkRows, `read(first, n, out + first)`
+/// returning how many were NaN/Inf (h5::readIds), noting their order while each chunk is in
+/// cache. Returns the NaN/Inf count; hand both to StepAssembler::ids.
+template <class Read>
+std::size_t readIdChunks(std::size_t count, std::int64_t* out, StepAssembler::IdOrder& order,
+                         const Read& read) {
+    std::size_t nonFinite = 0;
+    for (std::size_t first = 0; first < count; first += kChunkRows) {
+        const std::size_t n = std::min(kChunkRows, count - first);
+        nonFinite += read(first, n, out + first);
+        joinIdOrder(order, idOrder(out + first, n), first ? out[first - 1] : 0, out[first],
+                    first == 0);
+    }
+    return nonFinite;
+}
 
 /// Splits `n` interleaved rows of `dim` (2 or 3) values into x, y, z; z = 0 when dim is 2.
 template <class T>

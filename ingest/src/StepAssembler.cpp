@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include <glm/common.hpp>
 
 #include "plume/ingest/Error.h"
+#include "Readers.h"
+#include "RowKernels.h"
 #include "plume/ingest/Reader.h"
 
 namespace plume::ingest {
@@ -20,8 +23,22 @@ struct StepAssembler::Impl {
     std::vector<std::int64_t> spareIds;
     std::vector<AttributeData> spareAttributes;
 
-    template <class T>
+    // Rows [first, first + n): axis a of row i at a[i * S] (x, y) and z[i * SZ]; S = 1 for
+    // separate arrays, S = 3 for interleaved rows, SZ = 0 for 2-D rows (z points at a zero).
+    template <class T, std::size_t S, std::size_t SZ>
     void positions(std::size_t first, const T* x, const T* y, const T* z, std::size_t n);
+
+    template <class T>
+    void rowPositions(std::size_t first, const T* rows, std::size_t dim, std::size_t n) {
+        static constexpr T kZero = 0;
+        if (dim == 3)
+            positions<T, 3, 3>(first, rows, rows + 1, rows + 2, n);
+        else if (dim == 2)
+            positions<T, 2, 0>(first, rows, rows + 1, &kZero, n);
+        else
+            throw IngestError(context, "", step.index,
+                              "internal: position rows of " + std::to_string(dim) + " values");
+    }
 
     // The first DroppedRows::kKept dropped rows' values of one attribute (before compacting).
     void keepDropped(std::vector<std::int64_t>* rowIds, const std::string* name, int width,
@@ -74,7 +91,7 @@ StepAssembler::~StepAssembler() = default;
 
 std::size_t StepAssembler::rowsSeen() const noexcept { return mImpl->seen; }
 
-template <class T>
+template <class T, std::size_t S, std::size_t SZ>
 void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, const T* z,
                                     std::size_t n) {
     if (first != seen || first + n > declared)
@@ -89,8 +106,8 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
         std::vector<double> sx, sy, sz;
         const std::size_t stride = std::max<std::size_t>(1, n / 4096);
         for (std::size_t i = 0; i < n; i += stride)
-            if (std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(z[i]))
-                sx.push_back(x[i]), sy.push_back(y[i]), sz.push_back(z[i]);
+            if (std::isfinite(x[i * S]) && std::isfinite(y[i * S]) && std::isfinite(z[i * SZ]))
+                sx.push_back(x[i * S]), sy.push_back(y[i * S]), sz.push_back(z[i * SZ]);
         if (!sx.empty()) {
             auto median = [](std::vector<double>& v) {
                 const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -107,12 +124,21 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
     // exactly for NaN and Inf), then the conversion. For float input the origin (a median
     // of the input) is itself a float, and the float difference x - o is the correctly
     // rounded exact difference: the same value as rounding the double difference.
+    constexpr bool kFloatRows = std::is_same_v<T, float> && S == 3 && SZ == 3;
     T lx = x[0], ly = y[0], lz = z[0], hx = x[0], hy = y[0], hz = z[0], nanProbe = 0;
+    if constexpr (kFloatRows) {  // interleaved float32 rows: three vectors per four rows
+        float lo3[3], hi3[3];
+        nanProbe = rows::scanXyz(x, n, lo3, hi3) ? 0.0f : 1.0f;
+        lx = lo3[0], ly = lo3[1], lz = lo3[2], hx = hi3[0], hy = hi3[1], hz = hi3[2];
+    } else {
 #pragma omp simd reduction(min : lx, ly, lz) reduction(max : hx, hy, hz) reduction(+ : nanProbe)
-    for (std::size_t i = 0; i < n; ++i) {
-        lx = x[i] < lx ? x[i] : lx, ly = y[i] < ly ? y[i] : ly, lz = z[i] < lz ? z[i] : lz;
-        hx = x[i] > hx ? x[i] : hx, hy = y[i] > hy ? y[i] : hy, hz = z[i] > hz ? z[i] : hz;
-        nanProbe += (x[i] - x[i]) + (y[i] - y[i]) + (z[i] - z[i]);
+        for (std::size_t i = 0; i < n; ++i) {
+            lx = x[i * S] < lx ? x[i * S] : lx, ly = y[i * S] < ly ? y[i * S] : ly;
+            lz = z[i * SZ] < lz ? z[i * SZ] : lz;
+            hx = x[i * S] > hx ? x[i * S] : hx, hy = y[i * S] > hy ? y[i * S] : hy;
+            hz = z[i * SZ] > hz ? z[i * SZ] : hz;
+            nanProbe += (x[i * S] - x[i * S]) + (y[i * S] - y[i * S]) + (z[i * SZ] - z[i * SZ]);
+        }
     }
     // Offsets beyond float range (finite inputs 1e38 apart) also need the slow path.
     constexpr double kFloatMax = 3.0e38;
@@ -122,11 +148,18 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
                                 oz - double(lz) < kFloatMax);
     if (!bad) {
         const T tox = static_cast<T>(ox), toy = static_cast<T>(oy), toz = static_cast<T>(oz);
+        const float o3[3] = {float(tox), float(toy), float(toz)};
+        if constexpr (kFloatRows)
+            rows::rowsToRows(x, n, o3, off);
+        else if constexpr (std::is_same_v<T, float> && S == 1 && SZ == 1)
+            rows::xyzToRows(x, y, z, n, o3, off);
+        else {
 #pragma omp simd
-        for (std::size_t i = 0; i < n; ++i) {
-            off[3 * i] = static_cast<float>(x[i] - tox);
-            off[3 * i + 1] = static_cast<float>(y[i] - toy);
-            off[3 * i + 2] = static_cast<float>(z[i] - toz);
+            for (std::size_t i = 0; i < n; ++i) {
+                off[3 * i] = static_cast<float>(x[i * S] - tox);
+                off[3 * i + 1] = static_cast<float>(y[i * S] - toy);
+                off[3 * i + 2] = static_cast<float>(z[i * SZ] - toz);
+            }
         }
     }
     glm::dvec3 lo = step.bounds.lo, hi = step.bounds.hi;
@@ -138,7 +171,7 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
         lo = step.bounds.lo, hi = step.bounds.hi;
         std::size_t k = 0;
         for (std::size_t i = 0; i < n; ++i) {
-            const double px = double(x[i]), py = double(y[i]), pz = double(z[i]);
+            const double px = double(x[i * S]), py = double(y[i * S]), pz = double(z[i * SZ]);
             const float fx = static_cast<float>(px - ox), fy = static_cast<float>(py - oy),
                         fz = static_cast<float>(pz - oz);
             if (!(std::isfinite(fx) && std::isfinite(fy) && std::isfinite(fz))) {
@@ -162,12 +195,22 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
 
 void StepAssembler::positions(std::size_t first, const double* x, const double* y,
                               const double* z, std::size_t n) {
-    mImpl->positions(first, x, y, z, n);
+    mImpl->positions<double, 1, 1>(first, x, y, z, n);
 }
 
 void StepAssembler::positions(std::size_t first, const float* x, const float* y,
                               const float* z, std::size_t n) {
-    mImpl->positions(first, x, y, z, n);
+    mImpl->positions<float, 1, 1>(first, x, y, z, n);
+}
+
+void StepAssembler::positionRows(std::size_t first, const double* rows, std::size_t dim,
+                                 std::size_t n) {
+    mImpl->rowPositions(first, rows, dim, n);
+}
+
+void StepAssembler::positionRows(std::size_t first, const float* rows, std::size_t dim,
+                                 std::size_t n) {
+    mImpl->rowPositions(first, rows, dim, n);
 }
 
 std::vector<std::int64_t> StepAssembler::idBuffer() {
@@ -191,22 +234,47 @@ std::vector<float> StepAssembler::attributeBuffer(const std::string& name, int c
     return buf;
 }
 
+StepAssembler::IdOrder idOrder(const std::int64_t* v, std::size_t n) {
+    StepAssembler::IdOrder o;
+    if (n == 0) return o;
+    std::int64_t lo = v[0], hi = v[0];
+    std::size_t up = 0, down = 0;
+#pragma omp simd reduction(min : lo) reduction(max : hi) reduction(+ : up, down)
+    for (std::size_t i = 1; i < n; ++i) {
+        lo = v[i] < lo ? v[i] : lo;
+        hi = v[i] > hi ? v[i] : hi;
+        up += v[i] > v[i - 1];
+        down += v[i] < v[i - 1];
+    }
+    o.lo = lo, o.hi = hi;
+    o.increasing = up == n - 1, o.decreasing = down == n - 1;
+    return o;
+}
+
+void joinIdOrder(StepAssembler::IdOrder& all, const StepAssembler::IdOrder& next,
+                 std::int64_t lastBefore, std::int64_t firstOfNext, bool first) {
+    if (first) {
+        all = next;
+        return;
+    }
+    all.increasing = all.increasing && next.increasing && firstOfNext > lastBefore;
+    all.decreasing = all.decreasing && next.decreasing && firstOfNext < lastBefore;
+    all.lo = std::min(all.lo, next.lo), all.hi = std::max(all.hi, next.hi);
+}
+
 namespace {
 
-// Rows whose id equals an earlier row's. Linear for the common files: ids in increasing
-// order (one pass), or within a range at most 8x the count (a bitmap of range/8 bytes);
-// otherwise a sorted copy (8 bytes per id, n log n).
-std::size_t countDuplicates(const std::vector<std::int64_t>& ids) {
+// Rows whose id equals an earlier row's. Linear for the common files: ids strictly
+// increasing or decreasing (one vectorised pass: as writers store them, or reversed), or
+// within a range at most 8x the count (a bitmap of range/8 bytes); otherwise a sorted copy
+// (8 bytes per id, n log n).
+std::size_t countDuplicates(const std::vector<std::int64_t>& ids,
+                            const StepAssembler::IdOrder* known) {
     const std::size_t n = ids.size();
     if (n < 2) return 0;
-    bool increasing = true;
-    std::int64_t lo = ids[0], hi = ids[0];
-    for (std::size_t i = 1; i < n; ++i) {
-        increasing = increasing && ids[i] > ids[i - 1];
-        lo = std::min(lo, ids[i]);
-        hi = std::max(hi, ids[i]);
-    }
-    if (increasing) return 0;
+    const StepAssembler::IdOrder order = known ? *known : idOrder(ids.data(), n);
+    if (order.increasing || order.decreasing) return 0;
+    const std::int64_t lo = order.lo, hi = order.hi;
     const auto range = static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo);
     std::size_t repeated = 0;
     if (range / 8 <= n) {
@@ -228,7 +296,8 @@ std::size_t countDuplicates(const std::vector<std::int64_t>& ids) {
 
 }  // namespace
 
-void StepAssembler::ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite) {
+void StepAssembler::ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite,
+                        const IdOrder* order) {
     Impl& m = *mImpl;
     if (rowIds.size() != m.declared)
         throw IngestError(m.context, "", m.step.index,
@@ -238,7 +307,8 @@ void StepAssembler::ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite)
     m.step.ids = m.compact(std::move(rowIds), 1);
     m.step.idsFromFile = true;
     m.step.nonFiniteIds = nonFinite;
-    m.step.duplicateIds = countDuplicates(m.step.ids);
+    // The order noted at read describes the rows; after dropping rows it no longer does.
+    m.step.duplicateIds = countDuplicates(m.step.ids, m.dropped.empty() ? order : nullptr);
     const std::string at = m.context + " (step " + std::to_string(m.step.index) + "): ";
     if (nonFinite > 0)
         m.step.warnings.push_back(at + std::to_string(nonFinite) + " of " +

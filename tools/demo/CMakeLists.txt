@@ -5,6 +5,7 @@ add_library(plume_demo STATIC
   src/Karman.cpp
   src/Jet.cpp
   src/DamBreak.cpp
+  src/Synthetic.cpp
   src/SphCache.cpp
   src/SphField.cpp
   src/SphSolver.cpp)

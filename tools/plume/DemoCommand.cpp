@@ -36,22 +36,30 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
         std::size_t particles = 0, steps = 0;
         std::uint64_t seed = 1;
         std::string out = "plume-demo";
+        std::size_t chunkRows = 0;
+        bool velocity = false;
         bool quiet = false;
     };
     auto args = std::make_shared<Args>();
     std::string known;
     for (const demo::DemoSpec& d : demo::demos()) known += (known.empty() ? "" : ", ") + d.name;
     CLI::App* cmd = app.add_subcommand("demo", "Write the built-in demo sequences as H5Part (" + known + ")");
-    cmd->add_option("NAME", args->names, "Which demos (default: all)");
+    cmd->add_option("NAME", args->names,
+                    "Which demos (default: all but 'synthetic', the benchmark generator)");
     cmd->add_option("--particles", args->particles, "Particle count (default: the paper's)");
     cmd->add_option("--steps", args->steps, "Number of steps (default: each demo's)");
     cmd->add_option("--seed", args->seed, "Random seed; the same seed gives the same files");
     cmd->add_option("--out", args->out, "Output folder")->capture_default_str();
+    cmd->add_option("--chunk-rows", args->chunkRows,
+                    "Store datasets chunked, this many rows per chunk (default: contiguous)");
+    cmd->add_flag("--velocity", args->velocity,
+                  "synthetic: also write velocity_0..2 (default: positions and ids, 20 B/particle)");
     cmd->add_flag("--quiet", args->quiet, "No progress output");
     cmd->callback([args, &exitCode] {
         std::vector<std::string> names = args->names;
         if (names.empty())
-            for (const demo::DemoSpec& d : demo::demos()) names.push_back(d.name);
+            for (const demo::DemoSpec& d : demo::demos())
+                if (d.inDefaultSet) names.push_back(d.name);
         for (const std::string& name : names) {  // every name known before anything is written
             std::string known;
             bool found = false;
@@ -78,6 +86,8 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
             o.particles = args->particles;
             o.steps = args->steps;
             o.seed = args->seed;
+            o.chunkRows = args->chunkRows;
+            o.velocity = args->velocity;
             // Progress only on a terminal; logs get the one summary line.
             if (!args->quiet && ::isatty(2))
                 o.progress = [&name](std::size_t done, std::size_t total) {
@@ -88,7 +98,10 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
             const std::filesystem::path path = demo::writeDemo(name, o, args->out);
             const double secs =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::printf("wrote %s (%.1f s)\n", path.string().c_str(), secs);
+            std::error_code ec;
+            const double bytes = double(std::filesystem::file_size(path, ec));
+            std::printf("wrote %s (%.1f s, %.2f GB, %.2f GB/s)\n", path.string().c_str(), secs,
+                        ec ? 0.0 : bytes / 1e9, ec || secs <= 0 ? 0.0 : bytes / 1e9 / secs);
         }
         exitCode = 0;
     });

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "Generators.h"
+#include "Synthetic.h"
 #include "plume/Error.h"
 #include "plume/ingest/H5PartWriter.h"
 
@@ -23,6 +24,11 @@ const std::vector<DemoSpec>& demos() {
         {"dambreak", 98778, 60,
          "Dam break: a water column collapses under gravity (weakly compressible SPH, cached "
          "after the first run); tracers seeded in a sphere near the water front"},
+        {"synthetic", 1000000, 100,
+         "Synthetic benchmark flow, not a simulation: a torus of particles in clumps on a "
+         "uniform background, sheared by a steady differential swirl with closed-form "
+         "trajectories, so that any step of any size is computed independently, in parallel",
+         false},
     };
     return list;
 }
@@ -57,20 +63,26 @@ SeedRegion generate(std::string_view name, const DemoOptions& options, const Fra
         throw plume::Error("demo '" + spec.name + "': --particles above 2^31 is not supported");
     if (spec.name == "karman") return generateKarman(resolved, sink);
     if (spec.name == "jet") return generateJet(resolved, sink);
+    if (spec.name == "synthetic") return generateSynthetic(resolved, sink);
     return generateDamBreak(resolved, sink);
 }
 
-std::filesystem::path writeDemo(std::string_view name, const DemoOptions& options,
-                                const std::filesystem::path& outDir) {
-    const DemoSpec& spec = findSpec(name);
-    std::error_code ec;
-    std::filesystem::create_directories(outDir, ec);
-    if (ec)
-        throw plume::Error("cannot create output folder '" + outDir.string() + "': " +
-                           ec.message());
-    const std::filesystem::path path = outDir / (spec.name + ".h5part");
-    ingest::H5PartWriter writer(path);
+namespace {
 
+SeedRegion writeSyntheticDemo(const DemoSpec& spec, const DemoOptions& options,
+                              ingest::H5PartWriter& writer) {
+    DemoOptions resolved = options;
+    if (resolved.particles == 0) resolved.particles = spec.particles;
+    if (resolved.steps == 0) resolved.steps = spec.steps;
+    if (resolved.particles > (std::size_t(1) << 31))
+        throw plume::Error("demo 'synthetic': --particles above 2^31 is not supported");
+    writeSynthetic(resolved, writer);
+    return syntheticSeedRegion();
+}
+
+SeedRegion writeModelDemo(std::string_view name, const DemoOptions& options,
+                          ingest::H5PartWriter& writer) {
+    const DemoSpec& spec = findSpec(name);
     std::vector<std::int64_t> ids;
     std::vector<float> speed;
     std::size_t stepNumber = 0;
@@ -96,6 +108,24 @@ std::filesystem::path writeDemo(std::string_view name, const DemoOptions& option
         writer.writeStep(stepNumber++, frame.time, frame.xyz, ids, fields);
         if (options.progress) options.progress(stepNumber, total);
     });
+    return seed;
+}
+
+}  // namespace
+
+std::filesystem::path writeDemo(std::string_view name, const DemoOptions& options,
+                                const std::filesystem::path& outDir) {
+    const DemoSpec& spec = findSpec(name);
+    std::error_code ec;
+    std::filesystem::create_directories(outDir, ec);
+    if (ec)
+        throw plume::Error("cannot create output folder '" + outDir.string() + "': " +
+                           ec.message());
+    const std::filesystem::path path = outDir / (spec.name + ".h5part");
+    ingest::H5PartWriter writer(path);
+    writer.setChunkRows(options.chunkRows);
+    const SeedRegion seed = spec.name == "synthetic" ? writeSyntheticDemo(spec, options, writer)
+                                                     : writeModelDemo(name, options, writer);
     writer.setFileAttribute("SeedVolume", seed.volume);
     writer.setFileAttribute("SeedShape", seed.shape);
     writer.setFileAttribute("SeedRegion", seed.detail);

@@ -9,5 +9,6 @@ namespace plume::demo {
 SeedRegion generateKarman(const DemoOptions& options, const FrameSink& sink);
 SeedRegion generateJet(const DemoOptions& options, const FrameSink& sink);
 SeedRegion generateDamBreak(const DemoOptions& options, const FrameSink& sink);
+SeedRegion generateSynthetic(const DemoOptions& options, const FrameSink& sink);
 
 }  // namespace plume::demo

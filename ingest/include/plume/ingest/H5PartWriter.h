@@ -38,6 +38,26 @@ public:
     /// Same with float64 coordinates.
     void writeStep(std::size_t stepNumber, double time, std::span<const double> xyz,
                    std::span<const std::int64_t> ids, std::span<const Field> fields = {});
+
+    /// Datasets created from now on are chunked, `rows` rows per chunk (0: contiguous, the
+    /// default). Large simulation codes write either; readers must be fast on both.
+    void setChunkRows(std::size_t rows);
+
+    /// One column of a step written piece by piece (beginStep/writeRows): float32, or int64.
+    struct Column {
+        std::string name;
+        bool int64 = false;
+    };
+    /// Creates group `Step#<stepNumber>` with `TimeValue` and one dataset of `rows` rows per
+    /// column, to be filled by writeRows in any order, so that a step of 1e8 particles needs
+    /// no 1e8-row buffer. Ends the step begun before, if any.
+    void beginStep(std::size_t stepNumber, double time, std::size_t rows,
+                   std::span<const Column> columns);
+    /// Writes rows [first, first + values.size()) of column `column` of the step begun last.
+    /// Throws IngestError for a column of the other type, or rows beyond the step.
+    void writeRows(std::size_t column, std::size_t first, std::span<const float> values);
+    void writeRows(std::size_t column, std::size_t first, std::span<const std::int64_t> values);
+
     /// Flushes, closes and renames onto `path`. Throws IngestError.
     void commit();
 

@@ -40,11 +40,24 @@ public:
     /// Same for float32 sources, read without HDF5's type conversion.
     void positions(std::size_t first, const float* x, const float* y, const float* z,
                    std::size_t n);
+    /// Rows [first, first + n) as stored by (N, dim) layouts: `dim` (2 or 3) interleaved values
+    /// per row, z = 0 for 2-D. The same result as splitting them into x, y, z, without the
+    /// split.
+    void positionRows(std::size_t first, const double* rows, std::size_t dim, std::size_t n);
+    void positionRows(std::size_t first, const float* rows, std::size_t dim, std::size_t n);
     /// A buffer of `count` ids to fill and hand back through ids() (recycled when possible).
     std::vector<std::int64_t> idBuffer();
+    /// What a reader noted of the ids while each chunk of them was still in cache
+    /// (readIdChunks): spares ids() a pass over all of them from memory.
+    struct IdOrder {
+        bool increasing = true, decreasing = true;  ///< strictly, over all rows
+        std::int64_t lo = 0, hi = 0;
+    };
     /// Ids of all `count` rows (before dropping); `nonFinite` of them were NaN/Inf floats
     /// (h5::readIds counts them). Counts repeated ids and warns about both, with counts.
-    void ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite = 0);
+    /// `order`, when given, must describe `rowIds` (no ids are dropped in between).
+    void ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite = 0,
+             const IdOrder* order = nullptr);
     /// A buffer of `count * components` values for attribute `name` (recycled when possible).
     std::vector<float> attributeBuffer(const std::string& name, int components);
     /// All `count` rows of one attribute, `components` values per row.

@@ -17,6 +17,9 @@ struct DemoSpec {
     std::size_t particles;    ///< default count (the paper's)
     std::size_t steps;        ///< default number of output steps
     std::string description;  ///< one line: the phenomenon and the model
+    /// Written by `plume demo` without names. False for the synthetic benchmark flow, whose
+    /// purpose is size (gigabytes), not a picture of a phenomenon.
+    bool inDefaultSet = true;
 };
 
 /// The built-in demos, in a fixed order.
@@ -44,6 +47,11 @@ struct DemoOptions {
     std::uint64_t seed = 1;     ///< same seed, same files
     /// Where a demo may keep an expensive simulation between runs (the dam break's SPH run).
     std::filesystem::path cacheDir;
+    /// Datasets chunked by this many rows (0: contiguous), as a simulation code might write.
+    std::size_t chunkRows = 0;
+    /// Synthetic flow only: also write velocity_0..2 (else positions and ids, 20 B/particle).
+    /// The other demos always write speed and velocity.
+    bool velocity = false;
     /// Called after each frame with (frames done, frames total); may be empty.
     std::function<void(std::size_t, std::size_t)> progress;
 };
@@ -52,8 +60,9 @@ struct DemoOptions {
 /// an unknown name or invalid options.
 SeedRegion generate(std::string_view name, const DemoOptions& options, const FrameSink& sink);
 
-/// Writes `outDir/<name>.h5part`: x, y, z, id, speed, velocity_0..2 per step, and the file
-/// attributes SeedVolume, SeedShape, SeedRegion, DemoName, DemoSeed, DemoModel.
+/// Writes `outDir/<name>.h5part`: x, y, z, id, speed, velocity_0..2 per step (the synthetic
+/// flow: x, y, z, id, and velocity_0..2 when asked), and the file attributes SeedVolume,
+/// SeedShape, SeedRegion, DemoName, DemoSeed, DemoModel.
 /// Returns the path written. Throws plume::Error.
 std::filesystem::path writeDemo(std::string_view name, const DemoOptions& options,
                                 const std::filesystem::path& outDir);
