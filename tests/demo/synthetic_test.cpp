@@ -113,7 +113,8 @@ TEST(Synthetic, FileHoldsTheFramesContiguousOrChunked) {
                 for (std::size_t i = 0; i < kN; i += 997) {
                     EXPECT_EQ(s.ids[i], std::int64_t(i));
                     for (int a = 0; a < 3; ++a)
-                        EXPECT_FLOAT_EQ(float(s.position(i)[a]), ref.xyz[k][3 * i + std::size_t(a)]);
+                        EXPECT_NEAR(s.position(i)[a], ref.xyz[k][3 * i + std::size_t(a)],
+                                    2.5e-7);  // float offsets within 1.35 of the origin
                 }
                 if (velocity) {
                     const auto* v = s.attribute("velocity");
