@@ -25,6 +25,7 @@ add_executable(plume_ingest_tests
   ingest/precision_test.cpp
   ingest/real_files_test.cpp
   ingest/read_identity_test.cpp
+  ingest/read_paths_test.cpp
   ingest/util_test.cpp
   ingest/query_test.cpp
   ingest/extent_test.cpp

@@ -1,13 +1,12 @@
 // SPDX-License-Identifier: MIT
-// Private to ingest (StepAssembler): the float32 position kernels of the read path, in one
+// Private to ingest (StepAssembler): the position kernels of the read path, in one
 // pass from a cache-sized chunk of file rows to the step's interleaved offsets.
 //
-// The offsets are written with streaming (non-temporal) stores: a step's offsets are far
-// larger than the cache and are not read again during the read, so ordinary stores would
-// first fetch every destination line from memory (read-for-ownership), doubling the memory
-// traffic of the conversion; the raw HDF5 read the readers are measured against copies with
-// the kernel's streaming copy. Same arithmetic as the scalar loops (one float subtraction per
-// value), so the results are bit for bit the same.
+// One pass per chunk: scan (min, max, non-finite probe) and convert together, four rows as
+// three aligned vectors. Streaming (non-temporal) stores were tried for the offsets and were
+// slower on the 2-core test machine at 1e6 (3.5 ms vs 3.0 ms best of 150, load 14), so they
+// are ordinary stores. Same arithmetic as the scalar loops (one subtraction per value, in
+// float for float input, in double then rounded for double input): bit for bit the same.
 #pragma once
 #include <algorithm>
 #include <cstddef>
@@ -19,39 +18,6 @@
 
 namespace plume::ingest::rows {
 
-/// Per-axis min and max of n interleaved xyz rows, and whether all of them are finite.
-inline bool scanXyz(const float* r, std::size_t n, float lo[3], float hi[3]) {
-    float probe = 0;
-    std::size_t i = 0;
-    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = r[a];
-#if defined(__SSE2__)
-    if (n >= 4) {
-    // Four rows are three vectors; lane j of vector k holds axis (4k + j) % 3.
-    __m128 mn[3], mx[3], pr = _mm_setzero_ps();
-    for (int k = 0; k < 3; ++k) mn[k] = mx[k] = _mm_loadu_ps(r + 4 * k);
-    for (; i + 4 <= n; i += 4) {
-        for (int k = 0; k < 3; ++k) {
-            const __m128 v = _mm_loadu_ps(r + 3 * i + 4 * std::size_t(k));
-            mn[k] = _mm_min_ps(mn[k], v), mx[k] = _mm_max_ps(mx[k], v);
-            pr = _mm_add_ps(pr, _mm_sub_ps(v, v));  // NaN for NaN and Inf
-        }
-    }
-    alignas(16) float l[12], h[12], p[4];
-    for (int k = 0; k < 3; ++k) _mm_store_ps(l + 4 * k, mn[k]), _mm_store_ps(h + 4 * k, mx[k]);
-    _mm_store_ps(p, pr);
-    for (int j = 0; j < 12; ++j) lo[j % 3] = std::min(lo[j % 3], l[j]), hi[j % 3] = std::max(hi[j % 3], h[j]);
-    probe = (p[0] + p[1]) + (p[2] + p[3]);
-    }
-#endif
-    for (; i < n; ++i)
-        for (int a = 0; a < 3; ++a) {
-            const float v = r[3 * i + std::size_t(a)];
-            lo[a] = std::min(lo[a], v), hi[a] = std::max(hi[a], v);
-            probe += v - v;
-        }
-    return probe == 0;
-}
-
 /// Rows before `out + 3 * h` is 16-byte aligned (0..3), so that four rows are three aligned
 /// vectors; n when `out` is not even float-aligned.
 inline std::size_t alignedHead(const float* out, std::size_t n) {
@@ -62,59 +28,149 @@ inline std::size_t alignedHead(const float* out, std::size_t n) {
     return n;
 }
 
-/// out[3i + a] = axis_a[i] - o[a] for separate x, y, z arrays.
-inline void xyzToRows(const float* x, const float* y, const float* z, std::size_t n,
-                      const float o[3], float* out) {
+
+#if defined(__SSE2__)
+/// Four rows of x, y, z (one vector each) interleaved and stored to 16-byte aligned `d`.
+inline void storeRows4(__m128 X, __m128 Y, __m128 Z, float* d) {
+    const __m128 xy01 = _mm_unpacklo_ps(X, Y);                          // x0 y0 x1 y1
+    const __m128 xy23 = _mm_unpackhi_ps(X, Y);                          // x2 y2 x3 y3
+    const __m128 z0x1 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(1, 1, 0, 0));  // z0 z0 x1 x1
+    const __m128 y1z1 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(1, 1, 1, 1));  // y1 y1 z1 z1
+    const __m128 z2x3 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(3, 3, 2, 2));  // z2 z2 x3 x3
+    const __m128 y3z3 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(3, 3, 3, 3));  // y3 y3 z3 z3
+    _mm_store_ps(d, _mm_shuffle_ps(xy01, z0x1, _MM_SHUFFLE(2, 0, 1, 0)));      // x0 y0 z0 x1
+    _mm_store_ps(d + 4, _mm_shuffle_ps(y1z1, xy23, _MM_SHUFFLE(1, 0, 2, 0)));  // y1 z1 x2 y2
+    _mm_store_ps(d + 8, _mm_shuffle_ps(z2x3, y3z3, _MM_SHUFFLE(2, 0, 2, 0)));  // z2 x3 y3 z3
+}
+#endif
+
+/// out[3i + a] = float(axis_a[i] - o[a]) for separate double x, y, z arrays (the difference
+/// in double, then rounded: as the scalar loop).
+inline void xyzToRows(const double* x, const double* y, const double* z, std::size_t n,
+                      const double o[3], float* out) {
     std::size_t i = 0;
     auto scalar = [&](std::size_t end) {
-        for (; i < end; ++i)
-            out[3 * i] = x[i] - o[0], out[3 * i + 1] = y[i] - o[1], out[3 * i + 2] = z[i] - o[2];
+        for (; i < end; ++i) {
+            out[3 * i] = static_cast<float>(x[i] - o[0]);
+            out[3 * i + 1] = static_cast<float>(y[i] - o[1]);
+            out[3 * i + 2] = static_cast<float>(z[i] - o[2]);
+        }
     };
     scalar(alignedHead(out, n));
 #if defined(__SSE2__)
-    const __m128 ox = _mm_set1_ps(o[0]), oy = _mm_set1_ps(o[1]), oz = _mm_set1_ps(o[2]);
-    for (; i + 4 <= n; i += 4) {
-        const __m128 X = _mm_sub_ps(_mm_loadu_ps(x + i), ox);
-        const __m128 Y = _mm_sub_ps(_mm_loadu_ps(y + i), oy);
-        const __m128 Z = _mm_sub_ps(_mm_loadu_ps(z + i), oz);
-        const __m128 xy01 = _mm_unpacklo_ps(X, Y);                          // x0 y0 x1 y1
-        const __m128 xy23 = _mm_unpackhi_ps(X, Y);                          // x2 y2 x3 y3
-        const __m128 z0x1 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(1, 1, 0, 0));  // z0 z0 x1 x1
-        const __m128 y1z1 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(1, 1, 1, 1));  // y1 y1 z1 z1
-        const __m128 z2x3 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(3, 3, 2, 2));  // z2 z2 x3 x3
-        const __m128 y3z3 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(3, 3, 3, 3));  // y3 y3 z3 z3
-        float* d = out + 3 * i;
-        _mm_stream_ps(d, _mm_shuffle_ps(xy01, z0x1, _MM_SHUFFLE(2, 0, 1, 0)));      // x0 y0 z0 x1
-        _mm_stream_ps(d + 4, _mm_shuffle_ps(y1z1, xy23, _MM_SHUFFLE(1, 0, 2, 0)));  // y1 z1 x2 y2
-        _mm_stream_ps(d + 8, _mm_shuffle_ps(z2x3, y3z3, _MM_SHUFFLE(2, 0, 2, 0)));  // z2 x3 y3 z3
-    }
-    _mm_sfence();
+    const __m128d ox = _mm_set1_pd(o[0]), oy = _mm_set1_pd(o[1]), oz = _mm_set1_pd(o[2]);
+    auto four = [](const double* v, __m128d ov) {
+        const __m128 lo = _mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(v), ov));
+        const __m128 hi = _mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(v + 2), ov));
+        return _mm_movelh_ps(lo, hi);
+    };
+    for (; i + 4 <= n; i += 4)
+        storeRows4(four(x + i, ox), four(y + i, oy), four(z + i, oz), out + 3 * i);
 #endif
     scalar(n);
 }
 
-/// out[3i + a] = rows[3i + a] - o[a] for interleaved rows.
-inline void rowsToRows(const float* r, std::size_t n, const float o[3], float* out) {
+/// Min, max and a non-finite probe per axis, in the pass that converts (see Scan::finite).
+struct Scan {
+    float lo[3], hi[3];
+    float probe = 0;  ///< sum of v - v: 0 unless some value was NaN or infinite
+    bool finite() const { return probe == 0; }
+    void add(int a, float v) {
+        lo[a] = std::min(lo[a], v), hi[a] = std::max(hi[a], v);
+        probe += v - v;
+    }
+};
+
+#if defined(__SSE2__)
+/// Folds vector lanes into `s`: lane j of vector k holds axis axisOf(k, j).
+template <class AxisOf>
+void fold(Scan& s, const __m128* mn, const __m128* mx, const __m128* pr, int vectors,
+          const AxisOf& axisOf) {
+    alignas(16) float l[4], h[4], p[4];
+    for (int k = 0; k < vectors; ++k) {
+        _mm_store_ps(l, mn[k]), _mm_store_ps(h, mx[k]), _mm_store_ps(p, pr[k]);
+        for (int j = 0; j < 4; ++j) {
+            const int a = axisOf(k, j);
+            s.lo[a] = std::min(s.lo[a], l[j]), s.hi[a] = std::max(s.hi[a], h[j]);
+            s.probe += p[j];
+        }
+    }
+}
+#endif
+
+/// out[3i + a] = axis_a[i] - o[a] for separate x, y, z arrays, and their Scan (of the
+/// inputs). Offsets are written whatever the scan finds: a caller that finds the chunk bad
+/// rewrites them.
+inline Scan xyzToRows(const float* x, const float* y, const float* z, std::size_t n,
+                      const float o[3], float* out) {
+    Scan s{{x[0], y[0], z[0]}, {x[0], y[0], z[0]}};
+    std::size_t i = 0;
+    auto scalar = [&](std::size_t end) {
+        for (; i < end; ++i) {
+            s.add(0, x[i]), s.add(1, y[i]), s.add(2, z[i]);
+            out[3 * i] = x[i] - o[0], out[3 * i + 1] = y[i] - o[1], out[3 * i + 2] = z[i] - o[2];
+        }
+    };
+    scalar(alignedHead(out, n));
+#if defined(__SSE2__)
+    const __m128 ox = _mm_set1_ps(o[0]), oy = _mm_set1_ps(o[1]), oz = _mm_set1_ps(o[2]);
+    __m128 mn[3] = {_mm_set1_ps(x[0]), _mm_set1_ps(y[0]), _mm_set1_ps(z[0])};
+    __m128 mx[3] = {mn[0], mn[1], mn[2]};
+    __m128 pr[3] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
+    for (; i + 4 <= n; i += 4) {
+        const __m128 in[3] = {_mm_loadu_ps(x + i), _mm_loadu_ps(y + i), _mm_loadu_ps(z + i)};
+        for (int a = 0; a < 3; ++a) {
+            mn[a] = _mm_min_ps(mn[a], in[a]), mx[a] = _mm_max_ps(mx[a], in[a]);
+            pr[a] = _mm_add_ps(pr[a], _mm_sub_ps(in[a], in[a]));  // NaN for NaN and Inf
+        }
+        const __m128 X = _mm_sub_ps(in[0], ox);
+        const __m128 Y = _mm_sub_ps(in[1], oy);
+        const __m128 Z = _mm_sub_ps(in[2], oz);
+        storeRows4(X, Y, Z, out + 3 * i);
+    }
+    fold(s, mn, mx, pr, 3, [](int k, int) { return k; });
+#endif
+    scalar(n);
+    return s;
+}
+
+/// out[3i + a] = rows[3i + a] - o[a] for interleaved rows, and their Scan.
+inline Scan rowsToRows(const float* r, std::size_t n, const float o[3], float* out) {
+    Scan s{{r[0], r[1], r[2]}, {r[0], r[1], r[2]}};
     std::size_t i = 0;
     auto scalar = [&](std::size_t end) {
         for (; i < end; ++i)
-            for (std::size_t a = 0; a < 3; ++a) out[3 * i + a] = r[3 * i + a] - o[a];
+            for (std::size_t a = 0; a < 3; ++a) {
+                s.add(int(a), r[3 * i + a]);
+                out[3 * i + a] = r[3 * i + a] - o[a];
+            }
     };
     scalar(alignedHead(out, n));
 #if defined(__SSE2__)
     const __m128 o0 = _mm_setr_ps(o[0], o[1], o[2], o[0]);
     const __m128 o1 = _mm_setr_ps(o[1], o[2], o[0], o[1]);
     const __m128 o2 = _mm_setr_ps(o[2], o[0], o[1], o[2]);
+    // Four rows are three vectors; lane j of vector k holds axis (4k + j) % 3.
+    const __m128 first = _mm_setr_ps(r[0], r[1], r[2], r[0]);
+    __m128 mn[3] = {first, _mm_shuffle_ps(first, first, _MM_SHUFFLE(1, 0, 2, 1)),
+                    _mm_shuffle_ps(first, first, _MM_SHUFFLE(2, 1, 0, 2))};
+    __m128 mx[3] = {mn[0], mn[1], mn[2]};
+    __m128 pr[3] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
+    const __m128 o3[3] = {o0, o1, o2};
     for (; i + 4 <= n; i += 4) {
-        const float* s = r + 3 * i;
+        const float* src = r + 3 * i;
         float* d = out + 3 * i;
-        _mm_stream_ps(d, _mm_sub_ps(_mm_loadu_ps(s), o0));
-        _mm_stream_ps(d + 4, _mm_sub_ps(_mm_loadu_ps(s + 4), o1));
-        _mm_stream_ps(d + 8, _mm_sub_ps(_mm_loadu_ps(s + 8), o2));
+        for (int k = 0; k < 3; ++k) {
+            const __m128 v = _mm_loadu_ps(src + 4 * k);
+            mn[k] = _mm_min_ps(mn[k], v), mx[k] = _mm_max_ps(mx[k], v);
+            pr[k] = _mm_add_ps(pr[k], _mm_sub_ps(v, v));
+            _mm_store_ps(d + 4 * k, _mm_sub_ps(v, o3[k]));
+        }
     }
-    _mm_sfence();
+    fold(s, mn, mx, pr, 3, [](int k, int j) { return (4 * k + j) % 3; });
 #endif
     scalar(n);
+    return s;
 }
 
 }  // namespace plume::ingest::rows

@@ -19,6 +19,7 @@
 
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/H5PartWriter.h"
+#include "plume/ingest/Reader.h"
 
 namespace {
 
@@ -259,8 +260,8 @@ void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
         "\nper layout (issue 3): %zu particles, warm page cache, buffers reused, "
         "median of %d\n",
         n, repeats);
-    std::printf("%-9s %-56s %7s %9s %9s %7s\n", "layout", "datasets read (both sides)", "MB",
-                "raw ms", "plume ms", "ratio");
+    std::printf("%-9s %-56s %7s %9s %9s %7s %7s\n", "layout", "datasets read (both sides)", "MB",
+                "raw ms", "plume ms", "ratio", "best");
     for (const char* layout : {"openPMD", "H5MD", "PartType"}) {
         const std::string path = dir + "/plume-bench-read-" + layout + ".h5";
         const LayoutCase c = writeLayout(layout, path, n);
@@ -275,9 +276,52 @@ void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
             tp.push_back(plumeLayoutRead(path, c, n, ours));
         }
         const double mr = median(tr), mp = median(tp);
-        std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f\n", layout, c.read.c_str(), bytes / 1e6,
-                    mr * 1e3, mp * 1e3, mr / mp);
+        const double br = *std::min_element(tr.begin(), tr.end());
+        const double bp = *std::min_element(tp.begin(), tp.end());
+        std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f\n", layout, c.read.c_str(),
+                    bytes / 1e6, mr * 1e3, mp * 1e3, mr / mp, br / bp);
         std::filesystem::remove(path);
+    }
+}
+
+// Issue 15: what StepAssembler::ids costs at n ids (compaction and the duplicate count),
+// ordered as writers store them, reversed, and shuffled; with the order the readers now note
+// per chunk (readIdChunks), and without it (the pass ids() makes on its own).
+void benchIds(std::size_t n, int repeats) {
+    std::printf("\nduplicate-id count (StepAssembler::ids), %zu ids, median of %d\n", n, repeats);
+    std::vector<std::int64_t> base(n);
+    for (std::size_t i = 0; i < n; ++i) base[i] = std::int64_t(i);
+    std::vector<float> xyz(3 * n, 0.5f);
+    for (const char* order : {"increasing", "reversed", "shuffled"}) {
+        std::vector<std::int64_t> ids = base;
+        if (order[0] == 'r') std::reverse(ids.begin(), ids.end());
+        if (order[0] == 's') {
+            std::uint64_t s = 1;
+            for (std::size_t i = n - 1; i > 0; --i) {
+                s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+                std::swap(ids[i], ids[s % (i + 1)]);
+            }
+        }
+        double ms[2];
+        for (int known = 0; known < 2; ++known) {
+            std::vector<double> t;
+            for (int r = 0; r < repeats; ++r) {
+                plume::ingest::StepAssembler a(0, 0.0, n, "bench");
+                a.positions(0, xyz.data(), xyz.data() + n, xyz.data() + 2 * n, n);
+                std::vector<std::int64_t> copy = ids;
+                const double t0 = now();
+                plume::ingest::StepAssembler::IdOrder o;
+                if (known) {  // what readIdChunks notes, chunk by chunk, as the ids arrive
+                    o.lo = 0, o.hi = std::int64_t(n - 1);
+                    o.increasing = order[0] == 'i', o.decreasing = order[0] == 'r';
+                }
+                a.ids(std::move(copy), 0, known ? &o : nullptr);
+                t.push_back(now() - t0);
+                if (a.finish().duplicateIds != 0) std::printf("unexpected duplicates\n");
+            }
+            ms[known] = median(t) * 1e3;
+        }
+        std::printf("%-11s own pass %8.2f ms   order noted at read %8.2f ms\n", order, ms[0], ms[1]);
     }
 }
 
@@ -322,10 +366,15 @@ int main(int argc, char** argv) {
         std::printf("%-26s %8.2f ms  %8.0f MB/s\n", names[k], m[k] * 1e3, bytes / m[k] / 1e6);
     }
     std::printf("ratio plume/raw, reused   %8.3f  (throughput; goal >= 0.9)\n", m[0] / m[1]);
+    std::printf("  best of each, reused    %8.3f  (the fastest of %d: less sensitive to load)\n",
+                *std::min_element(t[0].begin(), t[0].end()) /
+                    *std::min_element(t[1].begin(), t[1].end()),
+                repeats);
     std::printf("ratio plume/raw, fresh    %8.3f\n", m[2] / m[3]);
     std::printf("ratio plume/raw, cold     %8.3f\n", m[4] / m[5]);
     std::printf("peak RSS                  %8.1f MiB\n", double(peakRssKiB()) / 1024);
     std::filesystem::remove(path);
     benchLayouts(dir, n, repeats);
+    benchIds(n, repeats);
     return 0;
 }
