@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: MIT
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
@@ -11,6 +13,33 @@
 #include "plume/ingest/Reader.h"
 
 namespace plume::ingest {
+
+namespace {
+
+// Resizes `v` to n; when it must grow, to fresh memory marked for transparent huge pages
+// first (THP is "madvise" on Debian-like systems): a step's buffers are tens to hundreds of
+// MiB, and a 4 KiB page fault costs ~45 us on the test VM (bench_read, fresh buffers: 2.7 s
+// for the 240 MB of a 1e7 step, raw HDF5 as much), 512 times fewer with 2 MiB pages.
+template <class T>
+void resizeHuge(std::vector<T>& v, std::size_t n) {
+    constexpr std::size_t kHuge = std::size_t(2) << 20;
+    if (v.capacity() < n && n * sizeof(T) >= 2 * kHuge) {
+        // 2 MiB more capacity (address space, never touched) so that the buffer's last
+        // 2 MiB boundary is inside it; the part before its first boundary (malloc does not
+        // align) keeps 4 KiB pages: 5,827 faults for a fresh 1e6 step became ~1,300.
+        std::vector<T> fresh;
+        fresh.reserve(n + kHuge / sizeof(T));
+        const auto begin = reinterpret_cast<std::uintptr_t>(fresh.data());
+        const std::uintptr_t lo = (begin + kHuge - 1) / kHuge * kHuge;
+        const std::uintptr_t hi = (begin + fresh.capacity() * sizeof(T)) / kHuge * kHuge;
+        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint
+        fresh.assign(v.begin(), v.end());
+        v.swap(fresh);
+    }
+    v.resize(n);
+}
+
+}  // namespace
 
 struct StepAssembler::Impl {
     ParticleStep step;
@@ -80,7 +109,7 @@ StepAssembler::StepAssembler(std::size_t index, double time, std::size_t count,
     mImpl->spareIds = std::move(recycle.ids);
     mImpl->spareAttributes = std::move(recycle.attributes);
     mImpl->step.offsets = std::move(recycle.offsets);
-    mImpl->step.offsets.resize(3 * count);  // no-op (no zeroing) when recycled at this size
+    resizeHuge(mImpl->step.offsets, 3 * count);  // no-op (no zeroing) when recycled at this size
     mImpl->step.index = index;
     mImpl->step.time = time;
     mImpl->declared = count;
@@ -220,7 +249,7 @@ void StepAssembler::positionRows(std::size_t first, const float* rows, std::size
 
 std::vector<std::int64_t> StepAssembler::idBuffer() {
     std::vector<std::int64_t> buf = std::move(mImpl->spareIds);
-    buf.resize(mImpl->declared);
+    resizeHuge(buf, mImpl->declared);
     return buf;
 }
 
@@ -235,7 +264,7 @@ std::vector<float> StepAssembler::attributeBuffer(const std::string& name, int c
         buf = std::move(it->values);
         spare.erase(it);
     }
-    buf.resize(mImpl->declared * static_cast<std::size_t>(std::max(components, 1)));
+    resizeHuge(buf, mImpl->declared * static_cast<std::size_t>(std::max(components, 1)));
     return buf;
 }
 
@@ -355,7 +384,7 @@ ParticleStep StepAssembler::finish() {
         const std::size_t kept = std::min(m.dropped.size(), DroppedRows::kKept);
         m.step.dropped.ids.assign(m.dropped.begin(), m.dropped.begin() + std::ptrdiff_t(kept));
         m.step.ids = std::move(m.spareIds);
-        m.step.ids.resize(m.declared - m.dropped.size());
+        resizeHuge(m.step.ids, m.declared - m.dropped.size());
         std::size_t d = 0, k = 0;
         for (std::size_t r = 0; r < m.declared; ++r) {
             if (d < m.dropped.size() && m.dropped[d] == r) {
