@@ -90,6 +90,27 @@ TEST(Cli, DemoWritesAReadableSequence) {
     EXPECT_EQ(d["properties"]["DemoName"], "karman");
 }
 
+TEST(Cli, SyntheticDemoWritesPositionsIdsAndOnRequestVelocity) {
+    const std::string out = (scratch() / "synthetic").string();
+    Result r = runPlume("demo synthetic --particles 5000 --steps 3 --chunk-rows 1024 --quiet --out " + out);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("GB/s"), std::string::npos) << r.out;
+    const std::string file = out + "/synthetic.h5part";
+    r = runPlume("info --json " + file);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    auto d = nlohmann::json::parse(r.out)[0];
+    EXPECT_EQ(d["steps"], 3);
+    EXPECT_EQ(d["particles"]["max"], 5000);
+    EXPECT_EQ(d["identity"], "ids");
+    EXPECT_EQ(d["attributes"].size(), 0u);  // positions and ids only
+    EXPECT_EQ(d["properties"]["DemoName"], "synthetic");
+    ASSERT_EQ(runPlume("demo synthetic --particles 5000 --steps 3 --velocity --quiet --out " + out).rc, 0);
+    d = nlohmann::json::parse(runPlume("info --json " + file).out)[0];
+    ASSERT_EQ(d["attributes"].size(), 1u);
+    EXPECT_EQ(d["attributes"][0]["name"], "velocity");
+    EXPECT_EQ(d["attributes"][0]["components"], 3);
+}
+
 TEST(Cli, DemoIsDeterministicForASeed) {
     const std::string a = (scratch() / "seedA").string(), b = (scratch() / "seedB").string();
     ASSERT_EQ(runPlume("demo jet --particles 500 --steps 3 --seed 7 --quiet --out " + a).rc, 0);
