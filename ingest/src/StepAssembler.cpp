@@ -23,10 +23,12 @@ namespace {
 template <class T>
 void resizeHuge(std::vector<T>& v, std::size_t n) {
     constexpr std::size_t kHuge = std::size_t(2) << 20;
-    if (v.capacity() < n && n * sizeof(T) >= 2 * kHuge) {
-        // 2 MiB more capacity (address space, never touched) so that the buffer's last
-        // 2 MiB boundary is inside it; the part before its first boundary (malloc does not
-        // align) keeps 4 KiB pages: 5,827 faults for a fresh 1e6 step became ~1,300.
+    // Only above glibc's largest mmap threshold (32 MiB), where every such buffer is a fresh
+    // mapping; below, malloc may hand back the buffer a freed step left, with no faults at all
+    // (marking those made a fresh 1e6 read 5x slower: 62 vs 12 ms). 2 MiB more capacity
+    // (address space, never touched) puts the buffer's last 2 MiB boundary inside it; the part
+    // before its first boundary (malloc does not align) keeps 4 KiB pages.
+    if (v.capacity() < n && n * sizeof(T) > (std::size_t(32) << 20)) {
         std::vector<T> fresh;
         fresh.reserve(n + kHuge / sizeof(T));
         const auto begin = reinterpret_cast<std::uintptr_t>(fresh.data());
