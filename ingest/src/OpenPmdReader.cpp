@@ -98,12 +98,17 @@ public:
                     }
                 });
         } else {
-            thread_local std::vector<char> tmp;  // fresh pages per step cost more than reads
+            thread_local std::vector<char> tmp, tmp2;  // fresh pages cost more than reads
             streamPositions<double>(
                 info.count, out,
                 [&](std::size_t first, std::size_t n, double* x, double* y, double* z) {
                     double* dst[3] = {x, y, z};
                     for (int a = 0; a < 3; ++a) {
+                        if (l.position[a] && l.offset[a] &&
+                            openpmd::readPositionWithOffset(pos[a].get(), *l.position[a],
+                                                            off[a].get(), *l.offset[a], first, n,
+                                                            dst[a], tmp, tmp2, where))
+                            continue;  // PIConGPU's float32 + int32: one pass
                         bool written = false;
                         const std::pair<const std::optional<openpmd::Component>*, hid_t> parts[] = {
                             {&l.position[a], pos[a].get()}, {&l.offset[a], off[a].get()}};

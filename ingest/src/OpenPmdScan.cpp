@@ -381,6 +381,42 @@ void readComponent(hid_t dataset, const Component& c, std::size_t first, std::si
     }
 }
 
+bool readPositionWithOffset(hid_t posDs, const Component& pos, hid_t offDs, const Component& off,
+                            std::size_t first, std::size_t n, double* dst,
+                            std::vector<char>& scratchPos, std::vector<char>& scratchOff,
+                            const h5::Where& where) {
+    const bool posOk = pos.type == ScalarType::Float32 || pos.type == ScalarType::Float64;
+    const bool offOk = off.type == ScalarType::Int32 || off.type == ScalarType::Int64 ||
+                       off.type == ScalarType::Float32 || off.type == ScalarType::Float64;
+    if (pos.constant || off.constant || !posOk || !offOk) return false;
+    scratchPos.resize(n * h5::sizeOf(pos.type));
+    scratchOff.resize(n * h5::sizeOf(off.type));
+    h5::readStored(posDs, pos.type, {first}, {n}, scratchPos.data(), pos.path, where);
+    h5::readStored(offDs, off.type, {first}, {n}, scratchOff.data(), off.path, where);
+    const double u = pos.unitSI, v = off.unitSI;
+    auto fuse = [&](const auto* p, const auto* o) {
+        for (std::size_t i = 0; i < n; ++i) {
+            const double a = static_cast<double>(p[i]) * u;  // as readComponent: rounded...
+            const double b = static_cast<double>(o[i]) * v;
+            dst[i] = a + b;                                  // ...then added
+        }
+    };
+    auto withOffset = [&](const auto* p) {
+        const void* o = scratchOff.data();
+        switch (off.type) {
+            case ScalarType::Int32: fuse(p, static_cast<const std::int32_t*>(o)); break;
+            case ScalarType::Int64: fuse(p, static_cast<const std::int64_t*>(o)); break;
+            case ScalarType::Float32: fuse(p, static_cast<const float*>(o)); break;
+            default: fuse(p, static_cast<const double*>(o)); break;
+        }
+    };
+    if (pos.type == ScalarType::Float32)
+        withOffset(reinterpret_cast<const float*>(scratchPos.data()));
+    else
+        withOffset(reinterpret_cast<const double*>(scratchPos.data()));
+    return true;
+}
+
 void readAttribute(hid_t file, const std::vector<Component>& components, std::size_t count,
                    std::vector<float>& values, const h5::Where& where) {
     const std::size_t nc = components.size();

@@ -94,6 +94,14 @@ private:
 /// `dataset` is c.path opened (ignored for a constant record): readers open it once per step.
 void readComponent(hid_t dataset, const Component& c, std::size_t first, std::size_t n,
                    double* dst, bool add, std::vector<char>& scratch, const h5::Where& where);
+/// position + positionOffset of one axis in one pass: dst = position · unitSI + offset · unitSI,
+/// the same two roundings as readComponent twice. For the common stored types (position
+/// float32/float64, offset int32/int64/float32/float64, neither constant); false otherwise
+/// (nothing read: use readComponent).
+bool readPositionWithOffset(hid_t posDs, const Component& pos, hid_t offDs, const Component& off,
+                            std::size_t first, std::size_t n, double* dst,
+                            std::vector<char>& scratchPos, std::vector<char>& scratchOff,
+                            const h5::Where& where);
 /// All `count` rows of an attribute's components, interleaved, in SI.
 void readAttribute(hid_t file, const std::vector<Component>& components, std::size_t count,
                    std::vector<float>& values, const h5::Where& where);

@@ -397,3 +397,44 @@ TEST(OpenPmd, FlippedBytesNeverCrash) {
     }
     EXPECT_GT(plume::test::flippedCopiesRefused(path, 90, 10), 0);
 }
+
+// Issue 15: position + positionOffset in one pass gives exactly the two-step result
+// (position · unitSI, rounded, plus offset · unitSI, rounded), over more than one chunk, for
+// PIConGPU's float32 + int32 and for float64 + int64 with other units.
+TEST(OpenPmd, FusedScaleAddMatchesTheTwoStepRule) {
+    TempDir dir;
+    const std::string path = dir.file("fused.h5");
+    const std::size_t n = 150000;  // three read chunks
+    const double cell = 1e-6, other = 2.5e-7;
+    std::vector<double> px(n), ox(n), pz(n), oz(n), id(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        px[i] = double(float(double(i % 997) / 997.0));  // representable in float32
+        ox[i] = double(i % 4096);
+        pz[i] = double(i % 313) / 313.0 + 1e-9 * double(i);
+        oz[i] = double(i / 7);
+        id[i] = double(i);
+    }
+    {
+        H5Builder b(path);
+        root(b, "groupBased");
+        iteration(b, "/data/0", 0.0, 1.0);
+        const std::string s = "/data/0/particles/e";
+        component(b, s + "/position/x", px, H5T_IEEE_F32LE, cell);
+        component(b, s + "/positionOffset/x", ox, H5T_STD_I32LE, cell);
+        constant(b, s + "/position/y", 0.5, n, cell);
+        constant(b, s + "/positionOffset/y", 3, n, cell);
+        component(b, s + "/position/z", pz, H5T_IEEE_F64LE, 1.0);
+        component(b, s + "/positionOffset/z", oz, H5T_STD_I64LE, other);
+        component(b, s + "/id", id, H5T_STD_U64LE, 1.0);
+    }
+    const ParticleStep s = Dataset::open(path).readStep(0);
+    ASSERT_EQ(s.count(), n);
+    for (std::size_t i = 0; i < n; ++i) {
+        double x = px[i] * cell;
+        x += ox[i] * cell;
+        double z = pz[i] * 1.0;
+        z += oz[i] * other;
+        ASSERT_EQ(s.offsets[3 * i], static_cast<float>(x - s.origin.x)) << i;
+        ASSERT_EQ(s.offsets[3 * i + 2], static_cast<float>(z - s.origin.z)) << i;
+    }
+}
