@@ -28,16 +28,15 @@ inline std::size_t alignedHead(const float* out, std::size_t n) {
     return n;
 }
 
-
 #if defined(__SSE2__)
 /// Four rows of x, y, z (one vector each) interleaved and stored to 16-byte aligned `d`.
 inline void storeRows4(__m128 X, __m128 Y, __m128 Z, float* d) {
-    const __m128 xy01 = _mm_unpacklo_ps(X, Y);                          // x0 y0 x1 y1
-    const __m128 xy23 = _mm_unpackhi_ps(X, Y);                          // x2 y2 x3 y3
-    const __m128 z0x1 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(1, 1, 0, 0));  // z0 z0 x1 x1
-    const __m128 y1z1 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(1, 1, 1, 1));  // y1 y1 z1 z1
-    const __m128 z2x3 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(3, 3, 2, 2));  // z2 z2 x3 x3
-    const __m128 y3z3 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(3, 3, 3, 3));  // y3 y3 z3 z3
+    const __m128 xy01 = _mm_unpacklo_ps(X, Y);                                 // x0 y0 x1 y1
+    const __m128 xy23 = _mm_unpackhi_ps(X, Y);                                 // x2 y2 x3 y3
+    const __m128 z0x1 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(1, 1, 0, 0));         // z0 z0 x1 x1
+    const __m128 y1z1 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(1, 1, 1, 1));         // y1 y1 z1 z1
+    const __m128 z2x3 = _mm_shuffle_ps(Z, X, _MM_SHUFFLE(3, 3, 2, 2));         // z2 z2 x3 x3
+    const __m128 y3z3 = _mm_shuffle_ps(Y, Z, _MM_SHUFFLE(3, 3, 3, 3));         // y3 y3 z3 z3
     _mm_store_ps(d, _mm_shuffle_ps(xy01, z0x1, _MM_SHUFFLE(2, 0, 1, 0)));      // x0 y0 z0 x1
     _mm_store_ps(d + 4, _mm_shuffle_ps(y1z1, xy23, _MM_SHUFFLE(1, 0, 2, 0)));  // y1 z1 x2 y2
     _mm_store_ps(d + 8, _mm_shuffle_ps(z2x3, y3z3, _MM_SHUFFLE(2, 0, 2, 0)));  // z2 x3 y3 z3

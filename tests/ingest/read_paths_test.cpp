@@ -43,7 +43,8 @@ ParticleStep assemble(const std::vector<T>& rows, bool asRows) {
         } else {
             x.resize(m), y.resize(m), z.resize(m);
             for (std::size_t i = 0; i < m; ++i)
-                x[i] = rows[3 * (first + i)], y[i] = rows[3 * (first + i) + 1], z[i] = rows[3 * (first + i) + 2];
+                x[i] = rows[3 * (first + i)], y[i] = rows[3 * (first + i) + 1],
+                z[i] = rows[3 * (first + i) + 2];
             a.positions(first, x.data(), y.data(), z.data(), m);
         }
         first += m;

@@ -22,10 +22,10 @@ namespace plume::demo {
 
 namespace {
 
-constexpr double kMajor = 1.0;      // torus: ring radius...
-constexpr double kMinor = 0.35;     // ...and tube radius
-constexpr int kClumps = 12;         // Gaussian clumps along the ring
-constexpr double kClumpShare = 0.7; // of the particles; the rest fill the tube uniformly
+constexpr double kMajor = 1.0;       // torus: ring radius...
+constexpr double kMinor = 0.35;      // ...and tube radius
+constexpr int kClumps = 12;          // Gaussian clumps along the ring
+constexpr double kClumpShare = 0.7;  // of the particles; the rest fill the tube uniformly
 constexpr double kClumpSigma = 0.06;
 constexpr double kStepTime = 0.05;  // time between steps
 constexpr double kTwoPi = 6.283185307179586;
@@ -46,7 +46,7 @@ Seed seedOf(std::uint64_t seed, std::uint64_t i) {
     const std::uint64_t h1 = splitmix(seed * 0x632be59bd9b4e019ull + i);
     const std::uint64_t h2 = splitmix(h1);
     auto unit = [](std::uint64_t bits) { return float(bits & 0xffffff) / float(1 << 24); };
-    const float u[6] = {unit(h1), unit(h1 >> 24), unit(h1 >> 48 | h2 << 16),
+    const float u[6] = {unit(h1),      unit(h1 >> 24), unit(h1 >> 48 | h2 << 16),
                         unit(h2 >> 8), unit(h2 >> 32), unit(h2 >> 40)};
     Seed p{};
     if (u[0] < kClumpShare) {  // a clump: approximately normal offsets (sum of three uniforms)
@@ -63,15 +63,15 @@ Seed seedOf(std::uint64_t seed, std::uint64_t i) {
         p.psi0 = float(kTwoPi) * u[3];
     }
     const float r = p.s / float(kMinor);
-    p.rateT = 0.5f + 1.5f * r;         // the outer shells of the tube go round faster: shear
+    p.rateT = 0.5f + 1.5f * r;           // the outer shells of the tube go round faster: shear
     p.rateP = 2.0f * (1.0f - 0.6f * r);  // and the tube turns over, faster at its core
     return p;
 }
 
 }  // namespace
 
-void syntheticRows(std::uint64_t seed, std::size_t step, std::size_t first, std::size_t n,
-                   float* x, float* y, float* z, float* vx, float* vy, float* vz) {
+void syntheticRows(std::uint64_t seed, std::size_t step, std::size_t first, std::size_t n, float* x,
+                   float* y, float* z, float* vx, float* vy, float* vz) {
     const float t = float(double(step) * kStepTime);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
         for (std::size_t k = r.begin(); k < r.end(); ++k) {
@@ -120,7 +120,8 @@ SyntheticStats writeSynthetic(const DemoOptions& options, ingest::H5PartWriter& 
     if (velocity)
         for (const char* v : {"velocity_0", "velocity_1", "velocity_2"}) columns.push_back({v});
     // Two slab buffers: the next slab is computed (TBB) while this one is written (HDF5).
-    std::vector<float> buf[2] = {std::vector<float>(width * slab), std::vector<float>(width * slab)};
+    std::vector<float> buf[2] = {std::vector<float>(width * slab),
+                                 std::vector<float>(width * slab)};
     std::vector<std::int64_t> ids(slab);
     auto compute = [&](int b, std::size_t step, std::size_t first, std::size_t m) {
         float* c = buf[b].data();
@@ -152,7 +153,8 @@ SyntheticStats writeSynthetic(const DemoOptions& options, ingest::H5PartWriter& 
         writer.writeRows(3, job.first, std::span<const std::int64_t>(ids.data(), job.rows));
         stats.bytes += double(job.rows) * double(4 * width + 8);
         if (next.valid()) next.get();
-        if (options.progress && job.first + job.rows >= n) options.progress(job.step + 1, options.steps);
+        if (options.progress && job.first + job.rows >= n)
+            options.progress(job.step + 1, options.steps);
     }
     return stats;
 }

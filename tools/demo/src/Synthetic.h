@@ -14,8 +14,8 @@ namespace plume::demo {
 
 /// Rows [first, first + n) of step `step`: positions, and velocities when vx is not null
 /// (then vy and vz are too). Parallel (TBB); the same arguments give the same values.
-void syntheticRows(std::uint64_t seed, std::size_t step, std::size_t first, std::size_t n,
-                   float* x, float* y, float* z, float* vx, float* vy, float* vz);
+void syntheticRows(std::uint64_t seed, std::size_t step, std::size_t first, std::size_t n, float* x,
+                   float* y, float* z, float* vx, float* vy, float* vz);
 
 /// The torus the particles fill (its volume sets the KDE radius).
 SeedRegion syntheticSeedRegion();
