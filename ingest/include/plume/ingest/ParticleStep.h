@@ -33,7 +33,7 @@ struct DroppedRows {
 /// The particles of one step, as every later stage sees them.
 ///
 /// Positions are a double-precision `origin` plus float `offsets`: the origin is the
-/// per-axis median of the step's positions (of a sample of the first 2^20 rows), so an
+/// per-axis median of the step's positions (of a sample of the first 2^16 rows), so an
 /// offset's float rounding is relative to the bulk cloud's extent, not to its distance from
 /// zero: a cloud 1e-3 wide at x = 1e8 keeps ~1e-10 resolution (a float position would be
 /// rounded to 8), and one runaway particle does not coarsen the rest. Particles with a NaN
