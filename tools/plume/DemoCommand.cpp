@@ -61,11 +61,11 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
             for (const demo::DemoSpec& d : demo::demos())
                 if (d.inDefaultSet) names.push_back(d.name);
         for (const std::string& name : names) {  // every name known before anything is written
-            std::string known;
+            std::string knownNames;
             bool found = false;
             for (const demo::DemoSpec& d : demo::demos())
-                found = found || d.name == name, known += (known.empty() ? "" : ", ") + d.name;
-            if (!found) throw plume::UsageError("unknown demo '" + name + "' (known: " + known + ")");
+                found = found || d.name == name, knownNames += (knownNames.empty() ? "" : ", ") + d.name;
+            if (!found) throw plume::UsageError("unknown demo '" + name + "' (known: " + knownNames + ")");
         }
         // Before any demo runs (issue 12): the folder must take files, lie outside the cache (the
         // dam break keeps its SPH run there) and hold no file of that name but an earlier demo's.
