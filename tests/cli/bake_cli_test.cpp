@@ -93,3 +93,17 @@ TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
     EXPECT_NE(r.out.find("24%"), std::string::npos) << r.out;
     EXPECT_EQ(countFiles(cache, ".density.vdb"), 2u);
 }
+
+// Issue 18 item 1: --demo on every command that reads a sequence (bake and play, as render and
+// view); the demo is written into the cache folder on first use.
+TEST(BakeCli, TakesADemoInsteadOfAFile) {
+    const std::string cache = (scratch() / "bake-demo-cache").string();
+    const auto r = runPlume("bake --demo karman --steps 0:1 --backend tbb --quiet --cache " + cache);
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("writing the karman demo"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("baked 2 steps"), std::string::npos) << r.out;
+    const auto p = runPlume("play --headless --demo karman --steps 0:1 --cache " + cache);
+    ASSERT_EQ(p.rc, 0) << p.out << p.err;
+    EXPECT_NE(p.out.find("played 2 steps"), std::string::npos) << p.out;
+    EXPECT_EQ(p.out.find("writing the karman demo"), std::string::npos) << p.out;  // written once
+}

@@ -38,7 +38,7 @@ void progressBar(std::size_t done, std::size_t total, double particlesPerSecond,
 
 void addBakeCommand(CLI::App& app, int& exitCode) {
     struct Args {
-        std::string file, steps;
+        std::string file, demo, steps;
         bool gradient = false, stats = false, force = false, quiet = false;
         DatasetFlags dataset;
         BakeFlags bake;
@@ -46,7 +46,8 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
         "bake", "Bake density (eq. 1) and optionally gradient (eq. 2) grids into the disk cache");
-    cmd->add_option("FILE", args->file, "Particle file (or folder / pattern of a series)")->required();
+    cmd->add_option("FILE", args->file, "Particle file (or folder / pattern of a series)");
+    cmd->add_option("--demo", args->demo, "Bake a built-in demo (karman, jet, dambreak) instead of a file");
     cmd->add_option("--steps", args->steps, "Steps to bake: i, a:b (inclusive), a: or :b (default: all)");
     cmd->add_flag("--gradient", args->gradient, "Also bake the analytic gradient (eq. 2)");
     args->bake.add(*cmd);
@@ -59,7 +60,8 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         const ingest::BakePlanOptions planOptions = args->bake.planOptions();  // malformed flags first
-        cache::Workspace ws(args->bake.workspace(args->file, args->dataset.options()));
+        const std::string file = args->bake.inputPath(args->file, args->demo);
+        cache::Workspace ws(args->bake.workspace(file, args->dataset.options()));
         const ingest::Dataset& ds = ws.dataset();
         const StepRange range = parseStepRange(args->steps, ds.stepCount());
         ws.plan(planOptions);
@@ -68,7 +70,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         cache::StepBaker baker = ws.baker(products, args->force);
         cache::DiskCache& disk = ws.disk();
 
-        std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", args->file.c_str(),
+        std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", file.c_str(),
                     ds.layout().c_str(), ds.stepCount(), range.first, range.last);
         for (const std::string& line : ws.header(products)) std::printf("%s\n", line.c_str());
         for (const std::string& w : ws.warnings()) std::printf("  warning: %s\n", w.c_str());

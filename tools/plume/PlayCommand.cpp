@@ -54,7 +54,7 @@ std::string mib(double bytes) {
 }
 
 struct PlayArgs {
-    std::string file, steps, memory = "512MiB", gpuMemory = "0";
+    std::string file, demo, steps, memory = "512MiB", gpuMemory = "0";
     double fps = 30;
     std::optional<std::size_t> frames;
     unsigned ioThreads = 2;
@@ -65,7 +65,8 @@ struct PlayArgs {
 };
 
 void addPlayFlags(CLI::App& cmd, PlayArgs& a) {
-    cmd.add_option("FILE", a.file, "Particle file (or folder / pattern of a series)")->required();
+    cmd.add_option("FILE", a.file, "Particle file (or folder / pattern of a series)");
+    cmd.add_option("--demo", a.demo, "Play a built-in demo (karman, jet, dambreak) instead of a file");
     cmd.add_flag("--headless", a.headless, "No window: play at the target rate and measure (the only mode yet)");
     cmd.add_option("--fps", a.fps, "Target playback rate in steps per second")->capture_default_str();
     cmd.add_option("--memory", a.memory, "Memory budget for baked steps, e.g. 512MiB, 2GiB (a hard ceiling)")
@@ -246,7 +247,8 @@ void runPlay(const PlayArgs& a, int& exitCode) {
     if (budget == 0) throw plume::Error("--memory must be more than 0 bytes");
 
     const ingest::BakePlanOptions planOptions = a.bake.planOptions(budget);
-    cache::Workspace ws(a.bake.workspace(a.file, a.dataset.options()));
+    const std::string file = a.bake.inputPath(a.file, a.demo);
+    cache::Workspace ws(a.bake.workspace(file, a.dataset.options()));
     const ingest::Dataset& ds = ws.dataset();
     const StepRange range = parseStepRange(a.steps, ds.stepCount());
     ws.plan(planOptions);
@@ -272,7 +274,7 @@ void runPlay(const PlayArgs& a, int& exitCode) {
 
     const std::size_t n = range.size();
     const std::size_t frames = a.frames ? *a.frames : a.loop ? 2 * n : a.pingPong ? std::max<std::size_t>(2 * n - 1, 1) : n;
-    std::printf("plume play: %s (%s, %zu steps; playing %zu..%zu %s%s, %zu frames at %g steps/s)\n", a.file.c_str(),
+    std::printf("plume play: %s (%s, %zu steps; playing %zu..%zu %s%s, %zu frames at %g steps/s)\n", file.c_str(),
                 ds.layout().c_str(), ds.stepCount(), range.first, range.last, a.backward ? "backward" : "forward",
                 a.loop ? ", looping" : a.pingPong ? ", ping-pong" : "", frames, a.fps);
     for (const std::string& line : ws.header(products)) std::printf("%s\n", line.c_str());
