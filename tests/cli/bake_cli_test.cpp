@@ -90,7 +90,7 @@ TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
     const auto r = runPlume("bake " + plume::test::data("sim/droplets.h5md") + " --steps 0:1 --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("first step's extent"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("24%"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("24%"), std::string::npos) << r.err;  // a plan warning: stderr, as in every command
     EXPECT_EQ(countFiles(cache, ".density.vdb"), 2u);
 }
 

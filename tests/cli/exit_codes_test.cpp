@@ -233,7 +233,8 @@ TEST(ExitCodes, ARadiusBelowOneVoxelWarnsAndStaysFinite) {
         runPlume("bake " + cubeFile() + " --radius 0.01 --voxel 0.1 --backend tbb --stats" +
                  cache("exit-cache-5"));
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    EXPECT_NE(r.out.find("undersampled"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("undersampled"), std::string::npos) << r.err;  // plan warnings: stderr, one style
     EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("inf"), std::string::npos) << r.out;
 }
@@ -257,7 +258,7 @@ TEST(ExitCodes, ARunawayParticleIsNamedAndDoesNotSetTheRadius) {
     r = runPlume("bake " + f + " --backend tbb" + cache("exit-cache-6"));
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("from first step's extent"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("1 particle of 200 (row 199)"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("1 particle of 200 (row 199)"), std::string::npos) << r.err;
     const auto at = r.out.find("kernel   r = ");
     ASSERT_NE(at, std::string::npos);
     const double radius = std::stod(r.out.substr(at + 13));

@@ -73,7 +73,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", file.c_str(),
                     ds.layout().c_str(), ds.stepCount(), range.first, range.last);
         for (const std::string& line : ws.header(products)) std::printf("%s\n", line.c_str());
-        for (const std::string& w : ws.warnings()) std::printf("  warning: %s\n", w.c_str());
+        printWarnings(ws.warnings());
         std::fflush(stdout);
 
         const bool bar = !args->quiet && ::isatty(2);

@@ -28,6 +28,9 @@ std::size_t byteSizeFlag(const std::string& flag, const std::string& text);
 /// ingest::Query::parse for --query; a syntax error becomes a plume::UsageError.
 ingest::Query parseQueryFlag(const std::string& text);
 
+/// Every command's warnings: one stream (stderr) and one style ("warning: TEXT").
+void printWarnings(const std::vector<std::string>& warnings);
+
 void addInfoCommand(CLI::App& app, int& exitCode);
 void addDemoCommand(CLI::App& app, int& exitCode);
 void addBakeCommand(CLI::App& app, int& exitCode);

@@ -284,7 +284,7 @@ void runPlay(const PlayArgs& a, int& exitCode) {
         std::printf("  gpu      budget %s MiB (headless: nothing uploaded, 0 used)\n", mib(double(gpuBudget)).c_str());
     else
         std::printf("  gpu      budget unused (headless)\n");
-    for (const std::string& w : ws.warnings()) std::printf("  warning: %s\n", w.c_str());
+    printWarnings(ws.warnings());
     std::fflush(stdout);
 
     if (a.preload) preloadRange(cache, pb, range, a.backward);

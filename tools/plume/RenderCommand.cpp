@@ -279,7 +279,7 @@ void runRender(const RenderArgs& a, int& exitCode) {
     if (query && !products.particles) products.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
     // One picture: its cache entry is written after the PNG (time to the first picture).
     cache::StepBaker baker = ws.baker(products, false, !many);
-    for (const std::string& w : ws.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    printWarnings(ws.warnings());
     // Trajectory arrows (issue 7) only when the scene turns them on: none read, matched or
     // clustered otherwise. Cached beside the .vdb files per window and thresholds.
     std::optional<cache::ArrowBaker> arrowBaker;

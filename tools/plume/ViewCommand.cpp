@@ -122,7 +122,7 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
     a.camera.apply(vo.scene, ds, !a.scene.empty());
     checkViewOutputs(a, ds, saveSceneGiven);
     const ingest::BakePlan& plan = ws.plan(planOptions);
-    for (const std::string& w : ws.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    printWarnings(ws.warnings());
     // One camera for the whole range, fitted to the data's robust extent (issue 19).
     a.camera.frameScene(vo.scene, ds, range, 0.5 * plan.radius);
     co.ioThreads = 2;

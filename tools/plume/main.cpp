@@ -30,6 +30,10 @@ void DatasetFlags::add(CLI::App& command) {
                        "or $PLUME_MAX_READ), e.g. 8GiB");
 }
 
+void printWarnings(const std::vector<std::string>& warnings) {
+    for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
 std::size_t byteSizeFlag(const std::string& flag, const std::string& text) {
     try {
         return ingest::parseByteSize(text);
