@@ -67,7 +67,7 @@ struct PlayArgs {
 void addPlayFlags(CLI::App& cmd, PlayArgs& a) {
     cmd.add_option("FILE", a.file, "Particle file (or folder / pattern of a series)");
     cmd.add_option("--demo", a.demo, "Play a built-in demo (karman, jet, dambreak) instead of a file");
-    cmd.add_flag("--headless", a.headless, "No window: play at the target rate and measure (the only mode yet)");
+    cmd.add_flag("--headless", a.headless, "No window: play at the target rate and measure (required: plume view --play plays in a window)");
     cmd.add_option("--fps", a.fps, "Target playback rate in steps per second")->capture_default_str();
     cmd.add_option("--memory", a.memory, "Memory budget for baked steps, e.g. 512MiB, 2GiB (a hard ceiling)")
         ->capture_default_str();
@@ -95,8 +95,8 @@ void addPlayFlags(CLI::App& cmd, PlayArgs& a) {
 /// Malformed or contradictory flags, before any file is opened.
 void checkPlayFlags(const PlayArgs& a) {
     if (!a.headless)
-        throw plume::UsageError("plume play needs --headless for now: the windowed viewer comes with plume view "
-                                "(`plume render` draws pictures of steps)");
+        throw plume::UsageError("plume play needs --headless: it is the player that plays without a window and "
+                                "measures (stalls, latency, memory); to watch a sequence play, run plume view FILE --play");
     if (!(a.fps > 0) || !std::isfinite(a.fps)) throw plume::Error("--fps must be positive");
     if (a.loop && a.pingPong) throw plume::UsageError("--loop and --pingpong exclude each other");
     if (a.ioThreads == 0 || a.ioThreads > 64) throw plume::Error("--io-threads must be 1..64");
