@@ -68,7 +68,7 @@ void StepBaker::start(std::size_t i, StepInput& in) const {
     in.source = mDataset.source();
     in.assembled = BakedStep{};
     in.loaded = in.made = 0;
-    in.rowsRead = in.densityOnDisk = in.densityLoaded = false;
+    in.densityOnDisk = in.densityLoaded = false;
     in.time = 0;
     in.count = in.droppedNonFinite = 0;
     in.readSeconds = in.loadSeconds = 0;
@@ -110,7 +110,6 @@ void StepBaker::read(std::size_t i, StepInput& in) {
         mDataset.readStep(i, request, mRows);
         if (needs.positions) ingest::bakeInput(mRows, mContext->plan, in.xyz);
         else in.xyz.clear();
-        in.rowsRead = true;
         in.time = mRows.time;
         in.count = mRows.count();
         in.droppedNonFinite = mRows.droppedNonFinite;

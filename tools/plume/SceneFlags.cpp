@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "Commands.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
 
@@ -31,6 +32,20 @@ std::array<double, 2> parseRange(const std::string& text) {
     if (!(in >> a >> c >> b) || c != ',' || (in >> extra) || !std::isfinite(a) || !std::isfinite(b) || !(a < b))
         throw plume::UsageError("--colour-range '" + text + "': expected MIN,MAX with MIN < MAX, percentiles or minmax");
     return {a, b};
+}
+
+std::string number(double v) {
+    std::ostringstream out;
+    out << v;
+    return out.str();
+}
+
+/// `value` of `flag` within [lo, hi] (NaN refused), else plume::Error naming the flag.
+template <class T>
+T inRange(const char* flag, T value, T lo, T hi, const char* unit = "") {
+    if (!(value >= lo && value <= hi))
+        throw plume::Error(std::string(flag) + " must lie in [" + number(lo) + ", " + number(hi) + "]" + unit);
+    return value;
 }
 
 }  // namespace
@@ -62,23 +77,13 @@ void VolumeFlags::apply(render::Scene& scene) const {
     if (!emphasis.empty()) scene.emphasis = parseEmphasis(emphasis);
     if (silhouettes) scene.silhouettes = true;
     if (noSilhouettes) scene.silhouettes = false;
-    if (rayStep) {
-        if (!(*rayStep >= 0.01 && *rayStep <= 16)) throw plume::Error("--ray-step must lie in [0.01, 16] voxels");
-        scene.rayStep = *rayStep;
-    }
+    if (rayStep) scene.rayStep = inRange("--ray-step", *rayStep, 0.01, 16.0, " voxels");
     if (noSkip) scene.emptySpaceSkipping = false;
-    if (skipOpacity) {
-        if (!(*skipOpacity >= 0 && *skipOpacity <= 1)) throw plume::Error("--skip-opacity must lie in [0, 1]");
-        scene.skipOpacity = *skipOpacity;
-    }
+    if (skipOpacity) scene.skipOpacity = inRange("--skip-opacity", *skipOpacity, 0.0, 1.0);
     if (noPreintegration) scene.preintegration = false;
     if (jitter) scene.jitter = true;
     if (noJitter) scene.jitter = false;
-    if (silhouetteRefine) {
-        if (!(*silhouetteRefine >= 1 && *silhouetteRefine <= 16))
-            throw plume::Error("--silhouette-refine must lie in [1, 16]");
-        scene.silhouetteRefine = *silhouetteRefine;
-    }
+    if (silhouetteRefine) scene.silhouetteRefine = inRange("--silhouette-refine", *silhouetteRefine, 1, 16);
     if (moving) scene = render::whileMoving(scene);
     if (arrows) scene.arrows.enabled = true;
     if (ao) scene.ambientOcclusion.enabled = true;
@@ -117,21 +122,14 @@ void ParticleFlags::apply(render::Scene& scene) const {
     if (!radiusBy.empty()) scene.particles.radiusAttribute = radiusBy;
     if (!tensor.empty()) scene.particles.tensorAttribute = tensor;
     if (!shading.empty()) scene.particles.shading = render::parseShading(shading);
-    if (pointSize) {
-        if (!(*pointSize >= 1 && *pointSize <= 64)) throw plume::Error("--point-size must lie in [1, 64] pixels");
-        scene.particles.pointSize = *pointSize;
-    }
+    if (pointSize) scene.particles.pointSize = inRange("--point-size", *pointSize, 1.0, 64.0, " pixels");
     if (depthSilhouettes) scene.depthSilhouettes.enabled = true;
-    if (depthThreshold) {
-        if (!(*depthThreshold >= 0 && *depthThreshold <= 10)) throw plume::Error("--depth-threshold must lie in [0, 10]");
-        scene.depthSilhouettes.threshold = *depthThreshold;
-    }
+    if (depthThreshold) scene.depthSilhouettes.threshold = inRange("--depth-threshold", *depthThreshold, 0.0, 10.0);
     if (noLegend) scene.particles.legend = false;
     // Not silently ignored (issue 19): the volume is coloured by density alone for now.
     if (!colourBy.empty() && scene.mode == render::RenderMode::Volume)
-        std::fprintf(stderr, "warning: --colour-by %s is not supported in volume mode yet (the volume is coloured by "
-                             "its density); --mode spheres or points colours the particles by it\n",
-                     colourBy.c_str());
+        printWarnings({"--colour-by " + colourBy + " is not supported in volume mode yet (the volume is coloured by "
+                       "its density); --mode spheres or points colours the particles by it"});
 }
 
 }  // namespace plume::cli

@@ -135,11 +135,12 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
     // What the viewer's scene asks of each step. Shading switched on later uses central
     // differences, and arrows switched on later are computed on the viewer's worker, so
     // neither reopens the cache: only the starting scene's gradient and arrows are products.
-    const render::Scene start = vo.scene;
-    vo.products = [&plan, start, gradient = vo.gradientBaked, query = !vo.initialQuery.empty()](const render::Scene& sc) {
+    const std::optional<cache::ArrowParams> startArrows =
+        vo.scene.arrows.enabled ? std::optional(render::arrowParams(vo.scene.arrows, plan.radius)) : std::nullopt;
+    vo.products = [&plan, startArrows, gradient = vo.gradientBaked, query = !vo.initialQuery.empty()](const render::Scene& sc) {
         cache::ProductRequest r = render::productsFor(sc, plan);
         r.gradient = gradient && r.density;
-        r.arrows = start.arrows.enabled ? std::optional(render::arrowParams(start.arrows, plan.radius)) : std::nullopt;
+        r.arrows = startArrows;
         // Started with a query in volume mode: the positions too, for the highlight markers.
         if (query && !r.particles) r.particles = cache::ParticleRequest{};
         return r;

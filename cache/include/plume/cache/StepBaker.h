@@ -62,8 +62,7 @@ struct StepInput {
     std::uint32_t loaded = 0;  ///< bit i: the baker's product i came from the disk cache
     std::uint32_t made = 0;    ///< bit i: product i was computed (by read() or bake())
     std::vector<float> xyz;   ///< positions relative to the plan's frame origin, for a bake
-    bool rowsRead = false;    ///< the step's rows were read (its time and counts below are set)
-    double time = 0;
+    double time = 0;                   ///< set by read() when it read the rows
     std::size_t count = 0;             ///< particles read
     std::size_t droppedNonFinite = 0;  ///< NaN/Inf rows the read dropped
     bool densityOnDisk = false;  ///< only the gradient is missing: the density file is kept
