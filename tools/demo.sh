@@ -12,5 +12,5 @@ fi
 out="plume-$name-frames"
 echo "plume: no display (DISPLAY is not set): rendering the $name demo to $out/ instead of opening the viewer"
 "$plume" render --demo "$name" --steps 0:59 --size 640x400 --shading gooch --silhouettes \
-  --emphasis 0.2,0.6,0.5,0.05 --elevation 55 -o "$out"
+  --emphasis 0.2,0.6,0.5,0.05 -o "$out"
 echo "plume: wrote $(ls "$out" | wc -l) frames to $out/ (any image viewer opens them)"

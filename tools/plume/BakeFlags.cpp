@@ -57,13 +57,30 @@ ingest::BakePlanOptions BakeFlags::planOptions(std::size_t memoryBudget) const {
     return po;
 }
 
+namespace {
+
+bool demoFileIsCurrent(const std::filesystem::path& path) {
+    try {
+        for (const auto& [name, value] : ingest::Dataset::open(path).properties())
+            if (name == "PlumeFrame") return true;
+    } catch (const std::exception&) {
+    }
+    return false;
+}
+
+}  // namespace
+
 std::string BakeFlags::inputPath(const std::string& file, const std::string& demo) const {
     if (file.empty() == demo.empty()) throw plume::UsageError("give a FILE or --demo NAME (not both)");
     if (demo.empty()) return file;
     const std::filesystem::path dir = cacheRoot() / "demo-files";
     const std::filesystem::path path = dir / (demo + ".h5part");
-    if (!std::filesystem::exists(path)) {
-        std::printf("writing the %s demo to %s\n", demo.c_str(), path.string().c_str());
+    // A demo file written by an older plume lacks the view it carries now (issue 19), and one a
+    // killed first run left does not open: both are written again (the file is ours, in the cache).
+    const bool present = std::filesystem::exists(path);
+    if (!present || !demoFileIsCurrent(path)) {
+        std::printf("%s the %s demo to %s\n", present ? "rewriting (older or unreadable)" : "writing", demo.c_str(),
+                    path.string().c_str());
         demo::writeDemo(demo, {}, dir);
     }
     return path.string();
