@@ -3,6 +3,8 @@
 // the errors a user can run into.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <regex>
 
 #include "CliRun.h"
@@ -106,4 +108,15 @@ TEST(BakeCli, TakesADemoInsteadOfAFile) {
     ASSERT_EQ(p.rc, 0) << p.out << p.err;
     EXPECT_NE(p.out.find("played 2 steps"), std::string::npos) << p.out;
     EXPECT_EQ(p.out.find("writing the karman demo"), std::string::npos) << p.out;  // written once
+}
+
+// A demo file a killed first run left (or an older plume wrote) is written again, not served.
+TEST(BakeCli, AnUnreadableDemoFileIsWrittenAgain) {
+    const auto cache = scratch() / "bake-demo-stale";
+    std::filesystem::create_directories(cache / "demo-files");
+    { std::ofstream(cache / "demo-files" / "karman.h5part") << "half a file"; }
+    const auto r = runPlume("bake --demo karman --steps 0:0 --backend tbb --quiet --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("rewriting (older or unreadable) the karman demo"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("baked 1 steps"), std::string::npos) << r.out;
 }
