@@ -7,6 +7,8 @@ add_library(plume_cache STATIC
   src/Arrows.cpp
   src/AtomicFile.cpp
   src/BinaryEntry.cpp
+  src/BrickEntry.cpp
+  src/BrickVolume.cpp
   src/CheckedWrite.cpp
   src/DensityReference.cpp
   src/DiskCache.cpp

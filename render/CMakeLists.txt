@@ -21,7 +21,6 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
 
 add_library(plume_render STATIC
   src/ArrowRenderer.cpp
-  src/BrickVolume.cpp
   src/ColourMap.cpp
   src/ColourMapTexture.cpp
   src/Emphasis.cpp

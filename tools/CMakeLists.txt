@@ -88,3 +88,7 @@ endif()
 if(EXISTS "${PROJECT_SOURCE_DIR}/kernels/include/plume/kernels/KdeOpenCl.h")
   target_compile_definitions(plume_bench_bake PRIVATE PLUME_BENCH_HAS_OPENCL=1)
 endif()
+
+# The compact playback form vs the OpenVDB form (issue 15 item 2): bytes, load, upload, frame error.
+add_executable(plume_bench_compact bench/bench_compact.cpp)
+target_link_libraries(plume_bench_compact PRIVATE plume::render plume::cache plume::ingest CLI11::CLI11 plume::warnings)

@@ -55,6 +55,7 @@ const char* kindName(std::uint32_t k) {
         case EntryKind::Gradient: return "gradient";
         case EntryKind::Occlusion: return "ambient occlusion";
         case EntryKind::Arrows: return "arrows";
+        case EntryKind::Bricks: return "playback bricks";
     }
     return "unknown";
 }

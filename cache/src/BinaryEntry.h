@@ -57,7 +57,7 @@ struct ByteReader {
 };
 
 /// What an entry holds; a file read as the wrong kind is refused.
-enum class EntryKind : std::uint32_t { Density = 1, Gradient = 2, Occlusion = 3, Arrows = 4 };
+enum class EntryKind : std::uint32_t { Density = 1, Gradient = 2, Occlusion = 3, Arrows = 4, Bricks = 5 };
 
 /// Publishes payload + meta + trailer at `path` atomically; returns the file's bytes. Throws
 /// CacheWriteError (AtomicFile.h) naming the file and the OS's reason.

@@ -18,6 +18,7 @@
 
 #include "AtomicFile.h"
 #include "BinaryEntry.h"
+#include "BrickEntry.h"
 #include "plume/Error.h"
 #include "plume/Hash.h"
 #include "plume/kernels/VdbGrids.h"
@@ -277,6 +278,67 @@ std::size_t DiskCache::store(const ingest::SourceIdentity& source, const Density
     return bytes;
 }
 
+fs::path DiskCache::bricksPath(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,
+                               TexelFormat format) const {
+    char name[64];
+    std::snprintf(name, sizeof name, "step%06zu.bricks-%s.bin", step, texelFormatName(format));
+    return folder(source, params) / name;
+}
+
+std::optional<BakedStep> DiskCache::loadBricks(const ingest::SourceIdentity& source, const DensityParams& params,
+                                               std::size_t step, TexelFormat format,
+                                               std::vector<std::string>* warnings) const {
+    const fs::path path = bricksPath(source, params, step, format);
+    openFolder(source, path.parent_path(), false);
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return std::nullopt;
+    try {
+        const EntryBytes e = readEntry(path, EntryKind::Bricks);  // every byte verified first
+        json m;
+        try {
+            m = json::parse(e.meta);
+        } catch (const json::exception&) {
+            throw plume::Error("its metadata is not JSON");
+        }
+        checkMeta(m, source, params, step);
+        BakedStep out;
+        out.bricks = parseBrickPayload(e.payload, format);
+        if (out.bricks->voxelSize != params.voxelSize || out.bricks->origin != params.frameOrigin)
+            throw plume::Error("its bricks do not match its envelope");
+        out.frame = {params.frameOrigin, params.voxelSize};
+        kernels::BakeMetadata& md = out.meta;
+        md.step = std::int64_t(step);
+        md.time = m.at("time").get<double>();
+        md.radius = params.radius;
+        md.k = m.at("k").get<double>();
+        md.voxelSize = params.voxelSize;
+        md.maxDensity = m.at("maxDensity").get<double>();
+        md.particles = m.at("particles").get<std::uint64_t>();
+        md.version = m.at("version").get<std::string>();
+        md.source = m.at("source").get<std::string>();
+        return out;
+    } catch (const std::exception& e) {
+        if (warnings) warnings->push_back(path.string() + ": unusable cache entry, rebaking: " + e.what());
+        return std::nullopt;
+    }
+}
+
+std::size_t DiskCache::storeBricks(const ingest::SourceIdentity& source, const DensityParams& params,
+                                   std::size_t stepCount, const BakedStep& step) {
+    if (!step.bricks) throw plume::Error("storeBricks: the step holds no bricks");
+    const std::size_t index = std::size_t(step.meta.step);
+    openFolder(source, folder(source, params), true);
+    const TexelFormat format = step.bricks->format;
+    json meta = metaRecord(source, params, index, std::string("bricks-") + texelFormatName(format));
+    meta["stepCount"] = stepCount;
+    meta["maxDensity"] = step.meta.maxDensity;
+    meta["time"] = step.meta.time;
+    meta["k"] = step.meta.k;
+    meta["particles"] = step.meta.particles;
+    return writeEntry(bricksPath(source, params, index, format), EntryKind::Bricks, brickPayload(*step.bricks),
+                      meta.dump());
+}
+
 std::size_t DiskCache::guardWrite(const std::function<std::size_t()>& write, std::vector<std::string>* warnings) const {
     if (mState->writesFailed.load()) return 0;
     try {
@@ -309,10 +371,12 @@ BakeIndex DiskCache::index(const ingest::SourceIdentity& source, const DensityPa
         const std::string name = it->path().filename().string();
         unsigned long step = 0;
         char rest[32] = {};
-        if (std::sscanf(name.c_str(), "step%lu.%31s", &step, rest) != 2 || std::strcmp(rest, "density.vdb") != 0)
+        if (std::sscanf(name.c_str(), "step%lu.%31s", &step, rest) != 2) continue;
+        const bool vdb = std::strcmp(rest, "density.vdb") == 0;
+        if (!vdb && !(std::strncmp(rest, "bricks-", 7) == 0 && std::strstr(rest, ".bin") && !isTemporaryName(name)))
             continue;
         try {  // an entry that fails here is rebaked when loaded; it just does not count yet
-            const json m = json::parse(readEntryMeta(it->path(), EntryKind::Density));
+            const json m = json::parse(readEntryMeta(it->path(), vdb ? EntryKind::Density : EntryKind::Bricks));
             if (m.at("source").get<std::string>() != key || m.at("step").get<unsigned long>() != step) continue;
             out.maxDensity[step] = m.at("maxDensity").get<double>();
             out.stepCount = std::max(out.stepCount, m.at("stepCount").get<std::size_t>());
@@ -369,7 +433,8 @@ std::vector<CacheSourceSummary> DiskCache::list() const {
                 if (isTemporaryName(fname) || std::sscanf(fname.c_str(), "step%lu.%63s", &step, rest) != 2) continue;
                 steps.insert(step);
                 std::string product = rest;
-                product = product.substr(0, product.find_first_of(".-"));
+                if (product.rfind("bricks-", 0) == 0) product = product.substr(7, product.find('.') - 7) + " bricks";
+                else product = product.substr(0, product.find_first_of(".-"));
                 if (product == "ao") product = "ambient occlusion";
                 ++s.products[product];
             }

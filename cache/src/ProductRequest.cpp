@@ -36,7 +36,9 @@ std::string ProductRequest::describe() const {
     for (const ProductKind k : kinds()) {
         if (!out.empty()) out += " + ";
         out += productKindName(k);
-        if (k == ProductKind::Particles) {
+        if (k == ProductKind::Density && bricks) {
+            out += std::string(" (") + texelFormatName(*bricks) + " bricks)";
+        } else if (k == ProductKind::Particles) {
             std::string attrs;
             for (const auto& [what, name] : {std::pair{"colour", &particles->colour}, {"radius", &particles->radius},
                                              {"tensor", &particles->tensor}})
@@ -53,6 +55,9 @@ std::string ProductRequest::describe() const {
 
 std::optional<std::string> ProductRequest::problem() const {
     if (gradient && !density) return "a gradient was asked for without its density";
+    if (gradient && bricks)
+        return "a baked gradient is kept only in the vdb form (--volume-format vdb); the compact bricks are shaded "
+               "from central differences";
     return std::nullopt;
 }
 

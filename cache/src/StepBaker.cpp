@@ -135,6 +135,8 @@ StepOutcome StepBaker::bake(StepInput& in) const {
         mProducts[k]->compute(*mContext, in, out);
         computed |= bit(k);
     }
+    // The compact form replaces the blocks it was built from once every product has used them.
+    if (mOptions.products.bricks) out.step.blocks = kernels::KdeBlocks{};
     finishMeta(in, out);
     const StepStore what{in.source, in.step, computed & mStorable, !in.densityOnDisk};
     if (mDisk && what.products) {

@@ -29,6 +29,16 @@ class DensityProduct final : public StepProduct {
 
     bool load(const StepContext& c, StepInput& in) const override {
         if (!c.disk) return false;
+        if (c.request.bricks) {
+            auto hit = c.disk->loadBricks(in.source, c.params, in.step, *c.request.bricks, &in.warnings);
+            if (!hit) return false;
+            BakedStep& s = in.assembled;
+            s.bricks = std::move(hit->bricks);
+            s.frame = hit->frame;
+            s.meta = std::move(hit->meta);
+            in.densityLoaded = true;
+            return true;
+        }
         auto hit = c.disk->load(in.source, c.params, in.step, c.request.gradient, &in.warnings);
         if (!hit) {
             in.densityOnDisk = c.request.gradient && c.disk->load(in.source, c.params, in.step, false, nullptr);
@@ -62,11 +72,21 @@ class DensityProduct final : public StepProduct {
         out.step.blocks = std::move(baked.blocks);
         out.step.hasGradient = c.request.gradient;
         out.step.meta.maxDensity = out.step.blocks.maxDensity;
+        if (c.request.bricks) {  // the blocks stay for the products after this one (AO); StepBaker drops them
+            const auto t1 = std::chrono::steady_clock::now();
+            out.step.bricks = quantise(buildBrickVolume(out.step.blocks, {c.plan.frameOrigin, c.plan.voxelSize}),
+                                       *c.request.bricks, out.step.meta.maxDensity);
+            out.bricksSeconds = since(t1);
+            out.bakeSeconds = since(t0);
+        }
     }
     std::size_t store(const StepContext& c, const StepStore& what, const BakedStep& step) const override {
+        if (c.request.bricks) return c.disk->storeBricks(what.source, c.params, c.dataset.stepCount(), step);
         return c.disk->store(what.source, c.params, c.dataset.stepCount(), step, what.writeDensity);
     }
-    std::size_t bytes(const BakedStep& step) const override { return blockBytes(step.blocks); }
+    std::size_t bytes(const BakedStep& step) const override {
+        return blockBytes(step.blocks) + (step.bricks ? step.bricks->bytes() - sizeof(BrickVolume) : 0);
+    }
 };
 
 /// The particles themselves: never on disk (the HDF5 file is their cache).
@@ -106,18 +126,20 @@ class OcclusionStepProduct final : public StepProduct {
         in.assembled.occlusion = loadOcclusion(*c.disk, in.source, c.params, mParams, in.step, &in.warnings);
         return in.assembled.occlusion.has_value();
     }
-    void needs(const StepContext& c, const StepInput&, ReadNeeds& n) const override {
-        if (!c.request.density) n.rows = n.positions = true;  // its own density from the positions
+    void needs(const StepContext& c, const StepInput& in, ReadNeeds& n) const override {
+        if (!fromStepBlocks(c, in)) n.rows = n.positions = true;  // its own density from the positions
     }
     bool read(StepContext&, const ingest::ParticleStep*, StepInput&) override { return false; }
 
     void compute(StepContext& c, StepInput& in, StepOutcome& out) const override {
         const auto t0 = std::chrono::steady_clock::now();
         kernels::OcclusionGrid grid;
-        if (c.request.density) {  // computed or loaded before this product
+        if (fromStepBlocks(c, in)) {  // computed or loaded before this product
             grid = kernels::bakeOcclusion(out.step.blocks, {c.plan.frameOrigin, c.plan.voxelSize}, mParams.settings());
         } else {
-            const double h = occlusionDensityVoxel(c.params, mParams);
+            // Its own: at the AO's voxel, or (the step's bricks were loaded: no blocks to read)
+            // the step's density baked again exactly as the density product bakes it.
+            const double h = c.request.density ? c.params.voxelSize : occlusionDensityVoxel(c.params, mParams);
             kernels::KdeSettings s = c.plan.settings(false);
             s.voxelSize = h;
             const kernels::BakeOutcome d = kernels::bake(c.backend, in.xyz, s);
@@ -137,6 +159,10 @@ class OcclusionStepProduct final : public StepProduct {
 
   private:
     OcclusionParams mParams;
+    /// From the step's blocks (baked or loaded before this product), not a density of its own.
+    static bool fromStepBlocks(const StepContext& c, const StepInput& in) {
+        return c.request.density && !(c.request.bricks && in.densityLoaded);
+    }
 };
 
 /// Trajectory arrows: clustered pathlines over a window of steps, read by the product itself

@@ -95,7 +95,7 @@ void FrameRenderer::upload(const cache::BakedStep& step) {
     // The volume only when the step has a density: in the particle modes none is baked, and the
     // previous volume must not linger behind the particles.
     m.volume.upload(step);
-    m.hasVolume = step.blocks.blockCount() > 0;
+    m.hasVolume = step.hasVolume();
     for (int a = 0; a < 3; ++a) m.origin[a] = step.frame.origin[std::size_t(a)];
     if (step.particles) m.particles.upload(*step.particles);
     else m.particles.upload(cache::ParticleSet{});

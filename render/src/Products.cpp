@@ -3,10 +3,12 @@
 
 namespace plume::render {
 
-cache::ProductRequest productsFor(const Scene& scene, const ingest::BakePlan& plan) {
+cache::ProductRequest productsFor(const Scene& scene, const ingest::BakePlan& plan,
+                                  std::optional<cache::TexelFormat> bricks) {
     cache::ProductRequest r;
     r.density = scene.needsDensity();
-    r.gradient = scene.needsGradient();
+    r.bricks = bricks;
+    r.gradient = scene.needsGradient() && !bricks;  // bricks are shaded from central differences
     r.particles = scene.particleRequest();
     r.occlusion = scene.occlusionRequest(plan.radius, plan.k);
     if (scene.arrows.enabled) r.arrows = arrowParams(scene.arrows, plan.radius);

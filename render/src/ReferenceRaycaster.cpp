@@ -62,7 +62,8 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                   layer->rgba.size() != 4 * std::size_t(width) * std::size_t(height) ||
                   layer->depth.size() != std::size_t(width) * std::size_t(height)))
         throw plume::Error("the geometry layer does not match the render size");
-    const BrickVolume v = buildBrickVolume(baked);
+    BrickVolume built;
+    const BrickVolume& v = bricksOf(baked, built);
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     if (!v.empty())
         for (int a = 0; a < 3; ++a) {

@@ -34,6 +34,7 @@ struct VolumeRenderer::Impl {
     int targetW = 0, targetH = 0;
     // The uploaded step.
     bool hasGradient = false;
+    float unit = 1;  // density of a normalised texel of 1 (BrickVolume::unit)
     std::array<int, 3> blockLo{0, 0, 0}, pageDim{0, 0, 0}, slots{1, 1, 1}, atlasSize{1, 1, 1};
     double origin[3] = {0, 0, 0};
     double voxel = 1;
@@ -149,7 +150,9 @@ const RenderStats& VolumeRenderer::stats() const noexcept { return mImpl->stats;
 void VolumeRenderer::upload(const cache::BakedStep& step) {
     const auto t0 = Clock::now();
     Impl& m = *mImpl;
-    const BrickVolume v = buildBrickVolume(step);
+    BrickVolume built;
+    const BrickVolume& v = bricksOf(step, built);  // the compact form as it is, or float bricks built now
+    m.unit = v.unit;
     m.voxel = v.voxelSize;
     for (int a = 0; a < 3; ++a) m.origin[a] = v.origin[std::size_t(a)];
     m.stats.bricks = v.bricks;
@@ -172,9 +175,16 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
         m.page = Impl::volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2], GL_RED_INTEGER,
                                      GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
         const auto as = v.atlasSize();
-        m.density = Impl::volumeTexture(GL_R32F, as[0], as[1], as[2], GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR);
-        const std::size_t texels = std::size_t(as[0]) * std::size_t(as[1]) * std::size_t(as[2]);
-        m.stats.gpuBytes = v.page.size() * 4 + texels * 4;
+        // The texels as they are: float, or UNORM codes that the shader scales by the unit.
+        const GLenum internal = v.format == cache::TexelFormat::F32 ? GL_R32F
+                                : v.format == cache::TexelFormat::U16 ? GL_R16 : GL_R8;
+        const GLenum type = v.format == cache::TexelFormat::F32 ? GL_FLOAT
+                            : v.format == cache::TexelFormat::U16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE;
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        m.density = Impl::volumeTexture(internal, as[0], as[1], as[2], GL_RED, type, v.texels(), GL_LINEAR);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        const std::size_t texels = v.texelCount();
+        m.stats.gpuBytes = v.page.size() * 4 + texels * cache::texelBytes(v.format);
         m.hasGradient = !v.gradient.empty();
         if (m.hasGradient) {
             m.gradient = Impl::volumeTexture(GL_RGBA16F, as[0], as[1], as[2], GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
@@ -281,7 +291,7 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform3("uBoxHi", float(m.boxHi[0]), float(m.boxHi[1]), float(m.boxHi[2]));
     const double ref = scene.densityReference.value_or(densityReference);
     const double invRef = ref > 0 && std::isfinite(ref) ? 1.0 / ref : 0.0;
-    m.uniform("uInvReference", float(invRef));
+    m.uniform("uInvReference", float(invRef * double(m.unit)));  // texel * unit / reference
     m.classify(scene, invRef);
     if (scene.preintegration) m.preintCurrent = m.preintTable(scene);
     m.uniform("uPreint", 8);

@@ -16,9 +16,13 @@
 #include "plume/render/ColourMap.h"
 #include "plume/render/Emphasis.h"
 
+namespace plume::cache {
+struct BrickVolume;
+}  // namespace plume::cache
+
 namespace plume::render {
 
-struct BrickVolume;
+using cache::BrickVolume;
 
 struct PreintegrationTable {
     int n = 0;                ///< entries per axis; entry k is rho = k / (n - 1)

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <string>
 
 #include "plume/render/Image.h"
@@ -59,6 +60,14 @@ inline std::size_t countFiles(const std::filesystem::path& root, const std::stri
     if (std::filesystem::exists(root))
         for (const auto& e : std::filesystem::recursive_directory_iterator(root)) n += e.path().string().ends_with(suffix);
     return n;
+}
+
+/// The first file below `root` whose name ends in `suffix`, if any.
+inline std::optional<std::filesystem::path> firstFile(const std::filesystem::path& root, const std::string& suffix) {
+    if (std::filesystem::exists(root))
+        for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+            if (e.path().string().ends_with(suffix)) return e.path();
+    return std::nullopt;
 }
 
 inline std::string data(const std::string& rel) { return std::string(PLUME_TEST_DATA) + "/" + rel; }

@@ -36,15 +36,21 @@ TEST(BakeCli, BakesEveryStepThenServesThemFromTheCache) {
     EXPECT_NE(r.out.find("from file"), std::string::npos) << r.out;  // the demo's SeedVolume
     EXPECT_NE(r.out.find("backend  tbb"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("over all 4 steps"), std::string::npos) << r.out;
-    EXPECT_EQ(countFiles(cache, ".density.vdb"), 4u);
-    EXPECT_EQ(countFiles(cache, ".gradient.vdb"), 0u);  // not asked for: not computed
+    EXPECT_NE(r.out.find("density (u16 bricks)"), std::string::npos) << r.out;
+    EXPECT_EQ(countFiles(cache, ".bricks-u16.bin"), 4u);  // the compact playback form, by default
+    EXPECT_EQ(countFiles(cache, ".vdb"), 0u);             // the exchange form only when asked for
 
-    r = runPlume("bake " + demoFile() + " --backend tbb --steps 1:2 --gradient --cache " + cache.string());
+    r = runPlume("bake " + demoFile() + " --steps 1:2 --gradient --cache " + cache.string());
+    EXPECT_EQ(r.rc, 2) << "a baked gradient needs the vdb form";
+    EXPECT_NE(r.err.find("--volume-format vdb"), std::string::npos) << r.err;
+
+    r = runPlume("bake " + demoFile() + " --backend tbb --steps 1:2 --gradient --volume-format vdb --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("baked 2 steps, 0 from the cache"), std::string::npos) << r.out;
     EXPECT_EQ(countFiles(cache, ".gradient.vdb"), 2u);
+    EXPECT_EQ(countFiles(cache, ".density.vdb"), 2u);
 
-    r = runPlume("bake " + demoFile() + " --steps 1:2 --gradient --cache " + cache.string());
+    r = runPlume("bake " + demoFile() + " --steps 1:2 --gradient --volume-format vdb --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("baked 0 steps, 2 from the cache"), std::string::npos) << r.out;
 }
@@ -84,7 +90,7 @@ TEST(BakeCli, BadArgumentsAreClearErrors) {
     const auto r = runPlume("bake " + (scratch() / "nope.h5part").string() + " --cache " + cache);
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("nope.h5part"), std::string::npos) << r.err;
-    EXPECT_EQ(countFiles(cache, ".vdb"), 0u);
+    EXPECT_EQ(countFiles(cache, ".vdb") + countFiles(cache, ".bin"), 0u);
 }
 
 TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
@@ -93,7 +99,7 @@ TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("first step's extent"), std::string::npos) << r.out;
     EXPECT_NE(r.err.find("24%"), std::string::npos) << r.err;  // a plan warning: stderr, as in every command
-    EXPECT_EQ(countFiles(cache, ".density.vdb"), 2u);
+    EXPECT_EQ(countFiles(cache, ".bricks-u16.bin"), 2u);
 }
 
 // Issue 18 item 1: --demo on every command that reads a sequence (bake and play, as render and

@@ -39,14 +39,14 @@ TEST(CacheCli, ListNamesSourcesStepsAndProductsThenPruneRemovesOrphans) {
     // A copy of the demo: changing it makes its entries orphans.
     const fs::path copy = scratch() / "cache-list-source.h5part";
     fs::copy_file(demoFile(), copy, fs::copy_options::overwrite_existing);
-    ASSERT_EQ(runPlume("bake " + copy.string() + " --gradient --cache " + cache.string()).rc, 0);
+    ASSERT_EQ(runPlume("bake " + copy.string() + " --gradient --volume-format vdb --cache " + cache.string()).rc, 0);
     ASSERT_EQ(runPlume("bake " + demoFile() + " --steps 0 --cache " + cache.string()).rc, 0);
     auto r = runPlume("cache --list --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("2 sources"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(copy.string()), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("3 steps (3 density, 3 gradient)"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("1 steps (1 density)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("1 steps (1 u16 bricks)"), std::string::npos) << r.out;  // the default form
     EXPECT_EQ(r.out.find("orphaned"), std::string::npos) << r.out;
 
     r = runPlume("cache --list --json --cache " + cache.string());
@@ -64,11 +64,11 @@ TEST(CacheCli, ListNamesSourcesStepsAndProductsThenPruneRemovesOrphans) {
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("removed 1 sources"), std::string::npos) << r.out;
     EXPECT_EQ(countFiles(cache, ".gradient.vdb"), 0u);
-    EXPECT_EQ(countFiles(cache, ".density.vdb"), 1u) << "the demo's entry stays";
+    EXPECT_EQ(countFiles(cache, ".bricks-u16.bin"), 1u) << "the demo's entry stays";
 
     r = runPlume("cache --prune --source " + demoFile() + " --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
-    EXPECT_EQ(countFiles(cache, ".density.vdb"), 0u);
+    EXPECT_EQ(countFiles(cache, ".bricks-u16.bin"), 0u);
 }
 
 TEST(CacheCli, BadCacheArgumentsAreClearErrors) {  // malformed command lines: exit 2

@@ -91,7 +91,7 @@ TEST(OutputsCli, RenderOverTheParticleFileIsRefusedBeforeAnyWork) {
     const Result r = renderTo(file, file, dir);
     expectRefused(r, file, file, "-o", before);
     EXPECT_NE(r.err.find("would overwrite the input"), std::string::npos) << r.err;
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
 }
 
 TEST(OutputsCli, AHardLinkOrASymlinkToTheFileIsRefused) {
@@ -138,7 +138,7 @@ TEST(OutputsCli, AFrameNamedLikeASeriesMemberIsRefused) {
     const auto before = fileBytes(member);
     const Result r = renderTo(snaps.string(), snaps.string(), dir, " --steps 0:1");
     expectRefused(r, member, member, "-o", before);
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
 }
 
 TEST(OutputsCli, SaveSceneOverTheFileIsRefusedBeforeItIsWritten) {
@@ -217,7 +217,7 @@ TEST(OutputsCli, AFolderWhereThePngGoesSaysSoBeforeAnyWork) {
     EXPECT_NE(r.err.find("cannot write the PNG /etc (-o): is a folder"), std::string::npos)
         << r.err;
     EXPECT_EQ(r.err.find("Success"), std::string::npos) << r.err;
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
     EXPECT_EQ(fileBytes(file), before);
 }
 
@@ -230,7 +230,7 @@ TEST(OutputsCli, AMissingFolderGivesTheOsReason) {
         r.err.find("cannot write the PNG /nonexistent/dir/x.png (-o): No such file or directory"),
         std::string::npos)
         << r.err;
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
 }
 
 TEST(OutputsCli, AnUnwritableFolderGivesTheOsReason) {

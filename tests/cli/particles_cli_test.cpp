@@ -39,7 +39,8 @@ TEST(ParticlesCli, SpheresAndPointsBakeNoDensity) {
         EXPECT_NE(r.out.find("3000 particles"), std::string::npos) << r.out;
         EXPECT_GT(coverage(png), 0.02) << mode;
     }
-    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb"), 0u) << "no density baked or stored";
+    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb") + plume::test::countFiles(cache, ".bricks-u16.bin"), 0u)
+        << "no density baked or stored";
 }
 
 TEST(ParticlesCli, SceneKeysRoundTripThroughTheCommand) {

@@ -88,11 +88,14 @@ TEST(PlayCli, WithoutPrefetchEveryStepStalls) {
 
 TEST(PlayCli, TheBudgetHoldsAndPeakRssIsReported) {
     const auto cache = (scratch() / "play-cache-3").string();
-    const auto r = runPlume(play(demoFile(), cache, "--memory 1MiB --loop --gpu-memory 256MiB"));
+    // Half a MiB: about half of the 12 compact steps (70 KiB each), so the loop evicts. Baked
+    // first: a bake under this budget would need more scratch than it allows.
+    ASSERT_EQ(runPlume("bake " + demoFile() + " --backend tbb --quiet --cache " + cache).rc, 0);
+    const auto r = runPlume(play(demoFile(), cache, "--memory 512KiB --loop --gpu-memory 256MiB"));
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("played 24 steps"), std::string::npos) << r.out;  // twice round the loop
-    const double peak = number(r.out, R"(cache    peak ([0-9.]+) MiB of 1\.0 MiB)");
-    EXPECT_LE(peak, 1.0);
+    const double peak = number(r.out, R"(cache    peak ([0-9.]+) MiB of 0\.5 MiB)");
+    EXPECT_LE(peak, 0.5);
     EXPECT_GT(number(r.out, R"(([0-9]+) evictions)"), 0);
     EXPECT_LT(number(r.out, R"(peak RSS ([0-9.]+) MiB)"), 1024.0);  // generous: a runaway cache
     EXPECT_NE(r.out.find("gpu      budget 256.0 MiB"), std::string::npos) << r.out;
@@ -114,12 +117,12 @@ TEST(PlayCli, ADamagedCacheEntryIsRebakedDuringPlayback) {
         runPlume("bake " + demoFile() + " --backend tbb --quiet --cache " + cache.string()).rc, 0);
     std::filesystem::path victim;
     for (const auto& e : std::filesystem::recursive_directory_iterator(cache))
-        if (e.path().filename() == "step000005.density.vdb") victim = e.path();
+        if (e.path().filename() == "step000005.bricks-u16.bin") victim = e.path();
     ASSERT_FALSE(victim.empty());
     std::filesystem::resize_file(victim, std::filesystem::file_size(victim) / 2);
     const auto r = runPlume(play(demoFile(), cache.string(), "--stats"));
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    EXPECT_NE(r.err.find("step000005.density.vdb: unusable cache entry, rebaking"),
+    EXPECT_NE(r.err.find("step000005.bricks-u16.bin: unusable cache entry, rebaking"),
               std::string::npos)
         << r.err;
     EXPECT_NE(r.out.find("11 loaded from disk"), std::string::npos) << r.out;
@@ -185,7 +188,7 @@ TEST(PlayCli, PlayingOrdersAndPreload) {
         << r.out;  // nothing left to wait for
     EXPECT_NE(r.out.find("12 hits, 0 misses, 0 evictions"), std::string::npos) << r.out;
 
-    r = runPlume(play(demoFile(), cache, "--preload --memory 1MiB"));
+    r = runPlume(play(demoFile(), cache, "--preload --memory 256KiB"));
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("the budget holds only"), std::string::npos) << r.err;
 }

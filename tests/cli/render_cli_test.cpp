@@ -37,15 +37,47 @@ TEST(RenderCli, WritesAPictureAndBakesNoGradientUnlessTheSceneNeedsIt) {
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_GT(coverage(png), 0.02);  // the vortex street, not an empty picture
     EXPECT_NE(r.out.find("no gradient (not needed)"), std::string::npos) << r.out;
-    EXPECT_EQ(plume::test::countFiles(cache, ".gradient.vdb"), 0u);
-    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb"), 1u);
+    EXPECT_EQ(plume::test::countFiles(cache, ".bricks-u16.bin"), 1u);  // the default, compact form
+    EXPECT_EQ(plume::test::countFiles(cache, ".vdb"), 0u);
 
+    // Shaded bricks: central differences of the same entry, nothing baked or written again.
+    const auto before = std::filesystem::last_write_time(*plume::test::firstFile(cache, ".bricks-u16.bin"));
     r = runPlume("render " + smallDemo() + " --step 1 --shading gooch --size 160x120 -o " + png.string() +
                  " --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("gradient from central differences"), std::string::npos) << r.out;
+    EXPECT_EQ(plume::test::countFiles(cache, ".bricks-u16.bin"), 1u);
+    EXPECT_EQ(std::filesystem::last_write_time(*plume::test::firstFile(cache, ".bricks-u16.bin")), before);
+    EXPECT_EQ(plume::test::countFiles(cache, ".vdb"), 0u);
+
+    // The vdb form bakes the gradient only when the scene shades.
+    r = runPlume("render " + smallDemo() + " --step 1 --shading none --volume-format vdb --size 160x120 -o " +
+                 png.string() + " --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(plume::test::countFiles(cache, ".gradient.vdb"), 0u);
+    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb"), 1u);
+    r = runPlume("render " + smallDemo() + " --step 1 --shading gooch --volume-format vdb --size 160x120 -o " +
+                 png.string() + " --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("gradient baked"), std::string::npos) << r.out;
     EXPECT_EQ(plume::test::countFiles(cache, ".gradient.vdb"), 1u);
     EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb"), 1u);  // the density was not baked again
+}
+
+TEST(RenderCli, CompactBricksDrawTheFloatPathsPicture) {
+    // The u16 bricks (central differences) against the vdb form with its baked gradient: the
+    // same picture within the compact form's measured error (docs/ACCURACY.md: >= 45 dB).
+    const auto cache = scratch() / "render-cache-forms";
+    const auto a = scratch() / "form-u16.png", b = scratch() / "form-vdb.png";
+    for (const auto& [png, form] : {std::pair{a, "u16"}, {b, "vdb"}}) {
+        const auto r = runPlume("render " + smallDemo() + " --step 1 --shading phong --size 200x150 --volume-format " +
+                                form + " -o " + png.string() + " --cache " + cache.string());
+        ASSERT_EQ(r.rc, 0) << r.err;
+    }
+    const auto d = plume::render::compareImages(plume::render::readPng(a.string()), plume::render::readPng(b.string()), 8);
+    EXPECT_GT(d.psnr, 40.0);
+    EXPECT_LT(d.fractionOver, 0.01);
+    EXPECT_GT(coverage(a), 0.02);
 }
 
 TEST(RenderCli, ARangeWritesOnePngPerStepWithOneNormalisation) {
@@ -118,7 +150,7 @@ TEST(ViewCli, OpensUnderXvfbPlaysAndTakesAScreenshot) {
     const int status = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << plume::test::slurp(scratch() / "view.out");
     EXPECT_GT(coverage(png), 0.01);
-    EXPECT_GE(plume::test::countFiles(cache, ".density.vdb"), 1u);  // steps came through the streaming cache
+    EXPECT_GE(plume::test::countFiles(cache, ".bricks-u16.bin"), 1u);  // steps came through the streaming cache
 }
 
 TEST(ViewCli, WithoutADisplayItPointsToRender) {

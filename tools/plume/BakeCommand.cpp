@@ -60,6 +60,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
         const ingest::BakePlanOptions planOptions = args->bake.planOptions();  // malformed flags first
+        args->bake.checkGradient(args->gradient);
         const std::string file = args->bake.inputPath(args->file, args->demo);
         cache::Workspace ws(args->bake.workspace(file, args->dataset.options()));
         const ingest::Dataset& ds = ws.dataset();
@@ -67,6 +68,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         ws.plan(planOptions);
         cache::ProductRequest products;
         products.gradient = args->gradient;
+        products.bricks = args->bake.bricks();
         cache::StepBaker baker = ws.baker(products, args->force);
         cache::DiskCache& disk = ws.disk();
 
@@ -91,14 +93,14 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
                 if (o.fromDisk) ++fromDisk;
                 else device = o.device;
                 particles += o.particles;
-                voxels += o.step.blocks.activeVoxels;
+                voxels += o.step.activeVoxels();
                 bytes += o.bytesWritten;
                 bakeSeconds += o.bakeSeconds;
                 seenMax = std::max(seenMax, o.step.meta.maxDensity);
                 if (args->stats)
                     std::printf("%6zu %10zu %8.3f %8.3f %8.3f %8.3f %12zu %12.6g %10zu  %s\n", i, o.particles,
                                 o.readSeconds, o.bakeSeconds, o.writeSeconds, o.loadSeconds,
-                                o.step.blocks.activeVoxels, o.step.meta.maxDensity, o.bytesWritten,
+                                o.step.activeVoxels(), o.step.meta.maxDensity, o.bytesWritten,
                                 o.fromDisk ? "cache" : kernels::backendName(o.backend));
             } catch (const plume::Error& e) {
                 ++failed;

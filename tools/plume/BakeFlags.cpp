@@ -26,6 +26,26 @@ void BakeFlags::add(CLI::App& cmd) {
     cmd.add_option("--max-grid", maxGrid,
                    "Refuse bakes whose grid may exceed this, estimated before baking (default: "
                    "half the RAM), e.g. 8GiB");
+    cmd.add_option("--volume-format", volumeFormat,
+                   "How the density is kept: u16 (compact 16-bit bricks, the playback form), u8, f32, or vdb "
+                   "(OpenVDB grids: the exchange form, with a baked gradient on request)")
+        ->check(CLI::IsMember({"u16", "u8", "f32", "vdb"}))
+        ->capture_default_str();
+}
+
+std::optional<cache::TexelFormat> BakeFlags::bricks() const {
+    if (volumeFormat == "u16") return cache::TexelFormat::U16;
+    if (volumeFormat == "u8") return cache::TexelFormat::U8;
+    if (volumeFormat == "f32") return cache::TexelFormat::F32;
+    if (volumeFormat == "vdb") return std::nullopt;
+    throw plume::UsageError("--volume-format '" + volumeFormat + "': expected u16, u8, f32 or vdb");
+}
+
+void BakeFlags::checkGradient(bool gradient) const {
+    if (gradient && bricks())
+        throw plume::UsageError("--gradient: a baked gradient is kept only in the OpenVDB form; add --volume-format vdb "
+                                "(the compact bricks, --volume-format " + volumeFormat +
+                                ", are shaded from central differences and need none)");
 }
 
 ingest::BakePlanOptions BakeFlags::planOptions(std::size_t memoryBudget) const {

@@ -18,6 +18,13 @@ struct BakeFlags {
     double k = 12.0;
     std::optional<double> radius;
     std::string voxel, seedVolume, backend = "auto", cache, maxGrid;
+    std::string volumeFormat = "u16";
+
+    /// --volume-format: the compact playback bricks' texels (u16, u8, f32), or nothing for the
+    /// OpenVDB grids (vdb: the exchange form, and the only one that keeps a baked gradient).
+    std::optional<cache::TexelFormat> bricks() const;
+    /// Throws plume::UsageError when a baked gradient (--gradient) meets a brick form.
+    void checkGradient(bool gradient) const;
 
     void add(CLI::App& command);
     /// Throws plume::UsageError for a malformed --voxel, --seed-volume or --max-grid.

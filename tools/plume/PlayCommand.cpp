@@ -86,7 +86,7 @@ void addPlayFlags(CLI::App& cmd, PlayArgs& a) {
                  "whole range)");
     cmd.add_option("--io-threads", a.ioThreads, "Threads loading .vdb entries (HDF5 reads are one at a time regardless)")
         ->capture_default_str();
-    cmd.add_flag("--gradient", a.gradient, "Bake and load the gradient too (eq. 2)");
+    cmd.add_flag("--gradient", a.gradient, "Bake and load the gradient too (eq. 2; with --volume-format vdb)");
     cmd.add_flag("--stats", a.stats, "Print a line per step: stall or on time, latency, cache state");
     a.bake.add(cmd);
     a.dataset.add(cmd);
@@ -252,7 +252,8 @@ void runPlay(const PlayArgs& a, int& exitCode) {
     const ingest::Dataset& ds = ws.dataset();
     const StepRange range = parseStepRange(a.steps, ds.stepCount());
     ws.plan(planOptions);
-    const cache::ProductRequest products{.gradient = a.gradient};
+    a.bake.checkGradient(a.gradient);
+    const cache::ProductRequest products{.gradient = a.gradient, .bricks = a.bake.bricks()};
     const std::unique_ptr<cache::StepBakerSource> source = ws.source(products);
 
     cache::StepCacheOptions co;

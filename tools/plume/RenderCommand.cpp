@@ -223,7 +223,9 @@ void printSceneLines(const render::Scene& scene, const cache::ProductRequest& pr
                 scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, scene.rayStep);
     if (scene.needsDensity())
         std::printf("  density  normalised by %.6g (max over %s)%s\n", reference, refFrom.c_str(),
-                    scene.needsGradient() ? ", gradient baked" : ", no gradient (not needed)");
+                    products.gradient         ? ", gradient baked"
+                    : scene.needsGradient() ? ", gradient from central differences of the bricks"
+                                            : ", no gradient (not needed)");
     else
         std::printf("  density  not baked (not needed in %s mode)\n", render::renderModeName(scene.mode));
     if (const auto& ao = products.occlusion)
@@ -274,7 +276,7 @@ void runRender(const RenderArgs& a, int& exitCode) {
     // Only what the scene calls for: a density only in volume mode, a gradient only when it
     // shades or draws silhouettes, the particles (and just their drawn attributes) only in
     // the particle modes.
-    cache::ProductRequest products = render::productsFor(scene, plan);
+    cache::ProductRequest products = render::productsFor(scene, plan, a.bake.bricks());
     products.arrows.reset();  // drawn and reported step by step below (printArrows)
     if (query && !products.particles) products.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
     // One picture: its cache entry is written after the PNG (time to the first picture).

@@ -110,7 +110,7 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
     vo.sceneFile = a.saveScene;
     // The gradient is baked when the starting scene needs it; shading switched on later uses
     // central differences, so toggling an effect never rebakes anything.
-    vo.gradientBaked = vo.scene.needsGradient();
+    vo.gradientBaked = vo.scene.needsGradient() && !a.bake.bricks();
 
     cache::StepCacheOptions co;
     co.memoryBudget = byteSizeFlag("--memory", a.memory);
@@ -137,8 +137,9 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
     // neither reopens the cache: only the starting scene's gradient and arrows are products.
     const std::optional<cache::ArrowParams> startArrows =
         vo.scene.arrows.enabled ? std::optional(render::arrowParams(vo.scene.arrows, plan.radius)) : std::nullopt;
-    vo.products = [&plan, startArrows, gradient = vo.gradientBaked, query = !vo.initialQuery.empty()](const render::Scene& sc) {
-        cache::ProductRequest r = render::productsFor(sc, plan);
+    vo.products = [&plan, startArrows, gradient = vo.gradientBaked, bricks = a.bake.bricks(),
+                   query = !vo.initialQuery.empty()](const render::Scene& sc) {
+        cache::ProductRequest r = render::productsFor(sc, plan, bricks);
         r.gradient = gradient && r.density;
         r.arrows = startArrows;
         // Started with a query in volume mode: the positions too, for the highlight markers.

@@ -88,6 +88,18 @@ public:
     std::optional<BakedStep> load(const ingest::SourceIdentity& source, const DensityParams& params,
                                   std::size_t step, bool gradient,
                                   std::vector<std::string>* warnings = nullptr) const;
+    /// The compact playback entry of `step` (its density as bricks of `format`).
+    std::filesystem::path bricksPath(const ingest::SourceIdentity& source, const DensityParams& params,
+                                     std::size_t step, TexelFormat format) const;
+    /// Loads the step's bricks (BakedStep::bricks, with its metadata): nothing when absent; a
+    /// file that fails its envelope, its key or its parse adds a warning naming it.
+    std::optional<BakedStep> loadBricks(const ingest::SourceIdentity& source, const DensityParams& params,
+                                        std::size_t step, TexelFormat format,
+                                        std::vector<std::string>* warnings = nullptr) const;
+    /// Writes the step's bricks; returns the bytes written. Throws like store().
+    std::size_t storeBricks(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t stepCount,
+                            const BakedStep& step);
+
     /// Writes the step's density (unless `writeDensity` is false: asking for a gradient later
     /// never rewrites a valid density) and its gradient when it holds one. Returns the bytes
     /// written. Throws CacheWriteError (a plume::Error) naming the file and the OS's reason; no
@@ -102,7 +114,8 @@ public:
     /// Whether a write failed (and writes are off).
     bool writesFailed() const noexcept;
 
-    /// The per-step maxima of (source, params), read from the density entries' envelopes.
+    /// The per-step maxima of (source, params), read from the envelopes of the density entries
+    /// of either form.
     BakeIndex index(const ingest::SourceIdentity& source, const DensityParams& params) const;
     /// The meta record of an entry of another product (AO, arrows) of `step`.
     std::string entryMeta(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,

@@ -6,6 +6,7 @@
 //
 //   product     in memory                on disk (BinaryEntry envelope)    computed from
 //   density     BakedStep::blocks        stepNNNNNN.density.vdb            the step's positions
+//    (bricks)   BakedStep::bricks        stepNNNNNN.bricks-u16.bin         the same, compact form
 //   gradient    BakedStep::blocks        stepNNNNNN.gradient.vdb           with the density (eq. 2)
 //   particles   BakedStep::particles     - (the HDF5 file is their cache)  the step's rows
 //   occlusion   BakedStep::occlusion     stepNNNNNN.ao-KEY.bin             the density (or its own)
@@ -15,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "plume/cache/BrickVolume.h"
 #include "plume/cache/OcclusionParams.h"
 #include "plume/cache/ParticleSet.h"
 #include "plume/cache/TrajectoryArrows.h"
@@ -27,7 +29,11 @@ const char* productKindName(ProductKind kind) noexcept;
 
 struct ProductRequest {
     bool density = true;    ///< eq. 1 on the bake plan's grid
-    bool gradient = false;  ///< eq. 2, baked with the density (needs `density`)
+    bool gradient = false;  ///< eq. 2, baked with the density (needs `density`, vdb form only)
+    /// The density's form: the OpenVDB grids (nothing: blocks in memory, .vdb on disk, the
+    /// exchange form) or the compact playback bricks in these texels (no gradient: the renderer
+    /// shades them from central differences). The commands default to U16 (BakeFlags).
+    std::optional<TexelFormat> bricks;
     std::optional<ParticleRequest> particles;  ///< positions, ids and these attributes
     /// Ambient occlusion; from the step's density when `density`, else from one of its own
     /// (StepBaker sets `fromStepDensity` to match).

@@ -47,6 +47,7 @@ struct StepOutcome {
     double readSeconds = 0, bakeSeconds = 0, writeSeconds = 0, loadSeconds = 0;
     std::size_t bytesWritten = 0;
     double occlusionSeconds = 0;  ///< AO computed (with its own density bake when it needed one)
+    double bricksSeconds = 0;     ///< the compact form built from the baked blocks (in bakeSeconds)
     std::size_t particles = 0;    ///< baked (after NaN/Inf and unplaceable drops)
     std::size_t dropped = 0;      ///< NaN/Inf rows and unplaceable particles
     std::vector<std::string> warnings;
@@ -110,7 +111,8 @@ public:
     std::size_t gradientBakes() const noexcept;
     std::size_t particleProducts() const noexcept;
     std::size_t occlusionBakes() const noexcept;
-    /// Densities baked for the AO alone (the scene asked for no density).
+    /// Densities baked for the AO alone (the scene asked for no density, or its bricks were
+    /// loaded: no blocks to compute it from).
     std::size_t occlusionDensityBakes() const noexcept;
     /// Arrow windows read and clustered (not disk loads).
     std::size_t arrowComputations() const noexcept;

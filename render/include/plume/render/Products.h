@@ -8,9 +8,12 @@
 
 namespace plume::render {
 
-/// The density only in volume mode; its gradient only when the volume is shaded or has
-/// silhouettes; the particles (and only their drawn attributes) only in the particle modes;
-/// ambient occlusion only when the scene enables it; trajectory arrows only when it draws them.
-cache::ProductRequest productsFor(const Scene& scene, const ingest::BakePlan& plan);
+/// The density only in volume mode, in the compact form of `bricks` (nothing: the vdb form); its
+/// gradient only in the vdb form when the volume is shaded or has silhouettes (bricks are shaded
+/// from central differences); the particles (and only their drawn attributes) only in the
+/// particle modes; ambient occlusion only when the scene enables it; trajectory arrows only when
+/// it draws them.
+cache::ProductRequest productsFor(const Scene& scene, const ingest::BakePlan& plan,
+                                  std::optional<cache::TexelFormat> bricks = std::nullopt);
 
 }  // namespace plume::render

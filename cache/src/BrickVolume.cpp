@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "BrickVolume.h"
+#include "plume/cache/BrickVolume.h"
 
 #include <algorithm>
 #include <climits>
@@ -7,8 +7,9 @@
 #include <unordered_map>
 
 #include "plume/Error.h"
+#include "plume/kernels/Kde.h"
 
-namespace plume::render {
+namespace plume::cache {
 
 namespace {
 
@@ -19,13 +20,17 @@ std::uint64_t key(int x, int y, int z) {
 
 }  // namespace
 
-BrickVolume buildBrickVolume(const cache::BakedStep& step) {
-    const kernels::KdeBlocks& b = step.blocks;
+const char* texelFormatName(TexelFormat f) noexcept {
+    return f == TexelFormat::F32 ? "f32" : f == TexelFormat::U16 ? "u16" : "u8";
+}
+
+BrickVolume buildBrickVolume(const kernels::KdeBlocks& b, const kernels::GridFrame& frame) {
     BrickVolume v;
-    v.origin = step.frame.origin;
-    v.voxelSize = step.frame.voxelSize;
+    v.origin = frame.origin;
+    v.voxelSize = frame.voxelSize;
     const std::size_t n = b.blockCount();
     v.bricks = n;
+    v.activeVoxels = b.activeVoxels;
     if (n == 0) return v;
     std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{INT_MIN, INT_MIN, INT_MIN};
     std::unordered_map<std::uint64_t, std::size_t> index;
@@ -99,6 +104,41 @@ BrickVolume buildBrickVolume(const cache::BakedStep& step) {
     return v;
 }
 
+namespace {
+
+template <class Code>
+std::vector<Code> codesOf(const std::vector<float>& density, float maxCode, float scale) {
+    std::vector<Code> out(density.size());
+    for (std::size_t t = 0; t < density.size(); ++t)
+        out[t] = Code(std::lround(std::clamp(density[t] * scale, 0.0f, maxCode)));
+    return out;
+}
+
+}  // namespace
+
+BrickVolume quantise(BrickVolume v, TexelFormat format, double maxDensity) {
+    if (format == TexelFormat::F32) return v;
+    v.gradient = {};
+    v.format = format;
+    float top = 0;
+    for (float m : v.brickMax) top = std::max(top, m);
+    // The unit is the step's maximum (or the bricks' own, should the two ever disagree), so no
+    // texel clips; an empty or all-zero step keeps 1 (every code 0).
+    const float unit = std::max(float(maxDensity), top);
+    v.unit = unit > 0 && std::isfinite(unit) ? unit : 1.0f;
+    const float maxCode = format == TexelFormat::U16 ? 65535.0f : 255.0f;
+    const float scale = maxCode / v.unit;
+    if (format == TexelFormat::U16) v.codes16 = codesOf<std::uint16_t>(v.density, maxCode, scale);
+    else v.codes8 = codesOf<std::uint8_t>(v.density, maxCode, scale);
+    std::vector<float>().swap(v.density);
+    // Rounding is monotonic: the range of the codes is the codes of the range.
+    for (std::size_t i = 0; i < v.bricks; ++i) {
+        auto decode = [&](float x) { return std::round(std::clamp(x * scale, 0.0f, maxCode)) * (v.unit / maxCode); };
+        v.brickMin[i] = decode(v.brickMin[i]), v.brickMax[i] = decode(v.brickMax[i]);
+    }
+    return v;
+}
+
 std::uint32_t BrickVolume::pageAt(const double u[3]) const noexcept {
     std::size_t p = 0, stride = 1;
     for (int a = 0; a < 3; ++a) {
@@ -120,7 +160,7 @@ float BrickVolume::voxel(int i, int j, int k, int component) const noexcept {
     const auto as = atlasSize();
     const std::size_t t = (std::size_t(sz * kBrick + (k & 7)) * std::size_t(as[1]) + std::size_t(sy * kBrick + (j & 7))) *
                               std::size_t(as[0]) + std::size_t(sx * kBrick + (i & 7));
-    return component == 0 ? density[t] : gradient[3 * t + std::size_t(component - 1)];
+    return component == 0 ? texel(t) : gradient[3 * t + std::size_t(component - 1)];
 }
 
 double BrickVolume::sample(const double u[3], int component) const noexcept {
@@ -137,4 +177,4 @@ double BrickVolume::sample(const double u[3], int component) const noexcept {
     return s;
 }
 
-}  // namespace plume::render
+}  // namespace plume::cache
