@@ -12,6 +12,8 @@
 #include <random>
 #include <sstream>
 
+#include "plume/kernels/HugePages.h"
+
 namespace plume::cache {
 
 namespace fs = std::filesystem;
@@ -100,7 +102,11 @@ std::optional<std::string> readWholeFile(const fs::path& path) {
     const ReadOnlyFile file(path);
     if (file.fd() < 0) return std::nullopt;
     const int fd = file.fd();
-    std::string bytes(std::size_t(file.size()), '\0');
+    std::string bytes;
+    const std::size_t n = std::size_t(file.size());
+    bytes.reserve(n);
+    if (n >= (std::size_t(4) << 20)) kernels::detail::adviseHugePages(bytes.data(), n);  // as resizeHuge
+    bytes.resize(n);
     std::size_t at = 0;
     while (at < bytes.size()) {
         const ssize_t r = ::read(fd, bytes.data() + at, bytes.size() - at);

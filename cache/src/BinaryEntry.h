@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "plume/Error.h"
+#include "plume/kernels/HugePages.h"
 
 namespace plume::cache {
 
@@ -50,7 +51,8 @@ struct ByteReader {
     template <class T>
     void getAll(std::vector<T>& v, std::uint64_t n) {
         if (n > (bytes.size() - at) / sizeof(T)) throw plume::Error("truncated");
-        v.resize(std::size_t(n));
+        v.clear();
+        kernels::detail::resizeHuge(v, std::size_t(n));  // a fresh step's MiB: 2 MiB pages, not 4 KiB faults
         std::memcpy(v.data(), bytes.data() + at, std::size_t(n) * sizeof(T));
         at += std::size_t(n) * sizeof(T);
     }

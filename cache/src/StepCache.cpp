@@ -78,7 +78,8 @@ std::size_t prefetchDepth(const DepthInputs& in, std::size_t cap) noexcept {
                                     compute / double(std::max(1u, in.computeThreads)));
     // Slower than the playback rate: no depth keeps up, so buffer as far as the budget allows.
     if (!(busiest * in.stepsPerSecond < 1.0)) return cap;
-    const double steps = std::ceil(in.headroom * (io + compute) * in.stepsPerSecond) + 1.0;
+    const double steps = std::max(std::ceil(in.headroom * (io + compute) * in.stepsPerSecond) + 1.0,
+                                  std::ceil(in.minLeadSeconds * in.stepsPerSecond));
     return steps >= double(cap) ? cap : std::size_t(steps);
 }
 
@@ -184,7 +185,7 @@ struct StepCache::Impl {
             return;
         }
         depth = prefetchDepth({load.value, read.value, bake.value, hitFraction.value, rateNow,
-                               opt.ioThreads, opt.computeThreads, opt.headroom},
+                               opt.ioThreads, opt.computeThreads, opt.headroom, opt.minLeadSeconds},
                               cap);
     }
 

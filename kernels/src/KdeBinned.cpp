@@ -20,7 +20,7 @@
 #include "KdeBinnedStats.h"
 #include "KdeBins.h"
 #include "KdeBlockKernel.h"
-#include "HugePages.h"
+#include "plume/kernels/HugePages.h"
 #include "plume/Error.h"
 #include "plume/kernels/GridEstimate.h"
 #include "plume/kernels/Kde.h"

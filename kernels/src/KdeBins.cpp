@@ -5,7 +5,7 @@
 #include "KdeBins.h"
 
 #include "ClShared.h"
-#include "HugePages.h"
+#include "plume/kernels/HugePages.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

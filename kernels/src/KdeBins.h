@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "HugePages.h"
+#include "plume/kernels/HugePages.h"
 #include "KdeBlockKernel.h"
 
 namespace plume::kernels::detail {

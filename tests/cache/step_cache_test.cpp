@@ -162,6 +162,9 @@ TEST(PrefetchDepth, FollowsLatencyAndRate) {
     warm.loadSeconds = 0.005;
     warm.bakeSeconds = 10;
     EXPECT_EQ(cache::prefetchDepth(warm, 100), 2u);  // ceil(2 * 0.005 * 30) + 1
+    warm.minLeadSeconds = 0.3;  // fast loads still keep 0.3 s of playback ahead
+    EXPECT_EQ(cache::prefetchDepth(warm, 100), 9u);  // ceil(0.3 * 30)
+    EXPECT_EQ(cache::prefetchDepth(warm, 4), 4u);    // within the cap (the budget)
 }
 
 // ---- configuration ----

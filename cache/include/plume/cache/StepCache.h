@@ -79,6 +79,10 @@ struct StepCacheOptions {
     std::size_t initialDepth = 2;  ///< prefetch depth before any load or bake has been timed
     std::size_t maxDepth = 256;
     double headroom = 2.0;     ///< the depth covers this many times the expected latency
+    /// ... and at least this much playback time, when the budget holds it: fast loads (compact
+    /// steps: 4 ms) would otherwise give a depth of 2, which a loaded machine's scheduling
+    /// delays (170-270 ms measured at load 8 on 2 cores) turn into stalls.
+    double minLeadSeconds = 0.3;
     double ewmaWeight = 0.25;  ///< weight of the newest sample in the moving averages
     /// Called at every insert, eviction and drop, under the cache's lock: must not call back
     /// into the cache.
@@ -172,12 +176,14 @@ class StepCache {
 /// Prefetch depth in steps from measured stage times and the playback rate: enough steps to
 /// cover `headroom` times the expected latency of a step, or `cap` when the pipeline cannot keep
 /// up with the rate at all (then buffering as far as the budget allows is the best it can do).
-/// `hitFraction` is the share of steps the fetch stage serves whole.
+/// `hitFraction` is the share of steps the fetch stage serves whole. At least `minLeadSeconds`
+/// of playback is covered too (within the cap).
 struct DepthInputs {
     double loadSeconds = 0, readSeconds = 0, bakeSeconds = 0, hitFraction = 0;
     double stepsPerSecond = 0;
     unsigned ioThreads = 1, computeThreads = 1;
     double headroom = 2.0;
+    double minLeadSeconds = 0;
 };
 std::size_t prefetchDepth(const DepthInputs& in, std::size_t cap) noexcept;
 

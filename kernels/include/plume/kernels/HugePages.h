@@ -2,7 +2,8 @@
 // Large buffers backed by 2 MiB pages where Linux allows it (transparent huge pages in madvise
 // mode). First touch of 4 KiB pages measured 0.2-0.35 GB/s on the project's VM (a page fault is
 // ~15 us there), 11 GB/s with huge pages: for a bake's 10-100 MB of arrays, the difference is
-// 30-300 ms. Elsewhere it is a hint that costs one system call.
+// 30-300 ms. Elsewhere it is a hint that costs one system call. Public so that the cache's
+// loads (a compact step is one 4-30 MB read) take the same path.
 #pragma once
 #include <cstddef>
 #include <cstdint>
