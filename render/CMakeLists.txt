@@ -10,11 +10,12 @@ set(_shaders ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert ${PROJECT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/shaders/arrow.vert ${PROJECT_SOURCE_DIR}/shaders/arrow.frag
   ${PROJECT_SOURCE_DIR}/shaders/spheres.vert ${PROJECT_SOURCE_DIR}/shaders/spheres.frag
   ${PROJECT_SOURCE_DIR}/shaders/points.vert ${PROJECT_SOURCE_DIR}/shaders/points.frag
-  ${PROJECT_SOURCE_DIR}/shaders/compose.frag ${PROJECT_SOURCE_DIR}/shaders/sprites.vert)
+  ${PROJECT_SOURCE_DIR}/shaders/compose.frag ${PROJECT_SOURCE_DIR}/shaders/sprites.vert
+  ${PROJECT_SOURCE_DIR}/shaders/sprite_size.glsl)
 string(JOIN "|" _shader_list ${_shaders})
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
-    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag|arrowVert|arrowFrag|spheresVert|spheresFrag|pointsVert|pointsFrag|composeFrag|spritesVert"
+    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag|arrowVert|arrowFrag|spheresVert|spheresFrag|pointsVert|pointsFrag|composeFrag|spritesVert|spriteSizeGlsl"
     -P ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   DEPENDS ${_shaders} ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   COMMENT "Embedding shaders/" VERBATIM)
@@ -27,6 +28,7 @@ add_library(plume_render STATIC
   src/Emphasis.cpp
   src/FrameRenderer.cpp
   src/GeometryTarget.cpp
+  src/Headless.cpp
   src/Gl.cpp
   src/GlContext.cpp
   src/Image.cpp

@@ -28,13 +28,7 @@ flat out vec3 vCentre;
 flat out vec4 vColour;        // rgb, occlusion
 flat out mat3 vInvAxes;       // world -> unit-sphere space (ellipsoids); identity / radius for spheres
 
-// Conservative sprite size in pixels for a bounding sphere of radius R at view depth w and
-// distance d: its front at depth w - R, stretched off the view axis by 1 / cos^2 of the angle
-// to it (cos = w / d), 2 % and 1 pixel for rasterisation.
-float spriteSize(float R, float w, float d) {
-    float c = clamp(w / max(d, 1e-30), 0.05, 1.0);
-    return 2.04 * R * uPixelScale / (max(w - R, 1e-6 * w) * c * c) + 1.0;
-}
+#include "sprite_size.glsl"
 
 vec3 mapColour(float v) {
     if (isnan(v) || isinf(v)) return vec3(0.55);  // a non-finite value: grey, never a colour of the map
@@ -63,7 +57,7 @@ void main() {
     }
     if (uSpriteLimit > 0.0) {
         vec4 clip = uViewProj * vec4(c, 1.0);
-        float size = spriteSize(R, clip.w, distance(uEye, c));
+        float size = spriteSize(R, clip.w, distance(uEye, c), uPixelScale);
         if (size <= uSpriteLimit) {
             gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
             return;

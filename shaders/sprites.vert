@@ -31,13 +31,7 @@ flat out vec3 vCentre;
 flat out vec4 vColour;
 flat out mat3 vInvAxes;
 
-// Conservative sprite size in pixels for a bounding sphere of radius R at view depth w and
-// distance d: its front at depth w - R, stretched off the view axis by 1 / cos^2 of the angle
-// to it (cos = w / d), 2 % and 1 pixel for rasterisation.
-float spriteSize(float R, float w, float d) {
-    float c = clamp(w / max(d, 1e-30), 0.05, 1.0);
-    return 2.04 * R * uPixelScale / (max(w - R, 1e-6 * w) * c * c) + 1.0;
-}
+#include "sprite_size.glsl"
 
 vec3 mapColour(float v) {
     if (isnan(v) || isinf(v)) return vec3(0.55);
@@ -58,7 +52,7 @@ void main() {
     }
     vec4 clip = uViewProj * vec4(aPosition, 1.0);
     float d = distance(uEye, aPosition);
-    float size = spriteSize(R, clip.w, distance(uEye, aPosition));
+    float size = spriteSize(R, clip.w, d, uPixelScale);
     if (!(R > 0.0) || d <= R * 1.0001 || (!uHighlightPass && aMask > 0.5) || size > uMaxPointSize || isnan(size)) {
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0);  // dropped (too large ones: the quad pass draws them)
         gl_PointSize = 1.0;

@@ -25,7 +25,6 @@ uniform sampler2D uColourMap;   // 256 x 1
 // PLUME_AO as 0 or 1 after the #version line): llvmpipe runs a fragment shader on SIMD groups
 // and pays for the code behind a uniform `if` even when it is false, so the unshaded picture
 // cost 3x what it needs (tools/bench/bench_sampling.cpp, PLUME_BENCH_DISSECT=1).
-uniform bool uHasGradient;
 uniform ivec3 uBlockLo;
 uniform ivec3 uPageDim;
 uniform ivec3 uSlots;

@@ -14,16 +14,11 @@ struct ArrowRenderer::Impl {
     gl::VertexArray vao;
     gl::Buffer buffer;
     std::size_t count = 0, window = 0;
-    GLint location(const char* name) const {
-        const GLint l = glGetUniformLocation(program.get(), name);
-        if (l < 0) throw plume::Error(std::string("arrow program: no uniform ") + name);
-        return l;
-    }
 };
 
 ArrowRenderer::ArrowRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the arrow renderer needs OpenGL 4.5 core");
-    mImpl->program = gl::linkProgram(shaders::program("arrow"));
+    mImpl->program = gl::Program(shaders::program("arrow"));
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);
@@ -51,23 +46,23 @@ void ArrowRenderer::draw(const ViewSetup& view, const ArrowStyle& style) {
     Impl& m = *mImpl;
     if (!(style.width > 0) || !std::isfinite(style.width)) throw plume::Error("arrows: the width must be > 0");
     if (m.count == 0) return;
-    const GLuint p = m.program.get();
+    const gl::Program& p = m.program;
     const double hw = 0.5 * style.width, head = std::max(style.headSize, 1.0) * style.width;
-    glProgramUniformMatrix4fv(p, m.location("uViewProj"), 1, GL_FALSE, view.viewProj);
-    glProgramUniform3f(p, m.location("uEye"), float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
-    glProgramUniform1i(p, m.location("uWindow"), GLint(m.window));
-    glProgramUniform1f(p, m.location("uHalfWidth"), float(hw));
-    glProgramUniform1f(p, m.location("uHeadLength"), float(head));
-    glProgramUniform1f(p, m.location("uHeadHalfWidth"), float(0.5 * head));
-    glProgramUniform1f(p, m.location("uOutline"), float(style.outline * style.width));
+    p.setMatrix("uViewProj", view.viewProj);
+    p.set("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
+    p.set("uWindow", GLint(m.window));
+    p.set("uHalfWidth", float(hw));
+    p.set("uHeadLength", float(head));
+    p.set("uHeadHalfWidth", float(0.5 * head));
+    p.set("uOutline", float(style.outline * style.width));
     const auto& c = style.colour;
-    glProgramUniform3f(p, m.location("uColour"), float(c[0]), float(c[1]), float(c[2]));
-    glProgramUniform3f(p, m.location("uOutlineColour"), float(0.25 * c[0]), float(0.25 * c[1]), float(0.25 * c[2]));
+    p.set("uColour", float(c[0]), float(c[1]), float(c[2]));
+    p.set("uOutlineColour", float(0.25 * c[0]), float(0.25 * c[1]), float(0.25 * c[2]));
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
-    glUseProgram(p);
+    glUseProgram(p.get());
     glBindVertexArray(m.vao.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m.buffer.get());
     glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(6 * (m.window - 1) + 3), GLsizei(m.count));

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "Gl.h"
-#include "GlContext.h"
 #include "ShaderPrograms.h"
 #include "plume/Error.h"
 #include "plume/kernels/Occlusion.h"
@@ -22,9 +21,7 @@ struct FrameRenderer::Impl {
     GeometryTarget layer;
     gl::Program compose;
     gl::VertexArray vao;
-    gl::Framebuffer fbo;
-    gl::Texture target;
-    int targetW = 0, targetH = 0;
+    gl::RenderTarget target;
     bool hasVolume = false;
     double origin[3] = {0, 0, 0};
     std::vector<GeometryPass> passes;
@@ -34,20 +31,15 @@ struct FrameRenderer::Impl {
     double aoSent = -1;
     bool colourIsVector = false;  // the legend says |v|: setColourIsVector
 
-    void uniform(const char* n, int v) { glProgramUniform1i(compose.get(), glGetUniformLocation(compose.get(), n), v); }
-    void uniform(const char* n, float v) { glProgramUniform1f(compose.get(), glGetUniformLocation(compose.get(), n), v); }
-    void uniform3(const char* n, const std::array<double, 3>& v) {
-        glProgramUniform3f(compose.get(), glGetUniformLocation(compose.get(), n), float(v[0]), float(v[1]), float(v[2]));
-    }
     /// compose.frag over the bound framebuffer: `composite` the layer over the background (set
     /// uBackground first), `edges` the depth silhouettes (threshold in world units).
     void drawCompose(GLuint colourTex, GLuint depthTex, bool composite, bool edges, double threshold, double nearPlane,
                      double farPlane, const std::array<double, 3>& edgeColour) {
-        uniform("uColour", 0), uniform("uDepth", 1);
-        uniform("uComposite", composite ? 1 : 0), uniform("uEdges", edges ? 1 : 0);
-        uniform("uThreshold", float(threshold));
-        uniform("uNear", float(nearPlane)), uniform("uFar", float(farPlane));
-        uniform3("uEdgeColour", edgeColour);
+        compose.set("uColour", 0), compose.set("uDepth", 1);
+        compose.set("uComposite", composite ? 1 : 0), compose.set("uEdges", edges ? 1 : 0);
+        compose.set("uThreshold", float(threshold));
+        compose.set("uNear", float(nearPlane)), compose.set("uFar", float(farPlane));
+        compose.set("uEdgeColour", edgeColour);
         glUseProgram(compose.get());
         glBindTextureUnit(0, colourTex);  // unused without `composite`
         glBindTextureUnit(1, depthTex);
@@ -58,21 +50,12 @@ struct FrameRenderer::Impl {
         glUseProgram(0);
     }
     void ensureTarget(int w, int h) {
-        if (fbo && targetW == w && targetH == h) return;
-        target = gl::createTexture(GL_TEXTURE_2D);
-        glTextureStorage2D(target.get(), 1, GL_RGBA8, w, h);
-        GLuint f = 0;
-        glCreateFramebuffers(1, &f);
-        fbo = gl::Framebuffer(f);
-        glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT0, target.get(), 0);
-        if (glCheckNamedFramebufferStatus(f, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-            throw plume::Error("the frame target framebuffer is incomplete");
-        targetW = w, targetH = h;
+        if (!target.matches(w, h)) target = gl::RenderTarget("frame target", w, h, {{GL_COLOR_ATTACHMENT0, GL_RGBA8}});
     }
 };
 
 FrameRenderer::FrameRenderer() : mImpl(std::make_unique<Impl>()) {
-    mImpl->compose = gl::linkProgram(shaders::program("compose"));
+    mImpl->compose = gl::Program(shaders::program("compose"));
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);
@@ -158,28 +141,21 @@ void FrameRenderer::draw(const Scene& scene, int width, int height, double densi
     m.stats.geometrySeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const GeometryLayer layer = m.layer.layer();
 
-    GLint previous = 0, viewport[4];
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
-    glGetIntegerv(GL_VIEWPORT, viewport);
+    const gl::BindScope bound(m.target);  // the caller's framebuffer and viewport again at the end
     const bool volumeMode = scene.mode == RenderMode::Volume;
     // 2. Volume mode: the raycaster stops at the layer and blends it; its picture is the base.
     if (volumeMode) {
-        m.volume.draw(scene, width, height, densityReference, &layer);
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.get());
+        m.volume.draw(scene, width, height, densityReference, &layer);  // restores our binding
         m.volume.blitToCurrent(0, 0, width, height);
     }
     // 3. Composition: layer over background (particle modes) and the depth silhouettes.
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.get());
-    glViewport(0, 0, width, height);
     const bool edges = scene.depthSilhouettes.enabled;
     if (!volumeMode || edges) {
-        m.uniform3("uBackground", scene.background);
+        m.compose.set("uBackground", scene.background);
         // Volume mode: the silhouettes run over the volume's first-hit depth (geometry included).
         m.drawCompose(layer.colourTexture, volumeMode ? m.volume.firstHitTexture() : layer.depthTexture, !volumeMode, edges,
                       scene.depthSilhouettes.threshold * sceneRadius, view.nearPlane, view.farPlane, {0, 0, 0});
     }
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));
-    glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
     gl::check("frame composition");
     m.stats.frameSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -190,7 +166,7 @@ Image FrameRenderer::render(const Scene& scene, int width, int height, double de
     Impl& m = *mImpl;
     Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(m.target.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(img.rgba.size()), img.rgba.data());
+    glGetTextureImage(m.target.texture(0), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(img.rgba.size()), img.rgba.data());
     gl::check("frame read-back");
     flipRows(img);  // GL rows bottom to top; images top to bottom
     if (scene.mode != RenderMode::Volume && scene.particles.legend && m.particles.hasColour()) {
@@ -208,8 +184,8 @@ void FrameRenderer::blitToCurrent(int x, int y, int width, int height) {
     Impl& m = *mImpl;
     GLint target = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
-    glBlitNamedFramebuffer(m.fbo.get(), GLuint(target), 0, 0, m.targetW, m.targetH, x, y, x + width, y + height,
-                           GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBlitNamedFramebuffer(m.target.framebuffer(), GLuint(target), 0, 0, m.target.width(), m.target.height(), x, y,
+                           x + width, y + height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
     gl::check("frame blit");
 }
 
@@ -218,42 +194,25 @@ std::vector<std::uint8_t> FrameRenderer::depthEdgesOnGpu(const std::vector<float
     if (w <= 0 || h <= 0 || windowDepth.size() != std::size_t(w) * std::size_t(h))
         throw plume::Error("depthEdgesOnGpu: the depth image does not hold w x h values");
     Impl& m = *mImpl;
-    gl::Texture depth = gl::createTexture(GL_TEXTURE_2D), colour = gl::createTexture(GL_TEXTURE_2D);
+    gl::Texture depth = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(depth.get(), 1, GL_DEPTH_COMPONENT32F, w, h);
     glTextureSubImage2D(depth.get(), 0, 0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, windowDepth.data());
     glTextureParameteri(depth.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(depth.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTextureStorage2D(colour.get(), 1, GL_RGBA8, w, h);
-    GLuint f = 0;
-    glCreateFramebuffers(1, &f);
-    gl::Framebuffer fbo(f);
-    glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT0, colour.get(), 0);
+    const gl::RenderTarget edgesTarget("depth edges target", w, h, {{GL_COLOR_ATTACHMENT0, GL_RGBA8}});
+    const GLuint colour = edgesTarget.texture(0);
     const float clear[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferfv(f, GL_COLOR, 0, clear);
-    GLint previous = 0, viewport[4];
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
-    glGetIntegerv(GL_VIEWPORT, viewport);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, f);
-    glViewport(0, 0, w, h);
-    m.drawCompose(colour.get(), depth.get(), false, true, threshold, nearPlane, farPlane, {1, 1, 1});
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));
-    glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+    glClearNamedFramebufferfv(edgesTarget.framebuffer(), GL_COLOR, 0, clear);
+    {
+        const gl::BindScope bound(edgesTarget);
+        m.drawCompose(colour, depth.get(), false, true, threshold, nearPlane, farPlane, {1, 1, 1});
+    }
     std::vector<std::uint8_t> rgba(std::size_t(w) * std::size_t(h) * 4), edges(std::size_t(w) * std::size_t(h));
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(colour.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(rgba.size()), rgba.data());
+    glGetTextureImage(colour, 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(rgba.size()), rgba.data());
     gl::check("depth edges");
     for (std::size_t i = 0; i < edges.size(); ++i) edges[i] = rgba[4 * i] > 127 ? 1 : 0;
     return edges;
 }
-
-struct HeadlessFrameRenderer::Impl {
-    HeadlessContext context;
-    FrameRenderer renderer;
-};
-
-HeadlessFrameRenderer::HeadlessFrameRenderer() : mImpl(std::make_unique<Impl>()) {}
-HeadlessFrameRenderer::~HeadlessFrameRenderer() = default;
-FrameRenderer& HeadlessFrameRenderer::renderer() { return mImpl->renderer; }
-std::string HeadlessFrameRenderer::device() const { return mImpl->context.renderer(); }
 
 }  // namespace plume::render

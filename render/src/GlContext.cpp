@@ -3,6 +3,8 @@
 
 #include <epoxy/gl.h>
 
+#include <map>
+#include <mutex>
 #include <vector>
 
 #include "plume/Error.h"
@@ -10,6 +12,25 @@
 namespace plume::render {
 
 namespace {
+
+// EGL displays are per process and eglInitialize does not count: one eglTerminate would end every
+// context on the display. Several HeadlessContexts (the tests' static ones) share one display, so
+// it is terminated when the last of them goes.
+std::mutex gDisplayMutex;
+std::map<EGLDisplay, int> gDisplayUsers;
+
+void useDisplay(EGLDisplay d) {
+    const std::lock_guard<std::mutex> lock(gDisplayMutex);
+    ++gDisplayUsers[d];
+}
+
+void releaseDisplay(EGLDisplay d) {
+    const std::lock_guard<std::mutex> lock(gDisplayMutex);
+    auto it = gDisplayUsers.find(d);
+    if (it != gDisplayUsers.end() && --it->second > 0) return;
+    if (it != gDisplayUsers.end()) gDisplayUsers.erase(it);
+    eglTerminate(d);
+}
 
 EGLContext createContext(EGLDisplay display) {
     if (!eglBindAPI(EGL_OPENGL_API)) return EGL_NO_CONTEXT;
@@ -37,8 +58,9 @@ HeadlessContext::HeadlessContext() {
                 EGLint major = 0, minor = 0;
                 if (d == EGL_NO_DISPLAY || !eglInitialize(d, &major, &minor)) continue;
                 const EGLContext c = createContext(d);
+                useDisplay(d);
                 if (c != EGL_NO_CONTEXT) mDisplay = d, mContext = c;
-                else eglTerminate(d);
+                else releaseDisplay(d);
             }
         tried += "EGL devices; ";
     }
@@ -47,8 +69,9 @@ HeadlessContext::HeadlessContext() {
         EGLint major = 0, minor = 0;
         if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) {
             const EGLContext c = createContext(d);
+            useDisplay(d);
             if (c != EGL_NO_CONTEXT) mDisplay = d, mContext = c;
-            else eglTerminate(d);
+            else releaseDisplay(d);
         }
         tried += "Mesa surfaceless";
     }
@@ -59,9 +82,9 @@ HeadlessContext::HeadlessContext() {
 
 HeadlessContext::~HeadlessContext() {
     if (mDisplay != EGL_NO_DISPLAY) {
-        eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        if (eglGetCurrentContext() == mContext) eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         if (mContext != EGL_NO_CONTEXT) eglDestroyContext(mDisplay, mContext);
-        eglTerminate(mDisplay);
+        releaseDisplay(mDisplay);
     }
 }
 

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cmath>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -12,28 +11,12 @@
 #include "ColourMapTexture.h"
 #include "Gl.h"
 #include "ShaderPrograms.h"
+#include "SpriteSize.h"
 #include "plume/Error.h"
 
 namespace plume::render {
 
 namespace {
-
-/// A program and its uniform locations, looked up once.
-struct Program {
-    gl::Program program;
-    std::unordered_map<std::string, GLint> locations;
-    GLint loc(const char* name) {
-        auto it = locations.find(name);
-        if (it == locations.end()) it = locations.emplace(name, glGetUniformLocation(program.get(), name)).first;
-        return it->second;
-    }
-    void set(const char* n, int v) { glProgramUniform1i(program.get(), loc(n), v); }
-    void set(const char* n, float v) { glProgramUniform1f(program.get(), loc(n), v); }
-    void set(const char* n, float x, float y) { glProgramUniform2f(program.get(), loc(n), x, y); }
-    void set(const char* n, float x, float y, float z) { glProgramUniform3f(program.get(), loc(n), x, y, z); }
-    void set3(const char* n, const std::array<double, 3>& v) { set(n, float(v[0]), float(v[1]), float(v[2])); }
-    void matrix(const char* n, const float* m) { glProgramUniformMatrix4fv(program.get(), loc(n), 1, GL_FALSE, m); }
-};
 
 gl::Buffer storage(const void* data, std::size_t bytes) {
     GLuint b = 0;
@@ -50,7 +33,7 @@ constexpr float kMarkerScale = 4.0f;           // markers inside the volume: see
 }  // namespace
 
 struct ParticleRenderer::Impl {
-    Program spheres, sprites, points;
+    gl::Program spheres, sprites, points;
     gl::VertexArray vao, attributes;  // empty (storage-buffer quads), vertex attributes (sprites, points)
     float maxPointSize = 1;
     bool quadsLastDraw = false, forceQuads = false;
@@ -71,9 +54,9 @@ struct ParticleRenderer::Impl {
 ParticleRenderer::ParticleRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the particle renderer needs OpenGL 4.5 core");
     Impl& m = *mImpl;
-    m.spheres.program = gl::linkProgram(shaders::program("spheres"));
-    m.sprites.program = gl::linkProgram(shaders::program("sprites"));
-    m.points.program = gl::linkProgram(shaders::program("points"));
+    m.spheres = gl::Program(shaders::program("spheres"));
+    m.sprites = gl::Program(shaders::program("sprites"));
+    m.points = gl::Program(shaders::program("points"));
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     m.vao = gl::VertexArray(vao);
@@ -228,7 +211,9 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
     // Pixels per unit of length / view depth, for the sprites' size.
     const float pixelScale = float(0.5 * double(height) / std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0));
     // Sprites when every glyph fits in a point: the largest glyph at the nearest corner of the
-    // padded bounds. Else the quads draw those that do not fit (same size test in both shaders).
+    // padded bounds. Else the quads draw those that do not fit: spriteSize() is the rule both
+    // shaders include (shaders/sprite_size.glsl), here at the largest glyph's nearest depth and
+    // the widest angle off the view axis, where it is largest.
     bool quads = false;
     if (!asPoints) {
         double lo[3], hi[3];
@@ -243,7 +228,8 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
         // The widest angle off the view axis inside the picture bounds cos^2 from below.
         const double tanY = std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0), tanX = tanY * double(width) / double(height);
         const double cos2 = 1.0 / (1.0 + tanX * tanX + tanY * tanY);
-        quads = m.forceQuads || !(zmin - big > 0) || 2.04 * big * pixelScale / ((zmin - big) * cos2) + 1.0 > double(m.maxPointSize);
+        quads = m.forceQuads || !(zmin - big > 0) ||
+                spriteSize(float(big), float(zmin), float(zmin / std::sqrt(cos2)), pixelScale) > m.maxPointSize;
     }
     // The eye ray through window point (x, y) is (far-plane point) - eye, affine in x and y:
     // the origin at window (0, 0) and the steps per pixel, in double from invViewProj.
@@ -260,16 +246,19 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
         farPoint(0, 0, o), farPoint(1, 0, x1), farPoint(0, 1, y1);
         for (int a = 0; a < 3; ++a) ray[0][a] = o[a], ray[1][a] = x1[a] - o[a], ray[2][a] = y1[a] - o[a];
     }
-    auto common = [&](Program& p) {
-        p.matrix("uViewProj", view.viewProj);
+    // What every particle program reads (ShaderPrograms.cpp declares them in the same groups).
+    auto colourUniforms = [&](const gl::Program& p) {
+        p.setMatrix("uViewProj", view.viewProj);
         p.set("uHasColour", m.hasColour ? 1 : 0);
-        p.set("uHasMask", m.selectedCount ? 1 : 0);
         p.set("uColourRange", float(range[0]), float(range[1]));
-        p.set3("uUniformColour", style.colour);
-        p.set3("uHighlightColour", kHighlightColour);
+        p.set("uUniformColour", style.colour);
+        p.set("uHighlightColour", kHighlightColour);
         p.set("uHighlightScale", highlightScale);
         p.set("uColourMap", 0);
-        p.set("uPointSize", float(style.pointSize));
+    };
+    // What the glyphs (sprites and quads, spheres.frag) read besides.
+    auto glyphUniforms = [&](const gl::Program& p, bool sprites) {
+        colourUniforms(p);
         p.set("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
         p.set("uRadius", float(radius(scene)));
         p.set("uHasRadius", m.hasRadius && !highlightsOnly ? 1 : 0);
@@ -277,8 +266,7 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
         p.set("uHasOcclusion", m.hasOcclusion ? 1 : 0);
         p.set("uShading", int(style.shading));
         p.set("uPixelScale", pixelScale);
-        p.set("uMaxPointSize", m.maxPointSize);
-        p.set("uSpriteLimit", m.forceQuads ? 0.0f : m.maxPointSize);
+        p.set("uSprites", sprites ? 1 : 0);
         p.set("uRayOrigin", float(ray[0][0]), float(ray[0][1]), float(ray[0][2]));
         p.set("uRayDx", float(ray[1][0]), float(ray[1][1]), float(ray[1][2]));
         p.set("uRayDy", float(ray[2][0]), float(ray[2][1]), float(ray[2][2]));
@@ -293,10 +281,15 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
     glDisable(GL_BLEND);
     glEnable(GL_PROGRAM_POINT_SIZE);
     // Points and sprites: vertex attributes, highlights through the index list.
-    Program& p = asPoints ? m.points : m.sprites;
-    common(p);
-    p.set("uSprites", 1);
-    glUseProgram(p.program.get());
+    const gl::Program& p = asPoints ? m.points : m.sprites;
+    if (asPoints) {
+        colourUniforms(p);
+        p.set("uPointSize", float(style.pointSize));
+    } else {
+        glyphUniforms(p, true);
+        p.set("uMaxPointSize", m.maxPointSize);
+    }
+    glUseProgram(p.get());
     glBindVertexArray(m.attributes.get());
     for (int pass = highlightsOnly ? 1 : 0; pass < 2 && !(m.forceQuads && !asPoints); ++pass) {
         if (pass == 1 && m.selectedCount == 0) break;
@@ -306,15 +299,16 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
     }
     glDisable(GL_PROGRAM_POINT_SIZE);
     if (quads) {  // glyphs too large for a sprite: instanced quads from the storage buffers
-        Program& q = m.spheres;
-        common(q);
-        q.set("uSprites", 0);
+        const gl::Program& q = m.spheres;
+        glyphUniforms(q, false);
+        q.set("uHasMask", m.selectedCount ? 1 : 0);
+        q.set("uSpriteLimit", m.forceQuads ? 0.0f : m.maxPointSize);
         auto bind = [&](GLuint index, const gl::Buffer& b) {
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, index, b ? b.get() : m.dummy.get());
         };
         bind(0, m.positions), bind(1, m.colours), bind(2, m.radii), bind(3, m.axes);
         bind(4, m.mask), bind(5, m.selected), bind(6, m.occlusion);
-        glUseProgram(q.program.get());
+        glUseProgram(q.get());
         glBindVertexArray(m.vao.get());
         for (int pass = highlightsOnly ? 1 : 0; pass < 2; ++pass) {
             if (pass == 1 && m.selectedCount == 0) break;

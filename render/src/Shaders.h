@@ -13,4 +13,5 @@ extern const char* const pointsVert;
 extern const char* const pointsFrag;
 extern const char* const composeFrag;
 extern const char* const spritesVert;
+extern const char* const spriteSizeGlsl;  ///< #include "sprite_size.glsl" (ShaderPrograms.h)
 }  // namespace plume::render::shaders

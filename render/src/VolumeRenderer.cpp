@@ -11,7 +11,6 @@
 #include "BrickVolume.h"
 #include "ColourMapTexture.h"
 #include "Gl.h"
-#include "GlContext.h"
 #include "ShaderPrograms.h"
 #include "VolumeTransfer.h"
 #include "plume/Error.h"
@@ -25,13 +24,11 @@ struct VolumeRenderer::Impl {
     // The raycaster in variants (shaded or not, baked gradient or central differences, AO or
     // not), compiled on first use: see the note in shaders/volume.frag.
     std::map<unsigned, gl::Program> programs;
-    GLuint program = 0;  // the variant of the current draw
+    const gl::Program* program = nullptr;  // the variant of the current draw
     gl::VertexArray vao;
     gl::Texture page, density, gradient, colourMap;
     std::string colourMapName;
-    gl::Framebuffer fbo;
-    gl::Texture target, firstHit;
-    int targetW = 0, targetH = 0;
+    gl::RenderTarget target;  // colour, first-hit depth
     // The uploaded step.
     bool hasGradient = false;
     std::array<int, 3> blockLo{0, 0, 0}, pageDim{0, 0, 0}, slots{1, 1, 1}, atlasSize{1, 1, 1};
@@ -97,19 +94,17 @@ struct VolumeRenderer::Impl {
                             marked.data());
     }
 
-    void uniform(const char* name, int v) { glProgramUniform1i(program, glGetUniformLocation(program, name), v); }
-    void uniform(const char* name, float v) { glProgramUniform1f(program, glGetUniformLocation(program, name), v); }
-    void uniform3(const char* name, float x, float y, float z) {
-        glProgramUniform3f(program, glGetUniformLocation(program, name), x, y, z);
-    }
-    void uniform3i(const char* name, const std::array<int, 3>& v) {
-        glProgramUniform3i(program, glGetUniformLocation(program, name), v[0], v[1], v[2]);
-    }
-    GLuint variant(bool shaded, bool withGradient, bool withAo, bool preintegrated, bool silhouettes) {
+    // The current variant's uniforms (gl::Program: a name ShaderPrograms.cpp does not declare
+    // for the raycaster is an error).
+    void uniform(const char* name, int v) { program->set(name, v); }
+    void uniform(const char* name, float v) { program->set(name, v); }
+    void uniform3(const char* name, float x, float y, float z) { program->set(name, x, y, z); }
+    void uniform3i(const char* name, const std::array<int, 3>& v) { program->set(name, v); }
+    const gl::Program& variant(bool shaded, bool withGradient, bool withAo, bool preintegrated, bool silhouettes) {
         const unsigned key = shaders::volumeVariantKey(shaded, withGradient, withAo, preintegrated, silhouettes);
         auto it = programs.find(key);
-        if (it == programs.end()) it = programs.emplace(key, gl::linkProgram(shaders::volumeProgram(key))).first;
-        return it->second.get();
+        if (it == programs.end()) it = programs.emplace(key, gl::Program(shaders::volumeProgram(key))).first;
+        return it->second;
     }
 
     static gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format, GLenum type, const void* data,
@@ -127,7 +122,7 @@ struct VolumeRenderer::Impl {
 
 VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the renderer needs OpenGL 4.5 core");
-    mImpl->program = mImpl->variant(false, false, false, false, false);  // compile errors show at construction
+    mImpl->program = &mImpl->variant(false, false, false, false, false);  // compile errors show at construction
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);
@@ -210,7 +205,7 @@ Image VolumeRenderer::render(const Scene& scene, int width, int height, double d
     draw(scene, width, height, densityReference, layer);
     Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, mImpl->fbo.get());
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, mImpl->target.framebuffer());
     glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     gl::check("volume read-back");
@@ -223,12 +218,14 @@ void VolumeRenderer::blitToCurrent(int x, int y, int width, int height) {
     Impl& m = *mImpl;
     GLint target = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
-    glBlitNamedFramebuffer(m.fbo.get(), GLuint(target), 0, 0, m.targetW, m.targetH, x, y, x + width, y + height,
-                           GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBlitNamedFramebuffer(m.target.framebuffer(), GLuint(target), 0, 0, m.target.width(), m.target.height(), x, y,
+                           x + width, y + height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
     gl::check("volume blit");
 }
 
-unsigned VolumeRenderer::firstHitTexture() const noexcept { return mImpl->firstHit.get(); }
+unsigned VolumeRenderer::firstHitTexture() const noexcept {
+    return mImpl->target.framebuffer() ? mImpl->target.texture(1) : 0;
+}
 
 void VolumeRenderer::bounds(double lo[3], double hi[3], double origin[3]) const {
     for (int a = 0; a < 3; ++a) lo[a] = mImpl->boxLo[a], hi[a] = mImpl->boxHi[a], origin[a] = mImpl->origin[a];
@@ -244,36 +241,19 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     const auto t0 = Clock::now();
     Impl& m = *mImpl;
     updateColourMapTexture(m.colourMap, m.colourMapName, scene.colourMap);
-    if (m.targetW != width || m.targetH != height || !m.fbo) {
-        m.target = gl::createTexture(GL_TEXTURE_2D);
-        glTextureStorage2D(m.target.get(), 1, GL_RGBA8, width, height);
-        GLuint fbo = 0;
-        glCreateFramebuffers(1, &fbo);
-        m.fbo = gl::Framebuffer(fbo);
-        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, m.target.get(), 0);
-        m.firstHit = gl::createTexture(GL_TEXTURE_2D);
-        glTextureStorage2D(m.firstHit.get(), 1, GL_R32F, width, height);
-        glTextureParameteri(m.firstHit.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        glTextureParameteri(m.firstHit.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT1, m.firstHit.get(), 0);
-        const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-        glNamedFramebufferDrawBuffers(fbo, 2, buffers);
-        glNamedFramebufferReadBuffer(fbo, GL_COLOR_ATTACHMENT0);
-        if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-            throw plume::Error("the render target framebuffer is incomplete");
-        m.targetW = width, m.targetH = height;
-    }
+    if (!m.target.matches(width, height))
+        m.target = gl::RenderTarget("volume render target", width, height,
+                                    {{GL_COLOR_ATTACHMENT0, GL_RGBA8}, {GL_COLOR_ATTACHMENT1, GL_R32F}});
     const ViewSetup view = viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
     const bool ao = m.hasAo && scene.ambientOcclusion.enabled;
-    m.program = m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao, scene.preintegration,
-                          scene.silhouettes);
-    const GLuint p = m.program;
-    glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uInvViewProj"), 1, GL_FALSE, view.invViewProj);
-    glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uViewProj"), 1, GL_FALSE, view.viewProj);
+    m.program = &m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao, scene.preintegration,
+                           scene.silhouettes);
+    const gl::Program& p = *m.program;
+    p.setMatrix("uInvViewProj", view.invViewProj);
+    p.setMatrix("uViewProj", view.viewProj);
     m.uniform("uFirstHitAlpha", 0.5f);
     m.uniform3("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
     m.uniform("uPage", 0), m.uniform("uDensity", 1), m.uniform("uGradient", 2), m.uniform("uColourMap", 3);
-    m.uniform("uHasGradient", m.hasGradient ? 1 : 0);
     m.uniform3i("uBlockLo", m.blockLo), m.uniform3i("uPageDim", m.pageDim), m.uniform3i("uSlots", m.slots);
     m.uniform3("uAtlasSize", float(m.atlasSize[0]), float(m.atlasSize[1]), float(m.atlasSize[2]));
     m.uniform("uVoxel", float(m.voxel));
@@ -288,8 +268,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform("uPreintN", 256.0f);
     m.uniform("uJitter", scene.jitter ? 1 : 0);
     m.uniform("uRefine", scene.silhouetteRefine);
-    glProgramUniform4f(p, glGetUniformLocation(p, "uEmphasis"), float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax),
-                       float(scene.emphasis.alpha1), float(scene.emphasis.alpha2));
+    p.set("uEmphasis", float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax), float(scene.emphasis.alpha1),
+          float(scene.emphasis.alpha2));
     m.uniform("uShading", int(scene.shading));
     m.uniform("uSilhouettes", scene.silhouettes ? 1 : 0);
     m.uniform("uSilhouetteThreshold", float(scene.silhouetteThreshold));
@@ -309,13 +289,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform3("uAoShift", float(m.aoShift[0]), float(m.aoShift[1]), float(m.aoShift[2]));
     m.uniform("uAoStrength", float(scene.ambientOcclusion.strength));
 
-    GLint previous = 0;
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
-    GLint viewport[4];
-    glGetIntegerv(GL_VIEWPORT, viewport);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.get());
-    glViewport(0, 0, width, height);
-    glUseProgram(p);
+    const gl::BindScope bound(m.target);  // the caller's framebuffer and viewport again after the draw
+    glUseProgram(p.get());
     glBindTextureUnit(0, m.page.get());
     glBindTextureUnit(1, m.density.get());
     glBindTextureUnit(2, m.gradient.get());
@@ -328,20 +303,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     glBindVertexArray(0);
     if (layer) glBindTextureUnit(4, 0), glBindTextureUnit(5, 0);
     glUseProgram(0);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(previous));  // the caller's framebuffer again
-    glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
     gl::check("volume render");
     m.stats.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-struct HeadlessRenderer::Impl {
-    HeadlessContext context;
-    VolumeRenderer renderer;
-};
-
-HeadlessRenderer::HeadlessRenderer() : mImpl(std::make_unique<Impl>()) {}
-HeadlessRenderer::~HeadlessRenderer() = default;
-VolumeRenderer& HeadlessRenderer::renderer() { return mImpl->renderer; }
-std::string HeadlessRenderer::device() const { return mImpl->context.renderer(); }
 
 }  // namespace plume::render

@@ -21,6 +21,7 @@
 
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
+#include "plume/render/Headless.h"
 #include "plume/render/ArrowRenderer.h"
 #include "plume/render/GeometryLayer.h"
 #include "plume/render/VolumeRenderer.h"
@@ -88,7 +89,7 @@ struct Fixture {
     GeometryTarget target;
     ArrowStyle style;
     Fixture() {
-        gpu.renderer().upload(denseBall());
+        gpu.volume().upload(denseBall());
         arrows.upload(threeArrows());
         style.width = 0.05;
     }
@@ -102,7 +103,7 @@ Fixture& fixture() {
 /// Pixel (image rows top to bottom) where world point p lands.
 std::array<int, 2> pixelOf(const Scene& s, glm::dvec3 p) {
     double lo[3], hi[3], origin[3];
-    fixture().gpu.renderer().bounds(lo, hi, origin);
+    fixture().gpu.volume().bounds(lo, hi, origin);
     const ViewSetup v = viewFor(s, lo, hi, origin, double(kW) / kH);
     glm::mat4 m;
     for (int c = 0; c < 4; ++c)
@@ -129,9 +130,9 @@ TEST(Arrows, FrontInsideAndBehindADenseRegion) {
     Fixture& f = fixture();
     const Scene s = scene();
     const double ref = denseBall().meta.maxDensity;
-    const Image without = f.gpu.renderer().render(s, kW, kH, ref);
-    const GeometryLayer layer = drawArrowLayer(f.arrows, f.target, f.gpu.renderer(), s, f.style, kW, kH);
-    const Image with = f.gpu.renderer().render(s, kW, kH, ref, &layer);
+    const Image without = f.gpu.volume().render(s, kW, kH, ref);
+    const GeometryLayer layer = drawArrowLayer(f.arrows, f.target, f.gpu.volume(), s, f.style, kW, kH);
+    const Image with = f.gpu.volume().render(s, kW, kH, ref, &layer);
     writePng(with, std::filesystem::temp_directory_path() / "plume-arrows-ball.png");
 
     const std::array<int, 3> grey{158, 158, 158};  // 0.62 * 255
@@ -171,11 +172,11 @@ TEST(Arrows, AnEmptyLayerChangesNothing) {
     f.target.begin(kW, kH);  // cleared, nothing drawn
     f.target.end();
     const GeometryLayer layer = f.target.layer();
-    const Image a = f.gpu.renderer().render(s, kW, kH, ref), b = f.gpu.renderer().render(s, kW, kH, ref, &layer);
+    const Image a = f.gpu.volume().render(s, kW, kH, ref), b = f.gpu.volume().render(s, kW, kH, ref, &layer);
     EXPECT_EQ(a.rgba, b.rgba);
     GeometryLayer wrong = layer;
     wrong.width = kW + 1;
-    EXPECT_THROW(f.gpu.renderer().render(s, kW, kH, ref, &wrong), plume::Error);
+    EXPECT_THROW(f.gpu.volume().render(s, kW, kH, ref, &wrong), plume::Error);
     ArrowStyle bad;
     EXPECT_THROW(f.arrows.draw(viewFor(s, std::array<double, 3>{-1, -1, -1}.data(), std::array<double, 3>{1, 1, 1}.data(),
                                        std::array<double, 3>{0, 0, 0}.data(), 1.0),
@@ -231,7 +232,7 @@ TEST(Arrows, ViewerComputesOnlyWhenOnAndNeverBlocks) {
 
     // Drawn through the pass: the layer holds arrow depth.
     double lo[3], hi[3], origin[3];
-    f.gpu.renderer().bounds(lo, hi, origin);
+    f.gpu.volume().bounds(lo, hi, origin);
     f.target.begin(kW, kH);
     va.draw(s, viewFor(s, lo, hi, origin, double(kW) / kH));
     f.target.end();

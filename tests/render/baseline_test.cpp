@@ -9,6 +9,7 @@
 #include "RenderTestSupport.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
+#include "plume/render/Headless.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
@@ -37,8 +38,8 @@ const cache::BakedStep& karmanStep() {
 
 void checkBaseline(const std::string& name, const Scene& scene) {
     static HeadlessRenderer gpu;
-    gpu.renderer().upload(karmanStep());
-    test::expectBaseline(name, gpu.renderer().render(scene, 200, 150, karmanStep().meta.maxDensity));
+    gpu.volume().upload(karmanStep());
+    test::expectBaseline(name, gpu.volume().render(scene, 200, 150, karmanStep().meta.maxDensity));
 }
 
 Scene base() {
@@ -58,8 +59,8 @@ TEST(Baselines, Plain) {
     s.preintegration = false, s.jitter = false;
     checkBaseline("karman_plain", s);
     static HeadlessRenderer gpu;
-    gpu.renderer().upload(karmanStep());
-    EXPECT_LE(compareImages(gpu.renderer().render(s, 200, 150, karmanStep().meta.maxDensity),
+    gpu.volume().upload(karmanStep());
+    EXPECT_LE(compareImages(gpu.volume().render(s, 200, 150, karmanStep().meta.maxDensity),
                             readPng(test::sourceDir() / "tests/baselines/karman_plain.png"), 0).maxAbs, 1.0);
 }
 

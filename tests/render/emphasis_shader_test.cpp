@@ -14,8 +14,8 @@
 
 #include "RenderTestSupport.h"
 #include "Gl.h"
-#include "GlContext.h"
 #include "Shaders.h"
+#include "plume/render/Headless.h"
 
 using namespace plume::render;
 
@@ -46,7 +46,7 @@ TEST(EmphasisShader, MatchesTheGoldenValues) {
     const std::string function = shaderEmphasisFunction();
     ASSERT_FALSE(function.empty()) << "emphasisAlpha() not found in shaders/volume.frag";
 
-    HeadlessContext context;
+    HeadlessRenderer context;  // the context alone
     // uEmphasis is a uniform in the raycaster; here a global set per case before the call.
     const std::string source = "#version 450 core\nlayout(local_size_x = 1) in;\n"
                                "layout(std430, binding = 0) readonly buffer Cases { float c[]; };\n"
@@ -58,7 +58,7 @@ TEST(EmphasisShader, MatchesTheGoldenValues) {
                                "    uEmphasis = vec4(c[5 * i + 1], c[5 * i + 2], c[5 * i + 3], c[5 * i + 4]);\n"
                                "    a[i] = emphasisAlpha(c[5 * i]);\n"
                                "}\n";
-    const gl::Program program = gl::linkCompute(source, "emphasis test");
+    const gl::ProgramHandle program = gl::linkCompute(source, "emphasis test");
     std::vector<float> input;
     for (const auto& c : cases)
         for (const char* key : {"rho", "rho_min", "rho_max", "alpha1", "alpha2"}) input.push_back(c.at(key).get<float>());

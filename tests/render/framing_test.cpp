@@ -14,6 +14,7 @@
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
+#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
 #include "plume/render/Framing.h"
 #include "plume/render/Overlays.h"
@@ -177,8 +178,8 @@ const KarmanStep& karman() {
 }
 
 Image renderWithOverlays(const Scene& s, int w, int h) {
-    static HeadlessFrameRenderer gpu;
-    FrameRenderer& fr = gpu.renderer();
+    static HeadlessRenderer gpu;
+    FrameRenderer& fr = gpu.frame();
     fr.upload(karman().step);
     Image img = fr.render(s, w, h, karman().step.meta.maxDensity);
     double lo[3], hi[3], origin[3];

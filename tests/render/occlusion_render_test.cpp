@@ -11,6 +11,7 @@
 #include "RenderTestSupport.h"
 #include "plume/kernels/Kde.h"
 #include "plume/kernels/Occlusion.h"
+#include "plume/render/Headless.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
@@ -69,10 +70,10 @@ Scene scene(bool ao, Shading shading = Shading::Phong) {
 TEST(OcclusionRender, GpuMatchesTheCpuReferenceWithAo) {
     const cache::BakedStep s = balls();
     ASSERT_TRUE(s.occlusion && !s.occlusion->empty());
-    gpu().renderer().upload(s);
+    gpu().volume().upload(s);
     for (const Shading sh : {Shading::Phong, Shading::None, Shading::Gooch}) {
         const Scene sc = scene(true, sh);
-        const Image g = gpu().renderer().render(sc, 96, 64, s.meta.maxDensity);
+        const Image g = gpu().volume().render(sc, 96, 64, s.meta.maxDensity);
         const Image r = renderReference(s, sc, 96, 64, s.meta.maxDensity);
         const ImageDifference d = compareImages(g, r, 3);
         EXPECT_LT(d.fractionOver, 0.01) << shadingName(sh) << ": max " << d.maxAbs << " psnr " << d.psnr;
@@ -82,18 +83,18 @@ TEST(OcclusionRender, GpuMatchesTheCpuReferenceWithAo) {
 
 TEST(OcclusionRender, OffOrStrengthZeroIsThePictureWithoutAo) {
     cache::BakedStep s = balls();
-    gpu().renderer().upload(s);
-    const Image off = gpu().renderer().render(scene(false), 96, 64, s.meta.maxDensity);
+    gpu().volume().upload(s);
+    const Image off = gpu().volume().render(scene(false), 96, 64, s.meta.maxDensity);
     Scene zero = scene(true);
     zero.ambientOcclusion.strength = 0;
-    const Image none = gpu().renderer().render(zero, 96, 64, s.meta.maxDensity);
-    const Image on = gpu().renderer().render(scene(true), 96, 64, s.meta.maxDensity);
+    const Image none = gpu().volume().render(zero, 96, 64, s.meta.maxDensity);
+    const Image on = gpu().volume().render(scene(true), 96, 64, s.meta.maxDensity);
     s.occlusion->values.assign(s.occlusion->values.size(), 0);  // a grid of zeros: no change either
-    gpu().renderer().upload(s);
-    const Image zeros = gpu().renderer().render(scene(true), 96, 64, s.meta.maxDensity);
+    gpu().volume().upload(s);
+    const Image zeros = gpu().volume().render(scene(true), 96, 64, s.meta.maxDensity);
     s.occlusion.reset();
-    gpu().renderer().upload(s);
-    const Image without = gpu().renderer().render(scene(false), 96, 64, s.meta.maxDensity);
+    gpu().volume().upload(s);
+    const Image without = gpu().volume().render(scene(false), 96, 64, s.meta.maxDensity);
     EXPECT_EQ(compareImages(off, without, 0).maxAbs, 0.0);
     EXPECT_EQ(compareImages(none, without, 0).maxAbs, 0.0);
     EXPECT_EQ(compareImages(zeros, without, 0).maxAbs, 0.0);
@@ -111,7 +112,7 @@ TEST(OcclusionRender, OffOrStrengthZeroIsThePictureWithoutAo) {
     ASSERT_GT(covered, 100u);
     EXPECT_LT(sumOn / double(covered), sumWithout / double(covered) - 20.0);
     // AO enabled in the scene but the step has none (not baked): the plain picture, no failure.
-    const Image missing = gpu().renderer().render(scene(true), 96, 64, s.meta.maxDensity);
+    const Image missing = gpu().volume().render(scene(true), 96, 64, s.meta.maxDensity);
     EXPECT_EQ(compareImages(missing, without, 0).maxAbs, 0.0);
 }
 
@@ -126,12 +127,12 @@ TEST(OcclusionRender, CreaseDarkerThanTheOuterRim) {
 
 TEST(OcclusionRender, ReferenceImage) {
     const cache::BakedStep s = balls();
-    gpu().renderer().upload(s);
-    const Image img = gpu().renderer().render(scene(true), 200, 150, s.meta.maxDensity);
+    gpu().volume().upload(s);
+    const Image img = gpu().volume().render(scene(true), 200, 150, s.meta.maxDensity);
     const std::filesystem::path base = plume::test::sourceDir() / "tests/baselines/balls_ao.png";
     const std::filesystem::path got = std::filesystem::temp_directory_path() / "plume-balls_ao.png";
     writePng(img, got);
-    writePng(gpu().renderer().render(scene(false), 200, 150, s.meta.maxDensity),
+    writePng(gpu().volume().render(scene(false), 200, 150, s.meta.maxDensity),
              std::filesystem::temp_directory_path() / "plume-balls_no_ao.png");
     if (!std::filesystem::exists(base)) {
         writePng(img, base);

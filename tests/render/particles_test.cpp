@@ -15,6 +15,7 @@
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
+#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
 #include "plume/render/GeometryLayer.h"
 #include "plume/render/Silhouettes.h"
@@ -26,8 +27,8 @@ namespace {
 
 const bool kPinned = test::pinLlvmpipe();
 
-HeadlessFrameRenderer& gpu() {
-    static HeadlessFrameRenderer r;
+HeadlessRenderer& gpu() {
+    static HeadlessRenderer r;
     return r;
 }
 
@@ -89,7 +90,7 @@ struct Glyph {
 void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs, Scene scene, const char* what,
                 double tolerance = 2e-5) {
     const int w = 160, h = 120;
-    FrameRenderer& fr = gpu().renderer();
+    FrameRenderer& fr = gpu().frame();
     fr.upload(stepOf(set));
     const ViewSetup view = fr.view(scene, double(w) / h);
     GeometryTarget target;
@@ -167,7 +168,7 @@ TEST(Impostors, PerParticleRadiusAndEllipsoidDepth) {
     // distance and the float window depth resolves ~1e-4 of the range at the glyphs.
     s.camera.distance = 0.5;
     checkDepth(makeSet(xyz), {{{0, 0, 0}, glm::dmat3(0.15)}, {{0.4, 0, 0}, glm::dmat3(0.15)}}, s, "quads", 5e-4);
-    EXPECT_TRUE(gpu().renderer().particles().usedQuads());
+    EXPECT_TRUE(gpu().frame().particles().usedQuads());
 }
 
 TEST(Silhouettes, LaplacianMarksTheNearSideOnly) {
@@ -234,7 +235,7 @@ TEST(Silhouettes, ShaderMatchesTheCpuEdges) {
     }
     for (double threshold : {0.05, 0.4, 2.0}) {
         const auto cpu = depthEdges(seen, w, h, threshold);
-        const auto gpuEdges = gpu().renderer().depthEdgesOnGpu(window, w, h, n, f, threshold);
+        const auto gpuEdges = gpu().frame().depthEdgesOnGpu(window, w, h, n, f, threshold);
         const auto lap = depthLaplacian(seen, w, h);
         int diff = 0, edges = 0;
         for (std::size_t i = 0; i < cpu.size(); ++i) {
@@ -255,7 +256,7 @@ TEST(Frames, SilhouettesOutlineSpheresAndHighlightsShow) {
     s.particles.shading = Shading::None;
     s.particles.colour = {0.5, 0.5, 0.5};
     s.background = {1, 1, 1};
-    FrameRenderer& fr = gpu().renderer();
+    FrameRenderer& fr = gpu().frame();
     fr.upload(stepOf(makeSet(xyz)));
     const Image plain = fr.render(s, 120, 80, 1.0);
     s.depthSilhouettes.enabled = true;
@@ -286,7 +287,7 @@ TEST(Frames, EmptyAndDegenerateSetsStayFinite) {
     s.mode = RenderMode::Spheres;
     s.depthSilhouettes.enabled = true;
     s.background = {0.2, 0.4, 0.6};
-    FrameRenderer& fr = gpu().renderer();
+    FrameRenderer& fr = gpu().frame();
     fr.upload(stepOf(makeSet({})));
     const Image empty = fr.render(s, 32, 32, 0.0);
     for (std::size_t p = 0; p < empty.rgba.size(); p += 4) ASSERT_EQ(empty.rgba[p + 2], 153);
@@ -381,7 +382,7 @@ const Karman& karman() {
 void checkParticleBaseline(const std::string& name, const Scene& scene, bool ellipsoids = false, bool highlight = false) {
     cache::BakedStep s = karman().step;
     if (!ellipsoids) s.particles->axes.clear();
-    FrameRenderer& fr = gpu().renderer();
+    FrameRenderer& fr = gpu().frame();
     fr.upload(s);
     if (highlight) {
         std::vector<std::uint8_t> mask(s.particles->count, 0);
@@ -428,7 +429,7 @@ TEST(ParticleBaselines, VolumeWithHighlightMarkers) {
 TEST(Frames, DepthSilhouettesRunOverTheVolumesFirstHit) {
     cache::BakedStep s = karman().step;
     s.particles.reset();
-    FrameRenderer& fr = gpu().renderer();
+    FrameRenderer& fr = gpu().frame();
     fr.upload(s);
     Scene sc;
     sc.shading = Shading::None;

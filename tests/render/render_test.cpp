@@ -11,6 +11,7 @@
 #include "RenderTestSupport.h"
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
+#include "plume/render/Headless.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/VolumeRenderer.h"
 
@@ -161,8 +162,8 @@ TEST(Raycaster, GpuMatchesTheCpuReferenceForEachEffect) {
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
         const cache::BakedStep& s = c.gradient ? withGrad : noGrad;
-        gpu().renderer().upload(s);
-        const Image g = gpu().renderer().render(c.scene, 96, 64, ref);
+        gpu().volume().upload(s);
+        const Image g = gpu().volume().render(c.scene, 96, 64, ref);
         const Image r = renderReference(s, c.scene, 96, 64, ref);
         expectClose(g, r, c.name);
         // The picture is not just background.
@@ -176,9 +177,9 @@ TEST(Raycaster, EmptySpaceSkippingDoesNotChangeThePicture) {
     a.shading = Shading::Phong;
     Scene b = a;
     b.emptySpaceSkipping = false;
-    gpu().renderer().upload(s);
-    const Image skip = gpu().renderer().render(a, 128, 96, s.meta.maxDensity);
-    const Image all = gpu().renderer().render(b, 128, 96, s.meta.maxDensity);
+    gpu().volume().upload(s);
+    const Image skip = gpu().volume().render(a, 128, 96, s.meta.maxDensity);
+    const Image all = gpu().volume().render(b, 128, 96, s.meta.maxDensity);
     EXPECT_GT(compareImages(skip, all, 0).psnr, 50.0);
 }
 
@@ -186,10 +187,10 @@ TEST(Raycaster, HugeOffsetsRenderLikeTheOrigin) {
     const cache::BakedStep near0 = blob(true), far = blob(true, {1e8, -3e7, 5e6});
     Scene s;
     s.shading = Shading::Gooch;
-    gpu().renderer().upload(near0);
-    const Image a = gpu().renderer().render(s, 96, 64, near0.meta.maxDensity);
-    gpu().renderer().upload(far);
-    const Image b = gpu().renderer().render(s, 96, 64, far.meta.maxDensity);
+    gpu().volume().upload(near0);
+    const Image a = gpu().volume().render(s, 96, 64, near0.meta.maxDensity);
+    gpu().volume().upload(far);
+    const Image b = gpu().volume().render(s, 96, 64, far.meta.maxDensity);
     EXPECT_EQ(compareImages(a, b, 0).maxAbs, 0.0);
 }
 
@@ -198,8 +199,8 @@ TEST(Raycaster, EmptyStepsAndZeroGradientsStayFinite) {
     s.shading = Shading::Phong;
     s.silhouettes = true;
     s.background = {0.2, 0.4, 0.6};
-    gpu().renderer().upload(cache::BakedStep{});
-    const Image empty = gpu().renderer().render(s, 32, 32, 0.0);  // no reference either
+    gpu().volume().upload(cache::BakedStep{});
+    const Image empty = gpu().volume().render(s, 32, 32, 0.0);  // no reference either
     for (std::size_t p = 0; p < empty.rgba.size(); p += 4) {
         ASSERT_EQ(empty.rgba[p], 51);
         ASSERT_EQ(empty.rgba[p + 2], 153);
@@ -211,9 +212,9 @@ TEST(Raycaster, EmptyStepsAndZeroGradientsStayFinite) {
     Scene none = s;
     none.shading = Shading::None;
     none.silhouettes = false;
-    gpu().renderer().upload(flat);
-    const Image shaded = gpu().renderer().render(s, 64, 48, flat.meta.maxDensity);
-    const Image plain = gpu().renderer().render(none, 64, 48, flat.meta.maxDensity);
+    gpu().volume().upload(flat);
+    const Image shaded = gpu().volume().render(s, 64, 48, flat.meta.maxDensity);
+    const Image plain = gpu().volume().render(none, 64, 48, flat.meta.maxDensity);
     EXPECT_EQ(compareImages(shaded, plain, 0).maxAbs, 0.0);
     expectClose(shaded, renderReference(flat, s, 64, 48, flat.meta.maxDensity), "zero gradient");
 }
@@ -224,7 +225,7 @@ TEST(Raycaster, DISABLED_WritePictures) {
         Scene sc;
         sc.camera.distance = 1.6;
         sc.shading = g ? Shading::Phong : Shading::None;
-        gpu().renderer().upload(s);
-        writePng(gpu().renderer().render(sc, 256, 192, s.meta.maxDensity), g ? "/tmp/blob_phong.png" : "/tmp/blob_plain.png");
+        gpu().volume().upload(s);
+        writePng(gpu().volume().render(sc, 256, 192, s.meta.maxDensity), g ? "/tmp/blob_phong.png" : "/tmp/blob_plain.png");
     }
 }

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "ShaderPrograms.h"
+#include "plume/Error.h"
 
 namespace plume::render::shaders {
 // Test names and failure lines show the program's name, not its bytes.
@@ -98,17 +99,21 @@ INSTANTIATE_TEST_SUITE_P(Renderer, ShaderProgram,
                          });
 
 TEST(ShaderPrograms, EveryFileInShadersIsInAProgram) {
+    namespace s = plume::render::shaders;
     std::set<std::string> used;
-    for (const ProgramSource& p : plume::render::shaders::everyProgram()) {
+    auto file = [](const std::string& name) {
+        return s::resolveIncludes(slurp(fs::path(PLUME_SOURCE_DIR) / "shaders" / name), name);
+    };
+    for (const ProgramSource& p : s::everyProgram()) {
         used.insert(p.vertexFile);
         used.insert(p.fragmentFile);
-        // The embedded text is the file's (a stale embed would validate the wrong source).
+        used.insert(p.includes.begin(), p.includes.end());
+        // The embedded text is the file's, its includes resolved (a stale embed would validate
+        // the wrong source).
         if (p.name.rfind("volume", 0) != 0) {
-            EXPECT_EQ(p.fragment, slurp(fs::path(PLUME_SOURCE_DIR) / "shaders" / p.fragmentFile))
-                << p.fragmentFile;
+            EXPECT_EQ(p.fragment, file(p.fragmentFile)) << p.fragmentFile;
         }
-        EXPECT_EQ(p.vertex, slurp(fs::path(PLUME_SOURCE_DIR) / "shaders" / p.vertexFile))
-            << p.vertexFile;
+        EXPECT_EQ(p.vertex, file(p.vertexFile)) << p.vertexFile;
     }
     for (const auto& e : fs::directory_iterator(fs::path(PLUME_SOURCE_DIR) / "shaders"))
         EXPECT_TRUE(used.count(e.path().filename().string()))
@@ -158,4 +163,34 @@ TEST(ShaderPrograms, ValidatorRejectsWhatCoreForbids) {
             "#version 450 core\nin vec2 vUv;\nout vec4 c;\nvoid main() { c = vec4(vUv, 0, 1); }\n")
             .status,
         0);
+}
+
+// The include step (ShaderPrograms.h resolveIncludes): the included text between #line
+// directives that keep the including file's numbering; a name that is not among the shaders'
+// includes is an error naming the file, the line and the name.
+TEST(ShaderIncludes, ResolvesNamedFilesAndKeepsLineNumbers) {
+    namespace s = plume::render::shaders;
+    std::vector<std::string> included;
+    const std::string out =
+        s::resolveIncludes("#version 450 core\n  #include \"sprite_size.glsl\"\nvoid main() {}\n", "t.vert", &included);
+    EXPECT_EQ(included, std::vector<std::string>{"sprite_size.glsl"});
+    EXPECT_EQ(out.rfind("#version 450 core\n#line 1 1\n", 0), 0u) << out;
+    EXPECT_NE(out.find("float spriteSize(float R, float w, float d, float pixelScale)"), std::string::npos);
+    const std::string tail = "\n#line 3 0\nvoid main() {}\n";
+    EXPECT_EQ(out.compare(out.size() - tail.size(), tail.size(), tail), 0) << out;
+    EXPECT_EQ(s::resolveIncludes("no includes", "x.frag"), "no includes");
+    EXPECT_NE(std::find(s::includableFiles().begin(), s::includableFiles().end(), "sprite_size.glsl"),
+              s::includableFiles().end());
+}
+
+TEST(ShaderIncludes, AnUnknownNameIsAnErrorNamingFileLineAndName) {
+    namespace s = plume::render::shaders;
+    try {
+        s::resolveIncludes("#version 450 core\n\n#include \"sprite_sizes.glsl\"\n", "spheres.vert");
+        FAIL() << "no error";
+    } catch (const plume::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("spheres.vert:3: #include \"sprite_sizes.glsl\""), std::string::npos)
+            << e.what();
+    }
+    EXPECT_THROW(s::resolveIncludes("#include sprite_size.glsl\n", "a.frag"), plume::Error);  // unquoted
 }

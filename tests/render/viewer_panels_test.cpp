@@ -12,6 +12,7 @@
 #include "ViewerArrows.h"
 #include "ViewerPanels.h"
 #include "ViewerQuery.h"
+#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
 
 using namespace plume;
@@ -37,7 +38,7 @@ struct HeadlessImGui {
 };
 
 struct SideBarRig {
-    HeadlessFrameRenderer gpu;
+    HeadlessRenderer gpu;
     test::SyntheticSource source{4};
     cache::StepCache steps{source, {}};
     cache::DensityReference reference;
@@ -54,7 +55,7 @@ struct SideBarRig {
         io.MousePos = ImVec2(x, y);
         io.MouseDown[0] = down;
         ImGui::NewFrame();
-        PanelContext c{scene, ui, gpu.renderer(), arrows, query, reference, options};
+        PanelContext c{scene, ui, gpu.frame(), arrows, query, reference, options};
         const PanelActions a = sideBar(c, steps, layout);
         ImGui::EndFrame();
         return a;

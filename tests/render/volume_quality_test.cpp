@@ -12,6 +12,7 @@
 #include "VolumeTransfer.h"
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
+#include "plume/render/Headless.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/VolumeRenderer.h"
 
@@ -85,7 +86,7 @@ TEST(Preintegration, TableMatchesSegmentsIntegratedInFloat64) {
 TEST(Preintegration, GpuMatchesTheCpuReferenceWithJitter) {
     const cache::BakedStep s = shells();
     const double ref = s.meta.maxDensity;
-    gpu().renderer().upload(s);
+    gpu().volume().upload(s);
     for (Shading sh : {Shading::None, Shading::Phong, Shading::Gooch})
         for (bool jitter : {false, true}) {
             SCOPED_TRACE(std::string(shadingName(sh)) + (jitter ? " jitter" : ""));
@@ -96,7 +97,7 @@ TEST(Preintegration, GpuMatchesTheCpuReferenceWithJitter) {
             sc.jitter = jitter;
             sc.camera.distance = 1.4;
             sc.background = {0.1, 0.1, 0.15};
-            const Image g = gpu().renderer().render(sc, 96, 64, ref);
+            const Image g = gpu().volume().render(sc, 96, 64, ref);
             const ImageDifference d = compareImages(g, renderReference(s, sc, 96, 64, ref), 3);
             EXPECT_LT(d.fractionOver, 0.01) << "psnr " << d.psnr;
             EXPECT_GT(d.psnr, 38.0);
@@ -110,16 +111,16 @@ TEST(Preintegration, JitterOffIsTheUnjitteredLatticeAndOnMovesIt) {
     a.preintegration = false;
     a.jitter = false;
     a.camera.distance = 1.4;
-    gpu().renderer().upload(s);
-    const Image off = gpu().renderer().render(a, 96, 64, s.meta.maxDensity);
+    gpu().volume().upload(s);
+    const Image off = gpu().volume().render(a, 96, 64, s.meta.maxDensity);
     // The CPU reference with samples at the steps' centres, as before jitter existed.
     EXPECT_GT(compareImages(off, renderReference(s, a, 96, 64, s.meta.maxDensity), 0).psnr, 40.0);
     Scene b = a;
     b.jitter = true;
-    const Image on = gpu().renderer().render(b, 96, 64, s.meta.maxDensity);
+    const Image on = gpu().volume().render(b, 96, 64, s.meta.maxDensity);
     EXPECT_GT(compareImages(on, off, 0).maxAbs, 0.0);
     // Fixed while the camera is still: the same frame twice is the same picture.
-    EXPECT_EQ(compareImages(on, gpu().renderer().render(b, 96, 64, s.meta.maxDensity), 0).maxAbs, 0.0);
+    EXPECT_EQ(compareImages(on, gpu().volume().render(b, 96, 64, s.meta.maxDensity), 0).maxAbs, 0.0);
 }
 
 // The point of it: at the default one-voxel step the picture (silhouettes: point samples draw
@@ -135,14 +136,14 @@ TEST(Preintegration, OneVoxelStepIsCloserToTheFineReference) {
     fine.preintegration = false, fine.jitter = false, fine.rayStep = 1.0 / 16;
     Scene before = sc;
     before.preintegration = false, before.jitter = false;
-    gpu().renderer().upload(s);
+    gpu().volume().upload(s);
     const double ref = s.meta.maxDensity;
-    const Image f = gpu().renderer().render(fine, 160, 120, ref);
-    const double pBefore = compareImages(gpu().renderer().render(before, 160, 120, ref), f, 0).psnr;
-    const double pAfter = compareImages(gpu().renderer().render(sc, 160, 120, ref), f, 0).psnr;
+    const Image f = gpu().volume().render(fine, 160, 120, ref);
+    const double pBefore = compareImages(gpu().volume().render(before, 160, 120, ref), f, 0).psnr;
+    const double pAfter = compareImages(gpu().volume().render(sc, 160, 120, ref), f, 0).psnr;
     Scene linear = sc;
     linear.silhouetteRefine = 1;
-    const double pLinear = compareImages(gpu().renderer().render(linear, 160, 120, ref), f, 0).psnr;
+    const double pLinear = compareImages(gpu().volume().render(linear, 160, 120, ref), f, 0).psnr;
     EXPECT_GT(pAfter, pBefore + 3.0) << "before " << pBefore << " dB, after " << pAfter << " dB";
     EXPECT_GT(pAfter, pLinear) << "refined " << pAfter << " dB, linear " << pLinear << " dB";
 }
@@ -181,17 +182,17 @@ TEST(TransparentSkipping, BricksOfNoOpacityAreSkippedAndThePictureStays) {
     EXPECT_EQ(without.transparentJumps, 0u);
     EXPECT_GT(compareImages(a, b, 0).psnr, 50.0);
     // The GPU: same picture, and the same bricks marked.
-    gpu().renderer().upload(s);
-    const Image ga = gpu().renderer().render(sc, 128, 96, ref);
-    EXPECT_EQ(gpu().renderer().stats().transparentBricks, with.transparentBricks);
-    const Image gb = gpu().renderer().render(noSkip, 128, 96, ref);
-    EXPECT_EQ(gpu().renderer().stats().transparentBricks, 0u);
+    gpu().volume().upload(s);
+    const Image ga = gpu().volume().render(sc, 128, 96, ref);
+    EXPECT_EQ(gpu().volume().stats().transparentBricks, with.transparentBricks);
+    const Image gb = gpu().volume().render(noSkip, 128, 96, ref);
+    EXPECT_EQ(gpu().volume().stats().transparentBricks, 0u);
     EXPECT_GT(compareImages(ga, gb, 0).psnr, 50.0);
     // A change of emphasis re-classifies: a range with opacity everywhere skips fewer bricks.
     Scene wide = sc;
     wide.emphasis = {0.0, 1.0, 0.9, 0.9};
-    gpu().renderer().render(wide, 32, 24, ref);
-    EXPECT_LT(gpu().renderer().stats().transparentBricks, with.transparentBricks);
+    gpu().volume().render(wide, 32, 24, ref);
+    EXPECT_LT(gpu().volume().stats().transparentBricks, with.transparentBricks);
 }
 
 TEST(TransparentSkipping, OpacityBoundIsAnUpperBound) {

@@ -25,6 +25,7 @@
 #include "plume/ingest/BakePlan.h"
 #include "plume/ingest/Dataset.h"
 #include "plume/kernels/KdeOpenCl.h"
+#include "plume/render/Headless.h"
 #include "plume/render/Products.h"
 #include "plume/render/VolumeRenderer.h"
 
@@ -82,8 +83,8 @@ double timedRender(render::HeadlessRenderer& gpu, const render::Scene& sc, Size 
                    render::Image* out) {
     double best = 1e30;
     for (int rep = 0; rep < repeats; ++rep) {
-        *out = gpu.renderer().render(sc, size.w, size.h, ref);
-        best = std::min(best, gpu.renderer().stats().renderSeconds);
+        *out = gpu.volume().render(sc, size.w, size.h, ref);
+        best = std::min(best, gpu.volume().stats().renderSeconds);
     }
     return best;
 }
@@ -167,10 +168,10 @@ int main(int argc, char** argv) {
         for (const std::string& name : names) {
             const cache::BakedStep s = file.empty() ? bench::bakeDemoLastFrame(name, steps, 12.0, true)
                                                     : bakeFileStep(file, fileStep, sceneBase);
-            gpu.renderer().upload(s);
+            gpu.volume().upload(s);
             std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n", name.c_str(),
-                        static_cast<unsigned long long>(s.meta.particles), gpu.renderer().stats().bricks,
-                        double(gpu.renderer().stats().gpuBytes) / 1048576.0, gpu.renderer().stats().uploadSeconds);
+                        static_cast<unsigned long long>(s.meta.particles), gpu.volume().stats().bricks,
+                        double(gpu.volume().stats().gpuBytes) / 1048576.0, gpu.volume().stats().uploadSeconds);
             if (quality) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;
@@ -215,8 +216,8 @@ int main(int argc, char** argv) {
                     auto timed = [&](render::Scene sc, render::Image* out) {
                         double best = 1e30;
                         for (int rep = 0; rep < repeats; ++rep) {
-                            *out = gpu.renderer().render(sc, size.w, size.h, s.meta.maxDensity);
-                            best = std::min(best, gpu.renderer().stats().renderSeconds);
+                            *out = gpu.volume().render(sc, size.w, size.h, s.meta.maxDensity);
+                            best = std::min(best, gpu.volume().stats().renderSeconds);
                         }
                         return best;
                     };
@@ -224,7 +225,7 @@ int main(int argc, char** argv) {
                     render::Scene noSkip = e.scene;
                     noSkip.emptySpaceSkipping = false;
                     const double ts = timed(e.scene, &a);
-                    const std::size_t clear = gpu.renderer().stats().transparentBricks;
+                    const std::size_t clear = gpu.volume().stats().transparentBricks;
                     const double tn = timed(noSkip, &b);
                     std::printf("%-12s %9s %10.1f %10.1f %8.2f %8.1f %12zu\n", e.name, size.label().c_str(), 1e3 * ts, 1e3 * tn,
                                 tn / ts, render::compareImages(a, b, 0).psnr, clear);
@@ -235,9 +236,9 @@ int main(int argc, char** argv) {
             render::Scene ref = phong;
             ref.rayStep = 1.0 / 16.0;
             render::Image fine;
-            gpu.renderer().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
-            fine = gpu.renderer().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
-            const double tFine = gpu.renderer().stats().renderSeconds;
+            gpu.volume().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
+            fine = gpu.volume().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
+            const double tFine = gpu.volume().stats().renderSeconds;
             std::printf("ray step (phong, %s): reference 1/16 voxel %.0f ms\n", sizes[0].label().c_str(), 1e3 * tFine);
             std::printf("%10s %10s %10s %12s\n", "step vox", "ms", "PSNR dB", "max |diff|");
             for (double st : {2.0, 1.0, 0.5, 0.25, 0.125}) {
@@ -246,8 +247,8 @@ int main(int argc, char** argv) {
                 double best = 1e30;
                 render::Image img;
                 for (int rep = 0; rep < repeats; ++rep) {
-                    img = gpu.renderer().render(sc, sizes[0].w, sizes[0].h, s.meta.maxDensity);
-                    best = std::min(best, gpu.renderer().stats().renderSeconds);
+                    img = gpu.volume().render(sc, sizes[0].w, sizes[0].h, s.meta.maxDensity);
+                    best = std::min(best, gpu.volume().stats().renderSeconds);
                 }
                 const auto d = render::compareImages(img, fine, 0);
                 std::printf("%10.3f %10.1f %10.1f %12.0f\n", st, 1e3 * best, d.psnr, d.maxAbs);

@@ -25,11 +25,11 @@
 #include "BrickVolume.h"  // render/src: the renderer's own atlas builder
 #include "ColourMapTexture.h"
 #include "Gl.h"
-#include "GlContext.h"
 #include "ShaderPrograms.h"
 #include "Shaders.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
+#include "plume/render/Headless.h"
 #include "plume/render/Image.h"
 #include "plume/render/VolumeRenderer.h"
 
@@ -199,8 +199,8 @@ int main(int argc, char** argv) {
     app.add_option("--repeats", repeats, "Timed repetitions (min)")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     try {
-        render::HeadlessContext context;
-        std::printf("device: %s\nload average: %s\n", context.renderer().c_str(), bench::loadAverage().c_str());
+        render::HeadlessRenderer context;  // the context alone
+        std::printf("device: %s\nload average: %s\n", context.device().c_str(), bench::loadAverage().c_str());
         const std::string nanoSource = pnanovdbSource();
         for (const std::string& name : names) {
             const cache::BakedStep step = bench::bakeDemoLastFrame(name, steps, 12.0, true);
@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
                         frag.replace(at, from.size(), to);
                     }
                 }
-                const render::gl::Program program = render::gl::linkProgram(render::shaders::fullscreenVert, frag, f.name.c_str());
+                const render::gl::ProgramHandle program = render::gl::linkProgram(render::shaders::fullscreenVert, frag, f.name.c_str());
                 const GLuint p = program.get();
                 auto loc = [&](const char* n) { return glGetUniformLocation(p, n); };
                 glProgramUniformMatrix4fv(p, loc("uInvViewProj"), 1, GL_FALSE, view.invViewProj);

@@ -20,6 +20,7 @@
 #include "plume/cache/StepCache.h"
 #include "plume/ingest/BakePlan.h"
 #include "plume/ingest/Dataset.h"
+#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
 
 using namespace plume;
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
     if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2) return 2;
     try {
         const auto t0 = Clock::now();
-        render::HeadlessFrameRenderer gpu;
+        render::HeadlessRenderer gpu;
         const double contextSeconds = since(t0);
         render::Scene scene;
         scene.mode = render::RenderMode::Spheres;
@@ -83,8 +84,8 @@ int main(int argc, char** argv) {
         const cache::StepView v0 = cache.waitFor(0, std::chrono::seconds(120));
         if (v0.state != cache::StepView::State::Ready) throw plume::Error("step 0: " + v0.error);
         const double readSeconds = since(f0);
-        gpu.renderer().upload(*v0.data);
-        render::Image img = gpu.renderer().render(scene, w, h, 1.0);
+        gpu.frame().upload(*v0.data);
+        render::Image img = gpu.frame().render(scene, w, h, 1.0);
         const double first = since(f0);
         render::writePng(img, "/tmp/plume-bench-spheres.png");
 
@@ -93,25 +94,25 @@ int main(int argc, char** argv) {
         for (std::size_t r = 0; r < repeats; ++r) {
             scene.camera.azimuthDeg += 7;
             const auto t = Clock::now();
-            img = gpu.renderer().render(scene, w, h, 1.0);
+            img = gpu.frame().render(scene, w, h, 1.0);
             re.push_back(since(t));
         }
         // The same spheres as instanced quads (4 vertices each, storage buffers): the path the
         // sprites replaced, in the same run.
         std::vector<double> quads;
-        gpu.renderer().particles().setForceQuads(true);
+        gpu.frame().particles().setForceQuads(true);
         for (std::size_t r = 0; r < repeats; ++r) {
             scene.camera.azimuthDeg += 7;
             const auto t = Clock::now();
-            img = gpu.renderer().render(scene, w, h, 1.0);
+            img = gpu.frame().render(scene, w, h, 1.0);
             quads.push_back(since(t));
         }
-        gpu.renderer().particles().setForceQuads(false);
+        gpu.frame().particles().setForceQuads(false);
         render::Scene points = scene;
         points.mode = render::RenderMode::Points;
         for (std::size_t r = 0; r < repeats; ++r) {
             const auto t = Clock::now();
-            img = gpu.renderer().render(points, w, h, 1.0);
+            img = gpu.frame().render(points, w, h, 1.0);
             pts.push_back(since(t));
         }
         render::writePng(img, "/tmp/plume-bench-points.png");
@@ -126,21 +127,21 @@ int main(int argc, char** argv) {
                 std::printf("  step %zu was not resident (prefetch incomplete): skipped\n", s);
                 continue;
             }
-            gpu.renderer().upload(*v.data);
-            img = gpu.renderer().render(scene, w, h, 1.0);
+            gpu.frame().upload(*v.data);
+            img = gpu.frame().render(scene, w, h, 1.0);
             change.push_back(since(t));
             cache.waitIdle(std::chrono::seconds(120));
         }
         const cache::StepCacheStats st = cache.stats();
         const double n = double(ds.step(0).count);
-        std::printf("  sphere radius %.6g (world units: half the mean spacing)\n", gpu.renderer().particles().radius(scene));
+        std::printf("  sphere radius %.6g (world units: half the mean spacing)\n", gpu.frame().particles().radius(scene));
         std::printf("  context %.3f s; first render %.3f s (read into the cache %.3f s, upload + draw %.3f s)\n", contextSeconds,
                     first, readSeconds, first - readSeconds);
         std::printf("  re-render spheres %.3f s median of %zu -> %.3g spheres/s; points %.3f s -> %.3g points/s\n", median(re),
                     re.size(), n / median(re), median(pts), n / median(pts));
         std::printf("  the same spheres as instanced quads %.3f s -> %.3g spheres/s\n", median(quads), n / median(quads));
         std::printf("  step change from the cache %.3f s median of %zu (request + upload %.1f MiB + draw)\n", median(change),
-                    change.size(), double(gpu.renderer().stats().gpuBytes) / 1048576.0);
+                    change.size(), double(gpu.frame().stats().gpuBytes) / 1048576.0);
         std::printf("  memory: cache resident %.1f MiB (%zu steps, budget %.0f MiB), peak RSS %.0f MiB\n",
                     double(st.residentBytes) / 1048576.0, st.residentSteps, double(st.budgetBytes) / 1048576.0,
                     bench::peakRssMiB());

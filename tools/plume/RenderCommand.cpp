@@ -20,6 +20,7 @@
 #include "plume/Error.h"
 #include "plume/cache/Arrows.h"
 #include "plume/cache/StepBaker.h"
+#include "plume/render/Headless.h"
 #include "plume/render/ArrowRenderer.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/FrameRenderer.h"
@@ -310,15 +311,15 @@ void runRender(const RenderArgs& a, int& exitCode) {
     if (scene.densityReference) reference = *scene.densityReference, refFrom = "the scene";
     else if (const auto all = ws.allStepsMax()) reference = *all, refFrom = "all steps";
 
-    render::HeadlessFrameRenderer gpu;
+    render::HeadlessRenderer gpu;
     for (const ingest::AttributeInfo& attr : ds.attributes())
-        if (attr.name == scene.particles.colourAttribute && attr.components > 1) gpu.renderer().setColourIsVector(true);
+        if (attr.name == scene.particles.colourAttribute && attr.components > 1) gpu.frame().setColourIsVector(true);
     std::unique_ptr<render::ArrowRenderer> arrowsGl;
     std::size_t arrowFailures = 0;
     const render::ArrowStyle arrowStyle = render::arrowStyle(scene.arrows, plan.radius);
     if (arrowBaker) {
         arrowsGl = std::make_unique<render::ArrowRenderer>();
-        gpu.renderer().addGeometryPass([&](const render::Scene&, const render::ViewSetup& v, int, int) {
+        gpu.frame().addGeometryPass([&](const render::Scene&, const render::ViewSetup& v, int, int) {
             arrowsGl->draw(v, arrowStyle);
         });
     }
@@ -328,22 +329,22 @@ void runRender(const RenderArgs& a, int& exitCode) {
     for (std::size_t i = range.first; i <= range.last; ++i) {
         cache::BakedStep& s = steps[i - range.first];
         if (many) s = baker.get(i).step;
-        gpu.renderer().upload(s);
+        gpu.frame().upload(s);
         if (query) {
             std::size_t n = 0;
-            gpu.renderer().setHighlight(queryMask(ds, i, *query, &n));
+            gpu.frame().setHighlight(queryMask(ds, i, *query, &n));
             std::printf("  step %zu: query '%s' highlights %zu particles\n", i, query->text().c_str(), n);
         }
         if (arrowBaker && !printArrows(i, *arrowBaker, *arrowsGl, arrowStyle)) arrowFailures++;
-        render::Image img = gpu.renderer().render(scene, width, height, reference);
-        drawOverlays(img, gpu.renderer(), scene, render::timeLabel(s.meta.time, i, range.first, range.last));
+        render::Image img = gpu.frame().render(scene, width, height, reference);
+        drawOverlays(img, gpu.frame(), scene, render::timeLabel(s.meta.time, i, range.first, range.last));
         const std::filesystem::path out = many ? framesDir / frameName(i) : std::filesystem::path(a.out);
         render::writePng(img, out);
         frames.push_back(out);
-        const auto& st = gpu.renderer().stats();
+        const auto& st = gpu.frame().stats();
         std::printf("  step %zu: %s %.3f s, upload %.3f s (%zu bricks, %zu particles, %.1f MiB), render %.3f s -> %s\n", i,
                     scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first], st.uploadSeconds,
-                    gpu.renderer().volume().stats().bricks, gpu.renderer().particles().count(),
+                    gpu.frame().volume().stats().bricks, gpu.frame().particles().count(),
                     double(st.gpuBytes) / 1048576.0, st.frameSeconds, out.string().c_str());
         if (pendingStore) {
             const auto ts = Clock::now();

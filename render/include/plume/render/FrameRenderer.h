@@ -4,7 +4,7 @@
 // trajectory arrows) into a colour + depth layer (GeometryLayer.h); then, in volume mode, the
 // raycaster stopping at the layer's depth; then the composition with image-space silhouettes
 // (the 3x3 Laplacian of the linear depth, Silhouettes.h). GL-free header; needs a current
-// OpenGL 4.5 core context (HeadlessFrameRenderer makes one).
+// OpenGL 4.5 core context (HeadlessRenderer, Headless.h, makes one).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -73,19 +73,6 @@ public:
     VolumeRenderer& volume() noexcept;
     ParticleRenderer& particles() noexcept;
     const FrameStats& stats() const noexcept;
-
-private:
-    struct Impl;
-    std::unique_ptr<Impl> mImpl;
-};
-
-/// A headless context (EGL) plus a frame renderer.
-class HeadlessFrameRenderer {
-public:
-    HeadlessFrameRenderer();
-    ~HeadlessFrameRenderer();
-    FrameRenderer& renderer();
-    std::string device() const;
 
 private:
     struct Impl;

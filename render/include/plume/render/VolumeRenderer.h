@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The volume raycaster, one for the window and the headless path: upload a baked step, render a
 // scene into an image. GL-free header; needs a current OpenGL 4.5 core context (headless:
-// HeadlessRenderer below makes one).
+// HeadlessRenderer, Headless.h, makes one).
 #pragma once
 #include <memory>
 #include <string>
@@ -66,19 +66,6 @@ public:
     /// The uploaded volume's box (frame-relative world units) and the frame origin.
     void bounds(double lo[3], double hi[3], double origin[3]) const;
     const RenderStats& stats() const noexcept;
-
-private:
-    struct Impl;
-    std::unique_ptr<Impl> mImpl;
-};
-
-/// A headless context (EGL surfaceless on Mesa, the EGL device on NVIDIA) plus a renderer.
-class HeadlessRenderer {
-public:
-    HeadlessRenderer();
-    ~HeadlessRenderer();
-    VolumeRenderer& renderer();
-    std::string device() const;  ///< GL_RENDERER and version
 
 private:
     struct Impl;
