@@ -380,7 +380,6 @@ int main(int argc, char** argv) {
                 if (f.raycaster >= 0) {  // its own uniform names, at the renderer's defaults
                     glProgramUniform1i(p, loc("uDensity"), 1);
                     glProgramUniform1i(p, loc("uGradient"), 3);
-                    glProgramUniform1i(p, loc("uHasGradient"), 1);
                     glProgramUniform1f(p, loc("uInvReference"), f.scale);
                     glProgramUniform4f(p, loc("uEmphasis"), 0.0f, 1.0f, 0.5f, 0.05f);
                     glProgramUniform1i(p, loc("uShading"), f.raycaster);
