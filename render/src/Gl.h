@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Move-only owners of GL objects (created and destroyed on the thread whose context is current)
-// and the checks the renderer runs after each GL call group.
+// Move-only owners of GL objects (created and destroyed on the thread whose context is current),
+// the checks the renderer runs after each GL call group, and the helpers that fail loudly where
+// GL is silent: Program (declared uniforms), RenderTarget (completeness), BindScope (restore).
 #pragma once
 #include <epoxy/gl.h>
 
