@@ -24,6 +24,7 @@
 #include "plume/cache/StepBaker.h"
 #include "plume/ingest/BakePlan.h"
 #include "plume/ingest/Dataset.h"
+#include "plume/render/Headless.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
@@ -131,11 +132,11 @@ int main(int argc, char** argv) {
                 const auto t0 = Clock::now();
                 s = loadForm(disk, ds.source(), params, step, f);
                 loads.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-                gpu.renderer().upload(s);
-                uploads.push_back(gpu.renderer().stats().uploadSeconds);
+                gpu.volume().upload(s);
+                uploads.push_back(gpu.volume().stats().uploadSeconds);
             }
             const double ref = s.meta.maxDensity > 0 ? s.meta.maxDensity : 1.0;
-            const render::Image img = gpu.renderer().render(scene, size, size, ref);
+            const render::Image img = gpu.volume().render(scene, size, size, ref);
             if (f.gradient) reference = img, vdbLoad = median(loads);
             const render::ImageDifference d = render::compareImages(img, reference, 0);
             std::printf("%-20s %10.2f %10.2f %10.1f %9.3f %10.1f %9.1f %10.0f\n", f.name.c_str(),
