@@ -132,7 +132,7 @@ VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     const std::uint32_t none = 0;
     mImpl->page = Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
     mImpl->density = Impl::volumeTexture(GL_R32F, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
-    mImpl->gradient = Impl::volumeTexture(GL_RGBA16F, 1, 1, 1, GL_RGB, GL_FLOAT, zero, GL_LINEAR);
+    mImpl->gradient = Impl::volumeTexture(GL_RGB32F, 1, 1, 1, GL_RGB, GL_FLOAT, zero, GL_LINEAR);
     mImpl->aoPage = Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
     mImpl->ao = Impl::volumeTexture(GL_R8, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
     gl::check("renderer set-up");
@@ -182,8 +182,11 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
         m.stats.gpuBytes = v.page.size() * 4 + texels * cache::texelBytes(v.format);
         m.hasGradient = !v.gradient.empty();
         if (m.hasGradient) {
-            m.gradient = Impl::volumeTexture(GL_RGBA16F, as[0], as[1], as[2], GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
-            m.stats.gpuBytes += texels * 8;
+            // Float32: |grad rho| in world units reaches 4e5 at 1e7 particles (rho 4545 over
+            // h = 0.012), past half floats' 65504: RGBA16F turned those texels into Inf (black
+            // specks in the shaded picture).
+            m.gradient = Impl::volumeTexture(GL_RGB32F, as[0], as[1], as[2], GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
+            m.stats.gpuBytes += texels * 12;
         }
     }
     m.hasAo = step.occlusion && !step.occlusion->empty();

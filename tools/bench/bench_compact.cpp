@@ -66,7 +66,7 @@ cache::BakedStep loadForm(const cache::DiskCache& disk, const ingest::SourceIden
 int main(int argc, char** argv) {
     cache::tuneAllocatorForStreaming();  // as plume itself: the loads reuse freed memory
     CLI::App app{"Compact playback form vs the OpenVDB form: bytes, load, upload, frame error"};
-    std::string file, shading, emphasis, sceneFile;
+    std::string file, shading, emphasis, sceneFile, pngPrefix;
     std::size_t step = 0;
     int size = 512, repeats = 5;
     app.add_option("--file", file, "Particle file")->required();
@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
     app.add_option("--repeats", repeats, "Timed loads and uploads per form (median)")->capture_default_str();
     app.add_option("--scene", sceneFile, "Scene file (camera, colour map, emphasis: plume render --save-scene)");
     app.add_option("--shading", shading, "none, phong or gooch (default: the scene's, else phong)");
+    app.add_option("--png", pngPrefix, "Write each form's frame as PREFIX<form>.png");
     app.add_option("--emphasis", emphasis, "Range of emphasis rhoMin,rhoMax,alpha1,alpha2 (default: off)");
     CLI11_PARSE(app, argc, argv);
     try {
@@ -138,6 +139,10 @@ int main(int argc, char** argv) {
             const double ref = s.meta.maxDensity > 0 ? s.meta.maxDensity : 1.0;
             const render::Image img = gpu.volume().render(scene, size, size, ref);
             if (f.gradient) reference = img, vdbLoad = median(loads);
+            if (!pngPrefix.empty()) {
+                std::string tag = f.name.substr(0, f.name.find(' ')) + (f.gradient ? "-gradient" : "");
+                render::writePng(img, pngPrefix + tag + ".png");
+            }
             const render::ImageDifference d = render::compareImages(img, reference, 0);
             std::printf("%-20s %10.2f %10.2f %10.1f %9.3f %10.1f %9.1f %10.0f\n", f.name.c_str(),
                         double(entryBytes(disk, ds.source(), params, step, f)) / 1048576.0,
