@@ -43,6 +43,7 @@ find_package(nanoflann CONFIG)
 # Static libraries per module; nothing here is meant to be a shared object.
 set(BUILD_SHARED_LIBS OFF)
 
+add_subdirectory(core)
 add_subdirectory(kernels)
 add_subdirectory(ingest)
 add_subdirectory(cache)

@@ -18,8 +18,10 @@ add_library(plume_cache STATIC
   src/StepBakerSource.cpp
   src/StepProducts.cpp
   src/StepCache.cpp
+  src/VdbGrids.cpp
   src/Workspace.cpp)
 add_library(plume::cache ALIAS plume_cache)
 target_include_directories(plume_cache PUBLIC include)
-target_link_libraries(plume_cache PUBLIC plume::ingest plume::kernels
+# OpenVDB is public: cache/VdbGrids.h (the .vdb format, this module's) names its grid types.
+target_link_libraries(plume_cache PUBLIC plume::ingest plume::kernels plume::core OpenVDB::openvdb
   PRIVATE nlohmann_json::nlohmann_json plume::warnings)

@@ -23,7 +23,7 @@ add_library(plume_ingest STATIC
 add_library(plume::ingest ALIAS plume_ingest)
 target_include_directories(plume_ingest PUBLIC include PRIVATE src)
 target_link_libraries(plume_ingest
-  PUBLIC plume::kernels glm::glm
+  PUBLIC plume::kernels plume::core glm::glm
   PRIVATE hdf5::hdf5 plume::warnings)
 # The per-particle conversion loop is the read path's only compute; let it vectorise.
 set_source_files_properties(src/StepAssembler.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd")

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-# plume_kernels: compute on arrays and grids (KDE backends, later AO and pathline clustering).
+# plume_kernels: compute on arrays and grids (KDE backends, AO, pathline clustering). No file
+# formats: the .vdb files are cache's (cache/VdbGrids.h), so kernels needs no OpenVDB.
 add_library(plume_kernels STATIC
   src/Bake.cpp
   src/ClRuntime.cpp
@@ -16,13 +17,10 @@ add_library(plume_kernels STATIC
   src/ProgramCache.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/KdeOpenClSource.cpp
   src/KdeReference.cpp
-  src/Occlusion.cpp
-  src/VdbGrids.cpp
-  src/Version.cpp)
+  src/Occlusion.cpp)
 add_library(plume::kernels ALIAS plume_kernels)
 target_include_directories(plume_kernels PUBLIC include)
-target_compile_definitions(plume_kernels PRIVATE PLUME_VERSION_STRING="${PROJECT_VERSION}")
-target_link_libraries(plume_kernels PUBLIC OpenVDB::openvdb PRIVATE plume::warnings TBB::tbb)
+target_link_libraries(plume_kernels PUBLIC plume::core PRIVATE plume::warnings TBB::tbb)
 # The CPU bake's block kernel, once per instruction set (KdeBinned.cpp picks one at run time;
 # the rest of the library stays generic x86-64). -fno-trapping-math lets GCC if-convert and
 # vectorise the branch-free placement loops.

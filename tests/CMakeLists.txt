@@ -12,6 +12,11 @@ endif()
 add_compile_definitions(PLUME_TEST_DATA="${PLUME_TEST_DATA}")
 
 # One executable per module; labels: unit (fast), cli (runs the plume binary), demo.
+add_executable(plume_core_tests core/check_test.cpp core/check_dcheck_on_test.cpp
+  core/check_dcheck_off_test.cpp core/bytes_test.cpp core/hash_test.cpp core/process_memory_test.cpp)
+target_link_libraries(plume_core_tests PRIVATE plume::core GTest::gtest_main plume::warnings)
+gtest_discover_tests(plume_core_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
 add_executable(plume_ingest_tests
   ingest/TestFiles.cpp
   ingest/h5part_test.cpp
@@ -36,7 +41,7 @@ gtest_discover_tests(plume_ingest_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 
 add_executable(plume_kernels_tests kernels/kde_reference_test.cpp kernels/kde_backends_test.cpp
   kernels/kde_binned_test.cpp
-  kernels/vdb_grids_test.cpp kernels/kde_opencl_test.cpp kernels/occlusion_test.cpp
+  kernels/kde_opencl_test.cpp kernels/occlusion_test.cpp
   kernels/cl_shared_test.cpp)
 # kernels/src for the OpenCL program cache's private (CL-free) headers.
 target_include_directories(plume_kernels_tests PRIVATE kernels ${PROJECT_SOURCE_DIR}/kernels/src)
@@ -58,7 +63,7 @@ gtest_discover_tests(plume_arrows_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 add_executable(plume_cache_tests cache/bake_cache_test.cpp cache/density_reference_test.cpp
   cache/bake_plan_test.cpp cache/step_cache_test.cpp cache/step_stream_test.cpp cache/particle_product_test.cpp cache/occlusion_product_test.cpp cache/product_request_test.cpp ingest/TestFiles.cpp
   ingest/sanitizer_options.cpp
-  cache/cache_integrity_test.cpp)
+  cache/cache_integrity_test.cpp cache/vdb_grids_test.cpp)
 # cache/src: the envelope and the write-fault hooks of the fault-injection tests.
 target_include_directories(plume_cache_tests PRIVATE ingest cache ${PROJECT_SOURCE_DIR}/cache/src)
 target_link_libraries(plume_cache_tests PRIVATE plume::cache hdf5::hdf5 GTest::gtest_main
@@ -71,9 +76,11 @@ gtest_discover_tests(plume_cache_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 
 option(PLUME_STEPCACHE_TSAN "Build and run the StepCache tests under -fsanitize=thread" ON)
 if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thread"))
   add_executable(plume_stepcache_tsan_tests cache/step_cache_test.cpp
-    ${PROJECT_SOURCE_DIR}/cache/src/StepCache.cpp ${PROJECT_SOURCE_DIR}/cache/src/PlayOrder.cpp)
+    ${PROJECT_SOURCE_DIR}/cache/src/StepCache.cpp ${PROJECT_SOURCE_DIR}/cache/src/PlayOrder.cpp
+    ${PROJECT_SOURCE_DIR}/core/src/Bytes.cpp)
   target_include_directories(plume_stepcache_tsan_tests PRIVATE cache
-    ${PROJECT_SOURCE_DIR}/cache/include ${PROJECT_SOURCE_DIR}/kernels/include)
+    ${PROJECT_SOURCE_DIR}/cache/include ${PROJECT_SOURCE_DIR}/kernels/include
+    ${PROJECT_SOURCE_DIR}/core/include)
   target_compile_options(plume_stepcache_tsan_tests PRIVATE -fsanitize=thread -fno-omit-frame-pointer -g)
   target_link_options(plume_stepcache_tsan_tests PRIVATE -fsanitize=thread)
   target_link_libraries(plume_stepcache_tsan_tests PRIVATE GTest::gtest_main plume::warnings)

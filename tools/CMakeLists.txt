@@ -22,7 +22,7 @@ target_link_libraries(plume PRIVATE plume::render plume::cache plume::demo plume
   nlohmann_json::nlohmann_json plume::warnings)
 
 add_executable(plume_accuracy_bake bench/accuracy_bake.cpp)
-target_link_libraries(plume_accuracy_bake PRIVATE plume::kernels plume::demo glm::glm CLI11::CLI11
+target_link_libraries(plume_accuracy_bake PRIVATE plume::cache plume::kernels plume::demo glm::glm CLI11::CLI11
   plume::warnings)
 
 add_executable(plume_bench_render bench/bench_render.cpp)

@@ -9,6 +9,7 @@
 
 #include "AtomicFile.h"
 #include "BinaryEntry.h"
+#include "plume/Check.h"
 #include "plume/Error.h"
 #include "plume/Hash.h"
 
@@ -31,9 +32,7 @@ kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>
     std::vector<std::vector<std::pair<std::int64_t, std::uint32_t>>> byId(steps.size());
     for (std::size_t s = 0; s < steps.size(); ++s) {
         const ingest::ParticleStep& st = *steps[s];
-        if (st.ids.size() != st.count())
-            throw plume::Error("step " + std::to_string(st.index) + ": " + std::to_string(st.ids.size()) + " ids for " +
-                               std::to_string(st.count()) + " particles");
+        PLUME_CHECK_EQ(st.ids.size(), st.count());  // the assembler always fills ids (ParticleStep.h)
         auto& v = byId[s];
         v.resize(st.count());
         for (std::size_t r = 0; r < st.count(); ++r) v[r] = {st.ids[r], std::uint32_t(r)};

@@ -20,7 +20,8 @@
 #include "BinaryEntry.h"
 #include "plume/Error.h"
 #include "plume/Hash.h"
-#include "plume/kernels/VdbGrids.h"
+#include "plume/Version.h"
+#include "plume/cache/VdbGrids.h"
 
 namespace plume::cache {
 
@@ -100,8 +101,8 @@ typename GridT::Ptr readGrid(const fs::path& path, Product product, const ingest
     checkMeta(meta, source, params, step);
     auto grid = parseGrid<GridT>(std::move(e.payload), productName(product));
     // The grid's own metadata must say the same as the envelope (written together).
-    const auto gm = kernels::metadataOf(*grid);
-    const auto frame = kernels::frameOf(*grid);
+    const auto gm = metadataOf(*grid);
+    const auto frame = frameOf(*grid);
     if (gm.step != std::int64_t(step) || frame.voxelSize != params.voxelSize || frame.origin != params.frameOrigin)
         throw plume::Error("its grid does not match its envelope");
     if (metaOut) *metaOut = std::move(meta);
@@ -227,7 +228,7 @@ std::optional<BakedStep> DiskCache::load(const ingest::SourceIdentity& source, c
     openFolder(source, dPath.parent_path(), false);
     std::error_code ec;
     if (!fs::is_regular_file(dPath, ec) || (gradient && !fs::is_regular_file(gPath, ec))) return std::nullopt;
-    kernels::initializeOpenVdb();
+    initializeOpenVdb();
     fs::path current = dPath;
     try {
         json meta;
@@ -238,9 +239,9 @@ std::optional<BakedStep> DiskCache::load(const ingest::SourceIdentity& source, c
             grad = readGrid<openvdb::Vec3SGrid>(gPath, Product::Gradient, source, params, step, nullptr);
         }
         BakedStep out;
-        out.blocks = kernels::fromGrids(*density, grad.get());
-        out.frame = kernels::frameOf(*density);
-        out.meta = kernels::metadataOf(*density);
+        out.blocks = fromGrids(*density, grad.get());
+        out.frame = frameOf(*density);
+        out.meta = metadataOf(*density);
         out.hasGradient = gradient;
         return out;
     } catch (const std::exception& e) {
@@ -253,7 +254,7 @@ std::size_t DiskCache::store(const ingest::SourceIdentity& source, const Density
                              std::size_t stepCount, const BakedStep& step, bool writeDensity) {
     const std::size_t index = std::size_t(step.meta.step);
     openFolder(source, folder(source, params), true);
-    kernels::initializeOpenVdb();
+    initializeOpenVdb();
     const MemoryArchive archive = [] {
         MemoryArchive a;
         a.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
@@ -272,8 +273,8 @@ std::size_t DiskCache::store(const ingest::SourceIdentity& source, const Density
     };
     // The gradient first: the density entry is what the index counts, so a step is in the index
     // only once everything asked of it is on disk.
-    if (step.hasGradient) write(Product::Gradient, kernels::toGradientGrid(step.blocks, step.frame, step.meta));
-    if (writeDensity) write(Product::Density, kernels::toDensityGrid(step.blocks, step.frame, step.meta));
+    if (step.hasGradient) write(Product::Gradient, toGradientGrid(step.blocks, step.frame, step.meta));
+    if (writeDensity) write(Product::Density, toDensityGrid(step.blocks, step.frame, step.meta));
     return bytes;
 }
 

@@ -6,6 +6,7 @@
 
 #include "StepProducts.h"
 #include "plume/Error.h"
+#include "plume/Version.h"
 
 namespace plume::cache {
 

@@ -15,6 +15,8 @@
 #include <thread>
 #include <utility>
 
+#include "plume/Bytes.h"
+
 namespace plume::cache {
 
 namespace {
@@ -23,15 +25,6 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-std::string bytesText(std::size_t bytes) {
-    char buf[32];
-    if (bytes < (std::size_t(1) << 20))
-        std::snprintf(buf, sizeof buf, "%.1f KiB", double(bytes) / 1024.0);
-    else
-        std::snprintf(buf, sizeof buf, "%.1f MiB", double(bytes) / double(1 << 20));
-    return buf;
 }
 
 struct Ewma {
@@ -245,9 +238,9 @@ struct StepCache::Impl {
         counters.largestStepBytes = std::max(counters.largestStepBytes, bytes);
         if (bytes > opt.memoryBudget) {
             fail(step, StepView::Failure::TooLarge,
-                 "step " + std::to_string(step) + " needs " + bytesText(bytes) +
+                 "step " + std::to_string(step) + " needs " + formatBytes(double(bytes)) +
                      " in memory, more than the whole memory budget of " +
-                     bytesText(opt.memoryBudget));
+                     formatBytes(double(opt.memoryBudget)));
             return;
         }
         if (resident.count(step)) return;

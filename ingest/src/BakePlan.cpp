@@ -5,6 +5,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/kernels/GridEstimate.h"
 #include "plume/kernels/Kde.h"
@@ -210,18 +211,18 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
                                           plan.radius, h, false);
     if (plan.maxGridBytes > 0 && plan.estimate.bytes > plan.maxGridBytes)
         throw plume::Error(file + ": the first step's grid would need up to " +
-                           kernels::formatGridBytes(plan.estimate.bytes) + " (" +
+                           formatBytes(plan.estimate.bytes) + " (" +
                            formatNumber(plan.estimate.blocks) + " blocks of 8^3 voxels: " +
                            std::to_string(plan.extent.count) + " particles at r/h = " +
                            formatNumber(perRadius) + "), more than the limit of " +
-                           kernels::formatGridBytes(plan.maxGridBytes) + ": raise " + plan.limitFlag +
+                           formatBytes(plan.maxGridBytes) + ": raise " + plan.limitFlag +
                            " or coarsen " + voxelFlag);
     if (perRadius >= 64)
         plan.warnings.push_back(
             "h = r/" + formatNumber(perRadius) + ": fine voxels cost (r/h)^3: each particle's kernel "
             "covers " + formatNumber(4.0 / 3.0 * std::numbers::pi * perRadius * perRadius * perRadius) +
             " voxels, and the first step's grid may need up to " +
-            kernels::formatGridBytes(plan.estimate.bytes) +
+            formatBytes(plan.estimate.bytes) +
             " (4x with the gradient); r/4 to r/16 is the usual range (--voxel)");
 
     if (!box.empty()) {

@@ -8,6 +8,7 @@
 #include <glm/common.hpp>
 
 #include "Util.h"
+#include "plume/Bytes.h"
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/Error.h"
 #include "plume/ingest/ParticleStep.h"
@@ -95,41 +96,6 @@ std::optional<std::string> ParticleStep::problem() const {
         }
     if (out.empty()) return std::nullopt;
     return out;
-}
-
-std::size_t parseByteSize(const std::string& text) {
-    std::size_t pos = 0;
-    double value = 0;
-    try {
-        value = std::stod(text, &pos);
-    } catch (const std::exception&) {
-        throw plume::UsageError("not a byte size: '" + text + "' (e.g. 512MiB, 2GiB, 1e9)");
-    }
-    std::string unit = text.substr(pos);
-    while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
-    double scale = 1;
-    if (unit == "" || unit == "B") scale = 1;
-    else if (unit == "KiB" || unit == "K" || unit == "k") scale = 1024.0;
-    else if (unit == "MiB" || unit == "M") scale = 1024.0 * 1024;
-    else if (unit == "GiB" || unit == "G") scale = 1024.0 * 1024 * 1024;
-    else if (unit == "TiB" || unit == "T") scale = 1024.0 * 1024 * 1024 * 1024;
-    else if (unit == "KB" || unit == "kB") scale = 1e3;
-    else if (unit == "MB") scale = 1e6;
-    else if (unit == "GB") scale = 1e9;
-    else if (unit == "TB") scale = 1e12;
-    else throw plume::UsageError("unknown unit in byte size '" + text + "' (use KiB, MiB, GiB, TiB)");
-    if (!(value >= 0) || !std::isfinite(value) || value * scale > 1.8e19)
-        throw plume::UsageError("byte size out of range: '" + text + "'");
-    return static_cast<std::size_t>(value * scale);
-}
-
-std::string formatBytes(double bytes) {
-    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
-    int u = 0;
-    while (bytes >= 1024 && u < 4) bytes /= 1024, ++u;
-    char buf[32];
-    std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.2f %s", bytes, units[u]);
-    return buf;
 }
 
 std::size_t halfThePhysicalMemory() {

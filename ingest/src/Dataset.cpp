@@ -14,6 +14,7 @@
 #include <cerrno>
 
 #include "Readers.h"
+#include "plume/Bytes.h"
 #include "plume/Hash.h"
 #include "Util.h"
 

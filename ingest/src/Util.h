@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "plume/Hash.h"
+
 namespace plume::ingest::util {
 
 std::string lower(std::string_view s);
@@ -47,7 +49,7 @@ public:
     std::string hex() const;
 
 private:
-    std::uint64_t mHash = 1469598103934665603ull;  // kFnvOffset of plume/Hash.h
+    std::uint64_t mHash = kFnvOffset;
 };
 
 }  // namespace plume::ingest::util

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/kernels/GridEstimate.h"
 #include "plume/kernels/KdeOpenCl.h"
@@ -60,8 +61,8 @@ void checkGridSize(std::span<const float> xyz, const KdeSettings& s) {
     char what[160];
     std::snprintf(what, sizeof what, "%.3g blocks of 8^3 voxels for %zu particles at r/h = %.3g", e.blocks,
                   xyz.size() / 3, s.radius / s.voxelSize);
-    throw plume::Error("the grid would need up to " + formatGridBytes(e.bytes) + " (" + what +
-                       "), more than the limit of " + formatGridBytes(s.maxBytes) + ": raise " + s.limitFlag +
+    throw plume::Error("the grid would need up to " + formatBytes(e.bytes) + " (" + what +
+                       "), more than the limit of " + formatBytes(s.maxBytes) + ": raise " + s.limitFlag +
                        " or coarsen --voxel");
 }
 

@@ -34,18 +34,4 @@ GridEstimate estimateGrid(double particles, const std::array<double, 3>& span, d
     return e;
 }
 
-std::string formatGridBytes(double bytes) {
-    const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
-    int u = 0;
-    while (bytes >= 1024.0 && u < 6) bytes /= 1024.0, ++u;
-    char buf[48];
-    if (u == 0)
-        std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
-    else if (bytes >= 1024.0)
-        std::snprintf(buf, sizeof buf, "%.3g %s", bytes, units[u]);
-    else
-        std::snprintf(buf, sizeof buf, "%.2f %s", bytes, units[u]);
-    return buf;
-}
-
 }  // namespace plume::kernels

@@ -21,6 +21,7 @@
 #include "KdeBins.h"
 #include "KdeBlockKernel.h"
 #include "HugePages.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/kernels/GridEstimate.h"
 #include "plume/kernels/Kde.h"
@@ -91,8 +92,8 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
     const double threads = double(tbb::this_task_arena::max_concurrency());
     const double gridBytes = double(nb) * bytesPerBlock(s.gradient);
     if (s.maxBytes > 0 && gridBytes > s.maxBytes)
-        throw plume::Error("the grid needs " + formatGridBytes(gridBytes) + " (" + std::to_string(nb) +
-                           " blocks of 8^3 voxels), more than the limit of " + formatGridBytes(s.maxBytes) +
+        throw plume::Error("the grid needs " + formatBytes(gridBytes) + " (" + std::to_string(nb) +
+                           " blocks of 8^3 voxels), more than the limit of " + formatBytes(s.maxBytes) +
                            ": raise " + s.limitFlag + " or coarsen --voxel");
     std::vector<float> density, gradient;
     resizeHuge(density, nb * V);
@@ -122,9 +123,9 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
             const double scratchBytes = 18.0 * double(capacity) * sizeof(float) * 1.25 * threads;
             if (s.maxBytes > 0 && scratchBytes + gridBytes > s.maxBytes)
                 throw plume::Error(std::to_string(total) + " particles lie within the kernel's reach of one " +
-                                   "block: the bake would need " + formatGridBytes(scratchBytes + gridBytes) +
+                                   "block: the bake would need " + formatBytes(scratchBytes + gridBytes) +
                                    " of grid and scratch memory, more than the limit of " +
-                                   formatGridBytes(s.maxBytes) + ": raise " + s.limitFlag +
+                                   formatBytes(s.maxBytes) + ": raise " + s.limitFlag +
                                    " (coincident particles need this too)");
             if (sc.lists.size() < 18 * capacity) sc.lists.reset(18 * capacity + 18 * capacity / 4);
             blockStats[c] = kernel.fn(sc.cells.data(), std::uint32_t(sc.cells.size()), params, sc.lists.data(),

@@ -4,6 +4,7 @@
 #include <map>
 #include <numbers>
 
+#include "plume/Check.h"
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
 
@@ -22,8 +23,8 @@ void densityAtPoints(std::span<const double> particles, double radius,
                      std::span<const double> points, std::span<double> density,
                      std::span<double> gradient) {
     const std::size_t m = points.size() / 3;
-    if (density.size() != m || (!gradient.empty() && gradient.size() != 3 * m))
-        throw plume::Error("densityAtPoints: output sizes do not match the points");
+    PLUME_CHECK_EQ(density.size(), m);
+    if (!gradient.empty()) PLUME_CHECK_EQ(gradient.size(), 3 * m);
     const double r2 = radius * radius;
     for (std::size_t p = 0; p < m; ++p) {
         double rho = 0, g[3] = {0, 0, 0};

@@ -11,6 +11,8 @@
 #include <iterator>
 #include <system_error>
 
+#include "plume/Hash.h"
+
 namespace plume::kernels::programcache {
 
 namespace {
@@ -19,19 +21,10 @@ constexpr char kMagic[8] = {'P', 'L', 'U', 'M', 'E', 'C', 'L', 'B'};
 constexpr std::uint32_t kVersion = 1;
 constexpr std::size_t kHeaderSize = 8 + 4 + 8 + 8 + 8 + 8;
 
-std::uint64_t fnv1a(std::string_view bytes, std::uint64_t seed = 0xcbf29ce484222325ull) {
-    std::uint64_t h = seed;
-    for (unsigned char c : bytes) {
-        h ^= c;
-        h *= 0x100000001b3ull;
-    }
-    return h;
-}
-
 // Two independent 64-bit hashes of the key: a 128-bit name makes a collision implausible, and
 // the header repeats them so a file copied under another name is still recognised as foreign.
 std::array<std::uint64_t, 2> keyHash(std::string_view key) {
-    return {fnv1a(key), fnv1a(key, 0x84222325cbf29ce4ull ^ key.size())};
+    return {fnv1a(key, kFnvOffsetPublished), fnv1a(key, 0x84222325cbf29ce4ull ^ key.size())};
 }
 
 void put(std::string& out, std::uint64_t v, int bytes) {
@@ -80,7 +73,7 @@ std::string encode(std::string_view key, std::string_view payload) {
     put(out, kVersion, 4);
     for (std::uint64_t h : keyHash(key)) put(out, h, 8);
     put(out, payload.size(), 8);
-    put(out, fnv1a(payload), 8);
+    put(out, fnv1a(payload, kFnvOffsetPublished), 8);
     out.append(payload);
     return out;
 }
@@ -99,7 +92,7 @@ std::optional<std::string> decode(std::string_view key, std::string_view bytes,
     const std::uint64_t size = get(bytes, 28, 8);
     if (size != bytes.size() - kHeaderSize) return fail("truncated or padded payload");
     const std::string_view payload = bytes.substr(kHeaderSize);
-    if (fnv1a(payload) != get(bytes, 36, 8)) return fail("payload checksum mismatch");
+    if (fnv1a(payload, kFnvOffsetPublished) != get(bytes, 36, 8)) return fail("payload checksum mismatch");
     return std::string(payload);
 }
 

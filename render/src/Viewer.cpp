@@ -18,6 +18,7 @@
 #include "ViewerPanels.h"
 #include "ViewerPlayer.h"
 #include "ViewerWindow.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/Overlays.h"
@@ -168,7 +169,7 @@ private:
         char b[256];
         std::snprintf(b, sizeof b, "   |   %.0f fps (%.1f ms)   |   cache: %zu steps, %.0f / %.0f MiB, %zu queued", 
                       mUi.frameMs > 0 ? 1e3 / mUi.frameMs : 0.0, mUi.frameMs, st.residentSteps,
-                      double(st.residentBytes) / 1048576.0, double(st.budgetBytes) / 1048576.0, st.ioQueue + st.computeQueue);
+                      plume::toMiB(double(st.residentBytes)), plume::toMiB(double(st.budgetBytes)), st.ioQueue + st.computeQueue);
         const cache::PlayOrder order = mSteps->playback().order;
         const std::string time = mShown ? timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last)
                                         : "step " + std::to_string(mPlayer.current());

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "plume/Bytes.h"
 #include "plume/render/ColourMap.h"
 
 namespace plume::render {
@@ -132,8 +133,8 @@ void occlusionPanel(Scene& scene, ViewerUi& ui) {
 
 void cacheSection(cache::StepCache& steps, ViewerUi& ui) {
     const cache::StepCacheStats st = steps.stats();
-    ImGui::TextWrapped("resident %.1f / %.1f MiB (%zu steps)", double(st.residentBytes) / 1048576.0,
-                       double(st.budgetBytes) / 1048576.0, st.residentSteps);
+    ImGui::TextWrapped("resident %.1f / %.1f MiB (%zu steps)", plume::toMiB(double(st.residentBytes)),
+                       plume::toMiB(double(st.budgetBytes)), st.residentSteps);
     ImGui::TextWrapped("hits %llu  misses %llu  evictions %llu", static_cast<unsigned long long>(st.hits),
                        static_cast<unsigned long long>(st.misses), static_cast<unsigned long long>(st.evictions));
     ImGui::TextWrapped("prefetch depth %zu  queues io %zu / bake %zu", st.prefetchDepth, st.ioQueue, st.computeQueue);

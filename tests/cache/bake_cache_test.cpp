@@ -12,6 +12,7 @@
 
 #include "TestFiles.h"
 #include "plume/Error.h"
+#include "plume/Version.h"
 #include "plume/cache/DiskCache.h"
 #include "plume/cache/StepBaker.h"
 #include "plume/ingest/H5PartWriter.h"

@@ -10,6 +10,7 @@
 
 #include "SyntheticSource.h"
 #include "TestFiles.h"
+#include "plume/ProcessMemory.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
 #include "plume/ingest/H5PartWriter.h"
@@ -61,20 +62,6 @@ struct Fixture {
           plan(ingest::planBake(ds, {.k = 4.0})),
           disk(dir.path() / "cache") {}
 };
-
-/// kB from /proc/self/status ("VmHWM", "VmRSS"); 0 when unknown.
-std::size_t statusBytes(const std::string& key) {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind(key + ":", 0) == 0) {
-            std::istringstream ss(line.substr(key.size() + 1));
-            std::size_t kb = 0;
-            ss >> kb;
-            return kb * 1024;
-        }
-    return 0;
-}
 
 }  // namespace
 
@@ -187,12 +174,9 @@ TEST(StepStream, PeakRssStaysWithinTheBudgetPlusAFixedOverhead) {
     // 100 steps of 4 MiB (400 MiB in all, pages written) through a 24 MiB budget.
     constexpr std::size_t kStep = std::size_t(4) << 20, kBudget = std::size_t(24) << 20;
     constexpr std::size_t kOverhead = std::size_t(64) << 20;  // generous: threads, in-flight steps
-    {
-        std::ofstream reset("/proc/self/clear_refs");
-        reset << "5";  // resets VmHWM to the current RSS (Linux >= 4.0)
-    }
-    const std::size_t base = std::max(statusBytes("VmRSS"), std::size_t(1));
-    const std::size_t hwm0 = statusBytes("VmHWM");
+    plume::resetPeakResident();
+    const std::size_t base = std::max(plume::residentBytes(), std::size_t(1));
+    const std::size_t hwm0 = plume::peakResidentBytes();
     if (hwm0 == 0) GTEST_SKIP() << "no /proc/self/status";
     test::SyntheticSource src(100, kStep);
     cache::StepCacheOptions o;
@@ -205,7 +189,7 @@ TEST(StepStream, PeakRssStaysWithinTheBudgetPlusAFixedOverhead) {
         EXPECT_LE(c.stats().peakResidentBytes, kBudget);
         EXPECT_GT(c.stats().evictions, 80u);
     }
-    const std::size_t hwm = statusBytes("VmHWM");
+    const std::size_t hwm = plume::peakResidentBytes();
     const bool resetWorked = hwm0 < base + kOverhead;  // else an earlier test's peak hides ours
     if (resetWorked) {
         EXPECT_LE(hwm, base + kBudget + kOverhead)

@@ -16,17 +16,6 @@ TEST(Util, NaturalOrder) {
     EXPECT_TRUE(util::naturalLess("s99999999999999999999998", "s99999999999999999999999"));
 }
 
-TEST(Util, ByteSizes) {
-    EXPECT_EQ(parseByteSize("512MiB"), 512u << 20);
-    EXPECT_EQ(parseByteSize("2GiB"), std::size_t(2) << 30);
-    EXPECT_EQ(parseByteSize("1e9"), 1000000000u);
-    EXPECT_EQ(parseByteSize("3 KB"), 3000u);
-    EXPECT_THROW(parseByteSize("lots"), plume::Error);
-    EXPECT_THROW(parseByteSize("5 parsecs"), plume::Error);
-    EXPECT_THROW(parseByteSize("-1"), plume::Error);
-    EXPECT_EQ(formatBytes(1536), "1.50 KiB");
-}
-
 TEST(Util, WarningsMergeByKind) {
     util::WarningLog log;
     log.add("a", "first a");

@@ -1,30 +1,20 @@
 // SPDX-License-Identifier: MIT
 // What every benchmark driver prints beside its figures: the process's memory and the machine's
-// load. No dependencies: any driver can include it.
+// load. Needs plume::core only (every driver links it through a module).
 #pragma once
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
+
+#include "plume/Bytes.h"
+#include "plume/ProcessMemory.h"
 
 namespace plume::bench {
 
-/// A field of /proc/self/status in MiB ("VmHWM:" peak RSS, "VmRSS:" now); 0 when unknown.
-inline double statusMiB(const char* field) {
-    std::FILE* f = std::fopen("/proc/self/status", "r");
-    if (!f) return 0;
-    char line[256];
-    double kib = 0;
-    const std::size_t n = std::strlen(field);
-    while (std::fgets(line, sizeof line, f))
-        if (std::strncmp(line, field, n) == 0) {
-            kib = std::atof(line + n);
-            break;
-        }
-    std::fclose(f);
-    return kib / 1024.0;
-}
-inline double peakRssMiB() { return statusMiB("VmHWM:"); }
+/// The process's peak resident set in MiB (0 when unknown).
+inline double peakRssMiB() { return toMiB(double(peakResidentBytes())); }
+/// Resets the peak to the resident set now, so each row of a table reports its own peak.
+inline void resetPeakRss() { resetPeakResident(); }
 
 /// The 1, 5 and 15 minute load averages, "a b c" ("?" when unknown).
 inline std::string loadAverage() {

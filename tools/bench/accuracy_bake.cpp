@@ -16,10 +16,11 @@
 #include <random>
 #include <unordered_map>
 
+#include "plume/Bytes.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Bake.h"
 #include "plume/kernels/Kde.h"
-#include "plume/kernels/VdbGrids.h"
+#include "plume/cache/VdbGrids.h"
 
 using namespace plume;
 using Clock = std::chrono::steady_clock;
@@ -94,7 +95,7 @@ Errors compare(const std::vector<double>& points, const std::vector<double>& rho
 }
 
 std::uintmax_t vdbBytes(const kernels::KdeBlocks& b, double h, bool half, double* writeSeconds) {
-    const auto grid = kernels::toDensityGrid(b, {{0, 0, 0}, h}, {});
+    const auto grid = cache::toDensityGrid(b, {{0, 0, 0}, h}, {});
     grid->setSaveFloatAsHalf(half);
     const auto path = std::filesystem::temp_directory_path() / ("plume-accuracy-" + std::to_string(::getpid()) + ".vdb");
     const auto t0 = Clock::now();
@@ -197,8 +198,8 @@ int main(int argc, char** argv) {
             const Sampler sh(halfBlocks, h);
             const Errors halfErr = compare(pts, rho, grad, [&](const double* p) { return sh.sample(p, 0); }, {});
             double wf = 0, wh = 0;
-            const double mibFloat = double(vdbBytes(plain.blocks, h, false, &wf)) / 1048576.0;
-            const double mibHalf = double(vdbBytes(plain.blocks, h, true, &wh)) / 1048576.0;
+            const double mibFloat = plume::toMiB(double(vdbBytes(plain.blocks, h, false, &wf)));
+            const double mibHalf = plume::toMiB(double(vdbBytes(plain.blocks, h, true, &wh)));
             char label[16];
             std::snprintf(label, sizeof label, "r/%g", n);
             std::printf("%-6s %9.3f %9.3f %10zu %10.2f | %9.2e %9.2e | %9.2e %9.2e | %9.2e %9.2e | %8.2e %8.2f\n", label,

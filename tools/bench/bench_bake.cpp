@@ -45,16 +45,8 @@ double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-double statusKiB(const char* field) {
-    std::ifstream f("/proc/self/status");
-    std::string line;
-    while (std::getline(f, line))
-        if (line.rfind(field, 0) == 0) return std::atof(line.c_str() + std::strlen(field));
-    return 0;
-}
-double peakRssMiB() { return statusKiB("VmHWM:") / 1024; }
-// Resets the peak to the current RSS (Linux >= 4.0), so each row reports its own peak.
-void resetPeakRss() { std::ofstream("/proc/self/clear_refs") << "5"; }
+using bench::peakRssMiB;
+using bench::resetPeakRss;
 
 
 

@@ -17,6 +17,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "plume/Bytes.h"
+#include "plume/ProcessMemory.h"
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/H5PartWriter.h"
 #include "plume/ingest/Reader.h"
@@ -25,16 +27,6 @@ namespace {
 
 double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::size_t peakRssKiB() {
-    std::FILE* f = std::fopen("/proc/self/status", "r");
-    char line[256];
-    std::size_t kib = 0;
-    while (f && std::fgets(line, sizeof line, f))
-        if (std::sscanf(line, "VmHWM: %zu kB", &kib) == 1) break;
-    if (f) std::fclose(f);
-    return kib;
 }
 
 void writeInput(const std::string& path, std::size_t n) {
@@ -372,7 +364,7 @@ int main(int argc, char** argv) {
                 repeats);
     std::printf("ratio plume/raw, fresh    %8.3f\n", m[2] / m[3]);
     std::printf("ratio plume/raw, cold     %8.3f\n", m[4] / m[5]);
-    std::printf("peak RSS                  %8.1f MiB\n", double(peakRssKiB()) / 1024);
+    std::printf("peak RSS                  %8.1f MiB\n", plume::toMiB(double(plume::peakResidentBytes())));
     std::filesystem::remove(path);
     benchLayouts(dir, n, repeats);
     benchIds(n, repeats);

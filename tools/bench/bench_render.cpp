@@ -20,6 +20,7 @@
 
 #include "BenchCommon.h"
 #include "Gl.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/cache/StepBaker.h"
 #include "plume/ingest/BakePlan.h"
@@ -170,7 +171,7 @@ int main(int argc, char** argv) {
             gpu.renderer().upload(s);
             std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n", name.c_str(),
                         static_cast<unsigned long long>(s.meta.particles), gpu.renderer().stats().bricks,
-                        double(gpu.renderer().stats().gpuBytes) / 1048576.0, gpu.renderer().stats().uploadSeconds);
+                        plume::toMiB(double(gpu.renderer().stats().gpuBytes)), gpu.renderer().stats().uploadSeconds);
             if (quality) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;

@@ -28,6 +28,7 @@
 #include "GlContext.h"
 #include "ShaderPrograms.h"
 #include "Shaders.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/Image.h"
@@ -416,7 +417,7 @@ int main(int argc, char** argv) {
                 }
                 render::gl::check(f.name.c_str());
                 if (reference.rgba.empty()) reference = img, referenceMs = best;
-                std::printf("%-14s %10.2f %10.1f %10.2f", f.name.c_str(), double(f.bytes) / 1048576.0, best, referenceMs / best);
+                std::printf("%-14s %10.2f %10.1f %10.2f", f.name.c_str(), plume::toMiB(double(f.bytes)), best, referenceMs / best);
                 if (f.extra) std::printf(" %9s\n", "-");
                 else std::printf(" %9.1f\n", render::compareImages(img, reference, 0).psnr);
                 std::fflush(stdout);

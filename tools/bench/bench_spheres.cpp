@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "BenchCommon.h"
+#include "plume/Bytes.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
 #include "plume/ingest/BakePlan.h"
@@ -140,12 +141,12 @@ int main(int argc, char** argv) {
                     re.size(), n / median(re), median(pts), n / median(pts));
         std::printf("  the same spheres as instanced quads %.3f s -> %.3g spheres/s\n", median(quads), n / median(quads));
         std::printf("  step change from the cache %.3f s median of %zu (request + upload %.1f MiB + draw)\n", median(change),
-                    change.size(), double(gpu.renderer().stats().gpuBytes) / 1048576.0);
+                    change.size(), plume::toMiB(double(gpu.renderer().stats().gpuBytes)));
         std::printf("  memory: cache resident %.1f MiB (%zu steps, budget %.0f MiB), peak RSS %.0f MiB\n",
-                    double(st.residentBytes) / 1048576.0, st.residentSteps, double(st.budgetBytes) / 1048576.0,
+                    plume::toMiB(double(st.residentBytes)), st.residentSteps, plume::toMiB(double(st.budgetBytes)),
                     bench::peakRssMiB());
         std::printf("RESULT quads=%.4f first=%.4f rerender=%.4f points=%.4f change=%.4f rss_mib=%.0f resident_mib=%.1f n=%.0f\n", median(quads), first,
-                    median(re), median(pts), median(change), bench::peakRssMiB(), double(st.residentBytes) / 1048576.0, n);
+                    median(re), median(pts), median(change), bench::peakRssMiB(), plume::toMiB(double(st.residentBytes)), n);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_bench_spheres: %s\n", e.what());
         return 1;

@@ -9,6 +9,7 @@
 #include "Commands.h"
 #include "BakeFlags.h"
 #include "StepRange.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/cache/Workspace.h"
 
@@ -122,7 +123,7 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
         if (!device.empty()) std::printf("  device   %s\n", device.c_str());
         std::printf("  voxels   %s active per step (mean); %s written\n",
                     human(double(voxels) / double(std::max<std::size_t>(done - failed, 1))).c_str(),
-                    ingest::formatBytes(double(bytes)).c_str());
+                    plume::formatBytes(double(bytes)).c_str());
         const cache::BakeIndex idx = ws.index();
         if (disk.writesFailed())
             std::printf("  max rho  %.6g over the %zu steps baked in memory (not kept)\n", seenMax, done - failed);

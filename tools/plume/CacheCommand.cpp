@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Commands.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/cache/DiskCache.h"
 
@@ -90,10 +91,10 @@ void addCacheCommand(CLI::App& app, int& exitCode) {
                     total += s.bytes;
                     std::printf("  %s\n    %zu steps (%s) in %zu parameter sets, %s, last used %s%s%s\n", s.path.c_str(),
                                 s.steps, productsText(s).c_str(), s.parameterSets,
-                                ingest::formatBytes(double(s.bytes)).c_str(), when(s.lastUsed).c_str(),
+                                plume::formatBytes(double(s.bytes)).c_str(), when(s.lastUsed).c_str(),
                                 s.orphaned ? "; orphaned: " : "", s.orphanReason.c_str());
                 }
-                std::printf("total %s\n", ingest::formatBytes(double(total)).c_str());
+                std::printf("total %s\n", plume::formatBytes(double(total)).c_str());
             }
             exitCode = 0;
             return;
@@ -102,14 +103,14 @@ void addCacheCommand(CLI::App& app, int& exitCode) {
         o.orphaned = true;
         o.dryRun = args->dryRun;
         if (!args->olderThan.empty()) o.olderThan = parseAge(args->olderThan);
-        if (!args->maxSize.empty()) o.maxBytes = ingest::parseByteSize(args->maxSize);
+        if (!args->maxSize.empty()) o.maxBytes = byteSizeFlag("--max-size", args->maxSize);
         if (!args->source.empty()) o.source = args->source;
         const cache::CachePruneReport r = disk.prune(o);
         for (const auto& s : r.removed)
             std::printf("  %s %s (%s)%s%s\n", args->dryRun ? "would remove" : "removed", s.path.c_str(),
-                        ingest::formatBytes(double(s.bytes)).c_str(), s.orphaned ? ": " : "", s.orphanReason.c_str());
+                        plume::formatBytes(double(s.bytes)).c_str(), s.orphaned ? ": " : "", s.orphanReason.c_str());
         std::printf("plume cache: %s %zu sources, %s; %zu stale temporaries, %zu files of older versions removed\n",
-                    args->dryRun ? "would remove" : "removed", r.removed.size(), ingest::formatBytes(double(r.bytesFreed)).c_str(),
+                    args->dryRun ? "would remove" : "removed", r.removed.size(), plume::formatBytes(double(r.bytesFreed)).c_str(),
                     r.temporaries, r.legacy);
         exitCode = 0;
     });

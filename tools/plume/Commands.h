@@ -22,7 +22,7 @@ struct DatasetFlags {
     ingest::OpenOptions options() const;
 };
 
-/// ingest::parseByteSize for the value of `flag`; throws plume::UsageError naming the flag.
+/// plume::parseByteSize for the value of `flag`; throws plume::UsageError naming the flag.
 std::size_t byteSizeFlag(const std::string& flag, const std::string& text);
 
 /// ingest::Query::parse for --query; a syntax error becomes a plume::UsageError.

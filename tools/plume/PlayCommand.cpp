@@ -14,7 +14,9 @@
 #include "BakeFlags.h"
 #include "Commands.h"
 #include "StepRange.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
+#include "plume/ProcessMemory.h"
 #include "plume/cache/DensityReference.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
@@ -30,14 +32,7 @@ double ms(Clock::duration d) {
     return std::chrono::duration<double, std::milli>(d).count();
 }
 
-/// Peak resident set of this process (VmHWM), 0 when /proc is not there.
-std::size_t peakRss() {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::size_t(std::stoull(line.substr(6))) * 1024;
-    return 0;
-}
+std::size_t peakRss() { return plume::peakResidentBytes(); }
 
 double percentile(std::vector<double> v, double q) {
     if (v.empty()) return 0;
@@ -47,11 +42,7 @@ double percentile(std::vector<double> v, double q) {
     return v[rank < 1 ? 0 : std::min(v.size(), std::size_t(rank)) - 1];
 }
 
-std::string mib(double bytes) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.1f", bytes / double(1 << 20));
-    return buf;
-}
+std::string mib(double bytes) { return plume::formatMiB(bytes); }
 
 struct PlayArgs {
     std::string file, demo, steps, memory = "512MiB", gpuMemory = "0";

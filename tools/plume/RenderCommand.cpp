@@ -17,6 +17,7 @@
 #include "OutputGuard.h"
 #include "SceneFlags.h"
 #include "StepRange.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/cache/Arrows.h"
 #include "plume/cache/StepBaker.h"
@@ -344,14 +345,14 @@ void runRender(const RenderArgs& a, int& exitCode) {
         std::printf("  step %zu: %s %.3f s, upload %.3f s (%zu bricks, %zu particles, %.1f MiB), render %.3f s -> %s\n", i,
                     scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first], st.uploadSeconds,
                     gpu.renderer().volume().stats().bricks, gpu.renderer().particles().count(),
-                    double(st.gpuBytes) / 1048576.0, st.frameSeconds, out.string().c_str());
+                    plume::toMiB(double(st.gpuBytes)), st.frameSeconds, out.string().c_str());
         if (pendingStore) {
             const auto ts = Clock::now();
             std::vector<std::string> storeWarnings;
             const std::size_t bytes = baker.store(s, *pendingStore, &storeWarnings);
             for (const std::string& w : storeWarnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
             std::printf("  step %zu: stored in the disk cache after the picture (%.1f MiB, %.3f s)\n", i,
-                        double(bytes) / 1048576.0, since(ts));
+                        plume::toMiB(double(bytes)), since(ts));
             pendingStore.reset();
         }
         if (many) s = {};

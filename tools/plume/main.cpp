@@ -8,7 +8,9 @@
 
 #include "Commands.h"
 #include "plume/cache/Allocator.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
+#include "plume/Version.h"
 
 namespace plume::cli {
 
@@ -36,7 +38,7 @@ void printWarnings(const std::vector<std::string>& warnings) {
 
 std::size_t byteSizeFlag(const std::string& flag, const std::string& text) {
     try {
-        return ingest::parseByteSize(text);
+        return plume::parseByteSize(text);
     } catch (const plume::Error& e) {
         throw plume::UsageError(flag + " '" + text + "': " + e.what());
     }

@@ -20,17 +20,12 @@
 
 #include "SphModel.h"
 #include "plume/Error.h"
+#include "plume/Hash.h"
 
 namespace plume::demo {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'L', 'U', 'M', 'E', 'S', 'P', 'H'};
-
-std::uint64_t fnv1a(const unsigned char* data, std::size_t size) {
-    std::uint64_t hash = 0xcbf29ce484222325ull;
-    for (std::size_t i = 0; i < size; ++i) hash = (hash ^ data[i]) * 0x100000001b3ull;
-    return hash;
-}
 
 template <class T>
 void put(std::vector<unsigned char>& out, const T* values, std::size_t count) {
@@ -73,7 +68,7 @@ std::vector<unsigned char> serialise(const SphParams& params, const SphFrames& f
         put(out, frames.positionsAt(f), 3 * frames.particles);
         put(out, frames.velocitiesAt(f), 3 * frames.particles);
     }
-    const std::uint64_t checksum = fnv1a(out.data(), out.size());
+    const std::uint64_t checksum = fnv1a(out.data(), out.size(), kFnvOffsetPublished);
     put(out, &checksum, 1);
     return out;
 }
@@ -155,7 +150,7 @@ std::optional<SphFrames> readSphCache(const SphParams& params, const std::filesy
     const std::size_t payload = reader.at();
     std::uint64_t checksum = 0;
     if (!reader.get(&checksum, 1) || reader.at() != bytes.size()) return std::nullopt;
-    if (checksum != fnv1a(bytes.data(), payload)) return std::nullopt;
+    if (checksum != fnv1a(bytes.data(), payload, kFnvOffsetPublished)) return std::nullopt;
     return frames;
 }
 

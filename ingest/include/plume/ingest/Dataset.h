@@ -128,12 +128,8 @@ std::vector<std::string> mergedStepProblems(const Dataset& dataset);
 /// reasons: commands that need particles say why there are none.
 void requireReadableStep(const Dataset& dataset);
 
-/// Parses "512MiB", "2GiB", "1e9" into bytes. Throws plume::UsageError on anything else.
-std::size_t parseByteSize(const std::string& text);
 /// Half the machine's physical memory (4 GiB when it cannot be read): the default read cap and
 /// grid limit.
 std::size_t halfThePhysicalMemory();
-/// "1.50 GiB"
-std::string formatBytes(double bytes);
 
 }  // namespace plume::ingest

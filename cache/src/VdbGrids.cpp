@@ -1,14 +1,19 @@
 // SPDX-License-Identifier: MIT
-#include "plume/kernels/VdbGrids.h"
+#include "plume/cache/VdbGrids.h"
 
 #include <cmath>
 #include <cstring>
 #include <mutex>
 
+#include "plume/Check.h"
 #include "plume/Error.h"
 #include "plume/Hash.h"
 
-namespace plume::kernels {
+namespace plume::cache {
+
+using kernels::BakeMetadata;
+using kernels::GridFrame;
+using kernels::KdeBlocks;
 
 namespace {
 
@@ -114,6 +119,7 @@ void initializeOpenVdb() {
 
 openvdb::FloatGrid::Ptr toDensityGrid(const KdeBlocks& blocks, const GridFrame& frame,
                                       const BakeMetadata& meta) {
+    PLUME_CHECK_EQ(blocks.density.size(), blocks.blockCount() * KdeBlocks::kVoxels);
     initializeOpenVdb();
     auto grid = openvdb::FloatGrid::create(0.0f);
     grid->setTransform(transformOf(frame));
@@ -229,4 +235,4 @@ std::uint64_t gridChecksum(const openvdb::Vec3SGrid& grid) { return checksumOf(g
 void verifyChecksum(const openvdb::FloatGrid& grid) { verify(grid); }
 void verifyChecksum(const openvdb::Vec3SGrid& grid) { verify(grid); }
 
-}  // namespace plume::kernels
+}  // namespace plume::cache

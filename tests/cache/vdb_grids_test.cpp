@@ -8,9 +8,11 @@
 
 #include "plume/Error.h"
 #include "plume/Hash.h"
-#include "plume/kernels/VdbGrids.h"
+#include "plume/cache/VdbGrids.h"
+#include "plume/kernels/Kde.h"
 
 using namespace plume::kernels;
+using namespace plume::cache;
 
 TEST(VdbGrids, RoundTripKeepsValuesFrameAndMetadata) {
     std::mt19937 rng(5);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "plume/Error.h"
+#include "plume/Version.h"
 
 namespace plume {
 const char* versionString() noexcept { return PLUME_VERSION_STRING; }

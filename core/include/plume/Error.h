@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: MIT
+// The root of Plume's errors. A failed PLUME_CHECK is not one of them (plume/Check.h): it is a
+// bug, not bad input, and must not be caught as such.
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -18,8 +20,5 @@ class UsageError : public Error {
 public:
     using Error::Error;
 };
-
-/// Version string of this build ("0.1.0"), recorded in baked files and `--version`.
-const char* versionString() noexcept;
 
 }  // namespace plume

@@ -1,15 +1,23 @@
 // SPDX-License-Identifier: MIT
-// 64-bit FNV-1a: cache keys, file checksums and source fingerprints all use this one hash.
+// 64-bit FNV-1a: cache keys, file checksums and source fingerprints all use this one hash
+// (tests/core/hash_test.cpp pins its values: files on disk carry them).
 #pragma once
 #include <cinttypes>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace plume {
 
+/// Plume's offset basis: the published one (kFnvOffsetPublished, 14695981039346656037) with
+/// its last digit lost when first typed. Any basis serves FNV equally well, and every cache key,
+/// checksum and source fingerprint on disk was made with this one, so it stays.
 inline constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
+/// The published 64-bit offset basis, for files that were written with it (the OpenCL program
+/// cache, the SPH demo's cache): fnv1a(data, n, kFnvOffsetPublished) is standard FNV-1a.
+inline constexpr std::uint64_t kFnvOffsetPublished = 0xcbf29ce484222325ull;
 inline constexpr std::uint64_t kFnvPrime = 1099511628211ull;
 
 /// Continues hash `h` over `n` bytes.
@@ -17,6 +25,10 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = kF
     const auto* p = static_cast<const unsigned char*>(data);
     for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * kFnvPrime;
     return h;
+}
+/// The same over the bytes of `s`.
+inline std::uint64_t fnv1a(std::string_view s, std::uint64_t h = kFnvOffset) noexcept {
+    return fnv1a(s.data(), s.size(), h);
 }
 
 /// FNV-1a's step on 64-bit words in four interleaved lanes (xor, multiply by the prime), folded
@@ -26,10 +38,12 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = kF
 class WordHash {
 public:
     void add(const std::uint64_t* w, std::size_t n) noexcept {
-        std::size_t i = 0;
-        for (; i + 4 <= n; i += 4)
-            for (int l = 0; l < 4; ++l) mLane[l] = (mLane[l] ^ w[i + std::size_t(l)]) * kFnvPrime;
-        for (; i < n; ++i) mLane[0] = (mLane[0] ^ w[i]) * kFnvPrime;
+        // Bounds computed once: with `i + 4 <= n` as the test GCC could not bound the tail loop
+        // after inlining a constant n and warned (-Waggressive-loop-optimizations).
+        const std::size_t whole = n - n % 4;
+        for (std::size_t i = 0; i < whole; i += 4)
+            for (std::size_t l = 0; l < 4; ++l) mLane[l] = (mLane[l] ^ w[i + l]) * kFnvPrime;
+        for (std::size_t i = whole; i < n; ++i) mLane[0] = (mLane[0] ^ w[i]) * kFnvPrime;
     }
     void add(std::uint64_t w) noexcept { add(&w, 1); }
     std::uint64_t value() const noexcept { return fnv1a(mLane, sizeof mLane); }
