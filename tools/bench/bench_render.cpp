@@ -20,6 +20,7 @@
 
 #include "BenchCommon.h"
 #include "Gl.h"
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/cache/StepBaker.h"
 #include "plume/ingest/BakePlan.h"
@@ -171,7 +172,7 @@ int main(int argc, char** argv) {
             gpu.volume().upload(s);
             std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n", name.c_str(),
                         static_cast<unsigned long long>(s.meta.particles), gpu.volume().stats().bricks,
-                        double(gpu.volume().stats().gpuBytes) / 1048576.0, gpu.volume().stats().uploadSeconds);
+                        plume::toMiB(double(gpu.volume().stats().gpuBytes)), gpu.volume().stats().uploadSeconds);
             if (quality) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;
