@@ -282,7 +282,12 @@ SourceIdentity Dataset::source() const {
         id.layout = layout() + ":" + mImpl->reader->layoutSignature();
         const std::vector<std::string> members = mImpl->reader->files();
         const bool light = members.size() > 64;  // long series: ~32 KiB read per member
-        for (const std::string& f : members) id.members.push_back(stampFile(f, light));
+        // Canonical like `path`: the key must not depend on how the file was named (relative to
+        // the working folder, or through a symlinked parent), or the same files bake twice.
+        for (const std::string& f : members) {
+            const std::filesystem::path canon = std::filesystem::weakly_canonical(f, ec);
+            id.members.push_back(stampFile(ec ? std::filesystem::absolute(f).string() : canon.string(), light));
+        }
     });
     return mImpl->sourceId;
 }

@@ -120,3 +120,19 @@ TEST(BakeCli, AnUnreadableDemoFileIsWrittenAgain) {
     EXPECT_NE(r.out.find("rewriting (older or unreadable) the karman demo"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("baked 1 steps"), std::string::npos) << r.out;
 }
+
+TEST(BakeCli, TheSameFileNamedAnotherWayIsTheSameSource) {
+    // Relative to the working folder, absolute, or through a symlinked parent: one cache key
+    // (the members' paths were once hashed as given, so each spelling baked the file again).
+    const auto cache = scratch() / "bake-cache-names";
+    const auto link = scratch() / "bake-demo-link";
+    std::filesystem::create_directory_symlink(std::filesystem::path(demoFile()).parent_path(), link);
+    auto r = runPlume("bake " + std::filesystem::relative(demoFile()).string() + " --quiet --cache " + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("baked 4 steps, 0 from the cache"), std::string::npos) << r.out;
+    for (const std::string& name : {demoFile(), (link / "karman.h5part").string()}) {
+        r = runPlume("bake " + name + " --quiet --cache " + cache.string());
+        ASSERT_EQ(r.rc, 0) << r.err;
+        EXPECT_NE(r.out.find("baked 0 steps, 4 from the cache"), std::string::npos) << name << "\n" << r.out;
+    }
+}
