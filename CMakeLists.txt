@@ -39,6 +39,17 @@ find_package(OpenCLHeaders CONFIG)
 find_package(OpenCLHeadersCpp CONFIG)
 find_path(NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h REQUIRED)
 find_package(nanoflann CONFIG)
+# MPI for `mpirun plume bake` (docs/CLUSTER.md): on when found. Only tools/plume/MpiJob.cpp
+# includes mpi.h; the build without it (-DPLUME_MPI=OFF) is kept working by the build_without_mpi
+# test (tools/check-no-mpi.sh).
+if(NOT DEFINED PLUME_MPI OR PLUME_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+option(PLUME_MPI "Build the MPI bake (mpirun plume bake), with Open MPI or another MPI" ${MPI_CXX_FOUND})
+if(PLUME_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "PLUME_MPI is ON but no MPI was found (Debian: apt-get install openmpi-bin libopenmpi-dev)")
+endif()
+message(STATUS "plume: MPI bake ${PLUME_MPI}")
 
 # Static libraries per module; nothing here is meant to be a shared object.
 set(BUILD_SHARED_LIBS OFF)

@@ -162,3 +162,25 @@ if(TARGET plume_bench_render AND TARGET plume_bench_bake AND TARGET plume_bench_
     --build ${PROJECT_BINARY_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/gpu-check-quick)
   set_tests_properties(gpu_check_quick PROPERTIES LABELS gpu-check TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+
+# The cluster bake under mpirun -n 2 (issue 17, label mpi): plume bake's MPI path end to end.
+if(PLUME_MPI)
+  add_executable(plume_mpi_tests cli/mpi_bake_cli_test.cpp ingest/TestFiles.cpp)
+  target_include_directories(plume_mpi_tests PRIVATE ingest)
+  target_link_libraries(plume_mpi_tests PRIVATE plume::ingest plume::render hdf5::hdf5 GTest::gtest_main
+    plume::warnings)
+  target_compile_definitions(plume_mpi_tests PRIVATE PLUME_BINARY="$<TARGET_FILE:plume>"
+    PLUME_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(plume_mpi_tests plume)
+  gtest_discover_tests(plume_mpi_tests PROPERTIES LABELS "mpi;cli" DISCOVERY_TIMEOUT 60)
+endif()
+
+# The build without MPI (-DPLUME_MPI=OFF) stays working (label nompi): tools/check-no-mpi.sh
+# configures a sibling build folder with the same flags, so ccache serves every object and only
+# plume is linked (about a minute here), then checks that it bakes and that under a launcher it
+# says how to get the MPI build. A test rather than a separate CI job: the README's one test
+# command (and so .ci/run) covers it.
+add_test(NAME build_without_mpi COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check-no-mpi.sh
+  --build ${PROJECT_BINARY_DIR} --build-type ${CMAKE_BUILD_TYPE} --
+  -DPLUME_SANITIZE=${PLUME_SANITIZE} -DPLUME_WERROR=${PLUME_WERROR})
+set_tests_properties(build_without_mpi PROPERTIES LABELS nompi TIMEOUT 1200 RUN_SERIAL TRUE)

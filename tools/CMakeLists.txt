@@ -7,6 +7,8 @@ add_executable(plume
   plume/InfoQuery.cpp
   plume/DemoCommand.cpp
   plume/BakeCommand.cpp
+  plume/BakeRun.cpp
+  plume/ClusterBake.cpp
   plume/CacheCommand.cpp
   plume/BakeFlags.cpp
   plume/CameraFlags.cpp
@@ -19,7 +21,18 @@ add_executable(plume
   plume/StepRange.cpp)
 target_include_directories(plume PRIVATE plume)
 target_link_libraries(plume PRIVATE plume::render plume::cache plume::demo plume::ingest CLI11::CLI11
-  nlohmann_json::nlohmann_json plume::warnings)
+  nlohmann_json::nlohmann_json TBB::tbb plume::warnings)
+# The MPI transport of the cluster bake, a library of its own so that MPI's flags reach one file.
+if(PLUME_MPI)
+  add_library(plume_mpi_job STATIC plume/MpiJob.cpp)
+  target_link_libraries(plume_mpi_job PRIVATE MPI::MPI_CXX plume::warnings)
+  target_link_libraries(plume_mpi_job INTERFACE MPI::MPI_CXX)
+else()
+  add_library(plume_mpi_job STATIC plume/MpiJobOff.cpp)
+  target_link_libraries(plume_mpi_job PRIVATE plume::warnings)
+endif()
+target_include_directories(plume_mpi_job PRIVATE ${PROJECT_SOURCE_DIR}/kernels/include)
+target_link_libraries(plume PRIVATE plume_mpi_job)
 
 add_executable(plume_accuracy_bake bench/accuracy_bake.cpp)
 target_link_libraries(plume_accuracy_bake PRIVATE plume::kernels plume::demo glm::glm CLI11::CLI11

@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev
   libpng-dev libstb-dev glslang-tools libnanoflann-dev clang-format
   ffmpeg  # plume render --movie runs the ffmpeg program
+  openmpi-bin libopenmpi-dev  # mpirun plume bake: the cluster bake (docs/CLUSTER.md)
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }

@@ -1,49 +1,78 @@
 // SPDX-License-Identifier: MIT
 // plume bake: density (and on request gradient) grids for a range of steps into the disk cache.
+// Under an MPI launcher (mpirun, srun) the steps are shared among the ranks (ClusterBake.cpp).
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
+#include <tbb/global_control.h>
 
-#include "Commands.h"
-#include "BakeFlags.h"
+#include "BakeRun.h"
+#include "MpiJob.h"
 #include "StepRange.h"
 #include "plume/Error.h"
-#include "plume/cache/Workspace.h"
 
 namespace plume::cli {
 
 namespace {
 
-std::string human(double v) {
-    char buf[32];
-    if (v >= 1e9) std::snprintf(buf, sizeof buf, "%.2f G", v / 1e9);
-    else if (v >= 1e6) std::snprintf(buf, sizeof buf, "%.2f M", v / 1e6);
-    else if (v >= 1e3) std::snprintf(buf, sizeof buf, "%.1f k", v / 1e3);
-    else std::snprintf(buf, sizeof buf, "%.0f ", v);
-    return buf;
+/// Without MPI built in, N processes of one job would each bake every step: refuse, saying how
+/// to get the MPI build. A launcher of one process (a Slurm job array's task) is a plain bake.
+void refuseLauncherWithoutMpi() {
+    const Launcher l = launcherFromEnvironment();
+    if (!l.launched) return;
+    const std::string how =
+        "this plume was built without MPI: install Open MPI (Debian: apt-get install openmpi-bin libopenmpi-dev; "
+        "tools/setup.sh does) and configure with -DPLUME_MPI=ON (docs/CLUSTER.md)";
+    if (l.size > 1)
+        throw plume::UsageError(l.variable + "=" + std::to_string(l.size) + " says this is one of " +
+                                std::to_string(l.size) + " processes of an MPI job, but " + how +
+                                "; each process would bake every step. Without MPI, split the steps "
+                                "yourself: one plume bake --steps a:b per process");
+    printWarnings({l.variable + " says an MPI launcher started this process; " + how + ". Baking as one process"});
 }
 
-void progressBar(std::size_t done, std::size_t total, double particlesPerSecond, double eta) {
-    constexpr int kWidth = 30;
-    const int filled = int(double(kWidth) * double(done) / double(std::max<std::size_t>(total, 1)));
-    std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu steps  %sparticles/s  ETA %.0f s   ", filled,
-                 "##############################", kWidth - filled, "", done, total,
-                 human(particlesPerSecond).c_str(), eta);
-    if (done == total) std::fprintf(stderr, "\n");
+int bakeHere(const BakeArgs& args) {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    const std::size_t memory = args.memory.empty() ? 0 : byteSizeFlag("--memory", args.memory);
+    const ingest::BakePlanOptions planOptions = args.bake.planOptions(memory);  // malformed flags first
+    std::optional<tbb::global_control> threads;
+    if (args.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
+    const std::string file = args.bake.inputPath(args.file, args.demo);
+    ingest::OpenOptions open = args.dataset.options();
+    if (memory && args.dataset.maxRead.empty()) open.maxReadBytes = memory;
+    cache::Workspace ws(args.bake.workspace(file, open));
+    const ingest::Dataset& ds = ws.dataset();
+    const StepRange range = parseStepRange(args.steps, ds.stepCount());
+    ws.plan(planOptions);
+    cache::ProductRequest products;
+    products.gradient = args.gradient;
+    cache::StepBaker baker = ws.baker(products, args.force);
+    cache::DiskCache& disk = ws.disk();
+
+    std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", file.c_str(), ds.layout().c_str(),
+                ds.stepCount(), range.first, range.last);
+    for (const std::string& line : ws.header(products)) std::printf("%s\n", line.c_str());
+    printWarnings(ws.warnings());
+    std::fflush(stdout);
+
+    BakeTally tally(range.size(), args.stats, !args.quiet && ::isatty(2), false);
+    tally.printStatsHeader();
+    for (std::size_t i = range.first; i <= range.last; ++i) tally.add(bakeStep(baker, i, false));
+    tally.printSummary(std::chrono::duration<double>(Clock::now() - t0).count(), ws, disk.writesFailed());
+    // Baking is for the cache: steps baked in memory only (the warning said why) are a failure.
+    if (disk.writesFailed())
+        std::fprintf(stderr, "plume bake: the disk cache could not be written: the steps were baked in memory "
+                             "and not kept\n");
+    return tally.failed || disk.writesFailed() ? 1 : 0;
 }
 
 }  // namespace
 
 void addBakeCommand(CLI::App& app, int& exitCode) {
-    struct Args {
-        std::string file, demo, steps;
-        bool gradient = false, stats = false, force = false, quiet = false;
-        DatasetFlags dataset;
-        BakeFlags bake;
-    };
-    auto args = std::make_shared<Args>();
+    auto args = std::make_shared<BakeArgs>();
     CLI::App* cmd = app.add_subcommand(
         "bake", "Bake density (eq. 1) and optionally gradient (eq. 2) grids into the disk cache");
     cmd->add_option("FILE", args->file, "Particle file (or folder / pattern of a series)");
@@ -51,91 +80,24 @@ void addBakeCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--steps", args->steps, "Steps to bake: i, a:b (inclusive), a: or :b (default: all)");
     cmd->add_flag("--gradient", args->gradient, "Also bake the analytic gradient (eq. 2)");
     args->bake.add(*cmd);
+    cmd->add_option("--memory", args->memory,
+                    "Memory for one step (per rank under MPI): bounds its grid and, without --max-read, its "
+                    "read (default: --max-grid and --max-read; under MPI half the node's RAM / its ranks)");
+    cmd->add_option("--threads", args->threads,
+                    "TBB threads (per rank under MPI; default: every core, under MPI the node's cores / its ranks)")
+        ->check(CLI::PositiveNumber);
     cmd->add_flag("--force", args->force, "Rebake steps the cache already holds");
     cmd->add_flag("--stats", args->stats, "Print a line per step (times, voxels, bytes)");
     cmd->add_flag("--quiet", args->quiet, "No progress bar");
     args->dataset.add(*cmd);
 
     cmd->callback([args, &exitCode] {
-        using Clock = std::chrono::steady_clock;
-        const auto t0 = Clock::now();
-        const ingest::BakePlanOptions planOptions = args->bake.planOptions();  // malformed flags first
-        const std::string file = args->bake.inputPath(args->file, args->demo);
-        cache::Workspace ws(args->bake.workspace(file, args->dataset.options()));
-        const ingest::Dataset& ds = ws.dataset();
-        const StepRange range = parseStepRange(args->steps, ds.stepCount());
-        ws.plan(planOptions);
-        cache::ProductRequest products;
-        products.gradient = args->gradient;
-        cache::StepBaker baker = ws.baker(products, args->force);
-        cache::DiskCache& disk = ws.disk();
-
-        std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", file.c_str(),
-                    ds.layout().c_str(), ds.stepCount(), range.first, range.last);
-        for (const std::string& line : ws.header(products)) std::printf("%s\n", line.c_str());
-        printWarnings(ws.warnings());
-        std::fflush(stdout);
-
-        const bool bar = !args->quiet && ::isatty(2);
-        std::size_t done = 0, fromDisk = 0, failed = 0, particles = 0, voxels = 0, bytes = 0;
-        double bakeSeconds = 0, workSeconds = 0, seenMax = 0;
-        std::string device;
-        if (args->stats)
-            std::printf("%6s %10s %8s %8s %8s %8s %12s %12s %10s  %s\n", "step", "particles", "read s",
-                        "bake s", "write s", "load s", "active vox", "max rho", "bytes", "from");
-        for (std::size_t i = range.first; i <= range.last; ++i) {
-            const auto ts = Clock::now();
-            try {
-                const cache::StepOutcome o = baker.get(i);
-                for (const std::string& w : o.warnings) std::fprintf(stderr, "%swarning: %s\n", bar ? "\n" : "", w.c_str());
-                if (o.fromDisk) ++fromDisk;
-                else device = o.device;
-                particles += o.particles;
-                voxels += o.step.blocks.activeVoxels;
-                bytes += o.bytesWritten;
-                bakeSeconds += o.bakeSeconds;
-                seenMax = std::max(seenMax, o.step.meta.maxDensity);
-                if (args->stats)
-                    std::printf("%6zu %10zu %8.3f %8.3f %8.3f %8.3f %12zu %12.6g %10zu  %s\n", i, o.particles,
-                                o.readSeconds, o.bakeSeconds, o.writeSeconds, o.loadSeconds,
-                                o.step.blocks.activeVoxels, o.step.meta.maxDensity, o.bytesWritten,
-                                o.fromDisk ? "cache" : kernels::backendName(o.backend));
-            } catch (const plume::Error& e) {
-                ++failed;
-                std::fprintf(stderr, "%splume bake: step %zu: %s\n", bar ? "\n" : "", i, e.what());
-            }
-            ++done;
-            workSeconds += std::chrono::duration<double>(Clock::now() - ts).count();
-            if (bar) {
-                const double perStep = workSeconds / double(done);
-                progressBar(done, range.size(), double(particles) / std::max(workSeconds, 1e-9),
-                            perStep * double(range.size() - done));
-            }
+        if (mpiBuilt() && launcherFromEnvironment().launched) {
+            exitCode = bakeAcrossRanks(*args);
+            return;
         }
-        const double total = std::chrono::duration<double>(Clock::now() - t0).count();
-        const std::size_t baked = done - fromDisk - failed;
-        std::printf("baked %zu steps, %zu from the cache, %zu failed, in %.2f s (%.3f s per step; bake "
-                    "%.3f s per baked step, %sparticles/s)\n",
-                    baked, fromDisk, failed, total, total / double(std::max<std::size_t>(done, 1)),
-                    bakeSeconds / double(std::max<std::size_t>(baked, 1)),
-                    human(baked ? double(particles) / std::max(bakeSeconds, 1e-9) : 0.0).c_str());
-        if (!device.empty()) std::printf("  device   %s\n", device.c_str());
-        std::printf("  voxels   %s active per step (mean); %s written\n",
-                    human(double(voxels) / double(std::max<std::size_t>(done - failed, 1))).c_str(),
-                    ingest::formatBytes(double(bytes)).c_str());
-        const cache::BakeIndex idx = ws.index();
-        if (disk.writesFailed())
-            std::printf("  max rho  %.6g over the %zu steps baked in memory (not kept)\n", seenMax, done - failed);
-        else if (const auto all = idx.allStepsMax())
-            std::printf("  max rho  %.6g over all %zu steps (the normalisation reference)\n", *all, idx.stepCount);
-        else
-            std::printf("  max rho  %.6g over the %zu of %zu steps baked so far\n", idx.seenMax(),
-                        idx.maxDensity.size(), ds.stepCount());
-        // Baking is for the cache: steps baked in memory only (the warning said why) are a failure.
-        if (disk.writesFailed())
-            std::fprintf(stderr, "plume bake: the disk cache could not be written: the steps were baked in memory "
-                                 "and not kept\n");
-        exitCode = failed || disk.writesFailed() ? 1 : 0;
+        refuseLauncherWithoutMpi();
+        exitCode = bakeHere(*args);
     });
 }
 

@@ -3,6 +3,9 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include <exception>
+#include <string>
+
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/Query.h"
 
@@ -27,6 +30,14 @@ std::size_t byteSizeFlag(const std::string& flag, const std::string& text);
 
 /// ingest::Query::parse for --query; a syntax error becomes a plume::UsageError.
 ingest::Query parseQueryFlag(const std::string& text);
+
+/// What main() says for an error escaping a command, and its exit status (docs/CLI.md): 1 a
+/// problem in the data, 2 a malformed command line, 70 a bug. `text` ends in a newline.
+struct ErrorMessage {
+    int code = 0;
+    std::string text;
+};
+ErrorMessage describeError(std::exception_ptr error);
 
 /// Every command's warnings: one stream (stderr) and one style ("warning: TEXT").
 void printWarnings(const std::vector<std::string>& warnings);

@@ -73,6 +73,29 @@ ingest::OpenOptions DatasetFlags::options() const {
     return o;
 }
 
+ErrorMessage describeError(std::exception_ptr error) {
+    try {
+        std::rethrow_exception(error);
+    } catch (const plume::UsageError& e) {
+        return {2, std::string("plume: error: ") + e.what() + "\nRun with --help for more information.\n"};
+    } catch (const plume::Error& e) {
+        return {1, std::string("plume: error: ") + e.what() + "\n"};
+    } catch (const std::filesystem::filesystem_error& e) {
+        // A path the user gave (an output folder, a cache folder) that cannot be made or read.
+        std::string paths = e.path1().string();
+        if (!e.path2().empty()) paths += " -> " + e.path2().string();
+        return {1, "plume: error: " + paths + ": " + e.code().message() + "\n"};
+    } catch (const std::bad_alloc&) {
+        return {1,
+                "plume: error: out of memory: the input needs more than this machine gives "
+                "(--max-read bounds a step's read, --max-grid or --memory a grid)\n"};
+    } catch (const std::exception& e) {
+        return {70, std::string("plume: internal error: ") + e.what() + "\n"};
+    } catch (...) {
+        return {70, "plume: internal error: an unknown exception\n"};
+    }
+}
+
 }  // namespace plume::cli
 
 int main(int argc, char** argv) {
@@ -104,26 +127,10 @@ int main(int argc, char** argv) {
         // CLI11's own codes (105-109) say which parse error it was; ours say that it was one.
         // --help and --version are "errors" of code 0.
         return app.exit(e) == 0 ? 0 : 2;
-    } catch (const plume::UsageError& e) {
-        std::fprintf(stderr, "plume: error: %s\nRun with --help for more information.\n", e.what());
-        return 2;
-    } catch (const plume::Error& e) {
-        std::fprintf(stderr, "plume: error: %s\n", e.what());
-        return 1;
-    } catch (const std::filesystem::filesystem_error& e) {
-        // A path the user gave (an output folder, a cache folder) that cannot be made or read.
-        std::string paths = e.path1().string();
-        if (!e.path2().empty()) paths += " -> " + e.path2().string();
-        std::fprintf(stderr, "plume: error: %s: %s\n", paths.c_str(), e.code().message().c_str());
-        return 1;
-    } catch (const std::bad_alloc&) {
-        std::fprintf(stderr,
-                     "plume: error: out of memory: the input needs more than this machine gives "
-                     "(--max-read bounds a step's read, --max-grid or --memory a grid)\n");
-        return 1;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "plume: internal error: %s\n", e.what());
-        return 70;
+    } catch (...) {
+        const plume::cli::ErrorMessage m = plume::cli::describeError(std::current_exception());
+        std::fputs(m.text.c_str(), stderr);
+        return m.code;
     }
     return exitCode;
 }
