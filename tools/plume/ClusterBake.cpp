@@ -29,13 +29,20 @@ Launcher launcherFromEnvironment() {
     auto number = [](const char* name) -> std::optional<int> {
         const char* v = std::getenv(name);
         if (!v || !*v) return std::nullopt;
-        return std::max(1, std::atoi(v));
+        return std::max(0, std::atoi(v));
     };
+    Launcher l;
     for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
-        if (const auto n = number(name)) return {true, *n, name};
+        if (const auto n = number(name); n && !l.launched) l = {true, std::max(1, *n), 0, name};
     // srun --mpi=pmix: PMIx names the rank, Slurm the size.
-    if (number("PMIX_RANK")) return {true, number("SLURM_STEP_NUM_TASKS").value_or(1), "PMIX_RANK"};
-    return {};
+    if (!l.launched && number("PMIX_RANK"))
+        l = {true, std::max(1, number("SLURM_STEP_NUM_TASKS").value_or(1)), 0, "PMIX_RANK"};
+    for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+        if (const auto r = number(name); l.launched && r) {
+            l.rank = *r;
+            break;
+        }
+    return l;
 }
 
 namespace {
@@ -58,8 +65,9 @@ int cpusAllowed() {
 }
 
 /// Runs `step` on every rank, then agrees: rank 0 prints each distinct error once (naming the
-/// ranks when not all of them had it), and every rank returns the worst exit status.
-int agreeOn(MpiJob& job, const std::function<void()>& step) {
+/// ranks when `everyRankRan` and not all of them had it), and every rank returns the worst exit
+/// status.
+int agreeOn(MpiJob& job, const std::function<void()>& step, bool everyRankRan = true) {
     ErrorMessage mine{0, ""};
     try {
         step();
@@ -73,7 +81,7 @@ int agreeOn(MpiJob& job, const std::function<void()>& step) {
             if (!all[r].empty()) ranks[all[r]].push_back(int(r));
         for (const auto& [text, who] : ranks) {
             std::string prefix;
-            if (int(who.size()) != job.size()) {
+            if (everyRankRan && int(who.size()) != job.size()) {
                 prefix = who.size() == 1 ? "rank " : "ranks ";
                 for (std::size_t i = 0; i < who.size(); ++i)
                     prefix += (i ? "," : "") + std::to_string(who[i]);
@@ -150,9 +158,12 @@ int bakeAcrossRanks(const BakeArgs& args) {
     const int rank = job->rank();
     RankSetup s;
     // Rank 0 first: it writes the demo file of --demo, which the others then find in place.
-    int code = agreeOn(*job, [&] {
-        if (rank == 0) setUp(args, *job, s);
-    });
+    int code = agreeOn(
+        *job,
+        [&] {
+            if (rank == 0) setUp(args, *job, s);
+        },
+        false);
     if (code == 0)
         code = agreeOn(*job, [&] {
             if (rank != 0) setUp(args, *job, s);

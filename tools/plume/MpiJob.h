@@ -16,6 +16,7 @@ namespace plume::cli {
 struct Launcher {
     bool launched = false;  ///< OMPI_COMM_WORLD_SIZE, PMI_SIZE or PMIX_RANK is set
     int size = 1;           ///< processes in the job (1 when the launcher does not say)
+    int rank = 0;           ///< this process's rank (OMPI_COMM_WORLD_RANK, PMI_RANK, PMIX_RANK)
     std::string variable;   ///< the variable that said so
 };
 Launcher launcherFromEnvironment();

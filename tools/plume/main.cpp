@@ -7,6 +7,7 @@
 #include <new>
 
 #include "Commands.h"
+#include "MpiJob.h"
 #include "plume/cache/Allocator.h"
 #include "plume/Error.h"
 
@@ -125,7 +126,8 @@ int main(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         // CLI11's own codes (105-109) say which parse error it was; ours say that it was one.
-        // --help and --version are "errors" of code 0.
+        // --help and --version are "errors" of code 0. Under an MPI launcher rank 0 alone says it.
+        if (plume::cli::launcherFromEnvironment().rank > 0) return e.get_exit_code() == 0 ? 0 : 2;
         return app.exit(e) == 0 ? 0 : 2;
     } catch (...) {
         const plume::cli::ErrorMessage m = plume::cli::describeError(std::current_exception());

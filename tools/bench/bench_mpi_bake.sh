@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# The cluster bake's overhead (issue 17): the same file baked by one process (plume bake), by
+# mpirun -n 1 and by mpirun -n 2 (--bind-to none), each into a fresh cache, the configurations
+# alternated over the repeats; then a rerun of each (every step from the cache), and the index
+# derivation's cost per entry. Prints per configuration the median wall time (outside: mpirun's
+# start included; inside: plume's own clock), seconds per step, the ratio to one process, the
+# overhead per step, the steps/s over all ranks, each rank's busy share and the peak RSS per
+# process (/usr/bin/time). Figures and the model built on them: docs/BENCHMARKS.md.
+#
+# tools/bench/bench_mpi_bake.sh [--build build] [--work DIR] [--repeats 3] [--particles N]
+#   [--steps T] [--demo karman|synthetic] [--tag NAME]
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="$here/build" work="${TMPDIR:-/tmp}/plume-bench-mpi" repeats=3 particles=300000 steps=20 demo=synthetic tag=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build) build="$2"; shift 2 ;;
+    --work) work="$2"; shift 2 ;;
+    --repeats) repeats="$2"; shift 2 ;;
+    --particles) particles="$2"; shift 2 ;;
+    --steps) steps="$2"; shift 2 ;;
+    --demo) demo="$2"; shift 2 ;;
+    --tag) tag="$2"; shift 2 ;;
+    *) echo "bench_mpi_bake: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+plume="$build/tools/plume"
+[ -x "$plume" ] || { echo "bench_mpi_bake: no $plume (build first)" >&2; exit 1; }
+command -v mpirun >/dev/null || { echo "bench_mpi_bake: no mpirun (tools/setup.sh installs Open MPI)" >&2; exit 1; }
+[ "$(id -u)" -eq 0 ] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_rmaps_base_oversubscribe=1
+mkdir -p "$work"
+data="$work/data-$demo-$particles-$steps"
+file="$data/$demo.h5part"
+if [ ! -f "$file" ]; then
+  "$plume" demo "$demo" --particles "$particles" --steps "$steps" --quiet --out "$data" >/dev/null
+fi
+echo "bench_mpi_bake: $file ($demo, $particles particles x $steps steps, $(du -h "$file" | cut -f1)); $(nproc) cores; load $(cut -d' ' -f1-3 /proc/loadavg)"
+
+# run NAME CACHE: one bake; prints "outer inner rate busy rss" (rss: the largest process's, KiB).
+run() {
+  local name="$1" cache="$2" log="$work/$1.log" t0 t1
+  local cmd=("$plume" bake "$file" --backend tbb --quiet --cache "$cache")
+  t0=$(date +%s.%N)
+  case "$name" in
+    one) /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
+    mpi1) mpirun -n 1 --bind-to none /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
+    mpi2) mpirun -n 2 --bind-to none /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
+  esac
+  t1=$(date +%s.%N)
+  local inner rate busy rss
+  inner=$(sed -n 's/.* failed, in \([0-9.]*\) s.*/\1/p' "$log")
+  rate=$(sed -n 's/.*: \([0-9.]*\) steps\/s over all ranks.*/\1/p' "$log")
+  busy=$(sed -n 's/^ *\([0-9]*\) % of .*/\1/p' "$log")
+  rss=$(sed -n 's/^rss \([0-9]*\)/\1/p' "$log" | sort -n | tail -1)
+  grep -q "0 failed" "$log" || { cat "$log"; echo "bench_mpi_bake: $name failed" >&2; exit 1; }
+  echo "$(echo "$t1 - $t0" | bc -l) $inner ${rate:--} ${busy:--} $rss"
+}
+
+median() { sort -n | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
+
+declare -A fresh_outer fresh_inner rerun_outer rerun_inner rates busys rsss
+for r in $(seq 1 "$repeats"); do
+  for name in one mpi1 mpi2; do
+    cache="$work/cache-$name"
+    rm -rf "$cache"
+    read -r o i rate busy rss < <(run "$name" "$cache")
+    fresh_outer[$name]+="$o "; fresh_inner[$name]+="$i "; rates[$name]+="$rate "; busys[$name]+="$busy "; rsss[$name]+="$rss "
+    read -r o i _ _ _ < <(run "$name" "$cache")
+    rerun_outer[$name]+="$o "; rerun_inner[$name]+="$i "
+  done
+done
+
+med() { tr ' ' '\n' <<<"$1" | grep -v '^-*$' | median; }
+base_o=$(med "${fresh_outer[one]}") base_i=$(med "${fresh_inner[one]}")
+printf "\n%-28s %9s %9s %8s %8s %11s %11s %9s %6s %9s\n" "bake of $steps steps" "outside s" "inside s" "s/step" "ratio" "+ms/step out" "+ms/step in" "steps/s" "busy%" "RSS MiB"
+for name in one mpi1 mpi2; do
+  o=$(med "${fresh_outer[$name]}") i=$(med "${fresh_inner[$name]}")
+  rate=$(med "${rates[$name]}"); busy=$(med "${busys[$name]}"); rss=$(med "${rsss[$name]}")
+  label=$([ "$name" = one ] && echo "plume bake (1 process)" || echo "mpirun -n ${name#mpi} plume bake")
+  printf "%-28s %9.2f %9.2f %8.3f %8.3f %11.1f %11.1f %9s %6s %9.0f\n" "$label" "$o" "$i" "$(echo "$i / $steps" | bc -l)" \
+    "$(echo "$base_i / $i" | bc -l)" "$(echo "1000 * ($o - $base_o) / $steps" | bc -l)" \
+    "$(echo "1000 * ($i - $base_i) / $steps" | bc -l)" "${rate:--}" "${busy:--}" "$(echo "$rss / 1024" | bc -l)"
+done
+base_o=$(med "${rerun_outer[one]}") base_i=$(med "${rerun_inner[one]}")
+printf "\n%-28s %9s %9s %8s %8s\n" "rerun (all from the cache)" "outside s" "inside s" "s/step" "ratio"
+for name in one mpi1 mpi2; do
+  o=$(med "${rerun_outer[$name]}") i=$(med "${rerun_inner[$name]}")
+  label=$([ "$name" = one ] && echo "plume bake (1 process)" || echo "mpirun -n ${name#mpi} plume bake")
+  printf "%-28s %9.2f %9.2f %8.3f %8.3f\n" "$label" "$o" "$i" "$(echo "$i / $steps" | bc -l)" "$(echo "$base_i / $i" | bc -l)"
+done
+bytes=$(du -sb "$work/cache-one" | cut -f1)
+echo
+echo "entries: $(( bytes / steps )) bytes per step on disk; input $(( $(stat -c %s "$file") / steps )) bytes per step"
+# The index derivation: a bake of step 0 only, served from a cache of all steps, reads every
+# density entry's trailer and meta for the summary; against the same on a cache of step 0 alone.
+rm -rf "$work/cache-index1" && "$plume" bake "$file" --steps 0 --backend tbb --quiet --cache "$work/cache-index1" >/dev/null
+idx_all="" idx_one=""
+for r in $(seq 1 5); do
+  idx_all+="$( { /usr/bin/time -f %e "$plume" bake "$file" --steps 0 --quiet --cache "$work/cache-one" >/dev/null; } 2>&1) "
+  idx_one+="$( { /usr/bin/time -f %e "$plume" bake "$file" --steps 0 --quiet --cache "$work/cache-index1" >/dev/null; } 2>&1) "
+done
+a=$(med "$idx_all") b=$(med "$idx_one")
+printf "index derivation: %.1f ms per entry (bake --steps 0 on %d entries %.3f s, on 1 entry %.3f s)\n" \
+  "$(echo "1000 * ($a - $b) / ($steps - 1)" | bc -l)" "$steps" "$a" "$b"
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
