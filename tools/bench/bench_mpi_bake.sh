@@ -72,7 +72,12 @@ for r in $(seq 1 "$repeats"); do
   done
 done
 
-med() { tr ' ' '\n' <<<"$1" | grep -v '^-*$' | median; }
+# The median of a list of numbers ("-" for a list with none: one process has no ranks line).
+med() {
+  local v
+  v=$(tr ' ' '\n' <<<"$1" | { grep -v '^-*$' || true; })
+  if [ -z "$v" ]; then echo "-"; else median <<<"$v"; fi
+}
 base_o=$(med "${fresh_outer[one]}") base_i=$(med "${fresh_inner[one]}")
 printf "\n%-28s %9s %9s %8s %8s %11s %11s %9s %6s %9s\n" "bake of $steps steps" "outside s" "inside s" "s/step" "ratio" "+ms/step out" "+ms/step in" "steps/s" "busy%" "RSS MiB"
 for name in one mpi1 mpi2; do

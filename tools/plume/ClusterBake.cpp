@@ -173,7 +173,8 @@ int bakeAcrossRanks(const BakeArgs& args) {
 
     const ingest::Dataset& ds = s.ws->dataset();
     const int minCpus = -job->maxOver(-s.cpusAllowed);
-    BakeTally tally(s.range.size(), args.stats, rank == 0 && !args.quiet && ::isatty(2), true);
+    // Open MPI hands rank 0 a pty for stdout but a pipe for stderr: either says a terminal is there.
+    BakeTally tally(s.range.size(), args.stats, rank == 0 && !args.quiet && (::isatty(1) || ::isatty(2)), true);
     if (rank == 0) {
         std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", s.file.c_str(),
                     ds.layout().c_str(), ds.stepCount(), s.range.first, s.range.last);
