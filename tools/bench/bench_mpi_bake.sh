@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # The cluster bake's overhead (issue 17): the same file baked by one process (plume bake), by
-# mpirun -n 1 and by mpirun -n 2 (--bind-to none), each into a fresh cache, the configurations
-# alternated over the repeats; then a rerun of each (every step from the cache), and the index
-# derivation's cost per entry. Prints per configuration the median wall time (outside: mpirun's
-# start included; inside: plume's own clock), seconds per step, the ratio to one process, the
-# overhead per step, the steps/s over all ranks, each rank's busy share and the peak RSS per
-# process (/usr/bin/time). Figures and the model built on them: docs/BENCHMARKS.md.
+# mpirun -n 1 and by mpirun -n 2 (--bind-to none), each into fresh caches (the first half of
+# the steps, then all: the slope is the cost per step, the intercept the fixed cost), the
+# configurations alternated over the repeats; then a rerun of each (every step from the cache),
+# and the index derivation's cost per entry. Prints per configuration the medians: fixed cost,
+# ms per step (outside: wall clock around the command; inside: plume's own), the ratio to one
+# process and the overhead per step, the steps/s over all ranks, the ranks' busy share and the
+# peak RSS per process (/usr/bin/time). Figures and the model built on them: docs/BENCHMARKS.md.
 #
 # tools/bench/bench_mpi_bake.sh [--build build] [--work DIR] [--repeats 3] [--particles N]
 #   [--steps T] [--demo karman|synthetic] [--tag NAME]
@@ -38,10 +39,11 @@ if [ ! -f "$file" ]; then
 fi
 echo "bench_mpi_bake: $file ($demo, $particles particles x $steps steps, $(du -h "$file" | cut -f1)); $(nproc) cores; load $(cut -d' ' -f1-3 /proc/loadavg)"
 
-# run NAME CACHE: one bake; prints "outer inner rate busy rss" (rss: the largest process's, KiB).
+# run NAME CACHE RANGE: one bake; prints "outer inner rate busy rss" (rss: the largest
+# process's, KiB).
 run() {
   local name="$1" cache="$2" log="$work/$1.log" t0 t1
-  local cmd=("$plume" bake "$file" --backend tbb --quiet --cache "$cache")
+  local cmd=("$plume" bake "$file" --steps "$3" --backend tbb --quiet --cache "$cache")
   t0=$(date +%s.%N)
   case "$name" in
     one) /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
@@ -60,14 +62,21 @@ run() {
 
 median() { sort -n | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
 
-declare -A fresh_outer fresh_inner rerun_outer rerun_inner rates busys rsss
+# Each configuration bakes the first half and the whole sequence into fresh caches: the slope
+# between the two is the cost per step, the intercept the fixed cost (mpirun's start, MPI_Init,
+# opening and planning), so the one does not pass for the other.
+half=$(( steps / 2 ))
+declare -A outer_half outer_all inner_half inner_all rerun_outer rerun_inner rates busys rsss
 for r in $(seq 1 "$repeats"); do
   for name in one mpi1 mpi2; do
     cache="$work/cache-$name"
     rm -rf "$cache"
-    read -r o i rate busy rss < <(run "$name" "$cache")
-    fresh_outer[$name]+="$o "; fresh_inner[$name]+="$i "; rates[$name]+="$rate "; busys[$name]+="$busy "; rsss[$name]+="$rss "
-    read -r o i _ _ _ < <(run "$name" "$cache")
+    run "$name" "$cache" "0:$(( half - 1 ))" >"$work/row"; read -r o i _ _ _ <"$work/row"
+    outer_half[$name]+="$o "; inner_half[$name]+="$i "
+    rm -rf "$cache"
+    run "$name" "$cache" "0:$(( steps - 1 ))" >"$work/row"; read -r o i rate busy rss <"$work/row"
+    outer_all[$name]+="$o "; inner_all[$name]+="$i "; rates[$name]+="$rate "; busys[$name]+="$busy "; rsss[$name]+="$rss "
+    run "$name" "$cache" "0:$(( steps - 1 ))" >"$work/row"; read -r o i _ _ _ <"$work/row"
     rerun_outer[$name]+="$o "; rerun_inner[$name]+="$i "
   done
 done
@@ -78,22 +87,24 @@ med() {
   v=$(tr ' ' '\n' <<<"$1" | { grep -v '^-*$' || true; })
   if [ -z "$v" ]; then echo "-"; else median <<<"$v"; fi
 }
-base_o=$(med "${fresh_outer[one]}") base_i=$(med "${fresh_inner[one]}")
-printf "\n%-28s %9s %9s %8s %8s %11s %11s %9s %6s %9s\n" "bake of $steps steps" "outside s" "inside s" "s/step" "ratio" "+ms/step out" "+ms/step in" "steps/s" "busy%" "RSS MiB"
+calc() { echo "$1" | bc -l; }
+label() { [ "$1" = one ] && echo "plume bake (1 process)" || echo "mpirun -n ${1#mpi} plume bake"; }
+slope() { calc "1000 * ($(med "$2") - $(med "$1")) / ($steps - $half)"; }  # ms per step
+printf "\n%-26s %10s %10s %9s %8s %9s %10s %9s %6s %8s\n" "fresh bake, $half and $steps steps" "fixed s" \
+  "ms/step" "ratio" "+ms/step" "inside:" "ms/step" "steps/s" "busy%" "RSS MiB"
+base=$(slope "${outer_half[one]}" "${outer_all[one]}")
 for name in one mpi1 mpi2; do
-  o=$(med "${fresh_outer[$name]}") i=$(med "${fresh_inner[$name]}")
-  rate=$(med "${rates[$name]}"); busy=$(med "${busys[$name]}"); rss=$(med "${rsss[$name]}")
-  label=$([ "$name" = one ] && echo "plume bake (1 process)" || echo "mpirun -n ${name#mpi} plume bake")
-  printf "%-28s %9.2f %9.2f %8.3f %8.3f %11.1f %11.1f %9s %6s %9.0f\n" "$label" "$o" "$i" "$(echo "$i / $steps" | bc -l)" \
-    "$(echo "$base_i / $i" | bc -l)" "$(echo "1000 * ($o - $base_o) / $steps" | bc -l)" \
-    "$(echo "1000 * ($i - $base_i) / $steps" | bc -l)" "${rate:--}" "${busy:--}" "$(echo "$rss / 1024" | bc -l)"
+  so=$(slope "${outer_half[$name]}" "${outer_all[$name]}") si=$(slope "${inner_half[$name]}" "${inner_all[$name]}")
+  fixed=$(calc "$(med "${outer_half[$name]}") - $so * $half / 1000")
+  printf "%-26s %10.2f %10.1f %9.3f %8.1f %9s %10.1f %9s %6s %8.0f\n" "$(label $name)" "$fixed" "$so" \
+    "$(calc "$base / $so")" "$(calc "$so - $base")" "" "$si" "$(med "${rates[$name]}")" "$(med "${busys[$name]}")" \
+    "$(calc "$(med "${rsss[$name]}") / 1024")"
 done
-base_o=$(med "${rerun_outer[one]}") base_i=$(med "${rerun_inner[one]}")
-printf "\n%-28s %9s %9s %8s %8s\n" "rerun (all from the cache)" "outside s" "inside s" "s/step" "ratio"
+printf "\n%-26s %10s %10s %9s\n" "rerun, $steps from the cache" "outside s" "inside s" "ratio"
+base_i=$(med "${rerun_inner[one]}")
 for name in one mpi1 mpi2; do
-  o=$(med "${rerun_outer[$name]}") i=$(med "${rerun_inner[$name]}")
-  label=$([ "$name" = one ] && echo "plume bake (1 process)" || echo "mpirun -n ${name#mpi} plume bake")
-  printf "%-28s %9.2f %9.2f %8.3f %8.3f\n" "$label" "$o" "$i" "$(echo "$i / $steps" | bc -l)" "$(echo "$base_i / $i" | bc -l)"
+  printf "%-26s %10.2f %10.2f %9.3f\n" "$(label $name)" "$(med "${rerun_outer[$name]}")" "$(med "${rerun_inner[$name]}")" \
+    "$(calc "$base_i / $(med "${rerun_inner[$name]}")")"
 done
 bytes=$(du -sb "$work/cache-one" | cut -f1)
 echo
