@@ -157,24 +157,30 @@ int bakeAcrossRanks(const BakeArgs& args) {
     const std::unique_ptr<MpiJob> job = MpiJob::start();
     const int rank = job->rank();
     RankSetup s;
-    // Rank 0 first: it writes the demo file of --demo, which the others then find in place.
-    int code = agreeOn(
-        *job,
-        [&] {
-            if (rank == 0) setUp(args, *job, s);
-        },
-        false);
+    // With --demo, rank 0 first: it writes the demo file, which the others then find in place.
+    // Otherwise every rank opens and plans at once.
+    const bool rootFirst = !args.demo.empty();
+    int code = 0;
+    if (rootFirst)
+        code = agreeOn(
+            *job,
+            [&] {
+                if (rank == 0) setUp(args, *job, s);
+            },
+            false);
     if (code == 0)
         code = agreeOn(*job, [&] {
-            if (rank != 0) setUp(args, *job, s);
+            if (!rootFirst || rank != 0) setUp(args, *job, s);
         });
     if (code == 0) code = agreeOn(*job, [&] { checkSameFolder(*job, s); });
     if (code != 0) return code;
 
     const ingest::Dataset& ds = s.ws->dataset();
     const int minCpus = -job->maxOver(-s.cpusAllowed);
-    // Open MPI hands rank 0 a pty for stdout but a pipe for stderr: either says a terminal is there.
-    BakeTally tally(s.range.size(), args.stats, rank == 0 && !args.quiet && (::isatty(1) || ::isatty(2)), true);
+    // Open MPI hands rank 0 a pty for stdout but a pipe for stderr: either says a terminal is
+    // there.
+    BakeTally tally(s.range.size(), args.stats,
+                    rank == 0 && !args.quiet && (::isatty(1) || ::isatty(2)), true);
     if (rank == 0) {
         std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", s.file.c_str(),
                     ds.layout().c_str(), ds.stepCount(), s.range.first, s.range.last);
