@@ -44,20 +44,25 @@ echo "bench_mpi_bake: $file ($demo, $particles particles x $steps steps, $(du -h
 run() {
   local name="$1" cache="$2" log="$work/$1.log" t0 t1
   local cmd=("$plume" bake "$file" --steps "$3" --backend tbb --quiet --cache "$cache")
+  # The outer /usr/bin/time counts the CPU of the command and every process it waited for (the
+  # ranks are mpirun's children): on a machine others load, CPU seconds hold where wall
+  # seconds swing 2x.
+  local tm=(/usr/bin/time -o "$work/$1.cpu" -f "%U %S")
   t0=$(date +%s.%N)
   case "$name" in
-    one) /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
-    mpi1) mpirun -n 1 --bind-to none /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
-    mpi2) mpirun -n 2 --bind-to none /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
+    one) "${tm[@]}" /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
+    mpi1) "${tm[@]}" mpirun -n 1 --bind-to none /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
+    mpi2) "${tm[@]}" mpirun -n 2 --bind-to none /usr/bin/time -f "rss %M" "${cmd[@]}" >"$log" 2>&1 ;;
   esac
   t1=$(date +%s.%N)
-  local inner rate busy rss
+  local inner rate busy rss cpu
   inner=$(sed -n 's/.* failed, in \([0-9.]*\) s.*/\1/p' "$log")
   rate=$(sed -n 's/.*: \([0-9.]*\) steps\/s over all ranks.*/\1/p' "$log")
   busy=$(sed -n 's/^ *\([0-9]*\) % of .*/\1/p' "$log")
   rss=$(sed -n 's/^rss \([0-9]*\)/\1/p' "$log" | sort -n | tail -1)
+  cpu=$(awk '{print $1 + $2}' "$work/$1.cpu")
   grep -q "0 failed" "$log" || { cat "$log"; echo "bench_mpi_bake: $name failed" >&2; exit 1; }
-  echo "$(echo "$t1 - $t0" | bc -l) $inner ${rate:--} ${busy:--} $rss"
+  echo "$(echo "$t1 - $t0" | bc -l) $inner ${rate:--} ${busy:--} $rss $cpu"
 }
 
 median() { sort -n | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
@@ -66,18 +71,18 @@ median() { sort -n | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+
 # between the two is the cost per step, the intercept the fixed cost (mpirun's start, MPI_Init,
 # opening and planning), so the one does not pass for the other.
 half=$(( steps / 2 ))
-declare -A outer_half outer_all inner_half inner_all rerun_outer rerun_inner rates busys rsss
+declare -A outer_half outer_all inner_half inner_all rerun_outer rerun_inner rates busys rsss cpu_half cpu_all cpu_rerun
 for r in $(seq 1 "$repeats"); do
   for name in one mpi1 mpi2; do
     cache="$work/cache-$name"
     rm -rf "$cache"
-    run "$name" "$cache" "0:$(( half - 1 ))" >"$work/row"; read -r o i _ _ _ <"$work/row"
-    outer_half[$name]+="$o "; inner_half[$name]+="$i "
+    run "$name" "$cache" "0:$(( half - 1 ))" >"$work/row"; read -r o i _ _ _ c <"$work/row"
+    outer_half[$name]+="$o "; inner_half[$name]+="$i "; cpu_half[$name]+="$c "
     rm -rf "$cache"
-    run "$name" "$cache" "0:$(( steps - 1 ))" >"$work/row"; read -r o i rate busy rss <"$work/row"
-    outer_all[$name]+="$o "; inner_all[$name]+="$i "; rates[$name]+="$rate "; busys[$name]+="$busy "; rsss[$name]+="$rss "
-    run "$name" "$cache" "0:$(( steps - 1 ))" >"$work/row"; read -r o i _ _ _ <"$work/row"
-    rerun_outer[$name]+="$o "; rerun_inner[$name]+="$i "
+    run "$name" "$cache" "0:$(( steps - 1 ))" >"$work/row"; read -r o i rate busy rss c <"$work/row"
+    outer_all[$name]+="$o "; inner_all[$name]+="$i "; cpu_all[$name]+="$c "; rates[$name]+="$rate "; busys[$name]+="$busy "; rsss[$name]+="$rss "
+    run "$name" "$cache" "0:$(( steps - 1 ))" >"$work/row"; read -r o i _ _ _ c <"$work/row"
+    rerun_outer[$name]+="$o "; rerun_inner[$name]+="$i "; cpu_rerun[$name]+="$c "
   done
 done
 
@@ -105,6 +110,13 @@ base_i=$(med "${rerun_inner[one]}")
 for name in one mpi1 mpi2; do
   printf "%-26s %10.2f %10.2f %9.3f\n" "$(label $name)" "$(med "${rerun_outer[$name]}")" "$(med "${rerun_inner[$name]}")" \
     "$(calc "$base_i / $(med "${rerun_inner[$name]}")")"
+done
+printf "\n%-26s %12s %12s %9s %12s %14s\n" "CPU (user+sys, all processes)" "fixed cpu-s" "cpu-ms/step" "ratio" "+cpu-ms/step" "rerun cpu-s"
+base=$(slope "${cpu_half[one]}" "${cpu_all[one]}")
+for name in one mpi1 mpi2; do
+  sc=$(slope "${cpu_half[$name]}" "${cpu_all[$name]}")
+  printf "%-26s %12.2f %12.1f %9.3f %12.1f %14.2f\n" "$(label $name)" "$(calc "$(med "${cpu_half[$name]}") - $sc * $half / 1000")" \
+    "$sc" "$(calc "$base / $sc")" "$(calc "$sc - $base")" "$(med "${cpu_rerun[$name]}")"
 done
 bytes=$(du -sb "$work/cache-one" | cut -f1)
 echo
