@@ -19,12 +19,14 @@ done
 [ -n "$build" ] || { echo "check-no-mpi: --build BUILD is required" >&2; exit 2; }
 out="${build%/}-nompi"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-true}"
+log="$out/check-no-mpi.log"
+mkdir -p "$out"
 start=$(date +%s)
-cmake -S "$here" -B "$out" -G Ninja -DCMAKE_BUILD_TYPE="$type" -DPLUME_MPI=OFF -DPLUME_BUILD_TESTS=OFF "$@" >"$out.log" 2>&1 ||
-  { cat "$out.log"; echo "check-no-mpi: configure with -DPLUME_MPI=OFF failed" >&2; exit 1; }
-grep -q "plume: MPI bake OFF" "$out.log" || { echo "check-no-mpi: the configure did not turn MPI off" >&2; exit 1; }
-cmake --build "$out" --target plume -- -j2 >>"$out.log" 2>&1 ||
-  { tail -50 "$out.log"; echo "check-no-mpi: building plume with -DPLUME_MPI=OFF failed" >&2; exit 1; }
+cmake -S "$here" -B "$out" -G Ninja -DCMAKE_BUILD_TYPE="$type" -DPLUME_MPI=OFF -DPLUME_BUILD_TESTS=OFF "$@" >"$log" 2>&1 ||
+  { cat "$log"; echo "check-no-mpi: configure with -DPLUME_MPI=OFF failed" >&2; exit 1; }
+grep -q "plume: MPI bake OFF" "$log" || { echo "check-no-mpi: the configure did not turn MPI off" >&2; exit 1; }
+cmake --build "$out" --target plume -- -j2 >>"$log" 2>&1 ||
+  { tail -50 "$log"; echo "check-no-mpi: building plume with -DPLUME_MPI=OFF failed" >&2; exit 1; }
 echo "check-no-mpi: configured and built $out/tools/plume in $(( $(date +%s) - start )) s"
 if ldd "$out/tools/plume" | grep -q libmpi; then echo "check-no-mpi: plume links MPI" >&2; exit 1; fi
 
