@@ -187,10 +187,10 @@ int bakeAcrossRanks(const BakeArgs& args) {
         cache::ProductRequest products;
         products.gradient = args.gradient;
         for (const std::string& line : s.ws->header(products)) std::printf("%s\n", line.c_str());
-        std::printf(
-            "  ranks    %d on %d node%s, %d TBB thread%s each%s\n", job->size(), job->nodes(),
-            job->nodes() == 1 ? "" : "s", s.threadCount, s.threadCount == 1 ? "" : "s",
-            job->rootWorks() ? "" : "; rank 0 only serves the queue (MPI gave no thread support)");
+        std::printf("  ranks    %d on %d node%s, %d TBB thread%s each%s\n", job->size(),
+                    job->nodes(), job->nodes() == 1 ? "" : "s", s.threadCount,
+                    s.threadCount == 1 ? "" : "s",
+                    job->rootWorks() ? "" : "; rank 0 only serves the queue");
         std::vector<std::string> warnings = s.ws->warnings();
         if (minCpus < s.threadCount)
             warnings.push_back("a rank may run on only " + std::to_string(minCpus) + " core" +

@@ -9,9 +9,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "MpiJob.h"
@@ -82,6 +84,9 @@ class Job final : public MpiJob {
         MPI_Comm_size(node, &mNodeRanks);
         MPI_Comm_rank(node, &nodeRank);
         MPI_Comm_free(&node);
+        // A measuring switch (docs/BENCHMARKS.md, "Cluster bake"): rank 0 serves the queue only.
+        const char* servesOnly = std::getenv("PLUME_MPI_ROOT_SERVES_ONLY");
+        mRootServesOnly = servesOnly && *servesOnly && std::string(servesOnly) != "0";
         int leader = nodeRank == 0 ? 1 : 0;
         check(MPI_Allreduce(&leader, &mNodes, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD),
               "MPI_Allreduce");
@@ -96,7 +101,9 @@ class Job final : public MpiJob {
     int size() const override { return mSize; }
     int nodeRanks() const override { return mNodeRanks; }
     int nodes() const override { return mNodes; }
-    bool rootWorks() const override { return mSize == 1 || mProvided >= MPI_THREAD_SERIALIZED; }
+    bool rootWorks() const override {
+        return mSize == 1 || (mProvided >= MPI_THREAD_SERIALIZED && !mRootServesOnly);
+    }
 
     void barrier() override {
         MPI_Request r;
@@ -188,6 +195,7 @@ class Job final : public MpiJob {
 
   private:
     int mProvided = MPI_THREAD_SINGLE, mRank = 0, mSize = 1, mNodeRanks = 1, mNodes = 1;
+    bool mRootServesOnly = false;
 
     template <class Take, class Deliver>
     void serveQueue(Take& take, Deliver& deliver, std::vector<double>& busy) {
