@@ -203,3 +203,19 @@ TEST(MpiBakeCli, AnErrorEveryRankMeetsIsSaidOnce) {
     EXPECT_EQ(count(r.err, "plume: error:"), 1u) << r.err;
     EXPECT_NE(r.err.find("no-such-file.h5part"), std::string::npos) << r.err;
 }
+
+TEST(MpiBakeCli, ThreadsPerRankAndARank0ThatOnlyServes) {
+    const auto cache = scratch() / "mpi-cache-serves";
+    auto r = runMpi(
+        2, "bake " + demoFile() + " --backend tbb --threads 3 --stats --cache " + cache.string(),
+        "PLUME_MPI_ROOT_SERVES_ONLY=1");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("ranks    2 on 1 node, 3 TBB threads each; rank 0 only serves the queue"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("baked 8 steps, 0 from the cache, 0 failed"), std::string::npos) << r.out;
+    // Every step was baked by rank 1: the stats lines end in its number, and rank 0 was never busy.
+    EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(busy     rank 0 0\.00 s, rank 1 )")))
+        << r.out;
+    EXPECT_EQ(count(r.out, " tbb     1\n"), 8u) << r.out;
+}
