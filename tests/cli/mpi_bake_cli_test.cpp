@@ -219,3 +219,24 @@ TEST(MpiBakeCli, ThreadsPerRankAndARank0ThatOnlyServes) {
         << r.out;
     EXPECT_EQ(count(r.out, " tbb     1\n"), 8u) << r.out;
 }
+
+TEST(MpiBakeCli, MemoryIsEachRanksLimitForAStep) {
+    // 300 KiB holds the read of a 3000-particle step and the first step's planned grid, not the
+    // bake's grid and scratch: every step fails alone, naming --memory, in one process and on
+    // every rank, and nothing is written.
+    const auto cache = scratch() / "mpi-cache-memory";
+    const std::string args =
+        "bake " + demoFile() + " --backend tbb --memory 300KiB --quiet --cache " + cache.string();
+    auto r = runPlume(args);
+    EXPECT_EQ(r.rc, 1) << r.out << r.err;
+    EXPECT_EQ(count(r.err, "raise --memory"), 8u) << r.err;
+    r = runMpi(2, args);
+    EXPECT_EQ(r.rc, 1) << r.out << r.err;
+    EXPECT_EQ(count(r.err, "raise --memory"), 8u) << r.err;
+    EXPECT_TRUE(std::regex_search(
+        r.err,
+        std::regex(R"(plume bake: rank [01]: step 7: .*limit of 300\.00 KiB: raise --memory)")))
+        << r.err;
+    EXPECT_NE(r.out.find("baked 0 steps, 0 from the cache, 8 failed"), std::string::npos) << r.out;
+    EXPECT_EQ(countFiles(cache, ".vdb"), 0u);
+}
