@@ -31,7 +31,7 @@ else()
   add_library(plume_mpi_job STATIC plume/MpiJobOff.cpp)
   target_link_libraries(plume_mpi_job PRIVATE plume::warnings)
 endif()
-target_include_directories(plume_mpi_job PRIVATE ${PROJECT_SOURCE_DIR}/kernels/include)
+target_link_libraries(plume_mpi_job PRIVATE plume::core)  # plume/Error.h
 target_link_libraries(plume PRIVATE plume_mpi_job)
 
 add_executable(plume_accuracy_bake bench/accuracy_bake.cpp)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "plume/Bytes.h"
 #include "plume/Error.h"
 
 namespace plume::cli {
@@ -158,7 +159,7 @@ void BakeTally::printSummary(double total, const cache::Workspace& ws, bool writ
     std::printf(
         "  voxels   %s active per step (mean); %s written\n",
         humanCount(double(voxels) / double(std::max<std::size_t>(done - failed, 1))).c_str(),
-        ingest::formatBytes(double(bytes)).c_str());
+        plume::formatBytes(double(bytes)).c_str());
     const cache::BakeIndex idx = ws.index();
     if (writesFailed)
         std::printf("  max rho  %.6g over the %zu steps baked in memory (not kept)\n", seenMax,
