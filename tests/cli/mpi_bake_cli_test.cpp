@@ -52,7 +52,7 @@ const std::string& demoFile() {
 std::map<std::string, std::vector<char>> entries(const fs::path& root) {
     std::map<std::string, std::vector<char>> out;
     for (const auto& e : fs::recursive_directory_iterator(root))
-        if (e.is_regular_file() && e.path().extension() == ".vdb")
+        if (e.is_regular_file() && (e.path().extension() == ".vdb" || e.path().extension() == ".bin"))
             out[fs::relative(e.path(), root).string()] = plume::test::fileBytes(e.path().string());
     return out;
 }
@@ -61,7 +61,9 @@ std::map<std::string, std::vector<char>> entries(const fs::path& root) {
 /// header gives every file it writes (bytes 21-56: after magic, file version, library version
 /// and the offsets flag) and the two checksums at the very end of the envelope that cover it.
 /// (Two single-process bakes of one step differ exactly there too.)
-bool sameBake(const std::vector<char>& a, const std::vector<char>& b) {
+/// The compact brick entries (.bin) carry no UUID: they must be equal byte for byte.
+bool sameBake(const std::vector<char>& a, const std::vector<char>& b, bool vdb = true) {
+    if (!vdb) return a == b;
     constexpr std::size_t kUuidAt = 21, kUuidEnd = 57, kSums = 16;
     if (a.size() != b.size() || a.size() < kUuidEnd + kSums) return false;
     return std::equal(a.begin(), a.begin() + kUuidAt, b.begin()) &&
@@ -72,7 +74,7 @@ bool sameCaches(const std::map<std::string, std::vector<char>>& a,
                 const std::map<std::string, std::vector<char>>& b) {
     if (a.size() != b.size()) return false;
     for (const auto& [name, bytes] : a)
-        if (!b.count(name) || !sameBake(bytes, b.at(name))) return false;
+        if (!b.count(name) || !sameBake(bytes, b.at(name), name.ends_with(".vdb"))) return false;
     return true;
 }
 
@@ -86,11 +88,13 @@ std::size_t count(const std::string& text, const std::string& what) {
 
 TEST(MpiBakeCli, TwoRanksFillTheCacheOneProcessFillsEntryForEntry) {
     const auto one = scratch() / "mpi-cache-one", two = scratch() / "mpi-cache-two";
-    auto r = runPlume("bake " + demoFile() + " --backend tbb --gradient --quiet --cache " +
+    // The vdb form with its gradient (bytes equal but for OpenVDB's UUID); the default compact
+    // form, byte for byte, in the killed-rank test below.
+    auto r = runPlume("bake " + demoFile() + " --backend tbb --volume-format vdb --gradient --quiet --cache " +
                       one.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     r = runMpi(2,
-               "bake " + demoFile() + " --backend tbb --gradient --stats --cache " + two.string());
+               "bake " + demoFile() + " --backend tbb --volume-format vdb --gradient --stats --cache " + two.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_EQ(count(r.out, "plume bake: "), 1u) << r.out;  // rank 0 alone speaks
     EXPECT_NE(r.out.find("baked 8 steps, 0 from the cache, 0 failed"), std::string::npos) << r.out;
@@ -115,7 +119,7 @@ TEST(MpiBakeCli, TwoRanksFillTheCacheOneProcessFillsEntryForEntry) {
     }
 
     // A rerun on either side serves every step from the cache.
-    r = runMpi(2, "bake " + demoFile() + " --backend tbb --gradient --cache " + one.string());
+    r = runMpi(2, "bake " + demoFile() + " --backend tbb --volume-format vdb --gradient --cache " + one.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("baked 0 steps, 8 from the cache"), std::string::npos) << r.out;
 }
@@ -148,7 +152,7 @@ TEST(MpiBakeCli, AStepThatFailsOnOneRankIsReportedAndTheOthersGoOn) {
         << r.err;
     EXPECT_EQ(count(r.err, "plume bake: rank"), 1u) << r.err;
     EXPECT_NE(r.out.find("baked 5 steps, 0 from the cache, 1 failed"), std::string::npos) << r.out;
-    EXPECT_EQ(countFiles(dir.file("cache"), ".density.vdb"), 5u);
+    EXPECT_EQ(countFiles(dir.file("cache"), ".bricks-u16.bin"), 5u);
 }
 
 TEST(MpiBakeCli, AKilledRankLeavesACacheThatARerunCompletes) {
@@ -157,22 +161,23 @@ TEST(MpiBakeCli, AKilledRankLeavesACacheThatARerunCompletes) {
     auto r = runMpi(2, "bake " + demoFile() + " --backend tbb --quiet --cache " + cache.string(),
                     "PLUME_TEST_KILL_STEP=5");
     EXPECT_NE(r.rc, 0) << r.out << r.err;
-    const std::size_t kept = countFiles(cache, ".density.vdb");
+    const std::size_t kept = countFiles(cache, ".bricks-u16.bin");
     EXPECT_LT(kept, 8u);
-    EXPECT_EQ(countFiles(cache, "step000005.density.vdb"), 0u);
+    EXPECT_EQ(countFiles(cache, "step000005.bricks-u16.bin"), 0u);
     r = runMpi(2, "bake " + demoFile() + " --backend tbb --quiet --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("baked " + std::to_string(8 - kept) + " steps, " + std::to_string(kept) +
                          " from the cache"),
               std::string::npos)
         << r.out;
-    EXPECT_EQ(countFiles(cache, ".density.vdb"), 8u);
+    EXPECT_EQ(countFiles(cache, ".bricks-u16.bin"), 8u);
     EXPECT_EQ(countFiles(cache, ".tmp"), 0u) << "a temporary of the killed job is left";
     // The same cache as one process bakes.
     const auto fresh = scratch() / "mpi-cache-killed-ref";
     ASSERT_EQ(
         runPlume("bake " + demoFile() + " --backend tbb --quiet --cache " + fresh.string()).rc, 0);
-    EXPECT_TRUE(sameCaches(entries(cache), entries(fresh)));
+    EXPECT_EQ(entries(cache).size(), 8u);
+    EXPECT_TRUE(sameCaches(entries(cache), entries(fresh)));  // the brick entries byte for byte
 }
 
 TEST(MpiBakeCli, ACacheReachedThroughASymlinkedParentIsServed) {
@@ -238,5 +243,5 @@ TEST(MpiBakeCli, MemoryIsEachRanksLimitForAStep) {
         std::regex(R"(plume bake: rank [01]: step 7: .*limit of 300\.00 KiB: raise --memory)")))
         << r.err;
     EXPECT_NE(r.out.find("baked 0 steps, 0 from the cache, 8 failed"), std::string::npos) << r.out;
-    EXPECT_EQ(countFiles(cache, ".vdb"), 0u);
+    EXPECT_EQ(countFiles(cache, ".vdb") + countFiles(cache, ".bin"), 0u);
 }
