@@ -11,7 +11,8 @@
 namespace plume::cache {
 
 bool tuneAllocatorForStreaming() noexcept {
-    if (const char* off = std::getenv("PLUME_MALLOC_DEFAULT"); off && std::strcmp(off, "1") == 0) return false;
+    if (const char* off = std::getenv("PLUME_MALLOC_DEFAULT"); off && std::strcmp(off, "1") == 0)
+        return false;
 #if defined(__GLIBC__)
     // 32 MiB is the largest threshold mallopt accepts on 64-bit (DEFAULT_MMAP_THRESHOLD_MAX);
     // larger blocks (huge steps) still come from mmap. Setting it also stops glibc's dynamic

@@ -32,7 +32,8 @@ kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>
     std::vector<std::vector<std::pair<std::int64_t, std::uint32_t>>> byId(steps.size());
     for (std::size_t s = 0; s < steps.size(); ++s) {
         const ingest::ParticleStep& st = *steps[s];
-        PLUME_CHECK_EQ(st.ids.size(), st.count());  // the assembler always fills ids (ParticleStep.h)
+        PLUME_CHECK_EQ(st.ids.size(),
+                       st.count());  // the assembler always fills ids (ParticleStep.h)
         auto& v = byId[s];
         v.resize(st.count());
         for (std::size_t r = 0; r < st.count(); ++r) v[r] = {st.ids[r], std::uint32_t(r)};
@@ -47,7 +48,8 @@ kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>
     }
     auto rowOf = [&](std::size_t s, std::int64_t id) -> std::int64_t {
         const auto& v = byId[s];
-        auto it = std::lower_bound(v.begin(), v.end(), std::pair<std::int64_t, std::uint32_t>{id, 0});
+        auto it =
+            std::lower_bound(v.begin(), v.end(), std::pair<std::int64_t, std::uint32_t>{id, 0});
         if (it == v.end() || it->first != id) return -1;
         return it->second;
     };
@@ -67,21 +69,24 @@ kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>
         }
         for (std::size_t s = 0; s < steps.size(); ++s) {
             const float* o = &steps[s]->offsets[3 * std::size_t(rows[s])];
-            for (std::size_t a = 0; a < 3; ++a) out.xyz.push_back(float(shift[s][a] + double(o[a])));
+            for (std::size_t a = 0; a < 3; ++a)
+                out.xyz.push_back(float(shift[s][a] + double(o[a])));
         }
     }
     if (missing) *missing = skipped;
     return out;
 }
 
-TrajectoryArrows arrowsFromPathlines(const kernels::Pathlines& p, const ArrowParams& params, std::size_t missing) {
+TrajectoryArrows arrowsFromPathlines(const kernels::Pathlines& p, const ArrowParams& params,
+                                     std::size_t missing) {
     TrajectoryArrows a;
     a.params = params;
     a.window = p.window;
     a.pathlines = p.count();
     a.missing = missing;
     if (p.window < 2) return a;  // no history yet (the first step): no arrows
-    const kernels::Clusters c = kernels::clusterPathlines(p, {params.threshold, params.minLength, params.minClusterSize});
+    const kernels::Clusters c =
+        kernels::clusterPathlines(p, {params.threshold, params.minLength, params.minClusterSize});
     a.tooShort = c.tooShort;
     a.clusters = c.reference.size();
     a.droppedClusters = c.reference.size() - c.kept.size();
@@ -111,11 +116,12 @@ std::size_t writeArrows(const fs::path& path, const TrajectoryArrows& a, std::ui
     w.put(kVersion), w.put(std::uint32_t(0)), w.put(key);
     w.put(std::uint64_t(a.params.window)), w.put(a.params.minLength), w.put(a.params.threshold);
     w.put(std::uint64_t(a.params.minClusterSize));
-    for (std::size_t v : {a.window, a.count(), a.pathlines, a.missing, a.tooShort, a.clusters, a.droppedClusters,
-                          a.inDroppedClusters})
+    for (std::size_t v : {a.window, a.count(), a.pathlines, a.missing, a.tooShort, a.clusters,
+                          a.droppedClusters, a.inDroppedClusters})
         w.put(std::uint64_t(v));
     w.putAll(a.xyz), w.putAll(a.members);
-    return writeEntry(path, EntryKind::Arrows, w.bytes, R"({"product":"arrows","key":")" + hex16(key) + "\"}");
+    return writeEntry(path, EntryKind::Arrows, w.bytes,
+                      R"({"product":"arrows","key":")" + hex16(key) + "\"}");
 }
 
 TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
@@ -124,7 +130,8 @@ TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
         ByteReader r{bytes};
         if (r.get<std::uint32_t>() != kVersion) throw plume::Error("another format version");
         (void)r.get<std::uint32_t>();
-        if (r.get<std::uint64_t>() != key) throw plume::Error("made for another source, step or parameters");
+        if (r.get<std::uint64_t>() != key)
+            throw plume::Error("made for another source, step or parameters");
         TrajectoryArrows a;
         a.params.window = std::size_t(r.get<std::uint64_t>());
         a.params.minLength = r.get<double>();
@@ -132,7 +139,8 @@ TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
         a.params.minClusterSize = std::size_t(r.get<std::uint64_t>());
         a.window = std::size_t(r.get<std::uint64_t>());
         const std::uint64_t count = r.get<std::uint64_t>();
-        for (std::size_t* v : {&a.pathlines, &a.missing, &a.tooShort, &a.clusters, &a.droppedClusters, &a.inDroppedClusters})
+        for (std::size_t* v : {&a.pathlines, &a.missing, &a.tooShort, &a.clusters,
+                               &a.droppedClusters, &a.inDroppedClusters})
             *v = std::size_t(r.get<std::uint64_t>());
         if (a.window > 1024) throw plume::Error("implausible window");
         r.getAll(a.xyz, count * 3 * a.window);
@@ -144,18 +152,22 @@ TrajectoryArrows readArrows(const fs::path& path, std::uint64_t key) {
     }
 }
 
-ArrowBaker::ArrowBaker(const ingest::Dataset& dataset, const ingest::BakePlan& plan, ArrowParams params, DiskCache* disk)
+ArrowBaker::ArrowBaker(const ingest::Dataset& dataset, const ingest::BakePlan& plan,
+                       ArrowParams params, DiskCache* disk)
     : mDataset(dataset),
       mFrameOrigin(plan.frameOrigin),
       mDensityParams{plan.radius, plan.voxelSize, plan.frameOrigin},
       mParams(params),
       mDisk(disk) {
-    if (params.window < 2 || params.window > 64) throw plume::Error("arrows: the window must hold 2 to 64 steps");
+    if (params.window < 2 || params.window > 64)
+        throw plume::Error("arrows: the window must hold 2 to 64 steps");
     if (!(params.threshold >= 0) || !(params.minLength >= 0))
         throw plume::Error("arrows: the threshold and the minimum length must be numbers >= 0");
 }
 
-std::string ArrowBaker::key() const { return hex16(paramsHash(mParams)); }
+std::string ArrowBaker::key() const {
+    return hex16(paramsHash(mParams));
+}
 
 fs::path ArrowBaker::entryPath(std::size_t i) const {
     char name[64];
@@ -166,7 +178,8 @@ fs::path ArrowBaker::entryPath(std::size_t i) const {
 
 namespace {
 
-std::uint64_t entryKey(const ingest::SourceIdentity& source, std::size_t step, const ArrowParams& p) {
+std::uint64_t entryKey(const ingest::SourceIdentity& source, std::size_t step,
+                       const ArrowParams& p) {
     const std::string key = source.key();
     std::uint64_t h = fnv1a(key.data(), key.size());
     const std::uint64_t s = step, ph = paramsHash(p);
@@ -176,7 +189,8 @@ std::uint64_t entryKey(const ingest::SourceIdentity& source, std::size_t step, c
 
 }  // namespace
 
-std::optional<TrajectoryArrows> ArrowBaker::load(std::size_t i, std::vector<std::string>* warnings) const {
+std::optional<TrajectoryArrows> ArrowBaker::load(std::size_t i,
+                                                 std::vector<std::string>* warnings) const {
     if (!mDisk) return std::nullopt;
     const fs::path path = entryPath(i);
     std::error_code ec;
@@ -186,7 +200,8 @@ std::optional<TrajectoryArrows> ArrowBaker::load(std::size_t i, std::vector<std:
         ++mLoaded;
         return a;
     } catch (const std::exception& e) {
-        if (warnings) warnings->push_back(std::string(e.what()) + ": unusable arrows entry, recomputing");
+        if (warnings)
+            warnings->push_back(std::string(e.what()) + ": unusable arrows entry, recomputing");
         return std::nullopt;
     }
 }
@@ -202,7 +217,8 @@ TrajectoryArrows ArrowBaker::cluster(std::size_t i, std::vector<std::string>* wa
     ingest::ReadRequest ids;  // positions and ids only
     for (std::size_t s = 0; s < window; ++s) {
         mDataset.readStep(i + 1 - window + s, ids, mSteps[s]);
-        if (warnings) warnings->insert(warnings->end(), mSteps[s].warnings.begin(), mSteps[s].warnings.end());
+        if (warnings)
+            warnings->insert(warnings->end(), mSteps[s].warnings.begin(), mSteps[s].warnings.end());
         steps.push_back(&mSteps[s]);
     }
     std::size_t missing = 0;

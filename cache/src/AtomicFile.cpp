@@ -32,14 +32,18 @@ std::string uniqueSuffix() {
 
 /// The OS's reason, in the cache's words where a user acts on it.
 std::string reason(int err, const fs::path& where) {
-    if (err == ENOSPC || err == EDQUOT) return "no space left on the device (" + where.string() + ")";
+    if (err == ENOSPC || err == EDQUOT)
+        return "no space left on the device (" + where.string() + ")";
     if (err == EROFS) return "the file system is read-only (" + where.string() + ")";
     if (err == 0) return "short write (" + where.string() + ")";
     return std::string(std::strerror(err)) + " (" + where.string() + ")";
 }
 
-[[noreturn]] void fail(const fs::path& target, const std::string& what, int err, const fs::path& where) {
-    throw CacheWriteError(target.string() + ": cannot write the cache entry: " + what + ": " + reason(err, where), err);
+[[noreturn]] void fail(const fs::path& target, const std::string& what, int err,
+                       const fs::path& where) {
+    throw CacheWriteError(
+        target.string() + ": cannot write the cache entry: " + what + ": " + reason(err, where),
+        err);
 }
 
 void syncFolder(const fs::path& folder) {
@@ -71,9 +75,10 @@ void publishAtomically(const fs::path& target, std::initializer_list<std::string
     (void)::flock(fd, LOCK_EX | LOCK_NB);  // held until close: removeStaleTemporaries skips it
     if (const auto f = writeChecked(fd, parts)) {
         if (std::string_view(f->call) == "size")
-            throw CacheWriteError(target.string() + ": cannot write the cache entry: " + std::to_string(f->onDisk) +
-                                      " bytes on disk, " + std::to_string(f->expected) + " written",
-                                  EIO);
+            throw CacheWriteError(
+                target.string() + ": cannot write the cache entry: " + std::to_string(f->onDisk) +
+                    " bytes on disk, " + std::to_string(f->expected) + " written",
+                EIO);
         fail(target, f->call, f->error, tmp);
     }
     const int closed = ::close(fd);
@@ -84,7 +89,8 @@ void publishAtomically(const fs::path& target, std::initializer_list<std::string
     syncFolder(folder);
 }
 
-ReadOnlyFile::ReadOnlyFile(const fs::path& path) : mFd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)) {
+ReadOnlyFile::ReadOnlyFile(const fs::path& path)
+    : mFd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)) {
     if (mFd < 0) return;
     struct stat st {};
     if (::fstat(mFd, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -105,7 +111,8 @@ std::optional<std::string> readWholeFile(const fs::path& path) {
     std::string bytes;
     const std::size_t n = std::size_t(file.size());
     bytes.reserve(n);
-    if (n >= (std::size_t(4) << 20)) kernels::detail::adviseHugePages(bytes.data(), n);  // as resizeHuge
+    if (n >= (std::size_t(4) << 20))
+        kernels::detail::adviseHugePages(bytes.data(), n);  // as resizeHuge
     bytes.resize(n);
     std::size_t at = 0;
     while (at < bytes.size()) {
@@ -119,7 +126,9 @@ std::optional<std::string> readWholeFile(const fs::path& path) {
     return bytes;
 }
 
-bool isTemporaryName(std::string_view fileName) { return fileName.find(kTmpMarker) != std::string_view::npos; }
+bool isTemporaryName(std::string_view fileName) {
+    return fileName.find(kTmpMarker) != std::string_view::npos;
+}
 
 std::size_t removeStaleTemporaries(const fs::path& folder, std::chrono::seconds minAge) {
     std::size_t removed = 0;
@@ -133,11 +142,11 @@ std::size_t removeStaleTemporaries(const fs::path& folder, std::chrono::seconds 
         if (e2 || now - mtime < minAge) continue;
         const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
         if (fd < 0) continue;
-        if (::flock(fd, LOCK_EX | LOCK_NB) == 0) removed += ::unlink(p.c_str()) == 0;  // no live writer
+        if (::flock(fd, LOCK_EX | LOCK_NB) == 0)
+            removed += ::unlink(p.c_str()) == 0;  // no live writer
         ::close(fd);
     }
     return removed;
 }
-
 
 }  // namespace plume::cache

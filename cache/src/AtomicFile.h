@@ -21,21 +21,22 @@ namespace plume::cache {
 
 /// A cache write that failed. `error()` is the errno (ENOSPC: "no space left on the device").
 class CacheWriteError : public plume::Error {
-public:
+  public:
     CacheWriteError(const std::string& message, int error) : plume::Error(message), mError(error) {}
     int error() const noexcept { return mError; }
 
-private:
+  private:
     int mError;
 };
 
 /// Publishes the concatenation of `parts` as `target`. Throws CacheWriteError naming the target
 /// and the OS's reason; no temporary is left behind.
-void publishAtomically(const std::filesystem::path& target, std::initializer_list<std::string_view> parts);
+void publishAtomically(const std::filesystem::path& target,
+                       std::initializer_list<std::string_view> parts);
 
 /// A regular file opened read-only (FIFOs never block it), closed on destruction.
 class ReadOnlyFile {
-public:
+  public:
     /// fd() < 0 when `path` cannot be opened; throws plume::Error("not a regular file").
     explicit ReadOnlyFile(const std::filesystem::path& path);
     ~ReadOnlyFile();
@@ -44,7 +45,7 @@ public:
     int fd() const noexcept { return mFd; }
     std::uint64_t size() const noexcept { return mSize; }
 
-private:
+  private:
     int mFd = -1;
     std::uint64_t mSize = 0;
 };
@@ -57,7 +58,7 @@ std::optional<std::string> readWholeFile(const std::filesystem::path& path);
 bool isTemporaryName(std::string_view fileName);
 /// Removes the temporaries in `folder` that no writer holds (their writer was killed) and that
 /// are older than `minAge`; returns how many.
-std::size_t removeStaleTemporaries(const std::filesystem::path& folder, std::chrono::seconds minAge);
-
+std::size_t removeStaleTemporaries(const std::filesystem::path& folder,
+                                   std::chrono::seconds minAge);
 
 }  // namespace plume::cache

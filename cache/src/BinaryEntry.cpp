@@ -51,27 +51,37 @@ std::uint64_t headerChecksum(std::string_view meta, const Trailer& t) {
 
 const char* kindName(std::uint32_t k) {
     switch (EntryKind(k)) {
-        case EntryKind::Density: return "density";
-        case EntryKind::Gradient: return "gradient";
-        case EntryKind::Occlusion: return "ambient occlusion";
-        case EntryKind::Arrows: return "arrows";
-        case EntryKind::Bricks: return "playback bricks";
+        case EntryKind::Density:
+            return "density";
+        case EntryKind::Gradient:
+            return "gradient";
+        case EntryKind::Occlusion:
+            return "ambient occlusion";
+        case EntryKind::Arrows:
+            return "arrows";
+        case EntryKind::Bricks:
+            return "playback bricks";
     }
     return "unknown";
 }
 
 /// Checks the trailer against the file's size and kind; the meta's checksum needs the meta.
 Trailer parseTrailer(const char* end, std::uint64_t fileSize, EntryKind kind) {
-    if (fileSize < kTrailerBytes) throw plume::Error("truncated, or written by an older Plume (no envelope)");
+    if (fileSize < kTrailerBytes)
+        throw plume::Error("truncated, or written by an older Plume (no envelope)");
     Trailer t;
     std::memcpy(&t, end - kTrailerBytes, kTrailerBytes);
     if (std::memcmp(t.magic, kMagic, sizeof kMagic) != 0)
         throw plume::Error("no envelope: truncated, damaged or written by an older Plume");
-    if (t.version != kVersion) throw plume::Error("envelope version " + std::to_string(t.version) + ", not " + std::to_string(kVersion));
+    if (t.version != kVersion)
+        throw plume::Error("envelope version " + std::to_string(t.version) + ", not " +
+                           std::to_string(kVersion));
     if (t.kind != std::uint32_t(kind))
-        throw plume::Error(std::string("holds ") + kindName(t.kind) + ", not " + kindName(std::uint32_t(kind)));
+        throw plume::Error(std::string("holds ") + kindName(t.kind) + ", not " +
+                           kindName(std::uint32_t(kind)));
     const std::uint64_t body = fileSize - kTrailerBytes;
-    if (t.metaBytes > kMaxMetaBytes || t.payloadBytes > body || t.metaBytes != body - t.payloadBytes)
+    if (t.metaBytes > kMaxMetaBytes || t.payloadBytes > body ||
+        t.metaBytes != body - t.payloadBytes)
         throw plume::Error("the lengths in its envelope do not match its size (damaged)");
     return t;
 }
@@ -83,7 +93,8 @@ std::string capped(std::string_view text, std::size_t max) {
     return std::string(text.substr(0, max)) + "...";
 }
 
-std::size_t writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload, std::string_view meta) {
+std::size_t writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload,
+                       std::string_view meta) {
     Trailer t{};
     std::memcpy(t.magic, kMagic, sizeof kMagic);
     t.version = kVersion;
@@ -92,7 +103,8 @@ std::size_t writeEntry(const std::filesystem::path& path, EntryKind kind, std::s
     t.metaBytes = meta.size();
     t.payloadSum = payloadChecksum(payload);
     t.headerSum = headerChecksum(meta, t);
-    publishAtomically(path, {payload, meta, std::string_view(reinterpret_cast<const char*>(&t), sizeof t)});
+    publishAtomically(
+        path, {payload, meta, std::string_view(reinterpret_cast<const char*>(&t), sizeof t)});
     return payload.size() + meta.size() + sizeof t;
 }
 
@@ -101,7 +113,8 @@ EntryBytes readEntry(const std::filesystem::path& path, EntryKind kind) {
     if (!bytes) throw plume::Error("missing");
     const Trailer t = parseTrailer(bytes->data() + bytes->size(), bytes->size(), kind);
     const std::string_view meta(bytes->data() + t.payloadBytes, t.metaBytes);
-    if (headerChecksum(meta, t) != t.headerSum) throw plume::Error("checksum mismatch in its metadata (damaged)");
+    if (headerChecksum(meta, t) != t.headerSum)
+        throw plume::Error("checksum mismatch in its metadata (damaged)");
     if (payloadChecksum(std::string_view(bytes->data(), t.payloadBytes)) != t.payloadSum)
         throw plume::Error("checksum mismatch (the file is damaged)");
     EntryBytes out;
@@ -117,13 +130,16 @@ std::string readEntryMeta(const std::filesystem::path& path, EntryKind kind) {
     const int fd = file.fd();
     const std::uint64_t size = file.size();
     char tail[kTrailerBytes] = {};
-    if (size >= kTrailerBytes && ::pread(fd, tail, kTrailerBytes, off_t(size - kTrailerBytes)) != ssize_t(kTrailerBytes))
+    if (size >= kTrailerBytes &&
+        ::pread(fd, tail, kTrailerBytes, off_t(size - kTrailerBytes)) != ssize_t(kTrailerBytes))
         throw plume::Error("cannot read its envelope");
     const Trailer t = parseTrailer(tail + kTrailerBytes, size, kind);
     std::string meta(std::size_t(t.metaBytes), '\0');
-    if (t.metaBytes && ::pread(fd, meta.data(), meta.size(), off_t(t.payloadBytes)) != ssize_t(meta.size()))
+    if (t.metaBytes &&
+        ::pread(fd, meta.data(), meta.size(), off_t(t.payloadBytes)) != ssize_t(meta.size()))
         throw plume::Error("cannot read its metadata");
-    if (headerChecksum(meta, t) != t.headerSum) throw plume::Error("checksum mismatch in its metadata (damaged)");
+    if (headerChecksum(meta, t) != t.headerSum)
+        throw plume::Error("checksum mismatch in its metadata (damaged)");
     return meta;
 }
 

@@ -52,18 +52,26 @@ struct ByteReader {
     void getAll(std::vector<T>& v, std::uint64_t n) {
         if (n > (bytes.size() - at) / sizeof(T)) throw plume::Error("truncated");
         v.clear();
-        kernels::detail::resizeHuge(v, std::size_t(n));  // a fresh step's MiB: 2 MiB pages, not 4 KiB faults
+        kernels::detail::resizeHuge(
+            v, std::size_t(n));  // a fresh step's MiB: 2 MiB pages, not 4 KiB faults
         std::memcpy(v.data(), bytes.data() + at, std::size_t(n) * sizeof(T));
         at += std::size_t(n) * sizeof(T);
     }
 };
 
 /// What an entry holds; a file read as the wrong kind is refused.
-enum class EntryKind : std::uint32_t { Density = 1, Gradient = 2, Occlusion = 3, Arrows = 4, Bricks = 5 };
+enum class EntryKind : std::uint32_t {
+    Density = 1,
+    Gradient = 2,
+    Occlusion = 3,
+    Arrows = 4,
+    Bricks = 5
+};
 
 /// Publishes payload + meta + trailer at `path` atomically; returns the file's bytes. Throws
 /// CacheWriteError (AtomicFile.h) naming the file and the OS's reason.
-std::size_t writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload, std::string_view meta);
+std::size_t writeEntry(const std::filesystem::path& path, EntryKind kind, std::string_view payload,
+                       std::string_view meta);
 
 struct EntryBytes {
     std::string payload;

@@ -13,13 +13,14 @@ namespace {
 
 constexpr char kMagic[8] = {'P', 'L', 'B', 'R', 'I', 'C', 'K', '1'};
 constexpr std::uint64_t kMaxPages = std::uint64_t(1) << 26;  // as buildBrickVolume allows
-constexpr int kMaxSlots = 227;                                // 227 * 9 <= 2048 texels per axis
+constexpr int kMaxSlots = 227;                               // 227 * 9 <= 2048 texels per axis
 
 }  // namespace
 
 std::string brickPayload(const BrickVolume& v) {
     ByteWriter w;
-    w.bytes.reserve(128 + v.page.size() * 4 + v.brickMin.size() * 8 + v.texelCount() * texelBytes(v.format));
+    w.bytes.reserve(128 + v.page.size() * 4 + v.brickMin.size() * 8 +
+                    v.texelCount() * texelBytes(v.format));
     w.bytes.append(kMagic, sizeof kMagic);
     w.put(std::uint32_t(v.format));
     w.put(v.unit);
@@ -33,9 +34,12 @@ std::string brickPayload(const BrickVolume& v) {
     w.putAll(v.page);
     w.putAll(v.brickMin);
     w.putAll(v.brickMax);
-    if (v.format == TexelFormat::F32) w.putAll(v.density);
-    else if (v.format == TexelFormat::U16) w.putAll(v.codes16);
-    else w.putAll(v.codes8);
+    if (v.format == TexelFormat::F32)
+        w.putAll(v.density);
+    else if (v.format == TexelFormat::U16)
+        w.putAll(v.codes16);
+    else
+        w.putAll(v.codes8);
     return std::move(w.bytes);
 }
 
@@ -46,7 +50,8 @@ BrickVolume parseBrickPayload(const std::string& payload, TexelFormat format) {
     if (std::memcmp(magic, kMagic, sizeof kMagic) != 0) throw plume::Error("not a brick payload");
     BrickVolume v;
     v.format = TexelFormat(r.get<std::uint32_t>());
-    if (v.format != format) throw plume::Error(std::string("holds ") + "other texels than " + texelFormatName(format));
+    if (v.format != format)
+        throw plume::Error(std::string("holds ") + "other texels than " + texelFormatName(format));
     v.unit = r.get<float>();
     for (double& o : v.origin) o = r.get<double>();
     v.voxelSize = r.get<double>();
@@ -65,16 +70,19 @@ BrickVolume parseBrickPayload(const std::string& payload, TexelFormat format) {
     }
     v.bricks = std::size_t(r.get<std::uint64_t>());
     v.activeVoxels = r.get<std::uint64_t>();
-    if (pages > kMaxPages || v.bricks > slots || v.bricks > pages || !(v.unit > 0) || !std::isfinite(v.unit) ||
-        !(v.voxelSize > 0))
+    if (pages > kMaxPages || v.bricks > slots || v.bricks > pages || !(v.unit > 0) ||
+        !std::isfinite(v.unit) || !(v.voxelSize > 0))
         throw plume::Error("inconsistent brick header");
     r.getAll(v.page, v.bricks ? pages : 0);
     r.getAll(v.brickMin, v.bricks);
     r.getAll(v.brickMax, v.bricks);
     const std::size_t texels = v.bricks ? v.texelCount() : 0;
-    if (format == TexelFormat::F32) r.getAll(v.density, texels);
-    else if (format == TexelFormat::U16) r.getAll(v.codes16, texels);
-    else r.getAll(v.codes8, texels);
+    if (format == TexelFormat::F32)
+        r.getAll(v.density, texels);
+    else if (format == TexelFormat::U16)
+        r.getAll(v.codes16, texels);
+    else
+        r.getAll(v.codes8, texels);
     if (r.at != payload.size()) throw plume::Error("trailing bytes after the bricks");
     for (std::uint32_t e : v.page)
         if (e > v.bricks) throw plume::Error("a page entry points past the bricks");

@@ -14,8 +14,8 @@ namespace plume::cache {
 namespace {
 
 std::uint64_t key(int x, int y, int z) {
-    return (std::uint64_t(std::uint32_t(x)) << 42) ^ (std::uint64_t(std::uint32_t(y) & 0x1fffff) << 21) ^
-           (std::uint32_t(z) & 0x1fffff);
+    return (std::uint64_t(std::uint32_t(x)) << 42) ^
+           (std::uint64_t(std::uint32_t(y) & 0x1fffff) << 21) ^ (std::uint32_t(z) & 0x1fffff);
 }
 
 }  // namespace
@@ -56,8 +56,10 @@ BrickVolume buildBrickVolume(const kernels::KdeBlocks& b, const kernels::GridFra
     // The atlas: bricks in a near-cubic arrangement, within 2048 texels per axis.
     const int side = int(std::ceil(std::cbrt(double(n))));
     v.slots = {std::min(side, 227), std::min(side, 227), 1};
-    v.slots[2] = int((n + std::size_t(v.slots[0] * v.slots[1]) - 1) / std::size_t(v.slots[0] * v.slots[1]));
-    if (v.slots[2] > 227) throw plume::Error("the step has too many active blocks for one 3D texture atlas");
+    v.slots[2] =
+        int((n + std::size_t(v.slots[0] * v.slots[1]) - 1) / std::size_t(v.slots[0] * v.slots[1]));
+    if (v.slots[2] > 227)
+        throw plume::Error("the step has too many active blocks for one 3D texture atlas");
     const auto as = v.atlasSize();
     const std::size_t texels = std::size_t(as[0]) * std::size_t(as[1]) * std::size_t(as[2]);
     v.density.assign(texels, 0.0f);
@@ -70,10 +72,13 @@ BrickVolume buildBrickVolume(const kernels::KdeBlocks& b, const kernels::GridFra
     constexpr int B = BrickVolume::kBrick;
     for (std::size_t i = 0; i < n; ++i) {
         const int cx = b.origins[i][0] >> 3, cy = b.origins[i][1] >> 3, cz = b.origins[i][2] >> 3;
-        const std::size_t p = (std::size_t(cz - lo[2]) * std::size_t(v.pageDim[1]) + std::size_t(cy - lo[1])) *
-                                  std::size_t(v.pageDim[0]) + std::size_t(cx - lo[0]);
+        const std::size_t p =
+            (std::size_t(cz - lo[2]) * std::size_t(v.pageDim[1]) + std::size_t(cy - lo[1])) *
+                std::size_t(v.pageDim[0]) +
+            std::size_t(cx - lo[0]);
         v.page[p] = std::uint32_t(i + 1);
-        const int sx = int(i % std::size_t(v.slots[0])), sy = int(i / std::size_t(v.slots[0]) % std::size_t(v.slots[1])),
+        const int sx = int(i % std::size_t(v.slots[0])),
+                  sy = int(i / std::size_t(v.slots[0]) % std::size_t(v.slots[1])),
                   sz = int(i / std::size_t(v.slots[0] * v.slots[1]));
         float dmin = INFINITY, dmax = -INFINITY;
         // The brick's 9^3 texels: voxel (x, y, z) of this block, x, y or z = 8 from a neighbour.
@@ -83,7 +88,8 @@ BrickVolume buildBrickVolume(const kernels::KdeBlocks& b, const kernels::GridFra
                     std::size_t src = i;
                     int lx = x, ly = y, lz = z;
                     if (x == 8 || y == 8 || z == 8) {
-                        const auto it = index.find(key(cx + (x == 8), cy + (y == 8), cz + (z == 8)));
+                        const auto it =
+                            index.find(key(cx + (x == 8), cy + (y == 8), cz + (z == 8)));
                         if (it == index.end()) {  // empty neighbour: stays 0, and 0 is in the range
                             dmin = std::min(dmin, 0.0f), dmax = std::max(dmax, 0.0f);
                             continue;
@@ -92,12 +98,16 @@ BrickVolume buildBrickVolume(const kernels::KdeBlocks& b, const kernels::GridFra
                         lx = x & 7, ly = y & 7, lz = z & 7;
                     }
                     const std::size_t off = std::size_t((lx << 6) | (ly << 3) | lz);
-                    const std::size_t t = (std::size_t(sz * B + z) * std::size_t(as[1]) + std::size_t(sy * B + y)) *
-                                              std::size_t(as[0]) + std::size_t(sx * B + x);
+                    const std::size_t t =
+                        (std::size_t(sz * B + z) * std::size_t(as[1]) + std::size_t(sy * B + y)) *
+                            std::size_t(as[0]) +
+                        std::size_t(sx * B + x);
                     v.density[t] = b.density[src * 512 + off];
                     dmin = std::min(dmin, v.density[t]), dmax = std::max(dmax, v.density[t]);
                     if (grad)
-                        for (int c = 0; c < 3; ++c) v.gradient[3 * t + std::size_t(c)] = b.gradient[3 * (src * 512 + off) + std::size_t(c)];
+                        for (int c = 0; c < 3; ++c)
+                            v.gradient[3 * t + std::size_t(c)] =
+                                b.gradient[3 * (src * 512 + off) + std::size_t(c)];
                 }
         v.brickMin[i] = dmin, v.brickMax[i] = dmax;
     }
@@ -128,12 +138,16 @@ BrickVolume quantise(BrickVolume v, TexelFormat format, double maxDensity) {
     v.unit = unit > 0 && std::isfinite(unit) ? unit : 1.0f;
     const float maxCode = format == TexelFormat::U16 ? 65535.0f : 255.0f;
     const float scale = maxCode / v.unit;
-    if (format == TexelFormat::U16) v.codes16 = codesOf<std::uint16_t>(v.density, maxCode, scale);
-    else v.codes8 = codesOf<std::uint8_t>(v.density, maxCode, scale);
+    if (format == TexelFormat::U16)
+        v.codes16 = codesOf<std::uint16_t>(v.density, maxCode, scale);
+    else
+        v.codes8 = codesOf<std::uint8_t>(v.density, maxCode, scale);
     std::vector<float>().swap(v.density);
     // Rounding is monotonic: the range of the codes is the codes of the range.
     for (std::size_t i = 0; i < v.bricks; ++i) {
-        auto decode = [&](float x) { return std::round(std::clamp(x * scale, 0.0f, maxCode)) * (v.unit / maxCode); };
+        auto decode = [&](float x) {
+            return std::round(std::clamp(x * scale, 0.0f, maxCode)) * (v.unit / maxCode);
+        };
         v.brickMin[i] = decode(v.brickMin[i]), v.brickMax[i] = decode(v.brickMax[i]);
     }
     return v;
@@ -155,11 +169,14 @@ float BrickVolume::voxel(int i, int j, int k, int component) const noexcept {
     const std::uint32_t s = pageAt(u);
     if (s == 0) return 0.0f;
     const std::size_t slot = s - 1;
-    const int sx = int(slot % std::size_t(slots[0])), sy = int(slot / std::size_t(slots[0]) % std::size_t(slots[1])),
+    const int sx = int(slot % std::size_t(slots[0])),
+              sy = int(slot / std::size_t(slots[0]) % std::size_t(slots[1])),
               sz = int(slot / std::size_t(slots[0] * slots[1]));
     const auto as = atlasSize();
-    const std::size_t t = (std::size_t(sz * kBrick + (k & 7)) * std::size_t(as[1]) + std::size_t(sy * kBrick + (j & 7))) *
-                              std::size_t(as[0]) + std::size_t(sx * kBrick + (i & 7));
+    const std::size_t t = (std::size_t(sz * kBrick + (k & 7)) * std::size_t(as[1]) +
+                           std::size_t(sy * kBrick + (j & 7))) *
+                              std::size_t(as[0]) +
+                          std::size_t(sx * kBrick + (i & 7));
     return component == 0 ? texel(t) : gradient[3 * t + std::size_t(component - 1)];
 }
 

@@ -44,7 +44,8 @@ std::optional<WriteFailure> writeChecked(int fd, std::initializer_list<std::stri
     if (::fsync(fd) != 0) return WriteFailure{"fsync", errno};
     struct stat st {};
     if (::fstat(fd, &st) != 0) return WriteFailure{"fstat", errno};
-    if (std::uint64_t(st.st_size) != written) return WriteFailure{"size", EIO, std::uint64_t(st.st_size), written};
+    if (std::uint64_t(st.st_size) != written)
+        return WriteFailure{"size", EIO, std::uint64_t(st.st_size), written};
     return std::nullopt;
 }
 

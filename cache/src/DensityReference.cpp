@@ -7,7 +7,9 @@
 namespace plume::cache {
 
 namespace {
-bool usable(double v) { return v > 0 && std::isfinite(v); }
+bool usable(double v) {
+    return v > 0 && std::isfinite(v);
+}
 }  // namespace
 
 void DensityReference::setUser(std::optional<double> value) {
@@ -53,7 +55,9 @@ double DensityReference::bestValue() const noexcept {
     return mSeen;
 }
 
-double DensityReference::value() const noexcept { return usable(mInUse) ? mInUse : 1.0; }
+double DensityReference::value() const noexcept {
+    return usable(mInUse) ? mInUse : 1.0;
+}
 
 double DensityReference::pending() const noexcept {
     const double v = bestValue();
@@ -67,10 +71,14 @@ float DensityReference::normalise(float rho, double reference) noexcept {
 
 const char* sourceName(DensityReference::Source s) noexcept {
     switch (s) {
-        case DensityReference::Source::User: return "user";
-        case DensityReference::Source::AllSteps: return "all steps";
-        case DensityReference::Source::SeenSoFar: return "steps baked so far";
-        case DensityReference::Source::None: break;
+        case DensityReference::Source::User:
+            return "user";
+        case DensityReference::Source::AllSteps:
+            return "all steps";
+        case DensityReference::Source::SeenSoFar:
+            return "steps baked so far";
+        case DensityReference::Source::None:
+            break;
     }
     return "none";
 }

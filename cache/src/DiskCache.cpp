@@ -2,9 +2,9 @@
 // The only translation unit of the cache that sees OpenVDB: entries are .vdb files.
 #include "plume/cache/DiskCache.h"
 
+#include <fcntl.h>
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/Stream.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -35,16 +35,19 @@ constexpr auto kStaleTemporaryAge = std::chrono::seconds(60);
 constexpr const char* kSourceRecord = "source.json";
 
 std::string paramsKey(const DensityParams& p) {
-    const double values[5] = {p.radius, p.voxelSize, p.frameOrigin[0], p.frameOrigin[1], p.frameOrigin[2]};
+    const double values[5] = {p.radius, p.voxelSize, p.frameOrigin[0], p.frameOrigin[1],
+                              p.frameOrigin[2]};
     return hex16(fnv1a(values, sizeof values));  // bit-exact: any change is another entry
 }
 
-EntryKind kindOf(Product p) { return p == Product::Density ? EntryKind::Density : EntryKind::Gradient; }
+EntryKind kindOf(Product p) {
+    return p == Product::Density ? EntryKind::Density : EntryKind::Gradient;
+}
 
 /// The bytes io::File would write (seekable: grid offsets filled in), but into memory, so the
 /// envelope can checksum them and one checked write publishes them.
 class MemoryArchive : public openvdb::io::Archive {
-public:
+  public:
     std::string serialise(const openvdb::GridBase::Ptr& grid) const {
         std::ostringstream out(std::ios::binary);
         openvdb::GridCPtrVec grids{grid};
@@ -79,19 +82,23 @@ json metaRecord(const ingest::SourceIdentity& source, const DensityParams& param
 }
 
 /// The key an entry's meta record must match before its payload is parsed.
-void checkMeta(const json& m, const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step) {
+void checkMeta(const json& m, const ingest::SourceIdentity& source, const DensityParams& params,
+               std::size_t step) {
     const std::string key = m.at("source").get<std::string>();
     if (key != source.key()) throw plume::Error("baked from another source (" + capped(key) + ")");
     const auto s = m.at("step").get<std::int64_t>();
-    if (s != std::int64_t(step)) throw plume::Error("holds step " + std::to_string(s) + ", not " + std::to_string(step));
-    if (m.at("radius").get<double>() != params.radius || m.at("voxelSize").get<double>() != params.voxelSize ||
+    if (s != std::int64_t(step))
+        throw plume::Error("holds step " + std::to_string(s) + ", not " + std::to_string(step));
+    if (m.at("radius").get<double>() != params.radius ||
+        m.at("voxelSize").get<double>() != params.voxelSize ||
         m.at("frameOrigin").get<std::array<double, 3>>() != params.frameOrigin)
         throw plume::Error("baked with other parameters (radius, voxel size or frame)");
 }
 
 template <class GridT>
-typename GridT::Ptr readGrid(const fs::path& path, Product product, const ingest::SourceIdentity& source,
-                             const DensityParams& params, std::size_t step, json* metaOut) {
+typename GridT::Ptr readGrid(const fs::path& path, Product product,
+                             const ingest::SourceIdentity& source, const DensityParams& params,
+                             std::size_t step, json* metaOut) {
     EntryBytes e = readEntry(path, kindOf(product));  // every byte verified before OpenVDB sees one
     json meta;
     try {
@@ -104,7 +111,8 @@ typename GridT::Ptr readGrid(const fs::path& path, Product product, const ingest
     // The grid's own metadata must say the same as the envelope (written together).
     const auto gm = metadataOf(*grid);
     const auto frame = frameOf(*grid);
-    if (gm.step != std::int64_t(step) || frame.voxelSize != params.voxelSize || frame.origin != params.frameOrigin)
+    if (gm.step != std::int64_t(step) || frame.voxelSize != params.voxelSize ||
+        frame.origin != params.frameOrigin)
         throw plume::Error("its grid does not match its envelope");
     if (metaOut) *metaOut = std::move(meta);
     return grid;
@@ -117,8 +125,10 @@ std::string orphanReason(const json& record) {
             const std::string path = m.at("path").get<std::string>();
             struct stat st {};
             if (::stat(path.c_str(), &st) != 0) return capped(path) + " is gone";
-            const std::int64_t mtime = std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
-            if (std::uint64_t(st.st_size) != m.at("size").get<std::uint64_t>() || mtime != m.at("mtimeNs").get<std::int64_t>())
+            const std::int64_t mtime =
+                std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+            if (std::uint64_t(st.st_size) != m.at("size").get<std::uint64_t>() ||
+                mtime != m.at("mtimeNs").get<std::int64_t>())
                 return capped(path) + " changed since it was baked";
         }
     } catch (const json::exception&) {
@@ -139,7 +149,9 @@ std::uintmax_t folderBytes(const fs::path& dir) {
 
 }  // namespace
 
-const char* productName(Product p) noexcept { return p == Product::Density ? "density" : "gradient"; }
+const char* productName(Product p) noexcept {
+    return p == Product::Density ? "density" : "gradient";
+}
 
 std::optional<double> BakeIndex::allStepsMax() const {
     if (stepCount == 0 || maxDensity.size() < stepCount) return std::nullopt;
@@ -169,7 +181,8 @@ fs::path DiskCache::defaultRoot() {
     return fs::temp_directory_path() / "plume-cache";
 }
 
-fs::path DiskCache::folder(const ingest::SourceIdentity& source, const DensityParams& params) const {
+fs::path DiskCache::folder(const ingest::SourceIdentity& source,
+                           const DensityParams& params) const {
     const std::string key = source.key();
     return mRoot / ("src-" + hex16(fnv1a(key.data(), key.size()))) / ("kde-" + paramsKey(params));
 }
@@ -187,7 +200,8 @@ bool DiskCache::contains(const ingest::SourceIdentity& source, const DensityPara
     return fs::is_regular_file(entryPath(source, params, step, product), ec);
 }
 
-void DiskCache::openFolder(const ingest::SourceIdentity& source, const fs::path& dir, bool writing) const {
+void DiskCache::openFolder(const ingest::SourceIdentity& source, const fs::path& dir,
+                           bool writing) const {
     const fs::path src = dir.parent_path(), path = src / kSourceRecord;
     bool clean = false, known = false;
     {
@@ -201,7 +215,8 @@ void DiskCache::openFolder(const ingest::SourceIdentity& source, const fs::path&
     // The source record: what `plume cache --list` names and `--prune` checks; its mtime is the
     // source's last use.
     if (fs::exists(path, ec)) {
-        (void)::utimensat(AT_FDCWD, path.c_str(), nullptr, 0);  // best effort: read-only caches are fine
+        (void)::utimensat(AT_FDCWD, path.c_str(), nullptr,
+                          0);  // best effort: read-only caches are fine
         std::lock_guard lock(mState->mutex);
         mState->recorded.insert(src);
         return;
@@ -210,8 +225,11 @@ void DiskCache::openFolder(const ingest::SourceIdentity& source, const fs::path&
     json members = json::array();
     for (const ingest::SourceMember& m : source.members)
         members.push_back({{"path", m.path}, {"size", m.size}, {"mtimeNs", m.mtimeNs}});
-    const std::string text =
-        json{{"key", source.key()}, {"path", source.path}, {"layout", source.layout}, {"members", members}}.dump(1);
+    const std::string text = json{
+        {"key", source.key()},
+        {"path", source.path},
+        {"layout", source.layout},
+        {"members", members}}.dump(1);
     try {
         publishAtomically(path, {text});
         std::lock_guard lock(mState->mutex);
@@ -221,23 +239,26 @@ void DiskCache::openFolder(const ingest::SourceIdentity& source, const fs::path&
     }
 }
 
-std::optional<BakedStep> DiskCache::load(const ingest::SourceIdentity& source, const DensityParams& params,
-                                         std::size_t step, bool gradient,
-                                         std::vector<std::string>* warnings) const {
+std::optional<BakedStep> DiskCache::load(const ingest::SourceIdentity& source,
+                                         const DensityParams& params, std::size_t step,
+                                         bool gradient, std::vector<std::string>* warnings) const {
     const fs::path dPath = entryPath(source, params, step, Product::Density);
     const fs::path gPath = entryPath(source, params, step, Product::Gradient);
     openFolder(source, dPath.parent_path(), false);
     std::error_code ec;
-    if (!fs::is_regular_file(dPath, ec) || (gradient && !fs::is_regular_file(gPath, ec))) return std::nullopt;
+    if (!fs::is_regular_file(dPath, ec) || (gradient && !fs::is_regular_file(gPath, ec)))
+        return std::nullopt;
     initializeOpenVdb();
     fs::path current = dPath;
     try {
         json meta;
-        const auto density = readGrid<openvdb::FloatGrid>(dPath, Product::Density, source, params, step, &meta);
+        const auto density =
+            readGrid<openvdb::FloatGrid>(dPath, Product::Density, source, params, step, &meta);
         openvdb::Vec3SGrid::Ptr grad;
         if (gradient) {
             current = gPath;
-            grad = readGrid<openvdb::Vec3SGrid>(gPath, Product::Gradient, source, params, step, nullptr);
+            grad = readGrid<openvdb::Vec3SGrid>(gPath, Product::Gradient, source, params, step,
+                                                nullptr);
         }
         BakedStep out;
         out.blocks = fromGrids(*density, grad.get());
@@ -246,7 +267,8 @@ std::optional<BakedStep> DiskCache::load(const ingest::SourceIdentity& source, c
         out.hasGradient = gradient;
         return out;
     } catch (const std::exception& e) {
-        if (warnings) warnings->push_back(current.string() + ": unusable cache entry, rebaking: " + e.what());
+        if (warnings)
+            warnings->push_back(current.string() + ": unusable cache entry, rebaking: " + e.what());
         return std::nullopt;
     }
 }
@@ -270,24 +292,27 @@ std::size_t DiskCache::store(const ingest::SourceIdentity& source, const Density
         meta["maxDensity"] = step.meta.maxDensity;
         meta["time"] = step.meta.time;
         const std::string metaText = meta.dump();
-        bytes += writeEntry(entryPath(source, params, index, product), kindOf(product), payload, metaText);
+        bytes += writeEntry(entryPath(source, params, index, product), kindOf(product), payload,
+                            metaText);
     };
     // The gradient first: the density entry is what the index counts, so a step is in the index
     // only once everything asked of it is on disk.
-    if (step.hasGradient) write(Product::Gradient, toGradientGrid(step.blocks, step.frame, step.meta));
+    if (step.hasGradient)
+        write(Product::Gradient, toGradientGrid(step.blocks, step.frame, step.meta));
     if (writeDensity) write(Product::Density, toDensityGrid(step.blocks, step.frame, step.meta));
     return bytes;
 }
 
-fs::path DiskCache::bricksPath(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,
-                               TexelFormat format) const {
+fs::path DiskCache::bricksPath(const ingest::SourceIdentity& source, const DensityParams& params,
+                               std::size_t step, TexelFormat format) const {
     char name[64];
     std::snprintf(name, sizeof name, "step%06zu.bricks-%s.bin", step, texelFormatName(format));
     return folder(source, params) / name;
 }
 
-std::optional<BakedStep> DiskCache::loadBricks(const ingest::SourceIdentity& source, const DensityParams& params,
-                                               std::size_t step, TexelFormat format,
+std::optional<BakedStep> DiskCache::loadBricks(const ingest::SourceIdentity& source,
+                                               const DensityParams& params, std::size_t step,
+                                               TexelFormat format,
                                                std::vector<std::string>* warnings) const {
     const fs::path path = bricksPath(source, params, step, format);
     openFolder(source, path.parent_path(), false);
@@ -319,13 +344,15 @@ std::optional<BakedStep> DiskCache::loadBricks(const ingest::SourceIdentity& sou
         md.source = m.at("source").get<std::string>();
         return out;
     } catch (const std::exception& e) {
-        if (warnings) warnings->push_back(path.string() + ": unusable cache entry, rebaking: " + e.what());
+        if (warnings)
+            warnings->push_back(path.string() + ": unusable cache entry, rebaking: " + e.what());
         return std::nullopt;
     }
 }
 
-std::size_t DiskCache::storeBricks(const ingest::SourceIdentity& source, const DensityParams& params,
-                                   std::size_t stepCount, const BakedStep& step) {
+std::size_t DiskCache::storeBricks(const ingest::SourceIdentity& source,
+                                   const DensityParams& params, std::size_t stepCount,
+                                   const BakedStep& step) {
     if (!step.bricks) throw plume::Error("storeBricks: the step holds no bricks");
     const std::size_t index = std::size_t(step.meta.step);
     openFolder(source, folder(source, params), true);
@@ -336,11 +363,12 @@ std::size_t DiskCache::storeBricks(const ingest::SourceIdentity& source, const D
     meta["time"] = step.meta.time;
     meta["k"] = step.meta.k;
     meta["particles"] = step.meta.particles;
-    return writeEntry(bricksPath(source, params, index, format), EntryKind::Bricks, brickPayload(*step.bricks),
-                      meta.dump());
+    return writeEntry(bricksPath(source, params, index, format), EntryKind::Bricks,
+                      brickPayload(*step.bricks), meta.dump());
 }
 
-std::size_t DiskCache::guardWrite(const std::function<std::size_t()>& write, std::vector<std::string>* warnings) const {
+std::size_t DiskCache::guardWrite(const std::function<std::size_t()>& write,
+                                  std::vector<std::string>* warnings) const {
     if (mState->writesFailed.load()) return 0;
     try {
         return write();
@@ -348,22 +376,26 @@ std::size_t DiskCache::guardWrite(const std::function<std::size_t()>& write, std
         std::lock_guard lock(mState->mutex);
         mState->writesFailed = true;
         if (!mState->warned && warnings)
-            warnings->push_back(std::string(e.what()) +
-                                "; the disk cache cannot be written: going on from memory, nothing more is stored");
+            warnings->push_back(
+                std::string(e.what()) +
+                "; the disk cache cannot be written: going on from memory, nothing more is stored");
         mState->warned = mState->warned || warnings;
         return 0;
     }
 }
 
-bool DiskCache::writesFailed() const noexcept { return mState->writesFailed.load(); }
+bool DiskCache::writesFailed() const noexcept {
+    return mState->writesFailed.load();
+}
 
-std::string DiskCache::entryMeta(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,
-                                 const std::string& product) const {
+std::string DiskCache::entryMeta(const ingest::SourceIdentity& source, const DensityParams& params,
+                                 std::size_t step, const std::string& product) const {
     openFolder(source, folder(source, params), true);
     return metaRecord(source, params, step, product).dump();
 }
 
-BakeIndex DiskCache::index(const ingest::SourceIdentity& source, const DensityParams& params) const {
+BakeIndex DiskCache::index(const ingest::SourceIdentity& source,
+                           const DensityParams& params) const {
     BakeIndex out;
     const fs::path dir = folder(source, params);
     const std::string key = source.key();
@@ -374,11 +406,15 @@ BakeIndex DiskCache::index(const ingest::SourceIdentity& source, const DensityPa
         char rest[32] = {};
         if (std::sscanf(name.c_str(), "step%lu.%31s", &step, rest) != 2) continue;
         const bool vdb = std::strcmp(rest, "density.vdb") == 0;
-        if (!vdb && !(std::strncmp(rest, "bricks-", 7) == 0 && std::strstr(rest, ".bin") && !isTemporaryName(name)))
+        if (!vdb && !(std::strncmp(rest, "bricks-", 7) == 0 && std::strstr(rest, ".bin") &&
+                      !isTemporaryName(name)))
             continue;
         try {  // an entry that fails here is rebaked when loaded; it just does not count yet
-            const json m = json::parse(readEntryMeta(it->path(), vdb ? EntryKind::Density : EntryKind::Bricks));
-            if (m.at("source").get<std::string>() != key || m.at("step").get<unsigned long>() != step) continue;
+            const json m = json::parse(
+                readEntryMeta(it->path(), vdb ? EntryKind::Density : EntryKind::Bricks));
+            if (m.at("source").get<std::string>() != key ||
+                m.at("step").get<unsigned long>() != step)
+                continue;
             out.maxDensity[step] = m.at("maxDensity").get<double>();
             out.stepCount = std::max(out.stepCount, m.at("stepCount").get<std::size_t>());
         } catch (const std::exception&) {
@@ -431,11 +467,15 @@ std::vector<CacheSourceSummary> DiskCache::list() const {
                 const std::string fname = f->path().filename().string();
                 unsigned long step = 0;
                 char rest[64] = {};
-                if (isTemporaryName(fname) || std::sscanf(fname.c_str(), "step%lu.%63s", &step, rest) != 2) continue;
+                if (isTemporaryName(fname) ||
+                    std::sscanf(fname.c_str(), "step%lu.%63s", &step, rest) != 2)
+                    continue;
                 steps.insert(step);
                 std::string product = rest;
-                if (product.rfind("bricks-", 0) == 0) product = product.substr(7, product.find('.') - 7) + " bricks";
-                else product = product.substr(0, product.find_first_of(".-"));
+                if (product.rfind("bricks-", 0) == 0)
+                    product = product.substr(7, product.find('.') - 7) + " bricks";
+                else
+                    product = product.substr(0, product.find_first_of(".-"));
                 if (product == "ao") product = "ambient occlusion";
                 ++s.products[product];
             }
@@ -444,7 +484,8 @@ std::vector<CacheSourceSummary> DiskCache::list() const {
         s.bytes = folderBytes(s.folder);
         out.push_back(std::move(s));
     }
-    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.lastUsed > b.lastUsed; });
+    std::sort(out.begin(), out.end(),
+              [](const auto& a, const auto& b) { return a.lastUsed > b.lastUsed; });
     return out;
 }
 
@@ -481,11 +522,14 @@ CachePruneReport DiskCache::prune(const CachePruneOptions& options) {
     for (fs::recursive_directory_iterator it(mRoot, ec), end; !ec && it != end; it.increment(ec)) {
         std::error_code e2;
         const std::string name = it->path().filename().string();
-        if (it->is_directory(e2)) folders.push_back(it->path());
-        else if (name == "index.json" || name == "index.lock") legacy.push_back(it->path());
+        if (it->is_directory(e2))
+            folders.push_back(it->path());
+        else if (name == "index.json" || name == "index.lock")
+            legacy.push_back(it->path());
     }
     if (!options.dryRun) {
-        for (const fs::path& f : folders) report.temporaries += removeStaleTemporaries(f, kStaleTemporaryAge);
+        for (const fs::path& f : folders)
+            report.temporaries += removeStaleTemporaries(f, kStaleTemporaryAge);
         for (const fs::path& f : legacy) report.legacy += fs::remove(f, ec);
     }
     return report;

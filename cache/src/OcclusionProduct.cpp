@@ -20,14 +20,15 @@ namespace {
 constexpr std::uint32_t kVersion = 1;
 
 /// The header fields that must match for an entry to be used.
-void putKey(ByteWriter& w, const ingest::SourceIdentity& source, const DensityParams& d, const OcclusionParams& ao,
-            std::size_t step) {
+void putKey(ByteWriter& w, const ingest::SourceIdentity& source, const DensityParams& d,
+            const OcclusionParams& ao, std::size_t step) {
     const std::string key = source.key();
     w.put(std::uint64_t(key.size()));
     w.bytes += key;
     w.put(std::uint64_t(step));
     w.put(d.radius), w.put(d.voxelSize), w.put(d.frameOrigin);
-    w.put(std::int32_t(ao.samples)), w.put(ao.distance), w.put(ao.extinction), w.put(std::uint8_t(ao.fromStepDensity));
+    w.put(std::int32_t(ao.samples)), w.put(ao.distance), w.put(ao.extinction),
+        w.put(std::uint8_t(ao.fromStepDensity));
 }
 
 }  // namespace
@@ -40,16 +41,18 @@ std::string OcclusionParams::key() const {
     return hex16(fnv1a(&f, 1, h));
 }
 
-fs::path occlusionPath(const DiskCache& disk, const ingest::SourceIdentity& source, const DensityParams& density,
-                       const OcclusionParams& ao, std::size_t step) {
+fs::path occlusionPath(const DiskCache& disk, const ingest::SourceIdentity& source,
+                       const DensityParams& density, const OcclusionParams& ao, std::size_t step) {
     char name[80];
     std::snprintf(name, sizeof name, "step%06zu.ao-%s.bin", step, ao.key().c_str());
     return disk.folder(source, density) / name;
 }
 
-std::optional<kernels::OcclusionGrid> loadOcclusion(const DiskCache& disk, const ingest::SourceIdentity& source,
-                                                    const DensityParams& density, const OcclusionParams& ao,
-                                                    std::size_t step, std::vector<std::string>* warnings) {
+std::optional<kernels::OcclusionGrid> loadOcclusion(const DiskCache& disk,
+                                                    const ingest::SourceIdentity& source,
+                                                    const DensityParams& density,
+                                                    const OcclusionParams& ao, std::size_t step,
+                                                    std::vector<std::string>* warnings) {
     const fs::path path = occlusionPath(disk, source, density, ao, step);
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) return std::nullopt;
@@ -72,13 +75,16 @@ std::optional<kernels::OcclusionGrid> loadOcclusion(const DiskCache& disk, const
         if (r.at != bytes.size()) throw plume::Error("trailing bytes");
         return g;
     } catch (const std::exception& e) {
-        if (warnings) warnings->push_back(path.string() + ": unusable AO cache entry, recomputing: " + e.what());
+        if (warnings)
+            warnings->push_back(path.string() +
+                                ": unusable AO cache entry, recomputing: " + e.what());
         return std::nullopt;
     }
 }
 
-std::size_t storeOcclusion(const DiskCache& disk, const ingest::SourceIdentity& source, const DensityParams& density,
-                           const OcclusionParams& ao, std::size_t step, const kernels::OcclusionGrid& grid) {
+std::size_t storeOcclusion(const DiskCache& disk, const ingest::SourceIdentity& source,
+                           const DensityParams& density, const OcclusionParams& ao,
+                           std::size_t step, const kernels::OcclusionGrid& grid) {
     ByteWriter w;
     w.put(kVersion);
     putKey(w, source, density, ao, step);
@@ -88,7 +94,8 @@ std::size_t storeOcclusion(const DiskCache& disk, const ingest::SourceIdentity& 
     w.putAll(grid.origins);
     w.putAll(grid.values);
     const std::string meta = disk.entryMeta(source, density, step, "ambient occlusion " + ao.key());
-    return writeEntry(occlusionPath(disk, source, density, ao, step), EntryKind::Occlusion, w.bytes, meta);
+    return writeEntry(occlusionPath(disk, source, density, ao, step), EntryKind::Occlusion, w.bytes,
+                      meta);
 }
 
 }  // namespace plume::cache

@@ -7,11 +7,16 @@ namespace plume::cache {
 
 const char* productKindName(ProductKind kind) noexcept {
     switch (kind) {
-        case ProductKind::Density: return "density";
-        case ProductKind::Gradient: return "gradient";
-        case ProductKind::Particles: return "particles";
-        case ProductKind::Occlusion: return "ambient occlusion";
-        case ProductKind::Arrows: return "arrows";
+        case ProductKind::Density:
+            return "density";
+        case ProductKind::Gradient:
+            return "gradient";
+        case ProductKind::Particles:
+            return "particles";
+        case ProductKind::Occlusion:
+            return "ambient occlusion";
+        case ProductKind::Arrows:
+            return "arrows";
     }
     return "?";
 }
@@ -40,9 +45,11 @@ std::string ProductRequest::describe() const {
             out += std::string(" (") + texelFormatName(*bricks) + " bricks)";
         } else if (k == ProductKind::Particles) {
             std::string attrs;
-            for (const auto& [what, name] : {std::pair{"colour", &particles->colour}, {"radius", &particles->radius},
+            for (const auto& [what, name] : {std::pair{"colour", &particles->colour},
+                                             {"radius", &particles->radius},
                                              {"tensor", &particles->tensor}})
-                if (!name->empty()) attrs += std::string(attrs.empty() ? "" : ", ") + what + " " + *name;
+                if (!name->empty())
+                    attrs += std::string(attrs.empty() ? "" : ", ") + what + " " + *name;
             if (!attrs.empty()) out += " (" + attrs + ")";
         } else if (k == ProductKind::Occlusion) {
             out += " (" + std::to_string(occlusion->samples) + " samples)";
@@ -56,7 +63,8 @@ std::string ProductRequest::describe() const {
 std::optional<std::string> ProductRequest::problem() const {
     if (gradient && !density) return "a gradient was asked for without its density";
     if (gradient && bricks)
-        return "a baked gradient is kept only in the vdb form (--volume-format vdb); the compact bricks are shaded "
+        return "a baked gradient is kept only in the vdb form (--volume-format vdb); the compact "
+               "bricks are shaded "
                "from central differences";
     return std::nullopt;
 }

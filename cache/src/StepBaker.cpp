@@ -16,18 +16,23 @@ double since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-constexpr std::uint32_t bit(std::size_t k) { return std::uint32_t(1) << k; }
+constexpr std::uint32_t bit(std::size_t k) {
+    return std::uint32_t(1) << k;
+}
 
 }  // namespace
 
-StepBaker::StepBaker(const ingest::Dataset& dataset, ingest::BakePlan plan, StepBakerOptions options,
-                     DiskCache* disk)
+StepBaker::StepBaker(const ingest::Dataset& dataset, ingest::BakePlan plan,
+                     StepBakerOptions options, DiskCache* disk)
     : mDataset(dataset), mOptions(std::move(options)), mDisk(disk) {
     if (const auto why = mOptions.products.problem()) throw plume::Error(*why);
-    // The AO comes from the step's density when there is one, else from its own: say which in its key.
-    if (mOptions.products.occlusion) mOptions.products.occlusion->fromStepDensity = mOptions.products.density;
+    // The AO comes from the step's density when there is one, else from its own: say which in its
+    // key.
+    if (mOptions.products.occlusion)
+        mOptions.products.occlusion->fromStepDensity = mOptions.products.density;
     const DensityParams p{plan.radius, plan.voxelSize, plan.frameOrigin};
-    mContext.reset(new StepContext{dataset, std::move(plan), p, disk, mOptions.backend, mOptions.products, {}});
+    mContext.reset(new StepContext{
+        dataset, std::move(plan), p, disk, mOptions.backend, mOptions.products, {}});
     mProducts = makeProducts(*mContext);
     for (std::size_t k = 0; k < mProducts.size(); ++k)
         if (!mProducts[k]->key().empty()) mStorable |= bit(k);
@@ -36,17 +41,34 @@ StepBaker::StepBaker(const ingest::Dataset& dataset, ingest::BakePlan plan, Step
 StepBaker::~StepBaker() = default;
 StepBaker::StepBaker(StepBaker&&) noexcept = default;
 
-const ingest::BakePlan& StepBaker::plan() const noexcept { return mContext->plan; }
-DensityParams StepBaker::params() const noexcept { return mContext->params; }
+const ingest::BakePlan& StepBaker::plan() const noexcept {
+    return mContext->plan;
+}
+DensityParams StepBaker::params() const noexcept {
+    return mContext->params;
+}
 
-std::size_t StepBaker::densityBakes() const noexcept { return mContext->counters.densityBakes; }
-std::size_t StepBaker::gradientBakes() const noexcept { return mContext->counters.gradientBakes; }
-std::size_t StepBaker::particleProducts() const noexcept { return mContext->counters.particleProducts; }
-std::size_t StepBaker::occlusionBakes() const noexcept { return mContext->counters.occlusionBakes; }
-std::size_t StepBaker::occlusionDensityBakes() const noexcept { return mContext->counters.occlusionDensityBakes; }
-std::size_t StepBaker::arrowComputations() const noexcept { return mContext->counters.arrowComputations; }
+std::size_t StepBaker::densityBakes() const noexcept {
+    return mContext->counters.densityBakes;
+}
+std::size_t StepBaker::gradientBakes() const noexcept {
+    return mContext->counters.gradientBakes;
+}
+std::size_t StepBaker::particleProducts() const noexcept {
+    return mContext->counters.particleProducts;
+}
+std::size_t StepBaker::occlusionBakes() const noexcept {
+    return mContext->counters.occlusionBakes;
+}
+std::size_t StepBaker::occlusionDensityBakes() const noexcept {
+    return mContext->counters.occlusionDensityBakes;
+}
+std::size_t StepBaker::arrowComputations() const noexcept {
+    return mContext->counters.arrowComputations;
+}
 
-std::vector<std::pair<ProductKind, std::size_t>> StepBaker::productBytes(const BakedStep& step) const {
+std::vector<std::pair<ProductKind, std::size_t>> StepBaker::productBytes(
+    const BakedStep& step) const {
     std::vector<std::pair<ProductKind, std::size_t>> out;
     for (const auto& p : mProducts) out.emplace_back(p->kind(), p->bytes(step));
     return out;
@@ -83,7 +105,8 @@ std::optional<StepOutcome> StepBaker::load(std::size_t i, StepInput& in) const {
     for (std::size_t k = 0; k < mProducts.size(); ++k)
         if (mProducts[k]->load(*mContext, in)) in.loaded |= bit(k);
     in.loadSeconds = since(t0);
-    // Whole from disk only with the density: without one, the step's time and counts come from its rows.
+    // Whole from disk only with the density: without one, the step's time and counts come from its
+    // rows.
     if (in.loaded != all() || !in.densityLoaded) return std::nullopt;
     StepOutcome out;
     out.step = std::move(in.assembled);
@@ -106,18 +129,23 @@ void StepBaker::read(std::size_t i, StepInput& in) {
     if (needs.rows) {
         ingest::ReadRequest request;
         for (const std::string& a : needs.attributes)
-            if (std::find(request.attributes.begin(), request.attributes.end(), a) == request.attributes.end())
+            if (std::find(request.attributes.begin(), request.attributes.end(), a) ==
+                request.attributes.end())
                 request.attributes.push_back(a);
         mDataset.readStep(i, request, mRows);
-        if (needs.positions) ingest::bakeInput(mRows, mContext->plan, in.xyz);
-        else in.xyz.clear();
+        if (needs.positions)
+            ingest::bakeInput(mRows, mContext->plan, in.xyz);
+        else
+            in.xyz.clear();
         in.time = mRows.time;
         in.count = mRows.count();
         in.droppedNonFinite = mRows.droppedNonFinite;
         in.warnings.insert(in.warnings.end(), mRows.warnings.begin(), mRows.warnings.end());
     }
     for (std::size_t k = 0; k < mProducts.size(); ++k)
-        if (!(in.loaded & bit(k)) && mProducts[k]->read(*mContext, needs.rows ? &mRows : nullptr, in)) in.made |= bit(k);
+        if (!(in.loaded & bit(k)) &&
+            mProducts[k]->read(*mContext, needs.rows ? &mRows : nullptr, in))
+            in.made |= bit(k);
     in.readSeconds = since(t0);
 }
 
@@ -173,12 +201,14 @@ void StepBaker::finishMeta(StepInput& in, StepOutcome& out) const {
     out.particles = s.meta.particles;
 }
 
-std::size_t StepBaker::store(const BakedStep& step, const StepStore& pending, std::vector<std::string>* warnings) const {
+std::size_t StepBaker::store(const BakedStep& step, const StepStore& pending,
+                             std::vector<std::string>* warnings) const {
     if (!mDisk) return 0;
     std::size_t bytes = 0;
     for (std::size_t k = 0; k < mProducts.size(); ++k)
         if (pending.products & bit(k))
-            bytes += mDisk->guardWrite([&] { return mProducts[k]->store(*mContext, pending, step); }, warnings);
+            bytes += mDisk->guardWrite(
+                [&] { return mProducts[k]->store(*mContext, pending, step); }, warnings);
     return bytes;
 }
 

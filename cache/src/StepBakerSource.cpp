@@ -62,8 +62,8 @@ StepSource::Fetched StepBakerSource::fetch(std::size_t step, std::stop_token can
     return f;
 }
 
-BakedStep StepBakerSource::bake(std::size_t /*step*/, Input& input, std::vector<std::string>& warnings,
-                                std::stop_token cancel) {
+BakedStep StepBakerSource::bake(std::size_t /*step*/, Input& input,
+                                std::vector<std::string>& warnings, std::stop_token cancel) {
     StepInput& in = static_cast<BakerInput&>(input).in;
     std::lock_guard lk(mBakeMutex);
     if (cancel.stop_requested()) throw StepCacheError("cancelled");

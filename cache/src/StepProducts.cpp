@@ -16,7 +16,8 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 
 std::size_t blockBytes(const kernels::KdeBlocks& b) {
-    return b.origins.capacity() * sizeof(b.origins[0]) + (b.density.capacity() + b.gradient.capacity()) * sizeof(float);
+    return b.origins.capacity() * sizeof(b.origins[0]) +
+           (b.density.capacity() + b.gradient.capacity()) * sizeof(float);
 }
 
 /// Eq. 1 and, when asked for, eq. 2: one product, because both come from one pass over the
@@ -30,7 +31,8 @@ class DensityProduct final : public StepProduct {
     bool load(const StepContext& c, StepInput& in) const override {
         if (!c.disk) return false;
         if (c.request.bricks) {
-            auto hit = c.disk->loadBricks(in.source, c.params, in.step, *c.request.bricks, &in.warnings);
+            auto hit =
+                c.disk->loadBricks(in.source, c.params, in.step, *c.request.bricks, &in.warnings);
             if (!hit) return false;
             BakedStep& s = in.assembled;
             s.bricks = std::move(hit->bricks);
@@ -41,7 +43,8 @@ class DensityProduct final : public StepProduct {
         }
         auto hit = c.disk->load(in.source, c.params, in.step, c.request.gradient, &in.warnings);
         if (!hit) {
-            in.densityOnDisk = c.request.gradient && c.disk->load(in.source, c.params, in.step, false, nullptr);
+            in.densityOnDisk =
+                c.request.gradient && c.disk->load(in.source, c.params, in.step, false, nullptr);
             return false;
         }
         BakedStep& s = in.assembled;
@@ -52,7 +55,9 @@ class DensityProduct final : public StepProduct {
         in.densityLoaded = true;
         return true;
     }
-    void needs(const StepContext&, const StepInput&, ReadNeeds& n) const override { n.rows = n.positions = true; }
+    void needs(const StepContext&, const StepInput&, ReadNeeds& n) const override {
+        n.rows = n.positions = true;
+    }
     bool read(StepContext&, const ingest::ParticleStep*, StepInput&) override { return false; }
 
     void compute(StepContext& c, StepInput& in, StepOutcome& out) const override {
@@ -66,26 +71,32 @@ class DensityProduct final : public StepProduct {
         out.device = baked.device;
         out.dropped += baked.skipped;  // finishMeta adds the read's drops and sets the count
         if (baked.skipped)
-            out.warnings.push_back("step " + std::to_string(in.step) + ": " + std::to_string(baked.skipped) +
-                                   " particles lie too far from the grid frame to be placed (beyond "
-                                   "2^23 voxels) and were skipped");
+            out.warnings.push_back(
+                "step " + std::to_string(in.step) + ": " + std::to_string(baked.skipped) +
+                " particles lie too far from the grid frame to be placed (beyond "
+                "2^23 voxels) and were skipped");
         out.step.blocks = std::move(baked.blocks);
         out.step.hasGradient = c.request.gradient;
         out.step.meta.maxDensity = out.step.blocks.maxDensity;
-        if (c.request.bricks) {  // the blocks stay for the products after this one (AO); StepBaker drops them
+        if (c.request.bricks) {  // the blocks stay for the products after this one (AO); StepBaker
+                                 // drops them
             const auto t1 = std::chrono::steady_clock::now();
-            out.step.bricks = quantise(buildBrickVolume(out.step.blocks, {c.plan.frameOrigin, c.plan.voxelSize}),
-                                       *c.request.bricks, out.step.meta.maxDensity);
+            out.step.bricks =
+                quantise(buildBrickVolume(out.step.blocks, {c.plan.frameOrigin, c.plan.voxelSize}),
+                         *c.request.bricks, out.step.meta.maxDensity);
             out.bricksSeconds = since(t1);
             out.bakeSeconds = since(t0);
         }
     }
-    std::size_t store(const StepContext& c, const StepStore& what, const BakedStep& step) const override {
-        if (c.request.bricks) return c.disk->storeBricks(what.source, c.params, c.dataset.stepCount(), step);
+    std::size_t store(const StepContext& c, const StepStore& what,
+                      const BakedStep& step) const override {
+        if (c.request.bricks)
+            return c.disk->storeBricks(what.source, c.params, c.dataset.stepCount(), step);
         return c.disk->store(what.source, c.params, c.dataset.stepCount(), step, what.writeDensity);
     }
     std::size_t bytes(const BakedStep& step) const override {
-        return blockBytes(step.blocks) + (step.bricks ? step.bricks->bytes() - sizeof(BrickVolume) : 0);
+        return blockBytes(step.blocks) +
+               (step.bricks ? step.bricks->bytes() - sizeof(BrickVolume) : 0);
     }
 };
 
@@ -97,17 +108,20 @@ class ParticleProduct final : public StepProduct {
     bool load(const StepContext&, StepInput&) const override { return false; }
     void needs(const StepContext& c, const StepInput&, ReadNeeds& n) const override {
         n.rows = true;
-        for (std::string& a : attributesToRead(*c.request.particles)) n.attributes.push_back(std::move(a));
+        for (std::string& a : attributesToRead(*c.request.particles))
+            n.attributes.push_back(std::move(a));
     }
     bool read(StepContext& c, const ingest::ParticleStep* rows, StepInput& in) override {
         const ingest::BakePlan& p = c.plan;
-        in.assembled.particles =
-            makeParticleSet(*rows, *c.request.particles, p.frameOrigin, float(p.k > 0 ? p.radius / p.k : p.radius));
+        in.assembled.particles = makeParticleSet(*rows, *c.request.particles, p.frameOrigin,
+                                                 float(p.k > 0 ? p.radius / p.k : p.radius));
         ++c.counters.particleProducts;
         return true;
     }
     void compute(StepContext&, StepInput&, StepOutcome&) const override {}
-    std::size_t store(const StepContext&, const StepStore&, const BakedStep&) const override { return 0; }
+    std::size_t store(const StepContext&, const StepStore&, const BakedStep&) const override {
+        return 0;
+    }
     std::size_t bytes(const BakedStep& step) const override {
         return step.particles ? step.particles->bytes() - sizeof(ParticleSet) : 0;
     }
@@ -123,11 +137,13 @@ class OcclusionStepProduct final : public StepProduct {
 
     bool load(const StepContext& c, StepInput& in) const override {
         if (!c.disk) return false;
-        in.assembled.occlusion = loadOcclusion(*c.disk, in.source, c.params, mParams, in.step, &in.warnings);
+        in.assembled.occlusion =
+            loadOcclusion(*c.disk, in.source, c.params, mParams, in.step, &in.warnings);
         return in.assembled.occlusion.has_value();
     }
     void needs(const StepContext& c, const StepInput& in, ReadNeeds& n) const override {
-        if (!fromStepBlocks(c, in)) n.rows = n.positions = true;  // its own density from the positions
+        if (!fromStepBlocks(c, in))
+            n.rows = n.positions = true;  // its own density from the positions
     }
     bool read(StepContext&, const ingest::ParticleStep*, StepInput&) override { return false; }
 
@@ -135,11 +151,13 @@ class OcclusionStepProduct final : public StepProduct {
         const auto t0 = std::chrono::steady_clock::now();
         kernels::OcclusionGrid grid;
         if (fromStepBlocks(c, in)) {  // computed or loaded before this product
-            grid = kernels::bakeOcclusion(out.step.blocks, {c.plan.frameOrigin, c.plan.voxelSize}, mParams.settings());
+            grid = kernels::bakeOcclusion(out.step.blocks, {c.plan.frameOrigin, c.plan.voxelSize},
+                                          mParams.settings());
         } else {
             // Its own: at the AO's voxel, or (the step's bricks were loaded: no blocks to read)
             // the step's density baked again exactly as the density product bakes it.
-            const double h = c.request.density ? c.params.voxelSize : occlusionDensityVoxel(c.params, mParams);
+            const double h =
+                c.request.density ? c.params.voxelSize : occlusionDensityVoxel(c.params, mParams);
             kernels::KdeSettings s = c.plan.settings(false);
             s.voxelSize = h;
             const kernels::BakeOutcome d = kernels::bake(c.backend, in.xyz, s);
@@ -150,7 +168,8 @@ class OcclusionStepProduct final : public StepProduct {
         out.occlusionSeconds = since(t0);
         out.step.occlusion = std::move(grid);
     }
-    std::size_t store(const StepContext& c, const StepStore& what, const BakedStep& step) const override {
+    std::size_t store(const StepContext& c, const StepStore& what,
+                      const BakedStep& step) const override {
         return storeOcclusion(*c.disk, what.source, c.params, mParams, what.step, *step.occlusion);
     }
     std::size_t bytes(const BakedStep& step) const override {
@@ -170,7 +189,8 @@ class OcclusionStepProduct final : public StepProduct {
 /// warning), not without a picture.
 class ArrowStepProduct final : public StepProduct {
   public:
-    explicit ArrowStepProduct(const StepContext& c) : mBaker(c.dataset, c.plan, *c.request.arrows, c.disk) {}
+    explicit ArrowStepProduct(const StepContext& c)
+        : mBaker(c.dataset, c.plan, *c.request.arrows, c.disk) {}
     ProductKind kind() const noexcept override { return ProductKind::Arrows; }
     std::string key() const override { return "arrows-" + mBaker.key(); }
 
@@ -178,19 +198,22 @@ class ArrowStepProduct final : public StepProduct {
         in.assembled.arrows = mBaker.load(in.step, &in.warnings);
         return in.assembled.arrows.has_value();
     }
-    void needs(const StepContext&, const StepInput&, ReadNeeds&) const override {}  // its window, itself
+    void needs(const StepContext&, const StepInput&, ReadNeeds&) const override {
+    }  // its window, itself
     bool read(StepContext& c, const ingest::ParticleStep*, StepInput& in) override {
         std::lock_guard lk(mMutex);  // the window's buffers
         try {
             in.assembled.arrows = mBaker.cluster(in.step, &in.warnings);
             ++c.counters.arrowComputations;
         } catch (const std::exception& e) {
-            in.warnings.push_back("step " + std::to_string(in.step) + ": no trajectory arrows: " + e.what());
+            in.warnings.push_back("step " + std::to_string(in.step) +
+                                  ": no trajectory arrows: " + e.what());
         }
         return true;
     }
     void compute(StepContext&, StepInput&, StepOutcome&) const override {}
-    std::size_t store(const StepContext&, const StepStore& what, const BakedStep& step) const override {
+    std::size_t store(const StepContext&, const StepStore& what,
+                      const BakedStep& step) const override {
         return step.arrows ? mBaker.store(what.step, *step.arrows) : 0;
     }
     std::size_t bytes(const BakedStep& step) const override {

@@ -60,7 +60,8 @@ class StepProduct {
     virtual void compute(StepContext& c, StepInput& in, StepOutcome& out) const = 0;
     /// Writes what compute() made of `step` to the disk cache; returns the bytes written.
     /// Throws CacheWriteError / plume::Error naming the file (callers guard it).
-    virtual std::size_t store(const StepContext& c, const StepStore& what, const BakedStep& step) const = 0;
+    virtual std::size_t store(const StepContext& c, const StepStore& what,
+                              const BakedStep& step) const = 0;
     /// Bytes it holds in `step` (beyond sizeof(BakedStep)).
     virtual std::size_t bytes(const BakedStep& step) const = 0;
 };

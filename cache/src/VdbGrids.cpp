@@ -17,7 +17,9 @@ using kernels::KdeBlocks;
 
 namespace {
 
-void fnv(std::uint64_t& h, const void* data, std::size_t n) { h = fnv1a(data, n, h); }
+void fnv(std::uint64_t& h, const void* data, std::size_t n) {
+    h = fnv1a(data, n, h);
+}
 
 // OpenVDB refuses a linear transform whose scale cubed is below 3e-15 ("Non-zero scale values
 // required": voxels under 1.44e-5, micrometre voxels of SI data). Such a grid is written in
@@ -85,7 +87,8 @@ std::uint64_t checksumOf(const GridT& grid) {
         h.add((std::uint64_t(std::uint32_t(o.x())) << 32) | std::uint32_t(o.y()));
         h.add(std::uint64_t(std::uint32_t(o.z())));
         const auto& mask = leaf->getValueMask();
-        for (openvdb::Index w = 0; w < Leaf::NodeMaskType::WORD_COUNT; ++w) h.add(mask.template getWord<std::uint64_t>(w));
+        for (openvdb::Index w = 0; w < Leaf::NodeMaskType::WORD_COUNT; ++w)
+            h.add(mask.template getWord<std::uint64_t>(w));
         std::uint64_t words[sizeof(typename Leaf::ValueType) * Leaf::SIZE / 8];
         std::memcpy(words, leaf->buffer().data(), sizeof words);
         h.add(words, sizeof words / 8);
@@ -97,7 +100,8 @@ template <class GridT>
 void verify(const GridT& grid) {
     if (const auto v2 = grid.template getMetadata<openvdb::StringMetadata>("plume_checksum2")) {
         if (v2->value() == hex16(checksumOf(grid))) return;
-    } else if (const auto v1 = grid.template getMetadata<openvdb::StringMetadata>("plume_checksum")) {
+    } else if (const auto v1 =
+                   grid.template getMetadata<openvdb::StringMetadata>("plume_checksum")) {
         if (v1->value() == hex16(checksumV1(grid))) return;
     }
     throw plume::Error("checksum mismatch (the file is damaged)");
@@ -157,7 +161,8 @@ openvdb::Vec3SGrid::Ptr toGradientGrid(const KdeBlocks& blocks, const GridFrame&
         const float* g = blocks.gradient.data() + 3 * b * KdeBlocks::kVoxels;
         auto* leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
         for (openvdb::Index v = 0; v < openvdb::Index(KdeBlocks::kVoxels); ++v)
-            if (rho[v] > 0) leaf->setValueOn(v, openvdb::Vec3s(g[3 * v], g[3 * v + 1], g[3 * v + 2]));
+            if (rho[v] > 0)
+                leaf->setValueOn(v, openvdb::Vec3s(g[3 * v], g[3 * v + 1], g[3 * v + 2]));
     }
     tree.prune();
     attach(*grid, meta);
@@ -202,7 +207,8 @@ KdeBlocks fromGrids(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid*
             const auto& gm = g->getValueMask();
             if (!gm.isOn())
                 for (std::size_t v = 0; v < V; ++v)
-                    if (!gm.isOn(openvdb::Index(v))) dst[3 * v] = dst[3 * v + 1] = dst[3 * v + 2] = 0.0f;
+                    if (!gm.isOn(openvdb::Index(v)))
+                        dst[3 * v] = dst[3 * v + 1] = dst[3 * v + 2] = 0.0f;
         }
     }
     return out;
@@ -211,7 +217,8 @@ KdeBlocks fromGrids(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid*
 GridFrame frameOf(const openvdb::GridBase& grid) {
     const openvdb::Vec3d o = grid.transform().indexToWorld(openvdb::Vec3d(0.0));
     int k = 0;
-    if (const auto m = grid.getMetadata<openvdb::Int64Metadata>("plume_world_scale_log2")) k = int(m->value());
+    if (const auto m = grid.getMetadata<openvdb::Int64Metadata>("plume_world_scale_log2"))
+        k = int(m->value());
     return {{std::ldexp(o.x(), -k), std::ldexp(o.y(), -k), std::ldexp(o.z(), -k)},
             std::ldexp(grid.transform().voxelSize().x(), -k)};
 }
@@ -230,9 +237,17 @@ BakeMetadata metadataOf(const openvdb::GridBase& grid) {
     return m;
 }
 
-std::uint64_t gridChecksum(const openvdb::FloatGrid& grid) { return checksumOf(grid); }
-std::uint64_t gridChecksum(const openvdb::Vec3SGrid& grid) { return checksumOf(grid); }
-void verifyChecksum(const openvdb::FloatGrid& grid) { verify(grid); }
-void verifyChecksum(const openvdb::Vec3SGrid& grid) { verify(grid); }
+std::uint64_t gridChecksum(const openvdb::FloatGrid& grid) {
+    return checksumOf(grid);
+}
+std::uint64_t gridChecksum(const openvdb::Vec3SGrid& grid) {
+    return checksumOf(grid);
+}
+void verifyChecksum(const openvdb::FloatGrid& grid) {
+    verify(grid);
+}
+void verifyChecksum(const openvdb::Vec3SGrid& grid) {
+    verify(grid);
+}
 
 }  // namespace plume::cache

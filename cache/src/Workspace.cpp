@@ -48,23 +48,28 @@ DensityParams Workspace::params() const {
 }
 
 StepBaker Workspace::baker(ProductRequest products, bool force, bool deferStore) {
-    return StepBaker(mDataset, plan(), {std::move(products), mOptions.backend, force, deferStore}, &mDisk);
+    return StepBaker(mDataset, plan(), {std::move(products), mOptions.backend, force, deferStore},
+                     &mDisk);
 }
 
 std::unique_ptr<StepBakerSource> Workspace::source(ProductRequest products) {
-    return std::make_unique<StepBakerSource>(mDataset, plan(), StepBakerOptions{std::move(products), mOptions.backend},
-                                             &mDisk);
+    return std::make_unique<StepBakerSource>(
+        mDataset, plan(), StepBakerOptions{std::move(products), mOptions.backend}, &mDisk);
 }
 
-BakeIndex Workspace::index() const { return mDisk.index(mDataset.source(), params()); }
+BakeIndex Workspace::index() const {
+    return mDisk.index(mDataset.source(), params());
+}
 
-std::optional<double> Workspace::allStepsMax() const { return index().allStepsMax(); }
+std::optional<double> Workspace::allStepsMax() const {
+    return index().allStepsMax();
+}
 
 std::vector<std::string> Workspace::header(const ProductRequest& products) const {
     const ingest::BakePlan& p = plan();
     std::vector<std::string> lines;
-    lines.push_back(printed("  kernel   r = %.6g (k = %g, V = %.6g from %s, N = %zu)", p.radius, p.k, p.seedVolume,
-                            p.seedVolumeFrom.c_str(), p.seedCount));
+    lines.push_back(printed("  kernel   r = %.6g (k = %g, V = %.6g from %s, N = %zu)", p.radius,
+                            p.k, p.seedVolume, p.seedVolumeFrom.c_str(), p.seedCount));
     lines.push_back(printed("  voxel    h = %.6g (r/%.3g)", p.voxelSize, p.radius / p.voxelSize));
     lines.push_back(printed("  backend  %s%s", kernels::backendName(mResolved),
                             mResolvedWhy.empty() ? "" : (" (" + mResolvedWhy + ")").c_str()));
@@ -73,6 +78,8 @@ std::vector<std::string> Workspace::header(const ProductRequest& products) const
     return lines;
 }
 
-const std::vector<std::string>& Workspace::warnings() const { return plan().warnings; }
+const std::vector<std::string>& Workspace::warnings() const {
+    return plan().warnings;
+}
 
 }  // namespace plume::cache

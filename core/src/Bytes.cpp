@@ -40,16 +40,26 @@ std::size_t parseByteSize(const std::string& text) {
     std::string unit = text.substr(pos);
     while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
     double scale = 1;
-    if (unit == "" || unit == "B") scale = 1;
-    else if (unit == "KiB" || unit == "K" || unit == "k") scale = 1024.0;
-    else if (unit == "MiB" || unit == "M") scale = 1024.0 * 1024;
-    else if (unit == "GiB" || unit == "G") scale = 1024.0 * 1024 * 1024;
-    else if (unit == "TiB" || unit == "T") scale = 1024.0 * 1024 * 1024 * 1024;
-    else if (unit == "KB" || unit == "kB") scale = 1e3;
-    else if (unit == "MB") scale = 1e6;
-    else if (unit == "GB") scale = 1e9;
-    else if (unit == "TB") scale = 1e12;
-    else throw UsageError("unknown unit in byte size '" + text + "' (use KiB, MiB, GiB, TiB)");
+    if (unit == "" || unit == "B")
+        scale = 1;
+    else if (unit == "KiB" || unit == "K" || unit == "k")
+        scale = 1024.0;
+    else if (unit == "MiB" || unit == "M")
+        scale = 1024.0 * 1024;
+    else if (unit == "GiB" || unit == "G")
+        scale = 1024.0 * 1024 * 1024;
+    else if (unit == "TiB" || unit == "T")
+        scale = 1024.0 * 1024 * 1024 * 1024;
+    else if (unit == "KB" || unit == "kB")
+        scale = 1e3;
+    else if (unit == "MB")
+        scale = 1e6;
+    else if (unit == "GB")
+        scale = 1e9;
+    else if (unit == "TB")
+        scale = 1e12;
+    else
+        throw UsageError("unknown unit in byte size '" + text + "' (use KiB, MiB, GiB, TiB)");
     if (!(value >= 0) || !std::isfinite(value) || value * scale > 1.8e19)
         throw UsageError("byte size out of range: '" + text + "'");
     return static_cast<std::size_t>(value * scale);

@@ -15,7 +15,8 @@ namespace {
 /// leading "./" and "../" that name the build folder, keep the path in the tree.
 std::string_view treePath(const char* file) {
     std::string_view f(file);
-    while (f.starts_with("../") || f.starts_with("./")) f.remove_prefix(f.starts_with("./") ? 2 : 3);
+    while (f.starts_with("../") || f.starts_with("./"))
+        f.remove_prefix(f.starts_with("./") ? 2 : 3);
     return f;
 }
 
@@ -38,8 +39,12 @@ void checkFailed(const char* expression, const std::string& a, const std::string
     fail(std::string("check failed: ") + expression + " (" + a + " vs " + b + ")", file, line);
 }
 
-std::string checkValue(long long v) { return std::to_string(v); }
-std::string checkValue(unsigned long long v) { return std::to_string(v); }
+std::string checkValue(long long v) {
+    return std::to_string(v);
+}
+std::string checkValue(unsigned long long v) {
+    return std::to_string(v);
+}
 
 // The shortest text that reads back as the same value: the values that failed, exactly.
 std::string checkValue(double v) {
@@ -52,7 +57,9 @@ std::string checkFloat(float v) {
     return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
 
-std::string checkBool(bool v) { return v ? "true" : "false"; }
+std::string checkBool(bool v) {
+    return v ? "true" : "false";
+}
 
 std::string checkAddress(const void* p) {
     if (!p) return "nullptr";

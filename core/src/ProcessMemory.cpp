@@ -26,8 +26,12 @@ std::size_t statusBytes(const char* field) noexcept {
 
 }  // namespace
 
-std::size_t peakResidentBytes() noexcept { return statusBytes("VmHWM"); }
-std::size_t residentBytes() noexcept { return statusBytes("VmRSS"); }
+std::size_t peakResidentBytes() noexcept {
+    return statusBytes("VmHWM");
+}
+std::size_t residentBytes() noexcept {
+    return statusBytes("VmRSS");
+}
 
 bool resetPeakResident() noexcept {
     std::FILE* f = std::fopen("/proc/self/clear_refs", "w");

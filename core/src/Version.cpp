@@ -2,5 +2,7 @@
 #include "plume/Version.h"
 
 namespace plume {
-const char* versionString() noexcept { return PLUME_VERSION_STRING; }
+const char* versionString() noexcept {
+    return PLUME_VERSION_STRING;
+}
 }  // namespace plume

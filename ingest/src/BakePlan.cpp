@@ -27,7 +27,8 @@ std::vector<double> numbers(const std::string& list, const std::string& text) {
             used = 0;
         }
         if (used == 0 || used != item.size() || !std::isfinite(v))
-            throw plume::UsageError("--seed-volume '" + text + "': '" + item + "' is not a finite number");
+            throw plume::UsageError("--seed-volume '" + text + "': '" + item +
+                                    "' is not a finite number");
         out.push_back(v);
     }
     return out;
@@ -48,21 +49,26 @@ SeedRegion SeedRegion::parse(const std::string& text) {
     const std::string usage = " (expected a volume, box:x0,y0,z0,x1,y1,z1 or sphere:cx,cy,cz,r)";
     if (text.rfind("box:", 0) == 0) {
         const auto v = numbers(text.substr(4), text);
-        if (v.size() != 6) throw plume::UsageError("--seed-volume '" + text + "': a box needs 6 numbers" + usage);
+        if (v.size() != 6)
+            throw plume::UsageError("--seed-volume '" + text + "': a box needs 6 numbers" + usage);
         r.shape = Shape::Box;
         r.volume = std::abs((v[3] - v[0]) * (v[4] - v[1]) * (v[5] - v[2]));
     } else if (text.rfind("sphere:", 0) == 0) {
         const auto v = numbers(text.substr(7), text);
-        if (v.size() != 4) throw plume::UsageError("--seed-volume '" + text + "': a sphere needs 4 numbers" + usage);
+        if (v.size() != 4)
+            throw plume::UsageError("--seed-volume '" + text + "': a sphere needs 4 numbers" +
+                                    usage);
         r.shape = Shape::Sphere;
         r.volume = 4.0 / 3.0 * std::numbers::pi * v[3] * v[3] * v[3];
     } else {
         const auto v = numbers(text, text);
-        if (v.size() != 1) throw plume::UsageError("--seed-volume '" + text + "' is not understood" + usage);
+        if (v.size() != 1)
+            throw plume::UsageError("--seed-volume '" + text + "' is not understood" + usage);
         r.volume = v[0];
     }
     if (!(r.volume > 0) || !std::isfinite(r.volume))
-        throw plume::Error("--seed-volume '" + text + "': the volume must be positive and finite" + usage);
+        throw plume::Error("--seed-volume '" + text + "': the volume must be positive and finite" +
+                           usage);
     return r;
 }
 
@@ -82,7 +88,9 @@ std::string whyUnusable(double v) {
            ", the smallest scale a bake works at (its coordinates are floats in world units)";
 }
 
-const char* axisName(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
+const char* axisName(int a) {
+    return a == 0 ? "x" : a == 1 ? "y" : "z";
+}
 
 }  // namespace
 
@@ -118,14 +126,15 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
     // The first readable step's robust extent: the frame origin, and V when nothing else
     // gives it. One runaway particle stretches the bounds, not this box.
     if (first < dataset.stepCount())
-        plan.extent = first == 0 ? dataset.firstStepExtent() : robustExtent(dataset.readStep(first));
+        plan.extent =
+            first == 0 ? dataset.firstStepExtent() : robustExtent(dataset.readStep(first));
     const Bounds& box = plan.extent.box;
 
     bool fromExtent = false;
     if (options.radius) {
         if (!usableScale(*options.radius))
-            throw plume::Error("--radius " + formatNumber(*options.radius) + ": the kernel radius is " +
-                               whyUnusable(*options.radius));
+            throw plume::Error("--radius " + formatNumber(*options.radius) +
+                               ": the kernel radius is " + whyUnusable(*options.radius));
         plan.radius = *options.radius;
         plan.seedVolumeFrom = "radius given";
     } else {
@@ -134,7 +143,8 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
             plan.seedVolumeFrom = "user (" + options.seedRegion->text + ")";
             if (!std::isnormal(plan.seedVolume))
                 throw plume::Error("--seed-volume '" + options.seedRegion->text + "': the volume " +
-                                   formatNumber(plan.seedVolume) + " is " + whyUnusable(plan.seedVolume));
+                                   formatNumber(plan.seedVolume) + " is " +
+                                   whyUnusable(plan.seedVolume));
         } else if (const auto v = dataset.seedVolume()) {
             plan.seedVolume = *v;
             plan.seedVolumeFrom = "file";
@@ -147,10 +157,11 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
             plan.seedVolumeFrom = "first step's extent";
             fromExtent = true;
             if (!(plan.seedVolume > 0) || !std::isnormal(plan.seedVolume))
-                throw plume::Error(file + ": the first step's extent " + boundsText(box) +
-                                   " has no usable volume (" + formatNumber(plan.seedVolume) +
-                                   ": flat, a single point, or below double precision) and the "
-                                   "file records no seeding volume: give --seed-volume or --radius");
+                throw plume::Error(
+                    file + ": the first step's extent " + boundsText(box) +
+                    " has no usable volume (" + formatNumber(plan.seedVolume) +
+                    ": flat, a single point, or below double precision) and the "
+                    "file records no seeding volume: give --seed-volume or --radius");
             plan.warnings.push_back(
                 "no seeding volume recorded: the first step's extent (the box holding its "
                 "particles, " +
@@ -162,19 +173,21 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
         plan.radius = kernels::kernelRadius(plan.seedVolume, plan.seedCount, plan.k);
         if (!usableScale(plan.radius))
             throw plume::Error(file + ": the radius rule gives r = " + formatNumber(plan.radius) +
-                               " (k = " + formatNumber(plan.k) + ", V = " + formatNumber(plan.seedVolume) +
-                               " from " + plan.seedVolumeFrom + ", N = " + std::to_string(plan.seedCount) +
+                               " (k = " + formatNumber(plan.k) +
+                               ", V = " + formatNumber(plan.seedVolume) + " from " +
+                               plan.seedVolumeFrom + ", N = " + std::to_string(plan.seedCount) +
                                "), " + whyUnusable(plan.radius) + ": raise --k, or give --radius");
     }
     if (plan.extent.outliers)
         plan.warnings.push_back("step " + std::to_string(first) + ": " +
-                                plan.extent.warning(fromExtent ? "the radius rule and the grid frame"
-                                                               : "the grid frame"));
+                                plan.extent.warning(fromExtent
+                                                        ? "the radius rule and the grid frame"
+                                                        : "the grid frame"));
 
     if (options.voxelSize) {
         if (!usableScale(*options.voxelSize))
-            throw plume::Error("--voxel " + formatNumber(*options.voxelSize) + ": the voxel size is " +
-                               whyUnusable(*options.voxelSize));
+            throw plume::Error("--voxel " + formatNumber(*options.voxelSize) +
+                               ": the voxel size is " + whyUnusable(*options.voxelSize));
         plan.voxelSize = *options.voxelSize;
     } else {
         if (!(options.voxelsPerRadius > 0) || !std::isfinite(options.voxelsPerRadius))
@@ -189,18 +202,20 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
     }
     const double h = plan.voxelSize, perRadius = plan.radius / h;
     if (h > plan.radius)
-        plan.warnings.push_back("the voxel size exceeds the kernel radius: particles fall between "
-                                "voxel centres and the density is badly undersampled");
+        plan.warnings.push_back(
+            "the voxel size exceeds the kernel radius: particles fall between "
+            "voxel centres and the density is badly undersampled");
 
     // The bulk of the cloud must fit one grid frame (+-2^23 voxels around its centre).
     const std::string voxelFlag =
-        options.voxelSize ? "--voxel" : "--voxel (now r/" + formatNumber(options.voxelsPerRadius) + ")";
+        options.voxelSize ? "--voxel"
+                          : "--voxel (now r/" + formatNumber(options.voxelsPerRadius) + ")";
     for (int a = 0; a < 3; ++a) {
         const double voxels = (box.size()[a] + 2.0 * plan.radius) / h;
         if (!(voxels <= kernels::kMaxSpanVoxels))
-            throw plume::Error(file + ": the first step's extent is " + formatNumber(box.size()[a]) +
-                               " wide along " + axisName(a) + ", " + formatNumber(voxels) +
-                               " voxels of h = " + formatNumber(h) +
+            throw plume::Error(file + ": the first step's extent is " +
+                               formatNumber(box.size()[a]) + " wide along " + axisName(a) + ", " +
+                               formatNumber(voxels) + " voxels of h = " + formatNumber(h) +
                                " with the kernel's reach: more than a grid holds (" +
                                formatNumber(kernels::kMaxSpanVoxels) + "): coarsen " + voxelFlag);
     }
@@ -212,23 +227,24 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
     if (plan.maxGridBytes > 0 && plan.estimate.bytes > plan.maxGridBytes)
         throw plume::Error(file + ": the first step's grid would need up to " +
                            formatBytes(plan.estimate.bytes) + " (" +
-                           formatNumber(plan.estimate.blocks) + " blocks of 8^3 voxels: " +
-                           std::to_string(plan.extent.count) + " particles at r/h = " +
-                           formatNumber(perRadius) + "), more than the limit of " +
-                           formatBytes(plan.maxGridBytes) + ": raise " + plan.limitFlag +
-                           " or coarsen " + voxelFlag);
+                           formatNumber(plan.estimate.blocks) +
+                           " blocks of 8^3 voxels: " + std::to_string(plan.extent.count) +
+                           " particles at r/h = " + formatNumber(perRadius) +
+                           "), more than the limit of " + formatBytes(plan.maxGridBytes) +
+                           ": raise " + plan.limitFlag + " or coarsen " + voxelFlag);
     if (perRadius >= 64)
         plan.warnings.push_back(
-            "h = r/" + formatNumber(perRadius) + ": fine voxels cost (r/h)^3: each particle's kernel "
-            "covers " + formatNumber(4.0 / 3.0 * std::numbers::pi * perRadius * perRadius * perRadius) +
+            "h = r/" + formatNumber(perRadius) +
+            ": fine voxels cost (r/h)^3: each particle's kernel "
+            "covers " +
+            formatNumber(4.0 / 3.0 * std::numbers::pi * perRadius * perRadius * perRadius) +
             " voxels, and the first step's grid may need up to " +
             formatBytes(plan.estimate.bytes) +
             " (4x with the gradient); r/4 to r/16 is the usual range (--voxel)");
 
     if (!box.empty()) {
         const glm::dvec3 c = box.centre();
-        for (int a = 0; a < 3; ++a)
-            plan.frameOrigin[std::size_t(a)] = std::round(c[a] / h) * h;
+        for (int a = 0; a < 3; ++a) plan.frameOrigin[std::size_t(a)] = std::round(c[a] / h) * h;
     }
     return plan;
 }

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // IngestError, Bounds, ParticleStep and the byte-size helpers: the small shared pieces.
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <unistd.h>
 
 #include <glm/common.hpp>
 
@@ -39,16 +39,26 @@ IngestError::IngestError(std::string file, std::string object, std::optional<std
 
 const char* scalarTypeName(ScalarType type) noexcept {
     switch (type) {
-        case ScalarType::Int8: return "int8";
-        case ScalarType::UInt8: return "uint8";
-        case ScalarType::Int16: return "int16";
-        case ScalarType::UInt16: return "uint16";
-        case ScalarType::Int32: return "int32";
-        case ScalarType::UInt32: return "uint32";
-        case ScalarType::Int64: return "int64";
-        case ScalarType::UInt64: return "uint64";
-        case ScalarType::Float32: return "float32";
-        case ScalarType::Float64: return "float64";
+        case ScalarType::Int8:
+            return "int8";
+        case ScalarType::UInt8:
+            return "uint8";
+        case ScalarType::Int16:
+            return "int16";
+        case ScalarType::UInt16:
+            return "uint16";
+        case ScalarType::Int32:
+            return "int32";
+        case ScalarType::UInt32:
+            return "uint32";
+        case ScalarType::Int64:
+            return "int64";
+        case ScalarType::UInt64:
+            return "uint64";
+        case ScalarType::Float32:
+            return "float32";
+        case ScalarType::Float64:
+            return "float64";
     }
     return "?";
 }
@@ -84,9 +94,8 @@ std::optional<std::string> ParticleStep::problem() const {
         add(std::to_string(ids.size()) + " ids for " + std::to_string(n) + " particles");
     for (const AttributeData& a : attributes)
         if (a.components < 1 || a.values.size() != n * static_cast<std::size_t>(a.components))
-            add("attribute " + a.name + " has " + std::to_string(a.values.size()) +
-                " values for " + std::to_string(n) + " particles x " +
-                std::to_string(a.components));
+            add("attribute " + a.name + " has " + std::to_string(a.values.size()) + " values for " +
+                std::to_string(n) + " particles x " + std::to_string(a.components));
     if (!std::isfinite(origin.x) || !std::isfinite(origin.y) || !std::isfinite(origin.z))
         add("origin is not finite");
     for (float f : offsets)

@@ -14,9 +14,9 @@
 #include <cerrno>
 
 #include "Readers.h"
+#include "Util.h"
 #include "plume/Bytes.h"
 #include "plume/Hash.h"
-#include "Util.h"
 
 namespace plume::ingest {
 
@@ -87,7 +87,8 @@ struct Dataset::Impl {
     std::unique_ptr<Reader> reader;
     OpenOptions options;
     mutable std::mutex boundsMutex;
-    mutable std::mutex readMutex;  // one read at a time: the reader's handles and buffers (Dataset.h)
+    mutable std::mutex
+        readMutex;  // one read at a time: the reader's handles and buffers (Dataset.h)
     mutable std::once_flag sourceOnce;
     mutable SourceIdentity sourceId;
     std::vector<std::string> openWarnings;  // found by Dataset::open itself
@@ -172,9 +173,15 @@ Dataset Dataset::open(const std::filesystem::path& path, const OpenOptions& opti
                           lookedFor() + ")");
 }
 
-const std::filesystem::path& Dataset::path() const noexcept { return mImpl->path; }
-std::string Dataset::layout() const { return mImpl->reader->layout(); }
-std::size_t Dataset::stepCount() const { return mImpl->reader->stepCount(); }
+const std::filesystem::path& Dataset::path() const noexcept {
+    return mImpl->path;
+}
+std::string Dataset::layout() const {
+    return mImpl->reader->layout();
+}
+std::size_t Dataset::stepCount() const {
+    return mImpl->reader->stepCount();
+}
 
 const StepInfo& Dataset::step(std::size_t i) const {
     if (i >= stepCount())
@@ -183,11 +190,15 @@ const StepInfo& Dataset::step(std::size_t i) const {
     return mImpl->reader->step(i);
 }
 
-std::vector<AttributeInfo> Dataset::attributes() const { return mImpl->reader->attributes(); }
+std::vector<AttributeInfo> Dataset::attributes() const {
+    return mImpl->reader->attributes();
+}
 Identity Dataset::identity() const {
     return mImpl->reader->hasIds() ? Identity::Ids : Identity::Index;
 }
-std::optional<double> Dataset::seedVolume() const { return mImpl->reader->seedVolume(); }
+std::optional<double> Dataset::seedVolume() const {
+    return mImpl->reader->seedVolume();
+}
 std::vector<std::pair<std::string, std::string>> Dataset::properties() const {
     return mImpl->reader->properties();
 }
@@ -210,10 +221,11 @@ std::vector<std::string> Dataset::warnings() const {
         for (std::size_t i = 1; i < stepCount(); ++i) {
             const StepInfo& s = mImpl->reader->step(i);
             if (!s.problem && s.count != n0) {
-                out.push_back("no particle ids: particles are matched across steps by row, but "
-                              "the count changes (step 0 has " + std::to_string(n0) + ", step " +
-                              std::to_string(i) + " has " + std::to_string(s.count) +
-                              "); trajectories across those steps are unreliable");
+                out.push_back(
+                    "no particle ids: particles are matched across steps by row, but "
+                    "the count changes (step 0 has " +
+                    std::to_string(n0) + ", step " + std::to_string(i) + " has " +
+                    std::to_string(s.count) + "); trajectories across those steps are unreliable");
                 break;
             }
         }
@@ -278,8 +290,9 @@ SourceIdentity Dataset::source() const {
         if (ec) id.size = 0;  // a folder or a pattern: the members say what changed
         const auto mtime = std::filesystem::last_write_time(mImpl->path, ec);
         if (!ec)
-            id.mtimeNs = std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch())
-                             .count();
+            id.mtimeNs =
+                std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch())
+                    .count();
         id.layout = layout() + ":" + mImpl->reader->layoutSignature();
         const std::vector<std::string> members = mImpl->reader->files();
         const bool light = members.size() > 64;  // long series: ~32 KiB read per member
@@ -287,13 +300,16 @@ SourceIdentity Dataset::source() const {
         // the working folder, or through a symlinked parent), or the same files bake twice.
         for (const std::string& f : members) {
             const std::filesystem::path canon = std::filesystem::weakly_canonical(f, ec);
-            id.members.push_back(stampFile(ec ? std::filesystem::absolute(f).string() : canon.string(), light));
+            id.members.push_back(
+                stampFile(ec ? std::filesystem::absolute(f).string() : canon.string(), light));
         }
     });
     return mImpl->sourceId;
 }
 
-std::vector<std::string> Dataset::files() const { return mImpl->reader->files(); }
+std::vector<std::string> Dataset::files() const {
+    return mImpl->reader->files();
+}
 
 std::string SourceIdentity::key() const {
     std::uint64_t h = kFnvOffset;
@@ -318,9 +334,9 @@ void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& 
     std::size_t perParticle = 3 * sizeof(float) + sizeof(std::int64_t);
     const std::vector<AttributeInfo> all = attributes();
     for (const AttributeInfo& a : all) {
-        const bool wanted = request.allAttributes ||
-                            std::find(request.attributes.begin(), request.attributes.end(),
-                                      a.name) != request.attributes.end();
+        const bool wanted =
+            request.allAttributes || std::find(request.attributes.begin(), request.attributes.end(),
+                                               a.name) != request.attributes.end();
         if (wanted) perParticle += sizeof(float) * static_cast<std::size_t>(a.components);
     }
     double bytes = static_cast<double>(info.count) * static_cast<double>(perParticle) +
@@ -339,7 +355,9 @@ void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& 
     into = out.finish();
 }
 
-Bounds Dataset::firstStepBounds() const { return firstStepExtent().full; }
+Bounds Dataset::firstStepBounds() const {
+    return firstStepExtent().full;
+}
 
 Extent Dataset::firstStepExtent() const {
     std::lock_guard lock(mImpl->boundsMutex);

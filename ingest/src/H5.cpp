@@ -67,10 +67,10 @@ std::string withHdf5(const std::string& reason) {
 // bounds. Only the standard integer and IEEE layouts (either byte order) are read.
 bool standardNumber(hid_t type) {
     static const hid_t kStandard[] = {
-        H5T_STD_I8LE,   H5T_STD_I8BE,   H5T_STD_U8LE,   H5T_STD_U8BE,   H5T_STD_I16LE,
-        H5T_STD_I16BE,  H5T_STD_U16LE,  H5T_STD_U16BE,  H5T_STD_I32LE,  H5T_STD_I32BE,
-        H5T_STD_U32LE,  H5T_STD_U32BE,  H5T_STD_I64LE,  H5T_STD_I64BE,  H5T_STD_U64LE,
-        H5T_STD_U64BE,  H5T_IEEE_F32LE, H5T_IEEE_F32BE, H5T_IEEE_F64LE, H5T_IEEE_F64BE};
+        H5T_STD_I8LE,  H5T_STD_I8BE,   H5T_STD_U8LE,   H5T_STD_U8BE,   H5T_STD_I16LE,
+        H5T_STD_I16BE, H5T_STD_U16LE,  H5T_STD_U16BE,  H5T_STD_I32LE,  H5T_STD_I32BE,
+        H5T_STD_U32LE, H5T_STD_U32BE,  H5T_STD_I64LE,  H5T_STD_I64BE,  H5T_STD_U64LE,
+        H5T_STD_U64BE, H5T_IEEE_F32LE, H5T_IEEE_F32BE, H5T_IEEE_F64LE, H5T_IEEE_F64BE};
     for (hid_t t : kStandard)
         if (H5Tequal(type, t) > 0) return true;
     // Time attributes may be long double (openPMD allows it); only the native layout.
@@ -174,8 +174,9 @@ Kind kindOf(hid_t loc, const std::string& name, const Where& where) {
         if (H5Lget_info(loc, prefix.c_str(), &info, H5P_DEFAULT) < 0)
             where.fail(prefix, withHdf5("cannot read link"));
         if (info.type == H5L_TYPE_EXTERNAL)
-            where.fail(prefix, "is an external link to another file; refused (copy the data "
-                               "into this file, or open the other file directly)");
+            where.fail(prefix,
+                       "is an external link to another file; refused (copy the data "
+                       "into this file, or open the other file directly)");
         if (info.type != H5L_TYPE_HARD && info.type != H5L_TYPE_SOFT)
             where.fail(prefix, "is a user-defined link; refused");
     }
@@ -186,18 +187,25 @@ Kind kindOf(hid_t loc, const std::string& name, const Where& where) {
         return Kind::Missing;  // a dangling soft link
     }
     switch (oinfo.type) {
-        case H5O_TYPE_GROUP: return Kind::Group;
-        case H5O_TYPE_DATASET: return Kind::Dataset;
-        default: return Kind::Other;
+        case H5O_TYPE_GROUP:
+            return Kind::Group;
+        case H5O_TYPE_DATASET:
+            return Kind::Dataset;
+        default:
+            return Kind::Other;
     }
 }
 
 Handle openGroup(hid_t loc, const std::string& name, const Where& where) {
     switch (kindOf(loc, name, where)) {
-        case Kind::Missing: where.fail(name, "no such group");
-        case Kind::Dataset: where.fail(name, "is a dataset where a group was expected");
-        case Kind::Other: where.fail(name, "is not a group");
-        case Kind::Group: break;
+        case Kind::Missing:
+            where.fail(name, "no such group");
+        case Kind::Dataset:
+            where.fail(name, "is a dataset where a group was expected");
+        case Kind::Other:
+            where.fail(name, "is not a group");
+        case Kind::Group:
+            break;
     }
     Handle g(H5Gopen2(loc, name.c_str(), H5P_DEFAULT));
     if (!g) where.fail(name, withHdf5("cannot open group"));
@@ -206,10 +214,14 @@ Handle openGroup(hid_t loc, const std::string& name, const Where& where) {
 
 Handle openDataset(hid_t loc, const std::string& name, const Where& where) {
     switch (kindOf(loc, name, where)) {
-        case Kind::Missing: where.fail(name, "no such dataset");
-        case Kind::Group: where.fail(name, "is a group where a dataset was expected");
-        case Kind::Other: where.fail(name, "is not a dataset");
-        case Kind::Dataset: break;
+        case Kind::Missing:
+            where.fail(name, "no such dataset");
+        case Kind::Group:
+            where.fail(name, "is a group where a dataset was expected");
+        case Kind::Other:
+            where.fail(name, "is not a dataset");
+        case Kind::Dataset:
+            break;
     }
     Handle d(H5Dopen2(loc, name.c_str(), H5P_DEFAULT));
     if (!d) where.fail(name, withHdf5("cannot open dataset"));
@@ -259,11 +271,20 @@ Shape shapeOf(hid_t dataset, const std::string& object, const Where& where) {
     if (cls == H5T_INTEGER) {
         const bool sign = H5Tget_sign(type.get()) == H5T_SGN_2;
         switch (size) {
-            case 1: shape.type = sign ? ScalarType::Int8 : ScalarType::UInt8; break;
-            case 2: shape.type = sign ? ScalarType::Int16 : ScalarType::UInt16; break;
-            case 4: shape.type = sign ? ScalarType::Int32 : ScalarType::UInt32; break;
-            case 8: shape.type = sign ? ScalarType::Int64 : ScalarType::UInt64; break;
-            default: where.fail(object, "unsupported integer size " + std::to_string(size));
+            case 1:
+                shape.type = sign ? ScalarType::Int8 : ScalarType::UInt8;
+                break;
+            case 2:
+                shape.type = sign ? ScalarType::Int16 : ScalarType::UInt16;
+                break;
+            case 4:
+                shape.type = sign ? ScalarType::Int32 : ScalarType::UInt32;
+                break;
+            case 8:
+                shape.type = sign ? ScalarType::Int64 : ScalarType::UInt64;
+                break;
+            default:
+                where.fail(object, "unsupported integer size " + std::to_string(size));
         }
     } else if (cls == H5T_FLOAT) {
         if (size != 4 && size != 8)
@@ -356,9 +377,8 @@ void readDoubles(hid_t dataset, const std::vector<hsize_t>& start,
     readAs(dataset, H5T_NATIVE_DOUBLE, start, count, out, object, where);
 }
 
-void readFloats(hid_t dataset, const std::vector<hsize_t>& start,
-                const std::vector<hsize_t>& count, float* out, const std::string& object,
-                const Where& where) {
+void readFloats(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
+                float* out, const std::string& object, const Where& where) {
     readAs(dataset, H5T_NATIVE_FLOAT, start, count, out, object, where);
 }
 
@@ -367,16 +387,36 @@ void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& star
                 const Where& where) {
     hid_t native = H5T_NATIVE_DOUBLE;
     switch (type) {
-        case ScalarType::Int8: native = H5T_NATIVE_INT8; break;
-        case ScalarType::UInt8: native = H5T_NATIVE_UINT8; break;
-        case ScalarType::Int16: native = H5T_NATIVE_INT16; break;
-        case ScalarType::UInt16: native = H5T_NATIVE_UINT16; break;
-        case ScalarType::Int32: native = H5T_NATIVE_INT32; break;
-        case ScalarType::UInt32: native = H5T_NATIVE_UINT32; break;
-        case ScalarType::Int64: native = H5T_NATIVE_INT64; break;
-        case ScalarType::UInt64: native = H5T_NATIVE_UINT64; break;
-        case ScalarType::Float32: native = H5T_NATIVE_FLOAT; break;
-        case ScalarType::Float64: native = H5T_NATIVE_DOUBLE; break;
+        case ScalarType::Int8:
+            native = H5T_NATIVE_INT8;
+            break;
+        case ScalarType::UInt8:
+            native = H5T_NATIVE_UINT8;
+            break;
+        case ScalarType::Int16:
+            native = H5T_NATIVE_INT16;
+            break;
+        case ScalarType::UInt16:
+            native = H5T_NATIVE_UINT16;
+            break;
+        case ScalarType::Int32:
+            native = H5T_NATIVE_INT32;
+            break;
+        case ScalarType::UInt32:
+            native = H5T_NATIVE_UINT32;
+            break;
+        case ScalarType::Int64:
+            native = H5T_NATIVE_INT64;
+            break;
+        case ScalarType::UInt64:
+            native = H5T_NATIVE_UINT64;
+            break;
+        case ScalarType::Float32:
+            native = H5T_NATIVE_FLOAT;
+            break;
+        case ScalarType::Float64:
+            native = H5T_NATIVE_DOUBLE;
+            break;
     }
     readAs(dataset, native, start, count, out, object, where);
 }

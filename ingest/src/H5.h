@@ -21,7 +21,7 @@ void quiet() noexcept;
 
 /// One HDF5 identifier of any kind; closes it with H5Idec_ref-like semantics on destruction.
 class Handle {
-public:
+  public:
     Handle() noexcept = default;
     explicit Handle(hid_t id) noexcept : mId(id) {}
     Handle(const Handle&) = delete;
@@ -34,7 +34,7 @@ public:
     explicit operator bool() const noexcept { return mId >= 0; }
     void reset() noexcept;
 
-private:
+  private:
     hid_t mId = H5I_INVALID_HID;
 };
 

@@ -16,10 +16,10 @@ namespace {
 constexpr std::string_view kStepPrefix = "Step#";
 
 struct StepLayout {
-    std::string group;               // "/Step#3"
-    std::string coords[3];           // dataset names of x, y, z
-    std::string id;                  // empty when absent
-    bool float32 = false;            // all three coordinates stored as float32
+    std::string group;      // "/Step#3"
+    std::string coords[3];  // dataset names of x, y, z
+    std::string id;         // empty when absent
+    bool float32 = false;   // all three coordinates stored as float32
     std::vector<AttributeInfo> attributes;
 };
 
@@ -32,8 +32,9 @@ bool splitVectorPart(const std::string& name, std::string& base, std::uint64_t& 
 }
 
 class H5PartReader final : public Reader {
-public:
-    H5PartReader(h5::Handle file, std::string path) : mFile(std::move(file)), mPath(std::move(path)) {
+  public:
+    H5PartReader(h5::Handle file, std::string path)
+        : mFile(std::move(file)), mPath(std::move(path)) {
         scan();
     }
 
@@ -88,7 +89,7 @@ public:
                           readAttribute(group.get(), sl, *a, info.count, out, where));
     }
 
-private:
+  private:
     std::vector<const AttributeInfo*> selectAttributes(const StepLayout& sl,
                                                        const ReadRequest& request,
                                                        const h5::Where& where) const {
@@ -102,7 +103,8 @@ private:
                                    [&](const AttributeInfo& a) { return a.name == name; });
             if (it == sl.attributes.end()) {
                 std::string have;
-                for (const AttributeInfo& a : sl.attributes) have += (have.empty() ? "" : ", ") + a.name;
+                for (const AttributeInfo& a : sl.attributes)
+                    have += (have.empty() ? "" : ", ") + a.name;
                 where.fail(sl.group, "no attribute '" + name + "' in this step (it has: " +
                                          (have.empty() ? "none" : have) + ")");
             }
@@ -120,13 +122,15 @@ private:
             const h5::Handle ds = h5::openDataset(group, a.sources[0], where);
             std::vector<hsize_t> start{0}, cnt{count};
             if (comps > 1) start.push_back(0), cnt.push_back(comps);
-            h5::readFloats(ds.get(), start, cnt, values.data(), sl.group + "/" + a.sources[0], where);
+            h5::readFloats(ds.get(), start, cnt, values.data(), sl.group + "/" + a.sources[0],
+                           where);
             return values;
         }
         std::vector<float> part(count);
         for (std::size_t c = 0; c < comps; ++c) {
             const h5::Handle ds = h5::openDataset(group, a.sources[c], where);
-            h5::readFloats(ds.get(), {0}, {count}, part.data(), sl.group + "/" + a.sources[c], where);
+            h5::readFloats(ds.get(), {0}, {count}, part.data(), sl.group + "/" + a.sources[c],
+                           where);
             for (std::size_t r = 0; r < count; ++r) values[r * comps + c] = part[r];
         }
         return values;
@@ -167,7 +171,8 @@ private:
                 scanStep(i, sl, info, fp);
             } catch (const IngestError& e) {
                 info.problem = e.reason();
-                if (!e.object().empty() && e.object() != sl.group) info.problem = e.object() + ": " + e.reason();
+                if (!e.object().empty() && e.object() != sl.group)
+                    info.problem = e.object() + ": " + e.reason();
                 mWarnings.add("problem", "step " + std::to_string(i) + " (" + sl.group +
                                              ") cannot be read: " + *info.problem);
             }
@@ -194,7 +199,8 @@ private:
             mWarnings.add("badtime", std::string(e.what()) + "; the step index is used instead");
         }
         const std::vector<std::string> names = h5::linkNames(group.get(), sl.group, where);
-        static const char* const kCoordNames[2][3] = {{"x", "y", "z"}, {"coords_0", "coords_1", "coords_2"}};
+        static const char* const kCoordNames[2][3] = {{"x", "y", "z"},
+                                                      {"coords_0", "coords_1", "coords_2"}};
         for (const auto& set : kCoordNames) {
             std::string hit[3];
             for (const std::string& n : names)
@@ -242,8 +248,9 @@ private:
         for (int c = 0; c < 3; ++c) {
             const h5::Shape& s = shapes.at(sl.coords[c]);
             if (!rows(s))
-                where.fail(sl.group + "/" + sl.coords[c],
-                           "has rank " + std::to_string(s.dims.size()) + ", expected a 1-D dataset");
+                where.fail(
+                    sl.group + "/" + sl.coords[c],
+                    "has rank " + std::to_string(s.dims.size()) + ", expected a 1-D dataset");
         }
         info.count = *rows(x);
         sl.float32 = true;
@@ -288,15 +295,21 @@ private:
             std::uint64_t expect = 0;
             for (const auto& [idx, n] : members) complete = complete && idx == expect++;
             if (complete) {
-                AttributeInfo a{base, static_cast<int>(members.size()), shapes.at(members.begin()->second).type, {}};
+                AttributeInfo a{base,
+                                static_cast<int>(members.size()),
+                                shapes.at(members.begin()->second).type,
+                                {}};
                 for (const auto& [idx, n] : members) a.sources.push_back(n);
                 sl.attributes.push_back(std::move(a));
             } else {
-                for (const auto& [idx, n] : members) sl.attributes.push_back({n, 1, shapes.at(n).type, {n}});
+                for (const auto& [idx, n] : members)
+                    sl.attributes.push_back({n, 1, shapes.at(n).type, {n}});
             }
         }
         std::sort(sl.attributes.begin(), sl.attributes.end(),
-                  [](const AttributeInfo& a, const AttributeInfo& b) { return util::naturalLess(a.name, b.name); });
+                  [](const AttributeInfo& a, const AttributeInfo& b) {
+                      return util::naturalLess(a.name, b.name);
+                  });
         for (const AttributeInfo& a : sl.attributes) {
             info.attributeNames.push_back(a.name);
             auto it = std::find_if(mAttributes.begin(), mAttributes.end(),
@@ -316,11 +329,14 @@ private:
                     char buf[32];
                     std::snprintf(buf, sizeof buf, "%.10g", *v);
                     mProperties.emplace_back(name, buf);
-                    if (name == "SeedVolume" && *v > 0 && std::isfinite(*v)) mSeedVolume = *v;
+                    if (name == "SeedVolume" && *v > 0 && std::isfinite(*v))
+                        mSeedVolume = *v;
                     else if (name == "SeedVolume")
-                        mWarnings.add("seedvolume", "file attribute SeedVolume = " + std::string(buf) +
-                                                        " is not a positive volume: ignored (the radius rule uses "
-                                                        "the first step's extent; give --seed-volume to set it)");
+                        mWarnings.add(
+                            "seedvolume",
+                            "file attribute SeedVolume = " + std::string(buf) +
+                                " is not a positive volume: ignored (the radius rule uses "
+                                "the first step's extent; give --seed-volume to set it)");
                 }
             } catch (const IngestError&) {
                 // Non-numeric, non-string file attributes are shown by h5dump, not here.

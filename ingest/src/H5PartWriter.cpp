@@ -57,7 +57,8 @@ struct H5PartWriter::Impl {
 
     h5::Handle createStepGroup(std::size_t stepNumber, double time, std::string& name) {
         name = "/Step#" + std::to_string(stepNumber);
-        h5::Handle group(H5Gcreate2(file.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+        h5::Handle group(
+            H5Gcreate2(file.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
         if (!group) fail(name, "cannot create group (duplicate step number?)");
         h5::Handle scalar(H5Screate(H5S_SCALAR));
         h5::Handle attr(H5Acreate2(group.get(), "TimeValue", H5T_IEEE_F64LE, scalar.get(),
@@ -90,7 +91,8 @@ struct H5PartWriter::Impl {
         const hsize_t start = first, count = n;
         h5::Handle memSpace(H5Screate_simple(1, &count, nullptr));
         if (!fileSpace ||
-            H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr) < 0 ||
+            H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr) <
+                0 ||
             H5Dwrite(ds, int64 ? H5T_NATIVE_INT64 : H5T_NATIVE_FLOAT, memSpace.get(),
                      fileSpace.get(), H5P_DEFAULT, values) < 0)
             fail(object, "cannot write rows");
@@ -129,8 +131,8 @@ H5PartWriter::H5PartWriter(std::filesystem::path path) : mImpl(std::make_unique<
     mImpl->path = std::move(path);
     mImpl->temp = mImpl->path;
     mImpl->temp += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-    mImpl->file = h5::Handle(
-        H5Fcreate(mImpl->temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    mImpl->file =
+        h5::Handle(H5Fcreate(mImpl->temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
     if (!mImpl->file) mImpl->fail("", "cannot create " + mImpl->temp.string());
 }
 
@@ -173,7 +175,9 @@ void H5PartWriter::writeStep(std::size_t stepNumber, double time, std::span<cons
     mImpl->writeStep(stepNumber, time, xyz, ids, fields, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE);
 }
 
-void H5PartWriter::setChunkRows(std::size_t rows) { mImpl->chunkRows = rows; }
+void H5PartWriter::setChunkRows(std::size_t rows) {
+    mImpl->chunkRows = rows;
+}
 
 void H5PartWriter::beginStep(std::size_t stepNumber, double time, std::size_t rows,
                              std::span<const Column> columns) {
@@ -181,9 +185,8 @@ void H5PartWriter::beginStep(std::size_t stepNumber, double time, std::size_t ro
     m.endStep();
     h5::Handle group = m.createStepGroup(stepNumber, time, m.openStep);
     for (const Column& c : columns)
-        m.openColumns.push_back(m.createDataset(group.get(), c.name,
-                                                c.int64 ? H5T_STD_I64LE : H5T_IEEE_F32LE, rows,
-                                                m.openStep));
+        m.openColumns.push_back(m.createDataset(
+            group.get(), c.name, c.int64 ? H5T_STD_I64LE : H5T_IEEE_F32LE, rows, m.openStep));
     m.openSpecs.assign(columns.begin(), columns.end());
     m.openGroup = std::move(group);
     m.openRows = rows;

@@ -18,7 +18,7 @@ struct Attribute {
 };
 
 class H5mdReader final : public Reader {
-public:
+  public:
     H5mdReader(h5::Handle file, std::string path, const OpenOptions& options)
         : mFile(std::move(file)), mPath(std::move(path)), mMaxReadBytes(options.maxReadBytes) {
         const h5::Where where{mPath, std::nullopt};
@@ -185,8 +185,8 @@ public:
                                where, h5::readFloats);
             } else {  // every row, then the particles' ones
                 raw.resize(rows * w);
-                h5md::readRows(ds.get(), a.element, frame(a.frameOf, i), 0, rows, raw.data(),
-                               where, h5::readFloats);
+                h5md::readRows(ds.get(), a.element, frame(a.frameOf, i), 0, rows, raw.data(), where,
+                               h5::readFloats);
                 for (std::size_t k = 0; k < valid.size(); ++k)
                     std::copy_n(raw.data() + valid[k] * w, w, values.data() + k * w);
             }
@@ -194,7 +194,7 @@ public:
         }
     }
 
-private:
+  private:
     static std::size_t frame(const std::vector<std::int64_t>& frames, std::size_t i) {
         return static_cast<std::size_t>(frames[i]);
     }

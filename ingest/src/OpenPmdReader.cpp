@@ -14,7 +14,7 @@ namespace plume::ingest {
 namespace {
 
 class OpenPmdReader final : public Reader {
-public:
+  public:
     OpenPmdReader(h5::Handle file, std::string path, const series::Input& input,
                   const OpenOptions& options)
         : mPath(std::move(path)) {
@@ -22,8 +22,9 @@ public:
         mRoot = openpmd::readRoot(file.get(), where);
         const bool fileBased = mRoot.encoding == "fileBased";
         if (!fileBased && input.kind != series::Input::Kind::File)
-            where.fail("", "is a " + mRoot.encoding + " openPMD file, all iterations in one "
-                           "file: open it instead of a folder or a pattern");
+            where.fail("", "is a " + mRoot.encoding +
+                               " openPMD file, all iterations in one "
+                               "file: open it instead of a folder or a pattern");
         mScanner.emplace(mRoot, options.species, mWarnings);
         if (fileBased) {
             const auto pattern = series::iterationFormatName(mRoot.iterationFormat);
@@ -63,7 +64,9 @@ public:
     }
     std::vector<std::string> warnings() const override { return mWarnings.lines(); }
     std::string layoutSignature() const override { return mFingerprint.hex(); }
-    std::vector<std::string> files() const override { return mFiles.empty() ? std::vector<std::string>{mPath} : mFiles; }
+    std::vector<std::string> files() const override {
+        return mFiles.empty() ? std::vector<std::string>{mPath} : mFiles;
+    }
     std::vector<std::pair<std::string, std::string>> properties() const override {
         return mProperties;
     }
@@ -94,7 +97,8 @@ public:
                             std::fill(dst[a], dst[a] + n, 0.0f);
                             continue;
                         }
-                        h5::readFloats(pos[a].get(), {first}, {n}, dst[a], l.position[a]->path, where);
+                        h5::readFloats(pos[a].get(), {first}, {n}, dst[a], l.position[a]->path,
+                                       where);
                     }
                 });
         } else {
@@ -142,7 +146,7 @@ public:
         }
     }
 
-private:
+  private:
     // One step: `ref` is the iteration group of a groupBased or variableBased file; for a
     // fileBased member (`ref` null) the member file is opened and its iteration found.
     void scan(const std::string& file, const std::string& label,

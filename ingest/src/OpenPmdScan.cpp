@@ -328,8 +328,8 @@ std::vector<std::pair<std::string, std::string>> Scanner::properties(
     return p;
 }
 
-void readComponent(hid_t dataset, const Component& c, std::size_t first, std::size_t n,
-                   double* dst, bool add, std::vector<char>& scratch, const h5::Where& where) {
+void readComponent(hid_t dataset, const Component& c, std::size_t first, std::size_t n, double* dst,
+                   bool add, std::vector<char>& scratch, const h5::Where& where) {
     const double u = c.unitSI;
     if (c.constant) {
         const double v = c.value * u;
@@ -398,16 +398,24 @@ bool readPositionWithOffset(hid_t posDs, const Component& pos, hid_t offDs, cons
         for (std::size_t i = 0; i < n; ++i) {
             const double a = static_cast<double>(p[i]) * u;  // as readComponent: rounded...
             const double b = static_cast<double>(o[i]) * v;
-            dst[i] = a + b;                                  // ...then added
+            dst[i] = a + b;  // ...then added
         }
     };
     auto withOffset = [&](const auto* p) {
         const void* o = scratchOff.data();
         switch (off.type) {
-            case ScalarType::Int32: fuse(p, static_cast<const std::int32_t*>(o)); break;
-            case ScalarType::Int64: fuse(p, static_cast<const std::int64_t*>(o)); break;
-            case ScalarType::Float32: fuse(p, static_cast<const float*>(o)); break;
-            default: fuse(p, static_cast<const double*>(o)); break;
+            case ScalarType::Int32:
+                fuse(p, static_cast<const std::int32_t*>(o));
+                break;
+            case ScalarType::Int64:
+                fuse(p, static_cast<const std::int64_t*>(o));
+                break;
+            case ScalarType::Float32:
+                fuse(p, static_cast<const float*>(o));
+                break;
+            default:
+                fuse(p, static_cast<const double*>(o));
+                break;
         }
     };
     if (pos.type == ScalarType::Float32)

@@ -61,7 +61,7 @@ struct Layout {
 
 /// Scans iterations for one species, chosen by name or (empty) the first one found.
 class Scanner {
-public:
+  public:
     Scanner(Root root, std::string requested, util::WarningLog& log);
     /// Fills `info` (count, time, attribute names) and `l`. Throws IngestError.
     void scanIteration(hid_t file, const IterationRef& ref, const h5::Where& where, StepInfo& info,
@@ -75,7 +75,7 @@ public:
     std::vector<std::pair<std::string, std::string>> properties(
         const std::vector<std::string>& files) const;
 
-private:
+  private:
     Component component(hid_t file, const std::string& path, const h5::Where& where);
     void scanRecords(hid_t file, const std::vector<std::string>& names, const h5::Where& where,
                      StepInfo& info, Layout& l);
@@ -92,8 +92,8 @@ private:
 
 /// Rows [first, first + n) of `c` in SI (value · unitSI) into `dst`, or added to it (`add`).
 /// `dataset` is c.path opened (ignored for a constant record): readers open it once per step.
-void readComponent(hid_t dataset, const Component& c, std::size_t first, std::size_t n,
-                   double* dst, bool add, std::vector<char>& scratch, const h5::Where& where);
+void readComponent(hid_t dataset, const Component& c, std::size_t first, std::size_t n, double* dst,
+                   bool add, std::vector<char>& scratch, const h5::Where& where);
 /// position + positionOffset of one axis in one pass: dst = position · unitSI + offset · unitSI,
 /// the same two roundings as readComponent twice. For the common stored types (position
 /// float32/float64, offset int32/int64/float32/float64, neither constant); false otherwise

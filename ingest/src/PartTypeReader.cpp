@@ -65,7 +65,7 @@ struct Snapshot {
 };
 
 class PartTypeReader final : public Reader {
-public:
+  public:
     PartTypeReader(h5::Handle file, const std::string& path, const series::Input& input,
                    const OpenOptions& options) {
         const h5::Where where{path, std::nullopt};
@@ -162,7 +162,7 @@ public:
         }
     }
 
-private:
+  private:
     // The requested type, else the first non-empty one of the first file, plus the terms
     // `plume info` shows.
     void choosePartType(hid_t file, const h5::Where& where, std::optional<int> requested) {

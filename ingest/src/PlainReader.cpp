@@ -26,22 +26,23 @@ struct Series {
         return d;
     }
     std::string object(std::size_t t) const {
-        return mode == Mode::Group ? members[t]
-                                   : mode == Mode::Stacked ? path + "[" + std::to_string(t) + "]"
-                                                           : path;
+        return mode == Mode::Group     ? members[t]
+               : mode == Mode::Stacked ? path + "[" + std::to_string(t) + "]"
+                                       : path;
     }
 };
 
 class PlainReader final : public Reader {
-public:
+  public:
     PlainReader(h5::Handle file, std::string path, const PlainLayout& layout)
         : mFile(std::move(file)), mPath(std::move(path)) {
         const h5::Where where{mPath, std::nullopt};
         if (layout.positions.empty()) where.fail("", "the plain layout needs --positions PATH");
         mPositions = resolvePositions(layout.positions, where);
-        const std::size_t steps =
-            mPositions.mode == Series::Mode::Group ? mPositions.members.size()
-            : mPositions.mode == Series::Mode::Stacked ? mPositions.shapes[0].dims[0] : 1;
+        const std::size_t steps = mPositions.mode == Series::Mode::Group ? mPositions.members.size()
+                                  : mPositions.mode == Series::Mode::Stacked
+                                      ? mPositions.shapes[0].dims[0]
+                                      : 1;
         util::Fingerprint fp;
         for (std::size_t t = 0; t < steps; ++t) {
             StepInfo info;
@@ -94,16 +95,18 @@ public:
         const std::size_t dim = mPositions.stepDims(t)[1];
         const h5::Handle ds = openFor(mPositions, t, where);
         std::vector<double> buf;
-        streamPositions<double>(info.count, out, [&](std::size_t first, std::size_t n, double* x,
-                                             double* y, double* z) {
-            buf.resize(n * dim);
-            readRows(mPositions, ds.get(), t, first, n, dim, buf.data(), where, h5::readDoubles);
-            for (std::size_t i = 0; i < n; ++i) {
-                x[i] = buf[i * dim];
-                y[i] = buf[i * dim + 1];
-                z[i] = dim == 3 ? buf[i * dim + 2] : 0.0;
-            }
-        });
+        streamPositions<double>(
+            info.count, out,
+            [&](std::size_t first, std::size_t n, double* x, double* y, double* z) {
+                buf.resize(n * dim);
+                readRows(mPositions, ds.get(), t, first, n, dim, buf.data(), where,
+                         h5::readDoubles);
+                for (std::size_t i = 0; i < n; ++i) {
+                    x[i] = buf[i * dim];
+                    y[i] = buf[i * dim + 1];
+                    z[i] = dim == 3 ? buf[i * dim + 2] : 0.0;
+                }
+            });
         if (request.ids && mIds) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ids_ds = openFor(*mIds, t, where);
@@ -120,18 +123,18 @@ public:
             const std::size_t comps = static_cast<std::size_t>(attr.components);
             std::vector<float> values = out.attributeBuffer(attr.name, attr.components);
             const h5::Handle ads = openFor(mAttributeSeries[a], t, where);
-            readRows(mAttributeSeries[a], ads.get(), t, 0, info.count, comps, values.data(),
-                     where, h5::readFloats);
+            readRows(mAttributeSeries[a], ads.get(), t, 0, info.count, comps, values.data(), where,
+                     h5::readFloats);
             out.attribute(attr.name, attr.components, std::move(values));
         }
         for (const std::string& name : request.attributes)
             if (std::none_of(mAttributes.begin(), mAttributes.end(),
                              [&](const AttributeInfo& a) { return a.name == name; }))
-                where.fail("", "no attribute '" + name + "' (name it with --attribute " + name +
-                                   "=PATH)");
+                where.fail(
+                    "", "no attribute '" + name + "' (name it with --attribute " + name + "=PATH)");
     }
 
-private:
+  private:
     Series resolvePositions(const std::string& path, const h5::Where& where) {
         Series s = resolveSeries(path, -1, where);
         return s;
@@ -149,8 +152,9 @@ private:
             s.mode = Series::Mode::Group;
             const h5::Handle g = h5::openGroup(mFile.get(), path, where);
             std::vector<std::string> names = h5::linkNames(g.get(), path, where);
-            std::sort(names.begin(), names.end(),
-                      [](const std::string& a, const std::string& b) { return util::naturalLess(a, b); });
+            std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
+                return util::naturalLess(a, b);
+            });
             for (const std::string& n : names) {
                 const std::string full = (path.back() == '/' ? path : path + "/") + n;
                 if (h5::kindOf(mFile.get(), full, where) != h5::Kind::Dataset) {
@@ -183,11 +187,13 @@ private:
             else if (rank == 1 || rank == 2)
                 s.mode = Series::Mode::Shared;
             else
-                where.fail(path, "has rank " + std::to_string(rank) + ", expected [T][N][C], [T][N] or [N]");
+                where.fail(path, "has rank " + std::to_string(rank) +
+                                     ", expected [T][N][C], [T][N] or [N]");
         } else {
             s.mode = rank == static_cast<std::size_t>(rowRank) + 1 ? Series::Mode::Stacked
                                                                    : Series::Mode::Shared;
-            if (rank != static_cast<std::size_t>(rowRank) && rank != static_cast<std::size_t>(rowRank) + 1)
+            if (rank != static_cast<std::size_t>(rowRank) &&
+                rank != static_cast<std::size_t>(rowRank) + 1)
                 where.fail(path, "has rank " + std::to_string(rank) + ", expected [T][N] or [N]");
         }
         if (s.mode == Series::Mode::Stacked && d[0] != steps)
@@ -200,16 +206,20 @@ private:
     void checkRows(const Series& s, int comps, const std::string& what, const h5::Where& where) {
         if (s.mode == Series::Mode::Group && s.members.size() != mSteps.size())
             where.fail(s.path, what + " has " + std::to_string(s.members.size()) +
-                                   " step datasets, positions have " + std::to_string(mSteps.size()));
+                                   " step datasets, positions have " +
+                                   std::to_string(mSteps.size()));
         for (std::size_t t = 0; t < mSteps.size(); ++t) {
             if (mSteps[t].problem) continue;
             const std::vector<hsize_t> d = s.stepDims(t);
-            const bool ok = !d.empty() && d[0] == mSteps[t].count &&
-                            (d.size() == 1 ? comps == 1 : d.size() == 2 && d[1] == static_cast<hsize_t>(comps));
+            const bool ok =
+                !d.empty() && d[0] == mSteps[t].count &&
+                (d.size() == 1 ? comps == 1 : d.size() == 2 && d[1] == static_cast<hsize_t>(comps));
             if (!ok) {
-                mSteps[t].problem = what + " (" + s.object(t) + ") does not have one row per particle (" +
+                mSteps[t].problem = what + " (" + s.object(t) +
+                                    ") does not have one row per particle (" +
                                     std::to_string(mSteps[t].count) + ")";
-                mWarnings.add("rows:" + what, "step " + std::to_string(t) + ": " + *mSteps[t].problem);
+                mWarnings.add("rows:" + what,
+                              "step " + std::to_string(t) + ": " + *mSteps[t].problem);
             }
         }
     }
@@ -230,7 +240,8 @@ private:
     }
 
     h5::Handle openFor(const Series& s, std::size_t t, const h5::Where& where) const {
-        return h5::openDataset(mFile.get(), s.mode == Series::Mode::Group ? s.members[t] : s.path, where);
+        return h5::openDataset(mFile.get(), s.mode == Series::Mode::Group ? s.members[t] : s.path,
+                               where);
     }
 
     template <class T, class ReadFn>

@@ -28,16 +28,25 @@ enum class Cmp { Lt, Le, Gt, Ge, Eq, Ne };
 
 Cmp flip(Cmp c) {
     switch (c) {
-        case Cmp::Lt: return Cmp::Gt;
-        case Cmp::Le: return Cmp::Ge;
-        case Cmp::Gt: return Cmp::Lt;
-        case Cmp::Ge: return Cmp::Le;
-        default: return c;
+        case Cmp::Lt:
+            return Cmp::Gt;
+        case Cmp::Le:
+            return Cmp::Ge;
+        case Cmp::Gt:
+            return Cmp::Lt;
+        case Cmp::Ge:
+            return Cmp::Le;
+        default:
+            return c;
     }
 }
 
-bool identStart(char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; }
-bool identChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || c == ':'; }
+bool identStart(char c) {
+    return std::isalpha(static_cast<unsigned char>(c)) || c == '_';
+}
+bool identChar(char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || c == ':';
+}
 
 }  // namespace
 
@@ -63,7 +72,7 @@ namespace {
 using Node = Query::Node;
 
 class Parser {
-public:
+  public:
     explicit Parser(std::string_view text) : mText(text) { tokenize(); }
 
     std::unique_ptr<Node> parseQuery() {
@@ -73,7 +82,8 @@ public:
             root->type = Node::Rank;
             root->top = next().text == "top";
             const Token& k = peek();
-            if (k.kind != Tok::Number || k.number < 1 || k.number != std::floor(k.number) || k.number > 1e9)
+            if (k.kind != Tok::Number || k.number < 1 || k.number != std::floor(k.number) ||
+                k.number > 1e9)
                 fail(k, "expected a whole number of particles (>= 1)");
             root->k = std::size_t(next().number);
             if (!peekWord("by")) fail(peek(), "expected 'by'");
@@ -87,15 +97,16 @@ public:
             root = parseOr();
         }
         if (peek().kind != Tok::End)
-            fail(peek(), peek().kind == Tok::RParen ? "unbalanced ')'" : "expected 'and', 'or' or the end");
+            fail(peek(),
+                 peek().kind == Tok::RParen ? "unbalanced ')'" : "expected 'and', 'or' or the end");
         return root;
     }
 
-private:
+  private:
     [[noreturn]] void fail(const Token& at, const std::string& what) const {
         const std::string found = at.kind == Tok::End ? "the end" : "'" + at.text + "'";
-        throw QueryError("query '" + std::string(mText) + "': at column " + std::to_string(at.column) + ": " +
-                             what + ", found " + found,
+        throw QueryError("query '" + std::string(mText) + "': at column " +
+                             std::to_string(at.column) + ": " + what + ", found " + found,
                          at.column);
     }
 
@@ -111,7 +122,9 @@ private:
                 return;
             }
             const char c = mText[i];
-            auto two = [&](const char* s) { return i + 1 < n && mText[i] == s[0] && mText[i + 1] == s[1]; };
+            auto two = [&](const char* s) {
+                return i + 1 < n && mText[i] == s[0] && mText[i + 1] == s[1];
+            };
             if (std::isdigit(static_cast<unsigned char>(c)) ||
                 ((c == '.' || c == '-' || c == '+') && i + 1 < n &&
                  (std::isdigit(static_cast<unsigned char>(mText[i + 1])) || mText[i + 1] == '.'))) {
@@ -130,7 +143,10 @@ private:
                 std::size_t j = i;
                 while (j < n && identChar(mText[j])) ++j;
                 t.text = std::string(mText.substr(i, j - i));
-                t.kind = t.text == "and" ? Tok::And : t.text == "or" ? Tok::Or : t.text == "not" ? Tok::Not : Tok::Ident;
+                t.kind = t.text == "and"   ? Tok::And
+                         : t.text == "or"  ? Tok::Or
+                         : t.text == "not" ? Tok::Not
+                                           : Tok::Ident;
                 i = j;
             } else if (c == '"' || c == '`') {
                 const std::size_t j = mText.find(c, i + 1);
@@ -153,12 +169,17 @@ private:
             } else if (c == '!') {
                 t.kind = Tok::Not, t.text = "!", ++i;
             } else if (c == '(' || c == ')' || c == '[' || c == ']' || c == '.') {
-                t.kind = c == '(' ? Tok::LParen : c == ')' ? Tok::RParen : c == '[' ? Tok::LBracket
-                         : c == ']' ? Tok::RBracket : Tok::Dot;
+                t.kind = c == '('   ? Tok::LParen
+                         : c == ')' ? Tok::RParen
+                         : c == '[' ? Tok::LBracket
+                         : c == ']' ? Tok::RBracket
+                                    : Tok::Dot;
                 t.text = std::string(1, c), ++i;
             } else {
                 t.kind = Tok::Op, t.text = std::string(1, c);
-                fail(t, "expected an attribute, a number, a comparison, 'and', 'or', 'not' or a parenthesis");
+                fail(t,
+                     "expected an attribute, a number, a comparison, 'and', 'or', 'not' or a "
+                     "parenthesis");
             }
             mTokens.push_back(std::move(t));
         }
@@ -166,8 +187,12 @@ private:
 
     const Token& peek() const { return mTokens[mPos]; }
     Token next() { return mTokens[mPos < mTokens.size() - 1 ? mPos++ : mPos]; }
-    bool quoted(std::size_t pos) const { return std::find(mQuoted.begin(), mQuoted.end(), pos) != mQuoted.end(); }
-    bool peekWord(const char* w) const { return peek().kind == Tok::Ident && peek().text == w && !quoted(mPos); }
+    bool quoted(std::size_t pos) const {
+        return std::find(mQuoted.begin(), mQuoted.end(), pos) != mQuoted.end();
+    }
+    bool peekWord(const char* w) const {
+        return peek().kind == Tok::Ident && peek().text == w && !quoted(mPos);
+    }
 
     std::unique_ptr<Node> parseOr() {
         auto left = parseAnd();
@@ -235,10 +260,12 @@ private:
             n->operand = parseOperand();
             return n;
         }
-        if (peek().kind != Tok::Ident) fail(peek(), "expected an attribute name, 'not', '(' or a number");
+        if (peek().kind != Tok::Ident)
+            fail(peek(), "expected an attribute name, 'not', '(' or a number");
         n->operand = parseOperand();
         n->cmp = parseCmp();
-        if (peek().kind != Tok::Number) fail(peek(), "expected a number after '" + mTokens[mPos - 1].text + "'");
+        if (peek().kind != Tok::Number)
+            fail(peek(), "expected a number after '" + mTokens[mPos - 1].text + "'");
         n->value = next().number;
         return n;
     }
@@ -263,16 +290,22 @@ private:
         o.column = t.column;
         o.name = next().text;
         if (!q) {
-            if (o.name == "x") o.kind = Operand::X;
-            else if (o.name == "y") o.kind = Operand::Y;
-            else if (o.name == "z") o.kind = Operand::Z;
-            else if (o.name == "id") o.kind = Operand::Id;
-            else if (o.name == "speed") o.kind = Operand::Speed;
+            if (o.name == "x")
+                o.kind = Operand::X;
+            else if (o.name == "y")
+                o.kind = Operand::Y;
+            else if (o.name == "z")
+                o.kind = Operand::Z;
+            else if (o.name == "id")
+                o.kind = Operand::Id;
+            else if (o.name == "speed")
+                o.kind = Operand::Speed;
         }
         if (peek().kind == Tok::LBracket) {
             next();
             const Token& c = peek();
-            if (c.kind != Tok::Number || c.number < 0 || c.number != std::floor(c.number) || c.number > 64)
+            if (c.kind != Tok::Number || c.number < 0 || c.number != std::floor(c.number) ||
+                c.number > 64)
                 fail(c, "expected a component index (0, 1, 2, ...)");
             o.component = int(next().number);
             if (peek().kind != Tok::RBracket) fail(peek(), "expected ']'");
@@ -310,10 +343,11 @@ struct Rows {
     const std::vector<AttributeData>* attributes = nullptr;
     const float* offsets = nullptr;  // with origin (kept rows)
     glm::dvec3 origin{0.0};
-    const double* raw = nullptr;     // dropped rows
+    const double* raw = nullptr;  // dropped rows
 
     double position(std::size_t i, int axis) const {
-        return raw ? raw[3 * i + std::size_t(axis)] : origin[axis] + double(offsets[3 * i + std::size_t(axis)]);
+        return raw ? raw[3 * i + std::size_t(axis)]
+                   : origin[axis] + double(offsets[3 * i + std::size_t(axis)]);
     }
     const AttributeData* attribute(const std::string& name) const {
         for (const auto& a : *attributes)
@@ -323,7 +357,8 @@ struct Rows {
 };
 
 [[noreturn]] void failAt(const std::string& text, const Operand& o, const std::string& what) {
-    throw QueryError("query '" + text + "': at column " + std::to_string(o.column) + ": " + what, o.column);
+    throw QueryError("query '" + text + "': at column " + std::to_string(o.column) + ": " + what,
+                     o.column);
 }
 
 std::string namesOf(const Rows& rows) {
@@ -337,14 +372,20 @@ const AttributeData& resolve(const std::string& text, const Operand& o, const Ro
         if (const auto* a = rows.attribute("speed")) return *a;
         for (const char* name : kSpeedSources)
             if (const auto* a = rows.attribute(name)) return *a;
-        failAt(text, o, "'speed' needs an attribute 'speed' or a velocity (velocity, vel, v, velocities, u, "
-                        "momentum); this step has: " + namesOf(rows));
+        failAt(text, o,
+               "'speed' needs an attribute 'speed' or a velocity (velocity, vel, v, velocities, u, "
+               "momentum); this step has: " +
+                   namesOf(rows));
     }
     const auto* a = rows.attribute(o.name);
-    if (!a) failAt(text, o, "no attribute '" + o.name + "' in this step; it has: " + namesOf(rows) + " (and x, y, z, id)");
+    if (!a)
+        failAt(text, o,
+               "no attribute '" + o.name + "' in this step; it has: " + namesOf(rows) +
+                   " (and x, y, z, id)");
     if (o.component >= a->components)
-        failAt(text, o, "'" + o.name + "' has " + std::to_string(a->components) + " component(s), no [" +
-                            std::to_string(o.component) + "]");
+        failAt(text, o,
+               "'" + o.name + "' has " + std::to_string(a->components) + " component(s), no [" +
+                   std::to_string(o.component) + "]");
     return *a;
 }
 
@@ -359,7 +400,8 @@ std::vector<double> column(const std::string& text, const Operand& o, const Rows
         case Operand::Id:
             for (std::size_t i = 0; i < rows.n; ++i) v[i] = double((*rows.ids)[i]);
             return v;
-        default: break;
+        default:
+            break;
     }
     const AttributeData& a = resolve(text, o, rows);
     const std::size_t w = std::size_t(a.components);
@@ -369,7 +411,8 @@ std::vector<double> column(const std::string& text, const Operand& o, const Rows
     } else {
         for (std::size_t i = 0; i < rows.n; ++i) {
             double s = 0;
-            for (std::size_t c = 0; c < w; ++c) s += double(a.values[i * w + c]) * a.values[i * w + c];
+            for (std::size_t c = 0; c < w; ++c)
+                s += double(a.values[i * w + c]) * a.values[i * w + c];
             v[i] = std::sqrt(s);
         }
     }
@@ -391,7 +434,9 @@ Mask anyValue(const std::string& text, const Operand& o, const Rows& rows, Test 
     const std::size_t w = std::size_t(a.components);
     for (std::size_t i = 0; i < rows.n; ++i)
         for (std::size_t c = 0; c < w; ++c)
-            if ((o.component < 0 || std::size_t(o.component) == c) && test(double(a.values[i * w + c]))) m[i] = 1;
+            if ((o.component < 0 || std::size_t(o.component) == c) &&
+                test(double(a.values[i * w + c])))
+                m[i] = 1;
     return m;
 }
 
@@ -401,7 +446,8 @@ Mask evalMask(const std::string& text, const Node& n, const Rows& rows) {
         case Node::And: {
             Mask a = evalMask(text, *n.kids[0], rows);
             const Mask b = evalMask(text, *n.kids[1], rows);
-            for (std::size_t i = 0; i < rows.n; ++i) a[i] = n.type == Node::Or ? (a[i] | b[i]) : (a[i] & b[i]);
+            for (std::size_t i = 0; i < rows.n; ++i)
+                a[i] = n.type == Node::Or ? (a[i] | b[i]) : (a[i] & b[i]);
             return a;
         }
         case Node::Not: {
@@ -409,8 +455,10 @@ Mask evalMask(const std::string& text, const Node& n, const Rows& rows) {
             for (auto& v : a) v = !v;
             return a;
         }
-        case Node::IsNan: return anyValue(text, n.operand, rows, [](double v) { return std::isnan(v); });
-        case Node::IsInf: return anyValue(text, n.operand, rows, [](double v) { return std::isinf(v); });
+        case Node::IsNan:
+            return anyValue(text, n.operand, rows, [](double v) { return std::isnan(v); });
+        case Node::IsInf:
+            return anyValue(text, n.operand, rows, [](double v) { return std::isinf(v); });
         case Node::NonFinite: {
             Mask m(rows.n, 0);
             for (std::size_t i = 0; i < rows.n; ++i)
@@ -434,17 +482,30 @@ Mask evalMask(const std::string& text, const Node& n, const Rows& rows) {
             for (std::size_t i = 0; i < rows.n; ++i) {
                 const double a = single ? double(float(v[i])) : v[i];
                 switch (n.cmp) {
-                    case Cmp::Lt: m[i] = a < x; break;
-                    case Cmp::Le: m[i] = a <= x; break;
-                    case Cmp::Gt: m[i] = a > x; break;
-                    case Cmp::Ge: m[i] = a >= x; break;
-                    case Cmp::Eq: m[i] = a == x; break;
-                    case Cmp::Ne: m[i] = a != x; break;
+                    case Cmp::Lt:
+                        m[i] = a < x;
+                        break;
+                    case Cmp::Le:
+                        m[i] = a <= x;
+                        break;
+                    case Cmp::Gt:
+                        m[i] = a > x;
+                        break;
+                    case Cmp::Ge:
+                        m[i] = a >= x;
+                        break;
+                    case Cmp::Eq:
+                        m[i] = a == x;
+                        break;
+                    case Cmp::Ne:
+                        m[i] = a != x;
+                        break;
                 }
             }
             return m;
         }
-        case Node::Rank: break;
+        case Node::Rank:
+            break;
     }
     return Mask(rows.n, 0);
 }
@@ -473,7 +534,8 @@ std::vector<std::size_t> evaluateRows(const std::string& text, const Node& root,
 
 void collect(const Node& n, std::vector<std::string>& names, bool& all) {
     if (n.type == Node::NonFinite) all = true;
-    if (n.type == Node::Compare || n.type == Node::IsNan || n.type == Node::IsInf || n.type == Node::Rank) {
+    if (n.type == Node::Compare || n.type == Node::IsNan || n.type == Node::IsInf ||
+        n.type == Node::Rank) {
         if (n.operand.kind == Operand::Attr) names.push_back(n.operand.name);
         if (n.operand.kind == Operand::Speed) {
             names.push_back("speed");
@@ -503,7 +565,8 @@ std::vector<std::string> Query::attributes() const {
     collect(*mRoot, names, all);
     std::vector<std::string> unique;
     for (auto& n : names)
-        if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(std::move(n));
+        if (std::find(unique.begin(), unique.end(), n) == unique.end())
+            unique.push_back(std::move(n));
     return unique;
 }
 
@@ -534,7 +597,8 @@ std::vector<std::size_t> Query::evaluateDropped(const ParticleStep& step) const 
     return evaluateRows(mText, *mRoot, rows);
 }
 
-std::vector<std::uint8_t> highlightMask(std::size_t particleCount, const std::vector<std::size_t>& matches) {
+std::vector<std::uint8_t> highlightMask(std::size_t particleCount,
+                                        const std::vector<std::size_t>& matches) {
     std::vector<std::uint8_t> m(particleCount, 0);
     for (const std::size_t i : matches)
         if (i < particleCount) m[i] = 255;

@@ -7,9 +7,9 @@
 
 #include <glm/common.hpp>
 
-#include "plume/ingest/Error.h"
 #include "Readers.h"
 #include "RowKernels.h"
+#include "plume/ingest/Error.h"
 #include "plume/ingest/Reader.h"
 
 namespace plume::ingest {
@@ -50,7 +50,7 @@ struct StepAssembler::Impl {
     bool originSet = false;
     std::vector<std::size_t> dropped;  // row indices, ascending
     std::string context;
-    std::size_t written = 0;           // floats of offsets filled so far
+    std::size_t written = 0;  // floats of offsets filled so far
     std::vector<std::int64_t> spareIds;
     std::vector<AttributeData> spareAttributes;
 
@@ -84,7 +84,8 @@ struct StepAssembler::Impl {
         AttributeData a{*name, width, std::vector<float>(kept * std::size_t(width))};
         for (std::size_t d = 0; d < kept; ++d)
             for (int c = 0; c < width; ++c)
-                a.values[d * std::size_t(width) + std::size_t(c)] = (*rowValues)[dropped[d] * std::size_t(width) + std::size_t(c)];
+                a.values[d * std::size_t(width) + std::size_t(c)] =
+                    (*rowValues)[dropped[d] * std::size_t(width) + std::size_t(c)];
         step.dropped.attributes.push_back(std::move(a));
     }
 
@@ -105,8 +106,8 @@ struct StepAssembler::Impl {
     }
 };
 
-StepAssembler::StepAssembler(std::size_t index, double time, std::size_t count,
-                             std::string context, ParticleStep recycle)
+StepAssembler::StepAssembler(std::size_t index, double time, std::size_t count, std::string context,
+                             ParticleStep recycle)
     : mImpl(std::make_unique<Impl>()) {
     mImpl->spareIds = std::move(recycle.ids);
     mImpl->spareAttributes = std::move(recycle.attributes);
@@ -120,7 +121,9 @@ StepAssembler::StepAssembler(std::size_t index, double time, std::size_t count,
 
 StepAssembler::~StepAssembler() = default;
 
-std::size_t StepAssembler::rowsSeen() const noexcept { return mImpl->seen; }
+std::size_t StepAssembler::rowsSeen() const noexcept {
+    return mImpl->seen;
+}
 
 template <class T, std::size_t S, std::size_t SZ>
 void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, const T* z,
@@ -178,10 +181,10 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
     }
     // Offsets beyond float range (finite inputs 1e38 apart) also need the slow path.
     constexpr double kFloatMax = 3.0e38;
-    const bool bad = !(nanProbe == 0 && double(hx) - ox < kFloatMax &&
-                                ox - double(lx) < kFloatMax && double(hy) - oy < kFloatMax &&
-                                oy - double(ly) < kFloatMax && double(hz) - oz < kFloatMax &&
-                                oz - double(lz) < kFloatMax);
+    const bool bad =
+        !(nanProbe == 0 && double(hx) - ox < kFloatMax && ox - double(lx) < kFloatMax &&
+          double(hy) - oy < kFloatMax && oy - double(ly) < kFloatMax &&
+          double(hz) - oz < kFloatMax && oz - double(lz) < kFloatMax);
     if constexpr (std::is_same_v<T, double> && S == 1 && SZ == 1) {
         if (!bad) {  // double x, y, z (openPMD's scale-add, float64 files): streamed too
             const double o3[3] = {ox, oy, oz};
@@ -229,13 +232,13 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
     seen += n;
 }
 
-void StepAssembler::positions(std::size_t first, const double* x, const double* y,
-                              const double* z, std::size_t n) {
+void StepAssembler::positions(std::size_t first, const double* x, const double* y, const double* z,
+                              std::size_t n) {
     mImpl->positions<double, 1, 1>(first, x, y, z, n);
 }
 
-void StepAssembler::positions(std::size_t first, const float* x, const float* y,
-                              const float* z, std::size_t n) {
+void StepAssembler::positions(std::size_t first, const float* x, const float* y, const float* z,
+                              std::size_t n) {
     mImpl->positions<float, 1, 1>(first, x, y, z, n);
 }
 
@@ -274,7 +277,8 @@ std::vector<float> StepAssembler::attributeBuffer(const std::string& name, int c
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-StepAssembler::IdOrder idOrder(const std::int64_t* v, std::size_t n) {
+StepAssembler::IdOrder
+idOrder(const std::int64_t* v, std::size_t n) {
     StepAssembler::IdOrder o;
     if (n == 0) return o;
     std::int64_t lo = v[0], hi = v[0];
@@ -341,8 +345,8 @@ void StepAssembler::ids(std::vector<std::int64_t> rowIds, std::size_t nonFinite,
     Impl& m = *mImpl;
     if (rowIds.size() != m.declared)
         throw IngestError(m.context, "", m.step.index,
-                          std::to_string(rowIds.size()) + " ids for " +
-                              std::to_string(m.declared) + " particles");
+                          std::to_string(rowIds.size()) + " ids for " + std::to_string(m.declared) +
+                              " particles");
     m.keepDropped(&rowIds, nullptr, 1, nullptr);
     m.step.ids = m.compact(std::move(rowIds), 1);
     m.step.idsFromFile = true;
@@ -374,7 +378,9 @@ void StepAssembler::attribute(std::string name, int components, std::vector<floa
          m.compact(std::move(rowValues), static_cast<std::size_t>(components))});
 }
 
-void StepAssembler::warn(std::string message) { mImpl->step.warnings.push_back(std::move(message)); }
+void StepAssembler::warn(std::string message) {
+    mImpl->step.warnings.push_back(std::move(message));
+}
 
 ParticleStep StepAssembler::finish() {
     Impl& m = *mImpl;
@@ -399,8 +405,8 @@ ParticleStep StepAssembler::finish() {
     m.step.offsets.resize(m.written);
     m.step.droppedNonFinite = m.dropped.size();
     if (!m.dropped.empty())
-        m.step.warnings.push_back(m.context + " (step " + std::to_string(m.step.index) + "): " +
-                                  std::to_string(m.dropped.size()) +
+        m.step.warnings.push_back(m.context + " (step " + std::to_string(m.step.index) +
+                                  "): " + std::to_string(m.dropped.size()) +
                                   " particles with a NaN/Inf position dropped");
     return std::move(m.step);
 }

@@ -15,7 +15,9 @@ std::string lower(std::string_view s) {
     return out;
 }
 
-bool iequals(std::string_view a, std::string_view b) { return lower(a) == lower(b); }
+bool iequals(std::string_view a, std::string_view b) {
+    return lower(a) == lower(b);
+}
 
 bool naturalLess(std::string_view a, std::string_view b) {
     auto digit = [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; };
@@ -115,9 +117,9 @@ std::vector<std::string> WarningLog::lines() const {
     std::vector<std::string> out;
     for (const std::string& kind : mOrder) {
         const Entry& e = mEntries.at(kind);
-        out.push_back(e.count > 1 ? e.first + " (and " + std::to_string(e.count - 1) +
-                                        " more like it)"
-                                  : e.first);
+        out.push_back(e.count > 1
+                          ? e.first + " (and " + std::to_string(e.count - 1) + " more like it)"
+                          : e.first);
     }
     return out;
 }
@@ -128,6 +130,8 @@ void Fingerprint::add(std::string_view s) {
     mHash = fnv1a(&separator, 1, mHash);
 }
 
-std::string Fingerprint::hex() const { return hex16(mHash); }
+std::string Fingerprint::hex() const {
+    return hex16(mHash);
+}
 
 }  // namespace plume::ingest::util

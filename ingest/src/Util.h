@@ -28,12 +28,12 @@ inline constexpr std::size_t kMaxMessageBytes = 2048;
 
 /// Collects repeated warnings as one line per kind with a count ("... (in 37 steps)").
 class WarningLog {
-public:
+  public:
     /// `kind` groups messages; the first message of a kind is the one shown.
     void add(const std::string& kind, std::string message);
     std::vector<std::string> lines() const;
 
-private:
+  private:
     struct Entry {
         std::string first;
         std::size_t count = 0;
@@ -44,11 +44,11 @@ private:
 
 /// 64-bit FNV-1a, streamed.
 class Fingerprint {
-public:
+  public:
     void add(std::string_view s);
     std::string hex() const;
 
-private:
+  private:
     std::uint64_t mHash = kFnvOffset;
 };
 

@@ -20,15 +20,20 @@ Backend parseBackend(std::string_view name) {
     if (name == "opencl") return Backend::OpenCl;
     if (name == "tbb") return Backend::Tbb;
     if (name == "reference") return Backend::Reference;
-    throw plume::UsageError("unknown backend '" + std::string(name) + "' (auto, opencl, tbb, reference)");
+    throw plume::UsageError("unknown backend '" + std::string(name) +
+                            "' (auto, opencl, tbb, reference)");
 }
 
 const char* backendName(Backend b) noexcept {
     switch (b) {
-        case Backend::Auto: return "auto";
-        case Backend::OpenCl: return "opencl";
-        case Backend::Tbb: return "tbb";
-        case Backend::Reference: return "reference";
+        case Backend::Auto:
+            return "auto";
+        case Backend::OpenCl:
+            return "opencl";
+        case Backend::Tbb:
+            return "tbb";
+        case Backend::Reference:
+            return "reference";
     }
     return "?";
 }
@@ -40,8 +45,9 @@ Backend resolveBackend(Backend backend, std::string* why) {
     // (docs/BENCHMARKS.md), so Auto takes it and says why.
     const OpenClStatus s = openClStatus();
     if (s.available && s.gpu) return Backend::OpenCl;
-    if (why) *why = s.available ? "OpenCL device " + s.device + " is a CPU: the TBB bake is faster there"
-                                : "no OpenCL device: " + s.reason;
+    if (why)
+        *why = s.available ? "OpenCL device " + s.device + " is a CPU: the TBB bake is faster there"
+                           : "no OpenCL device: " + s.reason;
     return Backend::Tbb;
 }
 
@@ -55,15 +61,17 @@ void checkGridSize(std::span<const float> xyz, const KdeSettings& s) {
     for (std::size_t i = 0; i + 2 < xyz.size(); i += 3)
         for (std::size_t a = 0; a < 3; ++a)
             lo[a] = std::min(lo[a], xyz[i + a]), hi[a] = std::max(hi[a], xyz[i + a]);
-    const std::array<double, 3> span = {double(hi[0]) - lo[0], double(hi[1]) - lo[1], double(hi[2]) - lo[2]};
-    const GridEstimate e = estimateGrid(double(xyz.size() / 3), span, s.radius, s.voxelSize, s.gradient);
+    const std::array<double, 3> span = {double(hi[0]) - lo[0], double(hi[1]) - lo[1],
+                                        double(hi[2]) - lo[2]};
+    const GridEstimate e =
+        estimateGrid(double(xyz.size() / 3), span, s.radius, s.voxelSize, s.gradient);
     if (e.bytes <= s.maxBytes) return;
     char what[160];
-    std::snprintf(what, sizeof what, "%.3g blocks of 8^3 voxels for %zu particles at r/h = %.3g", e.blocks,
-                  xyz.size() / 3, s.radius / s.voxelSize);
+    std::snprintf(what, sizeof what, "%.3g blocks of 8^3 voxels for %zu particles at r/h = %.3g",
+                  e.blocks, xyz.size() / 3, s.radius / s.voxelSize);
     throw plume::Error("the grid would need up to " + formatBytes(e.bytes) + " (" + what +
-                       "), more than the limit of " + formatBytes(s.maxBytes) + ": raise " + s.limitFlag +
-                       " or coarsen --voxel");
+                       "), more than the limit of " + formatBytes(s.maxBytes) + ": raise " +
+                       s.limitFlag + " or coarsen --voxel");
 }
 
 }  // namespace
@@ -76,7 +84,8 @@ BakeOutcome bake(Backend backend, std::span<const float> xyz, const KdeSettings&
     switch (out.used) {
         case Backend::OpenCl: {
             const OpenClStatus s = openClStatus();
-            if (!s.available) throw plume::Error("--backend opencl: no OpenCL device (" + s.reason + ")");
+            if (!s.available)
+                throw plume::Error("--backend opencl: no OpenCL device (" + s.reason + ")");
             out.device = "OpenCL: " + s.device + " (" + s.platform + ")";
             out.blocks = bakeOpenCl(xyz, settings, &out.skipped);
             break;
@@ -103,7 +112,8 @@ BakeOutcome bake(Backend backend, std::span<const float> xyz, const KdeSettings&
         case Backend::Tbb:
         case Backend::Auto:
             out.used = Backend::Tbb;
-            out.device = "CPU (TBB, " + std::to_string(tbb::info::default_concurrency()) + " threads)";
+            out.device =
+                "CPU (TBB, " + std::to_string(tbb::info::default_concurrency()) + " threads)";
             out.blocks = bakeBinned(xyz, settings, &out.skipped);
             break;
     }

@@ -14,14 +14,17 @@ namespace plume::kernels::cl {
 namespace {
 
 std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     return s;
 }
 
 bool deviceUsable(cl_device_id d) {
     cl_bool available = CL_FALSE, compiler = CL_FALSE;
-    return clGetDeviceInfo(d, CL_DEVICE_AVAILABLE, sizeof available, &available, nullptr) == CL_SUCCESS &&
-           clGetDeviceInfo(d, CL_DEVICE_COMPILER_AVAILABLE, sizeof compiler, &compiler, nullptr) == CL_SUCCESS &&
+    return clGetDeviceInfo(d, CL_DEVICE_AVAILABLE, sizeof available, &available, nullptr) ==
+               CL_SUCCESS &&
+           clGetDeviceInfo(d, CL_DEVICE_COMPILER_AVAILABLE, sizeof compiler, &compiler, nullptr) ==
+               CL_SUCCESS &&
            available && compiler;
 }
 
@@ -91,8 +94,10 @@ std::string buildLog(cl_program program, cl_device_id device) {
     std::size_t size = 0;
     clGetProgramBuildInfo(program, device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &size);
     std::string log(size, '\0');
-    if (size) clGetProgramBuildInfo(program, device, CL_PROGRAM_BUILD_LOG, size, log.data(), nullptr);
-    while (!log.empty() && (log.back() == '\0' || std::isspace(static_cast<unsigned char>(log.back()))))
+    if (size)
+        clGetProgramBuildInfo(program, device, CL_PROGRAM_BUILD_LOG, size, log.data(), nullptr);
+    while (!log.empty() &&
+           (log.back() == '\0' || std::isspace(static_cast<unsigned char>(log.back()))))
         log.pop_back();
     if (log.size() > 4000) log = log.substr(0, 4000) + "\n[... log cut]";
     return log;
@@ -149,18 +154,23 @@ Program loadCached(Runtime& rt, const std::string& options, std::span<const char
 
 void storeBinary(Runtime& rt, cl_program program, detail::OpenClProgramInfo& info) {
     std::size_t size = 0;
-    if (clGetProgramInfo(program, CL_PROGRAM_BINARY_SIZES, sizeof size, &size, nullptr) != CL_SUCCESS || size == 0) {
-        info.cacheProblem += (info.cacheProblem.empty() ? "" : "; ") + std::string("driver gave no program binary");
+    if (clGetProgramInfo(program, CL_PROGRAM_BINARY_SIZES, sizeof size, &size, nullptr) !=
+            CL_SUCCESS ||
+        size == 0) {
+        info.cacheProblem +=
+            (info.cacheProblem.empty() ? "" : "; ") + std::string("driver gave no program binary");
         return;
     }
     std::string binary(size, '\0');
     unsigned char* ptr = reinterpret_cast<unsigned char*>(binary.data());
     if (clGetProgramInfo(program, CL_PROGRAM_BINARIES, sizeof ptr, &ptr, nullptr) != CL_SUCCESS) {
-        info.cacheProblem += (info.cacheProblem.empty() ? "" : "; ") + std::string("driver gave no program binary");
+        info.cacheProblem +=
+            (info.cacheProblem.empty() ? "" : "; ") + std::string("driver gave no program binary");
         return;
     }
     (void)rt;
-    if (std::string why = programcache::writeAtomically(info.cacheFile, programcache::encode(info.cacheKey, binary));
+    if (std::string why = programcache::writeAtomically(
+            info.cacheFile, programcache::encode(info.cacheKey, binary));
         !why.empty())
         info.cacheProblem += (info.cacheProblem.empty() ? "" : "; ") + why;
 }
@@ -213,12 +223,14 @@ Program buildProgram(Runtime& rt, std::string_view source, const std::string& op
         if (!info.cacheFile.empty()) storeBinary(rt, program.get(), info);
         out.program = std::move(program);
     }
-    info.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    info.buildSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.info = std::move(info);
     return out;
 }
 
-detail::OpenClCompileCheck compileFromSource(Runtime& rt, std::string_view source, const std::string& options) {
+detail::OpenClCompileCheck compileFromSource(Runtime& rt, std::string_view source,
+                                             const std::string& options) {
     const char* text = source.data();
     const std::size_t length = source.size();
     cl_int status = CL_SUCCESS;

@@ -45,6 +45,7 @@ Program buildProgram(Runtime& rt, std::string_view source, const std::string& op
 
 /// Builds `source` with `options` from source, never through the program cache, and returns
 /// whether it built and the driver's build log (warnings included). Call with rt.mutex held.
-detail::OpenClCompileCheck compileFromSource(Runtime& rt, std::string_view source, const std::string& options);
+detail::OpenClCompileCheck compileFromSource(Runtime& rt, std::string_view source,
+                                             const std::string& options);
 
 }  // namespace plume::kernels::cl

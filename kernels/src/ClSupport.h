@@ -19,7 +19,7 @@ void check(cl_int status, const char* call);
 /// Owns one reference to an OpenCL object: copy deleted, move noexcept, released on destruction.
 template <typename T, cl_int(CL_API_CALL* Release)(T)>
 class Handle {
-public:
+  public:
     Handle() noexcept = default;
     explicit Handle(T h) noexcept : mHandle(h) {}
     Handle(const Handle&) = delete;
@@ -41,7 +41,7 @@ public:
         mHandle = nullptr;
     }
 
-private:
+  private:
     T mHandle = nullptr;
 };
 

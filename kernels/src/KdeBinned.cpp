@@ -21,9 +21,9 @@
 #include "KdeBins.h"
 #include "KdeBlockKernel.h"
 #include "plume/Bytes.h"
-#include "plume/kernels/HugePages.h"
 #include "plume/Error.h"
 #include "plume/kernels/GridEstimate.h"
+#include "plume/kernels/HugePages.h"
 #include "plume/kernels/Kde.h"
 
 namespace plume::kernels {
@@ -45,9 +45,12 @@ Kernel chooseKernel() {
                         __builtin_cpu_supports("fma");
     const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
     const char* want = std::getenv("PLUME_KDE_ISA");
-    if (want && std::strcmp(want, "sse2") == 0) return {sse2::bakeBlock, {sse2::boundParticles, sse2::placeParticles}, "sse2"};
-    if (want && std::strcmp(want, "avx2") == 0 && avx2) return {avx2::bakeBlock, {avx2::boundParticles, avx2::placeParticles}, "avx2"};
-    if (avx512) return {avx512::bakeBlock, {avx512::boundParticles, avx512::placeParticles}, "avx512"};
+    if (want && std::strcmp(want, "sse2") == 0)
+        return {sse2::bakeBlock, {sse2::boundParticles, sse2::placeParticles}, "sse2"};
+    if (want && std::strcmp(want, "avx2") == 0 && avx2)
+        return {avx2::bakeBlock, {avx2::boundParticles, avx2::placeParticles}, "avx2"};
+    if (avx512)
+        return {avx512::bakeBlock, {avx512::boundParticles, avx512::placeParticles}, "avx512"};
     if (avx2) return {avx2::bakeBlock, {avx2::boundParticles, avx2::placeParticles}, "avx2"};
     return {sse2::bakeBlock, {sse2::boundParticles, sse2::placeParticles}, "sse2"};
 }
@@ -63,8 +66,8 @@ struct Scratch {
 
 }  // namespace
 
-KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, std::size_t* skipped,
-                              KdeBakeStats* stats) {
+KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s,
+                              std::size_t* skipped, KdeBakeStats* stats) {
     if (!(s.radius > 0) || !(s.voxelSize > 0))
         throw plume::Error("bakeBinned: radius and voxel size must be positive");
     KdeBakeStats local;
@@ -93,45 +96,58 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
     const double gridBytes = double(nb) * bytesPerBlock(s.gradient);
     if (s.maxBytes > 0 && gridBytes > s.maxBytes)
         throw plume::Error("the grid needs " + formatBytes(gridBytes) + " (" + std::to_string(nb) +
-                           " blocks of 8^3 voxels), more than the limit of " + formatBytes(s.maxBytes) +
-                           ": raise " + s.limitFlag + " or coarsen --voxel");
+                           " blocks of 8^3 voxels), more than the limit of " +
+                           formatBytes(s.maxBytes) + ": raise " + s.limitFlag +
+                           " or coarsen --voxel");
     std::vector<float> density, gradient;
     resizeHuge(density, nb * V);
     if (s.gradient) resizeHuge(gradient, 3 * nb * V);
     std::vector<KdeBlockStats> blockStats(nb);
     tbb::enumerable_thread_specific<Scratch> scratch;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nb, 1), [&](const tbb::blocked_range<std::size_t>& range) {
-        Scratch& sc = scratch.local();
-        for (std::size_t c = range.begin(); c != range.end(); ++c) {
-            const auto& B = candidates[c];
-            sc.cells.clear();
-            std::size_t total = 0;
-            for (int dx = -reach; dx <= reach; ++dx)
-                for (int dy = -reach; dy <= reach; ++dy)
-                    for (int dz = -reach; dz <= reach; ++dz) {
-                        const auto [first, last] = bins.range(std::int64_t(B[0]) + dx, std::int64_t(B[1]) + dy,
-                                                              std::int64_t(B[2]) + dz);
-                        if (first == last) continue;
-                        sc.cells.push_back({bins.x() + first, bins.y() + first, bins.z() + first, last - first,
-                                            {8.0f * float(dx), 8.0f * float(dy), 8.0f * float(dz)}});
-                        total += last - first;
-                    }
-            const std::size_t capacity = (total + 47) / 16 * 16;
-            if (capacity > std::size_t(UINT32_MAX) / 18) throw plume::Error("bakeBinned: too many particles near one block");
-            // The scratch lists are 18 floats per particle near the block, per thread: many
-            // coincident particles need more of it than the whole grid.
-            const double scratchBytes = 18.0 * double(capacity) * sizeof(float) * 1.25 * threads;
-            if (s.maxBytes > 0 && scratchBytes + gridBytes > s.maxBytes)
-                throw plume::Error(std::to_string(total) + " particles lie within the kernel's reach of one " +
-                                   "block: the bake would need " + formatBytes(scratchBytes + gridBytes) +
-                                   " of grid and scratch memory, more than the limit of " +
-                                   formatBytes(s.maxBytes) + ": raise " + s.limitFlag +
-                                   " (coincident particles need this too)");
-            if (sc.lists.size() < 18 * capacity) sc.lists.reset(18 * capacity + 18 * capacity / 4);
-            blockStats[c] = kernel.fn(sc.cells.data(), std::uint32_t(sc.cells.size()), params, sc.lists.data(),
-                                      std::uint32_t(capacity), &density[c * V], s.gradient ? &gradient[3 * c * V] : nullptr);
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, nb, 1),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+            Scratch& sc = scratch.local();
+            for (std::size_t c = range.begin(); c != range.end(); ++c) {
+                const auto& B = candidates[c];
+                sc.cells.clear();
+                std::size_t total = 0;
+                for (int dx = -reach; dx <= reach; ++dx)
+                    for (int dy = -reach; dy <= reach; ++dy)
+                        for (int dz = -reach; dz <= reach; ++dz) {
+                            const auto [first, last] =
+                                bins.range(std::int64_t(B[0]) + dx, std::int64_t(B[1]) + dy,
+                                           std::int64_t(B[2]) + dz);
+                            if (first == last) continue;
+                            sc.cells.push_back(
+                                {bins.x() + first,
+                                 bins.y() + first,
+                                 bins.z() + first,
+                                 last - first,
+                                 {8.0f * float(dx), 8.0f * float(dy), 8.0f * float(dz)}});
+                            total += last - first;
+                        }
+                const std::size_t capacity = (total + 47) / 16 * 16;
+                if (capacity > std::size_t(UINT32_MAX) / 18)
+                    throw plume::Error("bakeBinned: too many particles near one block");
+                // The scratch lists are 18 floats per particle near the block, per thread: many
+                // coincident particles need more of it than the whole grid.
+                const double scratchBytes =
+                    18.0 * double(capacity) * sizeof(float) * 1.25 * threads;
+                if (s.maxBytes > 0 && scratchBytes + gridBytes > s.maxBytes)
+                    throw plume::Error(
+                        std::to_string(total) + " particles lie within the kernel's reach of one " +
+                        "block: the bake would need " + formatBytes(scratchBytes + gridBytes) +
+                        " of grid and scratch memory, more than the limit of " +
+                        formatBytes(s.maxBytes) + ": raise " + s.limitFlag +
+                        " (coincident particles need this too)");
+                if (sc.lists.size() < 18 * capacity)
+                    sc.lists.reset(18 * capacity + 18 * capacity / 4);
+                blockStats[c] = kernel.fn(sc.cells.data(), std::uint32_t(sc.cells.size()), params,
+                                          sc.lists.data(), std::uint32_t(capacity), &density[c * V],
+                                          s.gradient ? &gradient[3 * c * V] : nullptr);
+            }
+        });
     st.blockSeconds = since(t0);
 
     // Drop the blocks without a voxel > 0, moving the others down in place.
@@ -143,9 +159,11 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
         if (b.active == 0) continue;
         out.origins.push_back({8 * candidates[c][0], 8 * candidates[c][1], 8 * candidates[c][2]});
         if (kept != c) {
-            std::copy_n(density.begin() + std::ptrdiff_t(c * V), V, density.begin() + std::ptrdiff_t(kept * V));
+            std::copy_n(density.begin() + std::ptrdiff_t(c * V), V,
+                        density.begin() + std::ptrdiff_t(kept * V));
             if (s.gradient)
-                std::copy_n(gradient.begin() + std::ptrdiff_t(3 * c * V), 3 * V, gradient.begin() + std::ptrdiff_t(3 * kept * V));
+                std::copy_n(gradient.begin() + std::ptrdiff_t(3 * c * V), 3 * V,
+                            gradient.begin() + std::ptrdiff_t(3 * kept * V));
         }
         ++kept;
         out.activeVoxels += b.active;
@@ -161,7 +179,8 @@ KdeBlocks bakeBinnedWithStats(std::span<const float> xyz, const KdeSettings& s, 
 
 }  // namespace detail
 
-KdeBlocks bakeBinned(std::span<const float> xyz, const KdeSettings& settings, std::size_t* skipped) {
+KdeBlocks bakeBinned(std::span<const float> xyz, const KdeSettings& settings,
+                     std::size_t* skipped) {
     return detail::bakeBinnedWithStats(xyz, settings, skipped, nullptr);
 }
 

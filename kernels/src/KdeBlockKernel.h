@@ -28,15 +28,16 @@ struct KdeKernelParams {
 struct KdeBlockStats {
     std::uint32_t active = 0;  ///< voxels with density > 0
     double maxDensity = 0;
-    std::uint64_t lanes = 0;   ///< particle-voxel pairs evaluated (SIMD lanes, in reach or not)
+    std::uint64_t lanes = 0;  ///< particle-voxel pairs evaluated (SIMD lanes, in reach or not)
 };
 
 /// Bakes one 8^3 block from the particles of `cells`: 512 densities in leaf order (x * 64 +
 /// y * 8 + z) into `density` and, with params.gradient, 3 * 512 gradient components into
 /// `gradient`. `scratch` holds 18 * capacity floats, capacity >= 32 + the cells' particle count,
 /// a multiple of 16.
-using KdeBlockFn = KdeBlockStats (*)(const KdeCell* cells, std::uint32_t cellCount, const KdeKernelParams& params,
-                                     float* scratch, std::uint32_t capacity, float* density, float* gradient);
+using KdeBlockFn = KdeBlockStats (*)(const KdeCell* cells, std::uint32_t cellCount,
+                                     const KdeKernelParams& params, float* scratch,
+                                     std::uint32_t capacity, float* density, float* gradient);
 
 /// Where particles fall: block b = floor(p / (8 h)) per axis, computed in double from the
 /// float input. A particle beyond +-(2^20 - 2) blocks on an axis, or not finite, is not placed.
@@ -52,15 +53,16 @@ using KdeBoundFn = KdeBounds (*)(const float* xyz, std::size_t n, double invH);
 /// not placed (KdeBins' dense grid; lo = -2^20, dims = 2^21 gives its packed sparse key); with
 /// lx, ly, lz not null, also the position in the block in voxels (in [0, 8)).
 using KdePlaceFn = void (*)(const float* xyz, std::size_t n, double invH, const std::int64_t* lo,
-                            const std::int64_t* dims, std::uint64_t* index, float* lx, float* ly, float* lz);
+                            const std::int64_t* dims, std::uint64_t* index, float* lx, float* ly,
+                            float* lz);
 
-#define PLUME_KDE_DECLARE(isa)                                                                                  \
-    namespace isa {                                                                                             \
-    KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, std::uint32_t, float*, \
-                            float*);                                                                            \
-    KdeBounds boundParticles(const float*, std::size_t, double);                                                \
-    void placeParticles(const float*, std::size_t, double, const std::int64_t*, const std::int64_t*, std::uint64_t*,  \
-                        float*, float*, float*);                                                                \
+#define PLUME_KDE_DECLARE(isa)                                                             \
+    namespace isa {                                                                        \
+    KdeBlockStats bakeBlock(const KdeCell*, std::uint32_t, const KdeKernelParams&, float*, \
+                            std::uint32_t, float*, float*);                                \
+    KdeBounds boundParticles(const float*, std::size_t, double);                           \
+    void placeParticles(const float*, std::size_t, double, const std::int64_t*,            \
+                        const std::int64_t*, std::uint64_t*, float*, float*, float*);      \
     }
 PLUME_KDE_DECLARE(avx512)
 PLUME_KDE_DECLARE(avx2)

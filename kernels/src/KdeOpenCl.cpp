@@ -51,9 +51,9 @@ struct ArgType;
     struct ArgType<KdeArg::name> {    \
         using T = cl_mem;             \
     };
-#define PLUME_HOST_VALUE(name, type)     \
-    template <>                          \
-    struct ArgType<KdeArg::name> {       \
+#define PLUME_HOST_VALUE(name, type)      \
+    template <>                           \
+    struct ArgType<KdeArg::name> {        \
         using T = PLUME_HOST_TYPE_##type; \
     };
 PLUME_KDE_ARGUMENTS(PLUME_HOST_BUFFER, PLUME_HOST_VALUE, )
@@ -65,7 +65,8 @@ static_assert(sizeof(cl_int4) == 16 && sizeof(cl_ulong) == sizeof(shared::plume_
 
 template <KdeArg A, typename V>
 void setArg(cl_kernel k, const V& value) {
-    static_assert(std::is_same_v<V, typename ArgType<A>::T>, "not the type of this kde.cl argument (ClShared.h)");
+    static_assert(std::is_same_v<V, typename ArgType<A>::T>,
+                  "not the type of this kde.cl argument (ClShared.h)");
     check(clSetKernelArg(k, static_cast<cl_uint>(A), sizeof(V), &value), "clSetKernelArg");
 }
 
@@ -81,7 +82,8 @@ std::optional<cl::Program>& kdeProgram() {
 // past some size ("smallgrid" or not), at the first launch of each kind.
 void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
     cl_int status = CL_SUCCESS;
-    const cl::ClBuffer dummy(clCreateBuffer(rt.context.get(), CL_MEM_READ_WRITE, 64, nullptr, &status));
+    const cl::ClBuffer dummy(
+        clCreateBuffer(rt.context.get(), CL_MEM_READ_WRITE, 64, nullptr, &status));
     check(status, "clCreateBuffer");
     const cl_mem m = dummy.get();
     for (const auto& kernel : kernels) {
@@ -95,7 +97,8 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
         setArg<KdeArg::K>(k, cl_int(4));
         setArg<KdeArg::R>(k, cl_float(1));
         for (const std::size_t global : {kWorkGroup, std::size_t(1) << 20})
-            check(clEnqueueNDRangeKernel(rt.queue.get(), k, 1, nullptr, &global, &kWorkGroup, 0, nullptr, nullptr),
+            check(clEnqueueNDRangeKernel(rt.queue.get(), k, 1, nullptr, &global, &kWorkGroup, 0,
+                                         nullptr, nullptr),
                   "clEnqueueNDRangeKernel(warm-up)");
     }
     check(clFinish(rt.queue.get()), "clFinish");
@@ -104,21 +107,24 @@ void warmUp(cl::Runtime& rt, const std::vector<cl::ClKernel>& kernels) {
 cl::Program& ensureProgram(cl::Runtime& rt) {
     auto& program = kdeProgram();
     if (!program)
-        program = cl::buildProgram(rt, detail::kdeProgramSource(), detail::kKdeBuildOptions, kKernelNames,
-                                   [&rt](const std::vector<cl::ClKernel>& k) { warmUp(rt, k); });
+        program =
+            cl::buildProgram(rt, detail::kdeProgramSource(), detail::kKdeBuildOptions, kKernelNames,
+                             [&rt](const std::vector<cl::ClKernel>& k) { warmUp(rt, k); });
     return *program;
 }
 
 cl::Runtime& availableRuntime(const char* who) {
     cl::Runtime& rt = cl::runtime();
-    if (!rt.status.available) throw plume::Error(std::string(who) + ": no OpenCL device: " + rt.status.reason);
+    if (!rt.status.available)
+        throw plume::Error(std::string(who) + ": no OpenCL device: " + rt.status.reason);
     return rt;
 }
 
 template <typename T>
 cl::ClBuffer hostBuffer(cl::Runtime& rt, cl_mem_flags flags, T* data, std::size_t bytes) {
     cl_int status = CL_SUCCESS;
-    cl::ClBuffer b(clCreateBuffer(rt.context.get(), flags, bytes, const_cast<std::remove_const_t<T>*>(data), &status));
+    cl::ClBuffer b(clCreateBuffer(rt.context.get(), flags, bytes,
+                                  const_cast<std::remove_const_t<T>*>(data), &status));
     check(status, "clCreateBuffer");
     return b;
 }
@@ -151,12 +157,15 @@ struct Clock {
 
 }  // namespace
 
-OpenClStatus openClStatus() { return cl::runtime().status; }
+OpenClStatus openClStatus() {
+    return cl::runtime().status;
+}
 
 namespace detail {
 
 const std::string& kdeProgramSource() {
-    static const std::string source = std::string(kClSharedSource) + "\n#line 1 \"kde.cl\"\n" + kKdeClSource;
+    static const std::string source =
+        std::string(kClSharedSource) + "\n#line 1 \"kde.cl\"\n" + kKdeClSource;
     return source;
 }
 
@@ -212,19 +221,23 @@ KdeBlocks bakeOpenCl(std::span<const float> xyz, const KdeSettings& s, std::size
     const auto particles = hostBuffer(rt, kIn, bins.particles.data(), bins.particles.bytes());
     const auto cellRange = hostBuffer(rt, kIn, bins.cellRange.data(), bins.cellRange.size() * 4);
     const auto keys = hostBuffer(rt, kIn, bins.table.keys().data(), bins.table.keys().size() * 8);
-    const auto slots = hostBuffer(rt, kIn, bins.table.values().data(), bins.table.values().size() * 4);
+    const auto slots =
+        hostBuffer(rt, kIn, bins.table.values().data(), bins.table.values().size() * 4);
     const auto leaves = hostBuffer(rt, kIn, leafCoords.data(), leafCoords.size() * sizeof(cl_int4));
     const cl_uint bits = bins.table.bits();
-    const cl_int4 lo{{bins.lo[0], bins.lo[1], bins.lo[2], 0}}, hi{{bins.hi[0], bins.hi[1], bins.hi[2], 0}};
+    const cl_int4 lo{{bins.lo[0], bins.lo[1], bins.lo[2], 0}},
+        hi{{bins.hi[0], bins.hi[1], bins.hi[2], 0}};
     const float Rf = float(R), gradScale = float(-6.0 / (R * R * h));
 
     const std::size_t nc = candidates.size(), V = KdeBlocks::kVoxels, G = 3 * V;
     const std::size_t batch = std::min(nc, kMaxLeavesPerLaunch);
     HostArray<float> density(batch * V), gradient(s.gradient ? batch * G : 0);
-    const auto densityBuf = hostBuffer(rt, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR, density.data(), density.bytes());
+    const auto densityBuf =
+        hostBuffer(rt, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR, density.data(), density.bytes());
     cl::ClBuffer gradientBuf;
     if (s.gradient)
-        gradientBuf = hostBuffer(rt, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR, gradient.data(), gradient.bytes());
+        gradientBuf = hostBuffer(rt, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR, gradient.data(),
+                                 gradient.bytes());
     setArg<KdeArg::particles>(kernel, particles.get());
     setArg<KdeArg::cellRange>(kernel, cellRange.get());
     setArg<KdeArg::keys>(kernel, keys.get());
@@ -252,9 +265,11 @@ KdeBlocks bakeOpenCl(std::span<const float> xyz, const KdeSettings& s, std::size
         const cl_uint count = cl_uint(std::min(batch, nc - first));
         setArg<KdeArg::leafBase>(kernel, cl_uint(first));
         setArg<KdeArg::leafCount>(kernel, count);
-        const std::size_t global = (std::size_t(count) * 8 + kWorkGroup - 1) / kWorkGroup * kWorkGroup;
+        const std::size_t global =
+            (std::size_t(count) * 8 + kWorkGroup - 1) / kWorkGroup * kWorkGroup;
         cl_event done = nullptr;
-        check(clEnqueueNDRangeKernel(rt.queue.get(), kernel, 1, nullptr, &global, &kWorkGroup, 0, nullptr, &done),
+        check(clEnqueueNDRangeKernel(rt.queue.get(), kernel, 1, nullptr, &global, &kWorkGroup, 0,
+                                     nullptr, &done),
               "clEnqueueNDRangeKernel(kde)");
         cl::ClEvent event(done);
         cl_int status = CL_SUCCESS;
@@ -292,15 +307,18 @@ KdeBlocks bakeOpenCl(std::span<const float> xyz, const KdeSettings& s, std::size
         check(clEnqueueUnmapMemObject(rt.queue.get(), densityBuf.get(), dMap, 0, nullptr, nullptr),
               "clEnqueueUnmapMemObject");
         if (gMap)
-            check(clEnqueueUnmapMemObject(rt.queue.get(), gradientBuf.get(), gMap, 0, nullptr, nullptr),
+            check(clEnqueueUnmapMemObject(rt.queue.get(), gradientBuf.get(), gMap, 0, nullptr,
+                                          nullptr),
                   "clEnqueueUnmapMemObject");
         clock.lap("readback");
     }
     check(clFinish(rt.queue.get()), "clFinish");
     if (profile)
-        std::fprintf(stderr, "bakeOpenCl: %zu particles, %zu leaves, %zu candidates, %zu kept:%s, device %.1f ms\n",
-                     xyz.size() / 3 - bins.skipped, bins.leaves.size(), nc, out.origins.size(),
-                     clock.report.c_str(), tDevice);
+        std::fprintf(
+            stderr,
+            "bakeOpenCl: %zu particles, %zu leaves, %zu candidates, %zu kept:%s, device %.1f ms\n",
+            xyz.size() / 3 - bins.skipped, bins.leaves.size(), nc, out.origins.size(),
+            clock.report.c_str(), tDevice);
     return out;
 }
 

@@ -32,7 +32,8 @@ struct OpenClCompileCheck {
 /// Builds `source` (default: kernels/kde.cl) from source for the process's device with the
 /// bake's options followed by `extraOptions` (e.g. "-Werror"), never through the program cache.
 /// Throws plume::Error when there is no OpenCL device.
-OpenClCompileCheck compileOpenClSource(const std::string& extraOptions, const char* source = nullptr);
+OpenClCompileCheck compileOpenClSource(const std::string& extraOptions,
+                                       const char* source = nullptr);
 
 /// Forgets the built program, so that the next bake loads or builds it again (cache tests).
 void forgetOpenClProgram();

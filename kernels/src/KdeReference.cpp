@@ -47,14 +47,16 @@ float KdeBlocks::densityAt(std::int32_t i, std::int32_t j, std::int32_t k) const
     const std::array<std::int32_t, 3> o = {i & ~(kDim - 1), j & ~(kDim - 1), k & ~(kDim - 1)};
     for (std::size_t b = 0; b < origins.size(); ++b)
         if (origins[b] == o)
-            return density[b * kVoxels + std::size_t(((i - o[0]) << 6) | ((j - o[1]) << 3) | (k - o[2]))];
+            return density[b * kVoxels +
+                           std::size_t(((i - o[0]) << 6) | ((j - o[1]) << 3) | (k - o[2]))];
     return 0.0f;
 }
 
 void KdeBlocks::sortBlocks() {
     std::vector<std::size_t> order(origins.size());
     for (std::size_t b = 0; b < order.size(); ++b) order[b] = b;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return origins[a] < origins[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return origins[a] < origins[b]; });
     KdeBlocks sorted;
     sorted.maxDensity = maxDensity;
     sorted.activeVoxels = activeVoxels;
@@ -96,7 +98,8 @@ KdeBlocks bakeReference(std::span<const double> particles, const KdeSettings& s)
                     Block& b = blocks[{x & ~7, y & ~7, z & ~7}];
                     const std::size_t v = std::size_t(((x & 7) << 6) | ((y & 7) << 3) | (z & 7));
                     b.rho[v] += q * q * q;
-                    for (int c = 0; c < 3; ++c) b.grad[3 * v + std::size_t(c)] += -6.0 / r2 * q * q * d[c];
+                    for (int c = 0; c < 3; ++c)
+                        b.grad[3 * v + std::size_t(c)] += -6.0 / r2 * q * q * d[c];
                 }
     }
     KdeBlocks out;

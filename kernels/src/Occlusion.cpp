@@ -31,27 +31,30 @@ std::int32_t floorDiv(std::int32_t a, std::int32_t b) {
 /// Block coordinates (voxel index / 8) -> block number: a dense table over the bounding box
 /// when it is small, else a hash map keyed by the bake's leaf keys (ClShared.h).
 class BlockTable {
-public:
+  public:
     BlockTable() = default;
     explicit BlockTable(std::span<const std::array<std::int32_t, 3>> blockCoords) {
         if (blockCoords.empty()) return;
         std::array<std::int32_t, 3> lo = blockCoords[0], hi = blockCoords[0];
         for (const auto& b : blockCoords)
-            for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], b[a]), hi[a] = std::max(hi[a], b[a]);
+            for (int a = 0; a < 3; ++a)
+                lo[a] = std::min(lo[a], b[a]), hi[a] = std::max(hi[a], b[a]);
         std::int64_t cells = 1;
         for (int a = 0; a < 3; ++a) mDim[a] = std::int64_t(hi[a]) - lo[a] + 1, cells *= mDim[a];
         mLo = lo;
         mDense = cells <= (std::int64_t(1) << 22);
         if (mDense) {
             mTable.assign(std::size_t(cells), -1);
-            for (std::size_t n = 0; n < blockCoords.size(); ++n) mTable[denseIndex(blockCoords[n])] = std::int32_t(n);
+            for (std::size_t n = 0; n < blockCoords.size(); ++n)
+                mTable[denseIndex(blockCoords[n])] = std::int32_t(n);
         } else {
             mMap.reserve(blockCoords.size());
             for (std::size_t n = 0; n < blockCoords.size(); ++n) {
                 const auto& b = blockCoords[n];
                 if (!shared::plume_leaf_in_range(b[0], b[1], b[2]))
-                    throw plume::Error("ambient occlusion: block (" + std::to_string(b[0]) + ", " + std::to_string(b[1]) +
-                                       ", " + std::to_string(b[2]) + ") lies beyond +-2^20 blocks, where blocks cannot be keyed");
+                    throw plume::Error("ambient occlusion: block (" + std::to_string(b[0]) + ", " +
+                                       std::to_string(b[1]) + ", " + std::to_string(b[2]) +
+                                       ") lies beyond +-2^20 blocks, where blocks cannot be keyed");
                 mMap.emplace(shared::plume_pack_leaf(b[0], b[1], b[2]), std::int32_t(n));
             }
         }
@@ -69,10 +72,11 @@ public:
         return it == mMap.end() ? -1 : it->second;
     }
 
-private:
+  private:
     std::size_t denseIndex(const std::array<std::int32_t, 3>& b) const {
-        return std::size_t(((std::int64_t(b[0]) - mLo[0]) * mDim[1] + (std::int64_t(b[1]) - mLo[1])) * mDim[2] +
-                           (std::int64_t(b[2]) - mLo[2]));
+        return std::size_t(
+            ((std::int64_t(b[0]) - mLo[0]) * mDim[1] + (std::int64_t(b[1]) - mLo[1])) * mDim[2] +
+            (std::int64_t(b[2]) - mLo[2]));
     }
     std::array<std::int32_t, 3> mLo{0, 0, 0};
     std::array<std::int64_t, 3> mDim{0, 0, 0};
@@ -81,7 +85,8 @@ private:
     std::unordered_map<std::uint64_t, std::int32_t> mMap;
 };
 
-std::vector<std::array<std::int32_t, 3>> blockCoordsOf(std::span<const std::array<std::int32_t, 3>> origins) {
+std::vector<std::array<std::int32_t, 3>> blockCoordsOf(
+    std::span<const std::array<std::int32_t, 3>> origins) {
     std::vector<std::array<std::int32_t, 3>> out(origins.size());
     for (std::size_t n = 0; n < origins.size(); ++n)
         for (int a = 0; a < 3; ++a) out[n][a] = floorDiv(origins[n][a], kDim);
@@ -97,7 +102,8 @@ struct CoarseGrid {
     float voxel(std::int32_t i, std::int32_t j, std::int32_t k) const noexcept {
         const std::int32_t b = table.find(i >> 3, j >> 3, k >> 3);
         if (b < 0) return 0.f;
-        return values[std::size_t(b) * kVox + std::size_t(((i & 7) << 6) | ((j & 7) << 3) | (k & 7))];
+        return values[std::size_t(b) * kVox +
+                      std::size_t(((i & 7) << 6) | ((j & 7) << 3) | (k & 7))];
     }
     /// Trilinear at continuous voxel coordinates (voxel centres at integers).
     float sample(float x, float y, float z) const noexcept {
@@ -131,7 +137,8 @@ CoarseGrid coarsenDensity(const KdeBlocks& density, int c) {
     const auto fineCoords = blockCoordsOf(density.origins);
     const BlockTable fine(fineCoords);
     g.coords.reserve(fineCoords.size());
-    for (const auto& b : fineCoords) g.coords.push_back({floorDiv(b[0], c), floorDiv(b[1], c), floorDiv(b[2], c)});
+    for (const auto& b : fineCoords)
+        g.coords.push_back({floorDiv(b[0], c), floorDiv(b[1], c), floorDiv(b[2], c)});
     std::sort(g.coords.begin(), g.coords.end());
     g.coords.erase(std::unique(g.coords.begin(), g.coords.end()), g.coords.end());
     g.values.assign(g.coords.size() * kVox, 0.f);
@@ -146,7 +153,8 @@ CoarseGrid coarsenDensity(const KdeBlocks& density, int c) {
             for (int dx = 0; dx < c; ++dx)
                 for (int dy = 0; dy < c; ++dy)
                     for (int dz = 0; dz < c; ++dz) {
-                        const std::int32_t f = fine.find(cb[0] * c + dx, cb[1] * c + dy, cb[2] * c + dz);
+                        const std::int32_t f =
+                            fine.find(cb[0] * c + dx, cb[1] * c + dy, cb[2] * c + dz);
                         if (f < 0) continue;
                         const float* src = density.density.data() + std::size_t(f) * kVox;
                         for (int x = 0; x < kDim; ++x)
@@ -154,7 +162,8 @@ CoarseGrid coarsenDensity(const KdeBlocks& density, int c) {
                                 for (int z = 0; z < kDim; ++z) {
                                     const int X = (dx * kDim + x) / c, Y = (dy * kDim + y) / c,
                                               Z = (dz * kDim + z) / c;
-                                    out[(X << 6) | (Y << 3) | Z] += scale * src[(x << 6) | (y << 3) | z];
+                                    out[(X << 6) | (Y << 3) | Z] +=
+                                        scale * src[(x << 6) | (y << 3) | z];
                                 }
                     }
         }
@@ -199,14 +208,17 @@ float OcclusionGrid::at(std::int32_t i, std::int32_t j, std::int32_t k) const no
 OcclusionGrid bakeOcclusion(const KdeBlocks& density, const GridFrame& densityFrame,
                             const OcclusionSettings& s) {
     if (s.samples < 1 || s.samples > 1024)
-        throw plume::Error("ambient occlusion: samples must be 1..1024, not " + std::to_string(s.samples));
+        throw plume::Error("ambient occlusion: samples must be 1..1024, not " +
+                           std::to_string(s.samples));
     if (s.coarsen < 1 || s.coarsen > 8)
-        throw plume::Error("ambient occlusion: coarsen must be 1..8, not " + std::to_string(s.coarsen));
+        throw plume::Error("ambient occlusion: coarsen must be 1..8, not " +
+                           std::to_string(s.coarsen));
     if (!(s.distance > 0) || !std::isfinite(s.distance))
         throw plume::Error("ambient occlusion: distance must be positive and finite");
     if (!(s.extinction >= 0) || !std::isfinite(s.extinction))
         throw plume::Error("ambient occlusion: extinction must be finite and >= 0");
-    if (!(densityFrame.voxelSize > 0)) throw plume::Error("ambient occlusion: the density grid has no voxel size");
+    if (!(densityFrame.voxelSize > 0))
+        throw plume::Error("ambient occlusion: the density grid has no voxel size");
     OcclusionGrid out;
     const int c = s.coarsen;
     const double h = densityFrame.voxelSize, H = c * h;
@@ -229,32 +241,33 @@ OcclusionGrid bakeOcclusion(const KdeBlocks& density, const GridFrame& densityFr
     const int K = s.samples;
     const float invK = 1.f / float(K);
     std::vector<std::size_t> computed(coarse.coords.size(), 0);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, coarse.coords.size()), [&](const auto& range) {
-        for (std::size_t n = range.begin(); n < range.end(); ++n) {
-            const float* rho = coarse.values.data() + n * kVox;
-            std::uint8_t* dst = out.values.data() + n * kVox;
-            const auto& o = out.origins[n];
-            std::size_t count = 0;
-            for (int v = 0; v < kVox; ++v) {
-                if (!(rho[v] > 0.f)) continue;
-                ++count;
-                const float px = float(o[0] + (v >> 6)), py = float(o[1] + ((v >> 3) & 7)),
-                            pz = float(o[2] + (v & 7));
-                float visible = 0.f;
-                for (int k = 0; k < K; ++k) {
-                    const float dx = dirs[3 * k], dy = dirs[3 * k + 1], dz = dirs[3 * k + 2];
-                    float sum = 0.f;
-                    for (int j = 0; j < nSteps; ++j) {
-                        const float t = (float(j) + 0.5f) * dt;
-                        sum += coarse.sample(px + t * dx, py + t * dy, pz + t * dz);
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, coarse.coords.size()), [&](const auto& range) {
+            for (std::size_t n = range.begin(); n < range.end(); ++n) {
+                const float* rho = coarse.values.data() + n * kVox;
+                std::uint8_t* dst = out.values.data() + n * kVox;
+                const auto& o = out.origins[n];
+                std::size_t count = 0;
+                for (int v = 0; v < kVox; ++v) {
+                    if (!(rho[v] > 0.f)) continue;
+                    ++count;
+                    const float px = float(o[0] + (v >> 6)), py = float(o[1] + ((v >> 3) & 7)),
+                                pz = float(o[2] + (v & 7));
+                    float visible = 0.f;
+                    for (int k = 0; k < K; ++k) {
+                        const float dx = dirs[3 * k], dy = dirs[3 * k + 1], dz = dirs[3 * k + 2];
+                        float sum = 0.f;
+                        for (int j = 0; j < nSteps; ++j) {
+                            const float t = (float(j) + 0.5f) * dt;
+                            sum += coarse.sample(px + t * dx, py + t * dy, pz + t * dz);
+                        }
+                        visible += std::exp(-tauScale * sum);
                     }
-                    visible += std::exp(-tauScale * sum);
+                    dst[v] = quantise(1.f - visible * invK);
                 }
-                dst[v] = quantise(1.f - visible * invK);
+                computed[n] = count;
             }
-            computed[n] = count;
-        }
-    });
+        });
     for (const std::size_t n : computed) out.computedVoxels += n;
     return out;
 }
@@ -288,12 +301,14 @@ void occlusionAtPoints(const OcclusionGrid& grid, const std::array<double, 3>& o
     const auto coords = blockCoordsOf(grid.origins);
     const BlockTable table(coords);
     const double H = grid.frame.voxelSize;
-    const double shift[3] = {(origin[0] - grid.frame.origin[0]) / H, (origin[1] - grid.frame.origin[1]) / H,
+    const double shift[3] = {(origin[0] - grid.frame.origin[0]) / H,
+                             (origin[1] - grid.frame.origin[1]) / H,
                              (origin[2] - grid.frame.origin[2]) / H};
     auto voxel = [&](std::int32_t i, std::int32_t j, std::int32_t k) -> float {
         const std::int32_t b = table.find(i >> 3, j >> 3, k >> 3);
         if (b < 0) return 0.f;
-        return grid.values[std::size_t(b) * kVox + std::size_t(((i & 7) << 6) | ((j & 7) << 3) | (k & 7))];
+        return grid
+            .values[std::size_t(b) * kVox + std::size_t(((i & 7) << 6) | ((j & 7) << 3) | (k & 7))];
     };
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
         for (std::size_t p = range.begin(); p < range.end(); ++p) {

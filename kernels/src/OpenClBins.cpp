@@ -61,7 +61,8 @@ inline std::pair<std::uint32_t, std::uint32_t> cellOf(const float local[3], int 
 // column (leaf columns in parallel).
 Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
     const std::size_t n = xyz.size() / 3;
-    if (n >= std::size_t(0xffffffffu)) throw plume::Error("bakeOpenCl: more than 2^32 - 2 particles");
+    if (n >= std::size_t(0xffffffffu))
+        throw plume::Error("bakeOpenCl: more than 2^32 - 2 particles");
     const double invH = 1.0 / h;
     Bins bins;
     auto chunkRange = [n](std::size_t c, std::size_t chunks) {
@@ -109,7 +110,8 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
     }
     bins.lo = bins.hi = bins.leaves[0];
     for (const auto& l : bins.leaves)
-        for (int c = 0; c < 3; ++c) bins.lo[c] = std::min(bins.lo[c], l[c]), bins.hi[c] = std::max(bins.hi[c], l[c]);
+        for (int c = 0; c < 3; ++c)
+            bins.lo[c] = std::min(bins.lo[c], l[c]), bins.hi[c] = std::max(bins.hi[c], l[c]);
 
     // Pass 2: leaf index of each particle, counted per chunk.
     std::vector<std::vector<std::uint32_t>> count(chunks);
@@ -119,7 +121,8 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
         const auto [b, e] = chunkRange(c, chunks);
         for (std::size_t i = b; i < e; ++i) {
             if (slot[i] == kEmpty) continue;
-            if (slot[i] != lastKey) lastKey = slot[i], leaf = std::uint64_t(bins.table.find(slot[i]));
+            if (slot[i] != lastKey)
+                lastKey = slot[i], leaf = std::uint64_t(bins.table.find(slot[i]));
             slot[i] = leaf;
             ++count[c][leaf];
         }
@@ -155,13 +158,15 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
     // Pass 4: within each leaf column, by (cell column, leaf, cell z); stable.
     std::vector<std::size_t> groups;  // first leaf of each leaf column, then L
     for (std::size_t l = 0; l < L; ++l)
-        if (l == 0 || bins.leaves[l][0] != bins.leaves[l - 1][0] || bins.leaves[l][1] != bins.leaves[l - 1][1])
+        if (l == 0 || bins.leaves[l][0] != bins.leaves[l - 1][0] ||
+            bins.leaves[l][1] != bins.leaves[l - 1][1])
             groups.push_back(l);
     groups.push_back(L);
     const std::uint32_t K = std::uint32_t(cellsPerAxis), columns = K * K;
     // kde.cl indexes cellRange with 32-bit arithmetic (plume_cell_range_start).
     if (std::uint64_t(L) * columns * (K + 1) >= (std::uint64_t(1) << 32))
-        throw plume::Error("bakeOpenCl: " + std::to_string(L) + " occupied leaves are too many for 32-bit cell offsets");
+        throw plume::Error("bakeOpenCl: " + std::to_string(L) +
+                           " occupied leaves are too many for 32-bit cell offsets");
     bins.cellsPerAxis = cellsPerAxis;
     bins.cellRange.assign(L * columns * (K + 1), 0);
     bins.particles = HostArray<float>(P * std::size_t(total));
@@ -174,12 +179,13 @@ Bins binParticles(std::span<const float> xyz, double h, int cellsPerAxis) {
         };
         const float* src = byLeaf.data();
         for (std::size_t l = l0; l < l1; ++l)
-            for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p) ++cursor[bin(l - l0, src + P * p)];
+            for (std::uint32_t p = leafStart[l]; p < leafStart[l + 1]; ++p)
+                ++cursor[bin(l - l0, src + P * p)];
         std::uint32_t at = leafStart[l0];
         for (std::uint32_t col = 0; col < columns; ++col)
             for (std::size_t l = l0; l < l1; ++l) {
-                std::uint32_t* range =
-                    bins.cellRange.data() + shared::plume_cell_range_start(std::uint32_t(l), col, K);
+                std::uint32_t* range = bins.cellRange.data() +
+                                       shared::plume_cell_range_start(std::uint32_t(l), col, K);
                 for (std::uint32_t z = 0; z < K; ++z) {
                     std::uint32_t& c = cursor[(col * nl + (l - l0)) * K + z];
                     range[z] = at;
@@ -226,13 +232,15 @@ std::vector<std::array<std::int32_t, 3>> candidateLeaves(const Bins& bins, doubl
         std::vector<std::uint8_t> mark(std::size_t(cells), 0);
         for (const auto& l : bins.leaves)
             for (const auto& d : offsets)
-                mark[std::size_t(((l[0] + d[0] - lo[0]) * dims[1] + (l[1] + d[1] - lo[1])) * dims[2] +
+                mark[std::size_t(((l[0] + d[0] - lo[0]) * dims[1] + (l[1] + d[1] - lo[1])) *
+                                     dims[2] +
                                  (l[2] + d[2] - lo[2]))] = 1;
         for (std::int64_t x = 0; x < dims[0]; ++x)
             for (std::int64_t y = 0; y < dims[1]; ++y)
                 for (std::int64_t z = 0; z < dims[2]; ++z)
                     if (mark[std::size_t((x * dims[1] + y) * dims[2] + z)])
-                        out.push_back({std::int32_t(x + lo[0]), std::int32_t(y + lo[1]), std::int32_t(z + lo[2])});
+                        out.push_back({std::int32_t(x + lo[0]), std::int32_t(y + lo[1]),
+                                       std::int32_t(z + lo[2])});
         return out;
     }
     out.reserve(bins.leaves.size() * offsets.size());

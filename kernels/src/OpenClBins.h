@@ -32,10 +32,11 @@ void adviseHugePages(void* p, std::size_t bytes) noexcept;
 // Page-aligned storage, not zeroed, that the device can use in place (CL_MEM_USE_HOST_PTR).
 template <typename T>
 class HostArray {
-public:
+  public:
     explicit HostArray(std::size_t n = 0) : mSize(n) {
         if (n) {
-            const std::size_t align = n * sizeof(T) >= (std::size_t(1) << 20) ? std::size_t(1) << 21 : 4096;
+            const std::size_t align =
+                n * sizeof(T) >= (std::size_t(1) << 20) ? std::size_t(1) << 21 : 4096;
             const std::size_t bytes = (n * sizeof(T) + align - 1) / align * align;
             mData.reset(static_cast<T*>(std::aligned_alloc(align, bytes)));
             if (!mData) throw std::bad_alloc();
@@ -49,7 +50,7 @@ public:
     T& operator[](std::size_t i) noexcept { return mData[i]; }
     const T& operator[](std::size_t i) const noexcept { return mData[i]; }
 
-private:
+  private:
     struct Free {
         void operator()(T* p) const noexcept { std::free(p); }
     };
@@ -59,7 +60,7 @@ private:
 
 // Open addressing with linear probing; kde.cl's findLeaf probes the same way.
 class LeafTable {
-public:
+  public:
     LeafTable() { rehash(10); }
     /// The value stored for `key`, inserting `value` when the key is new.
     std::int32_t findOrInsert(std::uint64_t key, std::int32_t value) {
@@ -84,7 +85,7 @@ public:
     const std::vector<std::uint64_t>& keys() const noexcept { return mKeys; }
     const std::vector<std::int32_t>& values() const noexcept { return mValues; }
 
-private:
+  private:
     std::uint32_t mask() const noexcept { return std::uint32_t(mKeys.size() - 1); }
     std::uint32_t slot(std::uint64_t key) const noexcept {
         return shared::plume_leaf_slot(key, mBits);
@@ -111,14 +112,14 @@ private:
 struct Bins {
     std::size_t skipped = 0;
     std::vector<std::array<std::int32_t, 3>> leaves;  // occupied leaves, ascending
-    std::array<std::int32_t, 3> lo{}, hi{};            // their bounding box (in leaves)
+    std::array<std::int32_t, 3> lo{}, hi{};           // their bounding box (in leaves)
     int cellsPerAxis = 4;  // K: cells per leaf axis (4 or 8), each 8 / K voxels wide
     // Per leaf, per column of cells (K x K columns), K + 1 offsets into particles: the starts
     // of the column's K cells in this leaf and the end of the last (plume_cell_range_start).
     std::vector<std::uint32_t> cellRange;
     // Per particle PLUME_KDE_PARTICLE_FLOATS: leaf-local x, y, z in voxels, and the leaf's z.
     HostArray<float> particles;
-    LeafTable table;             // leaf key -> index into leaves
+    LeafTable table;  // leaf key -> index into leaves
 };
 
 /// Bins `xyz` (float triples) for voxel size `h` into cells of 8 / cellsPerAxis voxels (4 or

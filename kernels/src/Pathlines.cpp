@@ -31,10 +31,12 @@ inline bool within(const float* a, const float* b, std::size_t n, double thresho
 
 void checkInput(const Pathlines& p, const ClusterSettings& s) {
     if (std::isnan(s.threshold) || std::isnan(s.minLength))
-        throw plume::Error("pathline clustering: the threshold and the minimum length must be numbers");
+        throw plume::Error(
+            "pathline clustering: the threshold and the minimum length must be numbers");
     if (p.window == 0 || p.xyz.size() % (3 * p.window) != 0)
-        throw plume::Error("pathline clustering: " + std::to_string(p.xyz.size()) + " coordinates are not a whole number of " +
-                           std::to_string(p.window) + "-position pathlines");
+        throw plume::Error("pathline clustering: " + std::to_string(p.xyz.size()) +
+                           " coordinates are not a whole number of " + std::to_string(p.window) +
+                           "-position pathlines");
     if (p.count() >= std::size_t(std::numeric_limits<std::int32_t>::max()))
         throw plume::Error("pathline clustering: more than 2^31 pathlines");
 }
@@ -45,7 +47,8 @@ Clusters start(const Pathlines& p, const ClusterSettings& s) {
     Clusters c;
     c.clusterOf.assign(p.count(), kUnassigned);
     for (std::size_t i = 0; i < p.count(); ++i)
-        if (!(pathlineLength(p, i) >= s.minLength)) c.clusterOf[i] = kTooShort, ++c.tooShort;  // NaN fails too
+        if (!(pathlineLength(p, i) >= s.minLength))
+            c.clusterOf[i] = kTooShort, ++c.tooShort;  // NaN fails too
     return c;
 }
 
@@ -59,8 +62,10 @@ std::int32_t newCluster(Clusters& c, std::size_t ref) {
 
 void finish(Clusters& c, const ClusterSettings& s) {
     for (std::size_t k = 0; k < c.reference.size(); ++k) {
-        if (c.size[k] >= s.minClusterSize) c.kept.push_back(std::uint32_t(k));
-        else c.inDropped += c.size[k];
+        if (c.size[k] >= s.minClusterSize)
+            c.kept.push_back(std::uint32_t(k));
+        else
+            c.inDropped += c.size[k];
     }
 }
 
@@ -82,14 +87,16 @@ double pathlineLength(const Pathlines& p, std::size_t i) noexcept {
     const float* a = &p.xyz[3 * i * p.window];
     double len = 0;
     for (std::size_t s = 1; s < p.window; ++s) {
-        const double dx = double(a[3 * s]) - double(a[3 * s - 3]), dy = double(a[3 * s + 1]) - double(a[3 * s - 2]),
+        const double dx = double(a[3 * s]) - double(a[3 * s - 3]),
+                     dy = double(a[3 * s + 1]) - double(a[3 * s - 2]),
                      dz = double(a[3 * s + 2]) - double(a[3 * s - 1]);
         len += std::sqrt(dx * dx + dy * dy + dz * dz);
     }
     return len;
 }
 
-Clusters clusterPathlinesBruteForce(const Pathlines& p, const ClusterSettings& s, std::size_t maxReferences) {
+Clusters clusterPathlinesBruteForce(const Pathlines& p, const ClusterSettings& s,
+                                    std::size_t maxReferences) {
     Clusters c = start(p, s);
     const std::size_t n = p.count(), stride = 3 * p.window;
     for (std::size_t i = 0; i < n && c.reference.size() < maxReferences; ++i) {
@@ -99,7 +106,8 @@ Clusters clusterPathlinesBruteForce(const Pathlines& p, const ClusterSettings& s
         for (std::size_t j = i + 1; j < n; ++j) {
             if (c.clusterOf[j] != kUnassigned) continue;
             ++c.pairTests;
-            if (within(a, &p.xyz[j * stride], stride, s.threshold)) c.clusterOf[j] = id, ++c.size[std::size_t(id)];
+            if (within(a, &p.xyz[j * stride], stride, s.threshold))
+                c.clusterOf[j] = id, ++c.size[std::size_t(id)];
         }
     }
     finish(c, s);
@@ -110,8 +118,9 @@ namespace {
 
 /// Open addressing from a packed cell key to its cell number (in buffers kept by the caller).
 class CellTable {
-public:
-    CellTable(std::size_t cells, std::vector<std::uint64_t>& keys, std::vector<std::uint32_t>& values)
+  public:
+    CellTable(std::size_t cells, std::vector<std::uint64_t>& keys,
+              std::vector<std::uint32_t>& values)
         : mKeys(keys), mCells(values) {
         std::size_t size = 16;
         while (size < 2 * cells) size *= 2;
@@ -132,7 +141,7 @@ public:
         }
     }
 
-private:
+  private:
     static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
     std::size_t slot(std::uint64_t key) const noexcept {
         key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;  // murmur3's finaliser
@@ -147,7 +156,8 @@ private:
 /// than the clustering of the pathlines it holds (the viewer clusters at every step).
 struct Scratch {
     std::vector<std::uint32_t> live, items, begin, end, cellOf, tableCells;
-    std::vector<float> coords;  // the items' positions, in cell order: candidates are read in sequence
+    std::vector<float>
+        coords;  // the items' positions, in cell order: candidates are read in sequence
     std::vector<std::uint64_t> cellKey, tableKeys;
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
 };
@@ -156,7 +166,8 @@ constexpr int kCellBits = 20;  // per axis; keys pack three, offset by one so th
 constexpr double kMaxCells = double(1 << kCellBits) - 4;
 
 std::uint64_t packCell(std::int64_t x, std::int64_t y, std::int64_t z) noexcept {
-    return (std::uint64_t(x) << (2 * kCellBits + 2)) | (std::uint64_t(y) << (kCellBits + 1)) | std::uint64_t(z);
+    return (std::uint64_t(x) << (2 * kCellBits + 2)) | (std::uint64_t(y) << (kCellBits + 1)) |
+           std::uint64_t(z);
 }
 
 }  // namespace
@@ -202,7 +213,8 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
     for (std::size_t k = 0; k < live.size(); ++k) {
         std::int64_t ci[3] = {1, 1, 1};
         if (!oneCell)
-            for (std::size_t a = 0; a < 3; ++a) ci[a] = 1 + std::int64_t(std::floor((centroid(live[k], a) - lo[a]) / cell));
+            for (std::size_t a = 0; a < 3; ++a)
+                ci[a] = 1 + std::int64_t(std::floor((centroid(live[k], a) - lo[a]) / cell));
         keyed[k] = {packCell(ci[0], ci[1], ci[2]), live[k]};
     }
     std::sort(keyed.begin(), keyed.end());  // by cell, then by index
@@ -211,7 +223,8 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
     // `end` shrinks as members leave. Every member left in a cell is unassigned: a pathline joins
     // a cluster only while its cell is scanned (and leaves it then), and a reference leaves its
     // own cell, which is scanned with the reference. So no lookup of a member's state is needed.
-    auto &items = scratch.items, &begin = scratch.begin, &end = scratch.end, &cellOf = scratch.cellOf;
+    auto &items = scratch.items, &begin = scratch.begin, &end = scratch.end,
+         &cellOf = scratch.cellOf;
     auto& cellKey = scratch.cellKey;
     auto& coords = scratch.coords;
     items.resize(keyed.size()), begin.clear(), end.clear(), cellKey.clear();
@@ -240,7 +253,8 @@ Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s) {
         for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dz = -1; dz <= 1; ++dz) {
-                    const std::uint64_t key = centre + std::uint64_t(dx) * xOne + std::uint64_t(dy) * yOne + std::uint64_t(dz);
+                    const std::uint64_t key = centre + std::uint64_t(dx) * xOne +
+                                              std::uint64_t(dy) * yOne + std::uint64_t(dz);
                     const std::int64_t found = table.find(key);
                     if (found < 0) continue;
                     const std::size_t cl = std::size_t(found);

@@ -85,14 +85,17 @@ std::optional<std::string> decode(std::string_view key, std::string_view bytes,
         return std::nullopt;
     };
     if (bytes.size() < kHeaderSize) return fail("shorter than the header");
-    if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) return fail("not a plume program cache entry");
+    if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+        return fail("not a plume program cache entry");
     if (get(bytes, 8, 4) != kVersion) return fail("other entry format version");
     const auto h = keyHash(key);
-    if (get(bytes, 12, 8) != h[0] || get(bytes, 20, 8) != h[1]) return fail("entry for another key");
+    if (get(bytes, 12, 8) != h[0] || get(bytes, 20, 8) != h[1])
+        return fail("entry for another key");
     const std::uint64_t size = get(bytes, 28, 8);
     if (size != bytes.size() - kHeaderSize) return fail("truncated or padded payload");
     const std::string_view payload = bytes.substr(kHeaderSize);
-    if (fnv1a(payload, kFnvOffsetPublished) != get(bytes, 36, 8)) return fail("payload checksum mismatch");
+    if (fnv1a(payload, kFnvOffsetPublished) != get(bytes, 36, 8))
+        return fail("payload checksum mismatch");
     return std::string(payload);
 }
 

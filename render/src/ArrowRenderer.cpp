@@ -27,14 +27,17 @@ ArrowRenderer::ArrowRenderer() : mImpl(std::make_unique<Impl>()) {
 
 ArrowRenderer::~ArrowRenderer() = default;
 
-std::size_t ArrowRenderer::arrows() const noexcept { return mImpl->count; }
+std::size_t ArrowRenderer::arrows() const noexcept {
+    return mImpl->count;
+}
 
 void ArrowRenderer::upload(const cache::TrajectoryArrows& a) {
     Impl& m = *mImpl;
     m.count = a.window >= 2 ? a.count() : 0;
     m.window = a.window;
     if (m.count == 0) return;
-    if (a.xyz.size() != 3 * a.window * a.count()) throw plume::Error("arrows: positions do not match the arrow count");
+    if (a.xyz.size() != 3 * a.window * a.count())
+        throw plume::Error("arrows: positions do not match the arrow count");
     GLuint b = 0;
     glCreateBuffers(1, &b);
     m.buffer = gl::Buffer(b);
@@ -44,7 +47,8 @@ void ArrowRenderer::upload(const cache::TrajectoryArrows& a) {
 
 void ArrowRenderer::draw(const ViewSetup& view, const ArrowStyle& style) {
     Impl& m = *mImpl;
-    if (!(style.width > 0) || !std::isfinite(style.width)) throw plume::Error("arrows: the width must be > 0");
+    if (!(style.width > 0) || !std::isfinite(style.width))
+        throw plume::Error("arrows: the width must be > 0");
     if (m.count == 0) return;
     const gl::Program& p = m.program;
     const double hw = 0.5 * style.width, head = std::max(style.headSize, 1.0) * style.width;
@@ -81,8 +85,9 @@ ArrowStyle arrowStyle(const ArrowSettings& a, double radius) {
     return s;
 }
 
-GeometryLayer drawArrowLayer(ArrowRenderer& arrows, GeometryTarget& target, const VolumeRenderer& volume,
-                             const Scene& scene, const ArrowStyle& style, int width, int height) {
+GeometryLayer drawArrowLayer(ArrowRenderer& arrows, GeometryTarget& target,
+                             const VolumeRenderer& volume, const Scene& scene,
+                             const ArrowStyle& style, int width, int height) {
     double lo[3], hi[3], origin[3];
     volume.bounds(lo, hi, origin);
     const ViewSetup view = viewFor(scene, lo, hi, origin, double(width) / double(height));

@@ -30,7 +30,8 @@ std::array<float, 3> ColourMap::at(double t) const noexcept {
     const std::size_t i = std::min<std::size_t>(std::size_t(x), 254);
     const float f = float(x - double(i));
     std::array<float, 3> c;
-    for (int k = 0; k < 3; ++k) c[std::size_t(k)] = table[i][std::size_t(k)] * (1 - f) + table[i + 1][std::size_t(k)] * f;
+    for (int k = 0; k < 3; ++k)
+        c[std::size_t(k)] = table[i][std::size_t(k)] * (1 - f) + table[i + 1][std::size_t(k)] * f;
     return c;
 }
 

@@ -33,8 +33,9 @@ struct FrameRenderer::Impl {
 
     /// compose.frag over the bound framebuffer: `composite` the layer over the background (set
     /// uBackground first), `edges` the depth silhouettes (threshold in world units).
-    void drawCompose(GLuint colourTex, GLuint depthTex, bool composite, bool edges, double threshold, double nearPlane,
-                     double farPlane, const std::array<double, 3>& edgeColour) {
+    void drawCompose(GLuint colourTex, GLuint depthTex, bool composite, bool edges,
+                     double threshold, double nearPlane, double farPlane,
+                     const std::array<double, 3>& edgeColour) {
         compose.set("uColour", 0), compose.set("uDepth", 1);
         compose.set("uComposite", composite ? 1 : 0), compose.set("uEdges", edges ? 1 : 0);
         compose.set("uThreshold", float(threshold));
@@ -50,7 +51,8 @@ struct FrameRenderer::Impl {
         glUseProgram(0);
     }
     void ensureTarget(int w, int h) {
-        if (!target.matches(w, h)) target = gl::RenderTarget("frame target", w, h, {{GL_COLOR_ATTACHMENT0, GL_RGBA8}});
+        if (!target.matches(w, h))
+            target = gl::RenderTarget("frame target", w, h, {{GL_COLOR_ATTACHMENT0, GL_RGBA8}});
     }
 };
 
@@ -64,13 +66,27 @@ FrameRenderer::FrameRenderer() : mImpl(std::make_unique<Impl>()) {
 
 FrameRenderer::~FrameRenderer() = default;
 
-VolumeRenderer& FrameRenderer::volume() noexcept { return mImpl->volume; }
-ParticleRenderer& FrameRenderer::particles() noexcept { return mImpl->particles; }
-const FrameStats& FrameRenderer::stats() const noexcept { return mImpl->stats; }
-void FrameRenderer::setColourIsVector(bool vector) { mImpl->colourIsVector = vector; }
-void FrameRenderer::addGeometryPass(GeometryPass pass) { mImpl->passes.push_back(std::move(pass)); }
-void FrameRenderer::setHighlight(std::span<const std::uint8_t> mask) { mImpl->particles.setHighlight(mask); }
-void FrameRenderer::setOcclusion(std::span<const std::uint8_t> occlusion) { mImpl->particles.setOcclusion(occlusion); }
+VolumeRenderer& FrameRenderer::volume() noexcept {
+    return mImpl->volume;
+}
+ParticleRenderer& FrameRenderer::particles() noexcept {
+    return mImpl->particles;
+}
+const FrameStats& FrameRenderer::stats() const noexcept {
+    return mImpl->stats;
+}
+void FrameRenderer::setColourIsVector(bool vector) {
+    mImpl->colourIsVector = vector;
+}
+void FrameRenderer::addGeometryPass(GeometryPass pass) {
+    mImpl->passes.push_back(std::move(pass));
+}
+void FrameRenderer::setHighlight(std::span<const std::uint8_t> mask) {
+    mImpl->particles.setHighlight(mask);
+}
+void FrameRenderer::setOcclusion(std::span<const std::uint8_t> occlusion) {
+    mImpl->particles.setOcclusion(occlusion);
+}
 
 void FrameRenderer::upload(const cache::BakedStep& step) {
     Impl& m = *mImpl;
@@ -80,12 +96,15 @@ void FrameRenderer::upload(const cache::BakedStep& step) {
     m.volume.upload(step);
     m.hasVolume = step.hasVolume();
     for (int a = 0; a < 3; ++a) m.origin[a] = step.frame.origin[std::size_t(a)];
-    if (step.particles) m.particles.upload(*step.particles);
-    else m.particles.upload(cache::ParticleSet{});
+    if (step.particles)
+        m.particles.upload(*step.particles);
+    else
+        m.particles.upload(cache::ParticleSet{});
     m.particleAo.clear(), m.aoSent = -1;
     if (step.particles && step.occlusion) {  // AO on: sample it once per particle (uint8)
         m.particleAo.resize(step.particles->count);
-        kernels::occlusionAtPoints(*step.occlusion, step.frame.origin, step.particles->xyz, m.particleAo);
+        kernels::occlusionAtPoints(*step.occlusion, step.frame.origin, step.particles->xyz,
+                                   m.particleAo);
     }
     m.stats.uploadSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     m.stats.gpuBytes = m.volume.stats().gpuBytes + m.particles.stats().gpuBytes;
@@ -112,30 +131,37 @@ ViewSetup FrameRenderer::view(const Scene& scene, double aspect) const {
 
 void FrameRenderer::draw(const Scene& scene, int width, int height, double densityReference) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-        throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range");
+        throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) +
+                           " is out of range");
     Impl& m = *mImpl;
     const auto t0 = Clock::now();
     m.ensureTarget(width, height);
     // The spheres' AO at the scene's strength (0 or AO off: none), re-sent only when it changes.
-    const double aoWanted = scene.ambientOcclusion.enabled && !m.particleAo.empty() ? scene.ambientOcclusion.strength : 0.0;
+    const double aoWanted = scene.ambientOcclusion.enabled && !m.particleAo.empty()
+                                ? scene.ambientOcclusion.strength
+                                : 0.0;
     if (aoWanted != m.aoSent && (!m.particleAo.empty() || m.aoSent > 0)) {
         std::vector<std::uint8_t> scaled;
         if (aoWanted > 0)
-            for (const std::uint8_t a : m.particleAo) scaled.push_back(std::uint8_t(std::lround(a * aoWanted)));
+            for (const std::uint8_t a : m.particleAo)
+                scaled.push_back(std::uint8_t(std::lround(a * aoWanted)));
         m.particles.setOcclusion(scaled);
         m.aoSent = aoWanted;
     }
     const ViewSetup view = this->view(scene, double(width) / double(height));
     double lo[3], hi[3], origin[3];
     bounds(scene, lo, hi, origin);
-    const double sceneRadius = std::max(0.5 * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                                        (hi[2] - lo[2]) * (hi[2] - lo[2])),
-                                        1e-30);
+    const double sceneRadius = std::max(
+        0.5 * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                        (hi[2] - lo[2]) * (hi[2] - lo[2])),
+        1e-30);
 
     // 1. Geometry into the layer.
     m.layer.begin(width, height);
-    if (scene.mode == RenderMode::Volume) m.particles.draw(scene, view, width, height, true);  // markers only
-    else m.particles.draw(scene, view, width, height);
+    if (scene.mode == RenderMode::Volume)
+        m.particles.draw(scene, view, width, height, true);  // markers only
+    else
+        m.particles.draw(scene, view, width, height);
     for (const GeometryPass& pass : m.passes) pass(scene, view, width, height);
     m.layer.end();
     m.stats.geometrySeconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -153,8 +179,10 @@ void FrameRenderer::draw(const Scene& scene, int width, int height, double densi
     if (!volumeMode || edges) {
         m.compose.set("uBackground", scene.background);
         // Volume mode: the silhouettes run over the volume's first-hit depth (geometry included).
-        m.drawCompose(layer.colourTexture, volumeMode ? m.volume.firstHitTexture() : layer.depthTexture, !volumeMode, edges,
-                      scene.depthSilhouettes.threshold * sceneRadius, view.nearPlane, view.farPlane, {0, 0, 0});
+        m.drawCompose(layer.colourTexture,
+                      volumeMode ? m.volume.firstHitTexture() : layer.depthTexture, !volumeMode,
+                      edges, scene.depthSilhouettes.threshold * sceneRadius, view.nearPlane,
+                      view.farPlane, {0, 0, 0});
     }
     gl::check("frame composition");
     m.stats.frameSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -164,16 +192,20 @@ Image FrameRenderer::render(const Scene& scene, int width, int height, double de
     const auto t0 = Clock::now();
     draw(scene, width, height, densityReference);
     Impl& m = *mImpl;
-    Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
+    Image img{width, height,
+              std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(m.target.texture(0), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(img.rgba.size()), img.rgba.data());
+    glGetTextureImage(m.target.texture(0), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(img.rgba.size()),
+                      img.rgba.data());
     gl::check("frame read-back");
     flipRows(img);  // GL rows bottom to top; images top to bottom
     if (scene.mode != RenderMode::Volume && scene.particles.legend && m.particles.hasColour()) {
         const auto r = m.particles.colourRange(scene);
-        const std::string& map = scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap;
+        const std::string& map =
+            scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap;
         const std::string& a = scene.particles.colourAttribute;
-        const std::string label = (mImpl->colourIsVector ? "|" + a + "|" : a) + "  " + colourRangeNote(scene.particles);
+        const std::string label =
+            (mImpl->colourIsVector ? "|" + a + "|" : a) + "  " + colourRangeNote(scene.particles);
         drawLegend(img, colourMap(map), label, r[0], r[1]);
     }
     m.stats.frameSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -184,22 +216,26 @@ void FrameRenderer::blitToCurrent(int x, int y, int width, int height) {
     Impl& m = *mImpl;
     GLint target = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
-    glBlitNamedFramebuffer(m.target.framebuffer(), GLuint(target), 0, 0, m.target.width(), m.target.height(), x, y,
-                           x + width, y + height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBlitNamedFramebuffer(m.target.framebuffer(), GLuint(target), 0, 0, m.target.width(),
+                           m.target.height(), x, y, x + width, y + height, GL_COLOR_BUFFER_BIT,
+                           GL_LINEAR);
     gl::check("frame blit");
 }
 
-std::vector<std::uint8_t> FrameRenderer::depthEdgesOnGpu(const std::vector<float>& windowDepth, int w, int h,
-                                                         double nearPlane, double farPlane, double threshold) {
+std::vector<std::uint8_t> FrameRenderer::depthEdgesOnGpu(const std::vector<float>& windowDepth,
+                                                         int w, int h, double nearPlane,
+                                                         double farPlane, double threshold) {
     if (w <= 0 || h <= 0 || windowDepth.size() != std::size_t(w) * std::size_t(h))
         throw plume::Error("depthEdgesOnGpu: the depth image does not hold w x h values");
     Impl& m = *mImpl;
     gl::Texture depth = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(depth.get(), 1, GL_DEPTH_COMPONENT32F, w, h);
-    glTextureSubImage2D(depth.get(), 0, 0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, windowDepth.data());
+    glTextureSubImage2D(depth.get(), 0, 0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT,
+                        windowDepth.data());
     glTextureParameteri(depth.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(depth.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    const gl::RenderTarget edgesTarget("depth edges target", w, h, {{GL_COLOR_ATTACHMENT0, GL_RGBA8}});
+    const gl::RenderTarget edgesTarget("depth edges target", w, h,
+                                       {{GL_COLOR_ATTACHMENT0, GL_RGBA8}});
     const GLuint colour = edgesTarget.texture(0);
     const float clear[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(edgesTarget.framebuffer(), GL_COLOR, 0, clear);
@@ -207,7 +243,8 @@ std::vector<std::uint8_t> FrameRenderer::depthEdgesOnGpu(const std::vector<float
         const gl::BindScope bound(edgesTarget);
         m.drawCompose(colour, depth.get(), false, true, threshold, nearPlane, farPlane, {1, 1, 1});
     }
-    std::vector<std::uint8_t> rgba(std::size_t(w) * std::size_t(h) * 4), edges(std::size_t(w) * std::size_t(h));
+    std::vector<std::uint8_t> rgba(std::size_t(w) * std::size_t(h) * 4),
+        edges(std::size_t(w) * std::size_t(h));
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glGetTextureImage(colour, 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(rgba.size()), rgba.data());
     gl::check("depth edges");

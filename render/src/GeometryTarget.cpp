@@ -8,7 +8,7 @@
 namespace plume::render {
 
 struct GeometryTarget::Impl {
-    gl::RenderTarget target;  // colour, depth
+    gl::RenderTarget target;             // colour, depth
     std::optional<gl::BindScope> bound;  // between begin() and end()
 };
 
@@ -17,13 +17,14 @@ GeometryTarget::~GeometryTarget() = default;
 
 void GeometryTarget::begin(int width, int height) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-        throw plume::Error("geometry layer size " + std::to_string(width) + "x" + std::to_string(height) +
-                           " is out of range");
+        throw plume::Error("geometry layer size " + std::to_string(width) + "x" +
+                           std::to_string(height) + " is out of range");
     Impl& m = *mImpl;
     m.bound.reset();  // a begin() without end() (a pass threw): the earlier binding first
     if (!m.target.matches(width, height))
-        m.target = gl::RenderTarget("geometry layer", width, height,
-                                    {{GL_COLOR_ATTACHMENT0, GL_RGBA8}, {GL_DEPTH_ATTACHMENT, GL_DEPTH_COMPONENT32F}});
+        m.target = gl::RenderTarget(
+            "geometry layer", width, height,
+            {{GL_COLOR_ATTACHMENT0, GL_RGBA8}, {GL_DEPTH_ATTACHMENT, GL_DEPTH_COMPONENT32F}});
     m.bound.emplace(m.target);
     const float clearColour[4] = {0, 0, 0, 0};
     const float clearDepth = 1.0f;
@@ -32,9 +33,13 @@ void GeometryTarget::begin(int width, int height) {
     gl::check("geometry layer set-up");
 }
 
-void GeometryTarget::end() { mImpl->bound.reset(); }
+void GeometryTarget::end() {
+    mImpl->bound.reset();
+}
 
-unsigned GeometryTarget::framebuffer() const noexcept { return mImpl->target.framebuffer(); }
+unsigned GeometryTarget::framebuffer() const noexcept {
+    return mImpl->target.framebuffer();
+}
 
 GeometryLayer GeometryTarget::layer() const noexcept {
     const gl::RenderTarget& t = mImpl->target;
@@ -52,9 +57,10 @@ GeometryLayerPixels GeometryTarget::readBack() const {
     if (!m.target.framebuffer()) return p;
     glFinish();
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(m.target.texture(0), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(p.rgba.size()), p.rgba.data());
-    glGetTextureImage(m.target.texture(1), 0, GL_DEPTH_COMPONENT, GL_FLOAT, GLsizei(p.depth.size() * sizeof(float)),
-                      p.depth.data());
+    glGetTextureImage(m.target.texture(0), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(p.rgba.size()),
+                      p.rgba.data());
+    glGetTextureImage(m.target.texture(1), 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                      GLsizei(p.depth.size() * sizeof(float)), p.depth.data());
     gl::check("geometry layer read-back");
     return p;
 }

@@ -20,11 +20,21 @@ void check(const char* what) {
     if (!errors.empty()) throw plume::Error(std::string("OpenGL error in ") + what + ": " + errors);
 }
 
-void deleteTexture(GLuint id) { glDeleteTextures(1, &id); }
-void deleteBuffer(GLuint id) { glDeleteBuffers(1, &id); }
-void deleteFramebuffer(GLuint id) { glDeleteFramebuffers(1, &id); }
-void deleteVertexArray(GLuint id) { glDeleteVertexArrays(1, &id); }
-void deleteProgram(GLuint id) { glDeleteProgram(id); }
+void deleteTexture(GLuint id) {
+    glDeleteTextures(1, &id);
+}
+void deleteBuffer(GLuint id) {
+    glDeleteBuffers(1, &id);
+}
+void deleteFramebuffer(GLuint id) {
+    glDeleteFramebuffers(1, &id);
+}
+void deleteVertexArray(GLuint id) {
+    glDeleteVertexArrays(1, &id);
+}
+void deleteProgram(GLuint id) {
+    glDeleteProgram(id);
+}
 
 Texture createTexture(GLenum target) {
     GLuint id = 0;
@@ -75,7 +85,8 @@ ProgramHandle link(std::initializer_list<GLuint> shaders, const char* name) {
 
 }  // namespace
 
-ProgramHandle linkProgram(const std::string& vertex, const std::string& fragment, const char* name) {
+ProgramHandle linkProgram(const std::string& vertex, const std::string& fragment,
+                          const char* name) {
     const GLuint vs = compile(GL_VERTEX_SHADER, vertex, name);
     GLuint fs = 0;
     try {
@@ -114,24 +125,29 @@ std::vector<std::string> activeUniforms(GLuint program) {
 }  // namespace
 
 Program::Program(const shaders::ProgramSource& source)
-    : mHandle(linkProgram(source.vertex, source.fragment, source.name.c_str())), mName(source.name) {
-    const std::string where = "program " + mName + " (" + source.vertexFile + " + " + source.fragmentFile + ")";
+    : mHandle(linkProgram(source.vertex, source.fragment, source.name.c_str())),
+      mName(source.name) {
+    const std::string where =
+        "program " + mName + " (" + source.vertexFile + " + " + source.fragmentFile + ")";
     for (const shaders::Uniform& u : source.uniforms) {
         for (const auto& [name, location] : mUniforms)
-            if (name == u.name) throw plume::Error(where + ": uniform " + u.name + " is declared twice");
+            if (name == u.name)
+                throw plume::Error(where + ": uniform " + u.name + " is declared twice");
         const GLint l = glGetUniformLocation(mHandle.get(), u.name.c_str());
         if (l < 0 && !u.optional)
-            throw plume::Error(where + ": the linked shader has no uniform " + u.name +
-                               " (misspelt, gone from the shader, or compiled out of this variant without being "
-                               "declared optional in render/src/ShaderPrograms.cpp)");
+            throw plume::Error(
+                where + ": the linked shader has no uniform " + u.name +
+                " (misspelt, gone from the shader, or compiled out of this variant without being "
+                "declared optional in render/src/ShaderPrograms.cpp)");
         mUniforms.emplace_back(u.name, l);
     }
     for (const std::string& used : activeUniforms(mHandle.get())) {
         bool declared = false;
         for (const auto& [name, location] : mUniforms) declared = declared || name == used;
         if (!declared)
-            throw plume::Error(where + ": the shader uses uniform " + used +
-                               ", which is not declared in render/src/ShaderPrograms.cpp, so nothing sets it");
+            throw plume::Error(
+                where + ": the shader uses uniform " + used +
+                ", which is not declared in render/src/ShaderPrograms.cpp, so nothing sets it");
     }
 }
 
@@ -142,9 +158,15 @@ GLint Program::location(std::string_view name) const {
                        " is set but not declared (render/src/ShaderPrograms.cpp)");
 }
 
-void Program::set(std::string_view n, int v) const { glProgramUniform1i(get(), location(n), v); }
-void Program::set(std::string_view n, float v) const { glProgramUniform1f(get(), location(n), v); }
-void Program::set(std::string_view n, float x, float y) const { glProgramUniform2f(get(), location(n), x, y); }
+void Program::set(std::string_view n, int v) const {
+    glProgramUniform1i(get(), location(n), v);
+}
+void Program::set(std::string_view n, float v) const {
+    glProgramUniform1f(get(), location(n), v);
+}
+void Program::set(std::string_view n, float x, float y) const {
+    glProgramUniform2f(get(), location(n), x, y);
+}
 void Program::set(std::string_view n, float x, float y, float z) const {
     glProgramUniform3f(get(), location(n), x, y, z);
 }
@@ -163,16 +185,26 @@ void Program::setMatrix(std::string_view n, const float* m) const {
 
 std::string framebufferStatusName(GLenum status) {
     switch (status) {
-        case GL_FRAMEBUFFER_COMPLETE: return "GL_FRAMEBUFFER_COMPLETE";
-        case GL_FRAMEBUFFER_UNDEFINED: return "GL_FRAMEBUFFER_UNDEFINED";
-        case GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT: return "GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT";
-        case GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT: return "GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT";
-        case GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER: return "GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER";
-        case GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER: return "GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER";
-        case GL_FRAMEBUFFER_UNSUPPORTED: return "GL_FRAMEBUFFER_UNSUPPORTED";
-        case GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE: return "GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE";
-        case GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS: return "GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS";
-        case 0: return "0 (the status query itself failed)";
+        case GL_FRAMEBUFFER_COMPLETE:
+            return "GL_FRAMEBUFFER_COMPLETE";
+        case GL_FRAMEBUFFER_UNDEFINED:
+            return "GL_FRAMEBUFFER_UNDEFINED";
+        case GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT:
+            return "GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT";
+        case GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT:
+            return "GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT";
+        case GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER:
+            return "GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER";
+        case GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER:
+            return "GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER";
+        case GL_FRAMEBUFFER_UNSUPPORTED:
+            return "GL_FRAMEBUFFER_UNSUPPORTED";
+        case GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE:
+            return "GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE";
+        case GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS:
+            return "GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS";
+        case 0:
+            return "0 (the status query itself failed)";
         default: {
             char buf[32];
             std::snprintf(buf, sizeof buf, "0x%04x", status);
@@ -181,10 +213,11 @@ std::string framebufferStatusName(GLenum status) {
     }
 }
 
-RenderTarget::RenderTarget(std::string name, int width, int height, std::initializer_list<Attachment> attachments) {
+RenderTarget::RenderTarget(std::string name, int width, int height,
+                           std::initializer_list<Attachment> attachments) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-        throw plume::Error("the " + name + " (" + std::to_string(width) + "x" + std::to_string(height) +
-                           ") is out of range");
+        throw plume::Error("the " + name + " (" + std::to_string(width) + "x" +
+                           std::to_string(height) + ") is out of range");
     GLuint fbo = 0;
     glCreateFramebuffers(1, &fbo);
     mFbo = Framebuffer(fbo);
@@ -205,7 +238,8 @@ RenderTarget::RenderTarget(std::string name, int width, int height, std::initial
     glNamedFramebufferReadBuffer(fbo, drawBuffers.empty() ? GL_NONE : drawBuffers[0]);
     const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE)
-        throw plume::Error("the " + name + " framebuffer (" + std::to_string(width) + "x" + std::to_string(height) +
+        throw plume::Error("the " + name + " framebuffer (" + std::to_string(width) + "x" +
+                           std::to_string(height) +
                            ") is incomplete: " + framebufferStatusName(status));
     check(("the " + name + " framebuffer").c_str());
     mWidth = width, mHeight = height;

@@ -21,7 +21,7 @@ void check(const char* what);
 
 template <void (*Delete)(GLuint)>
 class Handle {
-public:
+  public:
     Handle() = default;
     explicit Handle(GLuint id) : mId(id) {}
     ~Handle() { reset(); }
@@ -38,7 +38,7 @@ public:
         if (mId) Delete(mId), mId = 0;
     }
 
-private:
+  private:
     GLuint mId = 0;
 };
 
@@ -68,7 +68,7 @@ ProgramHandle linkCompute(const std::string& source, const char* name);
 /// plume::Errors naming the program and the uniform. Setting an optional uniform that the variant
 /// compiled out does nothing.
 class Program {
-public:
+  public:
     Program() = default;
     /// Compiles, links and checks the uniforms; throws plume::Error as above or with the info log.
     explicit Program(const shaders::ProgramSource& source);
@@ -88,7 +88,7 @@ public:
     void set(std::string_view name, const std::array<double, 3>& v) const;  ///< as floats
     void setMatrix(std::string_view name, const float* columnMajor4x4) const;
 
-private:
+  private:
     /// The declared uniform's location (-1: optional and compiled out); throws when undeclared.
     GLint location(std::string_view name) const;
 
@@ -110,21 +110,24 @@ struct Attachment {
 /// and clamped to the edge (render targets are read with texelFetch, blitted or read back). The
 /// colour attachments are its draw buffers in the order given, the first its read buffer.
 class RenderTarget {
-public:
+  public:
     RenderTarget() = default;
     /// Creates the textures and the framebuffer; throws plume::Error naming `name` and the
     /// status when the framebuffer is incomplete.
-    RenderTarget(std::string name, int width, int height, std::initializer_list<Attachment> attachments);
+    RenderTarget(std::string name, int width, int height,
+                 std::initializer_list<Attachment> attachments);
 
     /// Whether it exists at this size (else the caller makes a new one).
-    bool matches(int width, int height) const noexcept { return mFbo && mWidth == width && mHeight == height; }
+    bool matches(int width, int height) const noexcept {
+        return mFbo && mWidth == width && mHeight == height;
+    }
     GLuint framebuffer() const noexcept { return mFbo.get(); }
     /// The texture of the i-th attachment given.
     GLuint texture(std::size_t i) const { return mTextures.at(i).get(); }
     int width() const noexcept { return mWidth; }
     int height() const noexcept { return mHeight; }
 
-private:
+  private:
     Framebuffer mFbo;
     std::vector<Texture> mTextures;
     int mWidth = 0, mHeight = 0;
@@ -134,14 +137,15 @@ private:
 /// of scope (an exception included), binds the framebuffer that was bound before and restores
 /// the viewport.
 class BindScope {
-public:
+  public:
     BindScope(GLuint framebuffer, int width, int height);
-    explicit BindScope(const RenderTarget& target) : BindScope(target.framebuffer(), target.width(), target.height()) {}
+    explicit BindScope(const RenderTarget& target)
+        : BindScope(target.framebuffer(), target.width(), target.height()) {}
     ~BindScope();
     BindScope(const BindScope&) = delete;
     BindScope& operator=(const BindScope&) = delete;
 
-private:
+  private:
     GLint mPrevious = 0;
     GLint mViewport[4] = {0, 0, 0, 0};
 };

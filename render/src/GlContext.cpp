@@ -38,8 +38,12 @@ EGLContext createContext(EGLDisplay display) {
     EGLConfig config = nullptr;
     EGLint n = 0;
     if (!eglChooseConfig(display, configAttribs, &config, 1, &n) || n < 1) config = nullptr;
-    const EGLint contextAttribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                     EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+    const EGLint contextAttribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                     4,
+                                     EGL_CONTEXT_MINOR_VERSION,
+                                     5,
+                                     EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                     EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                      EGL_NONE};
     return eglCreateContext(display, config, EGL_NO_CONTEXT, contextAttribs);
 }
@@ -54,24 +58,30 @@ HeadlessContext::HeadlessContext() {
         EGLint count = 0;
         if (eglQueryDevicesEXT(8, devices, &count))
             for (EGLint i = 0; i < count && mContext == EGL_NO_CONTEXT; ++i) {
-                EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+                EGLDisplay d =
+                    eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
                 EGLint major = 0, minor = 0;
                 if (d == EGL_NO_DISPLAY || !eglInitialize(d, &major, &minor)) continue;
                 const EGLContext c = createContext(d);
                 useDisplay(d);
-                if (c != EGL_NO_CONTEXT) mDisplay = d, mContext = c;
-                else releaseDisplay(d);
+                if (c != EGL_NO_CONTEXT)
+                    mDisplay = d, mContext = c;
+                else
+                    releaseDisplay(d);
             }
         tried += "EGL devices; ";
     }
     if (mContext == EGL_NO_CONTEXT) {
-        EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+        EGLDisplay d =
+            eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
         EGLint major = 0, minor = 0;
         if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) {
             const EGLContext c = createContext(d);
             useDisplay(d);
-            if (c != EGL_NO_CONTEXT) mDisplay = d, mContext = c;
-            else releaseDisplay(d);
+            if (c != EGL_NO_CONTEXT)
+                mDisplay = d, mContext = c;
+            else
+                releaseDisplay(d);
         }
         tried += "Mesa surfaceless";
     }
@@ -82,7 +92,8 @@ HeadlessContext::HeadlessContext() {
 
 HeadlessContext::~HeadlessContext() {
     if (mDisplay != EGL_NO_DISPLAY) {
-        if (eglGetCurrentContext() == mContext) eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        if (eglGetCurrentContext() == mContext)
+            eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         if (mContext != EGL_NO_CONTEXT) eglDestroyContext(mDisplay, mContext);
         releaseDisplay(mDisplay);
     }

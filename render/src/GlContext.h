@@ -9,7 +9,7 @@
 namespace plume::render {
 
 class HeadlessContext {
-public:
+  public:
     /// Creates and makes current. Throws plume::Error with what was tried.
     HeadlessContext();
     ~HeadlessContext();
@@ -19,7 +19,7 @@ public:
     void makeCurrent();
     std::string renderer() const;  ///< GL_RENDERER, GL_VERSION
 
-private:
+  private:
     EGLDisplay mDisplay = EGL_NO_DISPLAY;
     EGLContext mContext = EGL_NO_CONTEXT;
 };

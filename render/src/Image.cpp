@@ -23,7 +23,8 @@ void writePng(const Image& image, const std::filesystem::path& path) {
     // neither why it failed nor whether all bytes arrived.
     std::string png;
     auto append = [](void* context, void* data, int size) {
-        static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                                   std::size_t(size));
     };
     if (!stbi_write_png_to_func(append, &png, image.width, image.height, 4, image.rgba.data(),
                                 image.width * 4))
@@ -34,7 +35,8 @@ void writePng(const Image& image, const std::filesystem::path& path) {
 Image readPng(const std::filesystem::path& path) {
     int w = 0, h = 0, n = 0;
     unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 4);
-    if (!data) throw plume::Error(path.string() + ": cannot read the PNG: " + stbi_failure_reason());
+    if (!data)
+        throw plume::Error(path.string() + ": cannot read the PNG: " + stbi_failure_reason());
     Image img{w, h, std::vector<std::uint8_t>(data, data + std::size_t(w) * std::size_t(h) * 4)};
     stbi_image_free(data);
     return img;
@@ -50,7 +52,8 @@ ImageDifference compareImages(const Image& a, const Image& b, int tolerance) {
     for (std::size_t p = 0; p < pixels; ++p) {
         bool off = false;
         for (int c = 0; c < 3; ++c) {
-            const double e = std::abs(double(a.rgba[4 * p + std::size_t(c)]) - double(b.rgba[4 * p + std::size_t(c)]));
+            const double e = std::abs(double(a.rgba[4 * p + std::size_t(c)]) -
+                                      double(b.rgba[4 * p + std::size_t(c)]));
             d.maxAbs = std::max(d.maxAbs, e);
             d.meanAbs += e;
             sq += e * e;
@@ -60,7 +63,8 @@ ImageDifference compareImages(const Image& a, const Image& b, int tolerance) {
     }
     d.meanAbs /= double(3 * pixels);
     const double mse = sq / double(3 * pixels);
-    d.psnr = mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : std::numeric_limits<double>::infinity();
+    d.psnr =
+        mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : std::numeric_limits<double>::infinity();
     d.fractionOver = double(over) / double(pixels);
     return d;
 }

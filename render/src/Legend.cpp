@@ -33,7 +33,8 @@ std::vector<double> legendTicks(double lo, double hi, int most) {
             step = m * mag;
             break;
         }
-    for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * step; t += step) ticks.push_back(t);
+    for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * step; t += step)
+        ticks.push_back(t);
     return ticks;
 }
 
@@ -47,7 +48,8 @@ void drawLegend(Image& img, const ColourMap& map, const std::string& label, doub
     const int overhang = std::max(draw::textWidth(loText, s), draw::textWidth(hiText, s)) / 2 + s;
     const int boxW = std::max(barW + 2 * overhang, draw::textWidth(label, s)) + 2 * pad;
     const int boxH = pad + textH + 2 * s + barH + tickH + s + textH + pad;
-    const int bx1 = img.width - margin, by1 = img.height - margin, bx0 = std::max(bx1 - boxW, 0), by0 = by1 - boxH;
+    const int bx1 = img.width - margin, by1 = img.height - margin, bx0 = std::max(bx1 - boxW, 0),
+              by0 = by1 - boxH;
     const draw::Rgb ink{20, 20, 20}, paper{255, 255, 255};
     draw::fill(img, bx0, by0, bx1, by1, paper);
     const int x0 = bx1 - pad - overhang - barW, y0 = by0 + pad + textH + 2 * s;
@@ -55,10 +57,13 @@ void drawLegend(Image& img, const ColourMap& map, const std::string& label, doub
     for (int x = 0; x < barW; ++x) {
         const auto c = map.at(double(x) / double(std::max(barW - 1, 1)));
         draw::fill(img, x0 + x, y0, x0 + x + 1, y0 + barH,
-                   {std::uint8_t(std::lround(c[0] * 255)), std::uint8_t(std::lround(c[1] * 255)), std::uint8_t(std::lround(c[2] * 255))});
+                   {std::uint8_t(std::lround(c[0] * 255)), std::uint8_t(std::lround(c[1] * 255)),
+                    std::uint8_t(std::lround(c[2] * 255))});
     }
     // Ticks at round numbers between the ends, labelled where they do not crowd the ends.
-    auto xOf = [&](double v) { return x0 + int(std::lround((v - lo) / (hi - lo) * double(barW - 1))); };
+    auto xOf = [&](double v) {
+        return x0 + int(std::lround((v - lo) / (hi - lo) * double(barW - 1)));
+    };
     auto tick = [&](double v, const std::string& t) {
         const int x = hi > lo ? xOf(v) : x0;
         draw::fill(img, x - (s - 1) / 2, y0 + barH, x + s / 2 + 1, y0 + barH + tickH, ink);

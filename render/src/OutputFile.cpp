@@ -56,8 +56,8 @@ void writeFileAtomically(const fs::path& path, std::string_view bytes, const std
     };
     if (const auto f = cache::writeChecked(fd, {bytes})) {
         if (std::string_view(f->call) == "size")
-            fail("short write: " + std::to_string(f->onDisk) + " of " + std::to_string(f->expected) +
-                     " bytes on disk",
+            fail("short write: " + std::to_string(f->onDisk) + " of " +
+                     std::to_string(f->expected) + " bytes on disk",
                  true);
         fail(f->error ? reason(f->error) : "the write made no progress", true);
     }

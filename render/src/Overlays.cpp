@@ -21,15 +21,22 @@ glm::dmat4 matrix(const float m[16]) {
 
 /// The box's twelve edges through `viewProj`, in picture pixels (y down); edges with an end
 /// behind the eye are left out.
-void outline(OverlayPicture& out, const glm::dmat4& viewProj, const glm::dvec3& lo, const glm::dvec3& hi, int w, int h) {
-    auto corner = [&](int i) { return glm::dvec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z); };
+void outline(OverlayPicture& out, const glm::dmat4& viewProj, const glm::dvec3& lo,
+             const glm::dvec3& hi, int w, int h) {
+    auto corner = [&](int i) {
+        return glm::dvec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
+    };
     for (int i = 0; i < 8; ++i)
         for (const int bit : {1, 2, 4}) {
             if (i & bit) continue;
-            const glm::dvec4 a = viewProj * glm::dvec4(corner(i), 1.0), b = viewProj * glm::dvec4(corner(i | bit), 1.0);
+            const glm::dvec4 a = viewProj * glm::dvec4(corner(i), 1.0),
+                             b = viewProj * glm::dvec4(corner(i | bit), 1.0);
             if (a.w <= 1e-9 || b.w <= 1e-9) continue;
-            out.lines.push_back({(a.x / a.w * 0.5 + 0.5) * w, (0.5 - a.y / a.w * 0.5) * h, (b.x / b.w * 0.5 + 0.5) * w,
-                                 (0.5 - b.y / b.w * 0.5) * h, {110, 110, 110}});
+            out.lines.push_back({(a.x / a.w * 0.5 + 0.5) * w,
+                                 (0.5 - a.y / a.w * 0.5) * h,
+                                 (b.x / b.w * 0.5 + 0.5) * w,
+                                 (0.5 - b.y / b.w * 0.5) * h,
+                                 {110, 110, 110}});
         }
 }
 
@@ -44,7 +51,8 @@ void triad(OverlayPicture& out, const glm::dmat4& view, int h, int scale) {
         const glm::dvec4 e = view * axis;  // direction in eye space: x right, y up
         const double x = cx + size * e.x, y = cy - size * e.y;
         out.lines.push_back({cx, cy, x, y, colours[a]});
-        out.texts.push_back({x + (e.x >= 0 ? 2.0 : -7.0) * scale, y - (e.y >= 0 ? 9.0 : 0.0) * scale, names[a], colours[a]});
+        out.texts.push_back({x + (e.x >= 0 ? 2.0 : -7.0) * scale,
+                             y - (e.y >= 0 ? 9.0 : 0.0) * scale, names[a], colours[a]});
     }
 }
 
@@ -56,14 +64,16 @@ std::string timeLabel(double time, std::size_t step, std::size_t first, std::siz
     return b;
 }
 
-OverlayPicture overlayGeometry(const Scene& scene, const ViewSetup& view, const double lo[3], const double hi[3],
-                               const double origin[3], int width, int height, const std::string& label, int scale) {
+OverlayPicture overlayGeometry(const Scene& scene, const ViewSetup& view, const double lo[3],
+                               const double hi[3], const double origin[3], int width, int height,
+                               const std::string& label, int scale) {
     OverlayPicture out;
     if (scene.overlays.outline) {
         glm::dvec3 l(lo[0], lo[1], lo[2]), h(hi[0], hi[1], hi[2]);
         if (const auto& f = scene.camera.frame) {
             const glm::dvec3 o(origin[0], origin[1], origin[2]);
-            l = glm::dvec3(f->lo[0], f->lo[1], f->lo[2]) - o, h = glm::dvec3(f->hi[0], f->hi[1], f->hi[2]) - o;
+            l = glm::dvec3(f->lo[0], f->lo[1], f->lo[2]) - o,
+            h = glm::dvec3(f->hi[0], f->hi[1], f->hi[2]) - o;
         }
         if (l.x <= h.x) outline(out, matrix(view.viewProj), l, h, width, height);
     }
@@ -76,10 +86,13 @@ OverlayPicture overlayGeometry(const Scene& scene, const ViewSetup& view, const 
     return out;
 }
 
-int overlayScale(int width, int height) { return draw::textScale(width, height); }
+int overlayScale(int width, int height) {
+    return draw::textScale(width, height);
+}
 
 void drawOverlays(Image& image, const OverlayPicture& overlays, int scale) {
-    for (const OverlayLine& l : overlays.lines) draw::line(image, l.x0, l.y0, l.x1, l.y1, scale, l.colour);
+    for (const OverlayLine& l : overlays.lines)
+        draw::line(image, l.x0, l.y0, l.x1, l.y1, scale, l.colour);
     for (const OverlayText& t : overlays.texts)
         draw::text(image, int(std::lround(t.x)), int(std::lround(t.y)), t.text, scale, t.colour);
 }

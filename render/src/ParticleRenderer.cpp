@@ -21,20 +21,22 @@ namespace {
 gl::Buffer storage(const void* data, std::size_t bytes) {
     GLuint b = 0;
     glCreateBuffers(1, &b);
-    glNamedBufferStorage(b, GLsizeiptr(std::max<std::size_t>(bytes, 16)), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(b, GLsizeiptr(std::max<std::size_t>(bytes, 16)), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
     if (data && bytes) glNamedBufferSubData(b, 0, GLsizeiptr(bytes), data);
     return gl::Buffer(b);
 }
 
 constexpr std::array<double, 3> kHighlightColour{1.0, 0.2, 0.8};
-constexpr float kHighlightScale = 2.0f;        // spheres and points
-constexpr float kMarkerScale = 4.0f;           // markers inside the volume: seen through the density
+constexpr float kHighlightScale = 2.0f;  // spheres and points
+constexpr float kMarkerScale = 4.0f;     // markers inside the volume: seen through the density
 
 }  // namespace
 
 struct ParticleRenderer::Impl {
     gl::Program spheres, sprites, points;
-    gl::VertexArray vao, attributes;  // empty (storage-buffer quads), vertex attributes (sprites, points)
+    gl::VertexArray vao,
+        attributes;  // empty (storage-buffer quads), vertex attributes (sprites, points)
     float maxPointSize = 1;
     bool quadsLastDraw = false, forceQuads = false;
     gl::Buffer dummy, positions, colours, radii, axes, mask, selected, occlusion;
@@ -74,8 +76,8 @@ ParticleRenderer::~ParticleRenderer() = default;
 namespace {
 
 /// Attribute `loc` from `buffer` (binding = loc), or disabled (the shader then reads 0).
-void attribute(GLuint vao, GLuint loc, const gl::Buffer& buffer, GLint size, GLenum type, bool normalised, GLuint stride,
-               GLuint offset = 0, GLuint binding = ~0u) {
+void attribute(GLuint vao, GLuint loc, const gl::Buffer& buffer, GLint size, GLenum type,
+               bool normalised, GLuint stride, GLuint offset = 0, GLuint binding = ~0u) {
     if (binding == ~0u) binding = loc;
     if (!buffer) {
         glDisableVertexArrayAttrib(vao, loc);
@@ -102,7 +104,8 @@ void ParticleRenderer::Impl::bindAttributes() {
     glVertexArrayElementBuffer(a, selected ? selected.get() : 0);
 }
 
-std::array<float, 2> colourPercentiles(const std::vector<float>& values, std::array<float, 2> minMax) {
+std::array<float, 2> colourPercentiles(const std::vector<float>& values,
+                                       std::array<float, 2> minMax) {
     // An even stride through at most 2^16 finite values: the 1st and 99th percentiles move by
     // well under a percent of the range from the exact ones.
     std::vector<float> sample;
@@ -111,7 +114,8 @@ std::array<float, 2> colourPercentiles(const std::vector<float>& values, std::ar
         if (std::isfinite(values[i])) sample.push_back(values[i]);
     if (sample.size() < 2) return minMax;
     auto at = [&](double q) {
-        const std::size_t k = std::min(sample.size() - 1, std::size_t(q * double(sample.size() - 1) + 0.5));
+        const std::size_t k =
+            std::min(sample.size() - 1, std::size_t(q * double(sample.size() - 1) + 0.5));
         std::nth_element(sample.begin(), sample.begin() + std::ptrdiff_t(k), sample.end());
         return sample[k];
     };
@@ -125,9 +129,11 @@ void ParticleRenderer::upload(const cache::ParticleSet& set) {
     m.count = set.count;
     m.positions = storage(set.xyz.data(), set.xyz.size() * sizeof(float));
     m.hasColour = !set.colour.empty();
-    m.colours = m.hasColour ? storage(set.colour.data(), set.colour.size() * sizeof(float)) : gl::Buffer();
+    m.colours =
+        m.hasColour ? storage(set.colour.data(), set.colour.size() * sizeof(float)) : gl::Buffer();
     m.hasRadius = !set.radius.empty();
-    m.radii = m.hasRadius ? storage(set.radius.data(), set.radius.size() * sizeof(float)) : gl::Buffer();
+    m.radii =
+        m.hasRadius ? storage(set.radius.data(), set.radius.size() * sizeof(float)) : gl::Buffer();
     m.hasAxes = !set.axes.empty();
     m.axes = m.hasAxes ? storage(set.axes.data(), set.axes.size() * sizeof(float)) : gl::Buffer();
     m.mask = {}, m.selected = {}, m.occlusion = {};
@@ -140,18 +146,20 @@ void ParticleRenderer::upload(const cache::ParticleSet& set) {
     for (float r : set.radius) m.maxRadius = std::max(m.maxRadius, r);
     m.stats = {};
     m.stats.particles = set.count;
-    m.stats.gpuBytes = (set.xyz.size() + set.colour.size() + set.radius.size() + set.axes.size()) * sizeof(float);
+    m.stats.gpuBytes =
+        (set.xyz.size() + set.colour.size() + set.radius.size() + set.axes.size()) * sizeof(float);
     m.bindAttributes();
     gl::check("particle upload");
     glFinish();
-    m.stats.uploadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    m.stats.uploadSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void ParticleRenderer::setHighlight(std::span<const std::uint8_t> mask) {
     Impl& m = *mImpl;
     if (!mask.empty() && mask.size() != m.count)
-        throw plume::Error("highlight mask of " + std::to_string(mask.size()) + " values for " + std::to_string(m.count) +
-                           " particles");
+        throw plume::Error("highlight mask of " + std::to_string(mask.size()) + " values for " +
+                           std::to_string(m.count) + " particles");
     std::vector<std::uint32_t> bits((mask.size() + 3) / 4, 0), indices;
     for (std::size_t i = 0; i < mask.size(); ++i)
         if (mask[i]) bits[i / 4] |= 0xffu << (8 * (i % 4)), indices.push_back(std::uint32_t(i));
@@ -166,8 +174,8 @@ void ParticleRenderer::setHighlight(std::span<const std::uint8_t> mask) {
 void ParticleRenderer::setOcclusion(std::span<const std::uint8_t> occlusion) {
     Impl& m = *mImpl;
     if (!occlusion.empty() && occlusion.size() != m.count)
-        throw plume::Error("occlusion of " + std::to_string(occlusion.size()) + " values for " + std::to_string(m.count) +
-                           " particles");
+        throw plume::Error("occlusion of " + std::to_string(occlusion.size()) + " values for " +
+                           std::to_string(m.count) + " particles");
     m.hasOcclusion = !occlusion.empty();
     std::vector<std::uint8_t> padded(occlusion.begin(), occlusion.end());
     padded.resize((padded.size() + 3) / 4 * 4, 0);  // whole uints for the shader
@@ -183,7 +191,8 @@ double ParticleRenderer::radius(const Scene& scene) const noexcept {
 
 std::array<double, 2> ParticleRenderer::colourRange(const Scene& scene) const noexcept {
     if (scene.particles.colourRange) return *scene.particles.colourRange;
-    const std::array<float, 2> r = scene.particles.autoRange == AutoRange::Percentiles ? mImpl->percentiles : mImpl->range;
+    const std::array<float, 2> r =
+        scene.particles.autoRange == AutoRange::Percentiles ? mImpl->percentiles : mImpl->range;
     return {double(r[0]), double(r[1])};
 }
 
@@ -192,24 +201,34 @@ bool ParticleRenderer::bounds(const Scene& scene, double lo[3], double hi[3]) co
     if (m.count == 0) return false;
     double pad = std::max(radius(scene), double(m.maxRadius));
     if (m.hasAxes) pad *= 4.0;  // the longest semi-axis is at most 4 radii
-    for (int a = 0; a < 3; ++a) lo[a] = double(m.lo[std::size_t(a)]) - pad, hi[a] = double(m.hi[std::size_t(a)]) + pad;
+    for (int a = 0; a < 3; ++a)
+        lo[a] = double(m.lo[std::size_t(a)]) - pad, hi[a] = double(m.hi[std::size_t(a)]) + pad;
     return true;
 }
 
-std::size_t ParticleRenderer::count() const noexcept { return mImpl->count; }
-bool ParticleRenderer::hasColour() const noexcept { return mImpl->hasColour; }
-const ParticleStats& ParticleRenderer::stats() const noexcept { return mImpl->stats; }
+std::size_t ParticleRenderer::count() const noexcept {
+    return mImpl->count;
+}
+bool ParticleRenderer::hasColour() const noexcept {
+    return mImpl->hasColour;
+}
+const ParticleStats& ParticleRenderer::stats() const noexcept {
+    return mImpl->stats;
+}
 
-void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width, int height, bool highlightsOnly) {
+void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width, int height,
+                            bool highlightsOnly) {
     Impl& m = *mImpl;
     if (m.count == 0 || (highlightsOnly && m.selectedCount == 0)) return;
     const ParticleStyle& style = scene.particles;
-    updateColourMapTexture(m.colourMap, m.colourMapName, style.colourMap.empty() ? scene.colourMap : style.colourMap);
+    updateColourMapTexture(m.colourMap, m.colourMapName,
+                           style.colourMap.empty() ? scene.colourMap : style.colourMap);
     const std::array<double, 2> range = colourRange(scene);
     const bool asPoints = scene.mode == RenderMode::Points && !highlightsOnly;
     const float highlightScale = highlightsOnly ? kMarkerScale : kHighlightScale;
     // Pixels per unit of length / view depth, for the sprites' size.
-    const float pixelScale = float(0.5 * double(height) / std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0));
+    const float pixelScale =
+        float(0.5 * double(height) / std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0));
     // Sprites when every glyph fits in a point: the largest glyph at the nearest corner of the
     // padded bounds. Else the quads draw those that do not fit: spriteSize() is the rule both
     // shaders include (shaders/sprite_size.glsl), here at the largest glyph's nearest depth and
@@ -218,18 +237,22 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
     if (!asPoints) {
         double lo[3], hi[3];
         bounds(scene, lo, hi);
-        double big = std::max(radius(scene), double(m.maxRadius)) * (m.hasAxes ? 4.0 : 1.0) * (m.selectedCount ? highlightScale : 1.0);
+        double big = std::max(radius(scene), double(m.maxRadius)) * (m.hasAxes ? 4.0 : 1.0) *
+                     (m.selectedCount ? highlightScale : 1.0);
         double zmin = 1e300;
         for (int c = 0; c < 8; ++c) {
-            const double p[3] = {c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]};
-            zmin = std::min(zmin, -(double(view.view[2]) * p[0] + double(view.view[6]) * p[1] + double(view.view[10]) * p[2] +
-                                    double(view.view[14])));
+            const double p[3] = {c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1],
+                                 c & 4 ? hi[2] : lo[2]};
+            zmin = std::min(zmin, -(double(view.view[2]) * p[0] + double(view.view[6]) * p[1] +
+                                    double(view.view[10]) * p[2] + double(view.view[14])));
         }
         // The widest angle off the view axis inside the picture bounds cos^2 from below.
-        const double tanY = std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0), tanX = tanY * double(width) / double(height);
+        const double tanY = std::tan(0.5 * scene.camera.fovDeg * M_PI / 180.0),
+                     tanX = tanY * double(width) / double(height);
         const double cos2 = 1.0 / (1.0 + tanX * tanX + tanY * tanY);
         quads = m.forceQuads || !(zmin - big > 0) ||
-                spriteSize(float(big), float(zmin), float(zmin / std::sqrt(cos2)), pixelScale) > m.maxPointSize;
+                spriteSize(float(big), float(zmin), float(zmin / std::sqrt(cos2)), pixelScale) >
+                    m.maxPointSize;
     }
     // The eye ray through window point (x, y) is (far-plane point) - eye, affine in x and y:
     // the origin at window (0, 0) and the steps per pixel, in double from invViewProj.
@@ -239,12 +262,14 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
             const double ndc[4] = {wx / width * 2 - 1, wy / height * 2 - 1, 1, 1};
             double r[4] = {0, 0, 0, 0};
             for (int row = 0; row < 4; ++row)
-                for (int col = 0; col < 4; ++col) r[row] += double(view.invViewProj[4 * col + row]) * ndc[col];
+                for (int col = 0; col < 4; ++col)
+                    r[row] += double(view.invViewProj[4 * col + row]) * ndc[col];
             for (int a = 0; a < 3; ++a) out[a] = r[a] / r[3] - view.eye[a];
         };
         double o[3], x1[3], y1[3];
         farPoint(0, 0, o), farPoint(1, 0, x1), farPoint(0, 1, y1);
-        for (int a = 0; a < 3; ++a) ray[0][a] = o[a], ray[1][a] = x1[a] - o[a], ray[2][a] = y1[a] - o[a];
+        for (int a = 0; a < 3; ++a)
+            ray[0][a] = o[a], ray[1][a] = x1[a] - o[a], ray[2][a] = y1[a] - o[a];
     }
     // What every particle program reads (ShaderPrograms.cpp declares them in the same groups).
     auto colourUniforms = [&](const gl::Program& p) {
@@ -294,8 +319,10 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
     for (int pass = highlightsOnly ? 1 : 0; pass < 2 && !(m.forceQuads && !asPoints); ++pass) {
         if (pass == 1 && m.selectedCount == 0) break;
         p.set("uHighlightPass", pass);
-        if (pass == 0) glDrawArrays(GL_POINTS, 0, GLsizei(m.count));
-        else glDrawElements(GL_POINTS, GLsizei(m.selectedCount), GL_UNSIGNED_INT, nullptr);
+        if (pass == 0)
+            glDrawArrays(GL_POINTS, 0, GLsizei(m.count));
+        else
+            glDrawElements(GL_POINTS, GLsizei(m.selectedCount), GL_UNSIGNED_INT, nullptr);
     }
     glDisable(GL_PROGRAM_POINT_SIZE);
     if (quads) {  // glyphs too large for a sprite: instanced quads from the storage buffers
@@ -313,7 +340,8 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
         for (int pass = highlightsOnly ? 1 : 0; pass < 2; ++pass) {
             if (pass == 1 && m.selectedCount == 0) break;
             q.set("uHighlightPass", pass);
-            glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(pass ? m.selectedCount : m.count));
+            glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4,
+                                  GLsizei(pass ? m.selectedCount : m.count));
         }
         for (GLuint i = 0; i < 7; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, 0);
     }
@@ -324,7 +352,11 @@ void ParticleRenderer::draw(const Scene& scene, const ViewSetup& view, int width
     gl::check("particle draw");
 }
 
-bool ParticleRenderer::usedQuads() const noexcept { return mImpl->quadsLastDraw; }
-void ParticleRenderer::setForceQuads(bool quads) noexcept { mImpl->forceQuads = quads; }
+bool ParticleRenderer::usedQuads() const noexcept {
+    return mImpl->quadsLastDraw;
+}
+void ParticleRenderer::setForceQuads(bool quads) noexcept {
+    mImpl->forceQuads = quads;
+}
 
 }  // namespace plume::render

@@ -19,7 +19,8 @@ namespace plume::render {
 
 namespace {
 
-glm::dvec2 intersectBox(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi) {
+glm::dvec2 intersectBox(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo,
+                        const glm::dvec3& hi) {
     const glm::dvec3 inv = 1.0 / d;
     const glm::dvec3 t0 = (lo - o) * inv, t1 = (hi - o) * inv;
     const glm::dvec3 tmin = glm::min(t0, t1), tmax = glm::max(t0, t1);
@@ -39,25 +40,29 @@ struct ShadingTerms {
 
 // The shader's shadingTerms(): shading as c' = c k + s (wrapped Phong, colour-keeping Gooch,
 // both fading out where the gradient vanishes).
-ShadingTerms shadingTerms(const Scene& scene, const glm::dvec3& nrm, const glm::dvec3& dir, const glm::dvec3& light,
-                          double strength) {
+ShadingTerms shadingTerms(const Scene& scene, const glm::dvec3& nrm, const glm::dvec3& dir,
+                          const glm::dvec3& light, double strength) {
     ShadingTerms t;
     const double w = 0.5 * (1.0 + glm::dot(nrm, light));
     if (scene.shading == Shading::Phong) {
-        const double spec = std::pow(std::max(glm::dot(nrm, glm::normalize(light - dir)), 0.0), 24.0);
+        const double spec =
+            std::pow(std::max(glm::dot(nrm, glm::normalize(light - dir)), 0.0), 24.0);
         t.k = glm::dvec3(0.35 + 0.65 * w), t.s = glm::dvec3(0.25 * spec);
     } else if (scene.shading == Shading::Gooch) {
-        t.k = glm::dvec3(glm::mix(0.55, 1.0, w)), t.s = glm::mix(glm::dvec3(0, 0, 0.12), glm::dvec3(0.1, 0.08, 0), w);
+        t.k = glm::dvec3(glm::mix(0.55, 1.0, w)),
+        t.s = glm::mix(glm::dvec3(0, 0, 0.12), glm::dvec3(0.1, 0.08, 0), w);
     }
-    const double x = std::clamp(strength / 0.02, 0.0, 1.0), fade = x * x * (3 - 2 * x);  // smoothstep
+    const double x = std::clamp(strength / 0.02, 0.0, 1.0),
+                 fade = x * x * (3 - 2 * x);  // smoothstep
     t.k = glm::mix(glm::dvec3(1.0), t.k, fade), t.s *= fade;
     return t;
 }
 
 }  // namespace
 
-Image renderReference(const cache::BakedStep& baked, const Scene& scene, int width, int height, double densityReference,
-                      const GeometryLayerPixels* layer, ReferenceStats* stats) {
+Image renderReference(const cache::BakedStep& baked, const Scene& scene, int width, int height,
+                      double densityReference, const GeometryLayerPixels* layer,
+                      ReferenceStats* stats) {
     if (layer && (layer->width != width || layer->height != height ||
                   layer->rgba.size() != 4 * std::size_t(width) * std::size_t(height) ||
                   layer->depth.size() != std::size_t(width) * std::size_t(height)))
@@ -68,7 +73,8 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
     if (!v.empty())
         for (int a = 0; a < 3; ++a) {
             lo[a] = double(v.blockLo[std::size_t(a)]) * 8.0 * v.voxelSize;
-            hi[a] = double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
+            hi[a] =
+                double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
         }
     const ViewSetup view = viewFor(scene, lo, hi, v.origin.data(), double(width) / double(height));
     glm::mat4 invf;
@@ -80,12 +86,17 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
     const double ref = scene.densityReference.value_or(densityReference);
     const double invRef = ref > 0 && std::isfinite(ref) ? 1.0 / ref : 0.0;
     const double h = v.voxelSize, step = scene.rayStep * h;
-    const glm::dvec3 light = glm::normalize(glm::dvec3(scene.lightDirection[0], scene.lightDirection[1], scene.lightDirection[2]));
+    const glm::dvec3 light = glm::normalize(
+        glm::dvec3(scene.lightDirection[0], scene.lightDirection[1], scene.lightDirection[2]));
     const glm::dvec3 bg(scene.background[0], scene.background[1], scene.background[2]);
     const bool hasGradient = !v.gradient.empty();
-    auto densityAt = [&](const glm::dvec3& u) { const double p[3] = {u.x, u.y, u.z}; return v.sample(p, 0); };
+    auto densityAt = [&](const glm::dvec3& u) {
+        const double p[3] = {u.x, u.y, u.z};
+        return v.sample(p, 0);
+    };
     // Ambient occlusion as the shader applies it (the same trilinear A between voxel centres).
-    const kernels::OcclusionGrid* ao = scene.ambientOcclusion.enabled && baked.occlusion ? &*baked.occlusion : nullptr;
+    const kernels::OcclusionGrid* ao =
+        scene.ambientOcclusion.enabled && baked.occlusion ? &*baked.occlusion : nullptr;
     // Pre-integration and transfer-function-aware skipping as the GPU path builds them.
     std::optional<PreintegrationTable> preint;
     if (scene.preintegration) preint = buildPreintegrationTable(cm, scene.emphasis, scene.rayStep);
@@ -108,21 +119,27 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
         }
         return g * invRef;
     };
-    if (stats) for (std::uint8_t b : transparent) stats->transparentBricks += b;
+    if (stats)
+        for (std::uint8_t b : transparent) stats->transparentBricks += b;
 
-    Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4, 255)};
+    Image img{width, height,
+              std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4, 255)};
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) {
             const double nx = 2.0 * (x + 0.5) / width - 1.0, ny = 2.0 * (y + 0.5) / height - 1.0;
-            const glm::dvec4 a = inv * glm::dvec4(nx, ny, -1, 1), b = inv * glm::dvec4(nx, ny, 1, 1);
+            const glm::dvec4 a = inv * glm::dvec4(nx, ny, -1, 1),
+                             b = inv * glm::dvec4(nx, ny, 1, 1);
             const glm::dvec3 dir = glm::normalize(glm::dvec3(b) / b.w - glm::dvec3(a) / a.w);
             glm::dvec3 colour(0.0);
             double alpha = 0;
-            glm::dvec2 span = v.empty() ? glm::dvec2(1, 0) : intersectBox(eye, dir, glm::dvec3(lo[0], lo[1], lo[2]), glm::dvec3(hi[0], hi[1], hi[2]));
+            glm::dvec2 span = v.empty() ? glm::dvec2(1, 0)
+                                        : intersectBox(eye, dir, glm::dvec3(lo[0], lo[1], lo[2]),
+                                                       glm::dvec3(hi[0], hi[1], hi[2]));
             glm::dvec4 geometry(0.0);  // premultiplied layer colour
             if (layer) {
                 const std::size_t li = std::size_t(y) * std::size_t(width) + std::size_t(x);
-                for (int k = 0; k < 4; ++k) geometry[k] = layer->rgba[4 * li + std::size_t(k)] / 255.0;
+                for (int k = 0; k < 4; ++k)
+                    geometry[k] = layer->rgba[4 * li + std::size_t(k)] / 255.0;
                 if (const double d = layer->depth[li]; d < 1.0) {
                     const glm::dvec4 w = inv * glm::dvec4(nx, ny, 2.0 * d - 1.0, 1.0);
                     span.y = std::min(span.y, glm::dot(glm::dvec3(w) / w.w - eye, dir));
@@ -145,7 +162,8 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     if (entry == 0 || clear) {
                         if (scene.emptySpaceSkipping) {
                             const glm::dvec3 corner = glm::floor(u / 8.0) * 8.0;
-                            const glm::dvec2 e = intersectBox(eye + t * dir, dir, corner * h, (corner + 8.0) * h);
+                            const glm::dvec2 e =
+                                intersectBox(eye + t * dir, dir, corner * h, (corner + 8.0) * h);
                             n = std::max(std::floor(n) + 1.0, std::ceil((t + e.y - t0) / step - j));
                             if (stats && clear) ++stats->transparentJumps;
                         } else {
@@ -163,11 +181,13 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     const double gl = glm::length(g);
                     const bool hasNormal = scene.needsGradient() && gl * h > 1e-6;
                     const glm::dvec3 nrm = hasNormal ? -g / gl : glm::dvec3(0.0);
-                    const ShadingTerms st = hasNormal ? shadingTerms(scene, nrm, dir, light, gl * h) : ShadingTerms{};
+                    const ShadingTerms st =
+                        hasNormal ? shadingTerms(scene, nrm, dir, light, gl * h) : ShadingTerms{};
                     double al;
                     glm::dvec3 c;  // premultiplied when pre-integrated
                     if (table) {
-                        const double rhoF = frontKnown ? rhoFront : rhoHat;  // after a transparent brick: constant
+                        const double rhoF =
+                            frontKnown ? rhoFront : rhoHat;  // after a transparent brick: constant
                         frontKnown = true;
                         const auto seg = table->at(rhoF, rhoHat);
                         al = seg[3];
@@ -177,13 +197,16 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                             const double d = glm::dot(nrm, dir), dF = dotKnown ? dotFront : d;
                             const int parts = scene.silhouetteRefine;
                             if (refineLeft == 0 && parts > 1 &&
-                                silhouetteCandidate(rhoF, rhoHat, dF, d, scene.emphasis, scene.silhouetteThreshold)) {
-                                n += 1.0 / parts - 2.0;  // this segment again, in parts (as the shader)
+                                silhouetteCandidate(rhoF, rhoHat, dF, d, scene.emphasis,
+                                                    scene.silhouetteThreshold)) {
+                                n += 1.0 / parts -
+                                     2.0;  // this segment again, in parts (as the shader)
                                 len = 1.0 / parts, refineLeft = parts;
                                 rhoFront = rhoF;
                                 continue;
                             }
-                            edge = silhouetteStart(rhoF, rhoHat, dF, d, scene.emphasis, scene.silhouetteThreshold);
+                            edge = silhouetteStart(rhoF, rhoHat, dF, d, scene.emphasis,
+                                                   scene.silhouetteThreshold);
                         }
                         dotFront = hasNormal ? glm::dot(nrm, dir) : 0.0, dotKnown = hasNormal;
                         rhoFront = rhoHat;
@@ -208,8 +231,10 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                         const auto c3 = cm.at(rhoHat);
                         c = {c3[0], c3[1], c3[2]};
                         if (hasNormal) {
-                            const bool inRange = rhoHat > scene.emphasis.rhoMin && rhoHat < scene.emphasis.rhoMax;
-                            if (scene.silhouettes && inRange && std::abs(glm::dot(nrm, dir)) < scene.silhouetteThreshold) {
+                            const bool inRange =
+                                rhoHat > scene.emphasis.rhoMin && rhoHat < scene.emphasis.rhoMax;
+                            if (scene.silhouettes && inRange &&
+                                std::abs(glm::dot(nrm, dir)) < scene.silhouetteThreshold) {
                                 alpha = 1;
                                 break;
                             }
@@ -218,8 +243,10 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     }
                     if (ao) {
                         const glm::dvec3 w = eye + t * dir;
-                        c *= 1.0 - scene.ambientOcclusion.strength *
-                                       kernels::occlusionAt(*ao, {v.origin[0] + w.x, v.origin[1] + w.y, v.origin[2] + w.z});
+                        c *= 1.0 -
+                             scene.ambientOcclusion.strength *
+                                 kernels::occlusionAt(*ao, {v.origin[0] + w.x, v.origin[1] + w.y,
+                                                            v.origin[2] + w.z});
                     }
                     if (table) {
                         colour += (1 - alpha) * c;
@@ -230,10 +257,13 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     alpha += (1 - alpha) * al;
                 }
             }
-            const glm::dvec3 out = colour + (1 - alpha) * (glm::dvec3(geometry) + (1 - geometry.a) * bg);
-            const std::size_t p = 4 * (std::size_t(height - 1 - y) * std::size_t(width) + std::size_t(x));
+            const glm::dvec3 out =
+                colour + (1 - alpha) * (glm::dvec3(geometry) + (1 - geometry.a) * bg);
+            const std::size_t p =
+                4 * (std::size_t(height - 1 - y) * std::size_t(width) + std::size_t(x));
             for (int k = 0; k < 3; ++k)
-                img.rgba[p + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(out[k], 0.0, 1.0) * 255.0));
+                img.rgba[p + std::size_t(k)] =
+                    std::uint8_t(std::lround(std::clamp(out[k], 0.0, 1.0) * 255.0));
         }
     return img;
 }

@@ -21,25 +21,47 @@ struct Fixed {
 };
 
 // What the particle programs share (ParticleRenderer.cpp sets them in the same groups).
-#define PLUME_COLOUR_UNIFORMS                                                                     \
-    "uViewProj", "uHasColour", "uHighlightPass", "uHighlightScale", "uColourRange", "uUniformColour", \
-        "uHighlightColour", "uColourMap"
-#define PLUME_GLYPH_UNIFORMS                                                                   \
-    "uEye", "uRadius", "uHasRadius", "uHasAxes", "uHasOcclusion", "uPixelScale", "uLight", "uShading", \
-        "uSprites", "uRayOrigin", "uRayDx", "uRayDy"
+#define PLUME_COLOUR_UNIFORMS                                                       \
+    "uViewProj", "uHasColour", "uHighlightPass", "uHighlightScale", "uColourRange", \
+        "uUniformColour", "uHighlightColour", "uColourMap"
+#define PLUME_GLYPH_UNIFORMS                                                               \
+    "uEye", "uRadius", "uHasRadius", "uHasAxes", "uHasOcclusion", "uPixelScale", "uLight", \
+        "uShading", "uSprites", "uRayOrigin", "uRayDx", "uRayDy"
 
 // Pointers to the embedded texts: their values are set during static initialisation elsewhere.
 const Fixed kFixed[] = {
-    {"arrow", &arrowVert, &arrowFrag, "arrow.vert", "arrow.frag",
-     {"uViewProj", "uEye", "uWindow", "uHalfWidth", "uHeadLength", "uHeadHalfWidth", "uOutline", "uColour",
-      "uOutlineColour"}},
-    {"compose", &fullscreenVert, &composeFrag, "fullscreen.vert", "compose.frag",
-     {"uColour", "uDepth", "uComposite", "uEdges", "uThreshold", "uNear", "uFar", "uBackground", "uEdgeColour"}},
-    {"spheres", &spheresVert, &spheresFrag, "spheres.vert", "spheres.frag",
+    {"arrow",
+     &arrowVert,
+     &arrowFrag,
+     "arrow.vert",
+     "arrow.frag",
+     {"uViewProj", "uEye", "uWindow", "uHalfWidth", "uHeadLength", "uHeadHalfWidth", "uOutline",
+      "uColour", "uOutlineColour"}},
+    {"compose",
+     &fullscreenVert,
+     &composeFrag,
+     "fullscreen.vert",
+     "compose.frag",
+     {"uColour", "uDepth", "uComposite", "uEdges", "uThreshold", "uNear", "uFar", "uBackground",
+      "uEdgeColour"}},
+    {"spheres",
+     &spheresVert,
+     &spheresFrag,
+     "spheres.vert",
+     "spheres.frag",
      {PLUME_COLOUR_UNIFORMS, PLUME_GLYPH_UNIFORMS, "uHasMask", "uSpriteLimit"}},
-    {"sprites", &spritesVert, &spheresFrag, "sprites.vert", "spheres.frag",
+    {"sprites",
+     &spritesVert,
+     &spheresFrag,
+     "sprites.vert",
+     "spheres.frag",
      {PLUME_COLOUR_UNIFORMS, PLUME_GLYPH_UNIFORMS, "uMaxPointSize"}},
-    {"points", &pointsVert, &pointsFrag, "points.vert", "points.frag", {PLUME_COLOUR_UNIFORMS, "uPointSize"}},
+    {"points",
+     &pointsVert,
+     &pointsFrag,
+     "points.vert",
+     "points.frag",
+     {PLUME_COLOUR_UNIFORMS, "uPointSize"}},
 };
 
 #undef PLUME_COLOUR_UNIFORMS
@@ -63,12 +85,12 @@ void need(ProgramSource& p, std::initializer_list<const char*> names, bool requi
 /// The raycaster's uniforms, each required exactly in the variants whose code uses it (see the
 /// #if blocks of shaders/volume.frag); VolumeRenderer.cpp sets all of them on every variant.
 void volumeUniforms(ProgramSource& p, unsigned key) {
-    const bool shaded = key & kShaded, gradient = key & kGradient, ao = key & kAo, preint = key & kPreint,
-               silhouettes = key & kSilhouettes;
-    need(p,
-         {"uInvViewProj", "uViewProj", "uEye", "uPage", "uDensity", "uBlockLo", "uPageDim", "uSlots", "uAtlasSize",
-          "uVoxel", "uBoxLo", "uBoxHi", "uInvReference", "uStepVoxels", "uSkipEmpty", "uJitter", "uBackground",
-          "uHasLayer", "uLayerColour", "uLayerDepth", "uFirstHitAlpha"},
+    const bool shaded = key & kShaded, gradient = key & kGradient, ao = key & kAo,
+               preint = key & kPreint, silhouettes = key & kSilhouettes;
+    need(p, {"uInvViewProj",  "uViewProj",   "uEye",          "uPage",   "uDensity",    "uBlockLo",
+             "uPageDim",      "uSlots",      "uAtlasSize",    "uVoxel",  "uBoxLo",      "uBoxHi",
+             "uInvReference", "uStepVoxels", "uSkipEmpty",    "uJitter", "uBackground", "uHasLayer",
+             "uLayerColour",  "uLayerDepth", "uFirstHitAlpha"},
          true);
     need(p, {"uColourMap"}, !preint);  // pre-integrated: the table holds the colours
     need(p, {"uGradient"}, gradient);  // else central differences of the density
@@ -79,8 +101,8 @@ void volumeUniforms(ProgramSource& p, unsigned key) {
     need(p, {"uPreint", "uPreintN"}, preint);
     need(p, {"uRefine"}, silhouettes);
     need(p,
-         {"uHasAo", "uAoPage", "uAo", "uAoBlockLo", "uAoPageDim", "uAoSlots", "uAoAtlasSize", "uAoVoxel", "uAoShift",
-          "uAoStrength"},
+         {"uHasAo", "uAoPage", "uAo", "uAoBlockLo", "uAoPageDim", "uAoSlots", "uAoAtlasSize",
+          "uAoVoxel", "uAoShift", "uAoStrength"},
          ao);
 }
 
@@ -90,8 +112,8 @@ const Includable* findIncludable(std::string_view name) {
     return nullptr;
 }
 
-void resolveInto(std::string& out, std::string_view source, std::string_view file, std::vector<std::string>& stack,
-                 std::vector<std::string>* included) {
+void resolveInto(std::string& out, std::string_view source, std::string_view file,
+                 std::vector<std::string>& stack, std::vector<std::string>* included) {
     int line = 0;
     for (std::size_t at = 0; at < source.size();) {
         const std::size_t end = std::min(source.find('\n', at), source.size());
@@ -103,12 +125,16 @@ void resolveInto(std::string& out, std::string_view source, std::string_view fil
             out.append(text).append("\n");
             continue;
         }
-        const std::size_t open = text.find('"', first), close = open == text.npos ? open : text.find('"', open + 1);
+        const std::size_t open = text.find('"', first),
+                          close = open == text.npos ? open : text.find('"', open + 1);
         const std::string where = std::string(file) + ":" + std::to_string(line) + ": ";
-        if (close == text.npos) throw plume::Error(where + "#include wants a quoted name: " + std::string(text));
+        if (close == text.npos)
+            throw plume::Error(where + "#include wants a quoted name: " + std::string(text));
         const std::string name(text.substr(open + 1, close - open - 1));
         const Includable* inc = findIncludable(name);
-        if (!inc) throw plume::Error(where + "#include \"" + name + "\": no such file among the shaders' includes");
+        if (!inc)
+            throw plume::Error(where + "#include \"" + name +
+                               "\": no such file among the shaders' includes");
         if (std::find(stack.begin(), stack.end(), name) != stack.end())
             throw plume::Error(where + "#include \"" + name + "\" includes itself");
         if (included && std::find(included->begin(), included->end(), name) == included->end())
@@ -120,13 +146,15 @@ void resolveInto(std::string& out, std::string_view source, std::string_view fil
         stack.pop_back();
         // Back to the including file's numbering (its source string: 0 for a stage's own text).
         const auto self = findIncludable(file);
-        out += "#line " + std::to_string(line + 1) + " " + std::to_string(self ? 1 + (self - kIncludable) : 0) + "\n";
+        out += "#line " + std::to_string(line + 1) + " " +
+               std::to_string(self ? 1 + (self - kIncludable) : 0) + "\n";
     }
 }
 
 }  // namespace
 
-std::string resolveIncludes(std::string_view source, std::string_view file, std::vector<std::string>* included) {
+std::string resolveIncludes(std::string_view source, std::string_view file,
+                            std::vector<std::string>* included) {
     if (source.find("#include") == std::string_view::npos) return std::string(source);
     std::string out;
     std::vector<std::string> stack{std::string(file)};
@@ -141,15 +169,19 @@ std::vector<std::string> includableFiles() {
     return names;
 }
 
-unsigned volumeVariantKey(bool shaded, bool gradient, bool ao, bool preintegrated, bool silhouettes) noexcept {
+unsigned volumeVariantKey(bool shaded, bool gradient, bool ao, bool preintegrated,
+                          bool silhouettes) noexcept {
     return (shaded ? kShaded : 0u) | (shaded && gradient ? kGradient : 0u) | (ao ? kAo : 0u) |
-           (preintegrated ? kPreint : 0u) | (shaded && preintegrated && silhouettes ? kSilhouettes : 0u);
+           (preintegrated ? kPreint : 0u) |
+           (shaded && preintegrated && silhouettes ? kSilhouettes : 0u);
 }
 
 std::vector<unsigned> volumeVariantKeys() {
     std::vector<unsigned> keys;
     for (unsigned k = 0; k < 32; ++k)
-        if (volumeVariantKey(k & kShaded, k & kGradient, k & kAo, k & kPreint, k & kSilhouettes) == k) keys.push_back(k);
+        if (volumeVariantKey(k & kShaded, k & kGradient, k & kAo, k & kPreint, k & kSilhouettes) ==
+            k)
+            keys.push_back(k);
     return keys;
 }
 

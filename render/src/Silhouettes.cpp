@@ -5,14 +5,21 @@
 
 namespace plume::render {
 
-double linearDepth(double d, double n, double f) noexcept { return n * f / (f - d * (f - n)); }
+double linearDepth(double d, double n, double f) noexcept {
+    return n * f / (f - d * (f - n));
+}
 
-double windowDepth(double z, double n, double f) noexcept { return (f - n * f / z) / (f - n); }
+double windowDepth(double z, double n, double f) noexcept {
+    return (f - n * f / z) / (f - n);
+}
 
 std::vector<float> depthLaplacian(const std::vector<float>& z, int w, int h) {
     std::vector<float> out(z.size(), 0.0f);
     if (z.size() != std::size_t(w) * std::size_t(h) || w <= 0 || h <= 0) return out;
-    auto at = [&](int x, int y) { return z[std::size_t(std::clamp(y, 0, h - 1)) * std::size_t(w) + std::size_t(std::clamp(x, 0, w - 1))]; };
+    auto at = [&](int x, int y) {
+        return z[std::size_t(std::clamp(y, 0, h - 1)) * std::size_t(w) +
+                 std::size_t(std::clamp(x, 0, w - 1))];
+    };
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const float c = at(x, y);

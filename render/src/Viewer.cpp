@@ -9,9 +9,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <optional>
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "ViewerCamera.h"
 #include "ViewerDraw.h"
@@ -31,20 +31,26 @@ using Clock = std::chrono::steady_clock;
 
 /// What the legend's colours show: "|velocity|" for a vector's magnitude, "velocity[0]" for a
 /// component, and how the range was chosen.
-std::string legendLabel(const Scene& scene, const std::vector<std::string>& attributes, FrameRenderer& renderer) {
+std::string legendLabel(const Scene& scene, const std::vector<std::string>& attributes,
+                        FrameRenderer& renderer) {
     const std::string& a = scene.particles.colourAttribute;
-    const bool vector = std::find(attributes.begin(), attributes.end(), a + "[0]") != attributes.end();
+    const bool vector =
+        std::find(attributes.begin(), attributes.end(), a + "[0]") != attributes.end();
     (void)renderer;
     return (vector ? "|" + a + "|" : a) + "  " + colourRangeNote(scene.particles);
 }
 
 /// The timeline along the bottom: playback, scrubber, cells, and the status line.
-void timelineWindow(const ViewerLayout& layout, ViewerPlayer& player, cache::StepCache& steps, const std::string& status) {
+void timelineWindow(const ViewerLayout& layout, ViewerPlayer& player, cache::StepCache& steps,
+                    const std::string& status) {
     ImGui::SetNextWindowPos(ImVec2(0, float(layout.pictureHeight)), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(float(layout.pictureX + layout.pictureWidth), layout.timelineHeight), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(
+        ImVec2(float(layout.pictureX + layout.pictureWidth), layout.timelineHeight),
+        ImGuiCond_Always);
     ImGui::Begin("Timeline", nullptr,
-                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar |
-                     ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoScrollbar);
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                     ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
+                     ImGuiWindowFlags_NoScrollbar);
     player.timeline(steps);
     ImGui::TextUnformatted(status.c_str());
     ImGui::End();
@@ -59,9 +65,9 @@ int colourMapIndex(const std::string& name) {
 
 /// One viewer session inside an open window: its scene, renderer, panels and playhead.
 class ViewerLoop {
-public:
-    ViewerLoop(ViewerWindow& window, ImGuiSession& keys, cache::StepCache& steps, cache::DensityReference& reference,
-               const ViewerOptions& options)
+  public:
+    ViewerLoop(ViewerWindow& window, ImGuiSession& keys, cache::StepCache& steps,
+               cache::DensityReference& reference, const ViewerOptions& options)
         : mWindow(window),
           mKeys(keys),
           mSteps(&steps),
@@ -75,7 +81,8 @@ public:
           mProducts(mOptions.products ? std::optional(mOptions.products(mScene)) : std::nullopt) {
         mUi.aoSamples = mScene.ambientOcclusion.samples;
         mUi.colourIndex = colourMapIndex(mScene.colourMap);
-        mRenderer.addGeometryPass([this](const Scene& sc, const ViewSetup& v, int, int) { mArrows.draw(sc, v); });
+        mRenderer.addGeometryPass(
+            [this](const Scene& sc, const ViewSetup& v, int, int) { mArrows.draw(sc, v); });
     }
 
     /// One frame: input, products, playhead, panels, picture.
@@ -85,21 +92,29 @@ public:
         mWindow.framebufferSize(fbw, fbh);
         mLayout = viewerLayout(fbw, fbh);
         // Issue 20: a coarser ray step and resolution while the camera moves (Scene::motion).
-        const bool moving = mCamera.update(mScene, mRenderer, pictureAspect()) && mScene.motion.enabled;
+        const bool moving =
+            mCamera.update(mScene, mRenderer, pictureAspect()) && mScene.motion.enabled;
         followProducts();
         act(keyboardActions(mKeys.takeKeyPresses(), mUi, mScene));
         const cache::StepView view = mPlayer.advance(*mSteps);
         show(view);
         mPlayhead = view.state == cache::StepView::State::Failed ? Playhead::Failed
-                    : view.state == cache::StepView::State::Ready && view.data.get() == mShown ? Playhead::Shown
-                                                                                             : Playhead::Pending;
+                    : view.state == cache::StepView::State::Ready && view.data.get() == mShown
+                        ? Playhead::Shown
+                        : Playhead::Pending;
         if (mPlayhead == Playhead::Failed) mPlayheadError = stepStateText(view, mPlayer.current());
         panels(view);
         // GL's rows go up: the picture's bottom edge sits on the timeline.
-        const DrawRequest request{mLayout.pictureX, fbh - mLayout.pictureHeight, mLayout.pictureWidth, mLayout.pictureHeight,
-                                  mUi.renderScale * (moving ? float(mScene.motion.scale) : 1.0f), mUi.compare,
-                                  mShown != nullptr, mReference.value()};
-        mUi.renderMs = 1e3 * drawPicture(mRenderer, moving ? whileMoving(mScene) : mScene, request, fbw, fbh);
+        const DrawRequest request{mLayout.pictureX,
+                                  fbh - mLayout.pictureHeight,
+                                  mLayout.pictureWidth,
+                                  mLayout.pictureHeight,
+                                  mUi.renderScale * (moving ? float(mScene.motion.scale) : 1.0f),
+                                  mUi.compare,
+                                  mShown != nullptr,
+                                  mReference.value()};
+        mUi.renderMs =
+            1e3 * drawPicture(mRenderer, moving ? whileMoving(mScene) : mScene, request, fbw, fbh);
         // The frame period, ImGui's drawing and the swap included.
         mUi.frameMs = 1e3 * std::chrono::duration<double>(frameStart - mLastFrame).count();
         mLastFrame = frameStart;
@@ -118,17 +133,19 @@ public:
     std::string leave(double waitedSeconds) {
         if (mOptions.screenshot.empty() || !mOptions.exitAfterFrames) return "";
         const std::string step = "step " + std::to_string(mPlayer.current());
-        if (mPlayhead == Playhead::Failed) return mPlayheadError + ": no screenshot written (" + mOptions.screenshot + ")";
+        if (mPlayhead == Playhead::Failed)
+            return mPlayheadError + ": no screenshot written (" + mOptions.screenshot + ")";
         if (mPlayhead == Playhead::Pending)
             return step + " was not ready after " + std::to_string(int(waitedSeconds)) +
-                   " s (the window closed, or the wait ran out): no screenshot written (" + mOptions.screenshot + ")";
+                   " s (the window closed, or the wait ran out): no screenshot written (" +
+                   mOptions.screenshot + ")";
         screenshot(mOptions.screenshot);
         if (mUi.statusFailed) return mUi.status;
         std::printf("screenshot of %s written to %s\n", step.c_str(), mOptions.screenshot.c_str());
         return "";
     }
 
-private:
+  private:
     /// A mode or attribute switch that needs other products: another cache makes them.
     void followProducts() {
         if (!mOptions.reopen || !mProducts) return;
@@ -151,13 +168,16 @@ private:
         mQuery.update(mShown, mRenderer);
     }
 
-    double pictureAspect() const { return double(mLayout.pictureWidth) / double(mLayout.pictureHeight); }
+    double pictureAspect() const {
+        return double(mLayout.pictureWidth) / double(mLayout.pictureHeight);
+    }
 
     void panels(const cache::StepView& view) {
         PanelContext context{mScene, mUi, mRenderer, mArrows, mQuery, mReference, mOptions};
         mLastView = view;
         act(sideBar(context, *mSteps, mLayout));
-        legendWindow(mScene, mRenderer, legendLabel(mScene, mOptions.attributes, mRenderer), mLayout);
+        legendWindow(mScene, mRenderer, legendLabel(mScene, mOptions.attributes, mRenderer),
+                     mLayout);
         timelineWindow(mLayout, mPlayer, *mSteps, statusLine(view));
         overlays();
         helpPanel(mUi, mLayout);
@@ -167,13 +187,21 @@ private:
     std::string statusLine(const cache::StepView& view) const {
         const cache::StepCacheStats st = mSteps->stats();
         char b[256];
-        std::snprintf(b, sizeof b, "   |   %.0f fps (%.1f ms)   |   cache: %zu steps, %.0f / %.0f MiB, %zu queued", 
-                      mUi.frameMs > 0 ? 1e3 / mUi.frameMs : 0.0, mUi.frameMs, st.residentSteps,
-                      plume::toMiB(double(st.residentBytes)), plume::toMiB(double(st.budgetBytes)), st.ioQueue + st.computeQueue);
+        std::snprintf(
+            b, sizeof b,
+            "   |   %.0f fps (%.1f ms)   |   cache: %zu steps, %.0f / %.0f MiB, %zu queued",
+            mUi.frameMs > 0 ? 1e3 / mUi.frameMs : 0.0, mUi.frameMs, st.residentSteps,
+            plume::toMiB(double(st.residentBytes)), plume::toMiB(double(st.budgetBytes)),
+            st.ioQueue + st.computeQueue);
         const cache::PlayOrder order = mSteps->playback().order;
-        const std::string time = mShown ? timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last)
-                                        : "step " + std::to_string(mPlayer.current());
-        return time + b + (view.state == cache::StepView::State::Ready ? "" : "   |   " + stepStateText(view, mPlayer.current()));
+        const std::string time = mShown
+                                     ? timeLabel(mShown->meta.time, std::size_t(mShown->meta.step),
+                                                 order.first, order.last)
+                                     : "step " + std::to_string(mPlayer.current());
+        return time + b +
+               (view.state == cache::StepView::State::Ready
+                    ? ""
+                    : "   |   " + stepStateText(view, mPlayer.current()));
     }
 
     /// The time label, triad and outline over the picture (Overlays.h), ImGui's font.
@@ -182,15 +210,21 @@ private:
         double lo[3], hi[3], origin[3];
         mRenderer.bounds(mScene, lo, hi, origin);
         const cache::PlayOrder order = mSteps->playback().order;
-        const OverlayPicture o =
-            overlayGeometry(mScene, mRenderer.view(mScene, pictureAspect()), lo, hi, origin, mLayout.pictureWidth,
-                            mLayout.pictureHeight, timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last), 1);
+        const OverlayPicture o = overlayGeometry(
+            mScene, mRenderer.view(mScene, pictureAspect()), lo, hi, origin, mLayout.pictureWidth,
+            mLayout.pictureHeight,
+            timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last),
+            1);
         ImDrawList* dl = ImGui::GetBackgroundDrawList();
         const float x0 = float(mLayout.pictureX), y0 = float(mLayout.pictureY);
-        auto colour = [](const std::array<std::uint8_t, 3>& c) { return IM_COL32(c[0], c[1], c[2], 255); };
+        auto colour = [](const std::array<std::uint8_t, 3>& c) {
+            return IM_COL32(c[0], c[1], c[2], 255);
+        };
         for (const OverlayLine& l : o.lines)
-            dl->AddLine(ImVec2(x0 + float(l.x0), y0 + float(l.y0)), ImVec2(x0 + float(l.x1), y0 + float(l.y1)), colour(l.colour), 1.5f);
-        for (const OverlayText& t : o.texts) dl->AddText(ImVec2(x0 + float(t.x), y0 + float(t.y)), colour(t.colour), t.text.c_str());
+            dl->AddLine(ImVec2(x0 + float(l.x0), y0 + float(l.y0)),
+                        ImVec2(x0 + float(l.x1), y0 + float(l.y1)), colour(l.colour), 1.5f);
+        for (const OverlayText& t : o.texts)
+            dl->AddText(ImVec2(x0 + float(t.x), y0 + float(t.y)), colour(t.colour), t.text.c_str());
     }
 
     /// What a button or a key asked for.
@@ -202,7 +236,8 @@ private:
         if (a.view) applyViewDirection(mScene.camera, *a.view);
         if (a.quit) mWindow.close();
         if (a.screenshot && !mShown)
-            mUi.status = "no screenshot: " + stepStateText(mLastView, mPlayer.current()) + ", nothing is shown yet",
+            mUi.status = "no screenshot: " + stepStateText(mLastView, mPlayer.current()) +
+                         ", nothing is shown yet",
             mUi.statusFailed = true;
         else if (a.screenshot)
             screenshot(mOptions.screenshot.empty() ? defaultScreenshot : mOptions.screenshot);
@@ -234,8 +269,12 @@ private:
                 const cache::PlayOrder order = mSteps->playback().order;
                 const int scale = overlayScale(w, h);
                 const std::string label =
-                    mShown ? timeLabel(mShown->meta.time, std::size_t(mShown->meta.step), order.first, order.last) : "";
-                drawOverlays(img, overlayGeometry(mScene, mRenderer.view(mScene, double(w) / h), lo, hi, origin, w, h, label, scale),
+                    mShown ? timeLabel(mShown->meta.time, std::size_t(mShown->meta.step),
+                                       order.first, order.last)
+                           : "";
+                drawOverlays(img,
+                             overlayGeometry(mScene, mRenderer.view(mScene, double(w) / h), lo, hi,
+                                             origin, w, h, label, scale),
                              scale);
                 writePng(img, path);
             },
@@ -266,12 +305,14 @@ private:
 
 }  // namespace
 
-void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference, const ViewerOptions& options) {
+void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference,
+               const ViewerOptions& options) {
     ViewerWindow window(options.width, options.height, options.title);
     ImGuiSession imgui(window);
     std::string leavingError;
     {
-        ViewerLoop loop(window, imgui, initialSteps, reference, options);  // its GL objects go before the context
+        ViewerLoop loop(window, imgui, initialSteps, reference,
+                        options);  // its GL objects go before the context
         std::size_t frames = 0;
         std::optional<Clock::time_point> waitingSince;
         while (!window.shouldClose()) {
@@ -282,11 +323,16 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
             if (!options.exitAfterFrames || ++frames < options.exitAfterFrames) continue;
             // A scripted screenshot waits for the step under the playhead (issue 19: never an
             // empty picture), at most screenshotWaitSeconds.
-            if (options.screenshot.empty() || loop.playhead() != ViewerLoop::Playhead::Pending) break;
+            if (options.screenshot.empty() || loop.playhead() != ViewerLoop::Playhead::Pending)
+                break;
             if (!waitingSince) waitingSince = Clock::now(), loop.stopPlaying();
-            if (std::chrono::duration<double>(Clock::now() - *waitingSince).count() > options.screenshotWaitSeconds) break;
+            if (std::chrono::duration<double>(Clock::now() - *waitingSince).count() >
+                options.screenshotWaitSeconds)
+                break;
         }
-        const double waited = waitingSince ? std::chrono::duration<double>(Clock::now() - *waitingSince).count() : 0.0;
+        const double waited =
+            waitingSince ? std::chrono::duration<double>(Clock::now() - *waitingSince).count()
+                         : 0.0;
         leavingError = loop.leave(waited);
     }
     if (!leavingError.empty()) throw plume::Error(leavingError);  // scripts get exit status 1

@@ -17,11 +17,13 @@
 
 namespace plume::render {
 
-using ArrowProvider = std::function<cache::TrajectoryArrows(std::size_t step, const cache::ArrowParams&)>;
+using ArrowProvider =
+    std::function<cache::TrajectoryArrows(std::size_t step, const cache::ArrowParams&)>;
 
 class ViewerArrows {
-public:
-    /// `provider` may be empty (no arrows offered); `radius` is the kernel radius the defaults derive from.
+  public:
+    /// `provider` may be empty (no arrows offered); `radius` is the kernel radius the defaults
+    /// derive from.
     ViewerArrows(ArrowProvider provider, double radius);
     ~ViewerArrows();
 
@@ -32,7 +34,7 @@ public:
     /// The panel's widgets (inside an open ImGui window).
     void panel(Scene& scene);
 
-private:
+  private:
     struct Key {
         std::size_t step = 0;
         cache::ArrowParams params;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "ViewerCamera.h"
 
-#include <epoxy/gl.h>
+#include <epoxy/gl.h>  // before GLFW: epoxy must see GL first
+
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
@@ -10,7 +11,9 @@
 
 namespace plume::render {
 
-ViewerCamera::ViewerCamera(GLFWwindow* window) : mWindow(window) { glfwGetCursorPos(mWindow, &mLastX, &mLastY); }
+ViewerCamera::ViewerCamera(GLFWwindow* window) : mWindow(window) {
+    glfwGetCursorPos(mWindow, &mLastX, &mLastY);
+}
 
 bool ViewerCamera::update(Scene& scene, const FrameRenderer& renderer, double aspect) {
     double x = 0, y = 0;
@@ -34,7 +37,8 @@ bool ViewerCamera::update(Scene& scene, const FrameRenderer& renderer, double as
     if (right) {
         const CameraBasis b = cameraBasis(cam);
         const double k = cam.distance * 0.0015;
-        for (std::size_t a = 0; a < 3; ++a) (*cam.target)[a] += k * (-dx * b.right[a] + dy * b.up[a]);
+        for (std::size_t a = 0; a < 3; ++a)
+            (*cam.target)[a] += k * (-dx * b.right[a] + dy * b.up[a]);
     }
     if (io.MouseWheel != 0) cam.distance *= std::pow(0.9, io.MouseWheel);
     return io.MouseWheel != 0 || dx != 0 || dy != 0;

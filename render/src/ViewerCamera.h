@@ -3,8 +3,8 @@
 // zooms; and the reset and axis views the keyboard and the view panel reach. Acts on the
 // scene's Camera only. Private to render/.
 #pragma once
-#include "plume/render/Framing.h"
 #include "plume/render/FrameRenderer.h"
+#include "plume/render/Framing.h"
 #include "plume/render/Scene.h"
 
 struct GLFWwindow;
@@ -12,7 +12,7 @@ struct GLFWwindow;
 namespace plume::render {
 
 class ViewerCamera {
-public:
+  public:
     explicit ViewerCamera(GLFWwindow* window);
 
     /// Once per frame: the mouse's moves since the last frame, unless ImGui wants the mouse.
@@ -20,7 +20,7 @@ public:
     /// (a drag that moved the mouse, or the wheel): the frame is then drawn at Scene::motion.
     bool update(Scene& scene, const FrameRenderer& renderer, double aspect);
 
-private:
+  private:
     GLFWwindow* mWindow;
     double mLastX = 0, mLastY = 0;
 };

@@ -8,15 +8,18 @@
 
 namespace plume::render {
 
-double drawPicture(FrameRenderer& renderer, const Scene& scene, const DrawRequest& r, int fbw, int fbh) {
+double drawPicture(FrameRenderer& renderer, const Scene& scene, const DrawRequest& r, int fbw,
+                   int fbh) {
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, fbw, fbh);
-    glClearColor(float(scene.background[0]), float(scene.background[1]), float(scene.background[2]), 1);
+    glClearColor(float(scene.background[0]), float(scene.background[1]), float(scene.background[2]),
+                 1);
     glClear(GL_COLOR_BUFFER_BIT);
     if (!r.hasStep || r.width <= 0 || r.height <= 0) return 0;
-    const int rw = std::max(1, int(float(r.width) * r.renderScale)), rh = std::max(1, int(float(r.height) * r.renderScale));
+    const int rw = std::max(1, int(float(r.width) * r.renderScale)),
+              rh = std::max(1, int(float(r.height) * r.renderScale));
     if (r.compare && scene.mode != RenderMode::Volume) {
         // The papers' comparison: the point cloud left, the spheres right, one camera.
         Scene left = scene, right = scene;

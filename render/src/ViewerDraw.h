@@ -8,7 +8,8 @@
 namespace plume::render {
 
 struct DrawRequest {
-    int x = 0, y = 0, width = 0, height = 0;  ///< the window's area for the picture (GL pixels, bottom-left origin)
+    int x = 0, y = 0, width = 0,
+        height = 0;  ///< the window's area for the picture (GL pixels, bottom-left origin)
     float renderScale = 1;
     bool compare = false;  ///< points left, spheres right (particle modes)
     bool hasStep = false;  ///< false: only the background
@@ -17,6 +18,7 @@ struct DrawRequest {
 
 /// Clears the window's framebuffer to the background and draws the picture into it. Returns
 /// the seconds it took to submit.
-double drawPicture(FrameRenderer& renderer, const Scene& scene, const DrawRequest& r, int fbw, int fbh);
+double drawPicture(FrameRenderer& renderer, const Scene& scene, const DrawRequest& r, int fbw,
+                   int fbh);
 
 }  // namespace plume::render

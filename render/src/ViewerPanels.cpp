@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "ViewerPanels.h"
 
-#include <epoxy/gl.h>
+#include <epoxy/gl.h>  // before GLFW: epoxy must see GL first
+
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
@@ -16,7 +17,8 @@ namespace plume::render {
 
 namespace {
 
-void attributeCombo(const char* label, std::string& value, const std::vector<std::string>& attributes) {
+void attributeCombo(const char* label, std::string& value,
+                    const std::vector<std::string>& attributes) {
     if (!ImGui::BeginCombo(label, value.empty() ? "(none)" : value.c_str())) return;
     if (ImGui::Selectable("(none)", value.empty())) value.clear();
     for (const std::string& a : attributes)
@@ -25,30 +27,36 @@ void attributeCombo(const char* label, std::string& value, const std::vector<std
 }
 
 /// Attribute, range, radius, shading, depth silhouettes.
-void particlePanel(Scene& scene, const std::vector<std::string>& attributes, FrameRenderer& renderer, bool& compare) {
+void particlePanel(Scene& scene, const std::vector<std::string>& attributes,
+                   FrameRenderer& renderer, bool& compare) {
     ParticleStyle& p = scene.particles;
     attributeCombo("colour by", p.colourAttribute, attributes);
     if (scene.mode == RenderMode::Volume && !p.colourAttribute.empty()) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.75f, 0.3f, 1.0f));
-        ImGui::TextWrapped("colour by is not supported in volume mode yet: the volume is coloured by its density");
+        ImGui::TextWrapped(
+            "colour by is not supported in volume mode yet: the volume is coloured by its density");
         ImGui::PopStyleColor();
     }
     const auto range = renderer.particles().colourRange(scene);
     bool autoRange = !p.colourRange;
-    if (ImGui::Checkbox("auto range", &autoRange)) p.colourRange = autoRange ? std::nullopt : std::optional(range);
+    if (ImGui::Checkbox("auto range", &autoRange))
+        p.colourRange = autoRange ? std::nullopt : std::optional(range);
     if (p.colourRange) {
         float r[2] = {float((*p.colourRange)[0]), float((*p.colourRange)[1])};
         const float speed = std::max(std::abs(r[1] - r[0]) * 0.005f, 1e-6f);
-        if (ImGui::DragFloat2("range", r, speed) && r[0] < r[1]) p.colourRange = std::array<double, 2>{r[0], r[1]};
+        if (ImGui::DragFloat2("range", r, speed) && r[0] < r[1])
+            p.colourRange = std::array<double, 2>{r[0], r[1]};
     } else {
         int autoRangeMode = int(p.autoRange);
-        ImGui::RadioButton("1st-99th percentile", &autoRangeMode, int(AutoRange::Percentiles)), ImGui::SameLine();
+        ImGui::RadioButton("1st-99th percentile", &autoRangeMode, int(AutoRange::Percentiles)),
+            ImGui::SameLine();
         ImGui::RadioButton("min-max", &autoRangeMode, int(AutoRange::MinMax));
         p.autoRange = AutoRange(autoRangeMode);
         ImGui::Text("range %.4g .. %.4g", range[0], range[1]);
     }
     float radius = float(renderer.particles().radius(scene));
-    if (ImGui::SliderFloat("radius", &radius, radius * 0.5f + 1e-9f, radius * 2.0f + 1e-9f, "%.4g", ImGuiSliderFlags_Logarithmic))
+    if (ImGui::SliderFloat("radius", &radius, radius * 0.5f + 1e-9f, radius * 2.0f + 1e-9f, "%.4g",
+                           ImGuiSliderFlags_Logarithmic))
         p.radius = radius;
     attributeCombo("radius by", p.radiusAttribute, attributes);
     attributeCombo("tensor", p.tensorAttribute, attributes);
@@ -63,9 +71,11 @@ void particlePanel(Scene& scene, const std::vector<std::string>& attributes, Fra
     ImGui::Checkbox("points | spheres side by side", &compare);
     ImGui::Checkbox("depth silhouettes", &scene.depthSilhouettes.enabled);
     float t = float(scene.depthSilhouettes.threshold);
-    ImGui::SliderFloat("depth edge threshold", &t, 1e-4f, 1.0f, "%.4f", ImGuiSliderFlags_Logarithmic);
+    ImGui::SliderFloat("depth edge threshold", &t, 1e-4f, 1.0f, "%.4f",
+                       ImGuiSliderFlags_Logarithmic);
     scene.depthSilhouettes.threshold = t;
-    ImGui::Text("%zu particles, %zu highlighted", renderer.particles().count(), renderer.particles().stats().highlighted);
+    ImGui::Text("%zu particles, %zu highlighted", renderer.particles().count(),
+                renderer.particles().stats().highlighted);
 }
 
 /// Colour map, range of emphasis, shading, silhouettes, ray step, skipping, background, scale.
@@ -73,12 +83,13 @@ void volumePanel(Scene& scene, ViewerUi& ui) {
     const auto& maps = colourMaps();
     if (ImGui::BeginCombo("colour map", maps[std::size_t(ui.colourIndex)].name.c_str())) {
         for (std::size_t i = 0; i < maps.size(); ++i)
-            if (ImGui::Selectable(maps[i].name.c_str(), int(i) == ui.colourIndex)) ui.colourIndex = int(i);
+            if (ImGui::Selectable(maps[i].name.c_str(), int(i) == ui.colourIndex))
+                ui.colourIndex = int(i);
         ImGui::EndCombo();
     }
     scene.colourMap = maps[std::size_t(ui.colourIndex)].name;
-    float e[4] = {float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax), float(scene.emphasis.alpha1),
-                  float(scene.emphasis.alpha2)};
+    float e[4] = {float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax),
+                  float(scene.emphasis.alpha1), float(scene.emphasis.alpha2)};
     ImGui::SliderFloat("rho min", &e[0], 0, 1);
     ImGui::SliderFloat("rho max", &e[1], 0, 1);
     ImGui::SliderFloat("alpha 1", &e[2], 0, 1);
@@ -93,7 +104,8 @@ void volumePanel(Scene& scene, ViewerUi& ui) {
     ImGui::Checkbox("silhouettes", &scene.silhouettes);
     float threshold = float(scene.silhouetteThreshold), stepVox = float(scene.rayStep);
     ImGui::SliderFloat("edge threshold", &threshold, 0, 1);
-    ImGui::SliderFloat("ray step (voxels)", &stepVox, 0.1f, 4.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
+    ImGui::SliderFloat("ray step (voxels)", &stepVox, 0.1f, 4.0f, "%.2f",
+                       ImGuiSliderFlags_Logarithmic);
     scene.silhouetteThreshold = threshold, scene.rayStep = stepVox;
     ImGui::Checkbox("empty-space skipping", &scene.emptySpaceSkipping);
 }
@@ -105,40 +117,50 @@ void viewPanel(Scene& scene, ViewerUi& ui, PanelActions& act) {
     ImGui::TextDisabled("fit the data");
     ImGui::AlignTextToFramePadding();
     ImGui::TextUnformatted("look along");
-    for (const ViewDirection d : {ViewDirection::PlusX, ViewDirection::MinusX, ViewDirection::PlusY, ViewDirection::MinusY,
-                                  ViewDirection::PlusZ, ViewDirection::MinusZ, ViewDirection::Iso}) {
+    for (const ViewDirection d :
+         {ViewDirection::PlusX, ViewDirection::MinusX, ViewDirection::PlusY, ViewDirection::MinusY,
+          ViewDirection::PlusZ, ViewDirection::MinusZ, ViewDirection::Iso}) {
         ImGui::SameLine(0, 4.0f);
         if (ImGui::Button(viewDirectionName(d))) act.view = d;
     }
     ImGui::Checkbox("time label (t)", &scene.overlays.timeLabel), ImGui::SameLine();
     ImGui::Checkbox("axes (a)", &scene.overlays.axes), ImGui::SameLine();
     ImGui::Checkbox("outline (b)", &scene.overlays.outline);
-    float bg[3] = {float(scene.background[0]), float(scene.background[1]), float(scene.background[2])};
+    float bg[3] = {float(scene.background[0]), float(scene.background[1]),
+                   float(scene.background[2])};
     ImGui::ColorEdit3("background", bg);
     scene.background = {bg[0], bg[1], bg[2]};
     ImGui::SliderFloat("render scale", &ui.renderScale, 0.2f, 1.0f, "%.2f");
 }
 
 void occlusionPanel(Scene& scene, ViewerUi& ui) {
-    // Its own label: the section header's would give both one ImGui ID, and the box could not be ticked.
+    // Its own label: the section header's would give both one ImGui ID, and the box could not be
+    // ticked.
     ImGui::Checkbox("compute and show AO", &scene.ambientOcclusion.enabled);
     float strength = float(scene.ambientOcclusion.strength);
-    if (ImGui::SliderFloat("AO strength", &strength, 0.0f, 1.0f)) scene.ambientOcclusion.strength = strength;
+    if (ImGui::SliderFloat("AO strength", &strength, 0.0f, 1.0f))
+        scene.ambientOcclusion.strength = strength;
     ImGui::SliderInt("AO directions", &ui.aoSamples, 1, 128, "%d", ImGuiSliderFlags_Logarithmic);
-    if (ImGui::IsItemDeactivatedAfterEdit()) scene.ambientOcclusion.samples = std::max(ui.aoSamples, 1);
-    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));  // wrapped, never cut
+    if (ImGui::IsItemDeactivatedAfterEdit())
+        scene.ambientOcclusion.samples = std::max(ui.aoSamples, 1);
+    ImGui::PushStyleColor(ImGuiCol_Text,
+                          ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));  // wrapped, never cut
     ImGui::TextWrapped("computed per step when on (cached on disk); strength needs no rebake");
     ImGui::PopStyleColor();
 }
 
 void cacheSection(cache::StepCache& steps, ViewerUi& ui) {
     const cache::StepCacheStats st = steps.stats();
-    ImGui::TextWrapped("resident %.1f / %.1f MiB (%zu steps)", plume::toMiB(double(st.residentBytes)),
-                       plume::toMiB(double(st.budgetBytes)), st.residentSteps);
-    ImGui::TextWrapped("hits %llu  misses %llu  evictions %llu", static_cast<unsigned long long>(st.hits),
-                       static_cast<unsigned long long>(st.misses), static_cast<unsigned long long>(st.evictions));
-    ImGui::TextWrapped("prefetch depth %zu  queues io %zu / bake %zu", st.prefetchDepth, st.ioQueue, st.computeQueue);
-    ImGui::TextWrapped("load %.0f ms  read %.0f ms  bake %.0f ms", 1e3 * st.loadSeconds, 1e3 * st.readSeconds, 1e3 * st.bakeSeconds);
+    ImGui::TextWrapped("resident %.1f / %.1f MiB (%zu steps)",
+                       plume::toMiB(double(st.residentBytes)), plume::toMiB(double(st.budgetBytes)),
+                       st.residentSteps);
+    ImGui::TextWrapped(
+        "hits %llu  misses %llu  evictions %llu", static_cast<unsigned long long>(st.hits),
+        static_cast<unsigned long long>(st.misses), static_cast<unsigned long long>(st.evictions));
+    ImGui::TextWrapped("prefetch depth %zu  queues io %zu / bake %zu", st.prefetchDepth, st.ioQueue,
+                       st.computeQueue);
+    ImGui::TextWrapped("load %.0f ms  read %.0f ms  bake %.0f ms", 1e3 * st.loadSeconds,
+                       1e3 * st.readSeconds, 1e3 * st.bakeSeconds);
     ImGui::TextWrapped("frame %.1f ms  picture %.1f ms", ui.frameMs, ui.renderMs);
 }
 
@@ -163,7 +185,8 @@ void buttonRow(ViewerUi& ui, PanelActions& act) {
     ImGui::SameLine();
     if (ImGui::Button("help (h)")) ui.help = !ui.help;
     if (ui.status.empty()) return;
-    ImGui::PushStyleColor(ImGuiCol_Text, ui.statusFailed ? ImVec4(1.0f, 0.45f, 0.4f, 1.0f) : ImVec4(0.6f, 0.9f, 0.6f, 1.0f));
+    ImGui::PushStyleColor(ImGuiCol_Text, ui.statusFailed ? ImVec4(1.0f, 0.45f, 0.4f, 1.0f)
+                                                         : ImVec4(0.6f, 0.9f, 0.6f, 1.0f));
     ImGui::TextWrapped("%s", ui.status.c_str());
     ImGui::PopStyleColor();
 }
@@ -182,10 +205,12 @@ ViewerLayout viewerLayout(int width, int height) {
 
 PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayout& layout) {
     PanelActions act;
-    const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-                                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoTitleBar;
+    const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                   ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                                   ImGuiWindowFlags_NoTitleBar;
     ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(layout.sideWidth, float(layout.pictureHeight)), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(layout.sideWidth, float(layout.pictureHeight)),
+                             ImGuiCond_Always);
     ImGui::Begin("Plume", nullptr, fixed);
     // Widgets leave the labels room for their full text (issue 19: "edge thres", "render sca").
     ImGui::PushItemWidth(std::max(layout.sideWidth - 200.0f, 100.0f));
@@ -196,36 +221,49 @@ PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayou
     ImGui::RadioButton("spheres", &mode, 1), ImGui::SameLine();
     ImGui::RadioButton("points", &mode, 2);
     c.scene.mode = RenderMode(mode);
-    if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) viewPanel(c.scene, c.ui, act);
-    if (ImGui::CollapsingHeader("Volume", c.scene.mode == RenderMode::Volume ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
+    if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen))
+        viewPanel(c.scene, c.ui, act);
+    if (ImGui::CollapsingHeader(
+            "Volume", c.scene.mode == RenderMode::Volume ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
         volumePanel(c.scene, c.ui);
-        ImGui::TextWrapped("gradient: %s", c.options.gradientBaked ? "baked" : "central differences");
-        ImGui::TextWrapped("normalisation %.4g (%s)%s", c.reference.value(), cache::sourceName(c.reference.source()),
+        ImGui::TextWrapped("gradient: %s",
+                           c.options.gradientBaked ? "baked" : "central differences");
+        ImGui::TextWrapped("normalisation %.4g (%s)%s", c.reference.value(),
+                           cache::sourceName(c.reference.source()),
                            c.reference.pending() != c.reference.value() ? ", newer on pause" : "");
         if (ImGui::Button("update normalisation")) c.reference.refresh();
     }
-    if (ImGui::CollapsingHeader("Particles", c.scene.mode != RenderMode::Volume ? ImGuiTreeNodeFlags_DefaultOpen : 0))
+    if (ImGui::CollapsingHeader(
+            "Particles", c.scene.mode != RenderMode::Volume ? ImGuiTreeNodeFlags_DefaultOpen : 0))
         particlePanel(c.scene, c.options.attributes, c.renderer, c.ui.compare);
-    if (ImGui::CollapsingHeader("Trajectory arrows", c.options.scene.arrows.enabled ? ImGuiTreeNodeFlags_DefaultOpen : 0))
+    if (ImGui::CollapsingHeader("Trajectory arrows", c.options.scene.arrows.enabled
+                                                         ? ImGuiTreeNodeFlags_DefaultOpen
+                                                         : 0))
         c.arrows.panel(c.scene);
     if (ImGui::CollapsingHeader("Ambient occlusion")) occlusionPanel(c.scene, c.ui);
-    if (ImGui::CollapsingHeader("Find particles", c.query.startsOpen() ? ImGuiTreeNodeFlags_DefaultOpen : 0)) c.query.panel();
+    if (ImGui::CollapsingHeader("Find particles",
+                                c.query.startsOpen() ? ImGuiTreeNodeFlags_DefaultOpen : 0))
+        c.query.panel();
     if (ImGui::CollapsingHeader("Cache")) cacheSection(steps, c.ui);
     ImGui::PopItemWidth();
     ImGui::End();
     return act;
 }
 
-void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string& label, const ViewerLayout& layout) {
+void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string& label,
+                  const ViewerLayout& layout) {
     if (scene.mode == RenderMode::Volume || !renderer.particles().hasColour()) return;
-    const ColourMap& map = colourMap(scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap);
+    const ColourMap& map =
+        colourMap(scene.particles.colourMap.empty() ? scene.colourMap : scene.particles.colourMap);
     const auto range = renderer.particles().colourRange(scene);
     // Anchored to the picture's bottom right corner: never off the screen, never under a panel.
-    ImGui::SetNextWindowPos(ImVec2(float(layout.pictureX + layout.pictureWidth) - 10, float(layout.pictureHeight) - 10),
-                            ImGuiCond_Always, ImVec2(1, 1));
+    ImGui::SetNextWindowPos(
+        ImVec2(float(layout.pictureX + layout.pictureWidth) - 10, float(layout.pictureHeight) - 10),
+        ImGuiCond_Always, ImVec2(1, 1));
     ImGui::Begin("Legend", nullptr,
-                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
-                     ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoInputs);
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
+                     ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
+                     ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoInputs);
     ImGui::TextUnformatted(label.c_str());
     ImDrawList* dl = ImGui::GetWindowDrawList();
     const float margin = 24, w = 220, h = 14, tick = 4;  // margin: room for half an end label
@@ -233,7 +271,8 @@ void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string
     const int n = 64;
     for (int i = 0; i < n; ++i) {
         const auto col = map.at((double(i) + 0.5) / n);
-        dl->AddRectFilled(ImVec2(p0.x + w * float(i) / n, p0.y), ImVec2(p0.x + w * float(i + 1) / n + 1, p0.y + h),
+        dl->AddRectFilled(ImVec2(p0.x + w * float(i) / n, p0.y),
+                          ImVec2(p0.x + w * float(i + 1) / n + 1, p0.y + h),
                           IM_COL32(int(col[0] * 255), int(col[1] * 255), int(col[2] * 255), 255));
     }
     std::vector<double> ticks = legendTicks(range[0], range[1], 5);
@@ -242,11 +281,15 @@ void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string
     for (std::size_t i = 0; i < ticks.size(); ++i) {
         char text[32];
         std::snprintf(text, sizeof text, "%.4g", std::abs(ticks[i]) < 1e-12 ? 0.0 : ticks[i]);
-        const float x = p0.x + w * float(range[1] > range[0] ? (ticks[i] - range[0]) / (range[1] - range[0]) : 0.0);
+        const float x =
+            p0.x +
+            w * float(range[1] > range[0] ? (ticks[i] - range[0]) / (range[1] - range[0]) : 0.0);
         const float tw = ImGui::CalcTextSize(text).x;
         const bool end = i == 0 || i + 1 == ticks.size();
         // Inner ticks that would crowd a neighbour or the last end are left out.
-        if (!end && (x - tw / 2 < lastEnd + 6 || x + tw / 2 > p0.x + w - ImGui::CalcTextSize("0.0000").x / 2 - 6)) continue;
+        if (!end && (x - tw / 2 < lastEnd + 6 ||
+                     x + tw / 2 > p0.x + w - ImGui::CalcTextSize("0.0000").x / 2 - 6))
+            continue;
         dl->AddLine(ImVec2(x, p0.y + h), ImVec2(x, p0.y + h + tick), IM_COL32(230, 230, 230, 255));
         dl->AddText(ImVec2(x - tw / 2, p0.y + h + tick + 1), IM_COL32(230, 230, 230, 255), text);
         lastEnd = x + tw / 2;
@@ -260,25 +303,60 @@ PanelActions keyboardActions(const std::vector<KeyPress>& presses, ViewerUi& ui,
     for (const KeyPress& k : presses) {
         const bool shift = (k.mods & GLFW_MOD_SHIFT) != 0;
         switch (k.key) {
-            case GLFW_KEY_SPACE: act.togglePlay = !act.togglePlay; break;
-            case GLFW_KEY_RIGHT: act.stepBy += shift ? 10 : 1; break;
-            case GLFW_KEY_LEFT: act.stepBy -= shift ? 10 : 1; break;
-            case GLFW_KEY_HOME: act.jumpToLast = false; break;
-            case GLFW_KEY_END: act.jumpToLast = true; break;
-            case GLFW_KEY_R: act.resetCamera = true; break;
-            case GLFW_KEY_X: act.view = shift ? ViewDirection::MinusX : ViewDirection::PlusX; break;
-            case GLFW_KEY_Y: act.view = shift ? ViewDirection::MinusY : ViewDirection::PlusY; break;
-            case GLFW_KEY_Z: act.view = shift ? ViewDirection::MinusZ : ViewDirection::PlusZ; break;
-            case GLFW_KEY_I: act.view = ViewDirection::Iso; break;
-            case GLFW_KEY_T: scene.overlays.timeLabel = !scene.overlays.timeLabel; break;
-            case GLFW_KEY_A: scene.overlays.axes = !scene.overlays.axes; break;
-            case GLFW_KEY_B: scene.overlays.outline = !scene.overlays.outline; break;
-            case GLFW_KEY_S: act.screenshot = true; break;
+            case GLFW_KEY_SPACE:
+                act.togglePlay = !act.togglePlay;
+                break;
+            case GLFW_KEY_RIGHT:
+                act.stepBy += shift ? 10 : 1;
+                break;
+            case GLFW_KEY_LEFT:
+                act.stepBy -= shift ? 10 : 1;
+                break;
+            case GLFW_KEY_HOME:
+                act.jumpToLast = false;
+                break;
+            case GLFW_KEY_END:
+                act.jumpToLast = true;
+                break;
+            case GLFW_KEY_R:
+                act.resetCamera = true;
+                break;
+            case GLFW_KEY_X:
+                act.view = shift ? ViewDirection::MinusX : ViewDirection::PlusX;
+                break;
+            case GLFW_KEY_Y:
+                act.view = shift ? ViewDirection::MinusY : ViewDirection::PlusY;
+                break;
+            case GLFW_KEY_Z:
+                act.view = shift ? ViewDirection::MinusZ : ViewDirection::PlusZ;
+                break;
+            case GLFW_KEY_I:
+                act.view = ViewDirection::Iso;
+                break;
+            case GLFW_KEY_T:
+                scene.overlays.timeLabel = !scene.overlays.timeLabel;
+                break;
+            case GLFW_KEY_A:
+                scene.overlays.axes = !scene.overlays.axes;
+                break;
+            case GLFW_KEY_B:
+                scene.overlays.outline = !scene.overlays.outline;
+                break;
+            case GLFW_KEY_S:
+                act.screenshot = true;
+                break;
             case GLFW_KEY_H:
-            case GLFW_KEY_F1: ui.help = !ui.help; break;
-            case GLFW_KEY_ESCAPE: ui.help = false; break;
-            case GLFW_KEY_Q: act.quit = true; break;
-            default: break;
+            case GLFW_KEY_F1:
+                ui.help = !ui.help;
+                break;
+            case GLFW_KEY_ESCAPE:
+                ui.help = false;
+                break;
+            case GLFW_KEY_Q:
+                act.quit = true;
+                break;
+            default:
+                break;
         }
     }
     return act;
@@ -301,10 +379,12 @@ void helpPanel(ViewerUi& ui, const ViewerLayout& layout) {
         {"h, F1", "this help (esc closes it)"},
         {"q", "quit"},
     };
-    ImGui::SetNextWindowPos(ImVec2(float(layout.pictureX) + 0.5f * float(layout.pictureWidth), 0.5f * float(layout.pictureHeight)),
+    ImGui::SetNextWindowPos(ImVec2(float(layout.pictureX) + 0.5f * float(layout.pictureWidth),
+                                   0.5f * float(layout.pictureHeight)),
                             ImGuiCond_Always, ImVec2(0.5f, 0.5f));
     ImGui::Begin("Keyboard shortcuts", &ui.help,
-                 ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
+                 ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse |
+                     ImGuiWindowFlags_NoSavedSettings);
     if (ImGui::BeginTable("keys", 2)) {
         for (const auto& k : keys) {
             ImGui::TableNextRow();

@@ -32,9 +32,10 @@ ViewerLayout viewerLayout(int width, int height);
 struct ViewerUi {
     float renderScale = 0.5f;
     bool compare = false;  ///< points | spheres side by side
-    int aoSamples = 16;    ///< the slider's value, applied on release (each value is another AO product)
-    int colourIndex = 0;   ///< into colourMaps()
-    std::string status;    ///< what the last button did
+    int aoSamples =
+        16;  ///< the slider's value, applied on release (each value is another AO product)
+    int colourIndex = 0;  ///< into colourMaps()
+    std::string status;   ///< what the last button did
     bool statusFailed = false;
     std::vector<std::string> cacheWarnings;  ///< the latest few (all go to stderr)
     double frameMs = 0, renderMs = 0;
@@ -43,10 +44,11 @@ struct ViewerUi {
 
 /// What the user asked for this frame, by a button or a key.
 struct PanelActions {
-    bool screenshot = false, saveScene = false, resetCamera = false, togglePlay = false, quit = false;
+    bool screenshot = false, saveScene = false, resetCamera = false, togglePlay = false,
+         quit = false;
     std::optional<ViewDirection> view;
-    long stepBy = 0;                  ///< arrow keys
-    std::optional<bool> jumpToLast;   ///< Home (false), End (true)
+    long stepBy = 0;                 ///< arrow keys
+    std::optional<bool> jumpToLast;  ///< Home (false), End (true)
 };
 /// The keyboard shortcuts of `presses` (GLFW key codes and modifier bits, ImGuiSession's queue),
 /// listed by helpPanel.
@@ -69,6 +71,7 @@ struct PanelContext {
 PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayout& layout);
 /// The colour legend of the particle modes, anchored to the picture's bottom right (nothing in
 /// volume mode or without a colour). `label` names what the colours show.
-void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string& label, const ViewerLayout& layout);
+void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string& label,
+                  const ViewerLayout& layout);
 
 }  // namespace plume::render

@@ -14,7 +14,7 @@
 namespace plume::render {
 
 class ViewerPlayer {
-public:
+  public:
     /// Starts at `start` when it lies in the range, else at the range's first step.
     ViewerPlayer(const cache::Playback& initial, bool play, cache::DensityReference& reference,
                  std::optional<std::size_t> start = std::nullopt);
@@ -33,7 +33,7 @@ public:
     /// The timeline's widgets (inside an open ImGui window): buttons, the scrubber, the cells.
     void timeline(cache::StepCache& steps);
 
-private:
+  private:
     void apply(cache::StepCache& steps) const;
 
     cache::DensityReference& mReference;

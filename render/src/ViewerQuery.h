@@ -23,7 +23,7 @@ namespace plume::render {
 using QueryProvider = std::function<QueryMatches(std::size_t step, const std::string& query)>;
 
 class ViewerQuery {
-public:
+  public:
     /// `initial`: a query run on the first step shown ("": none).
     ViewerQuery(QueryProvider provider, const std::string& initial);
     bool startsOpen() const noexcept { return !mActive.empty(); }
@@ -35,7 +35,7 @@ public:
     /// The panel's widgets (inside an open ImGui window).
     void panel();
 
-private:
+  private:
     void start(std::size_t step);
 
     QueryProvider mProvider;

@@ -19,10 +19,11 @@ namespace {
 void initGlfw() {
     if (glfwInit()) return;
     const char* display = std::getenv("DISPLAY");
-    throw plume::Error(std::string("cannot open a window: ") +
-                       (display && *display ? "the X display " + std::string(display) + " refused"
-                                            : "no display (DISPLAY is not set)") +
-                       "; `plume render` makes pictures without a window, or run the viewer under xvfb-run");
+    throw plume::Error(
+        std::string("cannot open a window: ") +
+        (display && *display ? "the X display " + std::string(display) + " refused"
+                             : "no display (DISPLAY is not set)") +
+        "; `plume render` makes pictures without a window, or run the viewer under xvfb-run");
 }
 
 }  // namespace
@@ -46,10 +47,18 @@ ViewerWindow::~ViewerWindow() {
     glfwTerminate();
 }
 
-bool ViewerWindow::shouldClose() const { return glfwWindowShouldClose(mWindow); }
-void ViewerWindow::close() { glfwSetWindowShouldClose(mWindow, GLFW_TRUE); }
-void ViewerWindow::framebufferSize(int& width, int& height) const { glfwGetFramebufferSize(mWindow, &width, &height); }
-void ViewerWindow::swapBuffers() { glfwSwapBuffers(mWindow); }
+bool ViewerWindow::shouldClose() const {
+    return glfwWindowShouldClose(mWindow);
+}
+void ViewerWindow::close() {
+    glfwSetWindowShouldClose(mWindow, GLFW_TRUE);
+}
+void ViewerWindow::framebufferSize(int& width, int& height) const {
+    glfwGetFramebufferSize(mWindow, &width, &height);
+}
+void ViewerWindow::swapBuffers() {
+    glfwSwapBuffers(mWindow);
+}
 
 ImGuiSession::ImGuiSession(ViewerWindow& window) {
     IMGUI_CHECKVERSION();
@@ -65,7 +74,8 @@ ImGuiSession::ImGuiSession(ViewerWindow& window) {
 void ImGuiSession::onKey(GLFWwindow* window, int key, int scancode, int action, int mods) {
     ImGui_ImplGlfw_KeyCallback(window, key, scancode, action, mods);
     auto* self = static_cast<ImGuiSession*>(glfwGetWindowUserPointer(window));
-    if (self && action != GLFW_RELEASE && !ImGui::GetIO().WantCaptureKeyboard) self->mPresses.push_back({key, mods});
+    if (self && action != GLFW_RELEASE && !ImGui::GetIO().WantCaptureKeyboard)
+        self->mPresses.push_back({key, mods});
 }
 
 std::vector<KeyPress> ImGuiSession::takeKeyPresses() {

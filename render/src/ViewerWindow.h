@@ -12,7 +12,7 @@ namespace plume::render {
 
 /// GLFW, one OpenGL 4.5 core window with its context current, vsync on. Move-only.
 class ViewerWindow {
-public:
+  public:
     /// Throws plume::Error when there is no display (the message points to `plume render`) or
     /// no OpenGL 4.5 core context.
     ViewerWindow(int width, int height, const std::string& title);
@@ -27,7 +27,7 @@ public:
     void framebufferSize(int& width, int& height) const;
     void swapBuffers();
 
-private:
+  private:
     GLFWwindow* mWindow = nullptr;
 };
 
@@ -38,7 +38,7 @@ struct KeyPress {
 
 /// ImGui's context, dark style, no imgui.ini, the GLFW and OpenGL 3 back ends. Move-only.
 class ImGuiSession {
-public:
+  public:
     explicit ImGuiSession(ViewerWindow& window);
     ~ImGuiSession();
     ImGuiSession(const ImGuiSession&) = delete;
@@ -53,7 +53,7 @@ public:
     /// than a frame (5 fps on llvmpipe) would be lost.
     std::vector<KeyPress> takeKeyPresses();
 
-private:
+  private:
     static void onKey(GLFWwindow* window, int key, int scancode, int action, int mods);
     std::vector<KeyPress> mPresses;
 };

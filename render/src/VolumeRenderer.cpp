@@ -39,7 +39,8 @@ struct VolumeRenderer::Impl {
     // The step's ambient occlusion (issue 8), when it has one: bricks of its own, R8.
     gl::Texture aoPage, ao;
     bool hasAo = false;
-    std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoSlots{1, 1, 1}, aoAtlasSize{1, 1, 1};
+    std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoSlots{1, 1, 1},
+        aoAtlasSize{1, 1, 1};
     double aoVoxel = 1, aoShift[3] = {0, 0, 0};
     RenderStats stats;
     // Pre-integration tables (issue 20) by colour map, emphasis and step: the viewer alternates
@@ -54,13 +55,15 @@ struct VolumeRenderer::Impl {
 
     GLuint preintTable(const Scene& scene) {
         char key[160];
-        std::snprintf(key, sizeof key, "%s %.17g %.17g %.17g %.17g %.17g", scene.colourMap.c_str(), scene.emphasis.rhoMin,
-                      scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, scene.rayStep);
+        std::snprintf(key, sizeof key, "%s %.17g %.17g %.17g %.17g %.17g", scene.colourMap.c_str(),
+                      scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1,
+                      scene.emphasis.alpha2, scene.rayStep);
         auto it = preintTables.find(key);
         if (it == preintTables.end()) {
             const auto t0 = Clock::now();
             if (preintTables.size() >= 4) preintTables.clear();
-            const PreintegrationTable t = buildPreintegrationTable(render::colourMap(scene.colourMap), scene.emphasis, scene.rayStep);
+            const PreintegrationTable t = buildPreintegrationTable(
+                render::colourMap(scene.colourMap), scene.emphasis, scene.rayStep);
             gl::Texture tex = gl::createTexture(GL_TEXTURE_2D);
             glTextureStorage2D(tex.get(), 1, GL_RGBA32F, t.n, t.n);
             glTextureSubImage2D(tex.get(), 0, 0, 0, t.n, t.n, GL_RGBA, GL_FLOAT, t.rgba.data());
@@ -80,19 +83,21 @@ struct VolumeRenderer::Impl {
         if (pageHost.empty()) return;
         const bool on = scene.emptySpaceSkipping;
         char key[160];
-        std::snprintf(key, sizeof key, "%d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0, scene.emphasis.rhoMin,
-                      scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, invRef, scene.skipOpacity);
+        std::snprintf(key, sizeof key, "%d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0,
+                      scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1,
+                      scene.emphasis.alpha2, invRef, scene.skipOpacity);
         if (transparencyKey == key) return;
         transparencyKey = key;
         std::vector<std::uint32_t> marked = pageHost;
         stats.transparentBricks = 0;
         if (on) {
-            const std::vector<std::uint8_t> clear = transparentBricks(ranges, scene.emphasis, invRef, scene.skipOpacity);
+            const std::vector<std::uint8_t> clear =
+                transparentBricks(ranges, scene.emphasis, invRef, scene.skipOpacity);
             for (std::uint32_t& e : marked)
                 if (e != 0 && clear[e - 1]) e |= 0x80000000u, ++stats.transparentBricks;
         }
-        glTextureSubImage3D(page.get(), 0, 0, 0, 0, pageDim[0], pageDim[1], pageDim[2], GL_RED_INTEGER, GL_UNSIGNED_INT,
-                            marked.data());
+        glTextureSubImage3D(page.get(), 0, 0, 0, 0, pageDim[0], pageDim[1], pageDim[2],
+                            GL_RED_INTEGER, GL_UNSIGNED_INT, marked.data());
     }
 
     // The current variant's uniforms (gl::Program: a name ShaderPrograms.cpp does not declare
@@ -101,15 +106,18 @@ struct VolumeRenderer::Impl {
     void uniform(const char* name, float v) { program->set(name, v); }
     void uniform3(const char* name, float x, float y, float z) { program->set(name, x, y, z); }
     void uniform3i(const char* name, const std::array<int, 3>& v) { program->set(name, v); }
-    const gl::Program& variant(bool shaded, bool withGradient, bool withAo, bool preintegrated, bool silhouettes) {
-        const unsigned key = shaders::volumeVariantKey(shaded, withGradient, withAo, preintegrated, silhouettes);
+    const gl::Program& variant(bool shaded, bool withGradient, bool withAo, bool preintegrated,
+                               bool silhouettes) {
+        const unsigned key =
+            shaders::volumeVariantKey(shaded, withGradient, withAo, preintegrated, silhouettes);
         auto it = programs.find(key);
-        if (it == programs.end()) it = programs.emplace(key, gl::Program(shaders::volumeProgram(key))).first;
+        if (it == programs.end())
+            it = programs.emplace(key, gl::Program(shaders::volumeProgram(key))).first;
         return it->second;
     }
 
-    static gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format, GLenum type, const void* data,
-                                     GLenum filter) {
+    static gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format,
+                                     GLenum type, const void* data, GLenum filter) {
         gl::Texture t = gl::createTexture(GL_TEXTURE_3D);
         glTextureStorage3D(t.get(), 1, internal, w, h, d);
         glTextureSubImage3D(t.get(), 0, 0, 0, 0, w, h, d, format, type, data);
@@ -123,30 +131,36 @@ struct VolumeRenderer::Impl {
 
 VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     if (epoxy_gl_version() < 45) throw plume::Error("the renderer needs OpenGL 4.5 core");
-    mImpl->program = &mImpl->variant(false, false, false, false, false);  // compile errors show at construction
+    mImpl->program =
+        &mImpl->variant(false, false, false, false, false);  // compile errors show at construction
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     mImpl->vao = gl::VertexArray(vao);
     // An empty volume until the first upload.
     const float zero[3] = {0, 0, 0};
     const std::uint32_t none = 0;
-    mImpl->page = Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
+    mImpl->page =
+        Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
     mImpl->density = Impl::volumeTexture(GL_R32F, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
     mImpl->gradient = Impl::volumeTexture(GL_RGB32F, 1, 1, 1, GL_RGB, GL_FLOAT, zero, GL_LINEAR);
-    mImpl->aoPage = Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
+    mImpl->aoPage =
+        Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
     mImpl->ao = Impl::volumeTexture(GL_R8, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
     gl::check("renderer set-up");
 }
 
 VolumeRenderer::~VolumeRenderer() = default;
 
-const RenderStats& VolumeRenderer::stats() const noexcept { return mImpl->stats; }
+const RenderStats& VolumeRenderer::stats() const noexcept {
+    return mImpl->stats;
+}
 
 void VolumeRenderer::upload(const cache::BakedStep& step) {
     const auto t0 = Clock::now();
     Impl& m = *mImpl;
     BrickVolume built;
-    const BrickVolume& v = bricksOf(step, built);  // the compact form as it is, or float bricks built now
+    const BrickVolume& v =
+        bricksOf(step, built);  // the compact form as it is, or float bricks built now
     m.unit = v.unit;
     m.voxel = v.voxelSize;
     for (int a = 0; a < 3; ++a) m.origin[a] = v.origin[std::size_t(a)];
@@ -162,21 +176,26 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
         m.pageDim = {0, 0, 0};
         m.hasGradient = false;
     } else {
-        m.blockLo = v.blockLo, m.pageDim = v.pageDim, m.slots = v.slots, m.atlasSize = v.atlasSize();
+        m.blockLo = v.blockLo, m.pageDim = v.pageDim, m.slots = v.slots,
+        m.atlasSize = v.atlasSize();
         for (int a = 0; a < 3; ++a) {
             m.boxLo[a] = double(v.blockLo[std::size_t(a)]) * 8.0 * v.voxelSize;
-            m.boxHi[a] = double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
+            m.boxHi[a] =
+                double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
         }
-        m.page = Impl::volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2], GL_RED_INTEGER,
-                                     GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
+        m.page = Impl::volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2],
+                                     GL_RED_INTEGER, GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
         const auto as = v.atlasSize();
         // The texels as they are: float, or UNORM codes that the shader scales by the unit.
-        const GLenum internal = v.format == cache::TexelFormat::F32 ? GL_R32F
-                                : v.format == cache::TexelFormat::U16 ? GL_R16 : GL_R8;
-        const GLenum type = v.format == cache::TexelFormat::F32 ? GL_FLOAT
-                            : v.format == cache::TexelFormat::U16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE;
+        const GLenum internal = v.format == cache::TexelFormat::F32   ? GL_R32F
+                                : v.format == cache::TexelFormat::U16 ? GL_R16
+                                                                      : GL_R8;
+        const GLenum type = v.format == cache::TexelFormat::F32   ? GL_FLOAT
+                            : v.format == cache::TexelFormat::U16 ? GL_UNSIGNED_SHORT
+                                                                  : GL_UNSIGNED_BYTE;
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        m.density = Impl::volumeTexture(internal, as[0], as[1], as[2], GL_RED, type, v.texels(), GL_LINEAR);
+        m.density =
+            Impl::volumeTexture(internal, as[0], as[1], as[2], GL_RED, type, v.texels(), GL_LINEAR);
         glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
         const std::size_t texels = v.texelCount();
         m.stats.gpuBytes = v.page.size() * 4 + texels * cache::texelBytes(v.format);
@@ -185,7 +204,8 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
             // Float32: |grad rho| in world units reaches 4e5 at 1e7 particles (rho 4545 over
             // h = 0.012), past half floats' 65504: RGBA16F turned those texels into Inf (black
             // specks in the shaded picture).
-            m.gradient = Impl::volumeTexture(GL_RGB32F, as[0], as[1], as[2], GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
+            m.gradient = Impl::volumeTexture(GL_RGB32F, as[0], as[1], as[2], GL_RGB, GL_FLOAT,
+                                             v.gradient.data(), GL_LINEAR);
             m.stats.gpuBytes += texels * 12;
         }
     }
@@ -195,17 +215,22 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
         cache::BakedStep a;
         a.blocks.origins = g.origins;
         a.blocks.density.resize(g.values.size());
-        for (std::size_t i = 0; i < g.values.size(); ++i) a.blocks.density[i] = float(g.values[i]) / 255.0f;
+        for (std::size_t i = 0; i < g.values.size(); ++i)
+            a.blocks.density[i] = float(g.values[i]) / 255.0f;
         a.frame = g.frame;
         const BrickVolume av = buildBrickVolume(a);
-        m.aoBlockLo = av.blockLo, m.aoPageDim = av.pageDim, m.aoSlots = av.slots, m.aoAtlasSize = av.atlasSize();
+        m.aoBlockLo = av.blockLo, m.aoPageDim = av.pageDim, m.aoSlots = av.slots,
+        m.aoAtlasSize = av.atlasSize();
         m.aoVoxel = g.frame.voxelSize;
-        for (int k = 0; k < 3; ++k) m.aoShift[k] = g.frame.origin[std::size_t(k)] - step.frame.origin[std::size_t(k)];
-        m.aoPage = Impl::volumeTexture(GL_R32UI, av.pageDim[0], av.pageDim[1], av.pageDim[2], GL_RED_INTEGER,
-                                       GL_UNSIGNED_INT, av.page.data(), GL_NEAREST);
+        for (int k = 0; k < 3; ++k)
+            m.aoShift[k] = g.frame.origin[std::size_t(k)] - step.frame.origin[std::size_t(k)];
+        m.aoPage = Impl::volumeTexture(GL_R32UI, av.pageDim[0], av.pageDim[1], av.pageDim[2],
+                                       GL_RED_INTEGER, GL_UNSIGNED_INT, av.page.data(), GL_NEAREST);
         const auto as = av.atlasSize();
-        m.ao = Impl::volumeTexture(GL_R8, as[0], as[1], as[2], GL_RED, GL_FLOAT, av.density.data(), GL_LINEAR);
-        m.stats.gpuBytes += av.page.size() * 4 + std::size_t(as[0]) * std::size_t(as[1]) * std::size_t(as[2]);
+        m.ao = Impl::volumeTexture(GL_R8, as[0], as[1], as[2], GL_RED, GL_FLOAT, av.density.data(),
+                                   GL_LINEAR);
+        m.stats.gpuBytes +=
+            av.page.size() * 4 + std::size_t(as[0]) * std::size_t(as[1]) * std::size_t(as[2]);
     }
     gl::check("volume upload");
     glFinish();
@@ -216,7 +241,8 @@ Image VolumeRenderer::render(const Scene& scene, int width, int height, double d
                              const GeometryLayer* layer) {
     const auto t0 = Clock::now();
     draw(scene, width, height, densityReference, layer);
-    Image img{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
+    Image img{width, height,
+              std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4)};
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, mImpl->target.framebuffer());
     glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
@@ -231,8 +257,9 @@ void VolumeRenderer::blitToCurrent(int x, int y, int width, int height) {
     Impl& m = *mImpl;
     GLint target = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
-    glBlitNamedFramebuffer(m.target.framebuffer(), GLuint(target), 0, 0, m.target.width(), m.target.height(), x, y,
-                           x + width, y + height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBlitNamedFramebuffer(m.target.framebuffer(), GLuint(target), 0, 0, m.target.width(),
+                           m.target.height(), x, y, x + width, y + height, GL_COLOR_BUFFER_BIT,
+                           GL_LINEAR);
     gl::check("volume blit");
 }
 
@@ -241,33 +268,41 @@ unsigned VolumeRenderer::firstHitTexture() const noexcept {
 }
 
 void VolumeRenderer::bounds(double lo[3], double hi[3], double origin[3]) const {
-    for (int a = 0; a < 3; ++a) lo[a] = mImpl->boxLo[a], hi[a] = mImpl->boxHi[a], origin[a] = mImpl->origin[a];
+    for (int a = 0; a < 3; ++a)
+        lo[a] = mImpl->boxLo[a], hi[a] = mImpl->boxHi[a], origin[a] = mImpl->origin[a];
 }
 
 void VolumeRenderer::draw(const Scene& scene, int width, int height, double densityReference,
                           const GeometryLayer* layer) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-        throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range");
-    if (layer && (layer->width != width || layer->height != height || !layer->colourTexture || !layer->depthTexture))
-        throw plume::Error("the geometry layer (" + std::to_string(layer->width) + "x" + std::to_string(layer->height) +
-                           ") does not match the render size " + std::to_string(width) + "x" + std::to_string(height));
+        throw plume::Error("image size " + std::to_string(width) + "x" + std::to_string(height) +
+                           " is out of range");
+    if (layer && (layer->width != width || layer->height != height || !layer->colourTexture ||
+                  !layer->depthTexture))
+        throw plume::Error("the geometry layer (" + std::to_string(layer->width) + "x" +
+                           std::to_string(layer->height) + ") does not match the render size " +
+                           std::to_string(width) + "x" + std::to_string(height));
     const auto t0 = Clock::now();
     Impl& m = *mImpl;
     updateColourMapTexture(m.colourMap, m.colourMapName, scene.colourMap);
     if (!m.target.matches(width, height))
-        m.target = gl::RenderTarget("volume render target", width, height,
-                                    {{GL_COLOR_ATTACHMENT0, GL_RGBA8}, {GL_COLOR_ATTACHMENT1, GL_R32F}});
-    const ViewSetup view = viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
+        m.target =
+            gl::RenderTarget("volume render target", width, height,
+                             {{GL_COLOR_ATTACHMENT0, GL_RGBA8}, {GL_COLOR_ATTACHMENT1, GL_R32F}});
+    const ViewSetup view =
+        viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
     const bool ao = m.hasAo && scene.ambientOcclusion.enabled;
-    m.program = &m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao, scene.preintegration,
-                           scene.silhouettes);
+    m.program = &m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao,
+                           scene.preintegration, scene.silhouettes);
     const gl::Program& p = *m.program;
     p.setMatrix("uInvViewProj", view.invViewProj);
     p.setMatrix("uViewProj", view.viewProj);
     m.uniform("uFirstHitAlpha", 0.5f);
     m.uniform3("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
-    m.uniform("uPage", 0), m.uniform("uDensity", 1), m.uniform("uGradient", 2), m.uniform("uColourMap", 3);
-    m.uniform3i("uBlockLo", m.blockLo), m.uniform3i("uPageDim", m.pageDim), m.uniform3i("uSlots", m.slots);
+    m.uniform("uPage", 0), m.uniform("uDensity", 1), m.uniform("uGradient", 2),
+        m.uniform("uColourMap", 3);
+    m.uniform3i("uBlockLo", m.blockLo), m.uniform3i("uPageDim", m.pageDim),
+        m.uniform3i("uSlots", m.slots);
     m.uniform3("uAtlasSize", float(m.atlasSize[0]), float(m.atlasSize[1]), float(m.atlasSize[2]));
     m.uniform("uVoxel", float(m.voxel));
     m.uniform3("uBoxLo", float(m.boxLo[0]), float(m.boxLo[1]), float(m.boxLo[2]));
@@ -281,14 +316,15 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform("uPreintN", 256.0f);
     m.uniform("uJitter", scene.jitter ? 1 : 0);
     m.uniform("uRefine", scene.silhouetteRefine);
-    p.set("uEmphasis", float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax), float(scene.emphasis.alpha1),
-          float(scene.emphasis.alpha2));
+    p.set("uEmphasis", float(scene.emphasis.rhoMin), float(scene.emphasis.rhoMax),
+          float(scene.emphasis.alpha1), float(scene.emphasis.alpha2));
     m.uniform("uShading", int(scene.shading));
     m.uniform("uSilhouettes", scene.silhouettes ? 1 : 0);
     m.uniform("uSilhouetteThreshold", float(scene.silhouetteThreshold));
     m.uniform("uStepVoxels", float(scene.rayStep));
     m.uniform("uSkipEmpty", scene.emptySpaceSkipping ? 1 : 0);
-    m.uniform3("uBackground", float(scene.background[0]), float(scene.background[1]), float(scene.background[2]));
+    m.uniform3("uBackground", float(scene.background[0]), float(scene.background[1]),
+               float(scene.background[2]));
     const auto& l = scene.lightDirection;
     const double ll = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
     m.uniform3("uLight", float(l[0] / ll), float(l[1] / ll), float(l[2] / ll));
@@ -296,13 +332,16 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform("uLayerColour", 4), m.uniform("uLayerDepth", 5);
     m.uniform("uHasAo", ao ? 1 : 0);
     m.uniform("uAoPage", 6), m.uniform("uAo", 7);
-    m.uniform3i("uAoBlockLo", m.aoBlockLo), m.uniform3i("uAoPageDim", m.aoPageDim), m.uniform3i("uAoSlots", m.aoSlots);
-    m.uniform3("uAoAtlasSize", float(m.aoAtlasSize[0]), float(m.aoAtlasSize[1]), float(m.aoAtlasSize[2]));
+    m.uniform3i("uAoBlockLo", m.aoBlockLo), m.uniform3i("uAoPageDim", m.aoPageDim),
+        m.uniform3i("uAoSlots", m.aoSlots);
+    m.uniform3("uAoAtlasSize", float(m.aoAtlasSize[0]), float(m.aoAtlasSize[1]),
+               float(m.aoAtlasSize[2]));
     m.uniform("uAoVoxel", float(m.aoVoxel));
     m.uniform3("uAoShift", float(m.aoShift[0]), float(m.aoShift[1]), float(m.aoShift[2]));
     m.uniform("uAoStrength", float(scene.ambientOcclusion.strength));
 
-    const gl::BindScope bound(m.target);  // the caller's framebuffer and viewport again after the draw
+    const gl::BindScope bound(
+        m.target);  // the caller's framebuffer and viewport again after the draw
     glUseProgram(p.get());
     glBindTextureUnit(0, m.page.get());
     glBindTextureUnit(1, m.density.get());
@@ -310,7 +349,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     glBindTextureUnit(3, m.colourMap.get());
     glBindTextureUnit(6, m.aoPage.get()), glBindTextureUnit(7, m.ao.get());
     if (scene.preintegration) glBindTextureUnit(8, m.preintCurrent);
-    if (layer) glBindTextureUnit(4, layer->colourTexture), glBindTextureUnit(5, layer->depthTexture);
+    if (layer)
+        glBindTextureUnit(4, layer->colourTexture), glBindTextureUnit(5, layer->depthTexture);
     glBindVertexArray(m.vao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);

@@ -19,9 +19,11 @@ double extinction(double rho, const EmphasisRange& e) {  // per voxel
 
 }  // namespace
 
-PreintegrationTable buildPreintegrationTable(const ColourMap& map, const EmphasisRange& e, double step, int n) {
+PreintegrationTable buildPreintegrationTable(const ColourMap& map, const EmphasisRange& e,
+                                             double step, int n) {
     if (n < 2) throw plume::Error("the pre-integration table needs at least 2 entries per axis");
-    if (!(step > 0) || !std::isfinite(step)) throw plume::Error("the pre-integration step must be positive");
+    if (!(step > 0) || !std::isfinite(step))
+        throw plume::Error("the pre-integration step must be positive");
     PreintegrationTable t;
     t.n = n, t.step = step;
     t.rgba.assign(std::size_t(4) * std::size_t(n) * std::size_t(n), 0.0f);
@@ -42,8 +44,10 @@ PreintegrationTable buildPreintegrationTable(const ColourMap& map, const Emphasi
         tauMean[k] = 0.5 * (tau[k] + tau[k + 1]);
         const double w = tau[k] + tau[k + 1];
         for (int ch = 0; ch < 3; ++ch)
-            cMean[k][std::size_t(ch)] = w > 0 ? (tau[k] * c[k][std::size_t(ch)] + tau[k + 1] * c[k + 1][std::size_t(ch)]) / w
-                                              : 0.5 * (c[k][std::size_t(ch)] + c[k + 1][std::size_t(ch)]);
+            cMean[k][std::size_t(ch)] =
+                w > 0
+                    ? (tau[k] * c[k][std::size_t(ch)] + tau[k + 1] * c[k + 1][std::size_t(ch)]) / w
+                    : 0.5 * (c[k][std::size_t(ch)] + c[k + 1][std::size_t(ch)]);
     }
     auto store = [&](std::size_t front, std::size_t back, const double rgb[3], double a) {
         float* out = &t.rgba[4 * (back * un + front)];
@@ -71,8 +75,10 @@ PreintegrationTable buildPreintegrationTable(const ColourMap& map, const Emphasi
                     for (int ch = 0; ch < 3; ++ch) rgb[ch] += a * cMean[k][std::size_t(ch)];
                     alpha += a;
                 }
-                if (dir == 0) store(lo, lo + d, rgb, alpha);
-                else store(lo + d, lo, rgb, alpha);
+                if (dir == 0)
+                    store(lo, lo + d, rgb, alpha);
+                else
+                    store(lo + d, lo, rgb, alpha);
             }
         }
     }
@@ -98,12 +104,14 @@ std::array<double, 4> PreintegrationTable::at(double front, double back) const n
     return r;
 }
 
-std::array<double, 4> integrateSegment(const ColourMap& map, const EmphasisRange& e, double step, double front,
-                                       double back, int substeps) {
+std::array<double, 4> integrateSegment(const ColourMap& map, const EmphasisRange& e, double step,
+                                       double front, double back, int substeps) {
     std::array<double, 4> r{0, 0, 0, 0};
     for (int s = 0; s < substeps; ++s) {
         const double rho = std::clamp(front + (back - front) * (s + 0.5) / substeps, 0.0, 1.0);
-        const double a = (1.0 - r[3]) * (1.0 - std::pow(1.0 - std::min(emphasisAlpha(rho, e), kMaxAlpha), step / substeps));
+        const double a =
+            (1.0 - r[3]) *
+            (1.0 - std::pow(1.0 - std::min(emphasisAlpha(rho, e), kMaxAlpha), step / substeps));
         const auto c = map.at(rho);
         for (int ch = 0; ch < 3; ++ch) r[std::size_t(ch)] += a * c[std::size_t(ch)];
         r[3] += a;
@@ -113,28 +121,33 @@ std::array<double, 4> integrateSegment(const ColourMap& map, const EmphasisRange
 
 namespace {
 
-std::array<double, 2> openInterval(double f0, double f1, double lo, double hi) {  // {s : lo < f(s) < hi}
+std::array<double, 2> openInterval(double f0, double f1, double lo,
+                                   double hi) {  // {s : lo < f(s) < hi}
     const double df = f1 - f0;
-    if (std::abs(df) < 1e-12) return f0 > lo && f0 < hi ? std::array<double, 2>{0, 1} : std::array<double, 2>{1, 0};
+    if (std::abs(df) < 1e-12)
+        return f0 > lo && f0 < hi ? std::array<double, 2>{0, 1} : std::array<double, 2>{1, 0};
     const double a = (lo - f0) / df, b = (hi - f0) / df;
     return {std::min(a, b), std::max(a, b)};
 }
 
 }  // namespace
 
-double silhouetteStart(double rhoFront, double rhoBack, double dotFront, double dotBack, const EmphasisRange& e,
-                       double threshold) noexcept {
+double silhouetteStart(double rhoFront, double rhoBack, double dotFront, double dotBack,
+                       const EmphasisRange& e, double threshold) noexcept {
     const auto r = openInterval(rhoFront, rhoBack, e.rhoMin, e.rhoMax);
     const auto d = openInterval(dotFront, dotBack, -threshold, threshold);
     const double start = std::max({r[0], d[0], 0.0}), end = std::min({r[1], d[1], 1.0});
     return start < end ? start : -1.0;
 }
 
-bool silhouetteCandidate(double rhoFront, double rhoBack, double dotFront, double dotBack, const EmphasisRange& e,
-                         double threshold) noexcept {
-    const double mr = 0.5 * std::abs(rhoBack - rhoFront) + 0.02, md = 0.5 * std::abs(dotBack - dotFront) + 0.1;
-    return std::min(rhoFront, rhoBack) - mr < e.rhoMax && std::max(rhoFront, rhoBack) + mr > e.rhoMin &&
-           std::min(dotFront, dotBack) - md < threshold && std::max(dotFront, dotBack) + md > -threshold;
+bool silhouetteCandidate(double rhoFront, double rhoBack, double dotFront, double dotBack,
+                         const EmphasisRange& e, double threshold) noexcept {
+    const double mr = 0.5 * std::abs(rhoBack - rhoFront) + 0.02,
+                 md = 0.5 * std::abs(dotBack - dotFront) + 0.1;
+    return std::min(rhoFront, rhoBack) - mr < e.rhoMax &&
+           std::max(rhoFront, rhoBack) + mr > e.rhoMin &&
+           std::min(dotFront, dotBack) - md < threshold &&
+           std::max(dotFront, dotBack) + md > -threshold;
 }
 
 namespace {
@@ -142,14 +155,16 @@ namespace {
 // Eq. 3's maximum over [lo, hi] in O(1) per query: a sparse table over 1025 nodes, plus both
 // ends exactly (the nodes between them, at 1/1024, catch the interior maxima).
 class AlphaRangeMax {
-public:
+  public:
     explicit AlphaRangeMax(const EmphasisRange& e) : mE(e) {
         mLevels.emplace_back(kNodes);
-        for (int k = 0; k < kNodes; ++k) mLevels[0][std::size_t(k)] = emphasisAlpha(double(k) / (kNodes - 1), e);
+        for (int k = 0; k < kNodes; ++k)
+            mLevels[0][std::size_t(k)] = emphasisAlpha(double(k) / (kNodes - 1), e);
         for (int w = 1; 2 * w <= kNodes; w *= 2) {
             const std::vector<double>& prev = mLevels.back();
             std::vector<double> next(prev.size() - std::size_t(w));
-            for (std::size_t k = 0; k < next.size(); ++k) next[k] = std::max(prev[k], prev[k + std::size_t(w)]);
+            for (std::size_t k = 0; k < next.size(); ++k)
+                next[k] = std::max(prev[k], prev[k + std::size_t(w)]);
             mLevels.push_back(std::move(next));
         }
     }
@@ -166,7 +181,7 @@ public:
         return m;
     }
 
-private:
+  private:
     static constexpr int kNodes = 1025;
     EmphasisRange mE;
     std::vector<std::vector<double>> mLevels;
@@ -181,13 +196,14 @@ double blockOpacityBound(double lo, double hi, const EmphasisRange& e) {
     return 1.0 - std::pow(1.0 - std::min(a, 1.0), kLongestChord);
 }
 
-std::vector<std::uint8_t> transparentBricks(const BrickVolume& v, const EmphasisRange& e, double invReference,
-                                            double threshold) {
+std::vector<std::uint8_t> transparentBricks(const BrickVolume& v, const EmphasisRange& e,
+                                            double invReference, double threshold) {
     std::vector<std::uint8_t> out(v.brickMax.size(), 0);
     if (out.empty()) return out;
     const AlphaRangeMax range(e);
     for (std::size_t s = 0; s < out.size(); ++s) {
-        const double lo = double(v.brickMin[s]) * invReference, hi = double(v.brickMax[s]) * invReference;
+        const double lo = double(v.brickMin[s]) * invReference,
+                     hi = double(v.brickMax[s]) * invReference;
         const double a = range(lo, hi);
         const double bound = 1.0 - std::pow(1.0 - std::min(a, 1.0), kLongestChord);
         out[s] = threshold > 0 ? bound < threshold : a <= 0.0;

@@ -36,24 +36,25 @@ struct PreintegrationTable {
 /// Builds the table at `n` entries per axis (n >= 2). Each segment is integrated exactly for a
 /// piecewise-linear extinction and colour between the n density nodes (the trapezoid rule per
 /// node interval, composited front to back): O(n^3 / 3) exponentials, ~40 ms at n = 256.
-PreintegrationTable buildPreintegrationTable(const ColourMap& map, const EmphasisRange& e, double step, int n = 256);
+PreintegrationTable buildPreintegrationTable(const ColourMap& map, const EmphasisRange& e,
+                                             double step, int n = 256);
 
 /// The same segment integral by brute force in double precision (`substeps` point samples of
 /// eq. 3 and the colour map, each composited with its opacity corrected to its length): the
 /// tests' independent check of the table.
-std::array<double, 4> integrateSegment(const ColourMap& map, const EmphasisRange& e, double step, double front,
-                                       double back, int substeps);
+std::array<double, 4> integrateSegment(const ColourMap& map, const EmphasisRange& e, double step,
+                                       double front, double back, int substeps);
 
 /// Pre-integrated silhouettes: the first s in [0, 1] along a segment (front to back) where the
 /// density, linear from rhoFront to rhoBack, lies inside the range of emphasis and n . v, linear
 /// from dotFront to dotBack, has magnitude below `threshold` (open sets); -1 when nowhere.
-double silhouetteStart(double rhoFront, double rhoBack, double dotFront, double dotBack, const EmphasisRange& e,
-                       double threshold) noexcept;
+double silhouetteStart(double rhoFront, double rhoBack, double dotFront, double dotBack,
+                       const EmphasisRange& e, double threshold) noexcept;
 /// Whether the linear model comes near that condition (the curvature between two samples can
 /// hide a grazing edge): the raycasters then test the segment in Scene::silhouetteRefine parts
 /// with real samples.
-bool silhouetteCandidate(double rhoFront, double rhoBack, double dotFront, double dotBack, const EmphasisRange& e,
-                         double threshold) noexcept;
+bool silhouetteCandidate(double rhoFront, double rhoBack, double dotFront, double dotBack,
+                         const EmphasisRange& e, double threshold) noexcept;
 // shaders/volume.frag has the same functions.
 
 /// The opacity a ray gathers at most through one 8^3 block whose normalised density stays in
@@ -64,7 +65,7 @@ double blockOpacityBound(double lo, double hi, const EmphasisRange& e);
 /// Per brick slot (BrickVolume::page value - 1): 1 where the brick's raw density range, times
 /// `invReference`, bounds the opacity below `threshold` (a threshold of 0 marks only bricks
 /// that are exactly transparent). Empty without bricks.
-std::vector<std::uint8_t> transparentBricks(const BrickVolume& v, const EmphasisRange& e, double invReference,
-                                            double threshold);
+std::vector<std::uint8_t> transparentBricks(const BrickVolume& v, const EmphasisRange& e,
+                                            double invReference, double threshold);
 
 }  // namespace plume::render

@@ -24,7 +24,8 @@ namespace {
 struct Temp {
     fs::path path;
     Temp() {
-        path = fs::temp_directory_path() / ("plume-arrows-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
+        path = fs::temp_directory_path() / ("plume-arrows-" + std::to_string(::getpid()) + "-" +
+                                            std::to_string(std::random_device{}()));
         fs::create_directories(path);
     }
     ~Temp() {
@@ -35,8 +36,10 @@ struct Temp {
 
 /// Particle `id` at step `s`: two groups, ids < 100 move +x, the rest +y (0.1 per step).
 std::array<double, 3> where(std::int64_t id, std::size_t s) {
-    const double base[3] = {double(id % 10) * 0.01, double(id / 10 % 10) * 0.01, id < 100 ? 0.0 : 1.0};
-    return {base[0] + (id < 100 ? 0.1 * double(s) : 0.0), base[1] + (id < 100 ? 0.0 : 0.1 * double(s)), base[2]};
+    const double base[3] = {double(id % 10) * 0.01, double(id / 10 % 10) * 0.01,
+                            id < 100 ? 0.0 : 1.0};
+    return {base[0] + (id < 100 ? 0.1 * double(s) : 0.0),
+            base[1] + (id < 100 ? 0.0 : 0.1 * double(s)), base[2]};
 }
 
 ingest::ParticleStep makeStep(std::size_t s, std::vector<std::int64_t> ids, glm::dvec3 origin) {
@@ -97,7 +100,8 @@ TEST(ArrowPathlines, MatchedByIdWithShuffledIdsAndMissingParticles) {
         for (std::size_t s = 0; s < 3; ++s) {
             const auto q = where(expected[i], s);
             for (std::size_t a = 0; a < 3; ++a)
-                EXPECT_NEAR(p.xyz[3 * (i * 3 + s) + a], q[a] - frame[a], 1e-5) << "pathline " << i << " step " << s;
+                EXPECT_NEAR(p.xyz[3 * (i * 3 + s) + a], q[a] - frame[a], 1e-5)
+                    << "pathline " << i << " step " << s;
         }
 }
 
@@ -119,7 +123,8 @@ TEST(ArrowPathlines, HugeOffsetsStayExactInTheFrame) {
     // At 1e8 a float position is rounded to 8; origin + offset in double, then the frame.
     ingest::ParticleStep s0, s1;
     s0.origin = {1e8, 1e8, 0}, s0.ids = {0, 1}, s0.offsets = {0, 0, 0, 0.001f, 0, 0};
-    s1.index = 1, s1.origin = {1e8 + 0.5, 1e8, 0}, s1.ids = {1, 0}, s1.offsets = {-0.499f, 0, 0, -0.4f, 0, 0};
+    s1.index = 1, s1.origin = {1e8 + 0.5, 1e8, 0}, s1.ids = {1, 0},
+    s1.offsets = {-0.499f, 0, 0, -0.4f, 0, 0};
     const kernels::Pathlines p = matchPathlines({&s0, &s1}, {1e8, 1e8, 0});
     ASSERT_EQ(p.count(), 2u);
     EXPECT_NEAR(p.xyz[0], 0.001, 1e-7);  // id 1 stays
@@ -166,7 +171,8 @@ TEST(ArrowProduct, StoredOnceLoadedAfterAndRebuiltWhenDamaged) {
         EXPECT_EQ(first.window, 3u);
         EXPECT_EQ(first.pathlines, 200u);
         EXPECT_TRUE(fs::is_regular_file(b.entryPath(3)));
-        EXPECT_EQ(b.entryPath(3).parent_path(), disk.folder(ds.source(), {plan.radius, plan.voxelSize, plan.frameOrigin}));
+        EXPECT_EQ(b.entryPath(3).parent_path(),
+                  disk.folder(ds.source(), {plan.radius, plan.voxelSize, plan.frameOrigin}));
         // Step 1: a window of two steps only.
         EXPECT_EQ(b.get(1).window, 2u);
         EXPECT_EQ(b.get(0).count(), 0u);

@@ -35,7 +35,8 @@ std::string writeSequence(const test::TempDir& dir, std::size_t steps, std::size
     for (std::size_t i = 0; i < n; ++i) ids[i] = std::int64_t(i);
     for (std::size_t s = 0; s < steps; ++s) {
         for (std::size_t i = 0; i < n; ++i)
-            xyz[3 * i] = u(rng) + 0.05f * float(s), xyz[3 * i + 1] = u(rng), xyz[3 * i + 2] = u(rng);
+            xyz[3 * i] = u(rng) + 0.05f * float(s), xyz[3 * i + 1] = u(rng),
+                    xyz[3 * i + 2] = u(rng);
         w.writeStep(s, 0.1 * double(s), std::span<const float>(xyz), ids);
     }
     w.commit();
@@ -58,10 +59,13 @@ struct Fixture {
     ingest::BakePlan plan;
     cache::DiskCache disk;
     Fixture(std::size_t steps = 3, std::size_t n = 2000)
-        : file(writeSequence(dir, steps, n)), ds(ingest::Dataset::open(file)),
-          plan(ingest::planBake(ds, {.k = 4.0})), disk(dir.path() / "cache") {}
+        : file(writeSequence(dir, steps, n)),
+          ds(ingest::Dataset::open(file)),
+          plan(ingest::planBake(ds, {.k = 4.0})),
+          disk(dir.path() / "cache") {}
     cache::StepBaker baker(bool gradient, bool force = false) {
-        return cache::StepBaker(ds, plan, {{.gradient = gradient}, kernels::Backend::Tbb, force}, &disk);
+        return cache::StepBaker(ds, plan, {{.gradient = gradient}, kernels::Backend::Tbb, force},
+                                &disk);
     }
 };
 
@@ -105,10 +109,14 @@ TEST(BakeCache, AGradientAskedForLaterDoesNotRewriteTheDensity) {
     Fixture f;
     auto densityOnly = f.baker(false);
     densityOnly.get(2);
-    const fs::path d = f.disk.entryPath(f.ds.source(), densityOnly.params(), 2, cache::Product::Density);
+    const fs::path d =
+        f.disk.entryPath(f.ds.source(), densityOnly.params(), 2, cache::Product::Density);
     struct stat before {};
     ASSERT_EQ(::stat(d.c_str(), &before), 0);
-    const std::string bytes = [&] { std::ifstream in(d, std::ios::binary); return std::string(std::istreambuf_iterator<char>(in), {}); }();
+    const std::string bytes = [&] {
+        std::ifstream in(d, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    }();
 
     auto withGradient = f.baker(true);
     const cache::StepOutcome o = withGradient.get(2);
@@ -132,7 +140,10 @@ TEST(BakeCache, DamagedEntriesAreReportedAndRebaked) {
         SCOPED_TRACE(damage);
         {
             std::string bytes;
-            { std::ifstream in(d, std::ios::binary); bytes.assign(std::istreambuf_iterator<char>(in), {}); }
+            {
+                std::ifstream in(d, std::ios::binary);
+                bytes.assign(std::istreambuf_iterator<char>(in), {});
+            }
             if (damage == "truncate") bytes.resize(size / 2);
             if (damage == "flip") bytes[size - 200] = char(bytes[size - 200] ^ 0x5a);
             if (damage == "empty") bytes.clear();
@@ -160,7 +171,8 @@ TEST(BakeCache, EntriesOfAnotherSourceOrStepAreRefused) {
     const auto p = baker.params();
     const fs::path s0 = f.disk.entryPath(f.ds.source(), p, 0, cache::Product::Density);
     const fs::path s1 = f.disk.entryPath(f.ds.source(), p, 1, cache::Product::Density);
-    fs::copy_file(s1, s0, fs::copy_options::overwrite_existing);  // step 1's grid under step 0's name
+    fs::copy_file(s1, s0,
+                  fs::copy_options::overwrite_existing);  // step 1's grid under step 0's name
     std::vector<std::string> warnings;
     EXPECT_FALSE(f.disk.load(f.ds.source(), p, 0, false, &warnings));
     ASSERT_EQ(warnings.size(), 1u);
@@ -189,7 +201,8 @@ TEST(BakeCache, ParametersChangeTheKeyAndNothingElseDoes) {
     EXPECT_NE(f.disk.folder(src, a), f.disk.folder(src, c));
     EXPECT_EQ(f.disk.folder(src, a), f.disk.folder(src, a));
     // Density and gradient of one step are separate files.
-    EXPECT_NE(f.disk.entryPath(src, a, 3, cache::Product::Density), f.disk.entryPath(src, a, 3, cache::Product::Gradient));
+    EXPECT_NE(f.disk.entryPath(src, a, 3, cache::Product::Density),
+              f.disk.entryPath(src, a, 3, cache::Product::Gradient));
 }
 
 TEST(BakeCache, ConcurrentWritersLeaveOneValidFile) {
@@ -239,7 +252,8 @@ TEST(BakeCache, AnEmptyStepBakesToAnEmptyGridWithMaximumZero) {
     }
     const auto ds = ingest::Dataset::open(path);
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBaker baker(ds, ingest::planBake(ds), {{.gradient = true}, kernels::Backend::Tbb}, &disk);
+    cache::StepBaker baker(ds, ingest::planBake(ds), {{.gradient = true}, kernels::Backend::Tbb},
+                           &disk);
     const auto o = baker.get(1);
     EXPECT_EQ(o.step.blocks.blockCount(), 0u);
     EXPECT_EQ(o.step.meta.maxDensity, 0.0);

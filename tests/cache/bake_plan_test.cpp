@@ -133,7 +133,8 @@ TEST(BakePlan, HugeOffsetsWithTinyExtentsStayExactInTheFrame) {
     const auto ds = ingest::Dataset::open(writeCloud(dir, lattice, 1e-9));
     const auto plan = ingest::planBake(ds);
     EXPECT_NEAR(plan.frameOrigin[0], base + 5e-4, plan.voxelSize);
-    EXPECT_DOUBLE_EQ(std::round(plan.frameOrigin[0] / plan.voxelSize) * plan.voxelSize, plan.frameOrigin[0]);
+    EXPECT_DOUBLE_EQ(std::round(plan.frameOrigin[0] / plan.voxelSize) * plan.voxelSize,
+                     plan.frameOrigin[0]);
     const auto step = ds.readStep(0);
     std::vector<float> xyz;
     ingest::bakeInput(step, plan, xyz);
@@ -167,7 +168,8 @@ TEST(BakePlan, ARunawayParticleDoesNotSetTheRadiusOrTheFrame) {
     EXPECT_EQ(plan.extent.outliers, 1u);
     EXPECT_NEAR(plan.frameOrigin[0], 0.5, plan.voxelSize);
     bool named = false;
-    for (const auto& w : plan.warnings) named = named || w.find("1 particle of 217 (row 216)") != std::string::npos;
+    for (const auto& w : plan.warnings)
+        named = named || w.find("1 particle of 217 (row 216)") != std::string::npos;
     EXPECT_TRUE(named) << "the outlier is named in a warning";
     // Without outliers the extent is the bounding box, and nothing changes.
     const auto clean = ingest::Dataset::open(writeCloud(dir, cube(0, 1, 6), std::nullopt));
@@ -182,7 +184,8 @@ TEST(BakePlan, DegenerateScalesNameTheValueAndTheFlag) {
             ingest::planBake(ds, o);
             ADD_FAILURE() << "accepted: " << says[0];
         } catch (const plume::Error& e) {
-            for (const std::string& s : says) EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << e.what();
+            for (const std::string& s : says)
+                EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << e.what();
         }
     };
     refused({.k = 1e-30}, {"radius rule gives r = ", "raise --k"});
@@ -225,17 +228,20 @@ TEST(BakePlan, TheGridIsBoundedBeforeTheBake) {
         ingest::planBake(ds, {.voxelsPerRadius = 128, .maxGridBytes = 64.0 * 1024 * 1024});
         ADD_FAILURE() << "r/128 accepted";
     } catch (const plume::Error& e) {
-        EXPECT_NE(std::string(e.what()).find("more than the limit of 64.00 MiB: raise --max-grid"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("more than the limit of 64.00 MiB: raise --max-grid"),
+                  std::string::npos)
             << e.what();
     }
     const auto fine = ingest::planBake(ds, {.voxelsPerRadius = 64});
     ASSERT_FALSE(fine.warnings.empty());
-    EXPECT_NE(fine.warnings.back().find("h = r/64: fine voxels cost"), std::string::npos) << fine.warnings.back();
+    EXPECT_NE(fine.warnings.back().find("h = r/64: fine voxels cost"), std::string::npos)
+        << fine.warnings.back();
     // The limit travels to every step's bake: a tiny one refuses before allocating.
     auto plan = ingest::planBake(ds, {.maxGridBytes = 1e6});
     plan.maxGridBytes = 1000;
     std::vector<float> xyz;
     ingest::bakeInput(step, plan, xyz);
     EXPECT_THROW(kernels::bake(kernels::Backend::Tbb, xyz, plan.settings(true)), plume::Error);
-    EXPECT_THROW(kernels::bake(kernels::Backend::Reference, xyz, plan.settings(true)), plume::Error);
+    EXPECT_THROW(kernels::bake(kernels::Backend::Reference, xyz, plan.settings(true)),
+                 plume::Error);
 }

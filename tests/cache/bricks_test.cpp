@@ -47,7 +47,8 @@ std::size_t filesNamed(const fs::path& p, const std::string& part) {
     std::size_t n = 0;
     if (fs::exists(p))
         for (const auto& e : fs::recursive_directory_iterator(p))
-            n += e.is_regular_file() && e.path().filename().string().find(part) != std::string::npos;
+            n +=
+                e.is_regular_file() && e.path().filename().string().find(part) != std::string::npos;
     return n;
 }
 
@@ -69,7 +70,8 @@ TEST(Bricks, QuantisedWithinHalfACodeAndSeamless) {
     const cache::BrickVolume f32 = cache::buildBrickVolume(grid.step.blocks, grid.step.frame);
     ASSERT_GT(f32.bricks, 8u);
     const double top = grid.step.meta.maxDensity;
-    for (const auto [format, codes] : {std::pair{cache::TexelFormat::U16, 65535.0}, {cache::TexelFormat::U8, 255.0}}) {
+    for (const auto [format, codes] :
+         {std::pair{cache::TexelFormat::U16, 65535.0}, {cache::TexelFormat::U8, 255.0}}) {
         const cache::BrickVolume q = cache::quantise(f32, format, top);
         EXPECT_EQ(q.format, format);
         EXPECT_TRUE(q.density.empty() && q.gradient.empty());
@@ -88,7 +90,8 @@ TEST(Bricks, QuantisedWithinHalfACodeAndSeamless) {
         for (int k = 0; k < 8 * q.pageDim[2]; ++k)
             for (int j = 0; j < 8 * q.pageDim[1]; ++j)
                 for (int i = 0; i < 8 * q.pageDim[0]; ++i) {
-                    const int v[3] = {i + 8 * q.blockLo[0], j + 8 * q.blockLo[1], k + 8 * q.blockLo[2]};
+                    const int v[3] = {i + 8 * q.blockLo[0], j + 8 * q.blockLo[1],
+                                      k + 8 * q.blockLo[2]};
                     const double u[3] = {double(v[0]), double(v[1]), double(v[2])};
                     const std::uint32_t s = q.pageAt(u);
                     if (s == 0) continue;
@@ -167,8 +170,8 @@ TEST(Bricks, DamagedEntryIsReportedAndRebaked) {
     const auto plan = ingest::planBake(ds);
     cache::DiskCache disk(dir.path() / "cache");
     { cache::StepBaker(ds, plan, bricksOf(cache::TexelFormat::U16), &disk).get(1); }
-    const fs::path entry = disk.bricksPath(ds.source(), {plan.radius, plan.voxelSize, plan.frameOrigin}, 1,
-                                           cache::TexelFormat::U16);
+    const fs::path entry = disk.bricksPath(
+        ds.source(), {plan.radius, plan.voxelSize, plan.frameOrigin}, 1, cache::TexelFormat::U16);
     ASSERT_TRUE(fs::exists(entry));
     {
         std::fstream f(entry, std::ios::in | std::ios::out | std::ios::binary);
@@ -200,14 +203,18 @@ TEST(Bricks, PayloadParserRefusesInconsistentHeaders) {
     v.codes8.assign(v.texelCount(), 7);
     const std::string good = cache::brickPayload(v);
     EXPECT_EQ(cache::parseBrickPayload(good, cache::TexelFormat::U8).codes8, v.codes8);
-    EXPECT_THROW(cache::parseBrickPayload(good, cache::TexelFormat::U16), plume::Error);  // another format
-    EXPECT_THROW(cache::parseBrickPayload(good.substr(0, good.size() - 1), cache::TexelFormat::U8), plume::Error);
+    EXPECT_THROW(cache::parseBrickPayload(good, cache::TexelFormat::U16),
+                 plume::Error);  // another format
+    EXPECT_THROW(cache::parseBrickPayload(good.substr(0, good.size() - 1), cache::TexelFormat::U8),
+                 plume::Error);
     cache::BrickVolume bad = v;
     bad.page = {2};  // past the bricks
-    EXPECT_THROW(cache::parseBrickPayload(cache::brickPayload(bad), cache::TexelFormat::U8), plume::Error);
+    EXPECT_THROW(cache::parseBrickPayload(cache::brickPayload(bad), cache::TexelFormat::U8),
+                 plume::Error);
     bad = v;
     bad.unit = std::nanf("");
-    EXPECT_THROW(cache::parseBrickPayload(cache::brickPayload(bad), cache::TexelFormat::U8), plume::Error);
+    EXPECT_THROW(cache::parseBrickPayload(cache::brickPayload(bad), cache::TexelFormat::U8),
+                 plume::Error);
 }
 
 TEST(Bricks, GradientIsRefusedWithBricksAndEmptyStepsStayEmpty) {
@@ -218,7 +225,8 @@ TEST(Bricks, GradientIsRefusedWithBricksAndEmptyStepsStayEmpty) {
     o.products.gradient = true;
     EXPECT_THROW(cache::StepBaker(ds, plan, o, nullptr), plume::Error);
     // An empty step: no bricks, unit 1, finite everywhere.
-    const cache::BrickVolume none = cache::quantise(cache::BrickVolume{}, cache::TexelFormat::U16, 0.0);
+    const cache::BrickVolume none =
+        cache::quantise(cache::BrickVolume{}, cache::TexelFormat::U16, 0.0);
     EXPECT_TRUE(none.empty());
     EXPECT_EQ(none.unit, 1.0f);
     const double u[3] = {0, 0, 0};
@@ -240,7 +248,8 @@ TEST(Bricks, OcclusionOverLoadedBricksMatchesTheOneFromTheBlocks) {
     cache::StepBaker baker(ds, plan, withAo, &disk);
     const cache::StepOutcome out = baker.get(0);
     EXPECT_EQ(baker.densityBakes(), 0u) << "the bricks came from disk";
-    EXPECT_EQ(baker.occlusionDensityBakes(), 1u) << "the AO's density baked again: loaded bricks hold no blocks";
+    EXPECT_EQ(baker.occlusionDensityBakes(), 1u)
+        << "the AO's density baked again: loaded bricks hold no blocks";
     ASSERT_TRUE(out.step.occlusion && out.step.bricks);
     EXPECT_EQ(out.step.blocks.blockCount(), 0u);
     // The same AO as a bake of both at once (from the blocks before they are dropped).

@@ -31,7 +31,8 @@ using namespace plume;
 
 namespace {
 
-std::string writeCloud(const std::string& path, std::size_t steps, std::size_t n, std::uint32_t seed = 7) {
+std::string writeCloud(const std::string& path, std::size_t steps, std::size_t n,
+                       std::uint32_t seed = 7) {
     ingest::H5PartWriter w(path);
     w.setFileAttribute("SeedVolume", 1.0);
     std::mt19937 rng(seed);
@@ -78,9 +79,12 @@ struct Fixture {
     std::vector<char> sourceBytes;  // no fault may touch the source file
     bool sourceRewritten = false;   // set by the tests that rewrite it on purpose
     explicit Fixture(std::size_t n = 3000, fs::path cacheRoot = {})
-        : file(writeCloud(dir.file("cloud.h5part"), 3, n)), ds(ingest::Dataset::open(file)),
-          plan(ingest::planBake(ds, {.k = 4.0})), root(cacheRoot.empty() ? dir.path() / "cache" : cacheRoot),
-          disk(root), sourceBytes(test::fileBytes(file)) {}
+        : file(writeCloud(dir.file("cloud.h5part"), 3, n)),
+          ds(ingest::Dataset::open(file)),
+          plan(ingest::planBake(ds, {.k = 4.0})),
+          root(cacheRoot.empty() ? dir.path() / "cache" : cacheRoot),
+          disk(root),
+          sourceBytes(test::fileBytes(file)) {}
     ~Fixture() {
         if (!sourceRewritten) {
             EXPECT_EQ(test::fileBytes(file), sourceBytes) << "the source file changed";
@@ -120,7 +124,8 @@ TEST(CacheIntegrity, EveryByteOfAnEntryIsCoveredByItsEnvelope) {
         bad[pos] = char(bad[pos] ^ 0x10);
         spit(d, bad);
         std::vector<std::string> warnings;
-        EXPECT_FALSE(f.disk.load(f.ds.source(), baker.params(), 0, false, &warnings)) << "bit flipped at " << pos;
+        EXPECT_FALSE(f.disk.load(f.ds.source(), baker.params(), 0, false, &warnings))
+            << "bit flipped at " << pos;
         ASSERT_EQ(warnings.size(), 1u) << pos;
         EXPECT_NE(warnings[0].find(d.string()), std::string::npos);
     }
@@ -182,11 +187,13 @@ TEST(CacheIntegrity, EntriesStayPlainOpenVdbFilesForOtherTools) {
     baker.get(0);
     const fs::path d = f.density(0);
     if (std::system("command -v vdb_print >/dev/null 2>&1") != 0)
-        GTEST_SKIP() << "vdb_print is not installed (Debian: libopenvdb-tools; tools/setup.sh installs it)";
+        GTEST_SKIP()
+            << "vdb_print is not installed (Debian: libopenvdb-tools; tools/setup.sh installs it)";
     const fs::path out = f.dir.path() / "vdb_print.txt";
     for (const auto& product : {cache::Product::Density, cache::Product::Gradient}) {
         const fs::path entry = f.disk.entryPath(f.ds.source(), baker.params(), 0, product);
-        const std::string cmd = "vdb_print -l '" + entry.string() + "' >'" + out.string() + "' 2>&1";
+        const std::string cmd =
+            "vdb_print -l '" + entry.string() + "' >'" + out.string() + "' 2>&1";
         EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(out);
         EXPECT_NE(slurp(out).find(cache::productName(product)), std::string::npos) << slurp(out);
     }
@@ -201,7 +208,8 @@ TEST(CacheIntegrity, AFullDiskPublishesNothingAndTheBakeGoesOnFromMemoryWithOneW
     EXPECT_FALSE(a.fromDisk);
     EXPECT_GT(a.step.blocks.activeVoxels, 0u);
     EXPECT_EQ(a.bytesWritten, 0u);
-    ASSERT_TRUE(anyContains(a.warnings, "no space left on the device")) << (a.warnings.empty() ? "" : a.warnings[0]);
+    ASSERT_TRUE(anyContains(a.warnings, "no space left on the device"))
+        << (a.warnings.empty() ? "" : a.warnings[0]);
     EXPECT_TRUE(anyContains(a.warnings, "going on from memory"));
     const cache::StepOutcome b = baker.get(1);  // said once
     EXPECT_FALSE(anyContains(b.warnings, "no space"));
@@ -217,8 +225,10 @@ TEST(CacheIntegrity, AFullDiskPublishesNothingAndTheBakeGoesOnFromMemoryWithOneW
         FAIL() << "the store should have failed";
     } catch (const cache::CacheWriteError& e) {
         EXPECT_EQ(e.error(), ENOSPC);
-        EXPECT_NE(std::string(e.what()).find("step000000.gradient.vdb"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("no space left on the device ("), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("step000000.gradient.vdb"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("no space left on the device ("), std::string::npos)
+            << e.what();
     }
     // A short write (0 bytes accepted, no errno) is caught too.
     cache::testing::injectWriteFault(cache::testing::WriteFault{10, 0, false});
@@ -229,7 +239,8 @@ TEST(CacheIntegrity, AFullDiskPublishesNothingAndTheBakeGoesOnFromMemoryWithOneW
 TEST(CacheIntegrity, ARealFullFileSystemPublishesNothing) {
     test::TempDir mnt;
     if (::geteuid() != 0 || ::mount("tmpfs", mnt.path().c_str(), "tmpfs", 0, "size=64k") != 0)
-        GTEST_SKIP() << "cannot mount a small tmpfs here (needs root): the injected ENOSPC test covers it";
+        GTEST_SKIP()
+            << "cannot mount a small tmpfs here (needs root): the injected ENOSPC test covers it";
     struct Unmount {
         const fs::path& p;
         ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
@@ -238,7 +249,8 @@ TEST(CacheIntegrity, ARealFullFileSystemPublishesNothing) {
     auto baker = f.baker(true);
     const cache::StepOutcome a = baker.get(0);
     EXPECT_GT(a.step.blocks.activeVoxels, 0u);
-    ASSERT_TRUE(anyContains(a.warnings, "no space left on the device")) << (a.warnings.empty() ? "" : a.warnings[0]);
+    ASSERT_TRUE(anyContains(a.warnings, "no space left on the device"))
+        << (a.warnings.empty() ? "" : a.warnings[0]);
     EXPECT_EQ(countIf(f.root, ".vdb"), 0u);
     EXPECT_EQ(countIf(f.root, ".tmp."), 0u);
 }
@@ -251,7 +263,8 @@ TEST(CacheIntegrity, AnUnwritableCacheGoesOnFromMemoryWithOneWarning) {
     const cache::StepOutcome a = baker.get(0);
     EXPECT_GT(a.step.blocks.activeVoxels, 0u);
     ASSERT_EQ(a.warnings.size(), 1u);
-    EXPECT_NE(a.warnings[0].find("cannot create the cache folder"), std::string::npos) << a.warnings[0];
+    EXPECT_NE(a.warnings[0].find("cannot create the cache folder"), std::string::npos)
+        << a.warnings[0];
     EXPECT_TRUE(baker.get(1).warnings.empty());
     EXPECT_TRUE(baker.get(2).warnings.empty());
 }
@@ -403,7 +416,8 @@ TEST(CacheIntegrity, ListAndPruneKnowSourcesTheirProductsAndOrphans) {
     sources = f.disk.list();
     ASSERT_EQ(sources.size(), 1u);
     EXPECT_TRUE(sources[0].orphaned);
-    EXPECT_NE(sources[0].orphanReason.find("changed"), std::string::npos) << sources[0].orphanReason;
+    EXPECT_NE(sources[0].orphanReason.find("changed"), std::string::npos)
+        << sources[0].orphanReason;
     const auto dry = f.disk.prune({.orphaned = true, .dryRun = true});
     EXPECT_EQ(dry.removed.size(), 1u);
     EXPECT_EQ(f.disk.list().size(), 1u);
@@ -418,9 +432,11 @@ TEST(CacheIntegrity, PruneBySizeKeepsTheMostRecentlyUsedSources) {
     cache::DiskCache disk(dir.path() / "cache");
     std::vector<std::string> files;
     for (int k = 0; k < 3; ++k) {
-        files.push_back(writeCloud(dir.file("c" + std::to_string(k) + ".h5part"), 1, 2000, std::uint32_t(k + 1)));
+        files.push_back(writeCloud(dir.file("c" + std::to_string(k) + ".h5part"), 1, 2000,
+                                   std::uint32_t(k + 1)));
         const ingest::Dataset ds = ingest::Dataset::open(files.back());
-        cache::StepBaker b(ds, ingest::planBake(ds, {.k = 4.0}), {{}, kernels::Backend::Tbb}, &disk);
+        cache::StepBaker b(ds, ingest::planBake(ds, {.k = 4.0}), {{}, kernels::Backend::Tbb},
+                           &disk);
         b.get(0);
     }
     auto sources = disk.list();
@@ -428,7 +444,8 @@ TEST(CacheIntegrity, PruneBySizeKeepsTheMostRecentlyUsedSources) {
     // Make the first source the least recently used.
     for (const auto& s : sources)
         if (s.path.ends_with("c0.h5part"))
-            fs::last_write_time(s.folder / "source.json", fs::file_time_type::clock::now() - std::chrono::hours(48));
+            fs::last_write_time(s.folder / "source.json",
+                                fs::file_time_type::clock::now() - std::chrono::hours(48));
     const auto byAge = disk.prune({.olderThan = std::chrono::hours(24), .dryRun = true});
     ASSERT_EQ(byAge.removed.size(), 1u);
     EXPECT_TRUE(byAge.removed[0].path.ends_with("c0.h5part"));

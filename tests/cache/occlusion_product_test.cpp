@@ -45,7 +45,8 @@ std::size_t aoFiles(const fs::path& p) {
     std::size_t n = 0;
     if (fs::exists(p))
         for (const auto& e : fs::recursive_directory_iterator(p))
-            n += e.is_regular_file() && e.path().filename().string().find(".ao-") != std::string::npos;
+            n += e.is_regular_file() &&
+                 e.path().filename().string().find(".ao-") != std::string::npos;
     return n;
 }
 
@@ -123,8 +124,9 @@ TEST(OcclusionProduct, VolumeModeComputesOnceStoresAndLoadsBack) {
         EXPECT_EQ(aoFiles(disk.root()), 2u);
     }
     {  // a damaged entry: reported, recomputed, replaced
-        const fs::path path = cache::occlusionPath(disk, ds.source(), {plan.radius, plan.voxelSize, plan.frameOrigin},
-                                                   *o.products.occlusion, 0);
+        const fs::path path =
+            cache::occlusionPath(disk, ds.source(), {plan.radius, plan.voxelSize, plan.frameOrigin},
+                                 *o.products.occlusion, 0);
         ASSERT_TRUE(fs::exists(path));
         {
             std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
@@ -135,7 +137,8 @@ TEST(OcclusionProduct, VolumeModeComputesOnceStoresAndLoadsBack) {
         const auto out = repair.get(0);
         EXPECT_EQ(repair.occlusionBakes(), 1u);
         bool warned = false;
-        for (const auto& w : out.warnings) warned |= w.find("unusable AO cache entry") != std::string::npos;
+        for (const auto& w : out.warnings)
+            warned |= w.find("unusable AO cache entry") != std::string::npos;
         EXPECT_TRUE(warned);
         ASSERT_TRUE(out.step.occlusion);
         EXPECT_EQ(out.step.occlusion->values, first.values);
@@ -163,7 +166,8 @@ TEST(OcclusionProduct, ParticleModeBakesADensityForTheAoAloneAndDropsIt) {
     // Per-particle AO, 1 byte each, from the particle product's offsets.
     ASSERT_TRUE(out.step.particles);
     std::vector<std::uint8_t> perParticle(out.step.particles->count);
-    kernels::occlusionAtPoints(*out.step.occlusion, plan.frameOrigin, out.step.particles->xyz, perParticle);
+    kernels::occlusionAtPoints(*out.step.occlusion, plan.frameOrigin, out.step.particles->xyz,
+                               perParticle);
     EXPECT_LT(perParticle.back(), 8) << "the far particle";
     EXPECT_EQ(aoFiles(disk.root()), 1u);
     cache::StepBaker again(ds, plan, o, &disk);

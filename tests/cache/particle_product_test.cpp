@@ -39,7 +39,8 @@ std::string writeParticles(const test::TempDir& dir, std::size_t n) {
             for (int k = 0; k < 6; ++k) tensor[6 * i + std::size_t(k)] = t[k];
         }
         if (s == 1) speed[0] = std::nanf("");
-        const ingest::H5PartWriter::Field fields[] = {{"speed", 1, speed}, {"velocity", 3, velocity}, {"stress", 6, tensor}};
+        const ingest::H5PartWriter::Field fields[] = {
+            {"speed", 1, speed}, {"velocity", 3, velocity}, {"stress", 6, tensor}};
         w.writeStep(s, 0.5 * double(s), std::span<const double>(xyz), ids, fields);
     }
     w.commit();
@@ -49,7 +50,8 @@ std::string writeParticles(const test::TempDir& dir, std::size_t n) {
 std::size_t filesUnder(const fs::path& p) {
     std::size_t n = 0;
     if (fs::exists(p))
-        for (const auto& e : fs::recursive_directory_iterator(p)) n += e.is_regular_file() && e.path().extension() == ".vdb";
+        for (const auto& e : fs::recursive_directory_iterator(p))
+            n += e.is_regular_file() && e.path().extension() == ".vdb";
     return n;
 }
 
@@ -102,12 +104,16 @@ TEST(ParticleProduct, VectorMagnitudeComponentsAndTensorAxes) {
     cache::StepBaker baker(ds, plan, o, nullptr);
     const cache::ParticleSet p = *baker.get(0).step.particles;
     const ingest::ParticleStep raw = ds.readStep(0, {.attributes = {"speed"}});
-    for (std::size_t i = 0; i < p.count; ++i) EXPECT_NEAR(p.colour[i], raw.attributes[0].values[i], 1e-6);
-    for (std::size_t i = 0; i < p.count; ++i) EXPECT_FLOAT_EQ(p.radius[i], raw.attributes[0].values[i]);
+    for (std::size_t i = 0; i < p.count; ++i)
+        EXPECT_NEAR(p.colour[i], raw.attributes[0].values[i], 1e-6);
+    for (std::size_t i = 0; i < p.count; ++i)
+        EXPECT_FLOAT_EQ(p.radius[i], raw.attributes[0].values[i]);
     // diag(2, 1, 1): the longest axis (x) is one radius, the others half of it.
     ASSERT_EQ(p.axes.size(), 9u * p.count);
     double len[3];
-    for (int c = 0; c < 3; ++c) len[c] = std::hypot(p.axes[3 * std::size_t(c)], p.axes[3 * std::size_t(c) + 1], p.axes[3 * std::size_t(c) + 2]);
+    for (int c = 0; c < 3; ++c)
+        len[c] = std::hypot(p.axes[3 * std::size_t(c)], p.axes[3 * std::size_t(c) + 1],
+                            p.axes[3 * std::size_t(c) + 2]);
     std::sort(len, len + 3);
     EXPECT_NEAR(len[0], 0.5, 1e-6);
     EXPECT_NEAR(len[1], 0.5, 1e-6);
@@ -117,7 +123,8 @@ TEST(ParticleProduct, VectorMagnitudeComponentsAndTensorAxes) {
     cache::StepBaker one(ds, plan, o, nullptr);
     const cache::ParticleSet q = *one.get(0).step.particles;
     const ingest::ParticleStep rawv = ds.readStep(0, {.attributes = {"velocity"}});
-    for (std::size_t i = 0; i < q.count; ++i) EXPECT_EQ(q.colour[i], rawv.attributes[0].values[3 * i + 2]);
+    for (std::size_t i = 0; i < q.count; ++i)
+        EXPECT_EQ(q.colour[i], rawv.attributes[0].values[3 * i + 2]);
 }
 
 TEST(ParticleProduct, BadAttributesAreClearErrors) {

@@ -74,12 +74,13 @@ TEST(ProductRequest, KindsInBakeOrderAndDescribed) {
     r.gradient = true;
     r.particles = cache::ParticleRequest{"speed", "", ""};
     r.occlusion = ao();
-    const std::vector<ProductKind> want{ProductKind::Density, ProductKind::Gradient, ProductKind::Particles,
-                                        ProductKind::Occlusion};
+    const std::vector<ProductKind> want{ProductKind::Density, ProductKind::Gradient,
+                                        ProductKind::Particles, ProductKind::Occlusion};
     EXPECT_EQ(r.kinds(), want);
     EXPECT_TRUE(r.has(ProductKind::Gradient));
     EXPECT_FALSE(r.has(ProductKind::Arrows));
-    EXPECT_EQ(r.describe(), "density + gradient + particles (colour speed) + ambient occlusion (8 samples)");
+    EXPECT_EQ(r.describe(),
+              "density + gradient + particles (colour speed) + ambient occlusion (8 samples)");
     EXPECT_EQ(ProductRequest{.density = false}.describe(), "nothing");
     EXPECT_FALSE(r.problem());
 }
@@ -102,7 +103,8 @@ TEST(StepProducts, EachProductsBytesAddUpToTheSteps) {
     test::TempDir dir;
     const auto ds = ingest::Dataset::open(writeCloud(dir, 2000));
     const auto plan = ingest::planBake(ds, {.k = 6.0});
-    ProductRequest r{.gradient = true, .particles = cache::ParticleRequest{"speed", "", ""}, .occlusion = ao()};
+    ProductRequest r{
+        .gradient = true, .particles = cache::ParticleRequest{"speed", "", ""}, .occlusion = ao()};
     cache::StepBaker baker(ds, plan, {r, kernels::Backend::Tbb}, nullptr);
     const cache::StepOutcome o = baker.get(1);
     ASSERT_TRUE(o.step.particles && o.step.occlusion);
@@ -146,7 +148,8 @@ TEST(StepProducts, DeferredStoreWritesEveryComputedProductLater) {
     const auto ds = ingest::Dataset::open(writeCloud(dir, 1500));
     const auto plan = ingest::planBake(ds, {.k = 6.0});
     cache::DiskCache disk(dir.path() / "cache");
-    cache::StepBaker baker(ds, plan, {{.occlusion = ao()}, kernels::Backend::Tbb, false, true}, &disk);
+    cache::StepBaker baker(ds, plan, {{.occlusion = ao()}, kernels::Backend::Tbb, false, true},
+                           &disk);
     const cache::StepOutcome o = baker.get(2);
     ASSERT_TRUE(o.pendingStore);
     EXPECT_EQ(o.bytesWritten, 0u);

@@ -169,7 +169,8 @@ TEST(StepStream, AMalformedStepIsAnErrorForThatStepAndPlaybackGoesOn) {
 
 TEST(StepStream, PeakRssStaysWithinTheBudgetPlusAFixedOverhead) {
 #if defined(__SANITIZE_ADDRESS__)
-    GTEST_SKIP() << "AddressSanitizer holds freed memory in quarantine: RSS measures it, not the cache";
+    GTEST_SKIP()
+        << "AddressSanitizer holds freed memory in quarantine: RSS measures it, not the cache";
 #endif
     // 100 steps of 4 MiB (400 MiB in all, pages written) through a 24 MiB budget.
     constexpr std::size_t kStep = std::size_t(4) << 20, kBudget = std::size_t(24) << 20;

@@ -24,7 +24,8 @@ TEST(VdbGrids, RoundTripKeepsValuesFrameAndMetadata) {
     const GridFrame frame{{1e8, -2.5, 0.125}, 0.03};
     BakeMetadata meta;
     meta.step = 7, meta.time = 1.5, meta.radius = 0.12, meta.k = 12, meta.voxelSize = 0.03;
-    meta.maxDensity = blocks.maxDensity, meta.particles = 300, meta.version = "x", meta.source = "src";
+    meta.maxDensity = blocks.maxDensity, meta.particles = 300, meta.version = "x",
+    meta.source = "src";
     const auto d = toDensityGrid(blocks, frame, meta);
     const auto g = toGradientGrid(blocks, frame, meta);
     EXPECT_EQ(d->getName(), "density");
@@ -66,8 +67,10 @@ TEST(VdbGrids, OnlyVoxelsWithinTheRadiusOfAParticleAreActive) {
         for (int j = -30; j <= 30; ++j)
             for (int k = -30; k <= 30; ++k)
                 for (int p = 0; p < 2; ++p) {
-                    const double dx = i * h - xyz[3 * p], dy = j * h - xyz[3 * p + 1], dz = k * h - xyz[3 * p + 2];
-                    if (dx * dx + dy * dy + dz * dz < r * r * (1 - 1e-6)) expected.insert({i, j, k});
+                    const double dx = i * h - xyz[3 * p], dy = j * h - xyz[3 * p + 1],
+                                 dz = k * h - xyz[3 * p + 2];
+                    if (dx * dx + dy * dy + dz * dz < r * r * (1 - 1e-6))
+                        expected.insert({i, j, k});
                 }
     std::set<openvdb::Coord> active;
     for (auto it = d->cbeginValueOn(); it; ++it) {
@@ -75,14 +78,16 @@ TEST(VdbGrids, OnlyVoxelsWithinTheRadiusOfAParticleAreActive) {
         EXPECT_GT(*it, 0.0f);
     }
     for (const auto& c : expected) EXPECT_TRUE(active.count(c)) << c;
-    EXPECT_LE(active.size(), expected.size() + 8);  // at most a few centres at d ~ r (float rounding)
+    EXPECT_LE(active.size(),
+              expected.size() + 8);  // at most a few centres at d ~ r (float rounding)
 }
 
 TEST(VdbGrids, AnEmptyBakeIsAnEmptyGrid) {
     const auto d = toDensityGrid({}, {{0, 0, 0}, 1.0}, {});
     EXPECT_TRUE(d->empty());
     EXPECT_THROW(toDensityGrid({}, {{0, 0, 0}, 0.0}, {}), std::exception);
-    EXPECT_THROW(toGradientGrid(bakeBinned(std::vector<float>{0, 0, 0}, {1.0, 0.5, false}), {{0, 0, 0}, 0.5}, {}),
+    EXPECT_THROW(toGradientGrid(bakeBinned(std::vector<float>{0, 0, 0}, {1.0, 0.5, false}),
+                                {{0, 0, 0}, 0.5}, {}),
                  std::exception);
 }
 
@@ -117,7 +122,8 @@ TEST(VdbGrids, ChecksumCatchesChangedActiveAndInactiveVoxelsAndStillReadsTheFirs
     // computed here independently, stored as plume_checksum.
     std::uint64_t h = 1469598103934665603ull;
     auto fnv = [&](const void* p, std::size_t n) {
-        for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+        for (std::size_t i = 0; i < n; ++i)
+            h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
     };
     for (auto leaf = d->tree().cbeginLeaf(); leaf; ++leaf) {
         const openvdb::Coord o = leaf->origin();
@@ -156,7 +162,8 @@ TEST(VdbGrids, MicrometreVoxelsRoundTripExactly) {
     const KdeSettings s{1.2e-6, 3e-7, true};
     const KdeBlocks blocks = bakeBinned(xyz, s);
     ASSERT_GT(blocks.activeVoxels, 0u);
-    for (const GridFrame frame : {GridFrame{{1e8, -2.5, 0.125}, 3e-7}, GridFrame{{1e-6, 0, 0}, 1e-29}}) {
+    for (const GridFrame frame :
+         {GridFrame{{1e8, -2.5, 0.125}, 3e-7}, GridFrame{{1e-6, 0, 0}, 1e-29}}) {
         BakeMetadata meta;
         meta.radius = 4 * frame.voxelSize, meta.voxelSize = frame.voxelSize, meta.source = "src";
         const auto d = toDensityGrid(blocks, frame, meta);

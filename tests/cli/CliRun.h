@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "plume/render/Image.h"
@@ -22,7 +22,8 @@ struct Result {
 
 inline std::filesystem::path scratch() {
     static const std::filesystem::path dir = [] {
-        auto p = std::filesystem::temp_directory_path() / ("plume-cli-test-" + std::to_string(::getpid()));
+        auto p = std::filesystem::temp_directory_path() /
+                 ("plume-cli-test-" + std::to_string(::getpid()));
         std::filesystem::create_directories(p);
         return p;
     }();
@@ -38,8 +39,8 @@ inline std::string slurp(const std::filesystem::path& p) {
 
 inline Result runPlume(const std::string& args) {
     const auto out = scratch() / "stdout", err = scratch() / "stderr";
-    const std::string cmd = std::string(PLUME_BINARY) + " " + args + " >" + out.string() + " 2>" +
-                            err.string();
+    const std::string cmd =
+        std::string(PLUME_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
     const int status = std::system(cmd.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
@@ -50,7 +51,9 @@ inline double coverage(const std::filesystem::path& png) {
     const render::Image img = render::readPng(png);
     std::size_t differ = 0;
     for (std::size_t p = 0; p < img.rgba.size(); p += 4)
-        differ += std::abs(int(img.rgba[p]) - int(img.rgba[0])) + std::abs(int(img.rgba[p + 1]) - int(img.rgba[1])) > 6;
+        differ += std::abs(int(img.rgba[p]) - int(img.rgba[0])) +
+                      std::abs(int(img.rgba[p + 1]) - int(img.rgba[1])) >
+                  6;
     return double(differ) / double(img.rgba.size() / 4);
 }
 
@@ -58,18 +61,22 @@ inline double coverage(const std::filesystem::path& png) {
 inline std::size_t countFiles(const std::filesystem::path& root, const std::string& suffix) {
     std::size_t n = 0;
     if (std::filesystem::exists(root))
-        for (const auto& e : std::filesystem::recursive_directory_iterator(root)) n += e.path().string().ends_with(suffix);
+        for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+            n += e.path().string().ends_with(suffix);
     return n;
 }
 
 /// The first file below `root` whose name ends in `suffix`, if any.
-inline std::optional<std::filesystem::path> firstFile(const std::filesystem::path& root, const std::string& suffix) {
+inline std::optional<std::filesystem::path> firstFile(const std::filesystem::path& root,
+                                                      const std::string& suffix) {
     if (std::filesystem::exists(root))
         for (const auto& e : std::filesystem::recursive_directory_iterator(root))
             if (e.path().string().ends_with(suffix)) return e.path();
     return std::nullopt;
 }
 
-inline std::string data(const std::string& rel) { return std::string(PLUME_TEST_DATA) + "/" + rel; }
+inline std::string data(const std::string& rel) {
+    return std::string(PLUME_TEST_DATA) + "/" + rel;
+}
 
 }  // namespace plume::test

@@ -19,7 +19,8 @@ namespace {
 const std::string& demoFile() {
     static const std::string path = [] {
         const auto dir = scratch() / "bake-demo";
-        const auto r = runPlume("demo karman --particles 3000 --steps 4 --quiet --out " + dir.string());
+        const auto r =
+            runPlume("demo karman --particles 3000 --steps 4 --quiet --out " + dir.string());
         EXPECT_EQ(r.rc, 0) << r.err;
         return (dir / "karman.h5part").string();
     }();
@@ -44,20 +45,24 @@ TEST(BakeCli, BakesEveryStepThenServesThemFromTheCache) {
     EXPECT_EQ(r.rc, 2) << "a baked gradient needs the vdb form";
     EXPECT_NE(r.err.find("--volume-format vdb"), std::string::npos) << r.err;
 
-    r = runPlume("bake " + demoFile() + " --backend tbb --steps 1:2 --gradient --volume-format vdb --cache " + cache.string());
+    r = runPlume("bake " + demoFile() +
+                 " --backend tbb --steps 1:2 --gradient --volume-format vdb --cache " +
+                 cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("baked 2 steps, 0 from the cache"), std::string::npos) << r.out;
     EXPECT_EQ(countFiles(cache, ".gradient.vdb"), 2u);
     EXPECT_EQ(countFiles(cache, ".density.vdb"), 2u);
 
-    r = runPlume("bake " + demoFile() + " --steps 1:2 --gradient --volume-format vdb --cache " + cache.string());
+    r = runPlume("bake " + demoFile() + " --steps 1:2 --gradient --volume-format vdb --cache " +
+                 cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("baked 0 steps, 2 from the cache"), std::string::npos) << r.out;
 }
 
 TEST(BakeCli, KnobsReachThePlan) {
     const auto cache = scratch() / "bake-cache-2";
-    const auto r = runPlume("bake " + demoFile() + " --steps 0 --k 6 --voxel r/2 --seed-volume box:0,0,0,1,1,1 --cache " +
+    const auto r = runPlume("bake " + demoFile() +
+                            " --steps 0 --k 6 --voxel r/2 --seed-volume box:0,0,0,1,1,1 --cache " +
                             cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("k = 6"), std::string::npos) << r.out;
@@ -95,10 +100,12 @@ TEST(BakeCli, BadArgumentsAreClearErrors) {
 
 TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
     const auto cache = scratch() / "bake-cache-4";
-    const auto r = runPlume("bake " + plume::test::data("sim/droplets.h5md") + " --steps 0:1 --cache " + cache.string());
+    const auto r = runPlume("bake " + plume::test::data("sim/droplets.h5md") +
+                            " --steps 0:1 --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("first step's extent"), std::string::npos) << r.out;
-    EXPECT_NE(r.err.find("24%"), std::string::npos) << r.err;  // a plan warning: stderr, as in every command
+    EXPECT_NE(r.err.find("24%"), std::string::npos)
+        << r.err;  // a plan warning: stderr, as in every command
     EXPECT_EQ(countFiles(cache, ".bricks-u16.bin"), 2u);
 }
 
@@ -106,7 +113,8 @@ TEST(BakeCli, BakesTheLammpsRunWithoutASeedVolume) {
 // view); the demo is written into the cache folder on first use.
 TEST(BakeCli, TakesADemoInsteadOfAFile) {
     const std::string cache = (scratch() / "bake-demo-cache").string();
-    const auto r = runPlume("bake --demo karman --steps 0:1 --backend tbb --quiet --cache " + cache);
+    const auto r =
+        runPlume("bake --demo karman --steps 0:1 --backend tbb --quiet --cache " + cache);
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("writing the karman demo"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("baked 2 steps"), std::string::npos) << r.out;
@@ -121,9 +129,11 @@ TEST(BakeCli, AnUnreadableDemoFileIsWrittenAgain) {
     const auto cache = scratch() / "bake-demo-stale";
     std::filesystem::create_directories(cache / "demo-files");
     { std::ofstream(cache / "demo-files" / "karman.h5part") << "half a file"; }
-    const auto r = runPlume("bake --demo karman --steps 0:0 --backend tbb --quiet --cache " + cache.string());
+    const auto r =
+        runPlume("bake --demo karman --steps 0:0 --backend tbb --quiet --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    EXPECT_NE(r.out.find("rewriting (older or unreadable) the karman demo"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("rewriting (older or unreadable) the karman demo"), std::string::npos)
+        << r.out;
     EXPECT_NE(r.out.find("baked 1 steps"), std::string::npos) << r.out;
 }
 
@@ -132,13 +142,16 @@ TEST(BakeCli, TheSameFileNamedAnotherWayIsTheSameSource) {
     // (the members' paths were once hashed as given, so each spelling baked the file again).
     const auto cache = scratch() / "bake-cache-names";
     const auto link = scratch() / "bake-demo-link";
-    std::filesystem::create_directory_symlink(std::filesystem::path(demoFile()).parent_path(), link);
-    auto r = runPlume("bake " + std::filesystem::relative(demoFile()).string() + " --quiet --cache " + cache.string());
+    std::filesystem::create_directory_symlink(std::filesystem::path(demoFile()).parent_path(),
+                                              link);
+    auto r = runPlume("bake " + std::filesystem::relative(demoFile()).string() +
+                      " --quiet --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("baked 4 steps, 0 from the cache"), std::string::npos) << r.out;
     for (const std::string& name : {demoFile(), (link / "karman.h5part").string()}) {
         r = runPlume("bake " + name + " --quiet --cache " + cache.string());
         ASSERT_EQ(r.rc, 0) << r.err;
-        EXPECT_NE(r.out.find("baked 0 steps, 4 from the cache"), std::string::npos) << name << "\n" << r.out;
+        EXPECT_NE(r.out.find("baked 0 steps, 4 from the cache"), std::string::npos) << name << "\n"
+                                                                                    << r.out;
     }
 }

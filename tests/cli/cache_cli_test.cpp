@@ -19,7 +19,8 @@ namespace {
 const std::string& demoFile() {
     static const std::string path = [] {
         const auto dir = scratch() / "cache-demo";
-        const auto r = runPlume("demo karman --particles 3000 --steps 3 --quiet --out " + dir.string());
+        const auto r =
+            runPlume("demo karman --particles 3000 --steps 3 --quiet --out " + dir.string());
         EXPECT_EQ(r.rc, 0) << r.err;
         return (dir / "karman.h5part").string();
     }();
@@ -28,7 +29,8 @@ const std::string& demoFile() {
 
 std::size_t count(const std::string& text, const std::string& what) {
     std::size_t n = 0;
-    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+        ++n;
     return n;
 }
 
@@ -39,14 +41,18 @@ TEST(CacheCli, ListNamesSourcesStepsAndProductsThenPruneRemovesOrphans) {
     // A copy of the demo: changing it makes its entries orphans.
     const fs::path copy = scratch() / "cache-list-source.h5part";
     fs::copy_file(demoFile(), copy, fs::copy_options::overwrite_existing);
-    ASSERT_EQ(runPlume("bake " + copy.string() + " --gradient --volume-format vdb --cache " + cache.string()).rc, 0);
+    ASSERT_EQ(runPlume("bake " + copy.string() + " --gradient --volume-format vdb --cache " +
+                       cache.string())
+                  .rc,
+              0);
     ASSERT_EQ(runPlume("bake " + demoFile() + " --steps 0 --cache " + cache.string()).rc, 0);
     auto r = runPlume("cache --list --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("2 sources"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(copy.string()), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("3 steps (3 density, 3 gradient)"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("1 steps (1 u16 bricks)"), std::string::npos) << r.out;  // the default form
+    EXPECT_NE(r.out.find("1 steps (1 u16 bricks)"), std::string::npos)
+        << r.out;  // the default form
     EXPECT_EQ(r.out.find("orphaned"), std::string::npos) << r.out;
 
     r = runPlume("cache --list --json --cache " + cache.string());
@@ -55,7 +61,9 @@ TEST(CacheCli, ListNamesSourcesStepsAndProductsThenPruneRemovesOrphans) {
 
     { std::ofstream(copy, std::ios::app) << "appended"; }  // the source changes
     r = runPlume("cache --list --cache " + cache.string());
-    EXPECT_NE(r.out.find("orphaned: " + copy.string() + " changed since it was baked"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("orphaned: " + copy.string() + " changed since it was baked"),
+              std::string::npos)
+        << r.out;
     r = runPlume("cache --prune --dry-run --cache " + cache.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("would remove " + copy.string()), std::string::npos) << r.out;
@@ -93,7 +101,8 @@ TEST(CacheCli, AnUnwritableCacheIsOneWarningAndTheWorkGoesOnFromMemory) {
     const std::vector<char> before = plume::test::fileBytes(demoFile());
 
     const fs::path png = scratch() / "unwritable-cache.png";
-    auto r = runPlume("render " + demoFile() + " --step 1 -o " + png.string() + " --cache " + cache);
+    auto r =
+        runPlume("render " + demoFile() + " --step 1 -o " + png.string() + " --cache " + cache);
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_TRUE(fs::exists(png));
     EXPECT_EQ(count(r.err, "going on from memory"), 1u) << r.err;

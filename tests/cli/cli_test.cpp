@@ -38,7 +38,8 @@ TEST(Cli, InfoJsonOnTheLammpsRun) {
 }
 
 TEST(Cli, InfoTableAndSeveralFiles) {
-    const Result r = runPlume("info " + data("real/jet.h5part") + " " + data("real/AGN_subset.h5part"));
+    const Result r =
+        runPlume("info " + data("real/jet.h5part") + " " + data("real/AGN_subset.h5part"));
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("layout       H5Part"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("FLUID_gradRHO"), std::string::npos);
@@ -92,7 +93,8 @@ TEST(Cli, DemoWritesAReadableSequence) {
 
 TEST(Cli, SyntheticDemoWritesPositionsIdsAndOnRequestVelocity) {
     const std::string out = (scratch() / "synthetic").string();
-    Result r = runPlume("demo synthetic --particles 5000 --steps 3 --chunk-rows 1024 --quiet --out " + out);
+    Result r = runPlume(
+        "demo synthetic --particles 5000 --steps 3 --chunk-rows 1024 --quiet --out " + out);
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("GB/s"), std::string::npos) << r.out;
     const std::string file = out + "/synthetic.h5part";
@@ -104,7 +106,9 @@ TEST(Cli, SyntheticDemoWritesPositionsIdsAndOnRequestVelocity) {
     EXPECT_EQ(d["identity"], "ids");
     EXPECT_EQ(d["attributes"].size(), 0u);  // positions and ids only
     EXPECT_EQ(d["properties"]["DemoName"], "synthetic");
-    ASSERT_EQ(runPlume("demo synthetic --particles 5000 --steps 3 --velocity --quiet --out " + out).rc, 0);
+    ASSERT_EQ(
+        runPlume("demo synthetic --particles 5000 --steps 3 --velocity --quiet --out " + out).rc,
+        0);
     d = nlohmann::json::parse(runPlume("info --json " + file).out)[0];
     ASSERT_EQ(d["attributes"].size(), 1u);
     EXPECT_EQ(d["attributes"][0]["name"], "velocity");
@@ -138,7 +142,8 @@ TEST(Cli, PlainLayoutFromFlags) {
         b.doubles("/run/time", {0.0, 0.25});
         b.floats("/run/rho", {1, 2, 3, 4, 5, 6}, {2, 3});
     }
-    Result r = runPlume("info --json --positions /run/pos --time /run/time --attribute rho=/run/rho " + path);
+    Result r = runPlume(
+        "info --json --positions /run/pos --time /run/time --attribute rho=/run/rho " + path);
     ASSERT_EQ(r.rc, 0) << r.err << r.out;
     const auto d = nlohmann::json::parse(r.out)[0];
     EXPECT_EQ(d["layout"], "plain");

@@ -234,7 +234,8 @@ TEST(ExitCodes, ARadiusBelowOneVoxelWarnsAndStaysFinite) {
                  cache("exit-cache-5"));
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("undersampled"), std::string::npos) << r.err;  // plan warnings: stderr, one style
+    EXPECT_NE(r.err.find("undersampled"), std::string::npos)
+        << r.err;  // plan warnings: stderr, one style
     EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("inf"), std::string::npos) << r.out;
 }
@@ -272,10 +273,27 @@ TEST(SceneFlags, ViewTakesEverySceneFlagRenderTakes) {
     const Result render = runPlume("render --help"), view = runPlume("view --help");
     ASSERT_EQ(render.rc, 0) << render.err;
     ASSERT_EQ(view.rc, 0) << view.err;
-    for (const char* flag : {"--colour-map", "--shading", "--emphasis", "--silhouettes", "--no-silhouettes", "--ray-step",
-                             "--no-skip", "--skip-opacity", "--no-preintegration", "--jitter", "--no-jitter",
-                             "--silhouette-refine", "--arrows", "--ambient-occlusion", "--density-reference", "--mode",
-                             "--colour-by", "--sphere-radius", "--depth-silhouettes", "--view", "--zoom"}) {
+    for (const char* flag : {"--colour-map",
+                             "--shading",
+                             "--emphasis",
+                             "--silhouettes",
+                             "--no-silhouettes",
+                             "--ray-step",
+                             "--no-skip",
+                             "--skip-opacity",
+                             "--no-preintegration",
+                             "--jitter",
+                             "--no-jitter",
+                             "--silhouette-refine",
+                             "--arrows",
+                             "--ambient-occlusion",
+                             "--density-reference",
+                             "--mode",
+                             "--colour-by",
+                             "--sphere-radius",
+                             "--depth-silhouettes",
+                             "--view",
+                             "--zoom"}) {
         EXPECT_NE(render.out.find(flag), std::string::npos) << "render lacks " << flag;
         EXPECT_NE(view.out.find(flag), std::string::npos) << "view lacks " << flag;
     }

@@ -52,7 +52,8 @@ const std::string& demoFile() {
 std::map<std::string, std::vector<char>> entries(const fs::path& root) {
     std::map<std::string, std::vector<char>> out;
     for (const auto& e : fs::recursive_directory_iterator(root))
-        if (e.is_regular_file() && (e.path().extension() == ".vdb" || e.path().extension() == ".bin"))
+        if (e.is_regular_file() &&
+            (e.path().extension() == ".vdb" || e.path().extension() == ".bin"))
             out[fs::relative(e.path(), root).string()] = plume::test::fileBytes(e.path().string());
     return out;
 }
@@ -90,11 +91,13 @@ TEST(MpiBakeCli, TwoRanksFillTheCacheOneProcessFillsEntryForEntry) {
     const auto one = scratch() / "mpi-cache-one", two = scratch() / "mpi-cache-two";
     // The vdb form with its gradient (bytes equal but for OpenVDB's UUID); the default compact
     // form, byte for byte, in the killed-rank test below.
-    auto r = runPlume("bake " + demoFile() + " --backend tbb --volume-format vdb --gradient --quiet --cache " +
-                      one.string());
+    auto r =
+        runPlume("bake " + demoFile() +
+                 " --backend tbb --volume-format vdb --gradient --quiet --cache " + one.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    r = runMpi(2,
-               "bake " + demoFile() + " --backend tbb --volume-format vdb --gradient --stats --cache " + two.string());
+    r = runMpi(2, "bake " + demoFile() +
+                      " --backend tbb --volume-format vdb --gradient --stats --cache " +
+                      two.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_EQ(count(r.out, "plume bake: "), 1u) << r.out;  // rank 0 alone speaks
     EXPECT_NE(r.out.find("baked 8 steps, 0 from the cache, 0 failed"), std::string::npos) << r.out;
@@ -119,7 +122,8 @@ TEST(MpiBakeCli, TwoRanksFillTheCacheOneProcessFillsEntryForEntry) {
     }
 
     // A rerun on either side serves every step from the cache.
-    r = runMpi(2, "bake " + demoFile() + " --backend tbb --volume-format vdb --gradient --cache " + one.string());
+    r = runMpi(2, "bake " + demoFile() + " --backend tbb --volume-format vdb --gradient --cache " +
+                      one.string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("baked 0 steps, 8 from the cache"), std::string::npos) << r.out;
 }

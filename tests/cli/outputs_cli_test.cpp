@@ -91,7 +91,10 @@ TEST(OutputsCli, RenderOverTheParticleFileIsRefusedBeforeAnyWork) {
     const Result r = renderTo(file, file, dir);
     expectRefused(r, file, file, "-o", before);
     EXPECT_NE(r.err.find("would overwrite the input"), std::string::npos) << r.err;
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") +
+                  plume::test::countFiles(dir / "cache", ".bin"),
+              0u)
+        << "nothing baked";
 }
 
 TEST(OutputsCli, AHardLinkOrASymlinkToTheFileIsRefused) {
@@ -138,7 +141,10 @@ TEST(OutputsCli, AFrameNamedLikeASeriesMemberIsRefused) {
     const auto before = fileBytes(member);
     const Result r = renderTo(snaps.string(), snaps.string(), dir, " --steps 0:1");
     expectRefused(r, member, member, "-o", before);
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") +
+                  plume::test::countFiles(dir / "cache", ".bin"),
+              0u)
+        << "nothing baked";
 }
 
 TEST(OutputsCli, SaveSceneOverTheFileIsRefusedBeforeItIsWritten) {
@@ -217,7 +223,10 @@ TEST(OutputsCli, AFolderWhereThePngGoesSaysSoBeforeAnyWork) {
     EXPECT_NE(r.err.find("cannot write the PNG /etc (-o): is a folder"), std::string::npos)
         << r.err;
     EXPECT_EQ(r.err.find("Success"), std::string::npos) << r.err;
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") +
+                  plume::test::countFiles(dir / "cache", ".bin"),
+              0u)
+        << "nothing baked";
     EXPECT_EQ(fileBytes(file), before);
 }
 
@@ -230,7 +239,10 @@ TEST(OutputsCli, AMissingFolderGivesTheOsReason) {
         r.err.find("cannot write the PNG /nonexistent/dir/x.png (-o): No such file or directory"),
         std::string::npos)
         << r.err;
-    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") + plume::test::countFiles(dir / "cache", ".bin"), 0u) << "nothing baked";
+    EXPECT_EQ(plume::test::countFiles(dir / "cache", ".vdb") +
+                  plume::test::countFiles(dir / "cache", ".bin"),
+              0u)
+        << "nothing baked";
 }
 
 TEST(OutputsCli, AnUnwritableFolderGivesTheOsReason) {
@@ -270,11 +282,13 @@ TEST(OutputsCli, TwoOutputsOfOneCommandNamingOneFileAreRefused) {
     const std::string png = (dir / "x.png").string();
     Result r = renderTo(file, png, dir, " --save-scene " + png);
     EXPECT_EQ(r.rc, 1) << r.out << r.err;
-    EXPECT_NE(r.err.find("the scene file would replace the PNG (-o " + png + ")"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("the scene file would replace the PNG (-o " + png + ")"),
+              std::string::npos)
+        << r.err;
     EXPECT_FALSE(fs::exists(png)) << "nothing was written";
     fs::create_symlink(png, dir / "alias.json");
-    r = runPlume("view " + file + " --screenshot " + png + " --save-scene " + (dir / "alias.json").string() +
-                 cacheFlag(dir));
+    r = runPlume("view " + file + " --screenshot " + png + " --save-scene " +
+                 (dir / "alias.json").string() + cacheFlag(dir));
     EXPECT_EQ(r.rc, 1) << r.out << r.err;
     EXPECT_NE(r.err.find("would replace the screenshot"), std::string::npos) << r.err;
 }

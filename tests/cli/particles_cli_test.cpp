@@ -18,7 +18,8 @@ namespace {
 const std::string& particleDemo() {
     static const std::string path = [] {
         const auto dir = scratch() / "particles-demo";
-        const auto r = runPlume("demo karman --particles 3000 --steps 2 --quiet --out " + dir.string());
+        const auto r =
+            runPlume("demo karman --particles 3000 --steps 2 --quiet --out " + dir.string());
         EXPECT_EQ(r.rc, 0) << r.err;
         return (dir / "karman.h5part").string();
     }();
@@ -32,23 +33,28 @@ TEST(ParticlesCli, SpheresAndPointsBakeNoDensity) {
     for (const char* mode : {"spheres", "points"}) {
         const auto png = scratch() / (std::string(mode) + ".png");
         const auto r = runPlume("render " + particleDemo() + " --step 1 --mode " + mode +
-                                " --colour-by speed --depth-silhouettes --size 160x120 -o " + png.string() + " --cache " +
-                                cache.string());
+                                " --colour-by speed --depth-silhouettes --size 160x120 -o " +
+                                png.string() + " --cache " + cache.string());
         ASSERT_EQ(r.rc, 0) << r.out << r.err;
         EXPECT_NE(r.out.find("density  not baked"), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("3000 particles"), std::string::npos) << r.out;
         EXPECT_GT(coverage(png), 0.02) << mode;
     }
-    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb") + plume::test::countFiles(cache, ".bricks-u16.bin"), 0u)
+    EXPECT_EQ(plume::test::countFiles(cache, ".density.vdb") +
+                  plume::test::countFiles(cache, ".bricks-u16.bin"),
+              0u)
         << "no density baked or stored";
 }
 
 TEST(ParticlesCli, SceneKeysRoundTripThroughTheCommand) {
     const auto saved = scratch() / "particles-scene.json";
     const auto png = scratch() / "ellipsoid-free.png";
-    auto r = runPlume("render " + particleDemo() + " --mode spheres --colour-by velocity[0] --colour-range -1,1 "
-                      "--sphere-radius 0.02 --particle-shading gooch --depth-threshold 0.3 --size 96x64 --save-scene " +
-                      saved.string() + " -o " + png.string() + " --cache " + (scratch() / "particles-cache-2").string());
+    auto r = runPlume("render " + particleDemo() +
+                      " --mode spheres --colour-by velocity[0] --colour-range -1,1 "
+                      "--sphere-radius 0.02 --particle-shading gooch --depth-threshold 0.3 --size "
+                      "96x64 --save-scene " +
+                      saved.string() + " -o " + png.string() + " --cache " +
+                      (scratch() / "particles-cache-2").string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     const plume::render::Scene s = plume::render::loadScene(saved);
     EXPECT_EQ(s.mode, plume::render::RenderMode::Spheres);
@@ -57,15 +63,15 @@ TEST(ParticlesCli, SceneKeysRoundTripThroughTheCommand) {
     EXPECT_DOUBLE_EQ(s.particles.radius, 0.02);
     EXPECT_EQ(s.particles.shading, plume::render::Shading::Gooch);
     EXPECT_DOUBLE_EQ(s.depthSilhouettes.threshold, 0.3);
-    r = runPlume("render " + particleDemo() + " --scene " + saved.string() + " --size 96x64 -o " + png.string() +
-                 " --cache " + (scratch() / "particles-cache-2").string());
+    r = runPlume("render " + particleDemo() + " --scene " + saved.string() + " --size 96x64 -o " +
+                 png.string() + " --cache " + (scratch() / "particles-cache-2").string());
     EXPECT_EQ(r.rc, 0) << r.err;
 }
 
 TEST(ParticlesCli, BadAttributesAndValuesAreClearErrors) {
     const auto png = scratch() / "bad.png";
-    const std::string base = "render " + particleDemo() + " --size 64x48 -o " + png.string() + " --cache " +
-                             (scratch() / "particles-cache-3").string() + " ";
+    const std::string base = "render " + particleDemo() + " --size 64x48 -o " + png.string() +
+                             " --cache " + (scratch() / "particles-cache-3").string() + " ";
     for (const auto& [flags, needle] : std::vector<std::pair<std::string, std::string>>{
              {"--mode spheres --colour-by nosuch", "nosuch"},
              {"--mode spheres --colour-by velocity[7]", "3 components"},

@@ -64,14 +64,17 @@ TEST(QueryCli, FindsTheBadParticlesIncludingADroppedOne) {
     // The table says the same in words.
     const auto t = runPlume("info " + file + " --query 'nonfinite' --step 1");
     ASSERT_EQ(t.rc, 0) << t.err;
-    EXPECT_NE(t.out.find("1 of 999 particles match; 1 of 1 rows dropped at read (NaN/Inf position) match"),
-              std::string::npos) << t.out;
+    EXPECT_NE(t.out.find(
+                  "1 of 999 particles match; 1 of 1 rows dropped at read (NaN/Inf position) match"),
+              std::string::npos)
+        << t.out;
     EXPECT_NE(t.out.find("id 901  DROPPED (non-finite position)"), std::string::npos) << t.out;
 }
 
 TEST(QueryCli, TopAndFollowAcrossSteps) {
     const std::string file = writeFile();
-    const auto r = runPlume("info " + file + " --query 'top 1 by speed' --steps 0:2 --follow --json");
+    const auto r =
+        runPlume("info " + file + " --query 'top 1 by speed' --steps 0:2 --follow --json");
     ASSERT_EQ(r.rc, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     ASSERT_EQ(j["steps"].size(), 3u);
@@ -79,11 +82,13 @@ TEST(QueryCli, TopAndFollowAcrossSteps) {
         const auto& p = j["steps"][s]["particles"];
         ASSERT_EQ(p.size(), 1u) << s;
         EXPECT_EQ(p[0]["id"], 600) << s;
-        EXPECT_NEAR(p[0]["position"][0].get<double>(), 0.1 + 0.1 * double(s), 1e-6) << "it moves in x";
+        EXPECT_NEAR(p[0]["position"][0].get<double>(), 0.1 + 0.1 * double(s), 1e-6)
+            << "it moves in x";
     }
     const auto id = runPlume("info " + file + " --query 'id == 901' --steps 0:2 --follow");
     ASSERT_EQ(id.rc, 0) << id.err;
-    EXPECT_NE(id.out.find("id 901  DROPPED"), std::string::npos) << "followed into step 1 where it is dropped: " << id.out;
+    EXPECT_NE(id.out.find("id 901  DROPPED"), std::string::npos)
+        << "followed into step 1 where it is dropped: " << id.out;
 }
 
 TEST(QueryCli, BadQueriesAndFlagsAreClearErrors) {
@@ -93,7 +98,8 @@ TEST(QueryCli, BadQueriesAndFlagsAreClearErrors) {
     EXPECT_NE(r.err.find("at column 8: expected a number after '>'"), std::string::npos) << r.err;
     r = runPlume("info " + file + " --query 'pressure > 1'");
     EXPECT_EQ(r.rc, 1);
-    EXPECT_NE(r.err.find("no attribute 'pressure' in this step; it has: speed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no attribute 'pressure' in this step; it has: speed"), std::string::npos)
+        << r.err;
     r = runPlume("info " + file + " --query 'x < 0' --steps 2:9");
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("outside the sequence"), std::string::npos) << r.err;
@@ -109,24 +115,30 @@ std::size_t highlighted(const std::filesystem::path& png) {
     const render::Image img = render::readPng(png);
     std::size_t n = 0;
     for (std::size_t p = 0; p < img.rgba.size(); p += 4)
-        n += img.rgba[p] > 120 && img.rgba[p + 1] < 90 && img.rgba[p + 2] > 90 && img.rgba[p] > 1.2 * img.rgba[p + 2];
+        n += img.rgba[p] > 120 && img.rgba[p + 1] < 90 && img.rgba[p + 2] > 90 &&
+             img.rgba[p] > 1.2 * img.rgba[p + 2];
     return n;
 }
 
-std::string view(const std::string& file, const std::string& extra, const std::filesystem::path& png) {
-    const std::string cmd = "xvfb-run -a -s '-screen 0 800x600x24' " + std::string(PLUME_BINARY) + " view " + file +
-                            " --mode spheres --steps 0:0 --frames 40 --screenshot " + png.string() + " --cache " +
-                            (test::scratch() / "query-view-cache").string() + " " + extra + " >" +
-                            (test::scratch() / "query-view.out").string() + " 2>&1";
+std::string view(const std::string& file, const std::string& extra,
+                 const std::filesystem::path& png) {
+    const std::string cmd = "xvfb-run -a -s '-screen 0 800x600x24' " + std::string(PLUME_BINARY) +
+                            " view " + file +
+                            " --mode spheres --steps 0:0 --frames 40 --screenshot " + png.string() +
+                            " --cache " + (test::scratch() / "query-view-cache").string() + " " +
+                            extra + " >" + (test::scratch() / "query-view.out").string() + " 2>&1";
     const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? "" : test::slurp(test::scratch() / "query-view.out");
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0
+               ? ""
+               : test::slurp(test::scratch() / "query-view.out");
 }
 
 }  // namespace
 
 TEST(QueryCli, ViewerHighlightsTheMatches) {
     const std::string file = writeFile();
-    const auto plain = test::scratch() / "query-plain.png", found = test::scratch() / "query-found.png";
+    const auto plain = test::scratch() / "query-plain.png",
+               found = test::scratch() / "query-found.png";
     ASSERT_EQ(view(file, "", plain), "");
     ASSERT_EQ(view(file, "--query 'top 50 by speed'", found), "");
     EXPECT_EQ(highlighted(plain), 0u);
@@ -144,17 +156,19 @@ TEST(QueryCli, RenderHighlightsInEveryMode) {
         SCOPED_TRACE(mode);
         const auto plain = test::scratch() / ("query-" + mode + "-plain.png");
         const auto found = test::scratch() / ("query-" + mode + "-found.png");
-        auto r = runPlume("render " + file + " --mode " + mode + " --size 200x150 -o " + plain.string() + cache);
+        auto r = runPlume("render " + file + " --mode " + mode + " --size 200x150 -o " +
+                          plain.string() + cache);
         ASSERT_EQ(r.rc, 0) << r.err;
-        r = runPlume("render " + file + " --mode " + mode + " --size 200x150 --query 'top 50 by speed' -o " +
-                     found.string() + cache);
+        r = runPlume("render " + file + " --mode " + mode +
+                     " --size 200x150 --query 'top 50 by speed' -o " + found.string() + cache);
         ASSERT_EQ(r.rc, 0) << r.err;
-        EXPECT_NE(r.out.find("query 'top 50 by speed' highlights 50 particles"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("query 'top 50 by speed' highlights 50 particles"), std::string::npos)
+            << r.out;
         EXPECT_EQ(highlighted(plain), 0u);
         EXPECT_GT(highlighted(found), 10u);
     }
-    const auto r = runPlume("render " + file + " --query 'nan(' -o " + (test::scratch() / "x.png").string() + cache);
+    const auto r = runPlume("render " + file + " --query 'nan(' -o " +
+                            (test::scratch() / "x.png").string() + cache);
     EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("at column 5: expected an attribute name"), std::string::npos) << r.err;
 }
-

@@ -16,8 +16,9 @@ TEST(DCheckOn, AFailingDCheckThrowsWithBothValues) {
         FAIL() << "no CheckFailure";
     } catch (const plume::CheckFailure& e) {
         const std::string m = e.what();
-        EXPECT_NE(m.find("check failed: a * 2 < b (6 vs 4) at tests/core/check_dcheck_on_test.cpp:"),
-                  std::string::npos)
+        EXPECT_NE(
+            m.find("check failed: a * 2 < b (6 vs 4) at tests/core/check_dcheck_on_test.cpp:"),
+            std::string::npos)
             << m;
     }
     EXPECT_THROW(PLUME_DCHECK(a > b), plume::CheckFailure);

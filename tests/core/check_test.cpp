@@ -63,8 +63,8 @@ TEST(Check, EachComparisonFailsTheWayItSays) {
 TEST(Check, ValuesPrintAsNumbersStringsAndPointers) {
     EXPECT_TRUE(contains(failure([] { PLUME_CHECK_EQ(0.1, 0.25); }), "(0.1 vs 0.25)"));
     EXPECT_TRUE(contains(failure([] { PLUME_CHECK_EQ(1.5f, 2.0f); }), "(1.5 vs 2)"));
-    EXPECT_TRUE(contains(failure([] { PLUME_CHECK_EQ(std::int64_t(-3), std::int64_t(4)); }),
-                         "(-3 vs 4)"));
+    EXPECT_TRUE(
+        contains(failure([] { PLUME_CHECK_EQ(std::int64_t(-3), std::int64_t(4)); }), "(-3 vs 4)"));
     EXPECT_TRUE(contains(failure([] { PLUME_CHECK_EQ(std::string("density"), "gradient"); }),
                          "(\"density\" vs \"gradient\")"));
     EXPECT_TRUE(contains(failure([] { PLUME_CHECK_EQ(true, false); }), "(true vs false)"));

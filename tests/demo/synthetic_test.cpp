@@ -94,10 +94,10 @@ TEST(Synthetic, FileHoldsTheFramesContiguousOrChunked) {
     const Frames ref = record(kN, 3, 9);
     for (const std::size_t chunk : {std::size_t(0), std::size_t(16384)}) {
         for (const bool velocity : {false, true}) {
-            const auto path = writeDemo("synthetic",
-                                        {.particles = kN, .steps = 3, .seed = 9,
-                                         .chunkRows = chunk, .velocity = velocity},
-                                        dir / (std::to_string(chunk) + (velocity ? "v" : "")));
+            const auto path = writeDemo(
+                "synthetic",
+                {.particles = kN, .steps = 3, .seed = 9, .chunkRows = chunk, .velocity = velocity},
+                dir / (std::to_string(chunk) + (velocity ? "v" : "")));
             EXPECT_EQ(layoutOfX(path), chunk ? H5D_CHUNKED : H5D_CONTIGUOUS);
             const auto ds = ingest::Dataset::open(path.string());
             ASSERT_EQ(ds.stepCount(), 3u);

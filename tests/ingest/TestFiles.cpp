@@ -3,11 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <random>
-#include <unistd.h>
 
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/Error.h"
@@ -33,7 +33,9 @@ H5Builder::H5Builder(const std::string& path) {
     if (mFile < 0) ADD_FAILURE() << "cannot create " << path;
 }
 
-H5Builder::~H5Builder() { close(); }
+H5Builder::~H5Builder() {
+    close();
+}
 
 void H5Builder::close() {
     if (mFile >= 0) H5Fclose(mFile);
@@ -185,8 +187,8 @@ H5Builder& H5Builder::hugeFloats(const std::string& path, std::vector<hsize_t> d
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     std::vector<hsize_t> chunk(dims.size(), 1024);
     H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data());
-    hid_t ds = H5Dcreate2(mFile, path.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl,
-                          H5P_DEFAULT);
+    hid_t ds =
+        H5Dcreate2(mFile, path.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     if (ds < 0) ADD_FAILURE() << "cannot create huge dataset " << path;
     H5Dclose(ds);
     H5Pclose(dcpl);
@@ -194,8 +196,7 @@ H5Builder& H5Builder::hugeFloats(const std::string& path, std::vector<hsize_t> d
     return *this;
 }
 
-H5Builder& H5Builder::attribute(const std::string& object, const std::string& name,
-                                double value) {
+H5Builder& H5Builder::attribute(const std::string& object, const std::string& name, double value) {
     hid_t space = H5Screate(H5S_SCALAR);
     hid_t a = H5Acreate_by_name(mFile, object.c_str(), name.c_str(), H5T_IEEE_F64LE, space,
                                 H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);

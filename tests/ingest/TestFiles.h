@@ -14,7 +14,7 @@ namespace plume::test {
 
 /// A fresh folder under the system temp dir, removed with its contents on destruction.
 class TempDir {
-public:
+  public:
     TempDir();
     ~TempDir();
     TempDir(const TempDir&) = delete;
@@ -22,7 +22,7 @@ public:
     const std::filesystem::path& path() const { return mPath; }
     std::string file(const std::string& name) const { return (mPath / name).string(); }
 
-private:
+  private:
     std::filesystem::path mPath;
 };
 
@@ -36,7 +36,7 @@ struct Storage {
 
 /// Builds an HDF5 file object by object; every call aborts the test on failure.
 class H5Builder {
-public:
+  public:
     explicit H5Builder(const std::string& path);
     ~H5Builder();
     H5Builder(const H5Builder&) = delete;
@@ -75,7 +75,7 @@ public:
     H5Builder& softLink(const std::string& path, const std::string& target);
     void close();
 
-private:
+  private:
     hid_t mFile = -1;
 };
 

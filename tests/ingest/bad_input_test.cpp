@@ -49,7 +49,8 @@ std::string goodFile(const TempDir& dir, const std::string& name) {
     for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = std::int64_t(i);
     const std::vector<float> speed(100, 1.0f);
     const H5PartWriter::Field f[] = {{"speed", 1, speed}};
-    for (std::size_t s = 0; s < 3; ++s) w.writeStep(s, double(s), std::span<const float>(xyz), ids, f);
+    for (std::size_t s = 0; s < 3; ++s)
+        w.writeStep(s, double(s), std::span<const float>(xyz), ids, f);
     w.commit();
     return path;
 }
@@ -70,7 +71,8 @@ TEST(BadInput, TruncatedFiles) {
     TempDir dir;
     const std::string good = goodFile(dir, "good.h5part");
     const auto bytes = plume::test::fileBytes(good);
-    for (std::size_t keep : {std::size_t(8), std::size_t(100), bytes.size() / 2, bytes.size() - 10}) {
+    for (std::size_t keep :
+         {std::size_t(8), std::size_t(100), bytes.size() / 2, bytes.size() - 10}) {
         const std::string path = dir.file("cut" + std::to_string(keep) + ".h5part");
         std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(keep));
         const std::string msg = openAndReadAll(path);
@@ -88,10 +90,12 @@ TEST(BadInput, FlippedBytesNeverCrash) {
     for (int trial = 0; trial < 150; ++trial) {
         auto damaged = bytes;
         // Mostly the metadata near the front, sometimes anywhere.
-        const std::size_t span = trial % 3 == 0 ? damaged.size() : std::min<std::size_t>(4096, damaged.size());
+        const std::size_t span =
+            trial % 3 == 0 ? damaged.size() : std::min<std::size_t>(4096, damaged.size());
         for (int k = 0; k < 4; ++k) damaged[rng() % span] ^= char(1 << (rng() % 8));
         const std::string path = dir.file("flip.h5part");
-        std::ofstream(path, std::ios::binary | std::ios::trunc).write(damaged.data(), std::streamsize(damaged.size()));
+        std::ofstream(path, std::ios::binary | std::ios::trunc)
+            .write(damaged.data(), std::streamsize(damaged.size()));
         // Either readable or an IngestError; anything else (or a crash) fails the test.
         if (!openAndReadAll(path).empty()) ++refused;
     }
@@ -106,7 +110,9 @@ TEST(BadInput, WrongShapesTypesAndKinds) {
         b.group("/Step#0");  // mismatched lengths
         b.floats("/Step#0/x", {1, 2, 3}).floats("/Step#0/y", {1, 2}).floats("/Step#0/z", {1, 2, 3});
         b.group("/Step#1");  // rank 2 coordinate
-        b.floats("/Step#1/x", {1, 2, 3, 4}, {2, 2}).floats("/Step#1/y", {1, 2}).floats("/Step#1/z", {1, 2});
+        b.floats("/Step#1/x", {1, 2, 3, 4}, {2, 2})
+            .floats("/Step#1/y", {1, 2})
+            .floats("/Step#1/z", {1, 2});
         b.group("/Step#2");  // string coordinates
         b.strings("/Step#2/x", {"a", "b"}).floats("/Step#2/y", {1, 2}).floats("/Step#2/z", {1, 2});
         b.group("/Step#3");  // a group where a dataset belongs
@@ -120,8 +126,11 @@ TEST(BadInput, WrongShapesTypesAndKinds) {
     const Dataset ds = Dataset::open(path);
     ASSERT_EQ(ds.stepCount(), 6u);
     const std::pair<std::size_t, const char*> expected[] = {
-        {0, "mismatched lengths"}, {1, "rank 2"}, {2, "holds strings"},
-        {3, "is a group where a dataset was expected"}, {4, "missing coordinates"}};
+        {0, "mismatched lengths"},
+        {1, "rank 2"},
+        {2, "holds strings"},
+        {3, "is a group where a dataset was expected"},
+        {4, "missing coordinates"}};
     for (const auto& [step, what] : expected) {
         ASSERT_TRUE(ds.step(step).problem) << "step " << step;
         EXPECT_NE(ds.step(step).problem->find(what), std::string::npos) << *ds.step(step).problem;
@@ -130,7 +139,8 @@ TEST(BadInput, WrongShapesTypesAndKinds) {
             ADD_FAILURE() << "step " << step << " was read";
         } catch (const IngestError& e) {
             EXPECT_EQ(e.step(), std::optional<std::size_t>(step));
-            EXPECT_NE(std::string(e.what()).find("/Step#" + std::to_string(step)), std::string::npos)
+            EXPECT_NE(std::string(e.what()).find("/Step#" + std::to_string(step)),
+                      std::string::npos)
                 << e.what();
         }
     }
@@ -154,7 +164,8 @@ TEST(BadInput, ExternalLinksAreRefused) {
     ASSERT_EQ(ds.stepCount(), 2u);
     for (std::size_t i = 0; i < 2; ++i) {
         ASSERT_TRUE(ds.step(i).problem);
-        EXPECT_NE(ds.step(i).problem->find("external link"), std::string::npos) << *ds.step(i).problem;
+        EXPECT_NE(ds.step(i).problem->find("external link"), std::string::npos)
+            << *ds.step(i).problem;
         EXPECT_THROW(ds.readStep(i), IngestError);
     }
 }
@@ -166,7 +177,9 @@ TEST(BadInput, SoftLinksWithinTheFileWork) {
         H5Builder b(path);
         b.floats("/data/x", {1, 2}).floats("/data/y", {3, 4}).floats("/data/z", {5, 6});
         b.group("/Step#0");
-        b.softLink("/Step#0/x", "/data/x").softLink("/Step#0/y", "/data/y").softLink("/Step#0/z", "/data/z");
+        b.softLink("/Step#0/x", "/data/x")
+            .softLink("/Step#0/y", "/data/y")
+            .softLink("/Step#0/z", "/data/z");
         b.group("/Step#1");
         b.softLink("/Step#1/x", "/nowhere").floats("/Step#1/y", {1}).floats("/Step#1/z", {1});
     }

@@ -317,14 +317,17 @@ TEST(H5Part, ASeedVolumeThatIsNoVolumeIsIgnoredWithAWarning) {
         const std::string path = dir.file("seed.h5part");
         {
             H5PartWriter w(path);
-            w.writeStep(0, 0.0, std::span<const float>(std::vector<float>{0, 0, 0, 1, 1, 1}), std::vector<std::int64_t>{1, 2});
+            w.writeStep(0, 0.0, std::span<const float>(std::vector<float>{0, 0, 0, 1, 1, 1}),
+                        std::vector<std::int64_t>{1, 2});
             w.setFileAttribute("SeedVolume", bad);
             w.commit();
         }
         const Dataset ds = Dataset::open(path);
         EXPECT_FALSE(ds.seedVolume());
         bool warned = false;
-        for (const std::string& w : ds.warnings()) warned |= w.find("SeedVolume") != std::string::npos && w.find("ignored") != std::string::npos;
+        for (const std::string& w : ds.warnings())
+            warned |=
+                w.find("SeedVolume") != std::string::npos && w.find("ignored") != std::string::npos;
         EXPECT_TRUE(warned);
     }
 }

@@ -42,7 +42,8 @@ TEST(Plain, StackedDatasetsWithIdsTimeAndAttributes) {
         b.floats("/sim/vel", vel, {3, 4, 3});
     }
     const Dataset ds = Dataset::open(
-        path, plain({"/sim/pos", "/sim/ids", "/sim/t", {{"rho", "/sim/rho"}, {"vel", "/sim/vel"}}}));
+        path,
+        plain({"/sim/pos", "/sim/ids", "/sim/t", {{"rho", "/sim/rho"}, {"vel", "/sim/vel"}}}));
     EXPECT_EQ(ds.layout(), "plain");
     ASSERT_EQ(ds.stepCount(), 3u);
     EXPECT_DOUBLE_EQ(ds.step(1).time, 0.5);

@@ -33,7 +33,8 @@ TEST(Precision, TinyCloudAtHugeOffsetKeepsItsShape) {
     EXPECT_LT(worst, 1e-10);
     // Bounds are exact in double: the stored values' own min and max.
     double lo = xyz[0], hi = xyz[0];
-    for (std::size_t i = 0; i < 1000; ++i) lo = std::min(lo, xyz[3 * i]), hi = std::max(hi, xyz[3 * i]);
+    for (std::size_t i = 0; i < 1000; ++i)
+        lo = std::min(lo, xyz[3 * i]), hi = std::max(hi, xyz[3 * i]);
     EXPECT_EQ(s.bounds.lo.x, lo);
     EXPECT_EQ(s.bounds.hi.x, hi);
     EXPECT_NEAR(s.bounds.size().z, extent, 1e-7);  // the file's own doubles are 6e-8 apart at 3e8

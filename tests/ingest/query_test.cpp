@@ -21,7 +21,8 @@ constexpr float kInfF = std::numeric_limits<float>::infinity();
 /// Six rows; row 4 has a NaN x and is dropped at read. Ids 10..15, density, velocity (3).
 ParticleStep sample() {
     StepAssembler a(0, 0.5, 6, "test.h5: step");
-    const double x[6] = {-1, 0, 1, 2, kNan, 3}, y[6] = {0, 0, 0, 0, 0, 1e8}, z[6] = {0, 1, 2, 3, 4, 5};
+    const double x[6] = {-1, 0, 1, 2, kNan, 3}, y[6] = {0, 0, 0, 0, 0, 1e8},
+                 z[6] = {0, 1, 2, 3, 4, 5};
     a.positions(0, x, y, z, 6);
     a.ids({10, 11, 12, 13, 14, 15});
     a.attribute("density", 1, {0.1f, 0.2f, kNanF, 0.05f, 0.3f, 0.2f});
@@ -33,7 +34,9 @@ ParticleStep sample() {
     return a.finish();
 }
 
-std::vector<std::size_t> run(const std::string& q, const ParticleStep& s) { return Query::parse(q).evaluate(s); }
+std::vector<std::size_t> run(const std::string& q, const ParticleStep& s) {
+    return Query::parse(q).evaluate(s);
+}
 
 std::string errorOf(const std::string& q) {
     try {
@@ -120,20 +123,33 @@ TEST(Query, EmptyStepAndHighlightMask) {
 }
 
 TEST(Query, BadQueriesNameTheColumnAndWhatWasExpected) {
-    EXPECT_EQ(errorOf("speed >"), "query 'speed >': at column 8: expected a number after '>', found the end");
-    EXPECT_EQ(errorOf("speed 5"),
-              "query 'speed 5': at column 7: expected a comparison (<, <=, >, >=, ==, !=), found '5'");
+    EXPECT_EQ(errorOf("speed >"),
+              "query 'speed >': at column 8: expected a number after '>', found the end");
+    EXPECT_EQ(
+        errorOf("speed 5"),
+        "query 'speed 5': at column 7: expected a comparison (<, <=, >, >=, ==, !=), found '5'");
     EXPECT_EQ(errorOf("(x < 0"), "query '(x < 0': at column 7: expected ')', found the end");
     EXPECT_EQ(errorOf("x < 0)"), "query 'x < 0)': at column 6: unbalanced ')', found ')'");
-    EXPECT_EQ(errorOf("x < 0 and"), "query 'x < 0 and': at column 10: expected an attribute name, 'not', '(' or a number, found the end");
-    EXPECT_EQ(errorOf("top by speed"), "query 'top by speed': at column 5: expected a whole number of particles (>= 1), found 'by'");
-    EXPECT_EQ(errorOf("top 3 speed"), "query 'top 3 speed': at column 7: expected 'by', found 'speed'");
-    EXPECT_EQ(errorOf("x < 0 and top 3 by y"), "query 'x < 0 and top 3 by y': at column 11: 'top'/'bottom' only at the "
-                                                "start of a query (top K by ATTR [where ...]), found 'top'");
-    EXPECT_EQ(errorOf("x # 3"), "query 'x # 3': at column 3: expected an attribute, a number, a comparison, 'and', "
-                                 "'or', 'not' or a parenthesis, found '#'");
-    EXPECT_EQ(errorOf("x[1] > 0"), "query 'x[1] > 0': at column 1: expected no component: 'x' is a single value, found 'x'");
-    EXPECT_EQ(errorOf(""), "query '': at column 1: expected an attribute name, 'not', '(' or a number, found the end");
+    EXPECT_EQ(errorOf("x < 0 and"),
+              "query 'x < 0 and': at column 10: expected an attribute name, 'not', '(' or a "
+              "number, found the end");
+    EXPECT_EQ(errorOf("top by speed"),
+              "query 'top by speed': at column 5: expected a whole number of particles (>= 1), "
+              "found 'by'");
+    EXPECT_EQ(errorOf("top 3 speed"),
+              "query 'top 3 speed': at column 7: expected 'by', found 'speed'");
+    EXPECT_EQ(errorOf("x < 0 and top 3 by y"),
+              "query 'x < 0 and top 3 by y': at column 11: 'top'/'bottom' only at the "
+              "start of a query (top K by ATTR [where ...]), found 'top'");
+    EXPECT_EQ(errorOf("x # 3"),
+              "query 'x # 3': at column 3: expected an attribute, a number, a comparison, 'and', "
+              "'or', 'not' or a parenthesis, found '#'");
+    EXPECT_EQ(
+        errorOf("x[1] > 0"),
+        "query 'x[1] > 0': at column 1: expected no component: 'x' is a single value, found 'x'");
+    EXPECT_EQ(
+        errorOf(""),
+        "query '': at column 1: expected an attribute name, 'not', '(' or a number, found the end");
     EXPECT_EQ(errorOf("nan(x"), "query 'nan(x': at column 6: expected ')', found the end");
     // Attributes the step lacks: named, with the list of those it has.
     const ParticleStep s = sample();
@@ -141,8 +157,9 @@ TEST(Query, BadQueriesNameTheColumnAndWhatWasExpected) {
         run("pressure > 1", s);
         FAIL();
     } catch (const QueryError& e) {
-        EXPECT_EQ(std::string(e.what()), "query 'pressure > 1': at column 1: no attribute 'pressure' in this step; it "
-                                         "has: density, velocity (and x, y, z, id)");
+        EXPECT_EQ(std::string(e.what()),
+                  "query 'pressure > 1': at column 1: no attribute 'pressure' in this step; it "
+                  "has: density, velocity (and x, y, z, id)");
         EXPECT_EQ(e.column(), 1u);
     }
     EXPECT_THROW(run("velocity[3] > 0", s), QueryError);

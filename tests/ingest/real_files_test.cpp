@@ -88,8 +88,8 @@ TEST(RealFiles, JetFromPvMeshlessJoinsVectorParts) {
     const AttributeInfo* grad = find(attrs, "FLUID_gradRHO");
     ASSERT_NE(grad, nullptr);
     EXPECT_EQ(grad->components, 3);
-    EXPECT_EQ(grad->sources, (std::vector<std::string>{"FLUID_gradRHO_0", "FLUID_gradRHO_1",
-                                                       "FLUID_gradRHO_2"}));
+    EXPECT_EQ(grad->sources,
+              (std::vector<std::string>{"FLUID_gradRHO_0", "FLUID_gradRHO_1", "FLUID_gradRHO_2"}));
     EXPECT_EQ(find(attrs, "FLUID_gradRHO_0"), nullptr);
     const ParticleStep s = ds.readStep(0, {.attributes = {"FLUID_gradRHO", "FLUID_density"}});
     EXPECT_EQ(s.attribute("FLUID_gradRHO")->values.size(), 3 * s.count());

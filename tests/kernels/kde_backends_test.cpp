@@ -11,13 +11,14 @@
 
 using namespace plume::kernels;
 
-using plume::kernels::test::expectSameGrid;
 using plume::kernels::test::expectMatchesGolden;
+using plume::kernels::test::expectSameGrid;
 using plume::kernels::test::gradientAt;
 using plume::kernels::test::toDouble;
 
 TEST(KdeBackends, BinnedMatchesTheGoldenValuesAsGivenAndShiftedBy1e6) {
-    expectMatchesGolden([](std::span<const float> xyz, const KdeSettings& s) { return bakeBinned(xyz, s); });
+    expectMatchesGolden(
+        [](std::span<const float> xyz, const KdeSettings& s) { return bakeBinned(xyz, s); });
 }
 
 TEST(KdeBackends, BinnedTwoParticlesExactlyRApart) {
@@ -29,7 +30,8 @@ TEST(KdeBackends, BinnedTwoParticlesExactlyRApart) {
     EXPECT_NEAR(b.densityAt(8, 0, 0), 1.0, 1e-6);
     EXPECT_NEAR(b.densityAt(4, 0, 0), 2 * std::pow(1 - 0.25, 3), 1e-6);
     EXPECT_NEAR(gradientAt(b, 4, 0, 0)[0], 0.0, 1e-4);  // symmetric: the x gradient cancels
-    expectSameGrid(b, bakeReference(std::vector<double>(two.begin(), two.end()), {r, h, true}), true, "two particles r apart");
+    expectSameGrid(b, bakeReference(std::vector<double>(two.begin(), two.end()), {r, h, true}),
+                   true, "two particles r apart");
 }
 
 TEST(KdeBackends, BinnedMatchesTheReferenceOnARandomCloud) {
@@ -47,7 +49,8 @@ TEST(KdeBackends, BinnedMatchesTheReferenceOnALatticeAndOneParticle) {
     std::vector<float> lattice;
     for (int x = 0; x < 12; ++x)
         for (int y = 0; y < 12; ++y)
-            for (int z = 0; z < 12; ++z) lattice.insert(lattice.end(), {x * 0.1f, y * 0.1f, z * 0.1f});
+            for (int z = 0; z < 12; ++z)
+                lattice.insert(lattice.end(), {x * 0.1f, y * 0.1f, z * 0.1f});
     const KdeSettings s{0.3, 0.05, true};
     expectSameGrid(bakeBinned(lattice, s), bakeReference(toDouble(lattice), s), true, "lattice");
     const std::vector<float> one = {0.4f, -0.7f, 1.3f};
@@ -57,7 +60,8 @@ TEST(KdeBackends, BinnedMatchesTheReferenceOnALatticeAndOneParticle) {
 TEST(KdeBackends, ParticlesOnBlockBoundariesAndCoincidentParticles) {
     const double h = 0.1;
     // Exactly on block corners and faces (multiples of 8 h), and negative coordinates.
-    std::vector<float> edge = {0.0f, 0.0f, 0.0f, 0.8f, 0.0f, 0.0f, -0.8f, 0.8f, -1.6f, 0.8f, 0.8f, 0.8f};
+    std::vector<float> edge = {0.0f,  0.0f, 0.0f,  0.8f, 0.0f, 0.0f,
+                               -0.8f, 0.8f, -1.6f, 0.8f, 0.8f, 0.8f};
     const KdeSettings s{0.35, h, true};
     expectSameGrid(bakeBinned(edge, s), bakeReference(toDouble(edge), s), true, "block boundaries");
     std::vector<float> same(3 * 20000, 0.123f);

@@ -22,7 +22,8 @@ using namespace plume::kernels;
 namespace {
 
 // The shared comparison with the float64 reference (KdeCompare.h).
-void expectMatches(const KdeBlocks& got, const KdeBlocks& ref, bool gradient, const std::string& what) {
+void expectMatches(const KdeBlocks& got, const KdeBlocks& ref, bool gradient,
+                   const std::string& what) {
     plume::kernels::test::expectSameGrid(got, ref, gradient, what.c_str());
 }
 
@@ -34,11 +35,13 @@ void expectIdentical(const KdeBlocks& a, const KdeBlocks& b, const std::string& 
     EXPECT_TRUE(a.gradient == b.gradient) << what;
 }
 
-std::vector<double> toDouble(const std::vector<float>& f) { return {f.begin(), f.end()}; }
+std::vector<double> toDouble(const std::vector<float>& f) {
+    return {f.begin(), f.end()};
+}
 
 // Selects the block kernel for the scope (PLUME_KDE_ISA); empty: the default choice.
 class IsaScope {
-public:
+  public:
     explicit IsaScope(const char* isa) {
         if (isa)
             setenv("PLUME_KDE_ISA", isa, 1);
@@ -75,23 +78,45 @@ TEST(KdeBinned, EveryInstructionSetMatchesTheReference) {
         const KdeBlocks ref = bakeReference(toDouble(xyz), s);
         for (const char* isa : isas()) {
             IsaScope scope(isa);
-            expectMatches(bakeBinned(xyz, s), ref, true, std::string(isa) + " r/" + std::to_string(int(div)));
+            expectMatches(bakeBinned(xyz, s), ref, true,
+                          std::string(isa) + " r/" + std::to_string(int(div)));
         }
     }
 }
 
 TEST(KdeBinned, TileAndSubBlockBoundaries) {
-    // h = 1, r = 4: voxel centres on integers; tiles are 2 x 2 x 4 voxels, sub-blocks 4^3. Particles
-    // on tile and sub-block faces, on block corners, exactly r from a tile's box (the kernel is 0
-    // there, and just inside it is ~1e-15: still a voxel > 0), and exactly r along a tile corner's
-    // diagonal.
+    // h = 1, r = 4: voxel centres on integers; tiles are 2 x 2 x 4 voxels, sub-blocks 4^3.
+    // Particles on tile and sub-block faces, on block corners, exactly r from a tile's box (the
+    // kernel is 0 there, and just inside it is ~1e-15: still a voxel > 0), and exactly r along a
+    // tile corner's diagonal.
     const float r = 4.0f, d = r / std::sqrt(3.0f);
-    std::vector<float> xyz = {2.0f, 2.0f, 4.0f,  4.0f, 4.0f, 4.0f,  8.0f, 8.0f, 8.0f,  1.5f, 3.5f, 3.5f,
-                              5.0f + r, 2.5f, 1.5f,           // exactly r beyond tile x in [4, 5]
-                              5.0f + r - 1e-4f, 12.5f, 9.5f,  // just inside
-                              -r, 0.0f, 0.0f,                 // exactly r from voxel (0, 0, 0)
-                              3.0f + d, 3.0f + d, 3.0f + d,   // r along the diagonal of sub-block corner (3, 3, 3)
-                              20.0f - d + 1e-4f, 20.0f - d, 20.0f - d};
+    std::vector<float> xyz = {2.0f,
+                              2.0f,
+                              4.0f,
+                              4.0f,
+                              4.0f,
+                              4.0f,
+                              8.0f,
+                              8.0f,
+                              8.0f,
+                              1.5f,
+                              3.5f,
+                              3.5f,
+                              5.0f + r,
+                              2.5f,
+                              1.5f,  // exactly r beyond tile x in [4, 5]
+                              5.0f + r - 1e-4f,
+                              12.5f,
+                              9.5f,  // just inside
+                              -r,
+                              0.0f,
+                              0.0f,  // exactly r from voxel (0, 0, 0)
+                              3.0f + d,
+                              3.0f + d,
+                              3.0f + d,  // r along the diagonal of sub-block corner (3, 3, 3)
+                              20.0f - d + 1e-4f,
+                              20.0f - d,
+                              20.0f - d};
     for (const char* isa : isas()) {
         IsaScope scope(isa);
         for (bool grad : {false, true}) {
@@ -105,7 +130,8 @@ TEST(KdeBinned, TileAndSubBlockBoundaries) {
                 for (int v = 0; v < KdeBlocks::kVoxels; ++v) {
                     const auto& o = ref.origins[b];
                     if (ref.density[b * KdeBlocks::kVoxels + std::size_t(v)] > 0 &&
-                        !(got.densityAt(o[0] + (v >> 6), o[1] + ((v >> 3) & 7), o[2] + (v & 7)) > 0))
+                        !(got.densityAt(o[0] + (v >> 6), o[1] + ((v >> 3) & 7), o[2] + (v & 7)) >
+                          0))
                         ++missing;
                 }
             EXPECT_LE(missing, 2u) << isa;
@@ -149,8 +175,9 @@ TEST(KdeBinned, ThreadCountDoesNotChangeABit) {
 TEST(KdeBinned, ParticlesThatCannotBePlacedAreSkipped) {
     // Not finite, or beyond +-(2^20 - 2) blocks of 8 voxels on one axis: skipped and counted.
     const float h = 0.01f, beyond = float(h * 8 * double(1 << 20));
-    const std::vector<float> xyz = {0.0f, 0.0f, 0.0f, std::nanf(""), 0.0f, 0.0f, 0.0f, INFINITY, 0.0f,
-                                    0.0f, 0.0f, -INFINITY, beyond, 0.0f, 0.0f, 0.0f, -beyond, 0.0f};
+    const std::vector<float> xyz = {0.0f,   0.0f,     0.0f, std::nanf(""), 0.0f,    0.0f,
+                                    0.0f,   INFINITY, 0.0f, 0.0f,          0.0f,    -INFINITY,
+                                    beyond, 0.0f,     0.0f, 0.0f,          -beyond, 0.0f};
     for (const char* isa : isas()) {
         IsaScope scope(isa);
         std::size_t skipped = 0;
@@ -180,13 +207,15 @@ TEST(KdeBinned, AMillionCoincidentParticles) {
         EXPECT_NEAR(b.maxDensity, double(n) * q * q * q, 1e-5 * double(n) * q * q * q) << isa;
         double maxGrad = 0;
         for (float g : b.gradient) maxGrad = std::max(maxGrad, double(std::abs(g)));
-        const double expectedGrad = double(n) * 6.0 / (r * r) * q * q * std::abs(d);  // at voxel (1, 1, 1)
+        const double expectedGrad =
+            double(n) * 6.0 / (r * r) * q * q * std::abs(d);  // at voxel (1, 1, 1)
         for (std::size_t k = 0; k < b.blockCount(); ++k)
             if (b.origins[k] == std::array<std::int32_t, 3>{0, 0, 0}) {
                 const std::size_t v = (1 << 6) | (1 << 3) | 1;
                 for (int c = 0; c < 3; ++c)
-                    EXPECT_NEAR(b.gradient[3 * (k * KdeBlocks::kVoxels + v) + std::size_t(c)], expectedGrad,
-                                1e-4 * maxGrad) << isa;
+                    EXPECT_NEAR(b.gradient[3 * (k * KdeBlocks::kVoxels + v) + std::size_t(c)],
+                                expectedGrad, 1e-4 * maxGrad)
+                        << isa;
             }
     }
 }

@@ -27,8 +27,8 @@
 #include "plume/kernels/KdeOpenCl.h"
 
 using namespace plume::kernels;
-using plume::kernels::test::expectSameGrid;
 using plume::kernels::test::expectMatchesGolden;
+using plume::kernels::test::expectSameGrid;
 using plume::kernels::test::gradientAt;
 using plume::kernels::test::toDouble;
 
@@ -47,14 +47,14 @@ bool allowNoOpenCl() {
     return v && std::string(v) == "1";
 }
 
-#define PLUME_REQUIRE_OPENCL()                                                                   \
-    do {                                                                                         \
-        const OpenClStatus st = openClStatus();                                                  \
-        if (!st.available) {                                                                     \
-            if (allowNoOpenCl()) GTEST_SKIP() << "no OpenCL device: " << st.reason;              \
-            FAIL() << "no OpenCL device: " << st.reason                                          \
+#define PLUME_REQUIRE_OPENCL()                                                                  \
+    do {                                                                                        \
+        const OpenClStatus st = openClStatus();                                                 \
+        if (!st.available) {                                                                    \
+            if (allowNoOpenCl()) GTEST_SKIP() << "no OpenCL device: " << st.reason;             \
+            FAIL() << "no OpenCL device: " << st.reason                                         \
                    << " (PoCL is a project dependency; PLUME_ALLOW_NO_OPENCL=1 skips instead)"; \
-        }                                                                                        \
+        }                                                                                       \
     } while (0)
 
 std::vector<float> normalCloud(std::size_t n, float sigma, unsigned seed) {
@@ -74,9 +74,11 @@ std::vector<float> uniformCloud(std::size_t n, float lo, float hi, unsigned seed
 }
 
 // Prints the worst differences (the figures quoted in the docs), then returns them.
-test::GridDifference expectSame(const KdeBlocks& got, const KdeBlocks& ref, bool gradient, const char* what) {
+test::GridDifference expectSame(const KdeBlocks& got, const KdeBlocks& ref, bool gradient,
+                                const char* what) {
     const auto d = expectSameGrid(got, ref, gradient, what);
-    std::printf("    %-40s max |drho| = %.2e max rho, max |dgrad| = %.2e max |grad|\n", what, d.rho, d.grad);
+    std::printf("    %-40s max |drho| = %.2e max rho, max |dgrad| = %.2e max |grad|\n", what, d.rho,
+                d.grad);
     return d;
 }
 
@@ -103,11 +105,13 @@ TEST(KdeOpenCl, MatchesTheReferenceOnRandomClouds) {
     PLUME_REQUIRE_OPENCL();
     const auto xyz = normalCloud(3000, 0.3f, 7);
     for (double f : {0.25, 0.125}) {
-        expectMatchesReference(xyz, {0.2, 0.2 * f, true}, f > 0.2 ? "normal cloud, h = r/4" : "normal cloud, h = r/8");
+        expectMatchesReference(xyz, {0.2, 0.2 * f, true},
+                               f > 0.2 ? "normal cloud, h = r/4" : "normal cloud, h = r/8");
         expectMatchesReference(xyz, {0.2, 0.2 * f, false}, "normal cloud, no gradient");
     }
     // Denser and negative: most voxels gather from several neighbouring leaves.
-    expectMatchesReference(uniformCloud(4000, -0.7f, 0.3f, 11), {0.15, 0.15 / 6, true}, "uniform cloud, h = r/6");
+    expectMatchesReference(uniformCloud(4000, -0.7f, 0.3f, 11), {0.15, 0.15 / 6, true},
+                           "uniform cloud, h = r/6");
 }
 
 TEST(KdeOpenCl, MatchesTheReferenceOnALatticeOneParticleAndTwoParticlesRApart) {
@@ -115,7 +119,8 @@ TEST(KdeOpenCl, MatchesTheReferenceOnALatticeOneParticleAndTwoParticlesRApart) {
     std::vector<float> lattice;
     for (int x = 0; x < 12; ++x)
         for (int y = 0; y < 12; ++y)
-            for (int z = 0; z < 12; ++z) lattice.insert(lattice.end(), {x * 0.1f, y * 0.1f, z * 0.1f});
+            for (int z = 0; z < 12; ++z)
+                lattice.insert(lattice.end(), {x * 0.1f, y * 0.1f, z * 0.1f});
     const KdeSettings s{0.3, 0.05, true};
     expectMatchesReference(lattice, s, "lattice");
     expectMatchesReference(std::vector<float>{0.4f, -0.7f, 1.3f}, s, "one particle");
@@ -138,7 +143,8 @@ TEST(KdeOpenCl, ParticlesOnLeafCellAndSubBlockBoundaries) {
     std::vector<float> edge;
     // Multiples of 8 h (leaf corners and faces), 4 h (sub-block faces), 2 h (cell faces), on
     // both sides of 0, and just below a leaf face (local coordinate rounds to 8).
-    for (float a : {0.0f, 0.8f, -0.8f, 1.6f, -1.6f, 0.4f, -0.4f, 0.2f, 0.6f, -0.2f, std::nextafter(0.8f, 0.0f)})
+    for (float a : {0.0f, 0.8f, -0.8f, 1.6f, -1.6f, 0.4f, -0.4f, 0.2f, 0.6f, -0.2f,
+                    std::nextafter(0.8f, 0.0f)})
         for (float b : {0.0f, 0.8f, -0.4f}) edge.insert(edge.end(), {a, b, a == 0.0f ? b : -a});
     expectMatchesReference(edge, {0.35, h, true}, "leaf boundaries, r = 3.5 h");
     expectMatchesReference(edge, {0.8, h, true}, "leaf boundaries, r = 8 h");
@@ -191,12 +197,15 @@ TEST(KdeOpenCl, EmptyInput) {
 TEST(KdeOpenCl, UnplaceableParticlesAreSkippedLikeBakeBinned) {
     PLUME_REQUIRE_OPENCL();
     const double h = 0.01, leaf = 8 * h, edge = double((1 << 20) - 2);
-    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity(),
+                nan = std::numeric_limits<float>::quiet_NaN();
     // Just inside and just outside +-(2^20 - 2) leaves, far beyond, and not finite.
-    const std::vector<float> placed = {0.0f, 0.0f, 0.0f, float((edge - 1.5) * leaf), 0.0f, 0.0f,
-                                       0.0f, float(-(edge - 1.5) * leaf), 0.0f};
+    const std::vector<float> placed = {0.0f, 0.0f, 0.0f, float((edge - 1.5) * leaf),
+                                       0.0f, 0.0f, 0.0f, float(-(edge - 1.5) * leaf),
+                                       0.0f};
     std::vector<float> all = placed;
-    for (float v : {float((edge + 0.5) * leaf), float(-(edge + 0.5) * leaf), 3e30f, -3e30f, inf, -inf, nan})
+    for (float v :
+         {float((edge + 0.5) * leaf), float(-(edge + 0.5) * leaf), 3e30f, -3e30f, inf, -inf, nan})
         all.insert(all.end(), {0.5f, v, 0.5f});
     all.insert(all.end(), {nan, nan, nan});
     std::size_t skipped = 0, binnedSkipped = 0;
@@ -210,7 +219,8 @@ TEST(KdeOpenCl, UnplaceableParticlesAreSkippedLikeBakeBinned) {
 
 TEST(KdeOpenCl, MatchesTheGoldenValuesAsGivenAndShiftedBy1e6) {
     PLUME_REQUIRE_OPENCL();
-    expectMatchesGolden([](std::span<const float> xyz, const KdeSettings& s) { return bakeOpenCl(xyz, s); });
+    expectMatchesGolden(
+        [](std::span<const float> xyz, const KdeSettings& s) { return bakeOpenCl(xyz, s); });
 }
 
 TEST(KdeOpenCl, IsDeterministicAndAgreesWithBakeBinnedAtScale) {
@@ -226,7 +236,8 @@ TEST(KdeOpenCl, IsDeterministicAndAgreesWithBakeBinnedAtScale) {
         // Same blocks in the same (ascending) order as bakeBinned, same values within tolerance.
         const KdeBlocks binned = bakeBinned(xyz, s);
         EXPECT_TRUE(std::is_sorted(a.origins.begin(), a.origins.end()));
-        expectSame(a, binned, true, f > 0.2 ? "100k uniform vs bakeBinned, r/4" : "100k uniform vs bakeBinned, r/8");
+        expectSame(a, binned, true,
+                   f > 0.2 ? "100k uniform vs bakeBinned, r/4" : "100k uniform vs bakeBinned, r/8");
         for (std::size_t i = 0; i < a.blockCount(); ++i) {
             const float* d = a.density.data() + i * 512;
             ASSERT_TRUE(std::any_of(d, d + 512, [](float v) { return v > 0; })) << "block " << i;
@@ -261,7 +272,8 @@ TEST(KdeOpenCl, ConcurrentBakesGiveTheSerialAnswer) {
 TEST(KdeOpenCl, ProgramCacheSurvivesGarbageAndForeignEntries) {
     PLUME_REQUIRE_OPENCL();
     namespace fs = std::filesystem;
-    const fs::path dir = fs::path(::testing::TempDir()) / ("plume-cl-cache-" + std::to_string(::getpid()));
+    const fs::path dir =
+        fs::path(::testing::TempDir()) / ("plume-cl-cache-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     const char* previous = std::getenv("PLUME_CL_CACHE");
     const std::string saved = previous ? previous : "";
@@ -295,7 +307,8 @@ TEST(KdeOpenCl, ProgramCacheSurvivesGarbageAndForeignEntries) {
         {"garbage", "this is not a program binary, not even close"},
         {"empty", ""},
         {"truncated", good.substr(0, good.size() / 2)},
-        {"well-formed entry, foreign payload", programcache::encode(built.cacheKey, std::string(5000, '\x7f'))},
+        {"well-formed entry, foreign payload",
+         programcache::encode(built.cacheKey, std::string(5000, '\x7f'))},
         {"entry for another key", programcache::encode(built.cacheKey + "x", good)},
     };
     for (const auto& c : cases) {
@@ -311,17 +324,21 @@ TEST(KdeOpenCl, ProgramCacheSurvivesGarbageAndForeignEntries) {
         EXPECT_TRUE(rebuild().fromCache) << c.what;
     }
     // No temporary files left behind.
-    for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().extension(), ".clbin") << e.path();
+    for (const auto& e : fs::directory_iterator(dir))
+        EXPECT_EQ(e.path().extension(), ".clbin") << e.path();
 
-    if (previous) ::setenv("PLUME_CL_CACHE", saved.c_str(), 1);
-    else ::unsetenv("PLUME_CL_CACHE");
+    if (previous)
+        ::setenv("PLUME_CL_CACHE", saved.c_str(), 1);
+    else
+        ::unsetenv("PLUME_CL_CACHE");
     detail::forgetOpenClProgram();
     fs::remove_all(dir);
 }
 
 TEST(KdeOpenCl, ProgramCacheEntries) {
     const std::string key = programcache::key("src", "-O", "dev", "1.0", "OpenCL 3.0");
-    EXPECT_NE(programcache::fileName(key), programcache::fileName(programcache::key("src", "-O", "dev", "1.1", "OpenCL 3.0")));
+    EXPECT_NE(programcache::fileName(key),
+              programcache::fileName(programcache::key("src", "-O", "dev", "1.1", "OpenCL 3.0")));
     EXPECT_NE(key, programcache::key("src-O", "", "dev", "1.0", "OpenCL 3.0"));
     const std::string entry = programcache::encode(key, "payload");
     EXPECT_EQ(programcache::decode(key, entry).value_or(""), "payload");
@@ -347,7 +364,8 @@ TEST(KdeOpenClBench, DISABLED_ThroughputOnAMillionUniformParticles) {
     auto cpuSeconds = [] {
         rusage u{};
         getrusage(RUSAGE_SELF, &u);
-        return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+        return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+               1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
     };
     auto minTime = [&](int runs, auto&& f) {
         std::pair<double, double> best{1e30, 1e30};
@@ -356,11 +374,14 @@ TEST(KdeOpenClBench, DISABLED_ThroughputOnAMillionUniformParticles) {
             const double c0 = cpuSeconds();
             f();
             best.second = std::min(best.second, cpuSeconds() - c0);
-            best.first = std::min(best.first, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            best.first = std::min(
+                best.first,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         }
         return best;
     };
-    const int runs = std::getenv("PLUME_BENCH_RUNS") ? std::atoi(std::getenv("PLUME_BENCH_RUNS")) : 5;
+    const int runs =
+        std::getenv("PLUME_BENCH_RUNS") ? std::atoi(std::getenv("PLUME_BENCH_RUNS")) : 5;
     const bool withBinned = !std::getenv("PLUME_BENCH_NO_BINNED");
     for (double f : {0.25, 0.125})
         for (bool grad : {false, true}) {
@@ -369,16 +390,19 @@ TEST(KdeOpenClBench, DISABLED_ThroughputOnAMillionUniformParticles) {
             double load[3] = {0, 0, 0};
             getloadavg(load, 3);
             const auto [t, cpu] = minTime(runs, [&] { bakeOpenCl(xyz, s); });
-            const auto [tb, cpub] = withBinned ? minTime(3, [&] { bakeBinned(xyz, s); }) : std::pair{0.0, 0.0};
+            const auto [tb, cpub] =
+                withBinned ? minTime(3, [&] { bakeBinned(xyz, s); }) : std::pair{0.0, 0.0};
             // Useful pairs (voxel, particle closer than r): N * (4/3) pi (r/h)^3 on average, at
             // 19 flops each with the gradient, 13 without (3 sub, 5 for d^2, 2 for q, q^2, q^3,
             // the density sum, 6 for the gradient sums).
             const double pairs = double(n) * 4.0 / 3.0 * M_PI / (f * f * f);
             const double flops = pairs * (grad ? 19.0 : 13.0);
-            std::printf("h = r/%g, gradient %-3s: OpenCL %.3f s wall (%.3f s CPU; %.2f Gpair/s, %.1f GFLOP/s "
-                        "useful), bakeBinned %.3f s (%.3f s CPU), load %.2f %.2f %.2f\n",
-                        1 / f, grad ? "yes" : "no", t, cpu, pairs / t * 1e-9, flops / t * 1e-9, tb, cpub,
-                        load[0], load[1], load[2]);
+            std::printf(
+                "h = r/%g, gradient %-3s: OpenCL %.3f s wall (%.3f s CPU; %.2f Gpair/s, %.1f "
+                "GFLOP/s "
+                "useful), bakeBinned %.3f s (%.3f s CPU), load %.2f %.2f %.2f\n",
+                1 / f, grad ? "yes" : "no", t, cpu, pairs / t * 1e-9, flops / t * 1e-9, tb, cpub,
+                load[0], load[1], load[2]);
         }
 }
 
@@ -388,21 +412,29 @@ TEST(KdeOpenClBench, DISABLED_ThroughputOnAMillionUniformParticles) {
 TEST(OpenClKernels, KdeBuildsWithWarningsAsErrors) {
     PLUME_REQUIRE_OPENCL();
     const detail::OpenClCompileCheck c = detail::compileOpenClSource("-Werror");
-    EXPECT_TRUE(c.built) << "kde.cl with '" << c.options << "' on " << c.device << ": " << c.status << "\n" << c.log;
+    EXPECT_TRUE(c.built) << "kde.cl with '" << c.options << "' on " << c.device << ": " << c.status
+                         << "\n"
+                         << c.log;
     std::string lower = c.log;
     for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    EXPECT_EQ(lower.find("warning"), std::string::npos) << "kde.cl build log on " << c.device << ":\n" << c.log;
+    EXPECT_EQ(lower.find("warning"), std::string::npos)
+        << "kde.cl build log on " << c.device << ":\n"
+        << c.log;
 }
 
 // The device's compiler honours -Werror: a planted #warning builds without it and fails with it.
 TEST(OpenClKernels, WarningsAsErrorsIsHonoured) {
     PLUME_REQUIRE_OPENCL();
-    const char* planted = "#warning plume planted warning\n__kernel void planted(__global int* out) { out[0] = 1; }\n";
+    const char* planted =
+        "#warning plume planted warning\n__kernel void planted(__global int* out) { out[0] = 1; "
+        "}\n";
     const detail::OpenClCompileCheck lax = detail::compileOpenClSource("", planted);
     ASSERT_TRUE(lax.built) << lax.status << "\n" << lax.log;
-    EXPECT_NE(lax.log.find("planted warning"), std::string::npos) << "no warning in the log:\n" << lax.log;
+    EXPECT_NE(lax.log.find("planted warning"), std::string::npos) << "no warning in the log:\n"
+                                                                  << lax.log;
     const detail::OpenClCompileCheck strict = detail::compileOpenClSource("-Werror", planted);
     if (strict.built)
-        GTEST_SKIP() << strict.device << " ignores -Werror; KdeBuildsWithWarningsAsErrors still scans the build log";
+        GTEST_SKIP() << strict.device
+                     << " ignores -Werror; KdeBuildsWithWarningsAsErrors still scans the build log";
     EXPECT_NE(strict.log.find("planted warning"), std::string::npos) << strict.log;
 }

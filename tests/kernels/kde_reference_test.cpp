@@ -41,12 +41,15 @@ TEST(KdeReference, MatchesTheGoldenValuesAsGivenAndShiftedBy1e6) {
         double maxRho = 0, maxGrad = 0;
         for (std::size_t p = 0; p < m; ++p) {
             maxRho = std::max(maxRho, g["density"][p].get<double>());
-            for (int c = 0; c < 3; ++c) maxGrad = std::max(maxGrad, std::abs(g["gradient"][p][c].get<double>()));
+            for (int c = 0; c < 3; ++c)
+                maxGrad = std::max(maxGrad, std::abs(g["gradient"][p][c].get<double>()));
         }
         for (std::size_t p = 0; p < m; ++p) {
-            EXPECT_NEAR(rho[p], g["density"][p].get<double>(), 1e-9 * maxRho) << "probe " << p << " shift " << shift;
+            EXPECT_NEAR(rho[p], g["density"][p].get<double>(), 1e-9 * maxRho)
+                << "probe " << p << " shift " << shift;
             for (int c = 0; c < 3; ++c)
-                EXPECT_NEAR(grad[3 * p + std::size_t(c)], g["gradient"][p][c].get<double>(), 1e-8 * maxGrad)
+                EXPECT_NEAR(grad[3 * p + std::size_t(c)], g["gradient"][p][c].get<double>(),
+                            1e-8 * maxGrad)
                     << "probe " << p << " shift " << shift;
         }
     }
@@ -54,7 +57,8 @@ TEST(KdeReference, MatchesTheGoldenValuesAsGivenAndShiftedBy1e6) {
 
 TEST(KdeReference, RadiusRuleMatchesTheGoldenValue) {
     const auto rule = golden()["radius_rule"];
-    EXPECT_NEAR(kernelRadius(rule["V_bounding_box"], rule["N"], rule["k"]), rule["r"].get<double>(), 1e-12);
+    EXPECT_NEAR(kernelRadius(rule["V_bounding_box"], rule["N"], rule["k"]), rule["r"].get<double>(),
+                1e-12);
     EXPECT_EQ(kernelRadius(0.0, 10), 0.0);
     EXPECT_EQ(kernelRadius(1.0, 0), 0.0);
 }
@@ -67,7 +71,8 @@ TEST(KdeReference, OneParticleReproducesTheKernelAndItsIntegral) {
     for (float v : b.density) sum += v;
     EXPECT_NEAR(sum * h * h * h, kernelIntegral(r), 2e-3 * kernelIntegral(r));
     // The voxel nearest the particle holds the kernel profile there.
-    const double d2 = (0 - one[0]) * (0 - one[0]) + (0 - one[1]) * (0 - one[1]) + (0 - one[2]) * (0 - one[2]);
+    const double d2 =
+        (0 - one[0]) * (0 - one[0]) + (0 - one[1]) * (0 - one[1]) + (0 - one[2]) * (0 - one[2]);
     EXPECT_NEAR(b.densityAt(0, 0, 0), std::pow(1 - d2 / (r * r), 3), 1e-6);
     EXPECT_FLOAT_EQ(static_cast<float>(b.maxDensity), b.densityAt(0, 0, 0));
     const std::size_t inside = [&] {

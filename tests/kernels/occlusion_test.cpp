@@ -25,8 +25,8 @@ struct Baked {
 };
 
 /// Bakes `xyz` (world = frame coordinates, origin 0) at radius r, voxel r/4, then the AO.
-Baked bake(const std::vector<float>& xyz, double r, double sphereRadius, double distance, int samples = 32,
-           double voxel = 0) {
+Baked bake(const std::vector<float>& xyz, double r, double sphereRadius, double distance,
+           int samples = 32, double voxel = 0) {
     Baked b;
     const double h = voxel > 0 ? voxel : r / 4;
     b.density = bakeBinned(xyz, {r, h, false});
@@ -180,10 +180,13 @@ TEST(Occlusion, FarApartClustersUseTheKeyedTableAndDoNotInteract) {
     ASSERT_GT(both.ao.origins.size(), one.ao.origins.size());
     // The (coarse) blocks' bounding box: 100 / (8 voxels x 2 x r/4) = 250 blocks per axis.
     EXPECT_GT(std::pow(100.0 / (16 * r / 4), 3), double(1 << 22));
-    for (const std::array<double, 3> p : {std::array<double, 3>{0, 0, 0}, {0.3, 0, 0}, {0, -0.45, 0.1}, {0.2, 0.2, 0.2}}) {
-        EXPECT_EQ(occlusionAt(both.ao, p), occlusionAt(one.ao, p)) << p[0] << " " << p[1] << " " << p[2];
+    for (const std::array<double, 3> p :
+         {std::array<double, 3>{0, 0, 0}, {0.3, 0, 0}, {0, -0.45, 0.1}, {0.2, 0.2, 0.2}}) {
+        EXPECT_EQ(occlusionAt(both.ao, p), occlusionAt(one.ao, p))
+            << p[0] << " " << p[1] << " " << p[2];
         const std::array<double, 3> q{p[0] + 100, p[1] + 100, p[2] + 100};
-        EXPECT_NEAR(occlusionAt(both.ao, q), occlusionAt(one.ao, p), 3.0 / 255) << "shifted " << p[0];
+        EXPECT_NEAR(occlusionAt(both.ao, q), occlusionAt(one.ao, p), 3.0 / 255)
+            << "shifted " << p[0];
     }
     EXPECT_GT(occlusionAt(one.ao, {0, 0, 0}), 0.1f);
 }
@@ -204,6 +207,7 @@ TEST(Occlusion, ABlockBeyondTheKeyableRangeIsAnError) {
         (void)bakeOcclusion(d, {{0, 0, 0}, 1.0}, s);
         ADD_FAILURE() << "no error";
     } catch (const plume::Error& e) {
-        EXPECT_NE(std::string(e.what()).find("beyond +-2^20 blocks"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("beyond +-2^20 blocks"), std::string::npos)
+            << e.what();
     }
 }

@@ -25,7 +25,9 @@ Pathlines stationary(const std::vector<std::array<float, 3>>& points, std::size_
 }
 
 using ClusterFn = Clusters (*)(const Pathlines&, const ClusterSettings&);
-Clusters brute(const Pathlines& p, const ClusterSettings& s) { return clusterPathlinesBruteForce(p, s); }
+Clusters brute(const Pathlines& p, const ClusterSettings& s) {
+    return clusterPathlinesBruteForce(p, s);
+}
 const ClusterFn kBoth[2] = {clusterPathlines, brute};
 
 void expectSame(const Clusters& a, const Clusters& b, const std::string& what) {
@@ -42,8 +44,8 @@ void expectSame(const Clusters& a, const Clusters& b, const std::string& what) {
 TEST(Pathlines, SimilarityIsTheSumOfSquaredDistancesOverTheWindow) {
     Pathlines p;
     p.window = 3;
-    p.xyz = {0, 0, 0, 1, 0, 0, 2, 0, 0,    // along x
-             0, 1, 0, 1, 1, 0, 2, 3, 4};   // offsets (0,1,0), (0,1,0), (0,3,4)
+    p.xyz = {0, 0, 0, 1, 0, 0, 2, 0, 0,   // along x
+             0, 1, 0, 1, 1, 0, 2, 3, 4};  // offsets (0,1,0), (0,1,0), (0,3,4)
     EXPECT_DOUBLE_EQ(pathlineSimilarity(p, 0, 1), 1.0 + 1.0 + 25.0);
     EXPECT_DOUBLE_EQ(pathlineSimilarity(p, 1, 0), 27.0);
     EXPECT_DOUBLE_EQ(pathlineSimilarity(p, 0, 0), 0.0);
@@ -81,10 +83,8 @@ TEST(Pathlines, ShortPathlinesAndSmallClustersAreDropped) {
     Pathlines p;
     p.window = 3;
     // 0: length 2 (kept at minLength 2: "below" drops), 1: length 1.5 (dropped), 2, 3: near 0.
-    p.xyz = {0, 0, 0, 1, 0, 0, 2, 0, 0,
-             0, 0, 0, 1, 0, 0, 1.5f, 0, 0,
-             0, 0.1f, 0, 1, 0.1f, 0, 2, 0.1f, 0,
-             10, 0, 0, 11, 0, 0, 12, 0, 0};
+    p.xyz = {0, 0,    0, 1, 0,    0, 2, 0,    0, 0,  0, 0, 1,  0, 0, 1.5f, 0, 0,
+             0, 0.1f, 0, 1, 0.1f, 0, 2, 0.1f, 0, 10, 0, 0, 11, 0, 0, 12,   0, 0};
     for (const ClusterFn run : kBoth) {
         const Clusters c = run(p, {0.5, 2.0, 2});
         EXPECT_EQ(c.tooShort, 1u);
@@ -139,14 +139,17 @@ TEST(Pathlines, SpatialHashGivesTheBruteForceClusters) {
         }
         std::uniform_int_distribution<std::size_t> pick(0, n - 1);
         std::vector<double> thresholds;
-        if (lattice) thresholds = {1.0, 3.0, 8.0, 27.0};
+        if (lattice)
+            thresholds = {1.0, 3.0, 8.0, 27.0};
         else
-            for (int k = 0; k < 3; ++k) thresholds.push_back(pathlineSimilarity(p, pick(rng), pick(rng)) * 0.01);
+            for (int k = 0; k < 3; ++k)
+                thresholds.push_back(pathlineSimilarity(p, pick(rng), pick(rng)) * 0.01);
         thresholds.push_back(pathlineSimilarity(p, 0, 1));  // exactly one pair's similarity
         for (const double t : thresholds) {
             const ClusterSettings s{t, lattice ? 1.0 : 0.02, 3};
             const Clusters brute = clusterPathlinesBruteForce(p, s), fast = clusterPathlines(p, s);
-            expectSame(brute, fast, "trial " + std::to_string(trial) + " threshold " + std::to_string(t));
+            expectSame(brute, fast,
+                       "trial " + std::to_string(trial) + " threshold " + std::to_string(t));
             EXPECT_LE(fast.pairTests, brute.pairTests);
         }
     }

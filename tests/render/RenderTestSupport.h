@@ -38,11 +38,13 @@ inline bool pinLlvmpipe() {
 /// Compares `img` with tests/baselines/NAME.png (see the metric above).
 inline void expectBaseline(const std::string& name, const render::Image& img) {
     const std::filesystem::path base = sourceDir() / "tests/baselines" / (name + ".png");
-    const std::filesystem::path got = std::filesystem::temp_directory_path() / ("plume-" + name + ".png");
+    const std::filesystem::path got =
+        std::filesystem::temp_directory_path() / ("plume-" + name + ".png");
     render::writePng(img, got);
     if (!std::filesystem::exists(base)) {
         render::writePng(img, base);
-        FAIL() << "no baseline " << base << ": wrote this run's picture there; look at it, then commit it";
+        FAIL() << "no baseline " << base
+               << ": wrote this run's picture there; look at it, then commit it";
     }
     const render::ImageDifference d = render::compareImages(img, render::readPng(base), 8);
     EXPECT_GE(d.psnr, 35.0) << name << ": this run's picture is " << got;

@@ -21,9 +21,9 @@
 
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
-#include "plume/render/Headless.h"
 #include "plume/render/ArrowRenderer.h"
 #include "plume/render/GeometryLayer.h"
+#include "plume/render/Headless.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
@@ -131,7 +131,8 @@ TEST(Arrows, FrontInsideAndBehindADenseRegion) {
     const Scene s = scene();
     const double ref = denseBall().meta.maxDensity;
     const Image without = f.gpu.volume().render(s, kW, kH, ref);
-    const GeometryLayer layer = drawArrowLayer(f.arrows, f.target, f.gpu.volume(), s, f.style, kW, kH);
+    const GeometryLayer layer =
+        drawArrowLayer(f.arrows, f.target, f.gpu.volume(), s, f.style, kW, kH);
     const Image with = f.gpu.volume().render(s, kW, kH, ref, &layer);
     writePng(with, std::filesystem::temp_directory_path() / "plume-arrows-ball.png");
 
@@ -158,7 +159,8 @@ TEST(Arrows, FrontInsideAndBehindADenseRegion) {
     const auto base = plume::test::sourceDir() / "tests/baselines/arrows_dense_ball.png";
     if (!std::filesystem::exists(base)) {
         writePng(with, base);
-        FAIL() << "no baseline " << base << ": wrote this run's picture there; look at it, then commit it";
+        FAIL() << "no baseline " << base
+               << ": wrote this run's picture there; look at it, then commit it";
     }
     const ImageDifference b = compareImages(with, readPng(base), 8);
     EXPECT_GE(b.psnr, 35.0);
@@ -172,13 +174,15 @@ TEST(Arrows, AnEmptyLayerChangesNothing) {
     f.target.begin(kW, kH);  // cleared, nothing drawn
     f.target.end();
     const GeometryLayer layer = f.target.layer();
-    const Image a = f.gpu.volume().render(s, kW, kH, ref), b = f.gpu.volume().render(s, kW, kH, ref, &layer);
+    const Image a = f.gpu.volume().render(s, kW, kH, ref),
+                b = f.gpu.volume().render(s, kW, kH, ref, &layer);
     EXPECT_EQ(a.rgba, b.rgba);
     GeometryLayer wrong = layer;
     wrong.width = kW + 1;
     EXPECT_THROW(f.gpu.volume().render(s, kW, kH, ref, &wrong), plume::Error);
     ArrowStyle bad;
-    EXPECT_THROW(f.arrows.draw(viewFor(s, std::array<double, 3>{-1, -1, -1}.data(), std::array<double, 3>{1, 1, 1}.data(),
+    EXPECT_THROW(f.arrows.draw(viewFor(s, std::array<double, 3>{-1, -1, -1}.data(),
+                                       std::array<double, 3>{1, 1, 1}.data(),
                                        std::array<double, 3>{0, 0, 0}.data(), 1.0),
                                bad),
                  plume::Error);
@@ -189,7 +193,8 @@ TEST(Arrows, ViewSetupCarriesTheVolumesCamera) {
     const ViewSetup v = viewFor(scene(), lo, hi, o, 1.5);
     glm::mat4 a, b;
     for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r) a[c][r] = v.viewProj[4 * c + r], b[c][r] = v.invViewProj[4 * c + r];
+        for (int r = 0; r < 4; ++r)
+            a[c][r] = v.viewProj[4 * c + r], b[c][r] = v.invViewProj[4 * c + r];
     const glm::mat4 id = a * b;
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) EXPECT_NEAR(id[c][r], c == r ? 1.0f : 0.0f, 1e-4f);
@@ -226,8 +231,10 @@ TEST(Arrows, ViewerComputesOnlyWhenOnAndNeverBlocks) {
 
     // Other parameters: asked for once, off the render thread; the frame goes on meanwhile.
     s.arrows.window = 2;
-    for (int i = 0; i < 400 && calls.load() == 0; ++i) va.update(s, &step), std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    for (int i = 0; i < 100; ++i) va.update(s, &step), std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (int i = 0; i < 400 && calls.load() == 0; ++i)
+        va.update(s, &step), std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (int i = 0; i < 100; ++i)
+        va.update(s, &step), std::this_thread::sleep_for(std::chrono::milliseconds(5));
     EXPECT_EQ(calls.load(), 1);
 
     // Drawn through the pass: the layer holds arrow depth.
@@ -237,14 +244,16 @@ TEST(Arrows, ViewerComputesOnlyWhenOnAndNeverBlocks) {
     va.draw(s, viewFor(s, lo, hi, origin, double(kW) / kH));
     f.target.end();
     const GeometryLayerPixels px = f.target.readBack();
-    EXPECT_GT(std::count_if(px.depth.begin(), px.depth.end(), [](float d) { return d < 1.0f; }), 100);
+    EXPECT_GT(std::count_if(px.depth.begin(), px.depth.end(), [](float d) { return d < 1.0f; }),
+              100);
     // Off again: the pass draws nothing.
     s.arrows.enabled = false;
     f.target.begin(kW, kH);
     va.draw(s, viewFor(s, lo, hi, origin, double(kW) / kH));
     f.target.end();
     const GeometryLayerPixels none = f.target.readBack();
-    EXPECT_EQ(std::count_if(none.depth.begin(), none.depth.end(), [](float d) { return d < 1.0f; }), 0);
+    EXPECT_EQ(std::count_if(none.depth.begin(), none.depth.end(), [](float d) { return d < 1.0f; }),
+              0);
 }
 
 TEST(Arrows, SceneKeysRoundTripAndDefaultsFollowTheKernelRadius) {
@@ -267,7 +276,8 @@ TEST(Arrows, SceneKeysRoundTripAndDefaultsFollowTheKernelRadius) {
     EXPECT_EQ(back.arrows.colour, (std::array<double, 3>{0.1, 0.2, 0.3}));
     EXPECT_EQ(arrowParams(back.arrows, 0.5), (cache::ArrowParams{4, 0.2, 0.7, 3}));
     // null keeps the derived default
-    EXPECT_FALSE(sceneFromJson(R"({"arrows": {"threshold": null, "width": null}})").arrows.threshold.has_value());
+    EXPECT_FALSE(sceneFromJson(R"({"arrows": {"threshold": null, "width": null}})")
+                     .arrows.threshold.has_value());
     EXPECT_THROW(sceneFromJson(R"({"arrows": {"window": 65}})"), plume::Error);
     EXPECT_THROW(sceneFromJson(R"({"arrows": {"headSize": 0.5}})"), plume::Error);
 }

@@ -24,7 +24,8 @@ const cache::BakedStep& karmanStep() {
         std::vector<float> xyz;
         demo::DemoOptions o;
         o.particles = 6000, o.steps = 12, o.seed = 1;
-        const auto seed = demo::generate("karman", o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
+        const auto seed = demo::generate(
+            "karman", o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
         const double r = kernels::kernelRadius(seed.volume, xyz.size() / 3, 12.0);
         cache::BakedStep s;
         s.blocks = kernels::bakeBinned(xyz, {r, r / 4, true});
@@ -61,7 +62,9 @@ TEST(Baselines, Plain) {
     static HeadlessRenderer gpu;
     gpu.volume().upload(karmanStep());
     EXPECT_LE(compareImages(gpu.volume().render(s, 200, 150, karmanStep().meta.maxDensity),
-                            readPng(test::sourceDir() / "tests/baselines/karman_plain.png"), 0).maxAbs, 1.0);
+                            readPng(test::sourceDir() / "tests/baselines/karman_plain.png"), 0)
+                  .maxAbs,
+              1.0);
 }
 
 TEST(Baselines, RangeOfEmphasis) {

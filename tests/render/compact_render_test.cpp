@@ -67,8 +67,8 @@ TEST(CompactForm, U16BricksDrawTheFloatPathsPicture) {
     cache::BakedStep compact;
     compact.frame = floats.frame;
     compact.meta = floats.meta;
-    compact.bricks = cache::quantise(cache::buildBrickVolume(floats.blocks, floats.frame), cache::TexelFormat::U16,
-                                     floats.meta.maxDensity);
+    compact.bricks = cache::quantise(cache::buildBrickVolume(floats.blocks, floats.frame),
+                                     cache::TexelFormat::U16, floats.meta.maxDensity);
     ASSERT_TRUE(compact.hasVolume());
     for (Shading sh : {Shading::None, Shading::Phong, Shading::Gooch}) {
         SCOPED_TRACE(shadingName(sh));
@@ -79,9 +79,10 @@ TEST(CompactForm, U16BricksDrawTheFloatPathsPicture) {
         EXPECT_GT(coverage(b), 0.05) << "a picture, not an empty frame";
     }
     // u8 is coarser but the same picture.
-    compact.bricks = cache::quantise(cache::buildBrickVolume(floats.blocks, floats.frame), cache::TexelFormat::U8,
-                                     floats.meta.maxDensity);
-    EXPECT_GT(compareImages(draw(floats, Shading::Phong), draw(compact, Shading::Phong), 0).psnr, 35.0);
+    compact.bricks = cache::quantise(cache::buildBrickVolume(floats.blocks, floats.frame),
+                                     cache::TexelFormat::U8, floats.meta.maxDensity);
+    EXPECT_GT(compareImages(draw(floats, Shading::Phong), draw(compact, Shading::Phong), 0).psnr,
+              35.0);
 }
 
 TEST(CompactForm, GradientsPastHalfFloatRangeStayFinite) {

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "RenderTestSupport.h"
 #include "Gl.h"
+#include "RenderTestSupport.h"
 #include "Shaders.h"
 #include "plume/render/Headless.h"
 
@@ -48,24 +48,27 @@ TEST(EmphasisShader, MatchesTheGoldenValues) {
 
     HeadlessRenderer context;  // the context alone
     // uEmphasis is a uniform in the raycaster; here a global set per case before the call.
-    const std::string source = "#version 450 core\nlayout(local_size_x = 1) in;\n"
-                               "layout(std430, binding = 0) readonly buffer Cases { float c[]; };\n"
-                               "layout(std430, binding = 1) writeonly buffer Alphas { float a[]; };\n"
-                               "vec4 uEmphasis;\n" +
-                               function +
-                               "\nvoid main() {\n"
-                               "    uint i = gl_GlobalInvocationID.x;\n"
-                               "    uEmphasis = vec4(c[5 * i + 1], c[5 * i + 2], c[5 * i + 3], c[5 * i + 4]);\n"
-                               "    a[i] = emphasisAlpha(c[5 * i]);\n"
-                               "}\n";
+    const std::string source =
+        "#version 450 core\nlayout(local_size_x = 1) in;\n"
+        "layout(std430, binding = 0) readonly buffer Cases { float c[]; };\n"
+        "layout(std430, binding = 1) writeonly buffer Alphas { float a[]; };\n"
+        "vec4 uEmphasis;\n" +
+        function +
+        "\nvoid main() {\n"
+        "    uint i = gl_GlobalInvocationID.x;\n"
+        "    uEmphasis = vec4(c[5 * i + 1], c[5 * i + 2], c[5 * i + 3], c[5 * i + 4]);\n"
+        "    a[i] = emphasisAlpha(c[5 * i]);\n"
+        "}\n";
     const gl::ProgramHandle program = gl::linkCompute(source, "emphasis test");
     std::vector<float> input;
     for (const auto& c : cases)
-        for (const char* key : {"rho", "rho_min", "rho_max", "alpha1", "alpha2"}) input.push_back(c.at(key).get<float>());
+        for (const char* key : {"rho", "rho_min", "rho_max", "alpha1", "alpha2"})
+            input.push_back(c.at(key).get<float>());
     GLuint buffers[2];
     glCreateBuffers(2, buffers);
     glNamedBufferStorage(buffers[0], GLsizeiptr(input.size() * sizeof(float)), input.data(), 0);
-    glNamedBufferStorage(buffers[1], GLsizeiptr(cases.size() * sizeof(float)), nullptr, GL_MAP_READ_BIT);
+    glNamedBufferStorage(buffers[1], GLsizeiptr(cases.size() * sizeof(float)), nullptr,
+                         GL_MAP_READ_BIT);
     glUseProgram(program.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, buffers[0]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, buffers[1]);

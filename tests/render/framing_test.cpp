@@ -14,9 +14,9 @@
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
-#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
 #include "plume/render/Framing.h"
+#include "plume/render/Headless.h"
 #include "plume/render/Overlays.h"
 #include "plume/render/VolumeRenderer.h"
 
@@ -34,7 +34,8 @@ double ndcReach(const ViewSetup& v, const Box& b) {
         for (int r = 0; r < 4; ++r) m[c][r] = v.viewProj[4 * c + r];
     double reach = 0;
     for (int i = 0; i < 8; ++i) {
-        const glm::dvec4 p = m * glm::dvec4(i & 1 ? b.hi[0] : b.lo[0], i & 2 ? b.hi[1] : b.lo[1], i & 4 ? b.hi[2] : b.lo[2], 1);
+        const glm::dvec4 p = m * glm::dvec4(i & 1 ? b.hi[0] : b.lo[0], i & 2 ? b.hi[1] : b.lo[1],
+                                            i & 4 ? b.hi[2] : b.lo[2], 1);
         EXPECT_GT(p.w, 0) << "a corner behind the eye";
         reach = std::max({reach, std::abs(p.x / p.w), std::abs(p.y / p.w)});
     }
@@ -43,8 +44,10 @@ double ndcReach(const ViewSetup& v, const Box& b) {
 
 bool sameView(const ViewSetup& a, const ViewSetup& b) {
     for (int i = 0; i < 16; ++i)
-        if (std::abs(a.viewProj[i] - b.viewProj[i]) > 1e-5f * (1.0f + std::abs(a.viewProj[i]))) return false;
-    return std::abs(a.nearPlane - b.nearPlane) <= 1e-9 * a.farPlane && std::abs(a.farPlane - b.farPlane) <= 1e-9 * a.farPlane;
+        if (std::abs(a.viewProj[i] - b.viewProj[i]) > 1e-5f * (1.0f + std::abs(a.viewProj[i])))
+            return false;
+    return std::abs(a.nearPlane - b.nearPlane) <= 1e-9 * a.farPlane &&
+           std::abs(a.farPlane - b.farPlane) <= 1e-9 * a.farPlane;
 }
 
 }  // namespace
@@ -54,14 +57,17 @@ TEST(Framing, ViewDirectionsLookAlongTheirAxis) {
     const struct {
         const char* name;
         std::array<double, 3> back;  // towards the eye: minus the direction of view
-    } cases[] = {{"+x", {-1, 0, 0}}, {"-x", {1, 0, 0}}, {"+y", {0, -1, 0}}, {"-y", {0, 1, 0}}, {"+z", {0, 0, -1}}, {"-z", {0, 0, 1}}};
+    } cases[] = {{"+x", {-1, 0, 0}}, {"-x", {1, 0, 0}},  {"+y", {0, -1, 0}},
+                 {"-y", {0, 1, 0}},  {"+z", {0, 0, -1}}, {"-z", {0, 0, 1}}};
     for (const auto& k : cases) {
         applyViewDirection(c, parseViewDirection(k.name));
         const CameraBasis b = cameraBasis(c);
-        for (int a = 0; a < 3; ++a) EXPECT_NEAR(b.back[std::size_t(a)], k.back[std::size_t(a)], 2e-3) << k.name;
+        for (int a = 0; a < 3; ++a)
+            EXPECT_NEAR(b.back[std::size_t(a)], k.back[std::size_t(a)], 2e-3) << k.name;
         EXPECT_EQ(viewDirectionName(parseViewDirection(k.name)), std::string(k.name));
     }
-    applyViewDirection(c, ViewDirection::MinusZ);  // from above: +y up on the screen, +x to the right
+    applyViewDirection(c,
+                       ViewDirection::MinusZ);  // from above: +y up on the screen, +x to the right
     EXPECT_NEAR(cameraBasis(c).up[1], 1.0, 1e-3);
     EXPECT_NEAR(cameraBasis(c).right[0], 1.0, 1e-3);
     EXPECT_THROW(parseViewDirection("top"), plume::UsageError);
@@ -91,8 +97,10 @@ TEST(Framing, TheFrameIsTheSameWhateverIsDrawnAndZoomAndPinningKeepIt) {
     s.camera.frame = Box{{-1, -2, -3}, {4, 5, 6}};
     const double origin[3] = {0.5, 0.5, 0.5};
     // The volume's box and the particles' box differ: one frame, one camera.
-    const double volLo[3] = {-2, -3, -4}, volHi[3] = {5, 6, 7}, parLo[3] = {-1.5, -2.5, -3.5}, parHi[3] = {4.5, 5.5, 6.5};
-    const ViewSetup a = viewFor(s, volLo, volHi, origin, 1.5), b = viewFor(s, parLo, parHi, origin, 1.5);
+    const double volLo[3] = {-2, -3, -4}, volHi[3] = {5, 6, 7}, parLo[3] = {-1.5, -2.5, -3.5},
+                 parHi[3] = {4.5, 5.5, 6.5};
+    const ViewSetup a = viewFor(s, volLo, volHi, origin, 1.5),
+                    b = viewFor(s, parLo, parHi, origin, 1.5);
     EXPECT_TRUE(std::equal(a.view, a.view + 16, b.view));
     EXPECT_EQ(a.eye[0], b.eye[0]);
     // Zoom 2 halves the fitted distance; pinning fixes what is shown.
@@ -126,7 +134,8 @@ TEST(ColourRange, PercentilesIgnoreOneOutlier) {
     const auto r = colourPercentiles(v, {0, 1e6f});
     EXPECT_NEAR(r[0], 0.01, 0.003);
     EXPECT_NEAR(r[1], 0.99, 0.003);
-    EXPECT_EQ(colourPercentiles(std::vector<float>(50, 2.0f), {2, 2}), (std::array<float, 2>{2, 2}));
+    EXPECT_EQ(colourPercentiles(std::vector<float>(50, 2.0f), {2, 2}),
+              (std::array<float, 2>{2, 2}));
 }
 
 TEST(Scenes, OverlaysStepZoomAndAutoRangeRoundTrip) {
@@ -160,7 +169,8 @@ const KarmanStep& karman() {
         std::vector<float> xyz;
         demo::DemoOptions o;
         o.particles = 6000, o.steps = 12, o.seed = 1;
-        const auto seed = demo::generate("karman", o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
+        const auto seed = demo::generate(
+            "karman", o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
         const double r = kernels::kernelRadius(seed.volume, xyz.size() / 3, 12.0);
         KarmanStep out;
         out.step.blocks = kernels::bakeBinned(xyz, {r, r / 4, true});
@@ -170,7 +180,8 @@ const KarmanStep& karman() {
         out.step.meta.time = 5.5, out.step.meta.step = 11;
         out.box = {{1e30, 1e30, 1e30}, {-1e30, -1e30, -1e30}};
         for (std::size_t i = 0; i < xyz.size(); ++i)
-            out.box.lo[i % 3] = std::min(out.box.lo[i % 3], double(xyz[i])), out.box.hi[i % 3] = std::max(out.box.hi[i % 3], double(xyz[i]));
+            out.box.lo[i % 3] = std::min(out.box.lo[i % 3], double(xyz[i])),
+                           out.box.hi[i % 3] = std::max(out.box.hi[i % 3], double(xyz[i]));
         out.box = padded(out.box, 0.5 * r);
         return out;
     }();
@@ -185,7 +196,10 @@ Image renderWithOverlays(const Scene& s, int w, int h) {
     double lo[3], hi[3], origin[3];
     fr.bounds(s, lo, hi, origin);
     const int scale = overlayScale(w, h);
-    drawOverlays(img, overlayGeometry(s, fr.view(s, double(w) / h), lo, hi, origin, w, h, timeLabel(5.5, 11, 0, 11), scale), scale);
+    drawOverlays(img,
+                 overlayGeometry(s, fr.view(s, double(w) / h), lo, hi, origin, w, h,
+                                 timeLabel(5.5, 11, 0, 11), scale),
+                 scale);
     return img;
 }
 
@@ -213,8 +227,10 @@ TEST(FramingBaselines, TriadTimeLabelAndOutline) {
     std::size_t red = 0, green = 0, blue = 0;
     for (int y = img.height / 2; y < img.height; ++y)
         for (int x = 0; x < img.width / 3; ++x) {
-            const std::uint8_t* p = &img.rgba[(std::size_t(y) * std::size_t(img.width) + std::size_t(x)) * 4];
-            red += p[0] == 220 && p[1] == 50, green += p[0] == 40 && p[1] == 160, blue += p[0] == 38 && p[2] == 220;
+            const std::uint8_t* p =
+                &img.rgba[(std::size_t(y) * std::size_t(img.width) + std::size_t(x)) * 4];
+            red += p[0] == 220 && p[1] == 50, green += p[0] == 40 && p[1] == 160,
+                blue += p[0] == 38 && p[2] == 220;
         }
     EXPECT_GT(red, 10u);
     EXPECT_GT(green, 10u);

@@ -45,7 +45,8 @@ cache::BakedStep balls(std::array<double, 3> origin = {0, 0, 0}) {
     s.frame = {origin, r / 4};
     s.hasGradient = true;
     s.meta.maxDensity = s.blocks.maxDensity;
-    s.occlusion = kernels::bakeOcclusion(s.blocks, s.frame, {16, r, kernels::sphereExtinction(r, 0.03), 2});
+    s.occlusion =
+        kernels::bakeOcclusion(s.blocks, s.frame, {16, r, kernels::sphereExtinction(r, 0.03), 2});
     return s;
 }
 
@@ -76,7 +77,8 @@ TEST(OcclusionRender, GpuMatchesTheCpuReferenceWithAo) {
         const Image g = gpu().volume().render(sc, 96, 64, s.meta.maxDensity);
         const Image r = renderReference(s, sc, 96, 64, s.meta.maxDensity);
         const ImageDifference d = compareImages(g, r, 3);
-        EXPECT_LT(d.fractionOver, 0.01) << shadingName(sh) << ": max " << d.maxAbs << " psnr " << d.psnr;
+        EXPECT_LT(d.fractionOver, 0.01)
+            << shadingName(sh) << ": max " << d.maxAbs << " psnr " << d.psnr;
         EXPECT_GT(d.psnr, 38.0) << shadingName(sh);
     }
 }
@@ -102,7 +104,8 @@ TEST(OcclusionRender, OffOrStrengthZeroIsThePictureWithoutAo) {
     double sumOn = 0, sumWithout = 0;
     std::size_t covered = 0;
     for (std::size_t p = 0; p < without.rgba.size(); p += 4) {
-        if (without.rgba[p] > 250 && without.rgba[p + 1] > 250 && without.rgba[p + 2] > 250) continue;
+        if (without.rgba[p] > 250 && without.rgba[p + 1] > 250 && without.rgba[p + 2] > 250)
+            continue;
         ++covered;
         for (int c = 0; c < 3; ++c) {
             sumOn += on.rgba[p + std::size_t(c)], sumWithout += without.rgba[p + std::size_t(c)];
@@ -136,7 +139,8 @@ TEST(OcclusionRender, ReferenceImage) {
              std::filesystem::temp_directory_path() / "plume-balls_no_ao.png");
     if (!std::filesystem::exists(base)) {
         writePng(img, base);
-        FAIL() << "no baseline " << base << ": wrote this run's picture there; look at it, then commit it";
+        FAIL() << "no baseline " << base
+               << ": wrote this run's picture there; look at it, then commit it";
     }
     const ImageDifference d = compareImages(img, readPng(base), 8);
     EXPECT_GE(d.psnr, 35.0) << "this run's picture is " << got;

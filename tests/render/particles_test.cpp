@@ -15,9 +15,9 @@
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Kde.h"
-#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
 #include "plume/render/GeometryLayer.h"
+#include "plume/render/Headless.h"
 #include "plume/render/Silhouettes.h"
 
 using namespace plume;
@@ -40,7 +40,9 @@ cache::ParticleSet makeSet(const std::vector<float>& xyz, float spacing = 0.2f) 
     for (std::size_t i = 0; i < p.count; ++i) p.ids.push_back(std::int64_t(i));
     p.lo = {1e30f, 1e30f, 1e30f}, p.hi = {-1e30f, -1e30f, -1e30f};
     for (std::size_t i = 0; i < p.count; ++i)
-        for (std::size_t a = 0; a < 3; ++a) p.lo[a] = std::min(p.lo[a], xyz[3 * i + a]), p.hi[a] = std::max(p.hi[a], xyz[3 * i + a]);
+        for (std::size_t a = 0; a < 3; ++a)
+            p.lo[a] = std::min(p.lo[a], xyz[3 * i + a]),
+            p.hi[a] = std::max(p.hi[a], xyz[3 * i + a]);
     return p;
 }
 
@@ -70,7 +72,8 @@ double eyeZ(const ViewSetup& v, const glm::dvec3& p) {
 
 // Nearest hit of ray (o, d) with the ellipsoid {c + M u : |u| <= 1}; the discriminant (relative)
 // tells how close to tangent the ray is.
-bool hitEllipsoid(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& c, const glm::dmat3& M, double& t, double& disc) {
+bool hitEllipsoid(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& c,
+                  const glm::dmat3& M, double& t, double& disc) {
     const glm::dmat3 inv = glm::inverse(M);
     const glm::dvec3 oo = inv * (o - c), dd = inv * d;
     const double a = glm::dot(dd, dd), b = glm::dot(oo, dd), cc = glm::dot(oo, oo) - 1;
@@ -87,8 +90,8 @@ struct Glyph {
 
 // Renders `glyphs` (as the scene draws them) into a geometry layer and compares every pixel's
 // depth with the analytic nearest hit.
-void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs, Scene scene, const char* what,
-                double tolerance = 2e-5) {
+void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs, Scene scene,
+                const char* what, double tolerance = 2e-5) {
     const int w = 160, h = 120;
     FrameRenderer& fr = gpu().frame();
     fr.upload(stepOf(set));
@@ -115,7 +118,8 @@ void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs,
             const bool clear = !hit || disc > 1e-4;
             if (!clear) continue;
             if (!hit) {
-                ASSERT_EQ(depth, 1.0f) << what << ": pixel " << x << "," << y << " drawn but the analytic ray misses";
+                ASSERT_EQ(depth, 1.0f)
+                    << what << ": pixel " << x << "," << y << " drawn but the analytic ray misses";
                 continue;
             }
             ASSERT_LT(depth, 1.0f) << what << ": pixel " << x << "," << y << " missed";
@@ -128,18 +132,21 @@ void checkDepth(const cache::ParticleSet& set, const std::vector<Glyph>& glyphs,
     EXPECT_GT(covered, 50) << what;
     // Float32 window depth and a float ray over a near/far ratio of a few: ~1e-5 of the depth
     // range (thin ellipsoids amplify the ray's rounding near their rims: 2e-4 there).
-    EXPECT_LT(maxErr, tolerance * (view.farPlane - view.nearPlane)) << what << ": " << compared << " pixels";
+    EXPECT_LT(maxErr, tolerance * (view.farPlane - view.nearPlane))
+        << what << ": " << compared << " pixels";
 }
 
 }  // namespace
 
 TEST(Impostors, SphereDepthMatchesAnalyticSpheres) {
-    const std::vector<float> xyz = {0, 0, 0, 0.3f, 0.1f, 0.05f, -0.25f, -0.2f, 0.1f, 0.05f, 0.3f, -0.2f};
+    const std::vector<float> xyz = {0,      0,     0,    0.3f,  0.1f, 0.05f,
+                                    -0.25f, -0.2f, 0.1f, 0.05f, 0.3f, -0.2f};
     Scene s;
     s.mode = RenderMode::Spheres;
     s.particles.radius = 0.15;
     std::vector<Glyph> g;
-    for (std::size_t i = 0; i < 4; ++i) g.push_back({{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, glm::dmat3(0.15)});
+    for (std::size_t i = 0; i < 4; ++i)
+        g.push_back({{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, glm::dmat3(0.15)});
     checkDepth(makeSet(xyz), g, s, "spheres");
     s.camera.azimuthDeg = 200, s.camera.elevationDeg = -50, s.camera.fovDeg = 60;
     checkDepth(makeSet(xyz), g, s, "spheres, another view");
@@ -151,12 +158,14 @@ TEST(Impostors, PerParticleRadiusAndEllipsoidDepth) {
     set.radius = {0.2f, 0.1f};
     Scene s;
     s.mode = RenderMode::Spheres;
-    checkDepth(set, {{{0, 0, 0}, glm::dmat3(0.2)}, {{0.4, 0, 0}, glm::dmat3(0.1)}}, s, "radius attribute");
+    checkDepth(set, {{{0, 0, 0}, glm::dmat3(0.2)}, {{0.4, 0, 0}, glm::dmat3(0.1)}}, s,
+               "radius attribute");
 
     // A rotated ellipsoid and an axis-aligned one (axes in units of the radius, columns).
     cache::ParticleSet e = makeSet(xyz);
     const double c = std::cos(0.6), sn = std::sin(0.6);
-    const glm::dmat3 A(glm::dvec3(c, sn, 0) * 1.0, glm::dvec3(-sn, c, 0) * 0.4, glm::dvec3(0, 0, 1) * 0.25);
+    const glm::dmat3 A(glm::dvec3(c, sn, 0) * 1.0, glm::dvec3(-sn, c, 0) * 0.4,
+                       glm::dvec3(0, 0, 1) * 0.25);
     const glm::dmat3 B(glm::dvec3(0.3, 0, 0), glm::dvec3(0, 1.0, 0), glm::dvec3(0, 0, 0.5));
     for (const glm::dmat3* m : {&A, &B})
         for (int col = 0; col < 3; ++col)
@@ -167,7 +176,8 @@ TEST(Impostors, PerParticleRadiusAndEllipsoidDepth) {
     // The eye is inside the data's bounding sphere, so the near plane drops to 1e-3 of the
     // distance and the float window depth resolves ~1e-4 of the range at the glyphs.
     s.camera.distance = 0.5;
-    checkDepth(makeSet(xyz), {{{0, 0, 0}, glm::dmat3(0.15)}, {{0.4, 0, 0}, glm::dmat3(0.15)}}, s, "quads", 5e-4);
+    checkDepth(makeSet(xyz), {{{0, 0, 0}, glm::dmat3(0.15)}, {{0.4, 0, 0}, glm::dmat3(0.15)}}, s,
+               "quads", 5e-4);
     EXPECT_TRUE(gpu().frame().particles().usedQuads());
 }
 
@@ -182,7 +192,8 @@ TEST(Silhouettes, LaplacianMarksTheNearSideOnly) {
     for (int y = 15; y < 30; ++y)
         for (int x = 0; x < 20; ++x) at(x, y) = x < 10 ? 3.0f : 4.0f;
     for (int y = 15; y < 30; ++y)
-        for (int x = 20; x < 40; ++x) at(x, y) = 1.0f + 0.01f * float(std::abs(x - 30));  // crease at x = 30
+        for (int x = 20; x < 40; ++x)
+            at(x, y) = 1.0f + 0.01f * float(std::abs(x - 30));  // crease at x = 30
     const auto e = depthEdges(z, w, h, 0.5);
     auto edge = [&](int x, int y) { return e[std::size_t(y) * w + std::size_t(x)] != 0; };
     // The square's own rim pixels are edges (their neighbours lie behind), the background
@@ -196,7 +207,8 @@ TEST(Silhouettes, LaplacianMarksTheNearSideOnly) {
         EXPECT_TRUE(edge(9, y)) << "near side of the step, row " << y;
         EXPECT_FALSE(edge(10, y)) << "far side of the step, row " << y;
         EXPECT_FALSE(edge(5, y) || edge(15, y)) << "flat planes, row " << y;
-        for (int x = 21; x < 39; ++x) EXPECT_FALSE(edge(x, y)) << "ramp and crease, small slopes: " << x << "," << y;
+        for (int x = 21; x < 39; ++x)
+            EXPECT_FALSE(edge(x, y)) << "ramp and crease, small slopes: " << x << "," << y;
     }
     // The Laplacian's values: 3 neighbours behind by 1 at the step; a ramp of slope s gives 3s.
     const auto l = depthLaplacian(z, w, h);
@@ -209,7 +221,8 @@ TEST(Silhouettes, LaplacianMarksTheNearSideOnly) {
     EXPECT_FALSE(e4[20 * w + 9]);
     EXPECT_TRUE(e4[5 * w + 5]);
     // Linearisation round trip.
-    for (double zz : {0.5, 1.0, 3.0, 7.9}) EXPECT_NEAR(linearDepth(windowDepth(zz, 0.5, 8.0), 0.5, 8.0), zz, 1e-12);
+    for (double zz : {0.5, 1.0, 3.0, 7.9})
+        EXPECT_NEAR(linearDepth(windowDepth(zz, 0.5, 8.0), 0.5, 8.0), zz, 1e-12);
 }
 
 TEST(Silhouettes, ShaderMatchesTheCpuEdges) {
@@ -225,7 +238,8 @@ TEST(Silhouettes, ShaderMatchesTheCpuEdges) {
         const int x0 = int(u(rng) * w), y0 = int(u(rng) * h), s = 3 + int(u(rng) * 10);
         const float d = float(1.0 + 6.0 * u(rng));
         for (int y = y0; y < std::min(h, y0 + s); ++y)
-            for (int x = x0; x < std::min(w, x0 + s); ++x) z[std::size_t(y) * w + std::size_t(x)] = d;
+            for (int x = x0; x < std::min(w, x0 + s); ++x)
+                z[std::size_t(y) * w + std::size_t(x)] = d;
     }
     // The GPU reads window depth in float: compare with the CPU on the depths it sees.
     std::vector<float> window(z.size()), seen(z.size());
@@ -263,12 +277,14 @@ TEST(Frames, SilhouettesOutlineSpheresAndHighlightsShow) {
     const Image edged = fr.render(s, 120, 80, 1.0);
     auto count = [](const Image& im, std::array<int, 3> c) {
         int k = 0;
-        for (std::size_t p = 0; p < im.rgba.size(); p += 4) k += im.rgba[p] == c[0] && im.rgba[p + 1] == c[1] && im.rgba[p + 2] == c[2];
+        for (std::size_t p = 0; p < im.rgba.size(); p += 4)
+            k += im.rgba[p] == c[0] && im.rgba[p + 1] == c[1] && im.rgba[p + 2] == c[2];
         return k;
     };
     EXPECT_EQ(count(plain, {0, 0, 0}), 0);
     EXPECT_GT(count(edged, {0, 0, 0}), 100) << "outlines";
-    EXPECT_EQ(count(plain, {255, 255, 255}), count(edged, {255, 255, 255})) << "lines fall on the spheres, not the background";
+    EXPECT_EQ(count(plain, {255, 255, 255}), count(edged, {255, 255, 255}))
+        << "lines fall on the spheres, not the background";
     // Highlight the middle particle: bright, in every mode.
     const std::uint8_t mask[3] = {0, 1, 0};
     fr.setHighlight(mask);
@@ -276,7 +292,8 @@ TEST(Frames, SilhouettesOutlineSpheresAndHighlightsShow) {
         s.mode = m;
         const Image hl = fr.render(s, 120, 80, 1.0);
         int bright = 0;
-        for (std::size_t p = 0; p < hl.rgba.size(); p += 4) bright += hl.rgba[p] == 255 && hl.rgba[p + 1] == 51 && hl.rgba[p + 2] == 204;
+        for (std::size_t p = 0; p < hl.rgba.size(); p += 4)
+            bright += hl.rgba[p] == 255 && hl.rgba[p + 1] == 51 && hl.rgba[p + 2] == 204;
         EXPECT_GT(bright, 5) << renderModeName(m);
     }
     EXPECT_THROW(fr.setHighlight(std::vector<std::uint8_t>(2, 1)), plume::Error);
@@ -323,8 +340,10 @@ TEST(Scenes, ParticleKeysRoundTripAndClearErrors) {
     EXPECT_FALSE(back.needsGradient());
     ASSERT_TRUE(back.particleRequest());
     EXPECT_TRUE(back.particleRequest()->tensor.empty()) << "points draw no ellipsoids";
-    for (const char* bad : {R"({"mode": "cubes"})", R"({"particles": {"radius": -1}})", R"({"particles": {"colourRange": [2, 1]}})",
-                            R"({"particles": {"nope": 1}})", R"({"depthSilhouettes": {"threshold": 99}})"}) {
+    for (const char* bad :
+         {R"({"mode": "cubes"})", R"({"particles": {"radius": -1}})",
+          R"({"particles": {"colourRange": [2, 1]}})", R"({"particles": {"nope": 1}})",
+          R"({"depthSilhouettes": {"threshold": 99}})"}) {
         try {
             sceneFromJson(bad, "x.json");
             ADD_FAILURE() << bad;
@@ -356,19 +375,23 @@ const Karman& karman() {
         Karman out;
         cache::ParticleSet p = makeSet(xyz, float(r / 12.0));
         p.colourName = "speed";
-        for (std::size_t i = 0; i < p.count; ++i) p.colour.push_back(std::hypot(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]));
-        p.colourRange = {*std::min_element(p.colour.begin(), p.colour.end()), *std::max_element(p.colour.begin(), p.colour.end())};
+        for (std::size_t i = 0; i < p.count; ++i)
+            p.colour.push_back(std::hypot(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]));
+        p.colourRange = {*std::min_element(p.colour.begin(), p.colour.end()),
+                         *std::max_element(p.colour.begin(), p.colour.end())};
         // A tensor along the flow: I + 4 v v^T / |v|^2 (ellipsoids stretched along the velocity).
         for (std::size_t i = 0; i < p.count; ++i) {
             const double v[3] = {vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]};
             const double vv = std::max(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], 1e-30);
             std::array<double, 9> t{};
             for (int a = 0; a < 3; ++a)
-                for (int b = 0; b < 3; ++b) t[std::size_t(3 * a + b)] = (a == b ? 1.0 : 0.0) + 4.0 * v[a] * v[b] / vv;
+                for (int b = 0; b < 3; ++b)
+                    t[std::size_t(3 * a + b)] = (a == b ? 1.0 : 0.0) + 4.0 * v[a] * v[b] / vv;
             const cache::Eigen3 e = cache::symmetricEigen(t);
             for (int col = 0; col < 3; ++col)
                 for (int c = 0; c < 3; ++c)
-                    p.axes.push_back(float(e.vectors[std::size_t(3 * col + c)] * std::abs(e.values[std::size_t(col)]) / 2.5));
+                    p.axes.push_back(float(e.vectors[std::size_t(3 * col + c)] *
+                                           std::abs(e.values[std::size_t(col)]) / 2.5));
         }
         out.step.blocks = kernels::bakeBinned(xyz, {r, r / 4, false});
         out.step.frame = {{0, 0, 0}, r / 4};
@@ -379,7 +402,8 @@ const Karman& karman() {
     return k;
 }
 
-void checkParticleBaseline(const std::string& name, const Scene& scene, bool ellipsoids = false, bool highlight = false) {
+void checkParticleBaseline(const std::string& name, const Scene& scene, bool ellipsoids = false,
+                           bool highlight = false) {
     cache::BakedStep s = karman().step;
     if (!ellipsoids) s.particles->axes.clear();
     FrameRenderer& fr = gpu().frame();
@@ -402,9 +426,13 @@ Scene particleScene(RenderMode mode) {
 
 }  // namespace
 
-TEST(ParticleBaselines, Spheres) { checkParticleBaseline("particles_spheres", particleScene(RenderMode::Spheres)); }
+TEST(ParticleBaselines, Spheres) {
+    checkParticleBaseline("particles_spheres", particleScene(RenderMode::Spheres));
+}
 
-TEST(ParticleBaselines, Points) { checkParticleBaseline("particles_points", particleScene(RenderMode::Points)); }
+TEST(ParticleBaselines, Points) {
+    checkParticleBaseline("particles_points", particleScene(RenderMode::Points));
+}
 
 TEST(ParticleBaselines, EllipsoidsGooch) {
     Scene s = particleScene(RenderMode::Spheres);
@@ -441,11 +469,13 @@ TEST(Frames, DepthSilhouettesRunOverTheVolumesFirstHit) {
     for (std::size_t p = 0; p < edged.rgba.size(); p += 4) {
         const bool isBlack = edged.rgba[p] == 0 && edged.rgba[p + 1] == 0 && edged.rgba[p + 2] == 0;
         black += isBlack;
-        changed += !isBlack && (edged.rgba[p] != plain.rgba[p] || edged.rgba[p + 1] != plain.rgba[p + 1]);
+        changed +=
+            !isBlack && (edged.rgba[p] != plain.rgba[p] || edged.rgba[p + 1] != plain.rgba[p + 1]);
     }
     EXPECT_GT(black, 100) << "the volume's outline";
     EXPECT_EQ(changed, 0) << "silhouettes only add black lines";
     // The same frame without silhouettes is the raycaster's own picture.
     fr.volume().upload(s);
-    EXPECT_EQ(compareImages(plain, fr.volume().render(sc, 160, 120, s.meta.maxDensity), 0).maxAbs, 0.0);
+    EXPECT_EQ(compareImages(plain, fr.volume().render(sc, 160, 120, s.meta.maxDensity), 0).maxAbs,
+              0.0);
 }

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "TestFiles.h"
-#include "plume/ingest/H5PartWriter.h"
 #include "plume/cache/StepBaker.h"
+#include "plume/ingest/H5PartWriter.h"
 #include "plume/render/Products.h"
 
 namespace fs = std::filesystem;
@@ -46,8 +46,9 @@ struct Counts {
     bool operator==(const Counts&) const = default;
 };
 std::ostream& operator<<(std::ostream& o, const Counts& c) {
-    return o << "{density " << c.density << ", gradient " << c.gradient << ", particles " << c.particles
-             << ", occlusion " << c.occlusion << ", density for AO " << c.occlusionDensity << "}";
+    return o << "{density " << c.density << ", gradient " << c.gradient << ", particles "
+             << c.particles << ", occlusion " << c.occlusion << ", density for AO "
+             << c.occlusionDensity << "}";
 }
 
 struct Fixture {
@@ -56,13 +57,15 @@ struct Fixture {
     ingest::BakePlan plan = ingest::planBake(ds, {.k = 6.0});
 
     /// Bakes step 0 for `scene` into the disk cache at `cache`; returns the work done.
-    Counts bake(const render::Scene& scene, const fs::path& cache, cache::StepOutcome* out = nullptr) {
+    Counts bake(const render::Scene& scene, const fs::path& cache,
+                cache::StepOutcome* out = nullptr) {
         cache::DiskCache disk(cache);
-        cache::StepBaker baker(ds, plan, {render::productsFor(scene, plan), kernels::Backend::Tbb}, &disk);
+        cache::StepBaker baker(ds, plan, {render::productsFor(scene, plan), kernels::Backend::Tbb},
+                               &disk);
         cache::StepOutcome o = baker.get(0);
         if (out) *out = std::move(o);
-        return {baker.densityBakes(), baker.gradientBakes(), baker.particleProducts(), baker.occlusionBakes(),
-                baker.occlusionDensityBakes()};
+        return {baker.densityBakes(), baker.gradientBakes(), baker.particleProducts(),
+                baker.occlusionBakes(), baker.occlusionDensityBakes()};
     }
 };
 
@@ -86,7 +89,8 @@ TEST(EffectsOnDemand, EachSceneBakesOnlyWhatItDraws) {
     cases.push_back({"volume, unshaded", volume(render::Shading::None), {1, 0, 0, 0, 0}});
     cases.push_back({"volume, Phong", volume(render::Shading::Phong), {1, 1, 0, 0, 0}});
     cases.push_back({"volume, Gooch", volume(render::Shading::Gooch), {1, 1, 0, 0, 0}});
-    cases.push_back({"volume, unshaded, silhouettes", volume(render::Shading::None, true), {1, 1, 0, 0, 0}});
+    cases.push_back(
+        {"volume, unshaded, silhouettes", volume(render::Shading::None, true), {1, 1, 0, 0, 0}});
     render::Scene ao = volume(render::Shading::None);
     ao.ambientOcclusion.enabled = true;
     cases.push_back({"volume, unshaded, AO", ao, {1, 0, 0, 1, 0}});
@@ -122,7 +126,8 @@ TEST(EffectsOnDemand, TogglingAnEffectNeverRebakesTheOthers) {
     render::Scene s = volume(render::Shading::None);
     EXPECT_EQ(f.bake(s, cache), (Counts{1, 0, 0, 0, 0}));
     // Render settings only: colour map, emphasis, ray step, background. Nothing is baked.
-    s.colourMap = "magma", s.emphasis = {0.2, 0.6, 0.7, 0.1}, s.rayStep = 0.5, s.background = {0, 0, 0};
+    s.colourMap = "magma", s.emphasis = {0.2, 0.6, 0.7, 0.1}, s.rayStep = 0.5,
+    s.background = {0, 0, 0};
     EXPECT_EQ(f.bake(s, cache), (Counts{0, 0, 0, 0, 0}));
     // AO on: only the AO is computed, from the density on disk.
     s.ambientOcclusion.enabled = true;
@@ -140,7 +145,8 @@ TEST(EffectsOnDemand, TogglingAnEffectNeverRebakesTheOthers) {
     // density counter counts that pass), but the density file on disk is not rewritten.
     const fs::path densityFile = [&] {
         for (const auto& e : fs::recursive_directory_iterator(cache))
-            if (e.path().filename().string().find(".density.vdb") != std::string::npos) return e.path();
+            if (e.path().filename().string().find(".density.vdb") != std::string::npos)
+                return e.path();
         return fs::path();
     }();
     ASSERT_FALSE(densityFile.empty());

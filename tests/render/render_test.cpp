@@ -11,8 +11,8 @@
 #include "RenderTestSupport.h"
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
-#include "plume/render/Headless.h"
 #include "plume/render/ColourMap.h"
+#include "plume/render/Headless.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
@@ -47,7 +47,8 @@ HeadlessRenderer& gpu() {
 
 void expectClose(const Image& a, const Image& b, const std::string& what) {
     const ImageDifference d = compareImages(a, b, 3);
-    EXPECT_LT(d.fractionOver, 0.01) << what << ": max " << d.maxAbs << " mean " << d.meanAbs << " psnr " << d.psnr;
+    EXPECT_LT(d.fractionOver, 0.01)
+        << what << ": max " << d.maxAbs << " mean " << d.meanAbs << " psnr " << d.psnr;
     EXPECT_GT(d.psnr, 38.0) << what;
 }
 
@@ -70,7 +71,8 @@ TEST(Emphasis, MatchesTheGoldenValues) {
 TEST(Emphasis, IsFiniteAndBoundedEverywhere) {
     for (double lo : {0.0, 0.2, 1.0})
         for (double hi : {0.0, 0.5, 1.0})
-            for (double rho : {-1.0, 0.0, 1e-300, 0.2, 0.5, 1.0, 2.0, std::nan(""), double(INFINITY)}) {
+            for (double rho :
+                 {-1.0, 0.0, 1e-300, 0.2, 0.5, 1.0, 2.0, std::nan(""), double(INFINITY)}) {
                 const double a = emphasisAlpha(rho, {lo, hi, 0.7, 0.1});
                 ASSERT_TRUE(std::isfinite(a) && a >= 0 && a <= 1) << lo << " " << hi << " " << rho;
             }
@@ -89,7 +91,8 @@ TEST(ColourMaps, PublishedEndpointsAndInterpolation) {
     EXPECT_NEAR(v.at(0)[0], 0.267004, 1e-6);
     EXPECT_NEAR(v.at(1)[2], 0.143936, 1e-6);
     EXPECT_NEAR(colourMap("greys").at(0.5)[1], 0.5, 2e-3);
-    for (const char* name : {"viridis", "magma", "inferno", "plasma", "coolwarm", "greys"}) EXPECT_NO_THROW(colourMap(name));
+    for (const char* name : {"viridis", "magma", "inferno", "plasma", "coolwarm", "greys"})
+        EXPECT_NO_THROW(colourMap(name));
     EXPECT_THROW(colourMap("jet"), plume::Error);
     const auto mid = v.at(0.5 / 255.0);
     EXPECT_NEAR(mid[0], 0.5 * (v.table[0][0] + v.table[1][0]), 1e-6);
@@ -98,7 +101,8 @@ TEST(ColourMaps, PublishedEndpointsAndInterpolation) {
 
 TEST(Scenes, RoundTripAndClearErrors) {
     Scene s;
-    s.colourMap = "magma", s.shading = Shading::Gooch, s.silhouettes = true, s.emphasis = {0.3, 0.4, 0.2, 0.01};
+    s.colourMap = "magma", s.shading = Shading::Gooch, s.silhouettes = true,
+    s.emphasis = {0.3, 0.4, 0.2, 0.01};
     s.camera.azimuthDeg = 75, s.camera.target = std::array<double, 3>{1e8, 2, 3};
     const Scene back = sceneFromJson(sceneToJson(s));
     EXPECT_EQ(back.colourMap, "magma");
@@ -167,7 +171,9 @@ TEST(Raycaster, GpuMatchesTheCpuReferenceForEachEffect) {
         const Image r = renderReference(s, c.scene, 96, 64, ref);
         expectClose(g, r, c.name);
         // The picture is not just background.
-        EXPECT_GT(compareImages(g, renderReference(cache::BakedStep{}, c.scene, 96, 64, ref), 3).fractionOver, 0.05);
+        EXPECT_GT(compareImages(g, renderReference(cache::BakedStep{}, c.scene, 96, 64, ref), 3)
+                      .fractionOver,
+                  0.05);
     }
 }
 
@@ -226,6 +232,7 @@ TEST(Raycaster, DISABLED_WritePictures) {
         sc.camera.distance = 1.6;
         sc.shading = g ? Shading::Phong : Shading::None;
         gpu().volume().upload(s);
-        writePng(gpu().volume().render(sc, 256, 192, s.meta.maxDensity), g ? "/tmp/blob_phong.png" : "/tmp/blob_plain.png");
+        writePng(gpu().volume().render(sc, 256, 192, s.meta.maxDensity),
+                 g ? "/tmp/blob_phong.png" : "/tmp/blob_plain.png");
     }
 }

@@ -131,7 +131,8 @@ TEST(ShaderPrograms, RaycasterVariantsAreEveryKeyTheRendererAsksFor) {
             for (bool ao : {false, true})
                 for (bool preint : {false, true})
                     for (bool sil : {false, true})
-                        EXPECT_NE(std::find(keys.begin(), keys.end(), s::volumeVariantKey(shaded, gradient, ao, preint, sil)),
+                        EXPECT_NE(std::find(keys.begin(), keys.end(),
+                                            s::volumeVariantKey(shaded, gradient, ao, preint, sil)),
                                   keys.end());
     const std::string f = s::volumeProgram(s::volumeVariantKey(true, true, false)).fragment;
     EXPECT_NE(f.find("#version 450 core\n#define PLUME_SHADED 1\n#define PLUME_GRADIENT 1\n#define "
@@ -172,15 +173,18 @@ TEST(ShaderIncludes, ResolvesNamedFilesAndKeepsLineNumbers) {
     namespace s = plume::render::shaders;
     std::vector<std::string> included;
     const std::string out =
-        s::resolveIncludes("#version 450 core\n  #include \"sprite_size.glsl\"\nvoid main() {}\n", "t.vert", &included);
+        s::resolveIncludes("#version 450 core\n  #include \"sprite_size.glsl\"\nvoid main() {}\n",
+                           "t.vert", &included);
     EXPECT_EQ(included, std::vector<std::string>{"sprite_size.glsl"});
     EXPECT_EQ(out.rfind("#version 450 core\n#line 1 1\n", 0), 0u) << out;
-    EXPECT_NE(out.find("float spriteSize(float R, float w, float d, float pixelScale)"), std::string::npos);
+    EXPECT_NE(out.find("float spriteSize(float R, float w, float d, float pixelScale)"),
+              std::string::npos);
     const std::string tail = "\n#line 3 0\nvoid main() {}\n";
     EXPECT_EQ(out.compare(out.size() - tail.size(), tail.size(), tail), 0) << out;
     EXPECT_EQ(s::resolveIncludes("no includes", "x.frag"), "no includes");
-    EXPECT_NE(std::find(s::includableFiles().begin(), s::includableFiles().end(), "sprite_size.glsl"),
-              s::includableFiles().end());
+    EXPECT_NE(
+        std::find(s::includableFiles().begin(), s::includableFiles().end(), "sprite_size.glsl"),
+        s::includableFiles().end());
 }
 
 TEST(ShaderIncludes, AnUnknownNameIsAnErrorNamingFileLineAndName) {
@@ -189,8 +193,10 @@ TEST(ShaderIncludes, AnUnknownNameIsAnErrorNamingFileLineAndName) {
         s::resolveIncludes("#version 450 core\n\n#include \"sprite_sizes.glsl\"\n", "spheres.vert");
         FAIL() << "no error";
     } catch (const plume::Error& e) {
-        EXPECT_NE(std::string(e.what()).find("spheres.vert:3: #include \"sprite_sizes.glsl\""), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("spheres.vert:3: #include \"sprite_sizes.glsl\""),
+                  std::string::npos)
             << e.what();
     }
-    EXPECT_THROW(s::resolveIncludes("#include sprite_size.glsl\n", "a.frag"), plume::Error);  // unquoted
+    EXPECT_THROW(s::resolveIncludes("#include sprite_size.glsl\n", "a.frag"),
+                 plume::Error);  // unquoted
 }

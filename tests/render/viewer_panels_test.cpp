@@ -12,8 +12,8 @@
 #include "ViewerArrows.h"
 #include "ViewerPanels.h"
 #include "ViewerQuery.h"
-#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
+#include "plume/render/Headless.h"
 
 using namespace plume;
 using namespace plume::render;
@@ -90,7 +90,8 @@ TEST(ViewerPanels, TheAmbientOcclusionBoxCanBeTicked) {
 }
 
 TEST(ViewerPanels, TheLayoutKeepsPanelsApartAndThePictureFree) {
-    for (const auto& [w, h] : {std::pair(1280, 800), std::pair(1920, 1080), std::pair(2560, 1440)}) {
+    for (const auto& [w, h] :
+         {std::pair(1280, 800), std::pair(1920, 1080), std::pair(2560, 1440)}) {
         const ViewerLayout l = viewerLayout(w, h);
         EXPECT_GE(l.sideWidth, 300.0f) << w;
         EXPECT_EQ(l.pictureX, int(l.sideWidth)) << w;  // right of the side bar

@@ -12,8 +12,8 @@
 #include "VolumeTransfer.h"
 #include "plume/Error.h"
 #include "plume/kernels/Kde.h"
-#include "plume/render/Headless.h"
 #include "plume/render/ColourMap.h"
+#include "plume/render/Headless.h"
 #include "plume/render/VolumeRenderer.h"
 
 using namespace plume;
@@ -34,7 +34,8 @@ cache::BakedStep shells() {
     std::normal_distribution<float> g(0.0f, 0.1f);
     std::vector<float> xyz;
     for (int i = 0; i < 900; ++i) xyz.insert(xyz.end(), {g(rng), g(rng) * 0.7f, g(rng) * 0.85f});
-    for (int i = 0; i < 60; ++i) xyz.insert(xyz.end(), {0.5f + 0.3f * g(rng), 0.3f * g(rng), 0.3f * g(rng)});
+    for (int i = 0; i < 60; ++i)
+        xyz.insert(xyz.end(), {0.5f + 0.3f * g(rng), 0.3f * g(rng), 0.3f * g(rng)});
     cache::BakedStep s;
     const double r = 0.12, h = r / 4;
     s.blocks = kernels::bakeBinned(xyz, {r, h, true});
@@ -53,13 +54,16 @@ double maxDiff(const std::array<double, 4>& a, const std::array<double, 4>& b) {
 }  // namespace
 
 TEST(Preintegration, TableMatchesSegmentsIntegratedInFloat64) {
-    const std::vector<EmphasisRange> ranges = {{0.3, 0.6, 0.6, 0.05}, {0.31, 0.37, 0.16, 0.01}, {0.0, 1.0, 0.5, 0.05},
+    const std::vector<EmphasisRange> ranges = {{0.3, 0.6, 0.6, 0.05},
+                                               {0.31, 0.37, 0.16, 0.01},
+                                               {0.0, 1.0, 0.5, 0.05},
                                                {0.55, 0.59, 1.0, 0.0}};
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> node(0, 255);
     for (const EmphasisRange& e : ranges)
         for (double step : {1.0, 0.25, 2.0}) {
-            SCOPED_TRACE(std::to_string(e.rhoMin) + "-" + std::to_string(e.rhoMax) + " step " + std::to_string(step));
+            SCOPED_TRACE(std::to_string(e.rhoMin) + "-" + std::to_string(e.rhoMax) + " step " +
+                         std::to_string(step));
             const ColourMap& cm = colourMap("inferno");
             const PreintegrationTable t = buildPreintegrationTable(cm, e, step);
             ASSERT_EQ(t.n, 256);
@@ -79,7 +83,8 @@ TEST(Preintegration, TableMatchesSegmentsIntegratedInFloat64) {
     const EmphasisRange thin{0.45, 0.5, 1.0, 0.0};
     const PreintegrationTable t = buildPreintegrationTable(colourMap("viridis"), thin, 1.0);
     EXPECT_GT(t.at(0.2, 0.8)[3], 0.01);
-    EXPECT_NEAR(t.at(0.2, 0.8)[3], integrateSegment(colourMap("viridis"), thin, 1.0, 0.2, 0.8, 20000)[3], 2e-3);
+    EXPECT_NEAR(t.at(0.2, 0.8)[3],
+                integrateSegment(colourMap("viridis"), thin, 1.0, 0.2, 0.8, 20000)[3], 2e-3);
     EXPECT_THROW(buildPreintegrationTable(colourMap("viridis"), thin, 0.0), plume::Error);
 }
 
@@ -120,7 +125,8 @@ TEST(Preintegration, JitterOffIsTheUnjitteredLatticeAndOnMovesIt) {
     const Image on = gpu().volume().render(b, 96, 64, s.meta.maxDensity);
     EXPECT_GT(compareImages(on, off, 0).maxAbs, 0.0);
     // Fixed while the camera is still: the same frame twice is the same picture.
-    EXPECT_EQ(compareImages(on, gpu().volume().render(b, 96, 64, s.meta.maxDensity), 0).maxAbs, 0.0);
+    EXPECT_EQ(compareImages(on, gpu().volume().render(b, 96, 64, s.meta.maxDensity), 0).maxAbs,
+              0.0);
 }
 
 // The point of it: at the default one-voxel step the picture (silhouettes: point samples draw
@@ -206,7 +212,8 @@ TEST(TransparentSkipping, OpacityBoundIsAnUpperBound) {
         for (int q = 0; q <= 50; ++q) {
             const double rho = lo + (hi - lo) * q / 50.0;
             // Up to eq. 3's change over the 1/1024 spacing of the nodes the maximum is taken at.
-            ASSERT_LE(1 - std::pow(1 - emphasisAlpha(rho, e), 8 * std::sqrt(3.0)), bound + 1e-4) << lo << " " << hi;
+            ASSERT_LE(1 - std::pow(1 - emphasisAlpha(rho, e), 8 * std::sqrt(3.0)), bound + 1e-4)
+                << lo << " " << hi;
         }
     }
     EXPECT_EQ(blockOpacityBound(0, 0, e), 0.0);
@@ -233,8 +240,9 @@ TEST(Motion, CoarserStepWhileMovingAndSceneKeys) {
     const Scene back = sceneFromJson(sceneToJson(r));
     EXPECT_EQ(back.motion.scale, 0.25);
     EXPECT_FALSE(back.jitter);
-    for (const char* bad : {R"({"skipOpacity": 2})", R"({"silhouetteRefine": 0})", R"({"silhouetteRefine": 2.5})", R"({"motion": {"scale": 0}})", R"({"motion": {"speed": 1}})",
-                            R"({"jitter": 3})"}) {
+    for (const char* bad :
+         {R"({"skipOpacity": 2})", R"({"silhouetteRefine": 0})", R"({"silhouetteRefine": 2.5})",
+          R"({"motion": {"scale": 0}})", R"({"motion": {"speed": 1}})", R"({"jitter": 3})"}) {
         try {
             sceneFromJson(bad, "s.json");
             ADD_FAILURE() << bad;

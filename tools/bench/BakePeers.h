@@ -19,7 +19,7 @@ namespace plume::bench {
 /// search hands each neighbour straight to the sum (nanoflann's custom result set) instead of
 /// collecting a list first: the same tree walk, strictly less work than radiusSearch + sum.
 class KdTreeGather {
-public:
+  public:
     /// Builds the tree over `xyz` (float triples, the grid's frame), timed in buildSeconds().
     /// `leafSize` is nanoflann's maximum leaf size.
     explicit KdTreeGather(std::span<const float> xyz, std::size_t leafSize = 10);
@@ -31,10 +31,10 @@ public:
     /// Evaluates eq. 1 (and eq. 2 when s.gradient) at every voxel with density > 0 in
     /// `activeSet`, TBB-parallel over voxels; `out` gets activeSet's blocks and layout (voxels
     /// outside the active set stay 0). Returns the gather's time.
-    double gather(const plume::kernels::KdeBlocks& activeSet,
-                  const plume::kernels::KdeSettings& s, plume::kernels::KdeBlocks& out) const;
+    double gather(const plume::kernels::KdeBlocks& activeSet, const plume::kernels::KdeSettings& s,
+                  plume::kernels::KdeBlocks& out) const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

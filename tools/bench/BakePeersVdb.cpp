@@ -19,14 +19,16 @@ namespace plume::bench {
 namespace {
 
 double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 PeerRun describe(const openvdb::FloatGrid& grid, double seconds, bool density) {
     PeerRun run;
     run.seconds = seconds;
     run.activeVoxels = std::size_t(grid.activeVoxelCount());
-    if (density && run.activeVoxels) run.maxValue = double(openvdb::tools::minMax(grid.tree()).max());
+    if (density && run.activeVoxels)
+        run.maxValue = double(openvdb::tools::minMax(grid.tree()).max());
     return run;
 }
 
@@ -47,20 +49,24 @@ VdbPoints::VdbPoints(const float* xyz, std::size_t count, double voxelSize) : mI
     for (std::size_t i = 0; i < positions.size(); ++i)
         positions[i] = openvdb::Vec3f(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
     const openvdb::points::PointAttributeVector<openvdb::Vec3f> list(positions);
-    const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(list, *mImpl->transform);
+    const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(
+        list, *mImpl->transform);
     mImpl->points = openvdb::points::createPointDataGrid<openvdb::points::NullCodec,
-                                                         openvdb::points::PointDataGrid>(*index, list, *mImpl->transform);
+                                                         openvdb::points::PointDataGrid>(
+        *index, list, *mImpl->transform);
     mImpl->buildSeconds = now() - t0;
 }
 
 VdbPoints::~VdbPoints() = default;
 
-double VdbPoints::buildSeconds() const noexcept { return mImpl->buildSeconds; }
+double VdbPoints::buildSeconds() const noexcept {
+    return mImpl->buildSeconds;
+}
 
 PeerRun VdbPoints::frustumDensity(double radius) const {
     openvdb::points::FrustumRasterizerSettings settings(*mImpl->transform);
-    settings.useRadius = true;                  // no "pscale" attribute: every point has radius
-    settings.radiusScale = float(radius);       // radiusScale, in world units
+    settings.useRadius = true;             // no "pscale" attribute: every point has radius
+    settings.radiusScale = float(radius);  // radiusScale, in world units
     settings.velocityMotionBlur = false;
     settings.threaded = true;
     openvdb::points::FrustumRasterizer<openvdb::points::PointDataGrid> rasterizer(settings);

@@ -18,7 +18,7 @@ struct PeerRun {
 /// The particles as an OpenVDB PointDataGrid at the bake's voxel size (index space aligned
 /// with ours: voxel (i, j, k) centred at (i, j, k) * h), and OpenVDB 10's rasterizers on it.
 class VdbPoints {
-public:
+  public:
     /// Builds the point index grid and the point data grid of `count` points at `xyz` (float
     /// triples), timed in buildSeconds().
     VdbPoints(const float* xyz, std::size_t count, double voxelSize);
@@ -38,7 +38,7 @@ public:
     static std::string frustumNote();
     static std::string sdfNote();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

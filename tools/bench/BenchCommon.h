@@ -13,12 +13,13 @@
 namespace plume::bench {
 
 /// The last of `steps` frames of demo `name`, baked at k neighbours, voxel r/4, frame origin 0.
-inline cache::BakedStep bakeDemoLastFrame(const std::string& name, std::size_t steps, double k, bool gradient) {
+inline cache::BakedStep bakeDemoLastFrame(const std::string& name, std::size_t steps, double k,
+                                          bool gradient) {
     std::vector<float> xyz;
     demo::DemoOptions o;
     o.steps = steps;
-    const demo::SeedRegion seed =
-        demo::generate(name, o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
+    const demo::SeedRegion seed = demo::generate(
+        name, o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
     const double r = kernels::kernelRadius(seed.volume, xyz.size() / 3, k);
     kernels::BakeOutcome b = kernels::bake(kernels::Backend::Auto, xyz, {r, r / 4, gradient});
     cache::BakedStep s;

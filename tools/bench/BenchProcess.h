@@ -12,9 +12,13 @@
 namespace plume::bench {
 
 /// The process's peak resident set in MiB (0 when unknown).
-inline double peakRssMiB() { return toMiB(double(peakResidentBytes())); }
+inline double peakRssMiB() {
+    return toMiB(double(peakResidentBytes()));
+}
 /// Resets the peak to the resident set now, so each row of a table reports its own peak.
-inline void resetPeakRss() { resetPeakResident(); }
+inline void resetPeakRss() {
+    resetPeakResident();
+}
 
 /// The 1, 5 and 15 minute load averages, "a b c" ("?" when unknown).
 inline std::string loadAverage() {
@@ -29,6 +33,8 @@ inline std::string loadAverage() {
     return text;
 }
 /// The 1 minute load average (0 when unknown).
-inline double loadAverage1() { return std::atof(loadAverage().c_str()); }
+inline double loadAverage1() {
+    return std::atof(loadAverage().c_str());
+}
 
 }  // namespace plume::bench

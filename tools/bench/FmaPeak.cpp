@@ -17,7 +17,8 @@ namespace plume::bench {
 namespace {
 
 double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 // Each chain: a = a * m + c converges to c / (1 - m) = 0.1: no overflow, no denormals. The

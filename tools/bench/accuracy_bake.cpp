@@ -17,23 +17,26 @@
 #include <unordered_map>
 
 #include "plume/Bytes.h"
+#include "plume/cache/VdbGrids.h"
 #include "plume/demo/Demo.h"
 #include "plume/kernels/Bake.h"
 #include "plume/kernels/Kde.h"
-#include "plume/cache/VdbGrids.h"
 
 using namespace plume;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // Trilinear sampling of baked blocks, as the raycaster does (voxel centres at i * h).
 class Sampler {
-public:
+  public:
     Sampler(const kernels::KdeBlocks& b, double h) : mB(b), mH(h) {
-        for (std::size_t i = 0; i < b.blockCount(); ++i) mIndex[key(b.origins[i][0], b.origins[i][1], b.origins[i][2])] = i;
+        for (std::size_t i = 0; i < b.blockCount(); ++i)
+            mIndex[key(b.origins[i][0], b.origins[i][1], b.origins[i][2])] = i;
     }
     // Component c: 0 density, 1..3 gradient.
     double voxel(int i, int j, int k, int c) const {
@@ -41,7 +44,8 @@ public:
         if (it == mIndex.end()) return 0;
         const std::size_t v = std::size_t(((i & 7) << 6) | ((j & 7) << 3) | (k & 7));
         const std::size_t b = it->second;
-        return c == 0 ? mB.density[b * 512 + v] : mB.gradient[3 * (b * 512 + v) + std::size_t(c - 1)];
+        return c == 0 ? mB.density[b * 512 + v]
+                      : mB.gradient[3 * (b * 512 + v) + std::size_t(c - 1)];
     }
     double sample(const double* p, int c) const {
         const double u[3] = {p[0] / mH, p[1] / mH, p[2] / mH};
@@ -56,9 +60,10 @@ public:
         return s;
     }
 
-private:
+  private:
     static std::uint64_t key(int i, int j, int k) {
-        return (std::uint64_t(std::uint32_t(i)) << 42) ^ (std::uint64_t(std::uint32_t(j)) << 21) ^ std::uint32_t(k);
+        return (std::uint64_t(std::uint32_t(i)) << 42) ^ (std::uint64_t(std::uint32_t(j)) << 21) ^
+               std::uint32_t(k);
     }
     const kernels::KdeBlocks& mB;
     double mH;
@@ -70,8 +75,8 @@ struct Errors {
 };
 
 // Errors of `grid` against the exact values, relative to the exact maxima over the points.
-Errors compare(const std::vector<double>& points, const std::vector<double>& rho, const std::vector<double>& grad,
-               const std::function<double(const double*)>& rhoAt,
+Errors compare(const std::vector<double>& points, const std::vector<double>& rho,
+               const std::vector<double>& grad, const std::function<double(const double*)>& rhoAt,
                const std::function<void(const double*, double*)>& gradAt) {
     const std::size_t m = rho.size();
     double rhoPeak = 0, gradPeak = 0;
@@ -86,7 +91,9 @@ Errors compare(const std::vector<double>& points, const std::vector<double>& rho
         if (gradAt) {
             double g[3];
             gradAt(&points[3 * i], g);
-            const double dg = std::hypot(g[0] - grad[3 * i], g[1] - grad[3 * i + 1], g[2] - grad[3 * i + 2]) / gradPeak;
+            const double dg =
+                std::hypot(g[0] - grad[3 * i], g[1] - grad[3 * i + 1], g[2] - grad[3 * i + 2]) /
+                gradPeak;
             e.gradMax = std::max(e.gradMax, dg), e.gradRms += dg * dg;
         }
     }
@@ -97,7 +104,8 @@ Errors compare(const std::vector<double>& points, const std::vector<double>& rho
 std::uintmax_t vdbBytes(const kernels::KdeBlocks& b, double h, bool half, double* writeSeconds) {
     const auto grid = cache::toDensityGrid(b, {{0, 0, 0}, h}, {});
     grid->setSaveFloatAsHalf(half);
-    const auto path = std::filesystem::temp_directory_path() / ("plume-accuracy-" + std::to_string(::getpid()) + ".vdb");
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("plume-accuracy-" + std::to_string(::getpid()) + ".vdb");
     const auto t0 = Clock::now();
     openvdb::io::File f(path.string());
     f.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
@@ -120,9 +128,11 @@ int main(int argc, char** argv) {
     app.add_option("--demo", demoName, "Demo whose last step is the input")->capture_default_str();
     app.add_option("--particles", particles, "Particles")->capture_default_str();
     app.add_option("--steps", steps, "Demo steps (the last one is used)")->capture_default_str();
-    app.add_option("--points", points, "Random sample points in the active region")->capture_default_str();
+    app.add_option("--points", points, "Random sample points in the active region")
+        ->capture_default_str();
     app.add_option("--k", k, "Kernel width factor")->capture_default_str();
-    app.add_option("--backend", backendName, "Backend timed for the voxel-size rows")->capture_default_str();
+    app.add_option("--backend", backendName, "Backend timed for the voxel-size rows")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
 
     try {
@@ -130,9 +140,8 @@ int main(int argc, char** argv) {
         std::vector<float> xyz;
         demo::DemoOptions o;
         o.particles = particles, o.steps = steps;
-        const demo::SeedRegion seed = demo::generate(demoName, o, [&](const demo::Frame& f) {
-            xyz.assign(f.xyz.begin(), f.xyz.end());
-        });
+        const demo::SeedRegion seed = demo::generate(
+            demoName, o, [&](const demo::Frame& f) { xyz.assign(f.xyz.begin(), f.xyz.end()); });
         const double r = kernels::kernelRadius(seed.volume, xyz.size() / 3, k);
         std::vector<double> pd(xyz.begin(), xyz.end());
 
@@ -152,16 +161,19 @@ int main(int argc, char** argv) {
         const auto t0 = Clock::now();
         std::vector<double> rho(points), grad(3 * points);
         kernels::densityAtPoints(pd, r, pts, rho, grad);
-        std::printf("input: %s demo, last of %zu steps, %zu particles, k = %g, r = %.5g; %zu points, "
-                    "float64 eq. 1-2 by brute force in %.1f s\n",
-                    demoName.c_str(), steps, xyz.size() / 3, k, r, points, seconds(t0));
-        std::printf("errors relative to the maximum of the exact value over the points; max and rms\n\n");
+        std::printf(
+            "input: %s demo, last of %zu steps, %zu particles, k = %g, r = %.5g; %zu points, "
+            "float64 eq. 1-2 by brute force in %.1f s\n",
+            demoName.c_str(), steps, xyz.size() / 3, k, r, points, seconds(t0));
+        std::printf(
+            "errors relative to the maximum of the exact value over the points; max and rms\n\n");
 
         const kernels::Backend backend = kernels::parseBackend(backendName);
-        kernels::bake(backend, xyz, {r, r / 4, true});  // warm-up: thread pool, kernel builds, pages
-        std::printf("%-6s %9s %9s %10s %10s | %9s %9s | %9s %9s | %9s %9s | %8s %8s\n", "voxel", "bake s", "+grad s",
-                    "active", "MiB f32", "rho max", "rho rms", "grad max", "grad rms", "cdiff max", "cdiff rms",
-                    "half max", "half MiB");
+        kernels::bake(backend, xyz,
+                      {r, r / 4, true});  // warm-up: thread pool, kernel builds, pages
+        std::printf("%-6s %9s %9s %10s %10s | %9s %9s | %9s %9s | %9s %9s | %8s %8s\n", "voxel",
+                    "bake s", "+grad s", "active", "MiB f32", "rho max", "rho rms", "grad max",
+                    "grad rms", "cdiff max", "cdiff rms", "half max", "half MiB");
         for (double n : {2.0, 3.0, 4.0, 6.0, 8.0}) {
             const double h = r / n;
             auto best = [&](bool g) {
@@ -177,37 +189,45 @@ int main(int argc, char** argv) {
             const auto [tRho, plain] = best(false);
             const auto [tGrad, withGrad] = best(true);
             const Sampler s(withGrad.blocks, h);
-            const Errors analytic = compare(pts, rho, grad, [&](const double* p) { return s.sample(p, 0); },
-                                            [&](const double* p, double* g) {
-                                                for (int c = 0; c < 3; ++c) g[c] = s.sample(p, c + 1);
-                                            });
+            const Errors analytic = compare(
+                pts, rho, grad, [&](const double* p) { return s.sample(p, 0); },
+                [&](const double* p, double* g) {
+                    for (int c = 0; c < 3; ++c) g[c] = s.sample(p, c + 1);
+                });
             // The renderer's fallback without a baked gradient: central differences of the
             // trilinear density, one voxel apart.
-            const Errors cdiff = compare(pts, rho, grad, [&](const double* p) { return s.sample(p, 0); },
-                                         [&](const double* p, double* g) {
-                                             for (int c = 0; c < 3; ++c) {
-                                                 double a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]};
-                                                 a[c] += h, b[c] -= h;
-                                                 g[c] = (s.sample(a, 0) - s.sample(b, 0)) / (2 * h);
-                                             }
-                                         });
+            const Errors cdiff = compare(
+                pts, rho, grad, [&](const double* p) { return s.sample(p, 0); },
+                [&](const double* p, double* g) {
+                    for (int c = 0; c < 3; ++c) {
+                        double a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]};
+                        a[c] += h, b[c] -= h;
+                        g[c] = (s.sample(a, 0) - s.sample(b, 0)) / (2 * h);
+                    }
+                });
             // Half storage: every stored density rounded to IEEE binary16, as OpenVDB's
             // saveFloatAsHalf writes it.
             kernels::KdeBlocks halfBlocks = plain.blocks;
             for (float& v : halfBlocks.density) v = glm::unpackHalf1x16(glm::packHalf1x16(v));
             const Sampler sh(halfBlocks, h);
-            const Errors halfErr = compare(pts, rho, grad, [&](const double* p) { return sh.sample(p, 0); }, {});
+            const Errors halfErr =
+                compare(pts, rho, grad, [&](const double* p) { return sh.sample(p, 0); }, {});
             double wf = 0, wh = 0;
             const double mibFloat = plume::toMiB(double(vdbBytes(plain.blocks, h, false, &wf)));
             const double mibHalf = plume::toMiB(double(vdbBytes(plain.blocks, h, true, &wh)));
             char label[16];
             std::snprintf(label, sizeof label, "r/%g", n);
-            std::printf("%-6s %9.3f %9.3f %10zu %10.2f | %9.2e %9.2e | %9.2e %9.2e | %9.2e %9.2e | %8.2e %8.2f\n", label,
-                        tRho, tGrad, plain.blocks.activeVoxels, mibFloat, analytic.rhoMax, analytic.rhoRms,
-                        analytic.gradMax, analytic.gradRms, cdiff.gradMax, cdiff.gradRms, halfErr.rhoMax, mibHalf);
+            std::printf(
+                "%-6s %9.3f %9.3f %10zu %10.2f | %9.2e %9.2e | %9.2e %9.2e | %9.2e %9.2e | %8.2e "
+                "%8.2f\n",
+                label, tRho, tGrad, plain.blocks.activeVoxels, mibFloat, analytic.rhoMax,
+                analytic.rhoRms, analytic.gradMax, analytic.gradRms, cdiff.gradMax, cdiff.gradRms,
+                halfErr.rhoMax, mibHalf);
             std::fflush(stdout);
         }
-        std::printf("\nbackend: %s\n", kernels::bake(backend, std::span<const float>(xyz).first(3), {r, r / 4, false}).device.c_str());
+        std::printf("\nbackend: %s\n",
+                    kernels::bake(backend, std::span<const float>(xyz).first(3), {r, r / 4, false})
+                        .device.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_accuracy_bake: %s\n", e.what());
         return 1;

@@ -35,8 +35,10 @@ namespace {
 
 using namespace plume::kernels;
 
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
+double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
 
 struct Cloud {
     std::vector<float> xyz;
@@ -67,7 +69,8 @@ Cloud makeCloud(const std::string& input, std::size_t n, std::size_t steps) {
                                             });
     c.seedVolume = seed.volume;
     char text[160];
-    std::snprintf(text, sizeof text, "demo '%s', last of %zu steps (t = %.3g)", input.c_str(), steps, time);
+    std::snprintf(text, sizeof text, "demo '%s', last of %zu steps (t = %.3g)", input.c_str(),
+                  steps, time);
     c.detail = text;
     return c;
 }
@@ -76,7 +79,7 @@ Cloud makeCloud(const std::string& input, std::size_t n, std::size_t steps) {
 
 /// Spheres hashed into cells of side `cell`, for gathering the neighbours within reach.
 class SphereHash {
-public:
+  public:
     SphereHash(const std::vector<float>& xyz, double cell) : mXyz(xyz), mCell(cell) {
         for (std::uint32_t i = 0; i < xyz.size() / 3; ++i) mCells[key(&xyz[3 * i])].push_back(i);
     }
@@ -92,10 +95,11 @@ public:
                 }
     }
 
-private:
+  private:
     std::int64_t coord(float v) const { return std::int64_t(std::floor(v / mCell)); }
     static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-        return (std::uint64_t(x & 0x1FFFFF) << 42) | (std::uint64_t(y & 0x1FFFFF) << 21) | std::uint64_t(z & 0x1FFFFF);
+        return (std::uint64_t(x & 0x1FFFFF) << 42) | (std::uint64_t(y & 0x1FFFFF) << 21) |
+               std::uint64_t(z & 0x1FFFFF);
     }
     std::uint64_t key(const float* p) const { return pack(coord(p[0]), coord(p[1]), coord(p[2])); }
     const std::vector<float>& mXyz;
@@ -107,8 +111,8 @@ private:
 /// i's sphere (radius a) at a point uniform over its surface, direction cosine-weighted about
 /// the outward normal there. The true (distance-limited) ambient occlusion of the geometry,
 /// averaged over the sphere's surface.
-double trueOcclusion(const std::vector<float>& xyz, const SphereHash& hash, std::uint32_t i, double a, double D,
-                     int rays, std::mt19937_64& rng) {
+double trueOcclusion(const std::vector<float>& xyz, const SphereHash& hash, std::uint32_t i,
+                     double a, double D, int rays, std::mt19937_64& rng) {
     const double cx = xyz[3 * i], cy = xyz[3 * i + 1], cz = xyz[3 * i + 2];
     std::vector<std::array<double, 3>> cand;
     const double reach = D + 2 * a;
@@ -121,15 +125,20 @@ double trueOcclusion(const std::vector<float>& xyz, const SphereHash& hash, std:
     int hits = 0;
     for (int r = 0; r < rays; ++r) {
         // Uniform normal, then a cosine-weighted direction about it (Malley).
-        const double z = 1 - 2 * u(rng), s = std::sqrt(std::max(0.0, 1 - z * z)), phi = 2 * std::numbers::pi * u(rng);
+        const double z = 1 - 2 * u(rng), s = std::sqrt(std::max(0.0, 1 - z * z)),
+                     phi = 2 * std::numbers::pi * u(rng);
         const double n[3] = {s * std::cos(phi), s * std::sin(phi), z};
-        const double t[3] = {std::abs(n[0]) < 0.9 ? 1.0 : 0.0, std::abs(n[0]) < 0.9 ? 0.0 : 1.0, 0.0};
-        double b1[3] = {n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]};
+        const double t[3] = {std::abs(n[0]) < 0.9 ? 1.0 : 0.0, std::abs(n[0]) < 0.9 ? 0.0 : 1.0,
+                             0.0};
+        double b1[3] = {n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2],
+                        n[0] * t[1] - n[1] * t[0]};
         const double l = std::sqrt(b1[0] * b1[0] + b1[1] * b1[1] + b1[2] * b1[2]);
         for (double& v : b1) v /= l;
-        const double b2[3] = {n[1] * b1[2] - n[2] * b1[1], n[2] * b1[0] - n[0] * b1[2], n[0] * b1[1] - n[1] * b1[0]};
+        const double b2[3] = {n[1] * b1[2] - n[2] * b1[1], n[2] * b1[0] - n[0] * b1[2],
+                              n[0] * b1[1] - n[1] * b1[0]};
         const double rr = std::sqrt(u(rng)), ph = 2 * std::numbers::pi * u(rng);
-        const double lx = rr * std::cos(ph), ly = rr * std::sin(ph), lz = std::sqrt(std::max(0.0, 1 - rr * rr));
+        const double lx = rr * std::cos(ph), ly = rr * std::sin(ph),
+                     lz = std::sqrt(std::max(0.0, 1 - rr * rr));
         double d[3];
         for (int k = 0; k < 3; ++k) d[k] = lx * b1[k] + ly * b2[k] + lz * n[k];
         const double o[3] = {a * n[0], a * n[1], a * n[2]};
@@ -175,10 +184,12 @@ std::vector<double> ranks(const std::vector<double>& v) {
 
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
     const double n = double(a.size());
-    const double ma = std::accumulate(a.begin(), a.end(), 0.0) / n, mb = std::accumulate(b.begin(), b.end(), 0.0) / n;
+    const double ma = std::accumulate(a.begin(), a.end(), 0.0) / n,
+                 mb = std::accumulate(b.begin(), b.end(), 0.0) / n;
     double sab = 0, saa = 0, sbb = 0;
     for (std::size_t i = 0; i < a.size(); ++i)
-        sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma), sbb += (b[i] - mb) * (b[i] - mb);
+        sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma),
+            sbb += (b[i] - mb) * (b[i] - mb);
     return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
 }
 
@@ -187,9 +198,11 @@ Errors compare(const std::vector<double>& est, const std::vector<double>& ref) {
     const double n = double(est.size());
     e.pearson = pearson(est, ref);
     e.spearman = pearson(ranks(est), ranks(ref));
-    const double me = std::accumulate(est.begin(), est.end(), 0.0) / n, mr = std::accumulate(ref.begin(), ref.end(), 0.0) / n;
+    const double me = std::accumulate(est.begin(), est.end(), 0.0) / n,
+                 mr = std::accumulate(ref.begin(), ref.end(), 0.0) / n;
     double see = 0, ser = 0;
-    for (std::size_t i = 0; i < est.size(); ++i) see += (est[i] - me) * (est[i] - me), ser += (est[i] - me) * (ref[i] - mr);
+    for (std::size_t i = 0; i < est.size(); ++i)
+        see += (est[i] - me) * (est[i] - me), ser += (est[i] - me) * (ref[i] - mr);
     const double slope = see > 0 ? ser / see : 0, icpt = mr - slope * me;
     double ra = 0, r = 0;
     for (std::size_t i = 0; i < est.size(); ++i) {
@@ -210,31 +223,41 @@ int main(int argc, char** argv) {
     double k = 12, distanceR = 1.0, radiusR0 = 0.5;
     std::string sweep = "4,8,16,32,64,128";
     bool quick = false;
-    app.add_option("--input", input, "jet (the demo's last frame), karman, dambreak, or ball")->capture_default_str();
+    app.add_option("--input", input, "jet (the demo's last frame), karman, dambreak, or ball")
+        ->capture_default_str();
     app.add_option("-n,--particles", n, "Particles")->capture_default_str();
-    app.add_option("--steps", steps, "Demo steps to run (the last frame is used)")->capture_default_str();
-    app.add_option("--subset", subset, "Particles of the ray-traced reference")->capture_default_str();
-    app.add_option("--ref-rays", refRays, "Rays per particle of the accuracy reference")->capture_default_str();
-    app.add_option("--peer-rays", peerRays, "Rays per particle of the timed peer")->capture_default_str();
+    app.add_option("--steps", steps, "Demo steps to run (the last frame is used)")
+        ->capture_default_str();
+    app.add_option("--subset", subset, "Particles of the ray-traced reference")
+        ->capture_default_str();
+    app.add_option("--ref-rays", refRays, "Rays per particle of the accuracy reference")
+        ->capture_default_str();
+    app.add_option("--peer-rays", peerRays, "Rays per particle of the timed peer")
+        ->capture_default_str();
     app.add_option("--samples", samples, "Directions of the timed AO bake")->capture_default_str();
     app.add_option("--sweep", sweep, "Directions of the accuracy sweep")->capture_default_str();
-    app.add_option("--distance", distanceR, "AO distance, in kernel radii r")->capture_default_str();
-    app.add_option("--sphere-radius", radiusR0, "Sphere radius, in r0 (r = k r0)")->capture_default_str();
+    app.add_option("--distance", distanceR, "AO distance, in kernel radii r")
+        ->capture_default_str();
+    app.add_option("--sphere-radius", radiusR0, "Sphere radius, in r0 (r = k r0)")
+        ->capture_default_str();
     app.add_flag("--quick", quick, "Smoke run: 20000 particles of a ball, 100 reference particles");
     CLI11_PARSE(app, argc, argv);
     if (quick) input = "ball", n = 20000, subset = 100, refRays = 64, peerRays = 32, sweep = "4,16";
     try {
-        std::printf("plume_bench_ao: %zu particles (%s), k = %g, %u hardware threads, load %s\n", n, input.c_str(), k,
-                    std::thread::hardware_concurrency(), plume::bench::loadAverage().c_str());
+        std::printf("plume_bench_ao: %zu particles (%s), k = %g, %u hardware threads, load %s\n", n,
+                    input.c_str(), k, std::thread::hardware_concurrency(),
+                    plume::bench::loadAverage().c_str());
         double t0 = now();
         const Cloud cloud = makeCloud(input, n, steps);
-        std::printf("input: %s, %zu particles, seed volume %.4g (made in %.1f s)\n", cloud.detail.c_str(), cloud.count(),
-                    cloud.seedVolume, now() - t0);
+        std::printf("input: %s, %zu particles, seed volume %.4g (made in %.1f s)\n",
+                    cloud.detail.c_str(), cloud.count(), cloud.seedVolume, now() - t0);
         const double r = kernelRadius(cloud.seedVolume, cloud.count(), k), r0 = r / k;
         const double a = radiusR0 * r0, D = distanceR * r;
         const double sigma = sphereExtinction(r, a);
-        std::printf("r = %.5g, r0 = %.5g, sphere radius a = %.5g (%.2g r0), AO distance D = %.5g (%.2g r)\n\n", r, r0, a,
-                    radiusR0, D, distanceR);
+        std::printf(
+            "r = %.5g, r0 = %.5g, sphere radius a = %.5g (%.2g r0), AO distance D = %.5g (%.2g "
+            "r)\n\n",
+            r, r0, a, radiusR0, D, distanceR);
 
         // (1) volume mode: the density at h = r/4 is already baked; AO at 2h from it.
         auto best = [](int runs, auto f) {
@@ -260,7 +283,9 @@ int main(int argc, char** argv) {
         const OcclusionSettings s2{samples, D, sigma, 1};
         const double tAo2 = best(3, [&] { ao2 = bakeOcclusion(dens2, frame2, s2); });
         std::vector<std::uint8_t> perParticle(cloud.count());
-        const double tSample = best(3, [&] { occlusionAtPoints(ao2, {0, 0, 0}, cloud.xyz, perParticle); });
+        const double tSample = best(3, [&] {
+            occlusionAtPoints(ao2, {0, 0, 0}, cloud.xyz, perParticle);
+        });
 
         // (3) the peer: true sphere AO on a subset, timed, extrapolated to all particles.
         const SphereHash hash(cloud.xyz, D + 2 * a);
@@ -285,10 +310,12 @@ int main(int argc, char** argv) {
         traceAll(refRays, ref, 1u << 30);
         const double tRef = now() - t0;
 
-        const double densBytes = double(dens.density.size() * sizeof(float) + dens.origins.size() * 12);
+        const double densBytes =
+            double(dens.density.size() * sizeof(float) + dens.origins.size() * 12);
         std::printf("%-52s %9s %9s %12s %10s\n", "row", "s", "x peer", "bytes", "B/particle");
         auto row = [&](const char* name, double sec, double bytes) {
-            std::printf("%-52s %9.3f %9.1f %12.0f %10.3f\n", name, sec, tPeerAll / sec, bytes, bytes / double(cloud.count()));
+            std::printf("%-52s %9.3f %9.1f %12.0f %10.3f\n", name, sec, tPeerAll / sec, bytes,
+                        bytes / double(cloud.count()));
         };
         row("density bake h = r/4 (volume scene's own)", tDensity, densBytes);
         row("AO from it, voxel r/2 (volume mode)", tAo, double(ao.bytes()));
@@ -296,25 +323,37 @@ int main(int argc, char** argv) {
             double(dens2.density.size() * sizeof(float) + dens2.origins.size() * 12));
         row("AO from it, voxel r/2", tAo2, double(ao2.bytes()));
         row("per-particle AO (sample at centres, uint8)", tSample, double(perParticle.size()));
-        row("sphere mode total: bake + AO + per-particle", tDensity2 + tAo2 + tSample, double(perParticle.size()));
+        row("sphere mode total: bake + AO + per-particle", tDensity2 + tAo2 + tSample,
+            double(perParticle.size()));
         std::printf("%-52s %9.3f %9s %12s %10s   (%zu particles x %d rays: %.3f s, extrapolated)\n",
-                    "peer: ray-traced sphere AO, all particles", tPeerAll, "1.0", "-", "-", pick.size(), peerRays, tPeer);
-        std::printf("%-52s %9s %9s %12.0f %10.0f\n", "paper (second): per-particle AO, 20 processors", "1.5e3-4.3e4",
-                    "", 256.0 * double(cloud.count()), 256.0);
-        std::printf("AO voxels computed %zu (voxel r/2) vs density active voxels %zu at r/4: %.1f %% of the voxels, "
-                    "grid %.1f %% of the density's bytes\n",
-                    ao.computedVoxels, dens.activeVoxels, 100.0 * double(ao.computedVoxels) / double(std::max<std::size_t>(1, dens.activeVoxels)),
-                    100.0 * double(ao.bytes()) / densBytes);
-        std::printf("reference: %zu particles x %d rays in %.2f s; peak RSS %.0f MiB; load %s\n\n", pick.size(), refRays, tRef,
-                    plume::bench::peakRssMiB(), plume::bench::loadAverage().c_str());
+                    "peer: ray-traced sphere AO, all particles", tPeerAll, "1.0", "-", "-",
+                    pick.size(), peerRays, tPeer);
+        std::printf("%-52s %9s %9s %12.0f %10.0f\n",
+                    "paper (second): per-particle AO, 20 processors", "1.5e3-4.3e4", "",
+                    256.0 * double(cloud.count()), 256.0);
+        std::printf(
+            "AO voxels computed %zu (voxel r/2) vs density active voxels %zu at r/4: %.1f %% of "
+            "the voxels, "
+            "grid %.1f %% of the density's bytes\n",
+            ao.computedVoxels, dens.activeVoxels,
+            100.0 * double(ao.computedVoxels) / double(std::max<std::size_t>(1, dens.activeVoxels)),
+            100.0 * double(ao.bytes()) / densBytes);
+        std::printf("reference: %zu particles x %d rays in %.2f s; peak RSS %.0f MiB; load %s\n\n",
+                    pick.size(), refRays, tRef, plume::bench::peakRssMiB(),
+                    plume::bench::loadAverage().c_str());
 
         // (4) accuracy sweep against the reference (docs/ACCURACY.md).
-        std::printf("accuracy vs the ray-traced sphere AO (%zu particles, %d rays each; reference mean %.3f)\n",
-                    pick.size(), refRays, std::accumulate(ref.begin(), ref.end(), 0.0) / double(ref.size()));
-        std::printf("%-36s %8s %8s %8s %8s %8s %9s\n", "estimator", "samples", "pearson", "rms fit", "spearman", "rms", "AO s");
+        std::printf(
+            "accuracy vs the ray-traced sphere AO (%zu particles, %d rays each; reference mean "
+            "%.3f)\n",
+            pick.size(), refRays,
+            std::accumulate(ref.begin(), ref.end(), 0.0) / double(ref.size()));
+        std::printf("%-36s %8s %8s %8s %8s %8s %9s\n", "estimator", "samples", "pearson", "rms fit",
+                    "spearman", "rms", "AO s");
         auto report = [&](const char* name, int K, const std::vector<double>& est, double sec) {
             const Errors e = compare(est, ref);
-            std::printf("%-36s %8d %8.3f %8.4f %8.3f %8.4f %9.3f\n", name, K, e.pearson, e.rmsAffine, e.spearman, e.rms, sec);
+            std::printf("%-36s %8d %8.3f %8.4f %8.3f %8.4f %9.3f\n", name, K, e.pearson,
+                        e.rmsAffine, e.spearman, e.rms, sec);
         };
         // The peer with fewer rays (independent seeds): its own noise against the reference.
         report("peer: ray-traced spheres", peerRays, peer, tPeerAll);
@@ -332,10 +371,13 @@ int main(int argc, char** argv) {
                     const float* q = &cloud.xyz[3 * pick[p]];
                     est[p] = occlusionAt(g, {q[0], q[1], q[2]});
                 }
-                report(c == 2 ? "density r/4 -> AO r/2 (volume)" : "density r/2 -> AO r/2 (spheres)", K, est, sec);
+                report(
+                    c == 2 ? "density r/4 -> AO r/2 (volume)" : "density r/2 -> AO r/2 (spheres)",
+                    K, est, sec);
             }
         }
-        std::printf("peak RSS %.0f MiB, load %s\n", plume::bench::peakRssMiB(), plume::bench::loadAverage().c_str());
+        std::printf("peak RSS %.0f MiB, load %s\n", plume::bench::peakRssMiB(),
+                    plume::bench::loadAverage().c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_bench_ao: error: %s\n", e.what());
         return 1;

@@ -25,8 +25,9 @@ namespace {
 
 using bench::peakRssMiB;
 
-
-double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 /// The brute force's pair tests, from the clusters alone (see the file comment).
 std::uint64_t brutePairTests(const kernels::Clusters& c) {
@@ -49,16 +50,24 @@ int main(int argc, char** argv) {
     double bruteSeconds = 60, k = 12;
     std::vector<double> radii{0.5, 2.0};
     app.add_option("--sizes", sizes, "Particle counts (Karman demo)");
-    app.add_option("--steps", steps, "Demo steps generated (the last three are the window)")->capture_default_str();
+    app.add_option("--steps", steps, "Demo steps generated (the last three are the window)")
+        ->capture_default_str();
     app.add_option("--repeats", repeats, "Timed repetitions of ours (min)")->capture_default_str();
-    app.add_option("--brute-seconds", bruteSeconds, "Run the brute force in full when predicted below this")->capture_default_str();
-    app.add_option("--k", k, "Kernel radius factor (thresholds derive from r)")->capture_default_str();
-    app.add_option("--cluster-radii", radii, "Thresholds 3 (f r)^2 for these f (2: the scene default)");
+    app.add_option("--brute-seconds", bruteSeconds,
+                   "Run the brute force in full when predicted below this")
+        ->capture_default_str();
+    app.add_option("--k", k, "Kernel radius factor (thresholds derive from r)")
+        ->capture_default_str();
+    app.add_option("--cluster-radii", radii,
+                   "Thresholds 3 (f r)^2 for these f (2: the scene default)");
     CLI11_PARSE(app, argc, argv);
     int failures = 0;
-    std::printf("pathline clustering, Karman demo, window 3, threshold 3 (f r)^2, min length r/4, min cluster 20 (f = 2: the scene defaults)\n");
-    std::printf("%9s %4s %9s %8s %8s %12s %10s %12s %12s %9s %6s %s\n", "pathlines", "f", "clusters", "kept", "ours ms", "pair tests",
-                "brute s", "brute tests", "brute how", "speed-up", "same", "load");
+    std::printf(
+        "pathline clustering, Karman demo, window 3, threshold 3 (f r)^2, min length r/4, min "
+        "cluster 20 (f = 2: the scene defaults)\n");
+    std::printf("%9s %4s %9s %8s %8s %12s %10s %12s %12s %9s %6s %s\n", "pathlines", "f",
+                "clusters", "kept", "ours ms", "pair tests", "brute s", "brute tests", "brute how",
+                "speed-up", "same", "load");
     for (const std::size_t n : sizes) {
         demo::DemoOptions o;
         o.particles = n, o.steps = std::max<std::size_t>(steps, 3);
@@ -76,54 +85,61 @@ int main(int argc, char** argv) {
                 for (std::size_t a = 0; a < 3; ++a) p.xyz[9 * i + 3 * s + a] = frames[s][3 * i + a];
         const double r = kernels::kernelRadius(seed.volume, count, k);
         for (const double f : radii) {
-        const kernels::ClusterSettings cs{3 * (f * r) * (f * r), r / 4, 20};
+            const kernels::ClusterSettings cs{3 * (f * r) * (f * r), r / 4, 20};
 
-        kernels::Clusters ours;
-        double best = 1e30;
-        for (int rep = 0; rep < std::max(repeats, 1); ++rep) {
-            const auto t0 = Clock::now();
-            ours = kernels::clusterPathlines(p, cs);
-            best = std::min(best, seconds(t0));
-        }
-        const std::uint64_t bruteTests = brutePairTests(ours);
-        // A short prefix of the brute force gives its time per pair test.
-        std::size_t refs = std::min<std::size_t>(ours.reference.size(), 50);
-        auto t0 = Clock::now();
-        kernels::Clusters prefix = kernels::clusterPathlinesBruteForce(p, cs, refs);
-        double prefixTime = seconds(t0);
-        while (prefixTime < 0.5 && refs < ours.reference.size()) {
-            refs = std::min(ours.reference.size(), refs * 4);
-            t0 = Clock::now();
-            prefix = kernels::clusterPathlinesBruteForce(p, cs, refs);
-            prefixTime = seconds(t0);
-        }
-        const double perTest = prefixTime / double(std::max<std::uint64_t>(prefix.pairTests, 1));
-        const double predicted = perTest * double(bruteTests);
-        bool same = true;
-        double bruteTime = predicted;
-        std::string how = "extrapolated";
-        if (refs >= ours.reference.size() || predicted <= bruteSeconds) {
-            t0 = Clock::now();
-            const kernels::Clusters full = refs >= ours.reference.size() ? prefix : kernels::clusterPathlinesBruteForce(p, cs);
-            bruteTime = refs >= ours.reference.size() ? prefixTime : seconds(t0);
-            same = full.clusterOf == ours.clusterOf && full.reference == ours.reference && full.kept == ours.kept &&
-                   full.pairTests == bruteTests;
-            how = "full run";
-        } else {  // the prefix's clusters are complete: they must be ours
-            for (std::size_t j = 0; j < count; ++j) {
-                const std::int32_t a = prefix.clusterOf[j], b = ours.clusterOf[j];
-                if (a == -1 || b == -1 || b < std::int32_t(refs)) same = same && a == b;  // length filter, or formed
-                else same = same && a == -2;                                               // not reached yet
+            kernels::Clusters ours;
+            double best = 1e30;
+            for (int rep = 0; rep < std::max(repeats, 1); ++rep) {
+                const auto t0 = Clock::now();
+                ours = kernels::clusterPathlines(p, cs);
+                best = std::min(best, seconds(t0));
             }
-            same = same && std::equal(prefix.reference.begin(), prefix.reference.end(), ours.reference.begin());
-            how = "first " + std::to_string(refs) + " refs";
-        }
-        failures += !same;
-        std::printf("%9zu %4.1f %9zu %8zu %8.2f %12llu %10.2f %12llu %12s %8.0fx %6s %s\n", count, f, ours.reference.size(), ours.kept.size(),
-                    1e3 * best, static_cast<unsigned long long>(ours.pairTests), bruteTime,
-                    static_cast<unsigned long long>(bruteTests), how.c_str(), bruteTime / best, same ? "yes" : "NO",
-                    bench::loadAverage().c_str());
-        std::fflush(stdout);
+            const std::uint64_t bruteTests = brutePairTests(ours);
+            // A short prefix of the brute force gives its time per pair test.
+            std::size_t refs = std::min<std::size_t>(ours.reference.size(), 50);
+            auto t0 = Clock::now();
+            kernels::Clusters prefix = kernels::clusterPathlinesBruteForce(p, cs, refs);
+            double prefixTime = seconds(t0);
+            while (prefixTime < 0.5 && refs < ours.reference.size()) {
+                refs = std::min(ours.reference.size(), refs * 4);
+                t0 = Clock::now();
+                prefix = kernels::clusterPathlinesBruteForce(p, cs, refs);
+                prefixTime = seconds(t0);
+            }
+            const double perTest =
+                prefixTime / double(std::max<std::uint64_t>(prefix.pairTests, 1));
+            const double predicted = perTest * double(bruteTests);
+            bool same = true;
+            double bruteTime = predicted;
+            std::string how = "extrapolated";
+            if (refs >= ours.reference.size() || predicted <= bruteSeconds) {
+                t0 = Clock::now();
+                const kernels::Clusters full = refs >= ours.reference.size()
+                                                   ? prefix
+                                                   : kernels::clusterPathlinesBruteForce(p, cs);
+                bruteTime = refs >= ours.reference.size() ? prefixTime : seconds(t0);
+                same = full.clusterOf == ours.clusterOf && full.reference == ours.reference &&
+                       full.kept == ours.kept && full.pairTests == bruteTests;
+                how = "full run";
+            } else {  // the prefix's clusters are complete: they must be ours
+                for (std::size_t j = 0; j < count; ++j) {
+                    const std::int32_t a = prefix.clusterOf[j], b = ours.clusterOf[j];
+                    if (a == -1 || b == -1 || b < std::int32_t(refs))
+                        same = same && a == b;  // length filter, or formed
+                    else
+                        same = same && a == -2;  // not reached yet
+                }
+                same = same && std::equal(prefix.reference.begin(), prefix.reference.end(),
+                                          ours.reference.begin());
+                how = "first " + std::to_string(refs) + " refs";
+            }
+            failures += !same;
+            std::printf("%9zu %4.1f %9zu %8zu %8.2f %12llu %10.2f %12llu %12s %8.0fx %6s %s\n",
+                        count, f, ours.reference.size(), ours.kept.size(), 1e3 * best,
+                        static_cast<unsigned long long>(ours.pairTests), bruteTime,
+                        static_cast<unsigned long long>(bruteTests), how.c_str(), bruteTime / best,
+                        same ? "yes" : "NO", bench::loadAverage().c_str());
+            std::fflush(stdout);
         }
     }
     std::printf("peak RSS %.0f MiB\n", peakRssMiB());

@@ -25,8 +25,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "BenchProcess.h"
 #include "BakePeers.h"
+#include "BenchProcess.h"
 #include "plume/Error.h"
 #include "plume/demo/Demo.h"
 #include "plume/ingest/Dataset.h"
@@ -42,13 +42,12 @@ using plume::kernels::KdeSettings;
 namespace bench = plume::bench;
 
 double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 using bench::peakRssMiB;
 using bench::resetPeakRss;
-
-
 
 // ---- inputs ----------------------------------------------------------------------------
 
@@ -63,7 +62,8 @@ struct Input {
 // The last step of a demo sequence of n particles (generated once into `dir`, then reused).
 Input demoInput(const std::string& name, std::size_t n, std::size_t steps,
                 const std::filesystem::path& dir) {
-    const auto folder = dir / (name + "-" + std::to_string(n) + "-" + std::to_string(steps) + "steps");
+    const auto folder =
+        dir / (name + "-" + std::to_string(n) + "-" + std::to_string(steps) + "steps");
     const auto path = folder / (name + ".h5part");
     auto load = [&]() -> std::optional<Input> {
         if (!std::filesystem::exists(path)) return std::nullopt;
@@ -74,8 +74,9 @@ Input demoInput(const std::string& name, std::size_t n, std::size_t steps,
             if (step.count() != n) return std::nullopt;
             Input in{name, step.offsets, *ds.seedVolume(), ""};
             char text[160];
-            std::snprintf(text, sizeof text, "demo '%s', step %zu of %zu (t = %g), seed volume %.4g",
-                          name.c_str(), steps - 1, steps, step.time, in.seedVolume);
+            std::snprintf(text, sizeof text,
+                          "demo '%s', step %zu of %zu (t = %g), seed volume %.4g", name.c_str(),
+                          steps - 1, steps, step.time, in.seedVolume);
             in.detail = text;
             return in;
         } catch (const std::exception&) {
@@ -114,7 +115,9 @@ struct Backend {
 };
 
 std::vector<Backend> ourBackends(const std::vector<std::string>& wanted) {
-    auto want = [&](const char* b) { return std::find(wanted.begin(), wanted.end(), b) != wanted.end(); };
+    auto want = [&](const char* b) {
+        return std::find(wanted.begin(), wanted.end(), b) != wanted.end();
+    };
     std::vector<Backend> out;
     if (want("tbb"))
         out.push_back({"TBB", [](std::span<const float> p, const KdeSettings& s) {
@@ -132,8 +135,9 @@ std::vector<Backend> ourBackends(const std::vector<std::string>& wanted) {
             std::printf("note: no OpenCL row: %s\n", cl.reason.c_str());
         }
 #else
-        std::printf("note: OpenCL row not built (configure found no "
-                    "kernels/include/plume/kernels/KdeOpenCl.h)\n");
+        std::printf(
+            "note: OpenCL row not built (configure found no "
+            "kernels/include/plume/kernels/KdeOpenCl.h)\n");
 #endif
     }
     return out;
@@ -146,7 +150,8 @@ std::vector<Backend> ourBackends(const std::vector<std::string>& wanted) {
 double cpuSeconds() {
     rusage u{};
     getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 struct Timed {
@@ -213,7 +218,8 @@ Accuracy checkAccuracy(const std::vector<float>& xyz, const KdeSettings& s, cons
         const auto& o = got.origins[b];
         double lo[3], hi[3];
         for (int c = 0; c < 3; ++c)
-            lo[c] = o[std::size_t(c)] * s.voxelSize - s.radius, hi[c] = (o[std::size_t(c)] + 7) * s.voxelSize + s.radius;
+            lo[c] = o[std::size_t(c)] * s.voxelSize - s.radius,
+            hi[c] = (o[std::size_t(c)] + 7) * s.voxelSize + s.radius;
         std::vector<double> near;
         for (std::size_t i = 0; i + 2 < xyz.size(); i += 3)
             if (xyz[i] >= lo[0] && xyz[i] <= hi[0] && xyz[i + 1] >= lo[1] && xyz[i + 1] <= hi[1] &&
@@ -232,7 +238,8 @@ Accuracy checkAccuracy(const std::vector<float>& xyz, const KdeSettings& s, cons
             r.maxRho = std::max(r.maxRho, rho[v]);
             for (std::size_t c = 0; c < grad.size() / V; ++c) {
                 const double g = grad[3 * v + c];
-                r.dGrad = std::max(r.dGrad, std::abs(double(got.gradient[3 * (b * V + v) + c]) - g));
+                r.dGrad =
+                    std::max(r.dGrad, std::abs(double(got.gradient[3 * (b * V + v) + c]) - g));
                 r.maxGrad = std::max(r.maxGrad, std::abs(g));
             }
         }
@@ -267,8 +274,8 @@ struct Row {
 
 void printHeader() {
     std::printf("%-8s %-4s %-30s %8s %8s %8s %3s %9s %8s %8s %10s %7s %9s %9s %5s\n", "input", "h",
-                "row", "build s", "bake s", "total s", "n", "Mpart/s", "speedup", "cpu s", "active vox",
-                "RSS MiB", "err rho", "err grad", "load");
+                "row", "build s", "bake s", "total s", "n", "Mpart/s", "speedup", "cpu s",
+                "active vox", "RSS MiB", "err rho", "err grad", "load");
 }
 
 void printRow(const Row& r, std::size_t particles) {
@@ -281,8 +288,8 @@ void printRow(const Row& r, std::size_t particles) {
     }
     std::printf("%-8s %-4s %-30s %8s %8.3f %8.3f %3d %9.2f %8s %8.3f %10zu %7.0f %9s %9s %5.1f\n",
                 r.input.c_str(), r.voxel.c_str(), r.what.c_str(), build, r.bake, r.total(), r.runs,
-                double(particles) / r.total() / 1e6, speed, r.totalCpu(), r.active, r.rssMiB, eRho, eGrad,
-                bench::loadAverage1());
+                double(particles) / r.total() / 1e6, speed, r.totalCpu(), r.active, r.rssMiB, eRho,
+                eGrad, bench::loadAverage1());
     std::fflush(stdout);
 }
 
@@ -326,19 +333,21 @@ struct Goal {
 
 // One input at both voxel sizes: ours, then the peers. Returns the goals it checked.
 std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vector<Backend>& ours,
-                             std::vector<FlopRate>& flopRates,
-                             std::vector<std::string>& failures) {
+                             std::vector<FlopRate>& flopRates, std::vector<std::string>& failures) {
     std::vector<Goal> goals;
     const std::size_t n = in.count();
     const double r = plume::kernels::kernelRadius(in.seedVolume, n, opt.k);
     std::printf("\ninput %s: %zu particles, %s, k = %g -> r = %.5g (load average %s)\n",
                 in.name.c_str(), n, in.detail.c_str(), opt.k, r, bench::loadAverage().c_str());
     printHeader();
-    auto want = [&](const char* p) { return std::find(opt.peers.begin(), opt.peers.end(), p) != opt.peers.end(); };
+    auto want = [&](const char* p) {
+        return std::find(opt.peers.begin(), opt.peers.end(), p) != opt.peers.end();
+    };
     for (double div : opt.divisors) {
         const std::string hName = "r/" + std::to_string(int(div));
         const double h = r / div;
-        double bestDensity = 1e300, bestGradient = 1e300, bestDensityCpu = 1e300, bestGradientCpu = 1e300;
+        double bestDensity = 1e300, bestGradient = 1e300, bestDensityCpu = 1e300,
+               bestGradientCpu = 1e300;
         KdeBlocks activeSet;  // our density grid: the voxels the k-d tree gather visits
         std::vector<Origin> picks;
         for (const Backend& b : ours)
@@ -349,14 +358,18 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
                 // One untimed run first: the OpenCL program build (per settings) and first
                 // touches of the TBB arena and the allocator are not what a bake costs.
                 grid = b.bake(in.xyz, s);
-                const Timed t = timeMin([&] {
-                    grid = {};
-                    const double t0 = now();
-                    grid = b.bake(in.xyz, s);
-                    return now() - t0;
-                }, opt.repeats, opt.singleRunLimit);
-                Row row{in.name, hName, "ours " + b.name + (gradient ? " density+grad" : " density")};
-                row.bake = t.seconds, row.bakeCpu = t.cpu, row.runs = t.runs, row.active = grid.activeVoxels;
+                const Timed t = timeMin(
+                    [&] {
+                        grid = {};
+                        const double t0 = now();
+                        grid = b.bake(in.xyz, s);
+                        return now() - t0;
+                    },
+                    opt.repeats, opt.singleRunLimit);
+                Row row{in.name, hName,
+                        "ours " + b.name + (gradient ? " density+grad" : " density")};
+                row.bake = t.seconds, row.bakeCpu = t.cpu, row.runs = t.runs,
+                row.active = grid.activeVoxels;
                 row.rssMiB = peakRssMiB();
                 if (picks.empty()) picks = sampleBlocks(grid, opt.checkBlocks);
                 row.accuracy = checkAccuracy(in.xyz, s, grid, picks);
@@ -371,7 +384,8 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
                 if (!gradient && !activeSet.blockCount()) activeSet = std::move(grid);
                 const double pairs = expectedPairs(n, div);
                 char label[120];
-                std::snprintf(label, sizeof label, "%-8s %-4s %-30s", in.name.c_str(), hName.c_str(), row.what.c_str());
+                std::snprintf(label, sizeof label, "%-8s %-4s %-30s", in.name.c_str(),
+                              hName.c_str(), row.what.c_str());
                 flopRates.push_back({label, div, pairs, t.seconds, gradient});
             }
         if (opt.skipPeers) continue;
@@ -392,9 +406,10 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
             for (bool gradient : {false, true}) {
                 const KdeSettings s{r, h, gradient};
                 KdeBlocks grid;
-                const Timed t = timeMin([&] { return tree.gather(activeSet, s, grid); }, opt.repeats,
-                                        opt.singleRunLimit);
-                Row row{in.name, hName, std::string("kd-tree gather ") + (gradient ? "density+grad" : "density")};
+                const Timed t = timeMin([&] { return tree.gather(activeSet, s, grid); },
+                                        opt.repeats, opt.singleRunLimit);
+                Row row{in.name, hName,
+                        std::string("kd-tree gather ") + (gradient ? "density+grad" : "density")};
                 row.build = tree.buildSeconds(), row.buildCpu = treeCpu;
                 row.bake = t.seconds, row.bakeCpu = t.cpu, row.runs = t.runs;
                 row.active = grid.activeVoxels, row.rssMiB = peakRssMiB();
@@ -402,8 +417,9 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
                 row.accuracy = checkAccuracy(in.xyz, s, grid, picks);
                 printRow(row, n);
                 if (gradient && row.speedup > 0)
-                    goals.push_back({in.name + " " + hName + ": ours vs k-d tree gather (density+grad)",
-                                     row.speedup, cpuSpeedup(row, true), 25});
+                    goals.push_back(
+                        {in.name + " " + hName + ": ours vs k-d tree gather (density+grad)",
+                         row.speedup, cpuSpeedup(row, true), 25});
             }
         }
 #else
@@ -422,7 +438,8 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
             }
             auto vdbRow = [&](const std::string& what, const std::function<bench::PeerRun()>& run) {
                 bench::PeerRun last;
-                const Timed t = timeMin([&] { return (last = run()).seconds; }, opt.repeats, opt.singleRunLimit);
+                const Timed t = timeMin([&] { return (last = run()).seconds; }, opt.repeats,
+                                        opt.singleRunLimit);
                 Row row{in.name, hName, what};
                 row.build = build, row.buildCpu = buildCpu;
                 row.bake = t.seconds, row.bakeCpu = t.cpu, row.runs = t.runs;
@@ -432,22 +449,28 @@ std::vector<Goal> benchInput(const Input& in, const Options& opt, const std::vec
                 return row;
             };
             if (want("frustum")) {
-                const Row row = vdbRow("OpenVDB FrustumRasterizer", [&] { return points->frustumDensity(r); });
+                const Row row =
+                    vdbRow("OpenVDB FrustumRasterizer", [&] { return points->frustumDensity(r); });
                 if (row.speedup > 0)
-                    goals.push_back({in.name + " " + hName + ": ours vs OpenVDB FrustumRasterizer (density)",
-                                     row.speedup, cpuSpeedup(row, false), 15});
+                    goals.push_back(
+                        {in.name + " " + hName + ": ours vs OpenVDB FrustumRasterizer (density)",
+                         row.speedup, cpuSpeedup(row, false), 15});
             }
-            if (want("sdf")) vdbRow("OpenVDB rasterizeSpheres SDF", [&] { return points->sphereSdf(r); });
+            if (want("sdf"))
+                vdbRow("OpenVDB rasterizeSpheres SDF", [&] { return points->sphereSdf(r); });
         }
     }
     return goals;
 }
 
 // Our backends at h = r/4 over N (the same input kind regenerated at each N) and over k.
-void benchScaling(const Options& opt, const std::vector<Backend>& ours, const std::string& inputName,
-                  const std::vector<std::size_t>& counts, const std::vector<double>& ks) {
-    std::printf("\nscaling of our backends, input %s, h = r/4 (pairs per particle constant: "
-                "4/3 pi 4^3 = %.0f), min of %d\n", inputName.c_str(), expectedPairs(1, 4), opt.repeats);
+void benchScaling(const Options& opt, const std::vector<Backend>& ours,
+                  const std::string& inputName, const std::vector<std::size_t>& counts,
+                  const std::vector<double>& ks) {
+    std::printf(
+        "\nscaling of our backends, input %s, h = r/4 (pairs per particle constant: "
+        "4/3 pi 4^3 = %.0f), min of %d\n",
+        inputName.c_str(), expectedPairs(1, 4), opt.repeats);
     std::printf("%-9s %5s %9s %9s %-24s %9s %9s %9s\n", "N", "k", "r", "blocks", "backend",
                 "bake s", "Mpart/s", "ns/pair");
     auto one = [&](const Input& in, double k) {
@@ -456,14 +479,16 @@ void benchScaling(const Options& opt, const std::vector<Backend>& ours, const st
             for (bool gradient : {false, true}) {
                 const KdeSettings s{r, r / 4, gradient};
                 std::size_t blocks = b.bake(in.xyz, s).blockCount();  // untimed warm-up
-                const Timed t = timeMin([&] {
-                    const double t0 = now();
-                    blocks = b.bake(in.xyz, s).blockCount();
-                    return now() - t0;
-                }, opt.repeats, opt.singleRunLimit);
-                std::printf("%-9zu %5g %9.4g %9zu %-24s %9.3f %9.2f %9.2f\n", in.count(), k, r, blocks,
-                            (b.name + (gradient ? " density+grad" : " density")).c_str(), t.seconds,
-                            double(in.count()) / t.seconds / 1e6,
+                const Timed t = timeMin(
+                    [&] {
+                        const double t0 = now();
+                        blocks = b.bake(in.xyz, s).blockCount();
+                        return now() - t0;
+                    },
+                    opt.repeats, opt.singleRunLimit);
+                std::printf("%-9zu %5g %9.4g %9zu %-24s %9.3f %9.2f %9.2f\n", in.count(), k, r,
+                            blocks, (b.name + (gradient ? " density+grad" : " density")).c_str(),
+                            t.seconds, double(in.count()) / t.seconds / 1e6,
                             t.seconds / expectedPairs(in.count(), 4) * 1e9);
                 std::fflush(stdout);
             }
@@ -482,14 +507,16 @@ std::vector<std::string> splitList(const std::string& text) {
 }
 
 int run(const Options& opt) {
-    std::printf("plume_bench_bake: %zu particles, k = %g, min of %d runs (a first run over %g s "
-                "is not repeated), %u hardware threads\n", opt.particles, opt.k, opt.repeats,
-                opt.singleRunLimit, std::thread::hardware_concurrency());
+    std::printf(
+        "plume_bench_bake: %zu particles, k = %g, min of %d runs (a first run over %g s "
+        "is not repeated), %u hardware threads\n",
+        opt.particles, opt.k, opt.repeats, opt.singleRunLimit, std::thread::hardware_concurrency());
     std::printf("load average at start: %s\n", bench::loadAverage().c_str());
     // The peak is measured at the start and again after the peers; the larger counts (another
     // process on the cores lowers it, nothing raises it).
     auto peaks = bench::measureFmaPeaks(opt.quick ? 0.2 : 1.0);
-    for (const auto& p : peaks) std::printf("fp32 peak, %-12s all threads: %8.1f GFLOP/s\n", p.isa.c_str(), p.gflops);
+    for (const auto& p : peaks)
+        std::printf("fp32 peak, %-12s all threads: %8.1f GFLOP/s\n", p.isa.c_str(), p.gflops);
     const std::vector<Backend> ours = ourBackends(opt.backends);
 
     std::vector<Goal> goals;
@@ -501,19 +528,21 @@ int run(const Options& opt) {
         goals.insert(goals.end(), g.begin(), g.end());
     }
 
-    std::printf("\nnotes on the rows\n"
-                "  ours: from float xyz to 8^3 blocks (binning included), one untimed warm-up run "
-                "(OpenCL program build) before the timed ones; err = max |d rho| / max rho "
-                "and max |d grad| / max |grad| against float64 eq. 1-2 (densityAtPoints) at all voxels "
-                "of %zu sampled blocks (the max-density block + random ones) of the full input\n"
-                "  kd-tree gather: nanoflann 1.4 tree (leaf %zu) over all particles, one radius search "
-                "per voxel of our active set (voxels with rho > 0, handed over for free), TBB over blocks; "
-                "hits summed as found (no neighbour list); build = tree build\n"
-                "  %s; build = point index + point data grid at h\n  %s\n"
-                "  speedup = total of the row / our best total for the same quantity (density or "
-                "density+grad; the OpenVDB rows against our density); cpu s = process CPU time of "
-                "build + fastest bake (all threads)\n",
-                opt.checkBlocks, opt.kdLeaf, bench::VdbPoints::frustumNote().c_str(), bench::VdbPoints::sdfNote().c_str());
+    std::printf(
+        "\nnotes on the rows\n"
+        "  ours: from float xyz to 8^3 blocks (binning included), one untimed warm-up run "
+        "(OpenCL program build) before the timed ones; err = max |d rho| / max rho "
+        "and max |d grad| / max |grad| against float64 eq. 1-2 (densityAtPoints) at all voxels "
+        "of %zu sampled blocks (the max-density block + random ones) of the full input\n"
+        "  kd-tree gather: nanoflann 1.4 tree (leaf %zu) over all particles, one radius search "
+        "per voxel of our active set (voxels with rho > 0, handed over for free), TBB over blocks; "
+        "hits summed as found (no neighbour list); build = tree build\n"
+        "  %s; build = point index + point data grid at h\n  %s\n"
+        "  speedup = total of the row / our best total for the same quantity (density or "
+        "density+grad; the OpenVDB rows against our density); cpu s = process CPU time of "
+        "build + fastest bake (all threads)\n",
+        opt.checkBlocks, opt.kdLeaf, bench::VdbPoints::frustumNote().c_str(),
+        bench::VdbPoints::sdfNote().c_str());
     const auto again = bench::measureFmaPeaks(opt.quick ? 0.2 : 1.0);
     std::printf("\nfp32 peak again after the peers:");
     for (std::size_t i = 0; i < again.size(); ++i) {
@@ -521,26 +550,31 @@ int run(const Options& opt) {
         peaks[i].gflops = std::max(peaks[i].gflops, again[i].gflops);
     }
     const double peak = peaks.front().gflops;
-    std::printf(" GFLOP/s; peak used: %s %.1f GFLOP/s (the larger)\n", peaks.front().isa.c_str(), peak);
-    std::printf("achieved flop rate: expected in-ball pairs N * 4/3 pi (r/h)^3 over the bake time, "
-                "times %g (density) or %g (density+grad) flops per pair for eq. 1-2 evaluated "
-                "directly, or %g / %g with the row term shared (the least any per-pair gather "
-                "does); an FMA counts 2\n",
-                kFlopsDensity, kFlopsGradient, kMinFlopsDensity, kMinFlopsGradient);
+    std::printf(" GFLOP/s; peak used: %s %.1f GFLOP/s (the larger)\n", peaks.front().isa.c_str(),
+                peak);
+    std::printf(
+        "achieved flop rate: expected in-ball pairs N * 4/3 pi (r/h)^3 over the bake time, "
+        "times %g (density) or %g (density+grad) flops per pair for eq. 1-2 evaluated "
+        "directly, or %g / %g with the row term shared (the least any per-pair gather "
+        "does); an FMA counts 2\n",
+        kFlopsDensity, kFlopsGradient, kMinFlopsDensity, kMinFlopsGradient);
     std::vector<std::string> flopLines;
     for (const FlopRate& f : flopRates) {
         const double gf = f.pairs * (f.gradient ? kFlopsGradient : kFlopsDensity) / f.seconds / 1e9;
-        const double gfMin = f.pairs * (f.gradient ? kMinFlopsGradient : kMinFlopsDensity) / f.seconds / 1e9;
+        const double gfMin =
+            f.pairs * (f.gradient ? kMinFlopsGradient : kMinFlopsDensity) / f.seconds / 1e9;
         char line[260];
         std::snprintf(line, sizeof line,
-                      "%s %6.2f Gpairs/s  direct %6.1f GFLOP/s %5.1f %%  minimal %6.1f GFLOP/s %5.1f %% of peak",
+                      "%s %6.2f Gpairs/s  direct %6.1f GFLOP/s %5.1f %%  minimal %6.1f GFLOP/s "
+                      "%5.1f %% of peak",
                       f.label.c_str(), f.pairs / f.seconds / 1e9, gf, 100 * gf / peak, gfMin,
                       100 * gfMin / peak);
         std::printf("%s\n", line);
         if (f.divisor == 8) flopLines.push_back(line);
         if (gf > peak)
-            std::printf("  warning: above the measured peak: the peak was measured while other "
-                        "processes held the cores\n");
+            std::printf(
+                "  warning: above the measured peak: the peak was measured while other "
+                "processes held the cores\n");
     }
     if (!goals.empty()) std::printf("\ngoals\n");
     for (const Goal& g : goals)
@@ -549,45 +583,58 @@ int run(const Options& opt) {
     for (const auto& l : flopLines) std::printf("  %s  (goal >= 30 %%)\n", l.c_str());
 
     if (!opt.skipScaling && !ours.empty()) {
-        const std::vector<std::size_t> counts = opt.quick ? std::vector<std::size_t>{5000, 20000}
-                                                          : std::vector<std::size_t>{100000, 1000000, 4000000};
-        const std::vector<double> ks = opt.quick ? std::vector<double>{4, 12} : std::vector<double>{4, 8, 12, 16};
+        const std::vector<std::size_t> counts =
+            opt.quick ? std::vector<std::size_t>{5000, 20000}
+                      : std::vector<std::size_t>{100000, 1000000, 4000000};
+        const std::vector<double> ks =
+            opt.quick ? std::vector<double>{4, 12} : std::vector<double>{4, 8, 12, 16};
         for (const std::string& name : opt.inputs) benchScaling(opt, ours, name, counts, ks);
     }
-    std::printf("\npeak RSS of the whole run: see the rows (reset per row); process VmHWM now %.0f MiB\n",
-                peakRssMiB());
+    std::printf(
+        "\npeak RSS of the whole run: see the rows (reset per row); process VmHWM now %.0f MiB\n",
+        peakRssMiB());
     std::printf("load average at end: %s\n", bench::loadAverage().c_str());
     for (const auto& f : failures)
-        std::printf("ACCURACY FAILURE: %s beyond 1e-5 max rho / 1e-4 max |grad| of the float64 "
-                    "reference\n", f.c_str());
+        std::printf(
+            "ACCURACY FAILURE: %s beyond 1e-5 max rho / 1e-4 max |grad| of the float64 "
+            "reference\n",
+            f.c_str());
     return failures.empty() ? 0 : 1;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"Bake throughput: plume's KDE bake vs the k-d tree gather and OpenVDB's rasterizers"};
+    CLI::App app{
+        "Bake throughput: plume's KDE bake vs the k-d tree gather and OpenVDB's rasterizers"};
     Options opt;
     std::string backends = "tbb,opencl", peers = "kdtree,frustum,sdf", inputs = "jet,uniform",
                 divisors = "4,8";
     app.add_option("--particles", opt.particles, "Particles in the step")->capture_default_str();
-    app.add_option("--repeats", opt.repeats, "Timed runs per row (min reported)")->capture_default_str();
+    app.add_option("--repeats", opt.repeats, "Timed runs per row (min reported)")
+        ->capture_default_str();
     app.add_option("--k", opt.k, "Kernel width factor of the radius rule")->capture_default_str();
     app.add_flag("--quick", opt.quick, "Small sizes for a smoke test");
     app.add_flag("--skip-peers", opt.skipPeers, "Only our backends");
     app.add_flag("--skip-scaling", opt.skipScaling, "No N / k scaling tables");
     app.add_option("--backends", backends, "Our backends: tbb,opencl")->capture_default_str();
     app.add_option("--peers", peers, "Peers: kdtree,frustum,sdf")->capture_default_str();
-    app.add_option("--inputs", inputs, "Inputs: jet,dambreak,karman,uniform")->capture_default_str();
+    app.add_option("--inputs", inputs, "Inputs: jet,dambreak,karman,uniform")
+        ->capture_default_str();
     app.add_option("--divisors", divisors, "Voxel sizes as r / d")->capture_default_str();
-    app.add_option("--kdtree-leaf", opt.kdLeaf, "nanoflann's maximum leaf size")->capture_default_str();
-    app.add_option("--steps", opt.steps, "Demo steps generated (the last one is baked)")->capture_default_str();
-    app.add_option("--check-blocks", opt.checkBlocks, "Blocks checked against float64")->capture_default_str();
-    app.add_option("--single-run-limit", opt.singleRunLimit, "A first run longer than this (s) is not repeated")
+    app.add_option("--kdtree-leaf", opt.kdLeaf, "nanoflann's maximum leaf size")
+        ->capture_default_str();
+    app.add_option("--steps", opt.steps, "Demo steps generated (the last one is baked)")
+        ->capture_default_str();
+    app.add_option("--check-blocks", opt.checkBlocks, "Blocks checked against float64")
+        ->capture_default_str();
+    app.add_option("--single-run-limit", opt.singleRunLimit,
+                   "A first run longer than this (s) is not repeated")
         ->capture_default_str();
     app.add_option("--dir", opt.dir, "Where generated demo inputs are kept")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
-    opt.backends = splitList(backends), opt.peers = splitList(peers), opt.inputs = splitList(inputs);
+    opt.backends = splitList(backends), opt.peers = splitList(peers),
+    opt.inputs = splitList(inputs);
     opt.divisors.clear();
     for (const std::string& d : splitList(divisors)) opt.divisors.push_back(std::stod(d));
     if (opt.quick) {

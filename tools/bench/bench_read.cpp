@@ -26,7 +26,8 @@
 namespace {
 
 double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 void writeInput(const std::string& path, std::size_t n) {
@@ -38,7 +39,8 @@ void writeInput(const std::string& path, std::size_t n) {
         return float(s >> 40) / float(1 << 24);
     };
     for (std::size_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 3; ++c) xyz[3 * i + std::size_t(c)] = rnd(), vel[3 * i + std::size_t(c)] = rnd() - 0.5f;
+        for (int c = 0; c < 3; ++c)
+            xyz[3 * i + std::size_t(c)] = rnd(), vel[3 * i + std::size_t(c)] = rnd() - 0.5f;
         speed[i] = rnd();
         ids[i] = std::int64_t(i);
     }
@@ -313,7 +315,8 @@ void benchIds(std::size_t n, int repeats) {
             }
             ms[known] = median(t) * 1e3;
         }
-        std::printf("%-11s own pass %8.2f ms   order noted at read %8.2f ms\n", order, ms[0], ms[1]);
+        std::printf("%-11s own pass %8.2f ms   order noted at read %8.2f ms\n", order, ms[0],
+                    ms[1]);
     }
 }
 
@@ -325,7 +328,8 @@ int main(int argc, char** argv) {
     int repeats = 9;
     std::string dir = std::filesystem::temp_directory_path().string();
     app.add_option("--particles", n, "Particles in the step")->capture_default_str();
-    app.add_option("--repeats", repeats, "Timed repetitions (median reported)")->capture_default_str();
+    app.add_option("--repeats", repeats, "Timed repetitions (median reported)")
+        ->capture_default_str();
     app.add_option("--dir", dir, "Where to write the input file")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -336,7 +340,7 @@ int main(int argc, char** argv) {
     RawStep raw;
     plume::ingest::ParticleStep ours;
     rawRead(path, n, raw, false), plumeRead(path, n, ours, false);  // warm the page cache
-    std::vector<double> t[6];  // raw/plume: reused, fresh buffers, cold cache (reused)
+    std::vector<double> t[6];            // raw/plume: reused, fresh buffers, cold cache (reused)
     for (int r = 0; r < repeats; ++r) {  // interleaved, so drift hits all alike
         t[0].push_back(rawRead(path, n, raw, false));
         t[1].push_back(plumeRead(path, n, ours, false));
@@ -347,8 +351,10 @@ int main(int argc, char** argv) {
         dropFromCache(path);
         t[5].push_back(plumeRead(path, n, ours, false));
     }
-    std::printf("particles %zu, datasets x,y,z,id,speed = %.1f MB as stored, median of %d, "
-                "warm page cache\n", n, bytes / 1e6, repeats);
+    std::printf(
+        "particles %zu, datasets x,y,z,id,speed = %.1f MB as stored, median of %d, "
+        "warm page cache\n",
+        n, bytes / 1e6, repeats);
     const char* names[6] = {"raw HDF5, buffers reused", "plume, buffers reused",
                             "raw HDF5, fresh buffers",  "plume, fresh buffers",
                             "raw HDF5, cold cache",     "plume, cold cache"};
@@ -358,13 +364,14 @@ int main(int argc, char** argv) {
         std::printf("%-26s %8.2f ms  %8.0f MB/s\n", names[k], m[k] * 1e3, bytes / m[k] / 1e6);
     }
     std::printf("ratio plume/raw, reused   %8.3f  (throughput; goal >= 0.9)\n", m[0] / m[1]);
-    std::printf("  best of each, reused    %8.3f  (the fastest of %d: less sensitive to load)\n",
-                *std::min_element(t[0].begin(), t[0].end()) /
-                    *std::min_element(t[1].begin(), t[1].end()),
-                repeats);
+    std::printf(
+        "  best of each, reused    %8.3f  (the fastest of %d: less sensitive to load)\n",
+        *std::min_element(t[0].begin(), t[0].end()) / *std::min_element(t[1].begin(), t[1].end()),
+        repeats);
     std::printf("ratio plume/raw, fresh    %8.3f\n", m[2] / m[3]);
     std::printf("ratio plume/raw, cold     %8.3f\n", m[4] / m[5]);
-    std::printf("peak RSS                  %8.1f MiB\n", plume::toMiB(double(plume::peakResidentBytes())));
+    std::printf("peak RSS                  %8.1f MiB\n",
+                plume::toMiB(double(plume::peakResidentBytes())));
     std::filesystem::remove(path);
     benchLayouts(dir, n, repeats);
     benchIds(n, repeats);

@@ -36,13 +36,17 @@ namespace {
 
 struct Size {
     int w = 0, h = 0;
-    std::string label() const { return w == h ? std::to_string(w) : std::to_string(w) + "x" + std::to_string(h); }
+    std::string label() const {
+        return w == h ? std::to_string(w) : std::to_string(w) + "x" + std::to_string(h);
+    }
 };
 
 Size parseSize(const std::string& text) {
     Size s;
     if (std::sscanf(text.c_str(), "%dx%d", &s.w, &s.h) == 2 && s.w > 0 && s.h > 0) return s;
-    if (std::sscanf(text.c_str(), "%d", &s.w) == 1 && s.w > 0 && text.find('x') == std::string::npos) return {s.w, s.w};
+    if (std::sscanf(text.c_str(), "%d", &s.w) == 1 && s.w > 0 &&
+        text.find('x') == std::string::npos)
+        return {s.w, s.w};
     throw plume::Error("bad size '" + text + "' (N or WxH)");
 }
 
@@ -51,7 +55,8 @@ Size parseSize(const std::string& text) {
 void uploadBandwidth(int mib, int repeats) {
     const std::size_t bytes = std::size_t(mib) << 20;
     std::vector<unsigned char> host(bytes);
-    for (std::size_t i = 0; i < bytes; ++i) host[i] = static_cast<unsigned char>(i * 2654435761u >> 24);
+    for (std::size_t i = 0; i < bytes; ++i)
+        host[i] = static_cast<unsigned char>(i * 2654435761u >> 24);
     GLuint id = 0;
     glCreateBuffers(1, &id);
     const render::gl::Buffer buffer(id);
@@ -61,7 +66,8 @@ void uploadBandwidth(int mib, int repeats) {
         const auto t0 = std::chrono::steady_clock::now();
         glNamedBufferSubData(id, 0, GLsizeiptr(bytes), host.data());
         glFinish();
-        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double t =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (rep > 0) best = std::min(best, t);
     }
     render::gl::check("upload bandwidth");
@@ -70,18 +76,21 @@ void uploadBandwidth(int mib, int repeats) {
 }
 
 // Step `index` of a data file, baked as `plume bake` plans it (gradient included).
-cache::BakedStep bakeFileStep(const std::string& file, std::size_t index, const render::Scene& scene) {
+cache::BakedStep bakeFileStep(const std::string& file, std::size_t index,
+                              const render::Scene& scene) {
     const ingest::Dataset ds = ingest::Dataset::open(file);
     const ingest::BakePlan plan = ingest::planBake(ds, {});
     render::Scene shaded = scene;
-    if (shaded.shading == render::Shading::None) shaded.shading = render::Shading::Phong;  // bake the gradient
-    cache::StepBaker baker(ds, plan, {render::productsFor(shaded, plan), kernels::Backend::Auto}, nullptr);
+    if (shaded.shading == render::Shading::None)
+        shaded.shading = render::Shading::Phong;  // bake the gradient
+    cache::StepBaker baker(ds, plan, {render::productsFor(shaded, plan), kernels::Backend::Auto},
+                           nullptr);
     return baker.get(index).step;
 }
 
 // Frame time (min of `repeats`) and the picture.
-double timedRender(render::HeadlessRenderer& gpu, const render::Scene& sc, Size size, double ref, int repeats,
-                   render::Image* out) {
+double timedRender(render::HeadlessRenderer& gpu, const render::Scene& sc, Size size, double ref,
+                   int repeats, render::Image* out) {
     double best = 1e30;
     for (int rep = 0; rep < repeats; ++rep) {
         *out = gpu.volume().render(sc, size.w, size.h, ref);
@@ -91,16 +100,17 @@ double timedRender(render::HeadlessRenderer& gpu, const render::Scene& sc, Size 
 }
 
 // Issue 20's table: integration x ray step against point samples at 1/16 voxel.
-void qualityTable(render::HeadlessRenderer& gpu, const render::Scene& scene, Size size, double ref, int repeats,
-                  const std::string& pngPrefix) {
+void qualityTable(render::HeadlessRenderer& gpu, const render::Scene& scene, Size size, double ref,
+                  int repeats, const std::string& pngPrefix) {
     render::Scene fine = scene;
     fine.preintegration = false, fine.jitter = false, fine.rayStep = 1.0 / 16.0;
     render::Image reference;
     const double tFine = timedRender(gpu, fine, size, ref, 1, &reference);
     if (!pngPrefix.empty()) render::writePng(reference, pngPrefix + "reference.png");
-    std::printf("quality (%s, %s): reference point samples at 1/16 voxel, %.0f ms\n", render::shadingName(scene.shading),
-                size.label().c_str(), 1e3 * tFine);
-    std::printf("%-16s %8s %10s %10s %10s %12s\n", "integration", "step vox", "ms", "x default", "PSNR dB", "max |diff|");
+    std::printf("quality (%s, %s): reference point samples at 1/16 voxel, %.0f ms\n",
+                render::shadingName(scene.shading), size.label().c_str(), 1e3 * tFine);
+    std::printf("%-16s %8s %10s %10s %10s %12s\n", "integration", "step vox", "ms", "x default",
+                "PSNR dB", "max |diff|");
     double tDefault = 0;
     for (int config = 0; config < 4; ++config)
         for (double st : {1.0, 0.5, 0.25}) {
@@ -111,7 +121,8 @@ void qualityTable(render::HeadlessRenderer& gpu, const render::Scene& scene, Siz
             if (config == 0 && st == 1.0) tDefault = t;
             const auto d = render::compareImages(img, reference, 0);
             const char* names[4] = {"point", "point+jitter", "preint", "preint+jitter"};
-            std::printf("%-16s %8.3f %10.1f %10.2f %10.1f %12.0f\n", names[config], st, 1e3 * t, t / tDefault, d.psnr, d.maxAbs);
+            std::printf("%-16s %8.3f %10.1f %10.2f %10.1f %12.0f\n", names[config], st, 1e3 * t,
+                        t / tDefault, d.psnr, d.maxAbs);
             std::fflush(stdout);
             if (!pngPrefix.empty() && st == 1.0)
                 render::writePng(img, pngPrefix + std::string(names[config]) + ".png");
@@ -135,16 +146,23 @@ int main(int argc, char** argv) {
     int repeats = 3;
     app.add_option("--demos", names, "Demos (their last of --steps frames)");
     app.add_option("--sizes", sizeArgs, "Image sizes: N (square) or WxH")->delimiter(',');
-    app.add_option("--effects", effectNames, "Effects: none,phong,gooch,silhouettes")->delimiter(',');
+    app.add_option("--effects", effectNames, "Effects: none,phong,gooch,silhouettes")
+        ->delimiter(',');
     app.add_flag("--no-ray-step", noRayStep, "Skip the ray-step table");
-    app.add_flag("--quality", quality, "Issue 20's table: integration x ray step vs point samples at 1/16 voxel");
-    app.add_option("--scene", sceneFile, "Scene file for the quality and skip tables (camera, emphasis, shading)");
+    app.add_flag("--quality", quality,
+                 "Issue 20's table: integration x ray step vs point samples at 1/16 voxel");
+    app.add_option("--scene", sceneFile,
+                   "Scene file for the quality and skip tables (camera, emphasis, shading)");
     app.add_option("--file", file, "Render this data file's step instead of the demos");
     app.add_option("--file-step", fileStep, "The file's step")->capture_default_str();
-    app.add_option("--emphasis", emphasis, "rhoMin,rhoMax,alpha1,alpha2 for every effect (else the scene's)");
-    app.add_option("--skip-opacity", skipOpacity, "Scene::skipOpacity for every effect (else the scene's)");
-    app.add_option("--png", pngPrefix, "Write the quality table's 1-voxel pictures with this path prefix");
-    app.add_flag("--devices", devicesOnly, "Only print the GL renderer and the OpenCL device, then exit");
+    app.add_option("--emphasis", emphasis,
+                   "rhoMin,rhoMax,alpha1,alpha2 for every effect (else the scene's)");
+    app.add_option("--skip-opacity", skipOpacity,
+                   "Scene::skipOpacity for every effect (else the scene's)");
+    app.add_option("--png", pngPrefix,
+                   "Write the quality table's 1-voxel pictures with this path prefix");
+    app.add_flag("--devices", devicesOnly,
+                 "Only print the GL renderer and the OpenCL device, then exit");
     app.add_option("--upload-mib", uploadMib, "Also time a buffer upload of this many MiB (0: no)");
     app.add_option("--steps", steps, "Demo steps generated")->capture_default_str();
     app.add_option("--repeats", repeats, "Timed repetitions (min)")->capture_default_str();
@@ -158,27 +176,32 @@ int main(int argc, char** argv) {
         if (devicesOnly) {
             const kernels::OpenClStatus cl = kernels::openClStatus();
             if (cl.available)
-                std::printf("opencl: %s (%s), %s\n", cl.device.c_str(), cl.platform.c_str(), cl.gpu ? "gpu" : "cpu");
+                std::printf("opencl: %s (%s), %s\n", cl.device.c_str(), cl.platform.c_str(),
+                            cl.gpu ? "gpu" : "cpu");
             else
                 std::printf("opencl: none (%s)\n", cl.reason.c_str());
             return 0;
         }
         if (uploadMib > 0) uploadBandwidth(uploadMib, repeats);
-        const render::Scene sceneBase = sceneFile.empty() ? render::Scene{} : render::loadScene(sceneFile);
+        const render::Scene sceneBase =
+            sceneFile.empty() ? render::Scene{} : render::loadScene(sceneFile);
         if (!file.empty()) names = {file};
         for (const std::string& name : names) {
-            const cache::BakedStep s = file.empty() ? bench::bakeDemoLastFrame(name, steps, 12.0, true)
-                                                    : bakeFileStep(file, fileStep, sceneBase);
+            const cache::BakedStep s = file.empty()
+                                           ? bench::bakeDemoLastFrame(name, steps, 12.0, true)
+                                           : bakeFileStep(file, fileStep, sceneBase);
             gpu.volume().upload(s);
-            std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n", name.c_str(),
-                        static_cast<unsigned long long>(s.meta.particles), gpu.volume().stats().bricks,
-                        plume::toMiB(double(gpu.volume().stats().gpuBytes)), gpu.volume().stats().uploadSeconds);
+            std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n",
+                        name.c_str(), static_cast<unsigned long long>(s.meta.particles),
+                        gpu.volume().stats().bricks,
+                        plume::toMiB(double(gpu.volume().stats().gpuBytes)),
+                        gpu.volume().stats().uploadSeconds);
             if (quality) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;
             }
-            std::printf("%-12s %9s %10s %10s %8s %8s %12s\n", "effect", "size", "skip ms", "no-skip ms", "speed-up", "PSNR dB",
-                        "transparent");
+            std::printf("%-12s %9s %10s %10s %8s %8s %12s\n", "effect", "size", "skip ms",
+                        "no-skip ms", "speed-up", "PSNR dB", "transparent");
             struct Effect {
                 const char* name;
                 render::Scene scene;
@@ -199,14 +222,16 @@ int main(int argc, char** argv) {
             all.push_back({"silhouettes", sil});
             std::vector<Effect> effects;
             for (const std::string& n : effectNames) {
-                const auto it = std::find_if(all.begin(), all.end(), [&](const Effect& e) { return n == e.name; });
+                const auto it = std::find_if(all.begin(), all.end(),
+                                             [&](const Effect& e) { return n == e.name; });
                 if (it == all.end()) throw plume::Error("unknown effect '" + n + "'");
                 effects.push_back(*it);
             }
             for (Effect& e : effects) {
                 if (!emphasis.empty()) {
                     double v[4];
-                    if (std::sscanf(emphasis.c_str(), "%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3]) != 4)
+                    if (std::sscanf(emphasis.c_str(), "%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2],
+                                    &v[3]) != 4)
                         throw plume::Error("--emphasis wants rhoMin,rhoMax,alpha1,alpha2");
                     e.scene.emphasis = {v[0], v[1], v[2], v[3]};
                 }
@@ -228,8 +253,9 @@ int main(int argc, char** argv) {
                     const double ts = timed(e.scene, &a);
                     const std::size_t clear = gpu.volume().stats().transparentBricks;
                     const double tn = timed(noSkip, &b);
-                    std::printf("%-12s %9s %10.1f %10.1f %8.2f %8.1f %12zu\n", e.name, size.label().c_str(), 1e3 * ts, 1e3 * tn,
-                                tn / ts, render::compareImages(a, b, 0).psnr, clear);
+                    std::printf("%-12s %9s %10.1f %10.1f %8.2f %8.1f %12zu\n", e.name,
+                                size.label().c_str(), 1e3 * ts, 1e3 * tn, tn / ts,
+                                render::compareImages(a, b, 0).psnr, clear);
                     std::fflush(stdout);
                 }
             if (noRayStep) continue;
@@ -240,7 +266,8 @@ int main(int argc, char** argv) {
             gpu.volume().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
             fine = gpu.volume().render(ref, sizes[0].w, sizes[0].h, s.meta.maxDensity);
             const double tFine = gpu.volume().stats().renderSeconds;
-            std::printf("ray step (phong, %s): reference 1/16 voxel %.0f ms\n", sizes[0].label().c_str(), 1e3 * tFine);
+            std::printf("ray step (phong, %s): reference 1/16 voxel %.0f ms\n",
+                        sizes[0].label().c_str(), 1e3 * tFine);
             std::printf("%10s %10s %10s %12s\n", "step vox", "ms", "PSNR dB", "max |diff|");
             for (double st : {2.0, 1.0, 0.5, 0.25, 0.125}) {
                 render::Scene sc = phong;

@@ -15,8 +15,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -156,11 +156,12 @@ struct Form {
     std::array<float, 3> denseLo{0, 0, 0}, denseSize{1, 1, 1};
     bool extra = false;  // the atlas plus more per-sample work: timed, not compared
     int raycaster = -1;  // >= 0: the renderer's own shaders/volume.frag with this shading model
-    std::vector<std::pair<std::string, std::string>> edits;  // text replaced in it (what costs what)
+    std::vector<std::pair<std::string, std::string>>
+        edits;  // text replaced in it (what costs what)
 };
 
-render::gl::Texture texture3d(GLenum internal, const std::array<int, 3>& size, GLenum format, GLenum type,
-                              const void* data, GLint filter) {
+render::gl::Texture texture3d(GLenum internal, const std::array<int, 3>& size, GLenum format,
+                              GLenum type, const void* data, GLint filter) {
     render::gl::Texture t = render::gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(t.get(), 1, internal, size[0], size[1], size[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -190,7 +191,8 @@ std::string pnanovdbSource() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"Sampling forms of a sparse baked step on this GL: brick atlas, dense texture, NanoVDB"};
+    CLI::App app{
+        "Sampling forms of a sparse baked step on this GL: brick atlas, dense texture, NanoVDB"};
     std::vector<std::string> names{"karman", "jet"};
     int size = 512, repeats = 3;
     std::size_t steps = 20;
@@ -201,70 +203,83 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
     try {
         render::HeadlessRenderer context;  // the context alone
-        std::printf("device: %s\nload average: %s\n", context.device().c_str(), bench::loadAverage().c_str());
+        std::printf("device: %s\nload average: %s\n", context.device().c_str(),
+                    bench::loadAverage().c_str());
         const std::string nanoSource = pnanovdbSource();
         for (const std::string& name : names) {
             const cache::BakedStep step = bench::bakeDemoLastFrame(name, steps, 12.0, true);
             const render::BrickVolume v = render::buildBrickVolume(step);
             const float maxRho = float(step.blocks.maxDensity);
-            std::printf("\n%s: %llu particles, %zu active blocks, page table %dx%dx%d\n", name.c_str(),
-                        static_cast<unsigned long long>(step.meta.particles), v.bricks, v.pageDim[0], v.pageDim[1],
-                        v.pageDim[2]);
-            const render::gl::Texture page =
-                texture3d(GL_R32UI, v.pageDim, GL_RED_INTEGER, GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
-            // For the +colour map and +gradient rows: viridis as the renderer uploads it (RGBA8) and
-            // the baked gradient in the renderer's RGBA16F atlas.
+            std::printf("\n%s: %llu particles, %zu active blocks, page table %dx%dx%d\n",
+                        name.c_str(), static_cast<unsigned long long>(step.meta.particles),
+                        v.bricks, v.pageDim[0], v.pageDim[1], v.pageDim[2]);
+            const render::gl::Texture page = texture3d(GL_R32UI, v.pageDim, GL_RED_INTEGER,
+                                                       GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
+            // For the +colour map and +gradient rows: viridis as the renderer uploads it (RGBA8)
+            // and the baked gradient in the renderer's RGBA16F atlas.
             render::gl::Texture colourMap;
             std::string colourMapName;
             render::updateColourMapTexture(colourMap, colourMapName, "viridis");
-            const render::gl::Texture gradient =
-                texture3d(GL_RGBA16F, v.atlasSize(), GL_RGB, GL_FLOAT, v.gradient.data(), GL_LINEAR);
+            const render::gl::Texture gradient = texture3d(GL_RGBA16F, v.atlasSize(), GL_RGB,
+                                                           GL_FLOAT, v.gradient.data(), GL_LINEAR);
 
             std::vector<Form> forms;
             {
                 const float scale = 1.0f / maxRho;
                 Form f{"atlas-r32f", "#define ATLAS\n"};
-                f.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR));
+                f.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT,
+                                               v.density.data(), GL_LINEAR));
                 f.bytes = v.density.size() * 4;
                 f.scale = scale;
                 forms.push_back(std::move(f));
                 // The renderer's per-sample work on top of the atlas lookup, added one piece at a
                 // time (a different picture: no PSNR).
                 std::string defines = "#define ATLAS\n";
-                const std::pair<const char*, const char*> extras[] = {
-                    {"EMPHASIS", "atlas +eq. 3"}, {"COLOURMAP", " +colour map"}, {"GRADIENT", " +gradient"}};
+                const std::pair<const char*, const char*> extras[] = {{"EMPHASIS", "atlas +eq. 3"},
+                                                                      {"COLOURMAP", " +colour map"},
+                                                                      {"GRADIENT", " +gradient"}};
                 for (const auto& [define, label] : extras) {
                     defines += std::string("#define ") + define + "\n";
                     Form e{label, defines};
-                    e.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR));
-                    e.bytes = v.density.size() * 4 + (std::strcmp(define, "GRADIENT") == 0 ? v.gradient.size() * 2 : 0);
+                    e.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT,
+                                                   v.density.data(), GL_LINEAR));
+                    e.bytes = v.density.size() * 4 +
+                              (std::strcmp(define, "GRADIENT") == 0 ? v.gradient.size() * 2 : 0);
                     e.scale = scale;
                     e.extra = true;
                     forms.push_back(std::move(e));
                 }
-                // The renderer's own fragment shader on the same atlas and camera (unshaded, Phong).
+                // The renderer's own fragment shader on the same atlas and camera (unshaded,
+                // Phong).
                 for (int shading : {0, 1}) {
                     Form r{shading == 0 ? "raycaster" : " +Phong", ""};
-                    r.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR));
+                    r.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT,
+                                                   v.density.data(), GL_LINEAR));
                     r.bytes = v.density.size() * 4 + (shading ? v.gradient.size() * 2 : 0);
                     r.scale = scale;
                     r.extra = true;
                     r.raycaster = shading;
                     forms.push_back(std::move(r));
                 }
-                // What in it costs: the same shader with one part taken out (PLUME_BENCH_DISSECT=1).
+                // What in it costs: the same shader with one part taken out
+                // (PLUME_BENCH_DISSECT=1).
                 if (std::getenv("PLUME_BENCH_DISSECT")) {
-                    const std::vector<std::pair<const char*, std::vector<std::pair<std::string, std::string>>>> cuts = {
-                        {" -first hit", {{"if (hitT < 0.0 && alpha >= uFirstHitAlpha)", "if (false)"}}},
-                        {" as one shader", {{"#if PLUME_SHADED", "#if 1"}, {"#if PLUME_AO", "#if 1"}}},
-                        {" -AO", {{"if (uHasAo) c *=", "if (false) c *="}}},
-                        {" -step corr.", {{"if (uStepVoxels != 1.0) a =", "if (false) a ="}}},
-                        {" -page cache", {{"if (corner != lastCorner) {", "if (true) {"}}},
-                        {" -layer", {{"if (uHasLayer) {", "if (false) {"}}},
-                    };
+                    const std::vector<
+                        std::pair<const char*, std::vector<std::pair<std::string, std::string>>>>
+                        cuts = {
+                            {" -first hit",
+                             {{"if (hitT < 0.0 && alpha >= uFirstHitAlpha)", "if (false)"}}},
+                            {" as one shader",
+                             {{"#if PLUME_SHADED", "#if 1"}, {"#if PLUME_AO", "#if 1"}}},
+                            {" -AO", {{"if (uHasAo) c *=", "if (false) c *="}}},
+                            {" -step corr.", {{"if (uStepVoxels != 1.0) a =", "if (false) a ="}}},
+                            {" -page cache", {{"if (corner != lastCorner) {", "if (true) {"}}},
+                            {" -layer", {{"if (uHasLayer) {", "if (false) {"}}},
+                        };
                     for (const auto& [label, edits] : cuts) {
                         Form r{label, ""};
-                        r.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT, v.density.data(), GL_LINEAR));
+                        r.textures.push_back(texture3d(GL_R32F, v.atlasSize(), GL_RED, GL_FLOAT,
+                                                       v.density.data(), GL_LINEAR));
                         r.bytes = v.density.size() * 4;
                         r.scale = scale;
                         r.extra = true;
@@ -275,37 +290,47 @@ int main(int argc, char** argv) {
                 }
                 Form g{"atlas-r16", "#define ATLAS\n"};
                 const auto u16 = toUnorm16(v.density, maxRho);
-                g.textures.push_back(texture3d(GL_R16, v.atlasSize(), GL_RED, GL_UNSIGNED_SHORT, u16.data(), GL_LINEAR));
+                g.textures.push_back(texture3d(GL_R16, v.atlasSize(), GL_RED, GL_UNSIGNED_SHORT,
+                                               u16.data(), GL_LINEAR));
                 g.bytes = u16.size() * 2;
                 forms.push_back(std::move(g));
             }
             {
                 // The dense box of the active blocks, texel (0,0,0) at voxel blockLo * 8.
                 const std::array<int, 3> ds{8 * v.pageDim[0], 8 * v.pageDim[1], 8 * v.pageDim[2]};
-                const std::size_t texels = std::size_t(ds[0]) * std::size_t(ds[1]) * std::size_t(ds[2]);
+                const std::size_t texels =
+                    std::size_t(ds[0]) * std::size_t(ds[1]) * std::size_t(ds[2]);
                 if (texels > (std::size_t(1) << 30) || std::max({ds[0], ds[1], ds[2]}) > 2048) {
-                    std::printf("dense: %dx%dx%d texels, too large for one texture here: skipped\n", ds[0], ds[1], ds[2]);
+                    std::printf("dense: %dx%dx%d texels, too large for one texture here: skipped\n",
+                                ds[0], ds[1], ds[2]);
                 } else {
                     std::vector<float> dense(texels, 0.0f);
                     const kernels::KdeBlocks& b = step.blocks;
                     for (std::size_t i = 0; i < b.blockCount(); ++i) {
-                        const int ox = b.origins[i][0] - 8 * v.blockLo[0], oy = b.origins[i][1] - 8 * v.blockLo[1],
+                        const int ox = b.origins[i][0] - 8 * v.blockLo[0],
+                                  oy = b.origins[i][1] - 8 * v.blockLo[1],
                                   oz = b.origins[i][2] - 8 * v.blockLo[2];
                         for (int z = 0; z < 8; ++z)
                             for (int y = 0; y < 8; ++y)
                                 for (int x = 0; x < 8; ++x)  // OpenVDB leaf order: x slowest
-                                    dense[(std::size_t(oz + z) * std::size_t(ds[1]) + std::size_t(oy + y)) * std::size_t(ds[0]) +
-                                          std::size_t(ox + x)] = b.density[i * 512 + std::size_t((x * 8 + y) * 8 + z)];
+                                    dense[(std::size_t(oz + z) * std::size_t(ds[1]) +
+                                           std::size_t(oy + y)) *
+                                              std::size_t(ds[0]) +
+                                          std::size_t(ox + x)] =
+                                        b.density[i * 512 + std::size_t((x * 8 + y) * 8 + z)];
                     }
                     Form f{"dense-r32f", "#define DENSE\n"};
-                    f.textures.push_back(texture3d(GL_R32F, ds, GL_RED, GL_FLOAT, dense.data(), GL_LINEAR));
+                    f.textures.push_back(
+                        texture3d(GL_R32F, ds, GL_RED, GL_FLOAT, dense.data(), GL_LINEAR));
                     f.bytes = texels * 4;
                     f.scale = 1.0f / maxRho;
-                    f.denseLo = {float(8 * v.blockLo[0]), float(8 * v.blockLo[1]), float(8 * v.blockLo[2])};
+                    f.denseLo = {float(8 * v.blockLo[0]), float(8 * v.blockLo[1]),
+                                 float(8 * v.blockLo[2])};
                     f.denseSize = {float(ds[0]), float(ds[1]), float(ds[2])};
                     Form g{"dense-r16", "#define DENSE\n"};
                     const auto u16 = toUnorm16(dense, maxRho);
-                    g.textures.push_back(texture3d(GL_R16, ds, GL_RED, GL_UNSIGNED_SHORT, u16.data(), GL_LINEAR));
+                    g.textures.push_back(
+                        texture3d(GL_R16, ds, GL_RED, GL_UNSIGNED_SHORT, u16.data(), GL_LINEAR));
                     g.bytes = texels * 2;
                     g.denseLo = f.denseLo, g.denseSize = f.denseSize;
                     forms.push_back(std::move(f));
@@ -350,18 +375,23 @@ int main(int argc, char** argv) {
                 if (f.name == "nanovdb") frag.replace(frag.find("PNANOVDB_SOURCE"), 15, nanoSource);
                 if (f.raycaster >= 0) {
                     // The variant the renderer compiles for this shading (ShaderPrograms.h).
-                    frag = render::shaders::volumeProgram(render::shaders::volumeVariantKey(f.raycaster != 0, true, false)).fragment;
+                    frag = render::shaders::volumeProgram(
+                               render::shaders::volumeVariantKey(f.raycaster != 0, true, false))
+                               .fragment;
                     for (const auto& [from, to] : f.edits) {
                         const std::size_t at = frag.find(from);
-                        if (at == std::string::npos) throw plume::Error("dissection: '" + from + "' not in volume.frag");
+                        if (at == std::string::npos)
+                            throw plume::Error("dissection: '" + from + "' not in volume.frag");
                         frag.replace(at, from.size(), to);
                     }
                 }
-                const render::gl::ProgramHandle program = render::gl::linkProgram(render::shaders::fullscreenVert, frag, f.name.c_str());
+                const render::gl::ProgramHandle program =
+                    render::gl::linkProgram(render::shaders::fullscreenVert, frag, f.name.c_str());
                 const GLuint p = program.get();
                 auto loc = [&](const char* n) { return glGetUniformLocation(p, n); };
                 glProgramUniformMatrix4fv(p, loc("uInvViewProj"), 1, GL_FALSE, view.invViewProj);
-                glProgramUniform3f(p, loc("uEye"), float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
+                glProgramUniform3f(p, loc("uEye"), float(view.eye[0]), float(view.eye[1]),
+                                   float(view.eye[2]));
                 glProgramUniform1i(p, loc("uPage"), 0);
                 glProgramUniform3i(p, loc("uBlockLo"), v.blockLo[0], v.blockLo[1], v.blockLo[2]);
                 glProgramUniform3i(p, loc("uPageDim"), v.pageDim[0], v.pageDim[1], v.pageDim[2]);
@@ -377,7 +407,8 @@ int main(int argc, char** argv) {
                 const auto as = v.atlasSize();
                 glProgramUniform3f(p, loc("uAtlasSize"), float(as[0]), float(as[1]), float(as[2]));
                 glProgramUniform3f(p, loc("uDenseLo"), f.denseLo[0], f.denseLo[1], f.denseLo[2]);
-                glProgramUniform3f(p, loc("uDenseSize"), f.denseSize[0], f.denseSize[1], f.denseSize[2]);
+                glProgramUniform3f(p, loc("uDenseSize"), f.denseSize[0], f.denseSize[1],
+                                   f.denseSize[2]);
                 if (f.raycaster >= 0) {  // its own uniform names, at the renderer's defaults
                     glProgramUniform1i(p, loc("uDensity"), 1);
                     glProgramUniform1i(p, loc("uGradient"), 3);
@@ -387,7 +418,8 @@ int main(int argc, char** argv) {
                     glProgramUniform1f(p, loc("uStepVoxels"), 1.0f);
                     glProgramUniform1i(p, loc("uSkipEmpty"), 1);
                     glProgramUniform3f(p, loc("uBackground"), 1.0f, 1.0f, 1.0f);
-                    glProgramUniform3f(p, loc("uLight"), -0.4f / 1.0488f, -0.3f / 1.0488f, 0.85f / 1.0488f);
+                    glProgramUniform3f(p, loc("uLight"), -0.4f / 1.0488f, -0.3f / 1.0488f,
+                                       0.85f / 1.0488f);
                     glProgramUniform1f(p, loc("uFirstHitAlpha"), 0.5f);
                     glProgramUniformMatrix4fv(p, loc("uViewProj"), 1, GL_FALSE, view.viewProj);
                     // Samplers it does not use here still need units of their own (types per unit).
@@ -397,28 +429,37 @@ int main(int argc, char** argv) {
                     glProgramUniform1i(p, loc("uAo"), 7);
                 }
                 double best = 1e30;
-                render::Image img{size, size, std::vector<std::uint8_t>(std::size_t(size) * std::size_t(size) * 4)};
-                for (int rep = 0; rep < repeats + 1; ++rep) {  // the first draw also compiles: not timed
+                render::Image img{
+                    size, size,
+                    std::vector<std::uint8_t>(std::size_t(size) * std::size_t(size) * 4)};
+                for (int rep = 0; rep < repeats + 1;
+                     ++rep) {  // the first draw also compiles: not timed
                     const auto t0 = std::chrono::steady_clock::now();
                     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
                     glViewport(0, 0, size, size);
                     glUseProgram(p);
                     glBindTextureUnit(0, page.get());
-                    for (std::size_t t = 0; t < f.textures.size(); ++t) glBindTextureUnit(GLuint(1 + t), f.textures[t].get());
+                    for (std::size_t t = 0; t < f.textures.size(); ++t)
+                        glBindTextureUnit(GLuint(1 + t), f.textures[t].get());
                     glBindTextureUnit(2, colourMap.get());
                     glBindTextureUnit(3, gradient.get());
                     if (f.ssbo) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, f.ssbo.get());
                     glBindVertexArray(vao.get());
                     glDrawArrays(GL_TRIANGLES, 0, 3);
                     glReadPixels(0, 0, size, size, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
-                    const double ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                    const double ms =
+                        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                                  .count();
                     if (rep > 0) best = std::min(best, ms);
                 }
                 render::gl::check(f.name.c_str());
                 if (reference.rgba.empty()) reference = img, referenceMs = best;
-                std::printf("%-14s %10.2f %10.1f %10.2f", f.name.c_str(), plume::toMiB(double(f.bytes)), best, referenceMs / best);
-                if (f.extra) std::printf(" %9s\n", "-");
-                else std::printf(" %9.1f\n", render::compareImages(img, reference, 0).psnr);
+                std::printf("%-14s %10.2f %10.1f %10.2f", f.name.c_str(),
+                            plume::toMiB(double(f.bytes)), best, referenceMs / best);
+                if (f.extra)
+                    std::printf(" %9s\n", "-");
+                else
+                    std::printf(" %9.1f\n", render::compareImages(img, reference, 0).psnr);
                 std::fflush(stdout);
             }
         }

@@ -21,15 +21,17 @@
 #include "plume/cache/StepCache.h"
 #include "plume/ingest/BakePlan.h"
 #include "plume/ingest/Dataset.h"
-#include "plume/render/Headless.h"
 #include "plume/render/FrameRenderer.h"
+#include "plume/render/Headless.h"
 
 using namespace plume;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -66,7 +68,8 @@ int main(int argc, char** argv) {
         scene.particles.colourAttribute = colour;
         const ingest::Dataset ds = ingest::Dataset::open(file);
         const ingest::BakePlan plan = ingest::planBake(ds);
-        cache::StepBakerOptions bo{{.density = false, .particles = scene.particleRequest()}, kernels::Backend::Tbb};
+        cache::StepBakerOptions bo{{.density = false, .particles = scene.particleRequest()},
+                                   kernels::Backend::Tbb};
         cache::StepBakerSource source(ds, plan, bo, nullptr);
         cache::StepCacheOptions co;
         co.memoryBudget = std::size_t(512) << 20;
@@ -76,10 +79,11 @@ int main(int argc, char** argv) {
         pb.order = {0, std::min(steps, ds.stepCount()) - 1, false, false};
         pb.stepsPerSecond = 1000;
         cache.setPlayback(pb);
-        std::printf("plume_bench_spheres: %s, %zu particles in step 0, %dx%d on %s (load %.2f)\n", file.c_str(),
-                    ds.step(0).count, w, h, gpu.device().c_str(), load());
+        std::printf("plume_bench_spheres: %s, %zu particles in step 0, %dx%d on %s (load %.2f)\n",
+                    file.c_str(), ds.step(0).count, w, h, gpu.device().c_str(), load());
 
-        // First render: the request, the read (HDF5 + attribute) into the cache, upload, draw, read back.
+        // First render: the request, the read (HDF5 + attribute) into the cache, upload, draw, read
+        // back.
         const auto f0 = Clock::now();
         cache.request(0);
         const cache::StepView v0 = cache.waitFor(0, std::chrono::seconds(120));
@@ -135,19 +139,31 @@ int main(int argc, char** argv) {
         }
         const cache::StepCacheStats st = cache.stats();
         const double n = double(ds.step(0).count);
-        std::printf("  sphere radius %.6g (world units: half the mean spacing)\n", gpu.frame().particles().radius(scene));
-        std::printf("  context %.3f s; first render %.3f s (read into the cache %.3f s, upload + draw %.3f s)\n", contextSeconds,
-                    first, readSeconds, first - readSeconds);
-        std::printf("  re-render spheres %.3f s median of %zu -> %.3g spheres/s; points %.3f s -> %.3g points/s\n", median(re),
-                    re.size(), n / median(re), median(pts), n / median(pts));
-        std::printf("  the same spheres as instanced quads %.3f s -> %.3g spheres/s\n", median(quads), n / median(quads));
-        std::printf("  step change from the cache %.3f s median of %zu (request + upload %.1f MiB + draw)\n", median(change),
-                    change.size(), plume::toMiB(double(gpu.frame().stats().gpuBytes)));
-        std::printf("  memory: cache resident %.1f MiB (%zu steps, budget %.0f MiB), peak RSS %.0f MiB\n",
-                    plume::toMiB(double(st.residentBytes)), st.residentSteps, plume::toMiB(double(st.budgetBytes)),
-                    bench::peakRssMiB());
-        std::printf("RESULT quads=%.4f first=%.4f rerender=%.4f points=%.4f change=%.4f rss_mib=%.0f resident_mib=%.1f n=%.0f\n", median(quads), first,
-                    median(re), median(pts), median(change), bench::peakRssMiB(), plume::toMiB(double(st.residentBytes)), n);
+        std::printf("  sphere radius %.6g (world units: half the mean spacing)\n",
+                    gpu.frame().particles().radius(scene));
+        std::printf(
+            "  context %.3f s; first render %.3f s (read into the cache %.3f s, upload + draw %.3f "
+            "s)\n",
+            contextSeconds, first, readSeconds, first - readSeconds);
+        std::printf(
+            "  re-render spheres %.3f s median of %zu -> %.3g spheres/s; points %.3f s -> %.3g "
+            "points/s\n",
+            median(re), re.size(), n / median(re), median(pts), n / median(pts));
+        std::printf("  the same spheres as instanced quads %.3f s -> %.3g spheres/s\n",
+                    median(quads), n / median(quads));
+        std::printf(
+            "  step change from the cache %.3f s median of %zu (request + upload %.1f MiB + "
+            "draw)\n",
+            median(change), change.size(), plume::toMiB(double(gpu.frame().stats().gpuBytes)));
+        std::printf(
+            "  memory: cache resident %.1f MiB (%zu steps, budget %.0f MiB), peak RSS %.0f MiB\n",
+            plume::toMiB(double(st.residentBytes)), st.residentSteps,
+            plume::toMiB(double(st.budgetBytes)), bench::peakRssMiB());
+        std::printf(
+            "RESULT quads=%.4f first=%.4f rerender=%.4f points=%.4f change=%.4f rss_mib=%.0f "
+            "resident_mib=%.1f n=%.0f\n",
+            median(quads), first, median(re), median(pts), median(change), bench::peakRssMiB(),
+            plume::toMiB(double(st.residentBytes)), n);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_bench_spheres: %s\n", e.what());
         return 1;

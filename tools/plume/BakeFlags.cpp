@@ -3,7 +3,6 @@
 
 #include "Commands.h"
 
-
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +14,8 @@
 namespace plume::cli {
 
 void BakeFlags::add(CLI::App& cmd) {
-    cmd.add_option("--k", k, "Kernel width factor: r = k * r0 (the paper's rule)")->capture_default_str();
+    cmd.add_option("--k", k, "Kernel width factor: r = k * r0 (the paper's rule)")
+        ->capture_default_str();
     cmd.add_option("--radius", radius, "Kernel radius in world units (overrides the rule)");
     cmd.add_option("--voxel", voxel, "Voxel size: world units, or r/N (default: r/4)");
     cmd.add_option("--seed-volume", seedVolume,
@@ -27,7 +27,8 @@ void BakeFlags::add(CLI::App& cmd) {
                    "Refuse bakes whose grid may exceed this, estimated before baking (default: "
                    "half the RAM), e.g. 8GiB");
     cmd.add_option("--volume-format", volumeFormat,
-                   "How the density is kept: u16 (compact 16-bit bricks, the playback form), u8, f32, or vdb "
+                   "How the density is kept: u16 (compact 16-bit bricks, the playback form), u8, "
+                   "f32, or vdb "
                    "(OpenVDB grids: the exchange form, with a baked gradient on request)")
         ->check(CLI::IsMember({"u16", "u8", "f32", "vdb"}))
         ->capture_default_str();
@@ -43,9 +44,11 @@ std::optional<cache::TexelFormat> BakeFlags::bricks() const {
 
 void BakeFlags::checkGradient(bool gradient) const {
     if (gradient && bricks())
-        throw plume::UsageError("--gradient: a baked gradient is kept only in the OpenVDB form; add --volume-format vdb "
-                                "(the compact bricks, --volume-format " + volumeFormat +
-                                ", are shaded from central differences and need none)");
+        throw plume::UsageError(
+            "--gradient: a baked gradient is kept only in the OpenVDB form; add --volume-format "
+            "vdb "
+            "(the compact bricks, --volume-format " +
+            volumeFormat + ", are shaded from central differences and need none)");
 }
 
 ingest::BakePlanOptions BakeFlags::planOptions(std::size_t memoryBudget) const {
@@ -58,17 +61,20 @@ ingest::BakePlanOptions BakeFlags::planOptions(std::size_t memoryBudget) const {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         const std::size_t used = std::size_t(end - text.c_str());
-        if (text.empty() || used != text.size() || std::isspace(static_cast<unsigned char>(text[0])))
+        if (text.empty() || used != text.size() ||
+            std::isspace(static_cast<unsigned char>(text[0])))
             throw plume::UsageError("--voxel '" + voxel + "': expected r/N or a size");
         return v;
     };
     if (voxel.rfind("r/", 0) == 0) {
         po.voxelsPerRadius = number(voxel.substr(2));
-        if (!(po.voxelsPerRadius > 0)) throw plume::Error("--voxel '" + voxel + "': N must be positive");
+        if (!(po.voxelsPerRadius > 0))
+            throw plume::Error("--voxel '" + voxel + "': N must be positive");
     } else if (!voxel.empty()) {
         po.voxelSize = number(voxel);
     }
-    po.maxGridBytes = maxGrid.empty() ? double(ingest::halfThePhysicalMemory()) : double(byteSizeFlag("--max-grid", maxGrid));
+    po.maxGridBytes = maxGrid.empty() ? double(ingest::halfThePhysicalMemory())
+                                      : double(byteSizeFlag("--max-grid", maxGrid));
     if (!(po.maxGridBytes > 0)) throw plume::Error("--max-grid must be more than 0 bytes");
     if (memoryBudget > 0 && double(memoryBudget) < po.maxGridBytes) {
         po.maxGridBytes = double(memoryBudget);  // a step must fit the budget anyway
@@ -91,7 +97,8 @@ bool demoFileIsCurrent(const std::filesystem::path& path) {
 }  // namespace
 
 std::string BakeFlags::inputPath(const std::string& file, const std::string& demo) const {
-    if (file.empty() == demo.empty()) throw plume::UsageError("give a FILE or --demo NAME (not both)");
+    if (file.empty() == demo.empty())
+        throw plume::UsageError("give a FILE or --demo NAME (not both)");
     if (demo.empty()) return file;
     const std::filesystem::path dir = cacheRoot() / "demo-files";
     const std::filesystem::path path = dir / (demo + ".h5part");
@@ -99,7 +106,8 @@ std::string BakeFlags::inputPath(const std::string& file, const std::string& dem
     // killed first run left does not open: both are written again (the file is ours, in the cache).
     const bool present = std::filesystem::exists(path);
     if (!present || !demoFileIsCurrent(path)) {
-        std::printf("%s the %s demo to %s\n", present ? "rewriting (older or unreadable)" : "writing", demo.c_str(),
+        std::printf("%s the %s demo to %s\n",
+                    present ? "rewriting (older or unreadable)" : "writing", demo.c_str(),
                     path.string().c_str());
         demo::writeDemo(demo, {}, dir);
     }

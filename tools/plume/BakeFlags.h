@@ -36,7 +36,8 @@ struct BakeFlags {
     /// Throws plume::Error unless exactly one of them is given.
     std::string inputPath(const std::string& file, const std::string& demo) const;
     /// What a cache::Workspace on `file` needs from these flags (backend, cache folder).
-    cache::WorkspaceOptions workspace(const std::string& file, const ingest::OpenOptions& open) const {
+    cache::WorkspaceOptions workspace(const std::string& file,
+                                      const ingest::OpenOptions& open) const {
         return {file, open, cacheRoot(), backendChoice()};
     }
     std::filesystem::path cacheRoot() const {

@@ -26,7 +26,9 @@ struct BakeArgs {
 
     /// What every step is made of: the density in the --volume-format's form, and the gradient
     /// on request (vdb form only: BakeFlags::checkGradient refuses it with bricks).
-    cache::ProductRequest products() const { return {.gradient = gradient, .bricks = bake.bricks()}; }
+    cache::ProductRequest products() const {
+        return {.gradient = gradient, .bricks = bake.bricks()};
+    }
 };
 
 /// One step of a bake, as the rank that baked it saw it.

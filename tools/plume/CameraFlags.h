@@ -18,7 +18,8 @@ struct CameraFlags {
     static constexpr std::size_t kFrameSamples = 32;
     std::string view, target, up, frame;
     std::optional<double> azimuth, elevation, zoom, distance;
-    bool timeLabel = false, axes = false, outline = false;  ///< overlays (Overlays.h), on when given
+    bool timeLabel = false, axes = false,
+         outline = false;  ///< overlays (Overlays.h), on when given
 
     void add(CLI::App& command);
     /// Flags over the scene's camera. With no direction given (no --view, --azimuth, --elevation)
@@ -29,8 +30,10 @@ struct CameraFlags {
     /// with --frame range (or a file attribute PlumeFrame = range, as the demos have) the union
     /// over `range` (at most kFrameSamples steps spread evenly over it, each read once, positions
     /// only); grown by `pad` (the commands give half the kernel radius: the density's visible rim,
-    /// the same in every mode). Steps that cannot be read are skipped; none readable leaves the frame unset.
-    void frameScene(render::Scene& scene, const ingest::Dataset& dataset, const StepRange& range, double pad) const;
+    /// the same in every mode). Steps that cannot be read are skipped; none readable leaves the
+    /// frame unset.
+    void frameScene(render::Scene& scene, const ingest::Dataset& dataset, const StepRange& range,
+                    double pad) const;
 };
 
 }  // namespace plume::cli

@@ -183,7 +183,8 @@ int bakeAcrossRanks(const BakeArgs& args) {
     if (rank == 0) {
         std::printf("plume bake: %s (%s, %zu steps; baking %zu..%zu)\n", s.file.c_str(),
                     ds.layout().c_str(), ds.stepCount(), s.range.first, s.range.last);
-        for (const std::string& line : s.ws->header(args.products())) std::printf("%s\n", line.c_str());
+        for (const std::string& line : s.ws->header(args.products()))
+            std::printf("%s\n", line.c_str());
         std::printf("  ranks    %d on %d node%s, %d TBB thread%s each%s\n", job->size(),
                     job->nodes(), job->nodes() == 1 ? "" : "s", s.threadCount,
                     s.threadCount == 1 ? "" : "s",

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // plume demo: writes the built-in demo sequences as H5Part files.
+#include <unistd.h>
 #include <chrono>
 #include <cstdio>
-#include <unistd.h>
 
 #include "Commands.h"
 #include "OutputGuard.h"
@@ -43,7 +43,8 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
     auto args = std::make_shared<Args>();
     std::string known;
     for (const demo::DemoSpec& d : demo::demos()) known += (known.empty() ? "" : ", ") + d.name;
-    CLI::App* cmd = app.add_subcommand("demo", "Write the built-in demo sequences as H5Part (" + known + ")");
+    CLI::App* cmd =
+        app.add_subcommand("demo", "Write the built-in demo sequences as H5Part (" + known + ")");
     cmd->add_option("NAME", args->names,
                     "Which demos (default: all but 'synthetic', the benchmark generator)");
     cmd->add_option("--particles", args->particles, "Particle count (default: the paper's)");
@@ -52,8 +53,9 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--out", args->out, "Output folder")->capture_default_str();
     cmd->add_option("--chunk-rows", args->chunkRows,
                     "Store datasets chunked, this many rows per chunk (default: contiguous)");
-    cmd->add_flag("--velocity", args->velocity,
-                  "synthetic: also write velocity_0..2 (default: positions and ids, 20 B/particle)");
+    cmd->add_flag(
+        "--velocity", args->velocity,
+        "synthetic: also write velocity_0..2 (default: positions and ids, 20 B/particle)");
     cmd->add_flag("--quiet", args->quiet, "No progress output");
     cmd->callback([args, &exitCode] {
         std::vector<std::string> names = args->names;
@@ -64,15 +66,18 @@ void addDemoCommand(CLI::App& app, int& exitCode) {
             std::string knownNames;
             bool found = false;
             for (const demo::DemoSpec& d : demo::demos())
-                found = found || d.name == name, knownNames += (knownNames.empty() ? "" : ", ") + d.name;
-            if (!found) throw plume::UsageError("unknown demo '" + name + "' (known: " + knownNames + ")");
+                found = found || d.name == name,
+                knownNames += (knownNames.empty() ? "" : ", ") + d.name;
+            if (!found)
+                throw plume::UsageError("unknown demo '" + name + "' (known: " + knownNames + ")");
         }
         // Before any demo runs (issue 12): the folder must take files, lie outside the cache (the
         // dam break keeps its SPH run there) and hold no file of that name but an earlier demo's.
         const OutputGuard guard({}, cache::DiskCache::defaultRoot());
         guard.checkFolder({"--out", "the demo folder", args->out});
         for (const std::string& name : names) {
-            const std::filesystem::path path = std::filesystem::path(args->out) / (name + ".h5part");
+            const std::filesystem::path path =
+                std::filesystem::path(args->out) / (name + ".h5part");
             guard.checkFile({"--out", "the demo file", path}, false);
             std::error_code ec;
             if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) continue;

@@ -43,9 +43,8 @@ json describe(const std::string& file, const ingest::OpenOptions& options, bool 
     std::size_t minCount = SIZE_MAX, maxCount = 0;
     for (std::size_t i = 0; i < ds.stepCount(); ++i) {
         const ingest::StepInfo& s = ds.step(i);
-        json j = {{"index", i},         {"time", s.time}, {"timeFromFile", s.timeFromFile},
-                  {"count", s.count},   {"location", s.location},
-                  {"attributes", s.attributeNames}};
+        json j = {{"index", i},       {"time", s.time},         {"timeFromFile", s.timeFromFile},
+                  {"count", s.count}, {"location", s.location}, {"attributes", s.attributeNames}};
         if (s.problem) {
             j["problem"] = *s.problem;
             errors.push_back("step " + std::to_string(i) + " (" + s.location + "): " + *s.problem);
@@ -77,7 +76,8 @@ json describe(const std::string& file, const ingest::OpenOptions& options, bool 
             bounds["extent"] = extentJson(extent);
             warnings.insert(warnings.end(), first.warnings.begin(), first.warnings.end());
             if (extent.outliers)
-                warnings.push_back("step 0: " + extent.warning("the bake's radius rule and grid frame"));
+                warnings.push_back("step 0: " +
+                                   extent.warning("the bake's radius rule and grid frame"));
         }
     } catch (const ingest::IngestError& e) {
         errors.push_back(e.what());
@@ -111,8 +111,9 @@ std::string boundsText(const json& b) {
 std::string extentText(const json& e) {
     if (e.is_null()) return "(empty)";
     const std::size_t n = e["outliers"];
-    return boundsText(e) + (n == 0 ? " (holds every particle)"
-                                   : " (" + std::to_string(n) + (n == 1 ? " outlier" : " outliers") + " beyond)");
+    return boundsText(e) +
+           (n == 0 ? " (holds every particle)"
+                   : " (" + std::to_string(n) + (n == 1 ? " outlier" : " outliers") + " beyond)");
 }
 
 void printTable(const json& d, std::size_t maxSteps) {
@@ -130,7 +131,8 @@ void printTable(const json& d, std::size_t maxSteps) {
     row("particles", lo == hi ? std::to_string(lo) + " per step"
                               : std::to_string(lo) + " .. " + std::to_string(hi) + " per step");
     row("identity", d["identity"] == "ids" ? "particle ids" : "row index (no ids)");
-    if (d["bounds"].contains("first")) row("bounds", boundsText(d["bounds"]["first"]) + " (step 0)");
+    if (d["bounds"].contains("first"))
+        row("bounds", boundsText(d["bounds"]["first"]) + " (step 0)");
     if (d["bounds"].contains("extent")) row("extent", extentText(d["bounds"]["extent"]));
     if (d["bounds"].contains("all")) row("bounds all", boundsText(d["bounds"]["all"]));
     if (!d["seedVolume"].is_null()) row("seed volume", fmt(d["seedVolume"]));
@@ -158,11 +160,13 @@ void printTable(const json& d, std::size_t maxSteps) {
             i = steps.size() - 3;
         }
         const auto& s = steps[i];
-        std::printf("  %-6zu %-14s %-10zu %s%s\n", i, fmt(s["time"]).c_str(),
-                    s["count"].get<std::size_t>(), s["location"].get<std::string>().c_str(),
-                    s.contains("problem") ? ("  ERROR: " + s["problem"].get<std::string>()).c_str() : "");
+        std::printf(
+            "  %-6zu %-14s %-10zu %s%s\n", i, fmt(s["time"]).c_str(), s["count"].get<std::size_t>(),
+            s["location"].get<std::string>().c_str(),
+            s.contains("problem") ? ("  ERROR: " + s["problem"].get<std::string>()).c_str() : "");
     }
-    for (const auto& w : d["warnings"]) std::printf("  warning: %s\n", w.get<std::string>().c_str());
+    for (const auto& w : d["warnings"])
+        std::printf("  warning: %s\n", w.get<std::string>().c_str());
     for (const auto& e : d["errors"]) std::printf("  error: %s\n", e.get<std::string>().c_str());
 }
 
@@ -181,17 +185,22 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
         "info", "Show layout, steps, times, counts, bounds, attributes and warnings of files");
     cmd->add_option("FILE", args->files, "HDF5 particle files")->required();
     cmd->add_flag("--json", args->json, "Print one JSON document (an array, one object per file)");
-    cmd->add_flag("--all-bounds", args->allBounds, "Also compute bounds over all steps (reads every step)");
+    cmd->add_flag("--all-bounds", args->allBounds,
+                  "Also compute bounds over all steps (reads every step)");
     cmd->add_flag("--all-steps", args->allSteps, "List every step, not the first and last few");
     cmd->add_option("--query", args->query.query,
                     "List the particles matching EXPR with all their attributes (docs/CLI.md: "
                     "'speed > 5', 'nonfinite', 'top 10 by density', 'id == 42 or nan(x)')");
-    auto* stepOpt = cmd->add_option("--step", args->step, "With --query: the step to search (default 0)");
-    cmd->add_option("--steps", args->query.steps, "With --query: steps a:b (with --follow: follow across them)")
+    auto* stepOpt =
+        cmd->add_option("--step", args->step, "With --query: the step to search (default 0)");
+    cmd->add_option("--steps", args->query.steps,
+                    "With --query: steps a:b (with --follow: follow across them)")
         ->excludes(stepOpt);
-    cmd->add_flag("--follow", args->query.follow,
-                  "With --query: the ids matching in the first step of --steps, in every step of it");
-    cmd->add_option("--limit", args->query.limit, "With --query: rows printed per step (default 20)");
+    cmd->add_flag(
+        "--follow", args->query.follow,
+        "With --query: the ids matching in the first step of --steps, in every step of it");
+    cmd->add_option("--limit", args->query.limit,
+                    "With --query: rows printed per step (default 20)");
     args->flags.add(*cmd);
     cmd->callback([args, &exitCode] {
         const ingest::OpenOptions options = args->flags.options();
@@ -199,7 +208,8 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
             InfoQueryArgs q = args->query;
             q.json = args->json;
             if (!args->step.empty()) q.steps = args->step;
-            for (const std::string& file : args->files) exitCode = std::max(exitCode, runInfoQuery(file, options, q));
+            for (const std::string& file : args->files)
+                exitCode = std::max(exitCode, runInfoQuery(file, options, q));
             return;
         }
         if (args->query.follow || !args->query.steps.empty() || !args->step.empty())
@@ -217,7 +227,8 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
                 if (d.contains("layout"))
                     printTable(d, args->allSteps ? SIZE_MAX : 12);
                 else
-                    std::fprintf(stderr, "plume: error: %s\n", d["errors"][0].get<std::string>().c_str());
+                    std::fprintf(stderr, "plume: error: %s\n",
+                                 d["errors"][0].get<std::string>().c_str());
             }
             all.push_back(std::move(d));
         }

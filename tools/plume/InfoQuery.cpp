@@ -29,9 +29,11 @@ json number(double v) {
 }
 
 /// One row (kept or dropped) as JSON: id, index, position, every attribute read.
-json rowJson(std::int64_t id, std::size_t index, const double pos[3], const std::vector<ingest::AttributeData>& attrs,
-             std::size_t row, bool dropped) {
-    json r = {{"id", id}, {"index", index}, {"position", {number(pos[0]), number(pos[1]), number(pos[2])}}};
+json rowJson(std::int64_t id, std::size_t index, const double pos[3],
+             const std::vector<ingest::AttributeData>& attrs, std::size_t row, bool dropped) {
+    json r = {{"id", id},
+              {"index", index},
+              {"position", {number(pos[0]), number(pos[1]), number(pos[2])}}};
     if (dropped) r["dropped"] = "non-finite position";
     json a = json::object();
     for (const auto& at : attrs) {
@@ -82,7 +84,8 @@ std::string rowText(const json& r) {
 
 void printStep(const json& st, std::size_t limit) {
     std::printf("step %zu (t = %s): %zu of %zu particles match", st["index"].get<std::size_t>(),
-                text(st["time"]).c_str(), st["matches"].get<std::size_t>(), st["count"].get<std::size_t>());
+                text(st["time"]).c_str(), st["matches"].get<std::size_t>(),
+                st["count"].get<std::size_t>());
     if (st.contains("droppedMatches"))
         std::printf("; %zu of %zu rows dropped at read (NaN/Inf position) match",
                     st["droppedMatches"].get<std::size_t>(), st["dropped"].get<std::size_t>());
@@ -103,12 +106,13 @@ std::string matchText(const ingest::ParticleStep& step, std::size_t row, bool dr
     return rowText(dropped ? droppedRow(step, row) : keptRow(step, row));
 }
 
-std::vector<std::uint8_t> queryMask(const ingest::Dataset& ds, std::size_t step, const ingest::Query& query,
-                                    std::size_t* matches) {
+std::vector<std::uint8_t> queryMask(const ingest::Dataset& ds, std::size_t step,
+                                    const ingest::Query& query, std::size_t* matches) {
     ingest::ReadRequest request{.ids = true, .allAttributes = query.needsAllAttributes()};
     if (!request.allAttributes) {
         const auto offered = ds.attributes();
-        for (const std::string& name : query.attributes())  // 'speed' lists candidates: only those present
+        for (const std::string& name :
+             query.attributes())  // 'speed' lists candidates: only those present
             for (const auto& a : offered)
                 if (a.name == name) request.attributes.push_back(name);
     }
@@ -118,7 +122,8 @@ std::vector<std::uint8_t> queryMask(const ingest::Dataset& ds, std::size_t step,
     return ingest::highlightMask(s.count(), kept);
 }
 
-int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, const InfoQueryArgs& args) {
+int runInfoQuery(const std::string& file, const ingest::OpenOptions& options,
+                 const InfoQueryArgs& args) {
     const ingest::Query query = parseQueryFlag(args.query);  // bad query: a clear error first
     const ingest::Dataset ds = ingest::Dataset::open(file, options);
     const StepRange range = parseStepRange(args.steps.empty() ? "0" : args.steps, ds.stepCount());
@@ -137,7 +142,8 @@ int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, co
                                std::to_string(s.duplicateIds) + " of " + std::to_string(s.count()) +
                                " particles repeat an id of that step, so --follow cannot tell "
                                "them apart (ids must be unique per step)");
-        json st = {{"index", i}, {"time", s.time}, {"count", s.count()}, {"dropped", s.droppedNonFinite}};
+        json st = {
+            {"index", i}, {"time", s.time}, {"count", s.count()}, {"dropped", s.droppedNonFinite}};
         json rows = json::array();
         if (!args.follow || i == range.first) {
             const auto kept = query.evaluate(s);
@@ -154,7 +160,8 @@ int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, co
             std::unordered_map<std::int64_t, std::size_t> kept, dropped;
             kept.reserve(s.count());
             for (std::size_t k = 0; k < s.count(); ++k) kept.emplace(s.ids[k], k);
-            for (std::size_t d = 0; d < s.dropped.count(); ++d) dropped.emplace(s.dropped.ids[d], d);
+            for (std::size_t d = 0; d < s.dropped.count(); ++d)
+                dropped.emplace(s.dropped.ids[d], d);
             std::size_t found = 0;
             for (const std::int64_t id : followed) {
                 if (const auto it = dropped.find(id); it != dropped.end()) {
@@ -178,8 +185,10 @@ int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, co
         std::cout << out.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
         return 0;
     }
-    std::printf("%s: query '%s'%s\n", file.c_str(), args.query.c_str(), args.follow ? " (following the ids of the first step)" : "");
-    if (out.contains("warning")) std::printf("  warning: %s\n", out["warning"].get<std::string>().c_str());
+    std::printf("%s: query '%s'%s\n", file.c_str(), args.query.c_str(),
+                args.follow ? " (following the ids of the first step)" : "");
+    if (out.contains("warning"))
+        std::printf("  warning: %s\n", out["warning"].get<std::string>().c_str());
     for (const auto& st : out["steps"]) {
         printStep(st, args.limit);
         if (st.contains("droppedNotKept"))

@@ -24,11 +24,12 @@ std::string matchText(const ingest::ParticleStep& step, std::size_t row, bool dr
 
 /// The highlight mask (ingest::highlightMask) of `query` on step `step`, reading only the
 /// attributes the query needs; `matches` gets the kept rows that match. Throws like evaluate().
-std::vector<std::uint8_t> queryMask(const ingest::Dataset& ds, std::size_t step, const ingest::Query& query,
-                                    std::size_t* matches = nullptr);
+std::vector<std::uint8_t> queryMask(const ingest::Dataset& ds, std::size_t step,
+                                    const ingest::Query& query, std::size_t* matches = nullptr);
 
 /// `plume info FILE --query EXPR`: prints the matches; returns the exit code. Throws
 /// ingest::QueryError for a bad query, IngestError / plume::Error for a bad file or range.
-int runInfoQuery(const std::string& file, const ingest::OpenOptions& options, const InfoQueryArgs& args);
+int runInfoQuery(const std::string& file, const ingest::OpenOptions& options,
+                 const InfoQueryArgs& args);
 
 }  // namespace plume::cli

@@ -7,8 +7,8 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -34,14 +34,17 @@ std::string findFfmpeg(const std::string& explicitPath) {
     return {};
 }
 
-void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, double fps, const std::string& ffmpegPath) {
+void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, double fps,
+                 const std::string& ffmpegPath) {
     if (frames.empty()) throw plume::Error("--movie: no frames to encode");
     if (!(fps > 0 && fps <= 1000)) throw plume::Error("--movie-fps must lie in (0, 1000]");
     const std::string ffmpeg = findFfmpeg(ffmpegPath);
     if (ffmpeg.empty())
-        throw plume::Error(ffmpegPath.empty() ? std::string("--movie needs the ffmpeg program, which is not on PATH (Debian: "
-                                                            "apt-get install ffmpeg); -o DIR/ writes the PNG frames")
-                                              : "--ffmpeg " + ffmpegPath + ": not an executable program");
+        throw plume::Error(
+            ffmpegPath.empty()
+                ? std::string("--movie needs the ffmpeg program, which is not on PATH (Debian: "
+                              "apt-get install ffmpeg); -o DIR/ writes the PNG frames")
+                : "--ffmpeg " + ffmpegPath + ": not an executable program");
     std::error_code ec;
     const fs::path folder = movie.has_parent_path() ? movie.parent_path() : fs::path(".");
     fs::create_directories(folder, ec);
@@ -50,12 +53,16 @@ void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, dou
     auto unique = [&](const std::string& suffix, bool folderToo) {
         // mkdtemp wants the X's last; mkstemps keeps the suffix (ffmpeg picks the format by it).
         const std::string base = "." + movie.filename().string();
-        std::string name = (folder / (folderToo ? base + suffix + "-XXXXXX" : base + "-XXXXXX" + suffix)).string();
+        std::string name =
+            (folder / (folderToo ? base + suffix + "-XXXXXX" : base + "-XXXXXX" + suffix)).string();
         const bool ok = folderToo ? ::mkdtemp(name.data()) != nullptr : [&] {
             const int fd = ::mkstemps(name.data(), int(suffix.size()));
             return fd >= 0 && ::close(fd) == 0;
         }();
-        if (!ok) throw plume::Error(movie.string() + ": cannot make a temporary file beside the movie: " + std::strerror(errno));
+        if (!ok)
+            throw plume::Error(
+                movie.string() +
+                ": cannot make a temporary file beside the movie: " + std::strerror(errno));
         return fs::path(name);
     };
     // The frames as a numbered sequence of links for ffmpeg's image2 input: exactly one video
@@ -80,10 +87,22 @@ void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, dou
         if (!tmp.empty()) fs::remove(tmp, ec);
         throw;
     }
-    std::vector<std::string> args{ffmpeg, "-y", "-hide_banner", "-loglevel", "error", "-framerate", std::to_string(fps),
-                                  "-start_number", "0", "-i", (list / "%08d.png").string()};
-    if (ext == ".mp4" || ext == ".mov" || ext == ".mkv")  // even sizes and a pixel format players accept
-        for (const char* a : {"-c:v", "libx264", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"}) args.push_back(a);
+    std::vector<std::string> args{ffmpeg,
+                                  "-y",
+                                  "-hide_banner",
+                                  "-loglevel",
+                                  "error",
+                                  "-framerate",
+                                  std::to_string(fps),
+                                  "-start_number",
+                                  "0",
+                                  "-i",
+                                  (list / "%08d.png").string()};
+    if (ext == ".mp4" || ext == ".mov" ||
+        ext == ".mkv")  // even sizes and a pixel format players accept
+        for (const char* a :
+             {"-c:v", "libx264", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"})
+            args.push_back(a);
     args.push_back(tmp.string());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
@@ -92,7 +111,8 @@ void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, dou
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
     pid_t pid = 0;
     const int rc = posix_spawn(&pid, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
@@ -121,7 +141,8 @@ void encodeMovie(const std::vector<fs::path>& frames, const fs::path& movie, dou
     fs::rename(tmp, movie, ec);
     if (ec) {
         fs::remove(tmp, ec);
-        throw plume::Error(movie.string() + ": cannot move the encoded movie into place: " + ec.message());
+        throw plume::Error(movie.string() +
+                           ": cannot move the encoded movie into place: " + ec.message());
     }
 }
 

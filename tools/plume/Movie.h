@@ -14,7 +14,8 @@ std::string findFfmpeg(const std::string& explicitPath = {});
 /// (H.264 in yuv420p for .mp4/.mov/.mkv, else whatever ffmpeg picks for the extension). Runs ffmpeg
 /// without a shell, writes to a temporary file beside `movie` and renames it on success. Throws
 /// plume::Error when ffmpeg is missing (naming the Debian package) or fails (with its last lines).
-void encodeMovie(const std::vector<std::filesystem::path>& frames, const std::filesystem::path& movie, double fps,
+void encodeMovie(const std::vector<std::filesystem::path>& frames,
+                 const std::filesystem::path& movie, double fps,
                  const std::string& ffmpegPath = {});
 
 }  // namespace plume::cli

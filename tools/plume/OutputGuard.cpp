@@ -96,9 +96,10 @@ void OutputGuard::refuseCollisions(const std::vector<Output>& outputs) {
         for (std::size_t j = 0; j < i; ++j)
             if (at[i].entry == at[j].entry || at[i].target == at[j].target ||
                 (at[i].id && at[j].id && *at[i].id == *at[j].id))
-                throw plume::Error(outputs[i].flag + " " + outputs[i].path.string() + ": refused: " +
-                                   outputs[i].what + " would replace " + outputs[j].what + " (" +
-                                   outputs[j].flag + " " + outputs[j].path.string() +
+                throw plume::Error(outputs[i].flag + " " + outputs[i].path.string() +
+                                   ": refused: " + outputs[i].what + " would replace " +
+                                   outputs[j].what + " (" + outputs[j].flag + " " +
+                                   outputs[j].path.string() +
                                    "); give them different names; nothing was written");
 }
 

@@ -21,10 +21,10 @@
 #include "plume/Error.h"
 #include "plume/cache/Arrows.h"
 #include "plume/cache/StepBaker.h"
-#include "plume/render/Headless.h"
 #include "plume/render/ArrowRenderer.h"
 #include "plume/render/ColourMap.h"
 #include "plume/render/FrameRenderer.h"
+#include "plume/render/Headless.h"
 #include "plume/render/Overlays.h"
 #include "plume/render/Products.h"
 
@@ -36,8 +36,10 @@ std::pair<int, int> parseSize(const std::string& text) {
     int w = 0, h = 0;
     char x = 0, extra = 0;
     std::istringstream in(text);
-    if (!(in >> w >> x >> h) || x != 'x' || (in >> extra) || w <= 0 || h <= 0 || w > 16384 || h > 16384)
-        throw plume::UsageError("--size '" + text + "': expected WxH, e.g. 800x600 (1 to 16384 each)");
+    if (!(in >> w >> x >> h) || x != 'x' || (in >> extra) || w <= 0 || h <= 0 || w > 16384 ||
+        h > 16384)
+        throw plume::UsageError("--size '" + text +
+                                "': expected WxH, e.g. 800x600 (1 to 16384 each)");
     return {w, h};
 }
 
@@ -52,24 +54,30 @@ std::string frameName(std::size_t step) {
 namespace {
 
 /// The time label, triad and outline the scene asks for, into the picture.
-void drawOverlays(render::Image& img, const render::FrameRenderer& fr, const render::Scene& scene, const std::string& label) {
+void drawOverlays(render::Image& img, const render::FrameRenderer& fr, const render::Scene& scene,
+                  const std::string& label) {
     if (!scene.overlays.timeLabel && !scene.overlays.axes && !scene.overlays.outline) return;
     double lo[3], hi[3], origin[3];
     fr.bounds(scene, lo, hi, origin);
     const int scale = render::overlayScale(img.width, img.height);
     const render::ViewSetup view = fr.view(scene, double(img.width) / double(img.height));
-    render::drawOverlays(img, render::overlayGeometry(scene, view, lo, hi, origin, img.width, img.height, label, scale), scale);
+    render::drawOverlays(
+        img,
+        render::overlayGeometry(scene, view, lo, hi, origin, img.width, img.height, label, scale),
+        scale);
 }
 
 /// The step's arrows (from the disk cache, else computed) onto the GPU, and what they are.
 /// False when they could not be made (said on stderr; the picture is drawn without them).
-bool printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer& gl, const render::ArrowStyle& style) {
+bool printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer& gl,
+                 const render::ArrowStyle& style) {
     std::vector<std::string> warnings;
     const std::size_t before = baker.computed();
     cache::TrajectoryArrows a;
     try {
         a = baker.get(i, &warnings);
-    } catch (const std::exception& e) {  // e.g. a bad step in the window: this picture without arrows
+    } catch (
+        const std::exception& e) {  // e.g. a bad step in the window: this picture without arrows
         std::fprintf(stderr, "warning: step %zu: no trajectory arrows: %s\n", i, e.what());
         gl.upload(a);
         return false;
@@ -78,11 +86,16 @@ bool printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer&
     for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     gl.upload(a);
     const cache::ArrowParams& p = baker.params();
-    std::printf("  step %zu: arrows %zu of %zu clusters (window %zu of %zu, threshold %.4g, min length %.4g, min cluster %zu, "
-                "width %.4g): %zu pathlines, %zu missing in the window, %zu too short, %zu clusters dropped; %s\n",
-                i, a.count(), a.clusters, a.window, p.window, p.threshold, p.minLength, p.minClusterSize, style.width,
-                a.pathlines, a.missing, a.tooShort, a.droppedClusters,
-                computed ? ("read, matched and clustered in " + std::to_string(baker.lastSeconds()) + " s").c_str() : "from the disk cache");
+    std::printf(
+        "  step %zu: arrows %zu of %zu clusters (window %zu of %zu, threshold %.4g, min length "
+        "%.4g, min cluster %zu, "
+        "width %.4g): %zu pathlines, %zu missing in the window, %zu too short, %zu clusters "
+        "dropped; %s\n",
+        i, a.count(), a.clusters, a.window, p.window, p.threshold, p.minLength, p.minClusterSize,
+        style.width, a.pathlines, a.missing, a.tooShort, a.droppedClusters,
+        computed ? ("read, matched and clustered in " + std::to_string(baker.lastSeconds()) + " s")
+                       .c_str()
+                 : "from the disk cache");
     return true;
 }
 
@@ -91,29 +104,34 @@ bool printArrows(std::size_t i, cache::ArrowBaker& baker, render::ArrowRenderer&
 namespace {
 
 struct RenderArgs {
-        std::string file, demo, scene, steps, out, size = "800x600", saveScene, query, movie, ffmpeg;
-        double movieFps = 30;
-        std::optional<std::size_t> step;
-        VolumeFlags volume;
-        DatasetFlags dataset;
-        BakeFlags bake;
-        ParticleFlags particles;
-        CameraFlags camera;
-    };
+    std::string file, demo, scene, steps, out, size = "800x600", saveScene, query, movie, ffmpeg;
+    double movieFps = 30;
+    std::optional<std::size_t> step;
+    VolumeFlags volume;
+    DatasetFlags dataset;
+    BakeFlags bake;
+    ParticleFlags particles;
+    CameraFlags camera;
+};
 
 void addRenderFlags(CLI::App& cmd, RenderArgs& a) {
     cmd.add_option("FILE", a.file, "Particle file (or folder / pattern of a series)");
-    cmd.add_option("--demo", a.demo, "Render a built-in demo (karman, jet, dambreak) instead of a file");
+    cmd.add_option("--demo", a.demo,
+                   "Render a built-in demo (karman, jet, dambreak) instead of a file");
     cmd.add_option("--scene", a.scene, "Scene file (JSON, docs/SCENE.md); flags below override it");
     cmd.add_option("--step", a.step, "The step to render (default: the first)");
-    cmd.add_option("--steps", a.steps, "A range a:b (inclusive), a: or :b: one PNG per step into -o DIR");
-    cmd.add_option("-o,--out", a.out, "Output PNG, or a folder for a range (optional with --movie)");
-    cmd.add_option("--movie", a.movie, "Also encode the range as a movie (e.g. out.mp4) with the ffmpeg program");
+    cmd.add_option("--steps", a.steps,
+                   "A range a:b (inclusive), a: or :b: one PNG per step into -o DIR");
+    cmd.add_option("-o,--out", a.out,
+                   "Output PNG, or a folder for a range (optional with --movie)");
+    cmd.add_option("--movie", a.movie,
+                   "Also encode the range as a movie (e.g. out.mp4) with the ffmpeg program");
     cmd.add_option("--movie-fps", a.movieFps, "Movie frames per second")->capture_default_str();
     cmd.add_option("--ffmpeg", a.ffmpeg, "The ffmpeg program to use (default: ffmpeg on PATH)");
     cmd.add_option("--size", a.size, "Image size WxH")->capture_default_str();
     a.volume.add(cmd);
-    cmd.add_option("--query", a.query, "Highlight the particles matching EXPR (docs/CLI.md), in every mode");
+    cmd.add_option("--query", a.query,
+                   "Highlight the particles matching EXPR (docs/CLI.md), in every mode");
     cmd.add_option("--save-scene", a.saveScene, "Write the effective scene as JSON");
     a.dataset.add(cmd);
     a.bake.add(cmd);
@@ -123,17 +141,22 @@ void addRenderFlags(CLI::App& cmd, RenderArgs& a) {
 
 /// Malformed or contradictory flags, before any file is opened.
 void checkRenderFlags(const RenderArgs& a) {
-    if (a.step && !a.steps.empty()) throw plume::UsageError("--step and --steps exclude each other");
+    if (a.step && !a.steps.empty())
+        throw plume::UsageError("--step and --steps exclude each other");
     const bool movie = !a.movie.empty();
-    if (a.out.empty() && !movie) throw plume::UsageError("-o (an output PNG, or a folder for a range) is required");
+    if (a.out.empty() && !movie)
+        throw plume::UsageError("-o (an output PNG, or a folder for a range) is required");
     if (movie) {  // checked before any work
         if (std::filesystem::path(a.out).extension() == ".png")
-            throw plume::UsageError("with --movie, -o names the folder that keeps the frames, not a PNG");
-        if (!(a.movieFps > 0 && a.movieFps <= 1000)) throw plume::Error("--movie-fps must lie in (0, 1000]");
+            throw plume::UsageError(
+                "with --movie, -o names the folder that keeps the frames, not a PNG");
+        if (!(a.movieFps > 0 && a.movieFps <= 1000))
+            throw plume::Error("--movie-fps must lie in (0, 1000]");
         if (findFfmpeg(a.ffmpeg).empty())
-            throw plume::Error(a.ffmpeg.empty() ? "--movie needs the ffmpeg program, which is not on PATH "
-                                                      "(Debian: apt-get install ffmpeg); -o DIR/ writes the frames"
-                                                    : "--ffmpeg " + a.ffmpeg + ": not an executable program");
+            throw plume::Error(a.ffmpeg.empty()
+                                   ? "--movie needs the ffmpeg program, which is not on PATH "
+                                     "(Debian: apt-get install ffmpeg); -o DIR/ writes the frames"
+                                   : "--ffmpeg " + a.ffmpeg + ": not an executable program");
     }
 }
 
@@ -151,12 +174,14 @@ struct FrameOutputs {
     } removeFrames;
 };
 
-std::unique_ptr<FrameOutputs> prepareOutputs(const RenderArgs& a, const ingest::Dataset& ds, const render::Scene& scene,
-                                             const StepRange& range, bool many, bool movie) {
+std::unique_ptr<FrameOutputs> prepareOutputs(const RenderArgs& a, const ingest::Dataset& ds,
+                                             const render::Scene& scene, const StepRange& range,
+                                             bool many, bool movie) {
     // The frames of a movie go to -o DIR when given, else to a new hidden folder beside the
     // movie, removed afterwards.
     const std::filesystem::path movieFile = a.movie;
-    const std::filesystem::path movieFolder = movieFile.has_parent_path() ? movieFile.parent_path() : std::filesystem::path(".");
+    const std::filesystem::path movieFolder =
+        movieFile.has_parent_path() ? movieFile.parent_path() : std::filesystem::path(".");
     const bool temporaryFrames = a.out.empty();
     std::filesystem::path framesDir = a.out;
 
@@ -191,16 +216,21 @@ std::unique_ptr<FrameOutputs> prepareOutputs(const RenderArgs& a, const ingest::
     if (many && temporaryFrames) {
         std::error_code ec;
         std::filesystem::create_directories(movieFolder, ec);
-        if (ec) throw plume::Error("cannot write the movie " + movieFile.string() + " (--movie): " + ec.message());
-        std::string dir = (movieFolder / ("." + movieFile.filename().string() + ".frames-XXXXXX")).string();
+        if (ec)
+            throw plume::Error("cannot write the movie " + movieFile.string() +
+                               " (--movie): " + ec.message());
+        std::string dir =
+            (movieFolder / ("." + movieFile.filename().string() + ".frames-XXXXXX")).string();
         if (!::mkdtemp(dir.data()))
-            throw plume::Error("cannot make a folder for the frames beside the movie " + movieFile.string() +
-                               ": " + std::strerror(errno));
+            throw plume::Error("cannot make a folder for the frames beside the movie " +
+                               movieFile.string() + ": " + std::strerror(errno));
         framesDir = dir;
     } else if (many) {
         std::error_code ec;
         std::filesystem::create_directories(framesDir, ec);
-        if (ec) throw plume::Error("cannot write the frames folder " + framesDir.string() + " (-o): " + ec.message());
+        if (ec)
+            throw plume::Error("cannot write the frames folder " + framesDir.string() +
+                               " (-o): " + ec.message());
     }
     auto out = std::make_unique<FrameOutputs>();
     out->framesDir = framesDir;
@@ -210,36 +240,46 @@ std::unique_ptr<FrameOutputs> prepareOutputs(const RenderArgs& a, const ingest::
 }
 
 /// What is drawn and how it is normalised, under the command's title.
-void printSceneLines(const render::Scene& scene, const cache::ProductRequest& products, double reference,
-                     const std::string& refFrom) {
+void printSceneLines(const render::Scene& scene, const cache::ProductRequest& products,
+                     double reference, const std::string& refFrom) {
     if (!scene.needsDensity()) {
         const auto& p = scene.particles;
-        std::printf("  mode     %s, colour %s, radius %s%s, shading %s, depth silhouettes %s\n",
-                    render::renderModeName(scene.mode), p.colourAttribute.empty() ? "(uniform)" : p.colourAttribute.c_str(),
-                    p.radiusAttribute.empty() ? (p.radius > 0 ? std::to_string(p.radius).c_str() : "auto") : p.radiusAttribute.c_str(),
-                    p.tensorAttribute.empty() ? "" : (", ellipsoids from " + p.tensorAttribute).c_str(),
-                    render::shadingName(p.shading), scene.depthSilhouettes.enabled ? "on" : "off");
+        std::printf(
+            "  mode     %s, colour %s, radius %s%s, shading %s, depth silhouettes %s\n",
+            render::renderModeName(scene.mode),
+            p.colourAttribute.empty() ? "(uniform)" : p.colourAttribute.c_str(),
+            p.radiusAttribute.empty() ? (p.radius > 0 ? std::to_string(p.radius).c_str() : "auto")
+                                      : p.radiusAttribute.c_str(),
+            p.tensorAttribute.empty() ? "" : (", ellipsoids from " + p.tensorAttribute).c_str(),
+            render::shadingName(p.shading), scene.depthSilhouettes.enabled ? "on" : "off");
     } else
-    std::printf("  scene    %s, shading %s, silhouettes %s, emphasis [%g, %g] alpha %g/%g, ray step %g voxels\n",
-                scene.colourMap.c_str(), render::shadingName(scene.shading), scene.silhouettes ? "on" : "off",
-                scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1, scene.emphasis.alpha2, scene.rayStep);
+        std::printf(
+            "  scene    %s, shading %s, silhouettes %s, emphasis [%g, %g] alpha %g/%g, ray step %g "
+            "voxels\n",
+            scene.colourMap.c_str(), render::shadingName(scene.shading),
+            scene.silhouettes ? "on" : "off", scene.emphasis.rhoMin, scene.emphasis.rhoMax,
+            scene.emphasis.alpha1, scene.emphasis.alpha2, scene.rayStep);
     if (scene.needsDensity())
         std::printf("  density  normalised by %.6g (max over %s)%s\n", reference, refFrom.c_str(),
-                    products.gradient         ? ", gradient baked"
+                    products.gradient       ? ", gradient baked"
                     : scene.needsGradient() ? ", gradient from central differences of the bricks"
                                             : ", no gradient (not needed)");
     else
-        std::printf("  density  not baked (not needed in %s mode)\n", render::renderModeName(scene.mode));
+        std::printf("  density  not baked (not needed in %s mode)\n",
+                    render::renderModeName(scene.mode));
     if (const auto& ao = products.occlusion)
-        std::printf("  ambient occlusion  %d directions, distance %.4g, strength %g, from %s\n", ao->samples,
-                    ao->distance, scene.ambientOcclusion.strength,
-                    scene.needsDensity() ? "the step's density (AO voxel 2h)" : "a density baked for it alone (voxel 2h)");
+        std::printf("  ambient occlusion  %d directions, distance %.4g, strength %g, from %s\n",
+                    ao->samples, ao->distance, scene.ambientOcclusion.strength,
+                    scene.needsDensity() ? "the step's density (AO voxel 2h)"
+                                         : "a density baked for it alone (voxel 2h)");
 }
 
 void runRender(const RenderArgs& a, int& exitCode) {
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
-    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    auto since = [](Clock::time_point t) {
+        return std::chrono::duration<double>(Clock::now() - t).count();
+    };
     checkRenderFlags(a);
     const bool movie = !a.movie.empty();
     render::Scene scene = a.scene.empty() ? render::Scene{} : render::loadScene(a.scene);
@@ -254,17 +294,21 @@ void runRender(const RenderArgs& a, int& exitCode) {
     cache::Workspace ws(a.bake.workspace(file, a.dataset.options()));
     const ingest::Dataset& ds = ws.dataset();
     // A movie without a range plays every step.
-    const std::string rangeText = !a.steps.empty() ? a.steps : (movie && !a.step) ? std::string("0:") : "";
+    const std::string rangeText = !a.steps.empty()     ? a.steps
+                                  : (movie && !a.step) ? std::string("0:")
+                                                       : "";
     // The step a scene file was saved at, unless --step / --steps say otherwise.
     const std::size_t oneStep = a.step.value_or(scene.step.value_or(0));
     const StepRange range = rangeText.empty()
-                                ? parseStepRange(std::to_string(oneStep), ds.stepCount(), a.step ? "--step" : "the scene's step")
+                                ? parseStepRange(std::to_string(oneStep), ds.stepCount(),
+                                                 a.step ? "--step" : "the scene's step")
                                 : parseStepRange(rangeText, ds.stepCount());
     const bool many = !rangeText.empty() || movie;
     // One PNG named for a range would silently become a folder of that name.
     if (many && !a.out.empty() && std::filesystem::path(a.out).extension() == ".png")
-        throw plume::UsageError("-o " + a.out + " names a PNG, but --steps " + a.steps +
-                                " makes one picture per step: give a folder (-o DIR), or --step N for one picture");
+        throw plume::UsageError(
+            "-o " + a.out + " names a PNG, but --steps " + a.steps +
+            " makes one picture per step: give a folder (-o DIR), or --step N for one picture");
     a.camera.apply(scene, ds, !a.scene.empty());
     const std::unique_ptr<FrameOutputs> outputs = prepareOutputs(a, ds, scene, range, many, movie);
     const std::filesystem::path& framesDir = outputs->framesDir;
@@ -280,14 +324,16 @@ void runRender(const RenderArgs& a, int& exitCode) {
     // the particle modes.
     cache::ProductRequest products = render::productsFor(scene, plan, a.bake.bricks());
     products.arrows.reset();  // drawn and reported step by step below (printArrows)
-    if (query && !products.particles) products.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
+    if (query && !products.particles)
+        products.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
     // One picture: its cache entry is written after the PNG (time to the first picture).
     cache::StepBaker baker = ws.baker(products, false, !many);
     printWarnings(ws.warnings());
     // Trajectory arrows (issue 7) only when the scene turns them on: none read, matched or
     // clustered otherwise. Cached beside the .vdb files per window and thresholds.
     std::optional<cache::ArrowBaker> arrowBaker;
-    if (scene.arrows.enabled) arrowBaker.emplace(ds, plan, render::arrowParams(scene.arrows, plan.radius), &disk);
+    if (scene.arrows.enabled)
+        arrowBaker.emplace(ds, plan, render::arrowParams(scene.arrows, plan.radius), &disk);
 
     // Bake (or load) every step first: one normalisation for the whole range, so colours
     // do not jump between the pictures of a sequence.
@@ -311,23 +357,25 @@ void runRender(const RenderArgs& a, int& exitCode) {
     }
     double reference = seen;
     std::string refFrom = "the rendered steps";
-    if (scene.densityReference) reference = *scene.densityReference, refFrom = "the scene";
-    else if (const auto all = ws.allStepsMax()) reference = *all, refFrom = "all steps";
+    if (scene.densityReference)
+        reference = *scene.densityReference, refFrom = "the scene";
+    else if (const auto all = ws.allStepsMax())
+        reference = *all, refFrom = "all steps";
 
     render::HeadlessRenderer gpu;
     for (const ingest::AttributeInfo& attr : ds.attributes())
-        if (attr.name == scene.particles.colourAttribute && attr.components > 1) gpu.frame().setColourIsVector(true);
+        if (attr.name == scene.particles.colourAttribute && attr.components > 1)
+            gpu.frame().setColourIsVector(true);
     std::unique_ptr<render::ArrowRenderer> arrowsGl;
     std::size_t arrowFailures = 0;
     const render::ArrowStyle arrowStyle = render::arrowStyle(scene.arrows, plan.radius);
     if (arrowBaker) {
         arrowsGl = std::make_unique<render::ArrowRenderer>();
-        gpu.frame().addGeometryPass([&](const render::Scene&, const render::ViewSetup& v, int, int) {
-            arrowsGl->draw(v, arrowStyle);
-        });
+        gpu.frame().addGeometryPass([&](const render::Scene&, const render::ViewSetup& v, int,
+                                        int) { arrowsGl->draw(v, arrowStyle); });
     }
-    std::printf("plume render: %s, steps %zu..%zu at %dx%d on %s\n", file.c_str(), range.first, range.last, width,
-                height, gpu.device().c_str());
+    std::printf("plume render: %s, steps %zu..%zu at %dx%d on %s\n", file.c_str(), range.first,
+                range.last, width, height, gpu.device().c_str());
     printSceneLines(scene, products, reference, refFrom);
     for (std::size_t i = range.first; i <= range.last; ++i) {
         cache::BakedStep& s = steps[i - range.first];
@@ -336,26 +384,33 @@ void runRender(const RenderArgs& a, int& exitCode) {
         if (query) {
             std::size_t n = 0;
             gpu.frame().setHighlight(queryMask(ds, i, *query, &n));
-            std::printf("  step %zu: query '%s' highlights %zu particles\n", i, query->text().c_str(), n);
+            std::printf("  step %zu: query '%s' highlights %zu particles\n", i,
+                        query->text().c_str(), n);
         }
         if (arrowBaker && !printArrows(i, *arrowBaker, *arrowsGl, arrowStyle)) arrowFailures++;
         render::Image img = gpu.frame().render(scene, width, height, reference);
-        drawOverlays(img, gpu.frame(), scene, render::timeLabel(s.meta.time, i, range.first, range.last));
-        const std::filesystem::path out = many ? framesDir / frameName(i) : std::filesystem::path(a.out);
+        drawOverlays(img, gpu.frame(), scene,
+                     render::timeLabel(s.meta.time, i, range.first, range.last));
+        const std::filesystem::path out =
+            many ? framesDir / frameName(i) : std::filesystem::path(a.out);
         render::writePng(img, out);
         frames.push_back(out);
         const auto& st = gpu.frame().stats();
-        std::printf("  step %zu: %s %.3f s, upload %.3f s (%zu bricks, %zu particles, %.1f MiB), render %.3f s -> %s\n", i,
-                    scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first], st.uploadSeconds,
-                    gpu.frame().volume().stats().bricks, gpu.frame().particles().count(),
-                    plume::toMiB(double(st.gpuBytes)), st.frameSeconds, out.string().c_str());
+        std::printf(
+            "  step %zu: %s %.3f s, upload %.3f s (%zu bricks, %zu particles, %.1f MiB), render "
+            "%.3f s -> %s\n",
+            i, scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first],
+            st.uploadSeconds, gpu.frame().volume().stats().bricks, gpu.frame().particles().count(),
+            plume::toMiB(double(st.gpuBytes)), st.frameSeconds, out.string().c_str());
         if (pendingStore) {
             const auto ts = Clock::now();
             std::vector<std::string> storeWarnings;
             const std::size_t bytes = baker.store(s, *pendingStore, &storeWarnings);
-            for (const std::string& w : storeWarnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-            std::printf("  step %zu: stored in the disk cache after the picture (%.1f MiB, %.3f s)\n", i,
-                        plume::toMiB(double(bytes)), since(ts));
+            for (const std::string& w : storeWarnings)
+                std::fprintf(stderr, "warning: %s\n", w.c_str());
+            std::printf(
+                "  step %zu: stored in the disk cache after the picture (%.1f MiB, %.3f s)\n", i,
+                plume::toMiB(double(bytes)), since(ts));
             pendingStore.reset();
         }
         if (many) s = {};

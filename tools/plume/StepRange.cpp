@@ -32,7 +32,9 @@ StepRange parseStepRange(const std::string& text, std::size_t stepCount, const s
         if (!a.empty()) ok = parseIndex(a, r.first);
         if (ok && !b.empty()) ok = parseIndex(b, r.last);
     }
-    if (!ok) throw plume::UsageError(flag + " '" + text + "': expected " + (flag == "--step" ? "a step number" : "i, a:b, a: or :b") + valid);
+    if (!ok)
+        throw plume::UsageError(flag + " '" + text + "': expected " +
+                                (flag == "--step" ? "a step number" : "i, a:b, a: or :b") + valid);
     if (r.first > r.last || r.last >= stepCount)
         throw plume::Error(flag + " '" + text + "' is outside the sequence" + valid);
     return r;

@@ -13,6 +13,7 @@ struct StepRange {
 
 /// Parses `text` against a sequence of `stepCount` steps (an empty text is every step).
 /// Throws plume::Error naming `flag`, the range and the valid steps.
-StepRange parseStepRange(const std::string& text, std::size_t stepCount, const std::string& flag = "--steps");
+StepRange parseStepRange(const std::string& text, std::size_t stepCount,
+                         const std::string& flag = "--steps");
 
 }  // namespace plume::cli

@@ -13,8 +13,8 @@
 #include "SceneFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
-#include "plume/cache/DensityReference.h"
 #include "plume/cache/Arrows.h"
+#include "plume/cache/DensityReference.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
 #include "plume/cache/Workspace.h"
@@ -27,7 +27,8 @@ namespace plume::cli {
 namespace {
 
 struct ViewArgs {
-    std::string file, demo, scene, steps, memory = "1GiB", screenshot, saveScene = "plume-scene.json", query;
+    std::string file, demo, scene, steps, memory = "1GiB", screenshot,
+                                          saveScene = "plume-scene.json", query;
     double fps = 10;
     std::size_t frames = 0;
     bool play = false, loop = true;
@@ -41,16 +42,21 @@ struct ViewArgs {
 /// The flags; returns --save-scene's option (whether it was given decides how it is checked).
 CLI::Option* addViewFlags(CLI::App& cmd, ViewArgs& a) {
     cmd.add_option("FILE", a.file, "Particle file (or folder / pattern of a series)");
-    cmd.add_option("--demo", a.demo, "View a built-in demo (karman, jet, dambreak) instead of a file");
+    cmd.add_option("--demo", a.demo,
+                   "View a built-in demo (karman, jet, dambreak) instead of a file");
     cmd.add_option("--scene", a.scene, "Scene file to start from (docs/SCENE.md)");
     cmd.add_option("--steps", a.steps, "Range a:b to play (default: all)");
-    cmd.add_option("--memory", a.memory, "Memory budget of the streaming cache")->capture_default_str();
+    cmd.add_option("--memory", a.memory, "Memory budget of the streaming cache")
+        ->capture_default_str();
     cmd.add_option("--fps", a.fps, "Playback rate, steps per second")->capture_default_str();
     cmd.add_flag("--play", a.play, "Start playing");
-    cmd.add_option("--query", a.query, "Start with this query in the find-particles box (docs/CLI.md grammar)");
+    cmd.add_option("--query", a.query,
+                   "Start with this query in the find-particles box (docs/CLI.md grammar)");
     cmd.add_option("--frames", a.frames, "Close after this many frames (scripts, tests)");
     cmd.add_option("--screenshot", a.screenshot, "PNG the Screenshot button (and --frames) writes");
-    CLI::Option* saveScene = cmd.add_option("--save-scene", a.saveScene, "Where the Save scene button writes")->capture_default_str();
+    CLI::Option* saveScene =
+        cmd.add_option("--save-scene", a.saveScene, "Where the Save scene button writes")
+            ->capture_default_str();
     a.dataset.add(cmd);
     a.bake.add(cmd);
     a.volume.add(cmd);  // every scene flag of plume render
@@ -68,22 +74,31 @@ void checkViewOutputs(const ViewArgs& a, const ingest::Dataset& ds, bool saveSce
     const OutputGuard sceneGuard(inputs, a.bake.cacheRoot());
     if (!a.scene.empty()) inputs.push_back(a.scene);
     const OutputGuard guard(inputs, a.bake.cacheRoot());
-    if (!a.screenshot.empty()) guard.checkFile({"--screenshot", "the screenshot", a.screenshot});
-    else guard.refuseInputs({"--screenshot (default)", "the screenshot", render::defaultScreenshot});
-    if (saveSceneGiven) sceneGuard.checkFile({"--save-scene", "the scene file", a.saveScene});
-    else sceneGuard.refuseInputs({"--save-scene (default)", "the scene file", a.saveScene});
-    OutputGuard::refuseCollisions({{"--screenshot", "the screenshot", a.screenshot.empty() ? std::filesystem::path(render::defaultScreenshot) : std::filesystem::path(a.screenshot)},
-                                   {"--save-scene", "the scene file", a.saveScene}});
+    if (!a.screenshot.empty())
+        guard.checkFile({"--screenshot", "the screenshot", a.screenshot});
+    else
+        guard.refuseInputs({"--screenshot (default)", "the screenshot", render::defaultScreenshot});
+    if (saveSceneGiven)
+        sceneGuard.checkFile({"--save-scene", "the scene file", a.saveScene});
+    else
+        sceneGuard.refuseInputs({"--save-scene (default)", "the scene file", a.saveScene});
+    OutputGuard::refuseCollisions(
+        {{"--screenshot", "the screenshot",
+          a.screenshot.empty() ? std::filesystem::path(render::defaultScreenshot)
+                               : std::filesystem::path(a.screenshot)},
+         {"--save-scene", "the scene file", a.saveScene}});
 }
 
 /// The query box: the shown step read with every attribute, on the viewer's query worker.
-std::function<render::QueryMatches(std::size_t, const std::string&)> queryProvider(const ingest::Dataset& ds) {
+std::function<render::QueryMatches(std::size_t, const std::string&)> queryProvider(
+    const ingest::Dataset& ds) {
     return [&ds](std::size_t step, const std::string& text) {
         const ingest::Query q = ingest::Query::parse(text);
         const ingest::ParticleStep s = ds.readStep(step, {.ids = true, .allAttributes = true});
         const auto kept = q.evaluate(s), dropped = q.evaluateDropped(s);
         render::QueryMatches m;
-        m.step = step, m.particles = s.count(), m.matches = kept.size(), m.droppedMatches = dropped.size();
+        m.step = step, m.particles = s.count(), m.matches = kept.size(),
+        m.droppedMatches = dropped.size();
         m.mask = ingest::highlightMask(s.count(), kept);
         for (const std::size_t d : dropped)
             if (m.rows.size() < 500) m.rows.push_back(matchText(s, d, true));
@@ -136,7 +151,8 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
     // differences, and arrows switched on later are computed on the viewer's worker, so
     // neither reopens the cache: only the starting scene's gradient and arrows are products.
     const std::optional<cache::ArrowParams> startArrows =
-        vo.scene.arrows.enabled ? std::optional(render::arrowParams(vo.scene.arrows, plan.radius)) : std::nullopt;
+        vo.scene.arrows.enabled ? std::optional(render::arrowParams(vo.scene.arrows, plan.radius))
+                                : std::nullopt;
     vo.products = [&plan, startArrows, gradient = vo.gradientBaked, bricks = a.bake.bricks(),
                    query = !vo.initialQuery.empty()](const render::Scene& sc) {
         cache::ProductRequest r = render::productsFor(sc, plan, bricks);
@@ -167,15 +183,18 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
             vo.attributes.push_back(attr.name + "[" + std::to_string(c) + "]");
     }
     cache::DensityReference reference;
-    if (vo.scene.densityReference) reference.setUser(vo.scene.densityReference);
-    else if (const auto all = ws.allStepsMax()) reference.setAllSteps(*all);
+    if (vo.scene.densityReference)
+        reference.setUser(vo.scene.densityReference);
+    else if (const auto all = ws.allStepsMax())
+        reference.setAllSteps(*all);
     // Arrows switched on (or re-tuned) in the viewer: computed on the viewer's worker (the
     // workspace's dataset serialises its reads), cached on disk like the streaming cache's.
     auto arrowBaker = std::make_shared<std::unique_ptr<cache::ArrowBaker>>();
     vo.kernelRadius = plan.radius;
     vo.arrows = [arrowBaker, &ws](std::size_t step, const cache::ArrowParams& params) {
         std::unique_ptr<cache::ArrowBaker>& b = *arrowBaker;
-        if (!b || !(b->params() == params)) b = std::make_unique<cache::ArrowBaker>(ws.dataset(), ws.plan(), params, &ws.disk());
+        if (!b || !(b->params() == params))
+            b = std::make_unique<cache::ArrowBaker>(ws.dataset(), ws.plan(), params, &ws.disk());
         return b->get(step);
     };
     vo.query = queryProvider(ds);
@@ -187,9 +206,11 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
 
 void addViewCommand(CLI::App& app, int& exitCode) {
     auto args = std::make_shared<ViewArgs>();
-    CLI::App* cmd = app.add_subcommand("view", "Open the interactive viewer (GLFW + ImGui) on a sequence");
+    CLI::App* cmd =
+        app.add_subcommand("view", "Open the interactive viewer (GLFW + ImGui) on a sequence");
     CLI::Option* saveScene = addViewFlags(*cmd, *args);
-    cmd->callback([args, saveScene, &exitCode] { runView(*args, saveScene->count() > 0, exitCode); });
+    cmd->callback(
+        [args, saveScene, &exitCode] { runView(*args, saveScene->count() > 0, exitCode); });
 }
 
 }  // namespace plume::cli

@@ -8,10 +8,10 @@
 
 #include "Commands.h"
 #include "MpiJob.h"
-#include "plume/cache/Allocator.h"
 #include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/Version.h"
+#include "plume/cache/Allocator.h"
 
 namespace plume::cli {
 
@@ -61,8 +61,9 @@ ingest::OpenOptions DatasetFlags::options() const {
     o.partType = partType;
     if (positions.empty()) {
         if (!ids.empty() || !time.empty() || !attributes.empty())
-            throw plume::UsageError("--ids, --time and --attribute belong to the plain layout: "
-                               "name the positions with --positions too");
+            throw plume::UsageError(
+                "--ids, --time and --attribute belong to the plain layout: "
+                "name the positions with --positions too");
         return o;
     }
     ingest::PlainLayout plain{positions, ids, time, {}};
@@ -80,7 +81,8 @@ ErrorMessage describeError(std::exception_ptr error) {
     try {
         std::rethrow_exception(error);
     } catch (const plume::UsageError& e) {
-        return {2, std::string("plume: error: ") + e.what() + "\nRun with --help for more information.\n"};
+        return {2, std::string("plume: error: ") + e.what() +
+                       "\nRun with --help for more information.\n"};
     } catch (const plume::Error& e) {
         return {1, std::string("plume: error: ") + e.what() + "\n"};
     } catch (const std::filesystem::filesystem_error& e) {
@@ -122,8 +124,11 @@ int main(int argc, char** argv) {
             std::string known;
             bool found = false;
             for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
-                found = found || sub->get_name() == argv[1], known += (known.empty() ? "" : ", ") + sub->get_name();
-            if (!found) throw plume::UsageError("unknown command '" + std::string(argv[1]) + "' (" + known + ")");
+                found = found || sub->get_name() == argv[1],
+                known += (known.empty() ? "" : ", ") + sub->get_name();
+            if (!found)
+                throw plume::UsageError("unknown command '" + std::string(argv[1]) + "' (" + known +
+                                        ")");
         }
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -9,7 +9,9 @@ namespace plume {
 inline constexpr double kMiB = 1024.0 * 1024.0;
 
 /// `bytes` in MiB, for a figure whose line or column names the unit itself.
-constexpr double toMiB(double bytes) noexcept { return bytes / kMiB; }
+constexpr double toMiB(double bytes) noexcept {
+    return bytes / kMiB;
+}
 
 /// "512 B", "1.50 KiB", "3.25 GiB": binary units up to EiB, two decimals above bytes.
 std::string formatBytes(double bytes);

@@ -28,7 +28,7 @@ namespace plume {
 
 /// Thrown by a failed PLUME_CHECK / PLUME_DCHECK: a bug in Plume, not a problem of the input.
 class CheckFailure : public std::logic_error {
-public:
+  public:
     using std::logic_error::logic_error;
 };
 
@@ -86,13 +86,13 @@ std::string checkText(const T& v) {
 }
 
 // The comparisons, integers as numbers whatever their signedness.
-#define PLUME_CHECK_COMPARISON_(name, op, cmp)                       \
-    template <class A, class B>                                      \
-    constexpr bool name(const A& a, const B& b) {                    \
-        if constexpr (kCheckInteger<A> && kCheckInteger<B>)          \
-            return cmp(a, b);                                        \
-        else                                                         \
-            return a op b;                                           \
+#define PLUME_CHECK_COMPARISON_(name, op, cmp)              \
+    template <class A, class B>                             \
+    constexpr bool name(const A& a, const B& b) {           \
+        if constexpr (kCheckInteger<A> && kCheckInteger<B>) \
+            return cmp(a, b);                               \
+        else                                                \
+            return a op b;                                  \
     }
 PLUME_CHECK_COMPARISON_(checkEq, ==, std::cmp_equal)
 PLUME_CHECK_COMPARISON_(checkNe, !=, std::cmp_not_equal)
@@ -105,21 +105,20 @@ PLUME_CHECK_COMPARISON_(checkGe, >=, std::cmp_greater_equal)
 }  // namespace detail
 }  // namespace plume
 
-#define PLUME_CHECK(cond)                                                       \
-    do {                                                                        \
-        if (!(cond)) [[unlikely]]                                               \
-            ::plume::detail::checkFailed(#cond, __FILE__, __LINE__);            \
+#define PLUME_CHECK(cond)                                            \
+    do {                                                             \
+        if (!(cond)) [[unlikely]]                                    \
+            ::plume::detail::checkFailed(#cond, __FILE__, __LINE__); \
     } while (false)
 
-#define PLUME_CHECK_OP_(compare, op, a, b)                                            \
-    do {                                                                              \
-        const auto& plumeCheckA_ = (a);                                               \
-        const auto& plumeCheckB_ = (b);                                               \
-        if (!::plume::detail::compare(plumeCheckA_, plumeCheckB_)) [[unlikely]]       \
-            ::plume::detail::checkFailed(#a " " #op " " #b,                           \
-                                         ::plume::detail::checkText(plumeCheckA_),    \
-                                         ::plume::detail::checkText(plumeCheckB_),    \
-                                         __FILE__, __LINE__);                         \
+#define PLUME_CHECK_OP_(compare, op, a, b)                                      \
+    do {                                                                        \
+        const auto& plumeCheckA_ = (a);                                         \
+        const auto& plumeCheckB_ = (b);                                         \
+        if (!::plume::detail::compare(plumeCheckA_, plumeCheckB_)) [[unlikely]] \
+            ::plume::detail::checkFailed(                                       \
+                #a " " #op " " #b, ::plume::detail::checkText(plumeCheckA_),    \
+                ::plume::detail::checkText(plumeCheckB_), __FILE__, __LINE__);  \
     } while (false)
 
 #define PLUME_CHECK_EQ(a, b) PLUME_CHECK_OP_(checkEq, ==, a, b)
@@ -147,13 +146,13 @@ PLUME_CHECK_COMPARISON_(checkGe, >=, std::cmp_greater_equal)
 #define PLUME_DCHECK_GE(a, b) PLUME_CHECK_GE(a, b)
 #else
 // Still compiled (a typo is an error in every build), never evaluated.
-#define PLUME_DCHECK(cond) \
-    do {                   \
+#define PLUME_DCHECK(cond)     \
+    do {                       \
         (void)sizeof(!(cond)); \
     } while (false)
-#define PLUME_DCHECK_OP_(compare, a, b)                          \
-    do {                                                         \
-        (void)sizeof(::plume::detail::compare((a), (b)));        \
+#define PLUME_DCHECK_OP_(compare, a, b)                   \
+    do {                                                  \
+        (void)sizeof(::plume::detail::compare((a), (b))); \
     } while (false)
 #define PLUME_DCHECK_EQ(a, b) PLUME_DCHECK_OP_(checkEq, a, b)
 #define PLUME_DCHECK_NE(a, b) PLUME_DCHECK_OP_(checkNe, a, b)

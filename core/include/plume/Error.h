@@ -9,7 +9,7 @@ namespace plume {
 
 /// Root of every error Plume throws on purpose; each module derives its own.
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -17,7 +17,7 @@ public:
 /// name not among the choices), a missing argument, flags that do not go together. `plume`
 /// exits 2 for these, 1 for the other errors (docs/CLI.md, "Exit status").
 class UsageError : public Error {
-public:
+  public:
     using Error::Error;
 };
 

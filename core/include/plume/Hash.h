@@ -36,7 +36,7 @@ inline std::uint64_t fnv1a(std::string_view s, std::uint64_t h = kFnvOffset) noe
 /// so any change to one word changes that lane's result. For checksums of large buffers, not
 /// for keys that must match byte-wise FNV-1a.
 class WordHash {
-public:
+  public:
     void add(const std::uint64_t* w, std::size_t n) noexcept {
         // Bounds computed once: with `i + 4 <= n` as the test GCC could not bound the tail loop
         // after inlining a constant n and warned (-Waggressive-loop-optimizations).
@@ -48,7 +48,7 @@ public:
     void add(std::uint64_t w) noexcept { add(&w, 1); }
     std::uint64_t value() const noexcept { return fnv1a(mLane, sizeof mLane); }
 
-private:
+  private:
     std::uint64_t mLane[4] = {kFnvOffset, kFnvOffset ^ 1, kFnvOffset ^ 2, kFnvOffset ^ 3};
 };
 

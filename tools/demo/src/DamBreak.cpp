@@ -28,7 +28,7 @@ constexpr double kAirWeight = 0.05;
 
 /// splitmix64 (Steele, Lea, Flood 2014): tiny, and the same numbers on every platform.
 class SplitMix64 {
-public:
+  public:
     explicit SplitMix64(std::uint64_t seed) : mState(seed) {}
     std::uint64_t next() {
         std::uint64_t z = (mState += 0x9e3779b97f4a7c15ull);
@@ -39,7 +39,7 @@ public:
     /// Uniform in [0, 1), 53 bits.
     double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
-private:
+  private:
     std::uint64_t mState;
 };
 

@@ -119,8 +119,8 @@ std::filesystem::path writeDemo(std::string_view name, const DemoOptions& option
     std::error_code ec;
     std::filesystem::create_directories(outDir, ec);
     if (ec)
-        throw plume::Error("cannot create output folder '" + outDir.string() + "': " +
-                           ec.message());
+        throw plume::Error("cannot create output folder '" + outDir.string() +
+                           "': " + ec.message());
     const std::filesystem::path path = outDir / (spec.name + ".h5part");
     ingest::H5PartWriter writer(path);
     writer.setChunkRows(options.chunkRows);

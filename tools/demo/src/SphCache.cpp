@@ -35,7 +35,7 @@ void put(std::vector<unsigned char>& out, const T* values, std::size_t count) {
 
 /// Reads the file front to back; every read is bounds-checked, so a truncated file fails.
 class Reader {
-public:
+  public:
     explicit Reader(const std::vector<unsigned char>& bytes) : mBytes(bytes) {}
     template <class T>
     bool get(T* values, std::size_t count) {
@@ -47,7 +47,7 @@ public:
     }
     std::size_t at() const { return mAt; }
 
-private:
+  private:
     const std::vector<unsigned char>& mBytes;
     std::size_t mAt = 0;
 };

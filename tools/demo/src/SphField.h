@@ -18,7 +18,7 @@ class SphField {
         float value[4];  // m then w
     };
 
-public:
+  public:
     SphField(const SphParams& params, const SphFrames& frames);
 
     struct Sample {
@@ -28,11 +28,11 @@ public:
 
     /// The field at one instant, ready for sampling.
     class Snapshot {
-    public:
+      public:
         /// m / w and w at p (clamped into the tank); the velocity is 0 where w is 0.
         Sample sample(const double* p) const;
 
-    private:
+      private:
         friend class SphField;
         std::vector<Node> mNodes;
         std::size_t mCount[3] = {0, 0, 0};
@@ -48,7 +48,7 @@ public:
     /// tracer, halves the cost of a sample.
     void blend(std::size_t frame, double s, Snapshot& out) const;
 
-private:
+  private:
     std::vector<Node> build(std::size_t frame) const;
 
     const SphParams mParams;

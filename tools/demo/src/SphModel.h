@@ -54,7 +54,7 @@ struct SphParams {
                 gravity, restDensity, courant,    duration,  static_cast<double>(frames)};
     }
 
-private:
+  private:
     std::size_t latticeCount(double length) const {
         return static_cast<std::size_t>(std::lround(length / spacing));
     }
@@ -63,7 +63,7 @@ private:
 /// The Wendland C2 kernel in 3D with support 2h: W(r) and W'(r)/r. Unlike the cubic spline
 /// its gradient does not flatten near r = 0, so compressed particles do not pair up.
 class WendlandKernel {
-public:
+  public:
     explicit WendlandKernel(double h)
         : mInvH(1.0 / h), mSigma(21.0 / (16.0 * std::numbers::pi * h * h * h)) {}
 
@@ -81,7 +81,7 @@ public:
         return -5.0 * mSigma * mInvH * mInvH * s * s * s;
     }
 
-private:
+  private:
     double mInvH, mSigma;
 };
 

@@ -25,11 +25,11 @@ struct Entry {
 };
 
 class Solver {
-public:
+  public:
     explicit Solver(const SphParams& params);
     SphFrames run();
 
-private:
+  private:
     void buildNeighbours(const std::vector<double>& pos, const std::vector<double>& vel,
                          const std::vector<double>& rho);
     void computeRates();

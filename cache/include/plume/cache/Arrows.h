@@ -26,7 +26,8 @@ namespace plume::cache {
 /// from a step of the window is skipped and counted in `missing`. Throws plume::Error naming
 /// the step and the count when a step repeats an id (ids would match the wrong particles).
 kernels::Pathlines matchPathlines(const std::vector<const ingest::ParticleStep*>& steps,
-                                  const std::array<double, 3>& frameOrigin, std::size_t* missing = nullptr);
+                                  const std::array<double, 3>& frameOrigin,
+                                  std::size_t* missing = nullptr);
 
 /// Clusters `pathlines` and keeps each kept cluster's reference as an arrow.
 TrajectoryArrows arrowsFromPathlines(const kernels::Pathlines& pathlines, const ArrowParams& params,
@@ -36,9 +37,10 @@ TrajectoryArrows arrowsFromPathlines(const kernels::Pathlines& pathlines, const 
 /// steps are read, matched and clustered, and the result stored. Thread-safe except that
 /// compute() reads the dataset (callers serialise it with their other reads).
 class ArrowBaker {
-public:
+  public:
     /// `disk` may be null (nothing stored). Throws plume::Error for a window below 2 or NaN values.
-    ArrowBaker(const ingest::Dataset& dataset, const ingest::BakePlan& plan, ArrowParams params, DiskCache* disk);
+    ArrowBaker(const ingest::Dataset& dataset, const ingest::BakePlan& plan, ArrowParams params,
+               DiskCache* disk);
 
     const ArrowParams& params() const noexcept { return mParams; }
     /// 16 hex digits over the parameters: what names its entries besides the step.
@@ -46,7 +48,8 @@ public:
     /// The disk entry of step `i`.
     std::filesystem::path entryPath(std::size_t i) const;
     /// Step `i`'s arrows from disk, or nothing (a damaged or foreign file adds a warning).
-    std::optional<TrajectoryArrows> load(std::size_t i, std::vector<std::string>* warnings = nullptr) const;
+    std::optional<TrajectoryArrows> load(std::size_t i,
+                                         std::vector<std::string>* warnings = nullptr) const;
     /// Reads the window ending at step `i` and clusters it (nothing stored). Not for two threads
     /// at once (it recycles the window's buffers). Throws IngestError / plume::Error.
     TrajectoryArrows cluster(std::size_t i, std::vector<std::string>* warnings = nullptr);
@@ -63,7 +66,7 @@ public:
     std::size_t loaded() const noexcept { return mLoaded.load(); }
     double lastSeconds() const noexcept { return mLastSeconds.load(); }
 
-private:
+  private:
     const ingest::Dataset& mDataset;
     std::array<double, 3> mFrameOrigin;
     DensityParams mDensityParams;
@@ -78,7 +81,8 @@ private:
 /// Writes / reads the small binary entry (magic, version, key, checksum). Throws plume::Error
 /// naming the file (read: also for a wrong key or a damaged file).
 /// writeArrows returns the bytes written.
-std::size_t writeArrows(const std::filesystem::path& path, const TrajectoryArrows& arrows, std::uint64_t key);
+std::size_t writeArrows(const std::filesystem::path& path, const TrajectoryArrows& arrows,
+                        std::uint64_t key);
 TrajectoryArrows readArrows(const std::filesystem::path& path, std::uint64_t key);
 
 }  // namespace plume::cache

@@ -24,19 +24,24 @@ struct DensityParams {
 };
 
 struct BakedStep {
-    kernels::KdeBlocks blocks;   ///< density, and the gradient when `hasGradient()` (the vdb form)
+    kernels::KdeBlocks blocks;  ///< density, and the gradient when `hasGradient()` (the vdb form)
     std::optional<BrickVolume> bricks;  ///< the density in its compact playback form, instead
     kernels::GridFrame frame;
     kernels::BakeMetadata meta;
     bool hasGradient = false;  ///< the gradient was baked (an empty step has no voxels to hold it)
     std::optional<ParticleSet> particles;  ///< the particles themselves, when the scene draws them
     std::optional<TrajectoryArrows> arrows;  ///< clustered pathlines, when the scene draws arrows
-    std::optional<kernels::OcclusionGrid> occlusion;  ///< ambient occlusion, when the scene enables it
+    std::optional<kernels::OcclusionGrid>
+        occlusion;  ///< ambient occlusion, when the scene enables it
 
     /// Whether it holds any density (either form).
-    bool hasVolume() const noexcept { return blocks.blockCount() > 0 || (bricks && !bricks->empty()); }
+    bool hasVolume() const noexcept {
+        return blocks.blockCount() > 0 || (bricks && !bricks->empty());
+    }
     /// Active voxels of the density (either form).
-    std::uint64_t activeVoxels() const noexcept { return bricks ? bricks->activeVoxels : blocks.activeVoxels; }
+    std::uint64_t activeVoxels() const noexcept {
+        return bricks ? bricks->activeVoxels : blocks.activeVoxels;
+    }
 
     /// Bytes held in memory (what a memory budget counts).
     std::size_t bytes() const noexcept {

@@ -26,17 +26,19 @@ enum class TexelFormat : std::uint32_t { F32 = 32, U16 = 16, U8 = 8 };
 /// "f32", "u16", "u8".
 const char* texelFormatName(TexelFormat f) noexcept;
 /// Bytes of one density texel.
-constexpr std::size_t texelBytes(TexelFormat f) noexcept { return std::size_t(f) / 8; }
+constexpr std::size_t texelBytes(TexelFormat f) noexcept {
+    return std::size_t(f) / 8;
+}
 
 struct BrickVolume {
     static constexpr int kBrick = 9;  // 8 voxels + 1 apron
 
     std::array<double, 3> origin{0, 0, 0};  ///< world position of voxel (0, 0, 0)
     double voxelSize = 1;
-    std::array<int, 3> blockLo{0, 0, 0};   ///< block coordinates of page (0, 0, 0)
-    std::array<int, 3> pageDim{0, 0, 0};   ///< blocks per axis
-    std::vector<std::uint32_t> page;       ///< x fastest: (z * dy + y) * dx + x
-    std::array<int, 3> slots{0, 0, 0};     ///< bricks per atlas axis
+    std::array<int, 3> blockLo{0, 0, 0};  ///< block coordinates of page (0, 0, 0)
+    std::array<int, 3> pageDim{0, 0, 0};  ///< blocks per axis
+    std::vector<std::uint32_t> page;      ///< x fastest: (z * dy + y) * dx + x
+    std::array<int, 3> slots{0, 0, 0};    ///< bricks per atlas axis
     TexelFormat format = TexelFormat::F32;
     /// Atlas texels, x fastest: float32 raw density (F32), or codes (U16/U8) in `codes16` /
     /// `codes8`; exactly one of the three is filled.
@@ -63,7 +65,7 @@ struct BrickVolume {
     bool empty() const noexcept { return bricks == 0; }
     /// The atlas texels as they are uploaded (the array of `format`).
     const void* texels() const noexcept {
-        return format == TexelFormat::F32 ? static_cast<const void*>(density.data())
+        return format == TexelFormat::F32   ? static_cast<const void*>(density.data())
                : format == TexelFormat::U16 ? static_cast<const void*>(codes16.data())
                                             : static_cast<const void*>(codes8.data());
     }
@@ -81,8 +83,9 @@ struct BrickVolume {
     std::uint32_t pageAt(const double u[3]) const noexcept;
     /// Bytes held in memory.
     std::size_t bytes() const noexcept {
-        return sizeof(*this) + page.capacity() * 4 + density.capacity() * 4 + codes16.capacity() * 2 +
-               codes8.capacity() + gradient.capacity() * 4 + (brickMin.capacity() + brickMax.capacity()) * 4;
+        return sizeof(*this) + page.capacity() * 4 + density.capacity() * 4 +
+               codes16.capacity() * 2 + codes8.capacity() + gradient.capacity() * 4 +
+               (brickMin.capacity() + brickMax.capacity()) * 4;
     }
 };
 

@@ -10,7 +10,7 @@
 namespace plume::cache {
 
 class DensityReference {
-public:
+  public:
     enum class Source { None, SeenSoFar, AllSteps, User };
 
     /// Fixes the reference (applied at once, also while playing); nullopt returns to automatic.
@@ -35,7 +35,7 @@ public:
     /// rho / reference clamped to [0, 1]; 0 for NaN or a non-positive reference.
     static float normalise(float rho, double reference) noexcept;
 
-private:
+  private:
     void update();
     Source bestSource() const noexcept;
     double bestValue() const noexcept;

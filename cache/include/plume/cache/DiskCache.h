@@ -12,8 +12,8 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
-#include <memory>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,23 +39,23 @@ struct BakeIndex {
 
 /// One source in the cache, for `plume cache --list`.
 struct CacheSourceSummary {
-    std::filesystem::path folder;   ///< root/src-<hash>
-    std::string path;               ///< the source as recorded ("(unknown)" without a record)
+    std::filesystem::path folder;  ///< root/src-<hash>
+    std::string path;              ///< the source as recorded ("(unknown)" without a record)
     std::string layout;
-    bool orphaned = false;          ///< its files changed or are gone: nothing here is served
+    bool orphaned = false;  ///< its files changed or are gone: nothing here is served
     std::string orphanReason;
-    std::size_t parameterSets = 0;  ///< kde-* folders (radius, voxel, frame)
-    std::size_t steps = 0;          ///< distinct steps with any entry
+    std::size_t parameterSets = 0;                ///< kde-* folders (radius, voxel, frame)
+    std::size_t steps = 0;                        ///< distinct steps with any entry
     std::map<std::string, std::size_t> products;  ///< "density" -> entries, ...
     std::uintmax_t bytes = 0;
     std::chrono::system_clock::time_point lastUsed{};
 };
 
 struct CachePruneOptions {
-    bool orphaned = false;                      ///< sources whose files changed or are gone
+    bool orphaned = false;                          ///< sources whose files changed or are gone
     std::optional<std::chrono::seconds> olderThan;  ///< sources unused for longer
-    std::optional<std::uintmax_t> maxBytes;     ///< least recently used sources first, until under
-    std::optional<std::string> source;          ///< every entry of this source path
+    std::optional<std::uintmax_t> maxBytes;  ///< least recently used sources first, until under
+    std::optional<std::string> source;       ///< every entry of this source path
     bool dryRun = false;
 };
 
@@ -67,7 +67,7 @@ struct CachePruneReport {
 };
 
 class DiskCache {
-public:
+  public:
     /// `root` is created when the first entry is stored.
     explicit DiskCache(std::filesystem::path root);
     ~DiskCache();
@@ -76,9 +76,11 @@ public:
 
     const std::filesystem::path& root() const noexcept { return mRoot; }
     /// The folder holding every entry of (source, params).
-    std::filesystem::path folder(const ingest::SourceIdentity& source, const DensityParams& params) const;
-    std::filesystem::path entryPath(const ingest::SourceIdentity& source, const DensityParams& params,
-                                    std::size_t step, Product product) const;
+    std::filesystem::path folder(const ingest::SourceIdentity& source,
+                                 const DensityParams& params) const;
+    std::filesystem::path entryPath(const ingest::SourceIdentity& source,
+                                    const DensityParams& params, std::size_t step,
+                                    Product product) const;
     bool contains(const ingest::SourceIdentity& source, const DensityParams& params,
                   std::size_t step, Product product) const;
 
@@ -89,16 +91,18 @@ public:
                                   std::size_t step, bool gradient,
                                   std::vector<std::string>* warnings = nullptr) const;
     /// The compact playback entry of `step` (its density as bricks of `format`).
-    std::filesystem::path bricksPath(const ingest::SourceIdentity& source, const DensityParams& params,
-                                     std::size_t step, TexelFormat format) const;
+    std::filesystem::path bricksPath(const ingest::SourceIdentity& source,
+                                     const DensityParams& params, std::size_t step,
+                                     TexelFormat format) const;
     /// Loads the step's bricks (BakedStep::bricks, with its metadata): nothing when absent; a
     /// file that fails its envelope, its key or its parse adds a warning naming it.
-    std::optional<BakedStep> loadBricks(const ingest::SourceIdentity& source, const DensityParams& params,
-                                        std::size_t step, TexelFormat format,
+    std::optional<BakedStep> loadBricks(const ingest::SourceIdentity& source,
+                                        const DensityParams& params, std::size_t step,
+                                        TexelFormat format,
                                         std::vector<std::string>* warnings = nullptr) const;
     /// Writes the step's bricks; returns the bytes written. Throws like store().
-    std::size_t storeBricks(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t stepCount,
-                            const BakedStep& step);
+    std::size_t storeBricks(const ingest::SourceIdentity& source, const DensityParams& params,
+                            std::size_t stepCount, const BakedStep& step);
 
     /// Writes the step's density (unless `writeDensity` is false: asking for a gradient later
     /// never rewrites a valid density) and its gradient when it holds one. Returns the bytes
@@ -110,7 +114,8 @@ public:
     /// Runs a write of the cache (returns its bytes). The first failure is said once in
     /// `warnings` and turns further writes of this DiskCache off: the caller goes on from
     /// memory. Returns 0 for a failed or skipped write. Thread-safe.
-    std::size_t guardWrite(const std::function<std::size_t()>& write, std::vector<std::string>* warnings) const;
+    std::size_t guardWrite(const std::function<std::size_t()>& write,
+                           std::vector<std::string>* warnings) const;
     /// Whether a write failed (and writes are off).
     bool writesFailed() const noexcept;
 
@@ -118,21 +123,22 @@ public:
     /// of either form.
     BakeIndex index(const ingest::SourceIdentity& source, const DensityParams& params) const;
     /// The meta record of an entry of another product (AO, arrows) of `step`.
-    std::string entryMeta(const ingest::SourceIdentity& source, const DensityParams& params, std::size_t step,
-                          const std::string& product) const;
+    std::string entryMeta(const ingest::SourceIdentity& source, const DensityParams& params,
+                          std::size_t step, const std::string& product) const;
 
     /// Every source in the cache, newest use first.
     std::vector<CacheSourceSummary> list() const;
     /// Removes what `options` selects, and every stale temporary and legacy file.
     CachePruneReport prune(const CachePruneOptions& options);
 
-private:
+  private:
     struct State;
     std::filesystem::path mRoot;
     std::unique_ptr<State> mState;
     /// Once per folder and process: stale temporaries removed, the source record written or
     /// marked as used.
-    void openFolder(const ingest::SourceIdentity& source, const std::filesystem::path& folder, bool writing) const;
+    void openFolder(const ingest::SourceIdentity& source, const std::filesystem::path& folder,
+                    bool writing) const;
 };
 
 }  // namespace plume::cache

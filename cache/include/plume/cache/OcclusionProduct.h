@@ -27,16 +27,20 @@ inline double occlusionDensityVoxel(const DensityParams& d, const OcclusionParam
 
 /// Where step `step`'s AO lives in `disk`.
 std::filesystem::path occlusionPath(const DiskCache& disk, const ingest::SourceIdentity& source,
-                                    const DensityParams& density, const OcclusionParams& ao, std::size_t step);
+                                    const DensityParams& density, const OcclusionParams& ao,
+                                    std::size_t step);
 
 /// The stored AO of `step`, or nothing when absent; a damaged, stale or foreign file adds a
 /// warning naming it and gives nothing (the caller recomputes and overwrites it).
-std::optional<kernels::OcclusionGrid> loadOcclusion(const DiskCache& disk, const ingest::SourceIdentity& source,
-                                                    const DensityParams& density, const OcclusionParams& ao,
-                                                    std::size_t step, std::vector<std::string>* warnings = nullptr);
+std::optional<kernels::OcclusionGrid> loadOcclusion(const DiskCache& disk,
+                                                    const ingest::SourceIdentity& source,
+                                                    const DensityParams& density,
+                                                    const OcclusionParams& ao, std::size_t step,
+                                                    std::vector<std::string>* warnings = nullptr);
 
 /// Writes `grid` atomically; returns the bytes written. Throws plume::Error naming the file.
-std::size_t storeOcclusion(const DiskCache& disk, const ingest::SourceIdentity& source, const DensityParams& density,
-                           const OcclusionParams& ao, std::size_t step, const kernels::OcclusionGrid& grid);
+std::size_t storeOcclusion(const DiskCache& disk, const ingest::SourceIdentity& source,
+                           const DensityParams& density, const OcclusionParams& ao,
+                           std::size_t step, const kernels::OcclusionGrid& grid);
 
 }  // namespace plume::cache

@@ -27,23 +27,26 @@ struct ParticleRequest {
 
 struct ParticleSet {
     std::size_t count = 0;
-    std::vector<float> xyz;          ///< 3 per particle, relative to the bake plan's frame origin
-    std::vector<std::int64_t> ids;   ///< one per particle (the file's, or its row index)
-    std::string colourName;          ///< as requested ("" when no colour attribute)
-    std::vector<float> colour;       ///< one per particle, or empty
+    std::vector<float> xyz;         ///< 3 per particle, relative to the bake plan's frame origin
+    std::vector<std::int64_t> ids;  ///< one per particle (the file's, or its row index)
+    std::string colourName;         ///< as requested ("" when no colour attribute)
+    std::vector<float> colour;      ///< one per particle, or empty
     std::array<float, 2> colourRange{0, 0};  ///< finite min and max of `colour` (0, 0 when none)
-    std::vector<float> radius;       ///< one per particle, or empty (the scene's global radius)
+    std::vector<float> radius;  ///< one per particle, or empty (the scene's global radius)
     /// Ellipsoids: 9 per particle, the glyph's three principal semi-axes as column vectors in
     /// units of the sphere radius (eigenvectors of the tensor scaled by |eigenvalue| / the
     /// median over particles of the largest |eigenvalue|, clamped to [0.05, 4]). Empty: spheres.
     std::vector<float> axes;
     std::array<float, 3> lo{0, 0, 0}, hi{0, 0, 0};  ///< bounds of xyz (frame-relative)
-    float spacing = 0;  ///< r0 of the radius rule (radius of a sphere of volume V / N): the default radius scale
+    float spacing = 0;  ///< r0 of the radius rule (radius of a sphere of volume V / N): the default
+                        ///< radius scale
     std::size_t nonFinite = 0;  ///< attribute values that were NaN/Inf (kept, drawn in grey)
 
     std::size_t bytes() const noexcept {
-        return sizeof(*this) + xyz.capacity() * sizeof(float) + ids.capacity() * sizeof(std::int64_t) +
-               (colour.capacity() + radius.capacity() + axes.capacity()) * sizeof(float) + colourName.capacity();
+        return sizeof(*this) + xyz.capacity() * sizeof(float) +
+               ids.capacity() * sizeof(std::int64_t) +
+               (colour.capacity() + radius.capacity() + axes.capacity()) * sizeof(float) +
+               colourName.capacity();
     }
 };
 

@@ -41,7 +41,8 @@ struct StepStore {
 
 struct StepOutcome {
     BakedStep step;
-    bool fromDisk = false;  ///< the density (or, without one, every product) came from the disk cache
+    bool fromDisk =
+        false;  ///< the density (or, without one, every product) came from the disk cache
     kernels::Backend backend = kernels::Backend::Tbb;  ///< when baked
     std::string device;
     double readSeconds = 0, bakeSeconds = 0, writeSeconds = 0, loadSeconds = 0;
@@ -59,15 +60,15 @@ struct StepOutcome {
 struct StepInput {
     std::size_t step = 0;
     ingest::SourceIdentity source;
-    BakedStep assembled;     ///< the products loaded or made so far
+    BakedStep assembled;       ///< the products loaded or made so far
     std::uint32_t loaded = 0;  ///< bit i: the baker's product i came from the disk cache
     std::uint32_t made = 0;    ///< bit i: product i was computed (by read() or bake())
-    std::vector<float> xyz;   ///< positions relative to the plan's frame origin, for a bake
-    double time = 0;                   ///< set by read() when it read the rows
-    std::size_t count = 0;             ///< particles read
+    std::vector<float> xyz;    ///< positions relative to the plan's frame origin, for a bake
+    double time = 0;           ///< set by read() when it read the rows
+    std::size_t count = 0;     ///< particles read
     std::size_t droppedNonFinite = 0;  ///< NaN/Inf rows the read dropped
-    bool densityOnDisk = false;  ///< only the gradient is missing: the density file is kept
-    bool densityLoaded = false;  ///< the density (and its metadata) came from the disk cache
+    bool densityOnDisk = false;        ///< only the gradient is missing: the density file is kept
+    bool densityLoaded = false;        ///< the density (and its metadata) came from the disk cache
     double readSeconds = 0, loadSeconds = 0;
     std::vector<std::string> warnings;
 };
@@ -76,7 +77,7 @@ class StepProduct;
 struct StepContext;
 
 class StepBaker {
-public:
+  public:
     /// `disk` may be null (bake only, nothing stored). The dataset must outlive the baker.
     /// Throws plume::Error for a request that cannot be served (ProductRequest::problem) or
     /// bad arrow parameters.
@@ -125,15 +126,15 @@ public:
     /// Bytes each product holds in `step`, in products().kinds() order.
     std::vector<std::pair<ProductKind, std::size_t>> productBytes(const BakedStep& step) const;
 
-private:
+  private:
     const ingest::Dataset& mDataset;
     StepBakerOptions mOptions;
     DiskCache* mDisk;
     std::unique_ptr<StepContext> mContext;  // the plan, the request and the counters
     std::vector<std::unique_ptr<StepProduct>> mProducts;
     std::uint32_t mStorable = 0;  // products kept on disk
-    ingest::ParticleStep mRows;  // recycled between steps: no fresh pages per step
-    StepInput mInput;            // get()'s, recycled too
+    ingest::ParticleStep mRows;   // recycled between steps: no fresh pages per step
+    StepInput mInput;             // get()'s, recycled too
     void start(std::size_t i, StepInput& in) const;
     std::uint32_t all() const noexcept { return (std::uint32_t(1) << mProducts.size()) - 1; }
     void finishMeta(StepInput& in, StepOutcome& out) const;

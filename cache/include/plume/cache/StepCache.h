@@ -78,7 +78,7 @@ struct StepCacheOptions {
     bool prefetch = true;          ///< false: only the requested step is fetched
     std::size_t initialDepth = 2;  ///< prefetch depth before any load or bake has been timed
     std::size_t maxDepth = 256;
-    double headroom = 2.0;     ///< the depth covers this many times the expected latency
+    double headroom = 2.0;  ///< the depth covers this many times the expected latency
     /// ... and at least this much playback time, when the budget holds it: fast loads (compact
     /// steps: 4 ms) would otherwise give a depth of 2, which a loaded machine's scheduling
     /// delays (170-270 ms measured at load 8 on 2 cores) turn into stalls.

@@ -30,8 +30,7 @@ openvdb::Vec3SGrid::Ptr toGradientGrid(const kernels::KdeBlocks& blocks,
                                        const kernels::BakeMetadata& meta);
 
 /// Back from grids to blocks (leaf for leaf; gradient optional, must share the topology).
-kernels::KdeBlocks fromGrids(const openvdb::FloatGrid& density,
-                             const openvdb::Vec3SGrid* gradient);
+kernels::KdeBlocks fromGrids(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid* gradient);
 kernels::GridFrame frameOf(const openvdb::GridBase& grid);
 /// Reads the `plume_*` metadata; throws plume::Error naming what is missing.
 kernels::BakeMetadata metadataOf(const openvdb::GridBase& grid);

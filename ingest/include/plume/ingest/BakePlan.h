@@ -27,11 +27,11 @@ struct SeedRegion {
 };
 
 struct BakePlanOptions {
-    double k = 12.0;                      ///< r = k * r0
-    std::optional<double> voxelSize;      ///< world units; default radius / voxelsPerRadius
-    double voxelsPerRadius = 4.0;         ///< the default voxel rule: h = r / 4
-    std::optional<SeedRegion> seedRegion; ///< overrides the file's recorded seeding volume
-    std::optional<double> radius;         ///< overrides the rule entirely
+    double k = 12.0;                       ///< r = k * r0
+    std::optional<double> voxelSize;       ///< world units; default radius / voxelsPerRadius
+    double voxelsPerRadius = 4.0;          ///< the default voxel rule: h = r / 4
+    std::optional<SeedRegion> seedRegion;  ///< overrides the file's recorded seeding volume
+    std::optional<double> radius;          ///< overrides the rule entirely
     /// Refuse a plan whose first step's grid may exceed this many bytes (and, through the
     /// plan, any step's bake: KdeSettings::maxBytes); 0: no limit.
     double maxGridBytes = 0;
@@ -41,9 +41,9 @@ struct BakePlanOptions {
 /// Fixed for a whole sequence, so radius, cache keys and colours stay stable.
 struct BakePlan {
     double k = 12.0;
-    double radius = 0;       ///< world units
-    double voxelSize = 0;    ///< world units
-    double seedVolume = 0;   ///< V of the rule
+    double radius = 0;           ///< world units
+    double voxelSize = 0;        ///< world units
+    double seedVolume = 0;       ///< V of the rule
     std::string seedVolumeFrom;  ///< "file", "user (...)", "first step's extent", "radius given"
     std::size_t seedCount = 0;   ///< N of the rule (the first non-empty step's particle count)
     /// World position of voxel (0, 0, 0)'s centre: the first step's centre snapped to the
@@ -54,8 +54,8 @@ struct BakePlan {
     Extent extent;
     /// The first step's grid, bounded before the bake (density only; the gradient is 4x).
     kernels::GridEstimate estimate;
-    double maxGridBytes = 0;   ///< the limit every bake of this plan checks (0: none)
-    std::string limitFlag;     ///< the flag that raises it
+    double maxGridBytes = 0;  ///< the limit every bake of this plan checks (0: none)
+    std::string limitFlag;    ///< the flag that raises it
     std::vector<std::string> warnings;
 
     /// kernels::KdeSettings for this plan: r, h, the gradient and the memory limit.

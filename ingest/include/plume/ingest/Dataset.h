@@ -53,12 +53,12 @@ struct SourceMember {
 /// an edit that keeps the size, restores the mtime to the nanosecond and changes no sampled
 /// byte goes unnoticed (docs/RELIABILITY.md).
 struct SourceIdentity {
-    std::string path;        ///< absolute, normalised
+    std::string path;  ///< absolute, normalised
     std::uintmax_t size = 0;
     std::int64_t mtimeNs = 0;
-    std::string layout;      ///< layout name + signature
+    std::string layout;                 ///< layout name + signature
     std::vector<SourceMember> members;  ///< every file the steps are read from
-    std::string key() const; ///< one string of all of the above
+    std::string key() const;            ///< one string of all of the above
 };
 
 /// The stamp of one file (size, mtime, sampled bytes); `light` samples fewer bytes (members of
@@ -73,7 +73,7 @@ SourceMember stampFile(const std::string& path, bool light = false);
 /// global lock anyway, so a second Dataset on the same file would gain nothing but handles.
 /// Callers share one Dataset and keep their own ParticleStep buffers.
 class Dataset {
-public:
+  public:
     /// Opens `path` read-only: a file, or for layouts with one file per step (fileBased
     /// openPMD, PartType snapshots) also a folder or a pattern (`snap_*.hdf5`); a member file
     /// of such a series opens the whole series. Throws IngestError when the file cannot be
@@ -114,7 +114,7 @@ public:
     /// listed in `failed`).
     Bounds allStepsBounds(std::vector<std::string>* failed = nullptr) const;
 
-private:
+  private:
     struct Impl;
     explicit Dataset(std::unique_ptr<Impl> impl);
     std::unique_ptr<Impl> mImpl;

@@ -11,7 +11,7 @@ namespace plume::ingest {
 /// Everything ingest refuses: names the file, the object inside it, the step (when one is
 /// concerned) and what is wrong. The message reads "FILE: OBJECT (step N): REASON".
 class IngestError : public plume::Error {
-public:
+  public:
     IngestError(std::string file, std::string object, std::optional<std::size_t> step,
                 std::string reason);
 
@@ -20,7 +20,7 @@ public:
     std::optional<std::size_t> step() const noexcept { return mStep; }
     const std::string& reason() const noexcept { return mReason; }
 
-private:
+  private:
     std::string mFile, mObject;
     std::optional<std::size_t> mStep;
     std::string mReason;

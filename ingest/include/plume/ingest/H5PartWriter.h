@@ -13,7 +13,7 @@ namespace plume::ingest {
 /// written under a temporary name beside `path` and renamed by commit(), so a crash or an
 /// exception never leaves a half-written file at `path`.
 class H5PartWriter {
-public:
+  public:
     /// A per-particle field: `components` interleaved values per particle. Fields with more
     /// than one component are stored as `name_0`, `name_1`, ... (the H5Part convention).
     struct Field {
@@ -61,7 +61,7 @@ public:
     /// Flushes, closes and renames onto `path`. Throws IngestError.
     void commit();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

@@ -40,11 +40,11 @@ struct DroppedRows {
 /// or Inf coordinate, or an offset beyond float range, are dropped (and counted) before
 /// anything is stored. 12 bytes per particle instead of 24 for double positions.
 struct ParticleStep {
-    std::size_t index = 0;   ///< position in the dataset's step order (0-based)
+    std::size_t index = 0;  ///< position in the dataset's step order (0-based)
     double time = 0.0;
     glm::dvec3 origin{0.0};
-    std::vector<float> offsets;       ///< xyz interleaved, 3 * count()
-    std::vector<std::int64_t> ids;    ///< id from the file, or the file's row index
+    std::vector<float> offsets;     ///< xyz interleaved, 3 * count()
+    std::vector<std::int64_t> ids;  ///< id from the file, or the file's row index
     bool idsFromFile = false;
     /// Kept particles whose file id repeats an earlier one of this step (0 for row-index
     /// ids): trajectories refuse such a step, since an id no longer names one particle.
@@ -52,9 +52,9 @@ struct ParticleStep {
     /// Rows whose (float) file id was NaN or infinite (NaN reads as INT64_MIN).
     std::size_t nonFiniteIds = 0;
     std::vector<AttributeData> attributes;  ///< only those requested
-    Bounds bounds;                    ///< of the kept positions, in double
-    std::size_t droppedNonFinite = 0; ///< rows dropped for a NaN/Inf coordinate
-    DroppedRows dropped;              ///< the first DroppedRows::kKept of those rows
+    Bounds bounds;                          ///< of the kept positions, in double
+    std::size_t droppedNonFinite = 0;       ///< rows dropped for a NaN/Inf coordinate
+    DroppedRows dropped;                    ///< the first DroppedRows::kKept of those rows
     std::vector<std::string> warnings;
 
     std::size_t count() const noexcept { return offsets.size() / 3; }

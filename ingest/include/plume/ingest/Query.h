@@ -38,16 +38,17 @@ namespace plume::ingest {
 /// A query that does not parse or does not fit the step: what() names the position (1-based
 /// column) and what was expected, e.g. "query 'speed >': at column 8: expected a number after '>'".
 class QueryError : public plume::Error {
-public:
-    QueryError(std::string message, std::size_t column) : plume::Error(std::move(message)), mColumn(column) {}
+  public:
+    QueryError(std::string message, std::size_t column)
+        : plume::Error(std::move(message)), mColumn(column) {}
     std::size_t column() const noexcept { return mColumn; }  ///< 0 when not about a position
 
-private:
+  private:
     std::size_t mColumn;
 };
 
 class Query {
-public:
+  public:
     /// Parses `text`. Throws QueryError.
     static Query parse(std::string_view text);
     Query(Query&&) noexcept;
@@ -71,7 +72,7 @@ public:
 
     struct Node;
 
-private:
+  private:
     Query() = default;
     std::string mText;
     std::unique_ptr<Node> mRoot;
@@ -79,6 +80,7 @@ private:
 
 /// One byte per particle of `step`: 255 where the index is in `matches`, else 0 (the renderer's
 /// highlight mask, uploaded like the colour attribute).
-std::vector<std::uint8_t> highlightMask(std::size_t particleCount, const std::vector<std::size_t>& matches);
+std::vector<std::uint8_t> highlightMask(std::size_t particleCount,
+                                        const std::vector<std::size_t>& matches);
 
 }  // namespace plume::ingest

@@ -26,7 +26,7 @@ struct ReadRequest {
 /// a step is never held twice in double precision. The buffers of `recycle` are reused:
 /// on this machine fresh pages cost more than reading them from the page cache.
 class StepAssembler {
-public:
+  public:
     /// `count` rows are declared; `context` ("FILE: OBJECT") prefixes warnings.
     StepAssembler(std::size_t index, double time, std::size_t count, std::string context,
                   ParticleStep recycle = {});
@@ -69,7 +69,7 @@ public:
     /// Rows read so far.
     std::size_t rowsSeen() const noexcept;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };
@@ -78,7 +78,7 @@ private:
 /// (H5Part, plain, and the next layouts) scan metadata when opened and read a step only in
 /// readStep(). All functions are const and safe to call from one thread at a time.
 class Reader {
-public:
+  public:
     virtual ~Reader() = default;
 
     /// Layout name shown to users ("H5Part", "plain").
@@ -91,8 +91,7 @@ public:
     /// Whether every step carries particle ids.
     virtual bool hasIds() const = 0;
     /// Reads step `i` into `out`. Throws IngestError naming file, object and step.
-    virtual void readStep(std::size_t i, const ReadRequest& request,
-                          StepAssembler& out) const = 0;
+    virtual void readStep(std::size_t i, const ReadRequest& request, StepAssembler& out) const = 0;
     /// The layout's own terms for `plume info` (species, units, file attributes...).
     virtual std::vector<std::pair<std::string, std::string>> properties() const { return {}; }
     /// Volume of the region the particles were seeded in, when the file records one.

@@ -11,7 +11,18 @@
 namespace plume::ingest {
 
 /// Element type of a dataset as stored in the file (values are converted on read).
-enum class ScalarType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float32, Float64 };
+enum class ScalarType {
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Int64,
+    UInt64,
+    Float32,
+    Float64
+};
 
 /// "float32", "int64", ...
 const char* scalarTypeName(ScalarType type) noexcept;
@@ -32,8 +43,8 @@ struct Bounds {
 
 /// A per-particle quantity a layout offers: a scalar, or a vector joined from parts.
 struct AttributeInfo {
-    std::string name;            ///< user-facing name ("speed", "velocity")
-    int components = 1;          ///< 1 for scalars, 3 for joined `name_0.._2`, ...
+    std::string name;    ///< user-facing name ("speed", "velocity")
+    int components = 1;  ///< 1 for scalars, 3 for joined `name_0.._2`, ...
     ScalarType type = ScalarType::Float32;
     std::vector<std::string> sources;  ///< object names inside a step, one per component
 
@@ -43,9 +54,9 @@ struct AttributeInfo {
 /// What is known about one step without reading its particles.
 struct StepInfo {
     double time = 0.0;
-    bool timeFromFile = false;        ///< false: the step index stands in for the time
-    std::size_t count = 0;            ///< particles declared by the file (before NaN/Inf drop)
-    std::string location;             ///< where the step lives ("/Step#3", "positions[3]")
+    bool timeFromFile = false;  ///< false: the step index stands in for the time
+    std::size_t count = 0;      ///< particles declared by the file (before NaN/Inf drop)
+    std::string location;       ///< where the step lives ("/Step#3", "positions[3]")
     std::vector<std::string> attributeNames;  ///< attributes present in this step
     std::optional<std::string> problem;       ///< why this step cannot be read, if it cannot
 };

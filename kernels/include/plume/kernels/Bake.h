@@ -23,8 +23,8 @@ const char* backendName(Backend b) noexcept;
 struct BakeOutcome {
     KdeBlocks blocks;
     Backend used = Backend::Tbb;
-    std::string device;         ///< "OpenCL: <device>" or "CPU (TBB, N threads)"
-    std::size_t skipped = 0;    ///< particles no grid can place (beyond +-2^23 voxels)
+    std::string device;       ///< "OpenCL: <device>" or "CPU (TBB, N threads)"
+    std::size_t skipped = 0;  ///< particles no grid can place (beyond +-2^23 voxels)
 };
 
 /// Bakes with `backend`; Auto resolves to the fastest available. Throws plume::Error when the

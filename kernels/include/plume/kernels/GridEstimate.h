@@ -33,5 +33,4 @@ GridEstimate estimateGrid(double particles, const std::array<double, 3>& span, d
 /// Bytes of one 8^3 block (values and bookkeeping), with or without the gradient.
 double bytesPerBlock(bool gradient) noexcept;
 
-
 }  // namespace plume::kernels

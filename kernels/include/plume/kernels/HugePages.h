@@ -47,7 +47,7 @@ template <class T>
 class HugeArray {
     static_assert(std::is_trivial_v<T>);
 
-public:
+  public:
     HugeArray() = default;
     explicit HugeArray(std::size_t n) { reset(n); }
     void reset(std::size_t n) {
@@ -65,7 +65,7 @@ public:
     const T& operator[](std::size_t i) const noexcept { return mData.get()[i]; }
     std::size_t size() const noexcept { return mSize; }
 
-private:
+  private:
     struct Free {
         void operator()(T* p) const noexcept { std::free(p); }
     };

@@ -27,9 +27,9 @@ void densityAtPoints(std::span<const double> particles, double radius,
 
 /// What a grid bake computes.
 struct KdeSettings {
-    double radius = 0;     ///< r of eq. 1
-    double voxelSize = 0;  ///< h: voxel (i, j, k) has its centre at (i, j, k) * h
-    bool gradient = false; ///< also eq. 2
+    double radius = 0;      ///< r of eq. 1
+    double voxelSize = 0;   ///< h: voxel (i, j, k) has its centre at (i, j, k) * h
+    bool gradient = false;  ///< also eq. 2
     /// Refuse (plume::Error with the figure) a bake whose grid or scratch memory may exceed
     /// this many bytes, before allocating it; 0: no limit.
     double maxBytes = 0;

@@ -25,10 +25,10 @@
 namespace plume::kernels {
 
 struct OcclusionSettings {
-    int samples = 16;        ///< K directions (1..1024)
-    double distance = 0;     ///< D, world units (> 0)
-    double extinction = 0;   ///< sigma, per (raw density x world length); see sphereExtinction
-    int coarsen = 2;         ///< AO voxel = coarsen x density voxel (1..8); 2: 1/8 of the voxels
+    int samples = 16;       ///< K directions (1..1024)
+    double distance = 0;    ///< D, world units (> 0)
+    double extinction = 0;  ///< sigma, per (raw density x world length); see sphereExtinction
+    int coarsen = 2;        ///< AO voxel = coarsen x density voxel (1..8); 2: 1/8 of the voxels
 };
 
 /// sigma for spheres of radius `sphereRadius` and a KDE of radius `kernelRadius`:

@@ -22,9 +22,10 @@ struct Pathlines {
 };
 
 struct ClusterSettings {
-    double threshold = 0;            ///< squared length; similarity < threshold joins a cluster
-    double minLength = 0;            ///< pathlines with arc length < minLength are dropped first
-    std::size_t minClusterSize = 1;  ///< clusters with fewer members (reference included) are dropped
+    double threshold = 0;  ///< squared length; similarity < threshold joins a cluster
+    double minLength = 0;  ///< pathlines with arc length < minLength are dropped first
+    std::size_t minClusterSize =
+        1;  ///< clusters with fewer members (reference included) are dropped
 };
 
 struct Clusters {
@@ -45,14 +46,15 @@ double pathlineSimilarity(const Pathlines& p, std::size_t i, std::size_t j) noex
 double pathlineLength(const Pathlines& p, std::size_t i) noexcept;
 
 /// The paper's loop, every unclustered pair compared: the reference the fast one is tested
-/// against (and the benchmark's peer). Throws plume::Error on NaN settings or more than 2^31 pathlines.
-/// `maxReferences` stops after that many clusters (benchmarks time a prefix and extrapolate; the
-/// clusters formed are complete, the rest of the pathlines stay unassigned as -2).
+/// against (and the benchmark's peer). Throws plume::Error on NaN settings or more than 2^31
+/// pathlines. `maxReferences` stops after that many clusters (benchmarks time a prefix and
+/// extrapolate; the clusters formed are complete, the rest of the pathlines stay unassigned as -2).
 Clusters clusterPathlinesBruteForce(const Pathlines& p, const ClusterSettings& s,
                                     std::size_t maxReferences = std::size_t(-1));
 /// Same clusters, same order: references in index order, candidates only from the 27 cells of
 /// a hash of the pathlines' centroids with cells >= sqrt(threshold / window) wide (a pathline
-/// within the threshold has its centroid that close, by Cauchy-Schwarz). Throws like the brute force.
+/// within the threshold has its centroid that close, by Cauchy-Schwarz). Throws like the brute
+/// force.
 Clusters clusterPathlines(const Pathlines& p, const ClusterSettings& s);
 
 }  // namespace plume::kernels

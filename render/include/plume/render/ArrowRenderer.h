@@ -23,7 +23,7 @@ struct ArrowStyle {
 };
 
 class ArrowRenderer {
-public:
+  public:
     /// Throws plume::Error if the context is not OpenGL 4.5 core.
     ArrowRenderer();
     ~ArrowRenderer();
@@ -38,7 +38,7 @@ public:
     /// testing off again. Throws plume::Error for a width <= 0.
     void draw(const ViewSetup& view, const ArrowStyle& style);
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };
@@ -49,7 +49,8 @@ ArrowStyle arrowStyle(const ArrowSettings& settings, double radius);
 /// The arrows pass of a frame: draws what `arrows` holds into `target` at width x height with
 /// the camera `volume` uses for `scene` (its uploaded box), and returns the layer to hand to
 /// `volume.render()` / `draw()` of the same scene and size.
-GeometryLayer drawArrowLayer(ArrowRenderer& arrows, GeometryTarget& target, const VolumeRenderer& volume,
-                             const Scene& scene, const ArrowStyle& style, int width, int height);
+GeometryLayer drawArrowLayer(ArrowRenderer& arrows, GeometryTarget& target,
+                             const VolumeRenderer& volume, const Scene& scene,
+                             const ArrowStyle& style, int width, int height);
 
 }  // namespace plume::render

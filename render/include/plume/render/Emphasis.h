@@ -7,7 +7,7 @@
 namespace plume::render {
 
 struct EmphasisRange {
-    double rhoMin = 0.0;   ///< in [0, 1]; 0 and rhoMax = 1 turn the range off (alpha = rho * alpha1)
+    double rhoMin = 0.0;  ///< in [0, 1]; 0 and rhoMax = 1 turn the range off (alpha = rho * alpha1)
     double rhoMax = 1.0;
     double alpha1 = 0.5;   ///< opacity multiplier inside the range
     double alpha2 = 0.05;  ///< opacity multiplier far outside it

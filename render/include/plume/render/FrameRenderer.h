@@ -15,10 +15,10 @@
 
 #include "plume/cache/BakedStep.h"
 #include "plume/render/ColourMap.h"
+#include "plume/render/GeometryLayer.h"
 #include "plume/render/Image.h"
 #include "plume/render/ParticleRenderer.h"
 #include "plume/render/Scene.h"
-#include "plume/render/GeometryLayer.h"
 #include "plume/render/VolumeRenderer.h"
 
 namespace plume::render {
@@ -35,7 +35,7 @@ struct FrameStats {
 using GeometryPass = std::function<void(const Scene&, const ViewSetup&, int width, int height)>;
 
 class FrameRenderer {
-public:
+  public:
     FrameRenderer();
     ~FrameRenderer();
     FrameRenderer(const FrameRenderer&) = delete;
@@ -67,14 +67,15 @@ public:
     /// The composition shader's edge test alone on a given window-depth image (w x h, GL rows
     /// bottom first, perspective planes near/far, threshold in world units): 1 where an edge.
     /// What the tests hold to depthEdges() (Silhouettes.h).
-    std::vector<std::uint8_t> depthEdgesOnGpu(const std::vector<float>& windowDepth, int width, int height,
-                                              double nearPlane, double farPlane, double threshold);
+    std::vector<std::uint8_t> depthEdgesOnGpu(const std::vector<float>& windowDepth, int width,
+                                              int height, double nearPlane, double farPlane,
+                                              double threshold);
 
     VolumeRenderer& volume() noexcept;
     ParticleRenderer& particles() noexcept;
     const FrameStats& stats() const noexcept;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

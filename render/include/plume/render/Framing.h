@@ -36,11 +36,12 @@ struct CameraPlacement {
     std::array<double, 3> target;
     double distance = 0;
 };
-CameraPlacement placeCamera(const Camera& camera, const double lo[3], const double hi[3], const double frameOrigin[3],
-                            double aspect);
+CameraPlacement placeCamera(const Camera& camera, const double lo[3], const double hi[3],
+                            const double frameOrigin[3], double aspect);
 /// Fixes the target and distance the camera now shows (world units), so a pan or a zoom starts
 /// from the picture on the screen.
-void pinCamera(Camera& camera, const double lo[3], const double hi[3], const double frameOrigin[3], double aspect);
+void pinCamera(Camera& camera, const double lo[3], const double hi[3], const double frameOrigin[3],
+               double aspect);
 /// Back to the fit: no target, distance 0, zoom 1; the direction is kept (ParaView's reset).
 void resetCamera(Camera& camera);
 

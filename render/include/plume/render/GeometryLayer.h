@@ -35,7 +35,7 @@ struct GeometryLayerPixels {
 /// A framebuffer with a colour and a depth texture meeting the contract above. Needs a current
 /// OpenGL 4.5 core context; create, use and destroy it on that context's thread.
 class GeometryTarget {
-public:
+  public:
     GeometryTarget();
     ~GeometryTarget();
     GeometryTarget(const GeometryTarget&) = delete;
@@ -53,7 +53,7 @@ public:
     /// Reads colour and depth back (glFinish included).
     GeometryLayerPixels readBack() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

@@ -22,10 +22,11 @@ void writePng(const Image& image, const std::filesystem::path& path);
 Image readPng(const std::filesystem::path& path);
 
 struct ImageDifference {
-    double maxAbs = 0;          ///< largest channel difference, 0..255
-    double meanAbs = 0;         ///< over all RGB channels
-    double psnr = 0;            ///< dB over RGB (infinity for identical images)
-    double fractionOver = 0;    ///< fraction of pixels with any RGB channel off by more than `tolerance`
+    double maxAbs = 0;   ///< largest channel difference, 0..255
+    double meanAbs = 0;  ///< over all RGB channels
+    double psnr = 0;     ///< dB over RGB (infinity for identical images)
+    double fractionOver =
+        0;  ///< fraction of pixels with any RGB channel off by more than `tolerance`
 };
 /// Compares RGB of two images of the same size (throws plume::Error otherwise).
 ImageDifference compareImages(const Image& a, const Image& b, int tolerance);

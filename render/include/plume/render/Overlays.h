@@ -37,8 +37,9 @@ std::string timeLabel(double time, std::size_t step, std::size_t first, std::siz
 /// the outline of the framed box (camera.frame, else [lo, hi]; frame-relative like the view),
 /// the triad (x red, y green, z blue, `scale` sized) and `label` top left (when the time label
 /// is on). Lines behind the eye are left out.
-OverlayPicture overlayGeometry(const Scene& scene, const ViewSetup& view, const double lo[3], const double hi[3],
-                               const double frameOrigin[3], int width, int height, const std::string& label, int scale);
+OverlayPicture overlayGeometry(const Scene& scene, const ViewSetup& view, const double lo[3],
+                               const double hi[3], const double frameOrigin[3], int width,
+                               int height, const std::string& label, int scale);
 
 /// The line width and text scale of a picture this size: its shorter side / 300, at least 1 (the
 /// legend's too).

@@ -26,10 +26,11 @@ struct ParticleStats {
 
 /// The 1st and 99th percentiles of the finite `values` (an even sample of at most 2^16 of them);
 /// `minMax` when there are fewer than two or the two coincide.
-std::array<float, 2> colourPercentiles(const std::vector<float>& values, std::array<float, 2> minMax);
+std::array<float, 2> colourPercentiles(const std::vector<float>& values,
+                                       std::array<float, 2> minMax);
 
 class ParticleRenderer {
-public:
+  public:
     /// Compiles the programs; throws plume::Error if the context is not OpenGL 4.5 core.
     ParticleRenderer();
     ~ParticleRenderer();
@@ -49,7 +50,8 @@ public:
     /// Draws into the framebuffer bound for drawing (depth test and depth writes on; the caller
     /// cleared it), with `view.viewProj`, as spheres/ellipsoids or points by `scene.mode`.
     /// `highlightsOnly`: only the highlighted particles, as sphere markers (the volume mode's).
-    void draw(const Scene& scene, const ViewSetup& view, int width, int height, bool highlightsOnly = false);
+    void draw(const Scene& scene, const ViewSetup& view, int width, int height,
+              bool highlightsOnly = false);
 
     /// The global sphere radius the scene gives (world units).
     double radius(const Scene& scene) const noexcept;
@@ -67,7 +69,7 @@ public:
     /// Every glyph as an instanced quad (the sprites' alternative), for benchmarks and tests.
     void setForceQuads(bool quads) noexcept;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

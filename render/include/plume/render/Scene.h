@@ -36,7 +36,7 @@ const char* colourRangeNote(const ParticleStyle& style) noexcept;
 
 /// How particles are drawn in the spheres and points modes (issue 8).
 struct ParticleStyle {
-    double radius = 0;            ///< world units; 0: half the mean particle spacing, (V / N)^(1/3) / 2
+    double radius = 0;  ///< world units; 0: half the mean particle spacing, (V / N)^(1/3) / 2
     std::string radiusAttribute;  ///< per-particle radius (world units) instead of `radius`
     std::string colourAttribute;  ///< NAME, or NAME[k]; a vector's magnitude; "": one colour
     std::optional<std::array<double, 2>> colourRange;  ///< fixed; null: from the step (autoRange)
@@ -44,8 +44,8 @@ struct ParticleStyle {
     std::string colourMap;        ///< "": the scene's colourMap
     std::string tensorAttribute;  ///< symmetric tensor (6 or 9 components): ellipsoids
     Shading shading = Shading::Phong;
-    double pointSize = 3.0;       ///< pixels, points mode
-    bool legend = true;           ///< colour bar with the range in the picture
+    double pointSize = 3.0;                          ///< pixels, points mode
+    bool legend = true;                              ///< colour bar with the range in the picture
     std::array<double, 3> colour{0.35, 0.55, 0.85};  ///< without a colour attribute
 };
 
@@ -62,12 +62,12 @@ struct DepthSilhouettes {
 /// kernel radius r (arrowParams, arrowWidth).
 struct ArrowSettings {
     bool enabled = false;
-    std::size_t window = 3;              ///< steps, >= 2
-    std::optional<double> minLength;     ///< world units; null: r / 4
-    std::optional<double> threshold;     ///< squared length; null: window * (2 r)^2
+    std::size_t window = 3;           ///< steps, >= 2
+    std::optional<double> minLength;  ///< world units; null: r / 4
+    std::optional<double> threshold;  ///< squared length; null: window * (2 r)^2
     std::size_t minClusterSize = 20;
-    std::optional<double> width;         ///< world units; null: r / 3
-    double headSize = 3;                 ///< head length and width, in shaft widths
+    std::optional<double> width;  ///< world units; null: r / 3
+    double headSize = 3;          ///< head length and width, in shaft widths
     std::array<double, 3> colour{0.62, 0.62, 0.62};
 };
 /// The clustering parameters `a` gives at kernel radius `radius`.
@@ -81,7 +81,8 @@ struct AmbientOcclusion {
     bool enabled = false;
     int samples = 16;     ///< ray directions per AO voxel (1..1024)
     double distance = 0;  ///< ray length, world units; 0: the kernel radius r
-    double strength = 1;  ///< how far full occlusion darkens the colour (0..1); a render setting, no rebake
+    double strength =
+        1;  ///< how far full occlusion darkens the colour (0..1); a render setting, no rebake
 };
 
 /// An axis-aligned box in world units.
@@ -95,9 +96,10 @@ struct Camera {
     std::optional<std::array<double, 3>> target;
     double azimuthDeg = 30.0;    ///< about +z, from +x
     double elevationDeg = 20.0;  ///< above the xy plane
-    double distance = 0.0;       ///< world units; 0: fit the framed box (Framing.h), then divide by `zoom`
-    double zoom = 1.0;           ///< > 1 nearer than the fit (only with distance 0)
-    double fovDeg = 35.0;        ///< vertical field of view
+    double distance =
+        0.0;            ///< world units; 0: fit the framed box (Framing.h), then divide by `zoom`
+    double zoom = 1.0;  ///< > 1 nearer than the fit (only with distance 0)
+    double fovDeg = 35.0;  ///< vertical field of view
     std::array<double, 3> up{0, 0, 1};
     /// The box the fit frames tightly (Framing.h): the data's robust extent, set by `plume render`
     /// and `plume view` (ingest/Extent.h), one box for every mode and every step. Null: the
@@ -137,7 +139,7 @@ struct Scene {
     Shading shading = Shading::Phong;
     bool silhouettes = false;
     double silhouetteThreshold = 0.25;  ///< |n . v| below this inside the range: opaque black
-    double rayStep = 1.0;               ///< in voxels; opacity is corrected to a 1-voxel step (docs/ACCURACY.md)
+    double rayStep = 1.0;  ///< in voxels; opacity is corrected to a 1-voxel step (docs/ACCURACY.md)
     bool emptySpaceSkipping = true;
     /// With emptySpaceSkipping, bricks through which a ray can gather at most this opacity under
     /// the colour map and emphasis are skipped too (per-brick density range; 0: only bricks
@@ -164,8 +166,11 @@ struct Scene {
 
     /// True when the picture needs the density grid (volume mode): only then is one baked.
     bool needsDensity() const noexcept { return mode == RenderMode::Volume; }
-    /// True when the picture needs a gradient (volume shading or silhouettes): only then is one baked.
-    bool needsGradient() const noexcept { return needsDensity() && (shading != Shading::None || silhouettes); }
+    /// True when the picture needs a gradient (volume shading or silhouettes): only then is one
+    /// baked.
+    bool needsGradient() const noexcept {
+        return needsDensity() && (shading != Shading::None || silhouettes);
+    }
     /// The particle product the picture draws from (spheres and points modes), or nullopt.
     std::optional<cache::ParticleRequest> particleRequest() const;
     /// The AO product the picture needs at kernel radius `radius` (r = k r0), or nullopt when AO

@@ -24,6 +24,7 @@ double windowDepth(double eyeDepth, double nearPlane, double farPlane) noexcept;
 /// L(p) for every pixel of a w x h image of eye depths (row-major).
 std::vector<float> depthLaplacian(const std::vector<float>& eyeDepth, int width, int height);
 /// 1 where L(p) > threshold (world units), else 0.
-std::vector<std::uint8_t> depthEdges(const std::vector<float>& eyeDepth, int width, int height, double threshold);
+std::vector<std::uint8_t> depthEdges(const std::vector<float>& eyeDepth, int width, int height,
+                                     double threshold);
 
 }  // namespace plume::render

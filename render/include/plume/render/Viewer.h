@@ -2,8 +2,8 @@
 // The interactive viewer (GLFW + Dear ImGui): plays a sequence through the streaming cache,
 // never waiting on a bake, with the scene editable live.
 #pragma once
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -34,20 +34,21 @@ struct ViewerOptions {
     std::string title = "Plume";
     int width = 1280, height = 800;
     Scene scene;
-    bool gradientBaked = false;     ///< else shading uses central differences (no rebake on toggle)
-    bool play = false;              ///< start playing
-    std::optional<std::size_t> startStep;  ///< where the playhead starts (inside the range); null: its first step
+    bool gradientBaked = false;  ///< else shading uses central differences (no rebake on toggle)
+    bool play = false;           ///< start playing
+    std::optional<std::size_t>
+        startStep;  ///< where the playhead starts (inside the range); null: its first step
     std::size_t exitAfterFrames = 0;  ///< 0: until the window closes (tests and demos use N)
     /// Written when leaving after exitAfterFrames (and by the Screenshot button; empty: the button
     /// writes defaultScreenshot). A button that cannot write says why in the panel. On leaving,
     /// the viewer first waits (playback stopped) until the step under the playhead is shown.
     std::string screenshot;
-    double screenshotWaitSeconds = 600;  ///< how long leaving waits for that step
+    double screenshotWaitSeconds = 600;          ///< how long leaving waits for that step
     std::string sceneFile = "plume-scene.json";  ///< where "Save scene" writes
     /// Trajectory arrows of a step with given parameters (called off the render thread, one call
     /// at a time); empty: the arrows panel is not offered.
     std::function<cache::TrajectoryArrows(std::size_t, const cache::ArrowParams&)> arrows;
-    double kernelRadius = 0;  ///< what the arrow defaults derive from
+    double kernelRadius = 0;              ///< what the arrow defaults derive from
     std::vector<std::string> attributes;  ///< offered for colour and radius (NAME, NAME[k])
     /// What a scene asks of each step (render::productsFor, with what the command fixes).
     std::function<cache::ProductRequest(const Scene&)> products;
@@ -67,6 +68,7 @@ struct ViewerOptions {
 /// (the message points to `plume render`) or no OpenGL 4.5 core context, and when the screenshot
 /// written on leaving (exitAfterFrames) cannot be written, or its step failed or was not ready
 /// within screenshotWaitSeconds (no file is written then).
-void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference, const ViewerOptions& options);
+void runViewer(cache::StepCache& initialSteps, cache::DensityReference& reference,
+               const ViewerOptions& options);
 
 }  // namespace plume::render

@@ -15,8 +15,8 @@ namespace plume::render {
 
 struct RenderStats {
     double uploadSeconds = 0;
-    double renderSeconds = 0;   ///< draw + glFinish + read back
-    std::size_t gpuBytes = 0;   ///< textures of the uploaded step
+    double renderSeconds = 0;  ///< draw + glFinish + read back
+    std::size_t gpuBytes = 0;  ///< textures of the uploaded step
     std::size_t bricks = 0;
     /// Bricks the last draw skipped as transparent under its colour map and emphasis
     /// (Scene::skipOpacity), besides the empty blocks.
@@ -29,18 +29,18 @@ struct RenderStats {
 struct ViewSetup {
     double eye[3];
     float invViewProj[16];  ///< column-major
-    float viewProj[16];     ///< column-major, the inverse of invViewProj (glm::perspective, GL clip z)
-    float view[16];         ///< column-major world-to-eye (glm::lookAt)
+    float viewProj[16];  ///< column-major, the inverse of invViewProj (glm::perspective, GL clip z)
+    float view[16];      ///< column-major world-to-eye (glm::lookAt)
     double nearPlane = 0, farPlane = 0;  ///< of the projection, world units from the eye
 };
 /// Camera placement for `scene` around the box [lo, hi] (frame-relative), aspect = w / h.
-ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3], const double frameOrigin[3],
-                  double aspect);
+ViewSetup viewFor(const Scene& scene, const double lo[3], const double hi[3],
+                  const double frameOrigin[3], double aspect);
 /// The camera distance that fits the box (what `camera.distance = 0` means).
 double fitDistance(const Scene& scene, const double lo[3], const double hi[3], double aspect);
 
 class VolumeRenderer {
-public:
+  public:
     /// Uses the current context; throws plume::Error if it is not OpenGL 4.5 core.
     VolumeRenderer();
     ~VolumeRenderer();
@@ -67,7 +67,7 @@ public:
     void bounds(double lo[3], double hi[3], double origin[3]) const;
     const RenderStats& stats() const noexcept;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };
