@@ -191,3 +191,8 @@ add_test(NAME build_without_mpi COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check-n
   --build ${PROJECT_BINARY_DIR} --build-type ${CMAKE_BUILD_TYPE} --
   -DPLUME_SANITIZE=${PLUME_SANITIZE} -DPLUME_WERROR=${PLUME_WERROR})
 set_tests_properties(build_without_mpi PROPERTIES LABELS nompi TIMEOUT 1200 RUN_SERIAL TRUE)
+
+# House style (label style, issue 18 item 5): every C++ file of the repository as .clang-format
+# says (clang-format 14, installed by tools/setup.sh); `tools/check-format.sh --fix` rewrites them.
+add_test(NAME check_format COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check-format.sh)
+set_tests_properties(check_format PROPERTIES LABELS style TIMEOUT 300)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fails when a C++ source differs from .clang-format (run `tools/check-format.sh --fix` to
-# rewrite them in place). Part of the test suite, label "style".
+# rewrite them in place). Part of the test suite: ctest -L style (tests/CMakeLists.txt).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cf=$(command -v clang-format-14 || command -v clang-format || true)
