@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The range of emphasis, eq. 3 of the first paper: opacity of a sample from its normalised
-// density rho in [0, 1]. The same formula runs in the shader (shaders/transfer.glsl); this is the
+// density rho in [0, 1]. The same formula runs in the shader (emphasisAlpha in shaders/volume.frag,
+// and the pre-integration table of render/src/VolumeTransfer.cpp); this is the
 // double-precision reference the tests hold both to.
 #pragma once
 
