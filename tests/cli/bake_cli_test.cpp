@@ -3,6 +3,8 @@
 // the errors a user can run into.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -122,6 +124,21 @@ TEST(BakeCli, TakesADemoInsteadOfAFile) {
     ASSERT_EQ(p.rc, 0) << p.out << p.err;
     EXPECT_NE(p.out.find("played 2 steps"), std::string::npos) << p.out;
     EXPECT_EQ(p.out.find("writing the karman demo"), std::string::npos) << p.out;  // written once
+    // plume info too: the same file; its JSON on stdout stays JSON.
+    const auto i = runPlume("info --demo karman --json --cache " + cache);
+    ASSERT_EQ(i.rc, 0) << i.out << i.err;
+    const auto doc = nlohmann::json::parse(i.out);
+    ASSERT_EQ(doc.size(), 1u);
+    EXPECT_NE(doc[0]["file"].get<std::string>().find("demo-files/karman.h5part"), std::string::npos)
+        << i.out;
+    EXPECT_EQ(doc[0]["layout"], "H5Part") << i.out;
+    EXPECT_EQ(runPlume("info --demo karman " + demoFile() + " --cache " + cache).rc,
+              2);  // not both
+    const auto fresh =
+        runPlume("info --demo jet --json --cache " + (scratch() / "info-demo-fresh").string());
+    EXPECT_NE(fresh.err.find("writing the jet demo"), std::string::npos)
+        << fresh.err;  // the note: stderr
+    EXPECT_NO_THROW((void)nlohmann::json::parse(fresh.out)) << fresh.out;
 }
 
 // A demo file a killed first run left (or an older plume wrote) is written again, not served.

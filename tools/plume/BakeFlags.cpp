@@ -96,7 +96,8 @@ bool demoFileIsCurrent(const std::filesystem::path& path) {
 
 }  // namespace
 
-std::string BakeFlags::inputPath(const std::string& file, const std::string& demo) const {
+std::string BakeFlags::inputPath(const std::string& file, const std::string& demo,
+                                 std::FILE* say) const {
     if (file.empty() == demo.empty())
         throw plume::UsageError("give a FILE or --demo NAME (not both)");
     if (demo.empty()) return file;
@@ -106,9 +107,9 @@ std::string BakeFlags::inputPath(const std::string& file, const std::string& dem
     // killed first run left does not open: both are written again (the file is ours, in the cache).
     const bool present = std::filesystem::exists(path);
     if (!present || !demoFileIsCurrent(path)) {
-        std::printf("%s the %s demo to %s\n",
-                    present ? "rewriting (older or unreadable)" : "writing", demo.c_str(),
-                    path.string().c_str());
+        std::fprintf(say, "%s the %s demo to %s\n",
+                     present ? "rewriting (older or unreadable)" : "writing", demo.c_str(),
+                     path.string().c_str());
         demo::writeDemo(demo, {}, dir);
     }
     return path.string();

@@ -4,6 +4,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -34,7 +35,9 @@ struct BakeFlags {
     kernels::Backend backendChoice() const { return kernels::parseBackend(backend); }
     /// FILE, or for `--demo NAME` the demo's file in the cache folder (written on first use).
     /// Throws plume::Error unless exactly one of them is given.
-    std::string inputPath(const std::string& file, const std::string& demo) const;
+    /// The note that the demo is being written goes to `say` (stderr where stdout is JSON).
+    std::string inputPath(const std::string& file, const std::string& demo,
+                          std::FILE* say = stdout) const;
     /// What a cache::Workspace on `file` needs from these flags (backend, cache folder).
     cache::WorkspaceOptions workspace(const std::string& file,
                                       const ingest::OpenOptions& open) const {

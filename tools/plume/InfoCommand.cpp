@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "BakeFlags.h"
 #include "Commands.h"
 #include "InfoQuery.h"
 #include "plume/ingest/Error.h"
@@ -175,6 +176,7 @@ void printTable(const json& d, std::size_t maxSteps) {
 void addInfoCommand(CLI::App& app, int& exitCode) {
     struct Args {
         std::vector<std::string> files;
+        std::string demo, cache;
         bool json = false, allBounds = false, allSteps = false;
         DatasetFlags flags;
         InfoQueryArgs query;
@@ -183,7 +185,12 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
     auto args = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
         "info", "Show layout, steps, times, counts, bounds, attributes and warnings of files");
-    cmd->add_option("FILE", args->files, "HDF5 particle files")->required();
+    cmd->add_option("FILE", args->files, "HDF5 particle files");
+    cmd->add_option(
+        "--demo", args->demo,
+        "Describe a built-in demo (karman, jet, dambreak) instead of files (written on first use)");
+    cmd->add_option("--cache", args->cache,
+                    "Cache folder holding the demo files (default: $XDG_CACHE_HOME/plume)");
     cmd->add_flag("--json", args->json, "Print one JSON document (an array, one object per file)");
     cmd->add_flag("--all-bounds", args->allBounds,
                   "Also compute bounds over all steps (reads every step)");
@@ -203,6 +210,16 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
                     "With --query: rows printed per step (default 20)");
     args->flags.add(*cmd);
     cmd->callback([args, &exitCode] {
+        if (args->files.empty() ||
+            !args->demo.empty()) {  // FILE... or --demo NAME, as every command
+            if (!args->files.empty())
+                throw plume::UsageError("give FILE... or --demo NAME (not both)");
+            BakeFlags where;
+            where.cache = args->cache;
+            args->files = {where.inputPath("", args->demo, stderr)};
+        } else if (!args->cache.empty()) {
+            throw plume::UsageError("--cache goes with --demo (plume info reads no cache)");
+        }
         const ingest::OpenOptions options = args->flags.options();
         if (!args->query.query.empty()) {
             InfoQueryArgs q = args->query;
