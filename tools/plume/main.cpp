@@ -20,8 +20,13 @@ void DatasetFlags::add(CLI::App& command) {
                        "Plain layout: a [T][N][3] dataset, or a group of [N][3] step datasets");
     command.add_option("--ids", ids, "Plain layout: particle ids ([T][N], [N] or a group)");
     command.add_option("--time", time, "Plain layout: a [T] dataset of step times");
-    command.add_option("--attribute", attributes,
-                       "Plain layout: NAME=PATH of a per-particle dataset (repeatable)");
+    // One value per use (repeatable): unlimited values would swallow a FILE that follows.
+    command
+        .add_option("--attribute", attributes,
+                    "Plain layout: NAME=PATH of a per-particle dataset (repeatable)")
+        ->expected(1)
+        ->allow_extra_args(false)
+        ->take_all();
     command.add_option("--species", species,
                        "openPMD: the particle species to read (default: the first)");
     command.add_option("--group", group,
