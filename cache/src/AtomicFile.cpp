@@ -109,11 +109,7 @@ std::optional<std::string> readWholeFile(const fs::path& path) {
     if (file.fd() < 0) return std::nullopt;
     const int fd = file.fd();
     std::string bytes;
-    const std::size_t n = std::size_t(file.size());
-    bytes.reserve(n);
-    if (n >= (std::size_t(4) << 20))
-        kernels::detail::adviseHugePages(bytes.data(), n);  // as resizeHuge
-    bytes.resize(n);
+    kernels::detail::resizeHuge(bytes, std::size_t(file.size()));
     std::size_t at = 0;
     while (at < bytes.size()) {
         const ssize_t r = ::read(fd, bytes.data() + at, bytes.size() - at);

@@ -144,12 +144,11 @@ BrickVolume quantise(BrickVolume v, TexelFormat format, double maxDensity) {
         v.codes8 = codesOf<std::uint8_t>(v.density, maxCode, scale);
     std::vector<float>().swap(v.density);
     // Rounding is monotonic: the range of the codes is the codes of the range.
-    for (std::size_t i = 0; i < v.bricks; ++i) {
-        auto decode = [&](float x) {
-            return std::round(std::clamp(x * scale, 0.0f, maxCode)) * (v.unit / maxCode);
-        };
+    const auto decode = [&](float x) {
+        return std::round(std::clamp(x * scale, 0.0f, maxCode)) * (v.unit / maxCode);
+    };
+    for (std::size_t i = 0; i < v.bricks; ++i)
         v.brickMin[i] = decode(v.brickMin[i]), v.brickMax[i] = decode(v.brickMax[i]);
-    }
     return v;
 }
 

@@ -20,6 +20,18 @@ std::size_t blockBytes(const kernels::KdeBlocks& b) {
            (b.density.capacity() + b.gradient.capacity()) * sizeof(float);
 }
 
+/// The density the disk cache loaded (either form), into the step being assembled.
+bool take(BakedStep&& hit, StepInput& in) {
+    BakedStep& s = in.assembled;
+    s.blocks = std::move(hit.blocks);
+    s.bricks = std::move(hit.bricks);
+    s.frame = hit.frame;
+    s.meta = std::move(hit.meta);
+    s.hasGradient = hit.hasGradient;
+    in.densityLoaded = true;
+    return true;
+}
+
 /// Eq. 1 and, when asked for, eq. 2: one product, because both come from one pass over the
 /// particles and the gradient's entry holds the density's leaves. A gradient asked for after the
 /// density was stored rebakes both and writes the gradient alone.
@@ -33,13 +45,7 @@ class DensityProduct final : public StepProduct {
         if (c.request.bricks) {
             auto hit =
                 c.disk->loadBricks(in.source, c.params, in.step, *c.request.bricks, &in.warnings);
-            if (!hit) return false;
-            BakedStep& s = in.assembled;
-            s.bricks = std::move(hit->bricks);
-            s.frame = hit->frame;
-            s.meta = std::move(hit->meta);
-            in.densityLoaded = true;
-            return true;
+            return hit && take(std::move(*hit), in);
         }
         auto hit = c.disk->load(in.source, c.params, in.step, c.request.gradient, &in.warnings);
         if (!hit) {
@@ -47,13 +53,7 @@ class DensityProduct final : public StepProduct {
                 c.request.gradient && c.disk->load(in.source, c.params, in.step, false, nullptr);
             return false;
         }
-        BakedStep& s = in.assembled;
-        s.blocks = std::move(hit->blocks);
-        s.frame = hit->frame;
-        s.meta = std::move(hit->meta);
-        s.hasGradient = hit->hasGradient;
-        in.densityLoaded = true;
-        return true;
+        return take(std::move(*hit), in);
     }
     void needs(const StepContext&, const StepInput&, ReadNeeds& n) const override {
         n.rows = n.positions = true;

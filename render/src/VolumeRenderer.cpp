@@ -187,12 +187,10 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
                                      GL_RED_INTEGER, GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
         const auto as = v.atlasSize();
         // The texels as they are: float, or UNORM codes that the shader scales by the unit.
-        const GLenum internal = v.format == cache::TexelFormat::F32   ? GL_R32F
-                                : v.format == cache::TexelFormat::U16 ? GL_R16
-                                                                      : GL_R8;
-        const GLenum type = v.format == cache::TexelFormat::F32   ? GL_FLOAT
-                            : v.format == cache::TexelFormat::U16 ? GL_UNSIGNED_SHORT
-                                                                  : GL_UNSIGNED_BYTE;
+        const bool f32 = v.format == cache::TexelFormat::F32,
+                   u16 = v.format == cache::TexelFormat::U16;
+        const GLenum internal = f32 ? GL_R32F : u16 ? GL_R16 : GL_R8;
+        const GLenum type = f32 ? GL_FLOAT : u16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE;
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
         m.density =
             Impl::volumeTexture(internal, as[0], as[1], as[2], GL_RED, type, v.texels(), GL_LINEAR);

@@ -43,12 +43,9 @@ std::optional<cache::TexelFormat> BakeFlags::bricks() const {
 }
 
 void BakeFlags::checkGradient(bool gradient) const {
-    if (gradient && bricks())
-        throw plume::UsageError(
-            "--gradient: a baked gradient is kept only in the OpenVDB form; add --volume-format "
-            "vdb "
-            "(the compact bricks, --volume-format " +
-            volumeFormat + ", are shaded from central differences and need none)");
+    // The cache's rule (ProductRequest::problem), said as a malformed command line.
+    if (const auto why = cache::ProductRequest{.gradient = gradient, .bricks = bricks()}.problem())
+        throw plume::UsageError("--gradient with --volume-format " + volumeFormat + ": " + *why);
 }
 
 ingest::BakePlanOptions BakeFlags::planOptions(std::size_t memoryBudget) const {

@@ -31,12 +31,14 @@ inline void adviseHugePages(void* p, std::size_t bytes) noexcept {
 #endif
 }
 
-/// v.resize(n) for a vector still empty, its storage first advised huge when it is large.
-template <class T>
-void resizeHuge(std::vector<T>& v, std::size_t n) {
-    if (n * sizeof(T) >= (std::size_t(4) << 20) && v.capacity() < n) {
+/// v.resize(n) for a vector (or string) still empty, its storage first advised huge when it is
+/// large.
+template <class Container>
+void resizeHuge(Container& v, std::size_t n) {
+    constexpr std::size_t kSize = sizeof(typename Container::value_type);
+    if (n * kSize >= (std::size_t(4) << 20) && v.capacity() < n) {
         v.reserve(n);
-        adviseHugePages(v.data(), n * sizeof(T));
+        adviseHugePages(v.data(), n * kSize);
     }
     v.resize(n);
 }
