@@ -20,6 +20,7 @@ add_library(plume_cache STATIC
   src/StepBakerSource.cpp
   src/StepProducts.cpp
   src/StepCache.cpp
+  src/TiledBake.cpp
   src/VdbGrids.cpp
   src/Workspace.cpp)
 add_library(plume::cache ALIAS plume_cache)

@@ -61,7 +61,7 @@ target_link_libraries(plume_arrows_tests PRIVATE plume::cache GTest::gtest_main 
 gtest_discover_tests(plume_arrows_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 add_executable(plume_cache_tests cache/bake_cache_test.cpp cache/density_reference_test.cpp
-  cache/bake_plan_test.cpp cache/step_cache_test.cpp cache/step_stream_test.cpp cache/particle_product_test.cpp cache/occlusion_product_test.cpp cache/product_request_test.cpp cache/bricks_test.cpp ingest/TestFiles.cpp
+  cache/bake_plan_test.cpp cache/step_cache_test.cpp cache/step_stream_test.cpp cache/particle_product_test.cpp cache/occlusion_product_test.cpp cache/product_request_test.cpp cache/bricks_test.cpp cache/tiled_bake_test.cpp ingest/TestFiles.cpp
   ingest/sanitizer_options.cpp
   cache/cache_integrity_test.cpp cache/vdb_grids_test.cpp)
 # cache/src: the envelope and the write-fault hooks of the fault-injection tests.

@@ -33,6 +33,8 @@ StepBaker::StepBaker(const ingest::Dataset& dataset, ingest::BakePlan plan,
     const DensityParams p{plan.radius, plan.voxelSize, plan.frameOrigin};
     mContext.reset(new StepContext{
         dataset, std::move(plan), p, disk, mOptions.backend, mOptions.products, {}});
+    mContext->memoryBytes = mOptions.memoryBytes;
+    mContext->memoryFlag = mOptions.memoryFlag;
     mProducts = makeProducts(*mContext);
     for (std::size_t k = 0; k < mProducts.size(); ++k)
         if (!mProducts[k]->key().empty()) mStorable |= bit(k);
@@ -91,7 +93,7 @@ void StepBaker::start(std::size_t i, StepInput& in) const {
     in.source = mDataset.source();
     in.assembled = BakedStep{};
     in.loaded = in.made = 0;
-    in.densityOnDisk = in.densityLoaded = false;
+    in.densityOnDisk = in.densityLoaded = in.streamed = false;
     in.time = 0;
     in.count = in.droppedNonFinite = 0;
     in.readSeconds = in.loadSeconds = 0;
@@ -123,10 +125,30 @@ void StepBaker::read(std::size_t i, StepInput& in) {
     const auto t0 = std::chrono::steady_clock::now();
     if (in.step != i || in.source.path.empty()) start(i, in);  // read without load(): start afresh
     ReadNeeds needs;
+    bool onlyDensityReads = true;  // no pending product but the density needs the rows
     for (std::size_t k = 0; k < mProducts.size(); ++k)
-        if (!(in.loaded & bit(k))) mProducts[k]->needs(*mContext, in, needs);
+        if (!(in.loaded & bit(k))) {
+            ReadNeeds own;
+            mProducts[k]->needs(*mContext, in, own);
+            if (own.rows && mProducts[k]->kind() != ProductKind::Density) onlyDensityReads = false;
+            needs.rows = needs.rows || own.rows;
+            needs.positions = needs.positions || own.positions;
+            needs.attributes.insert(needs.attributes.end(), own.attributes.begin(),
+                                    own.attributes.end());
+        }
+    // A step whose rows and bake would not fit the bound is streamed by the bake instead.
+    in.streamed = mOptions.memoryBytes > 0 && needs.positions && onlyDensityReads &&
+                  heldBakeBytes(double(mDataset.step(i).count), mContext->plan,
+                                mOptions.products.gradient) > mOptions.memoryBytes;
     needs.rows = needs.rows || !in.densityLoaded;  // the step's time and counts
-    if (needs.rows) {
+    // A grid beyond the plan's limit (deferred by the plan) is refused before the read; a
+    // streamed bake bounds its slabs instead.
+    if (needs.positions && !in.streamed && !mContext->plan.gridProblem.empty())
+        throw plume::Error(mContext->plan.gridProblem);
+    if (in.streamed) {
+        in.xyz.clear();
+        in.time = mDataset.step(i).time;  // the rest (counts, drops) from the bake's stream
+    } else if (needs.rows) {
         ingest::ReadRequest request;
         for (const std::string& a : needs.attributes)
             if (std::find(request.attributes.begin(), request.attributes.end(), a) ==

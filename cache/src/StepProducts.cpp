@@ -63,10 +63,23 @@ class DensityProduct final : public StepProduct {
     void compute(StepContext& c, StepInput& in, StepOutcome& out) const override {
         const auto t0 = std::chrono::steady_clock::now();
         const kernels::KdeSettings settings = c.plan.settings(c.request.gradient);
-        kernels::BakeOutcome baked = kernels::bake(c.backend, in.xyz, settings);
+        kernels::BakeOutcome baked;
+        if (in.streamed) {  // within the bound: streamed, in slabs when it must (TiledBake.h)
+            TiledBake t = bakeBounded(c.dataset, in.step, c.plan, settings, c.backend,
+                                      c.memoryBytes, c.memoryFlag);
+            baked = std::move(t.baked);
+            in.time = t.step.time;
+            in.count = t.step.count;
+            in.droppedNonFinite = t.step.droppedNonFinite;
+            out.warnings.insert(out.warnings.end(), t.step.warnings.begin(), t.step.warnings.end());
+            out.readSeconds += t.stats.readSeconds;
+            out.bounded = t.stats;
+        } else {
+            baked = kernels::bake(c.backend, in.xyz, settings);
+        }
         ++c.counters.densityBakes;
         if (settings.gradient) ++c.counters.gradientBakes;
-        out.bakeSeconds = since(t0);
+        out.bakeSeconds = out.bounded ? out.bounded->bakeSeconds : since(t0);
         out.backend = baked.used;
         out.device = baked.device;
         out.dropped += baked.skipped;  // finishMeta adds the read's drops and sets the count
@@ -85,7 +98,7 @@ class DensityProduct final : public StepProduct {
                 quantise(buildBrickVolume(out.step.blocks, {c.plan.frameOrigin, c.plan.voxelSize}),
                          *c.request.bricks, out.step.meta.maxDensity);
             out.bricksSeconds = since(t1);
-            out.bakeSeconds = since(t0);
+            out.bakeSeconds += out.bricksSeconds;
         }
     }
     std::size_t store(const StepContext& c, const StepStore& what,

@@ -30,6 +30,8 @@ struct StepContext {
     kernels::Backend backend;
     ProductRequest request;
     BakerCounters counters;
+    double memoryBytes = 0;  ///< StepBakerOptions::memoryBytes
+    std::string memoryFlag;
 };
 
 /// What a product that was not loaded needs from the read of the step's rows.

@@ -33,7 +33,9 @@ Workspace::~Workspace() = default;
 const ingest::BakePlan& Workspace::plan(const ingest::BakePlanOptions& options) {
     if (mPlan) throw plume::Error("internal: the workspace's bake is planned once");
     ingest::requireReadableStep(mDataset);  // else "no step has particles" hides why
-    mPlan = ingest::planBake(mDataset, options);
+    ingest::BakePlanOptions o = options;
+    o.deferGridCheck = true;
+    mPlan = ingest::planBake(mDataset, o);
     return *mPlan;
 }
 
@@ -48,13 +50,21 @@ DensityParams Workspace::params() const {
 }
 
 StepBaker Workspace::baker(ProductRequest products, bool force, bool deferStore) {
-    return StepBaker(mDataset, plan(), {std::move(products), mOptions.backend, force, deferStore},
+    return StepBaker(mDataset, plan(), bakerOptions(std::move(products), force, deferStore),
                      &mDisk);
 }
 
 std::unique_ptr<StepBakerSource> Workspace::source(ProductRequest products) {
     return std::make_unique<StepBakerSource>(
-        mDataset, plan(), StepBakerOptions{std::move(products), mOptions.backend}, &mDisk);
+        mDataset, plan(), bakerOptions(std::move(products), false, false), &mDisk);
+}
+
+StepBakerOptions Workspace::bakerOptions(ProductRequest products, bool force,
+                                         bool deferStore) const {
+    StepBakerOptions o{std::move(products), mOptions.backend, force, deferStore};
+    o.memoryBytes = mOptions.bakeMemory;
+    o.memoryFlag = mOptions.memoryFlag;
+    return o;
 }
 
 BakeIndex Workspace::index() const {

@@ -126,8 +126,7 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
     // The first readable step's robust extent: the frame origin, and V when nothing else
     // gives it. One runaway particle stretches the bounds, not this box.
     if (first < dataset.stepCount())
-        plan.extent =
-            first == 0 ? dataset.firstStepExtent() : robustExtent(dataset.readStep(first));
+        plan.extent = first == 0 ? dataset.firstStepExtent() : dataset.stepExtent(first);
     const Bounds& box = plan.extent.box;
 
     bool fromExtent = false;
@@ -225,13 +224,13 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
     plan.estimate = kernels::estimateGrid(double(plan.extent.count), {span.x, span.y, span.z},
                                           plan.radius, h, false);
     if (plan.maxGridBytes > 0 && plan.estimate.bytes > plan.maxGridBytes)
-        throw plume::Error(file + ": the first step's grid would need up to " +
-                           formatBytes(plan.estimate.bytes) + " (" +
-                           formatNumber(plan.estimate.blocks) +
-                           " blocks of 8^3 voxels: " + std::to_string(plan.extent.count) +
-                           " particles at r/h = " + formatNumber(perRadius) +
-                           "), more than the limit of " + formatBytes(plan.maxGridBytes) +
-                           ": raise " + plan.limitFlag + " or coarsen " + voxelFlag);
+        plan.gridProblem =
+            (file + ": the first step's grid would need up to " + formatBytes(plan.estimate.bytes) +
+             " (" + formatNumber(plan.estimate.blocks) + " blocks of 8^3 voxels: " +
+             std::to_string(plan.extent.count) + " particles at r/h = " + formatNumber(perRadius) +
+             "), more than the limit of " + formatBytes(plan.maxGridBytes) + ": raise " +
+             plan.limitFlag + " or coarsen " + voxelFlag);
+    if (!plan.gridProblem.empty() && !options.deferGridCheck) throw plume::Error(plan.gridProblem);
     if (perRadius >= 64)
         plan.warnings.push_back(
             "h = r/" + formatNumber(perRadius) +

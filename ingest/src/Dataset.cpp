@@ -2,6 +2,7 @@
 #include "plume/ingest/Dataset.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -355,6 +356,20 @@ void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& 
     into = out.finish();
 }
 
+StreamedStep Dataset::streamStep(std::size_t i, const StepChunkSink& sink) const {
+    const StepInfo& info = step(i);
+    StepAssembler out(i, info.time, info.count, mImpl->path.string() + ": " + info.location, sink);
+    ReadRequest positionsOnly;
+    positionsOnly.ids = false;
+    {
+        std::lock_guard lock(mImpl->readMutex);
+        mImpl->reader->readStep(i, positionsOnly, out);
+    }
+    const std::size_t kept = out.keptRows();
+    ParticleStep s = out.finish();
+    return {s.index, s.time, s.origin, kept, s.droppedNonFinite, s.bounds, std::move(s.warnings)};
+}
+
 Bounds Dataset::firstStepBounds() const {
     return firstStepExtent().full;
 }
@@ -363,18 +378,47 @@ Extent Dataset::firstStepExtent() const {
     std::lock_guard lock(mImpl->boundsMutex);
     if (!mImpl->firstExtent) {
         if (stepCount() == 0) return Extent{};
-        mImpl->firstExtent = robustExtent(readStep(0));  // with ids: they name the outliers
+        mImpl->firstExtent = stepExtent(0);
     }
     return *mImpl->firstExtent;
 }
 
+Extent Dataset::stepExtent(std::size_t i) const {
+    // Held when small enough, with ids (they name the outliers); streamed above the row
+    // threshold, or where the whole read would break the read cap.
+    const double held = double(step(i).count) * (3 * sizeof(float) + sizeof(std::int64_t));
+    if (step(i).count <= mImpl->options.streamExtentAboveRows &&
+        held <= double(mImpl->options.maxReadBytes))
+        return robustExtent(readStep(i));
+    // Two passes: the strided sample gives the fence, the second pass the box inside it.
+    const std::size_t stride = std::max<std::size_t>(1, step(i).count / Extent::kSample);
+    std::array<std::vector<double>, 3> sample;
+    std::size_t kept = 0;
+    const StreamedStep s = streamStep(i, [&](const glm::dvec3&, std::span<const float> off) {
+        for (std::size_t k = 0; k < off.size() / 3; ++k, ++kept)
+            if (kept % stride == 0)
+                for (std::size_t a = 0; a < 3; ++a) sample[a].push_back(double(off[3 * k + a]));
+    });
+    Extent e;
+    e.full = e.box = s.bounds;
+    e.count = s.count;
+    ExtentScan scan;
+    if (s.count < Extent::kMinForFence || !extentFence(sample, scan.lo, scan.hi)) return e;
+    kept = 0;
+    streamStep(i, [&](const glm::dvec3&, std::span<const float> off) {
+        scan.add(off, kept);
+        kept += off.size() / 3;
+    });
+    e.outlierIds = scan.outliers;
+    scan.finish(e, s.origin);
+    return e;
+}
+
 Bounds Dataset::allStepsBounds(std::vector<std::string>* failed) const {
     Bounds all;
-    ReadRequest positionsOnly;
-    positionsOnly.ids = false;
     for (std::size_t i = 0; i < stepCount(); ++i) {
-        try {
-            all.extend(readStep(i, positionsOnly).bounds);
+        try {  // streamed: the bounds need no rows held
+            all.extend(streamStep(i, [](const glm::dvec3&, std::span<const float>) {}).bounds);
         } catch (const IngestError& e) {
             if (failed) failed->push_back(e.what());
         }

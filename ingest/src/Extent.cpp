@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <glm/vec3.hpp>
+
 #include "plume/ingest/ParticleStep.h"
 
 namespace plume::ingest {
@@ -49,6 +51,49 @@ std::string Extent::warning(const std::string& what) const {
            boundsText(full) + ")";
 }
 
+bool extentFence(std::array<std::vector<double>, 3>& sample, std::array<double, 3>& lo,
+                 std::array<double, 3>& hi) {
+    bool fenced = false;
+    for (std::size_t a = 0; a < 3; ++a) {
+        const double qlo = quantile(sample[a], Extent::kQuantile);
+        const double qhi = quantile(sample[a], 1.0 - Extent::kQuantile);
+        const double width = qhi - qlo;
+        if (width > 0) {
+            lo[a] = qlo - width, hi[a] = qhi + width;
+            fenced = true;
+        } else {
+            lo[a] = -INFINITY, hi[a] = INFINITY;
+        }
+    }
+    return fenced;
+}
+
+void ExtentScan::add(std::span<const float> offsets, std::size_t first) {
+    for (std::size_t i = 0; i < offsets.size() / 3; ++i) {
+        const float* p = &offsets[3 * i];
+        const glm::dvec3 q(p[0], p[1], p[2]);
+        all.extend(q);
+        if (q.x >= lo[0] && q.x <= hi[0] && q.y >= lo[1] && q.y <= hi[1] && q.z >= lo[2] &&
+            q.z <= hi[2]) {
+            inliers.extend(q);
+            continue;
+        }
+        if (outliers.size() < Extent::kNamed) outliers.push_back(std::int64_t(first + i));
+        ++outlierCount;
+    }
+}
+
+void ExtentScan::finish(Extent& e, const glm::dvec3& origin) const {
+    e.outliers = outlierCount;
+    if (outlierCount == 0) return;  // keep the exact double bounds
+    // A side no outlier lies beyond keeps the exact double bound; the others are float
+    // offsets from the origin (relative to the extent, not to the distance from zero).
+    for (int a = 0; a < 3; ++a) {
+        e.box.lo[a] = inliers.lo[a] == all.lo[a] ? e.full.lo[a] : origin[a] + inliers.lo[a];
+        e.box.hi[a] = inliers.hi[a] == all.hi[a] ? e.full.hi[a] : origin[a] + inliers.hi[a];
+    }
+}
+
 Extent robustExtent(const ParticleStep& step) {
     Extent e;
     e.full = step.bounds;
@@ -60,47 +105,19 @@ Extent robustExtent(const ParticleStep& step) {
 
     // The fence, per axis, in offsets from the step's origin (offsets are what is stored).
     const std::size_t stride = std::max<std::size_t>(1, n / Extent::kSample);
-    std::vector<double> sample;
-    sample.reserve(n / stride + 1);
-    double lo[3], hi[3];
-    bool fenced = false;
+    std::array<std::vector<double>, 3> sample;
     for (std::size_t a = 0; a < 3; ++a) {
-        sample.clear();
+        sample[a].reserve(n / stride + 1);
         for (std::size_t i = 0; i < n; i += stride)
-            sample.push_back(double(step.offsets[3 * i + a]));
-        const double qlo = quantile(sample, Extent::kQuantile);
-        const double qhi = quantile(sample, 1.0 - Extent::kQuantile);
-        const double width = qhi - qlo;
-        if (width > 0) {
-            lo[a] = qlo - width, hi[a] = qhi + width;
-            fenced = true;
-        } else {
-            lo[a] = -INFINITY, hi[a] = INFINITY;
-        }
+            sample[a].push_back(double(step.offsets[3 * i + a]));
     }
-    if (!fenced) return e;
-
-    Bounds box, all;  // in offsets: the inliers', and everyone's
-    for (std::size_t i = 0; i < n; ++i) {
-        const float* p = &step.offsets[3 * i];
-        const glm::dvec3 q(p[0], p[1], p[2]);
-        all.extend(q);
-        if (q.x >= lo[0] && q.x <= hi[0] && q.y >= lo[1] && q.y <= hi[1] && q.z >= lo[2] &&
-            q.z <= hi[2]) {
-            box.extend(q);
-            continue;
-        }
-        if (e.outlierIds.size() < Extent::kNamed)
-            e.outlierIds.push_back(step.ids.size() == n ? step.ids[i] : std::int64_t(i));
-        ++e.outliers;
-    }
-    if (e.outliers == 0) return e;  // keep the exact double bounds
-    // A side no outlier lies beyond keeps the exact double bound; the others are float
-    // offsets from the origin (relative to the extent, not to the distance from zero).
-    for (int a = 0; a < 3; ++a) {
-        e.box.lo[a] = box.lo[a] == all.lo[a] ? step.bounds.lo[a] : step.origin[a] + box.lo[a];
-        e.box.hi[a] = box.hi[a] == all.hi[a] ? step.bounds.hi[a] : step.origin[a] + box.hi[a];
-    }
+    ExtentScan scan;
+    if (!extentFence(sample, scan.lo, scan.hi)) return e;
+    scan.add(step.offsets, 0);
+    if (step.ids.size() == n)
+        for (std::int64_t& id : scan.outliers) id = step.ids[std::size_t(id)];
+    e.outlierIds = scan.outliers;
+    scan.finish(e, step.origin);
     return e;
 }
 

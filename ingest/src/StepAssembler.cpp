@@ -53,6 +53,8 @@ struct StepAssembler::Impl {
     std::size_t written = 0;  // floats of offsets filled so far
     std::vector<std::int64_t> spareIds;
     std::vector<AttributeData> spareAttributes;
+    StepChunkSink sink;        // streaming mode: chunks go here, not into step.offsets
+    std::size_t streamed = 0;  // positions handed to the sink
 
     // Rows [first, first + n): axis a of row i at a[i * S] (x, y) and z[i * SZ]; S = 1 for
     // separate arrays, S = 3 for interleaved rows, SZ = 0 for 2-D rows (z points at a zero).
@@ -119,10 +121,24 @@ StepAssembler::StepAssembler(std::size_t index, double time, std::size_t count, 
     mImpl->context = std::move(context);
 }
 
+StepAssembler::StepAssembler(std::size_t index, double time, std::size_t count, std::string context,
+                             StepChunkSink sink)
+    : mImpl(std::make_unique<Impl>()) {
+    mImpl->step.index = index;
+    mImpl->step.time = time;
+    mImpl->declared = count;
+    mImpl->context = std::move(context);
+    mImpl->sink = std::move(sink);
+}
+
 StepAssembler::~StepAssembler() = default;
 
 std::size_t StepAssembler::rowsSeen() const noexcept {
     return mImpl->seen;
+}
+
+std::size_t StepAssembler::keptRows() const noexcept {
+    return mImpl->sink ? mImpl->streamed : mImpl->written / 3;
 }
 
 template <class T, std::size_t S, std::size_t SZ>
@@ -153,6 +169,7 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
         }
     }
     const double ox = step.origin.x, oy = step.origin.y, oz = step.origin.z;
+    if (sink && step.offsets.size() < 3 * n) step.offsets.resize(3 * n);  // one chunk's buffer
     float* off = step.offsets.data() + written;
     // Fast path in two vectorisable passes: bounds plus a non-finite detector (x - x is NaN
     // exactly for NaN and Inf), then the conversion. For float input the origin (a median
@@ -230,6 +247,11 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
     }
     step.bounds.lo = lo, step.bounds.hi = hi;
     seen += n;
+    if (sink) {
+        sink(step.origin, std::span<const float>(step.offsets.data(), written));
+        streamed += written / 3;
+        written = 0;
+    }
 }
 
 void StepAssembler::positions(std::size_t first, const double* x, const double* y, const double* z,
@@ -388,7 +410,10 @@ ParticleStep StepAssembler::finish() {
         throw IngestError(m.context, "", m.step.index,
                           "only " + std::to_string(m.seen) + " of " + std::to_string(m.declared) +
                               " positions were read");
-    if (!m.step.idsFromFile) {
+    if (m.sink && (m.step.idsFromFile || !m.step.attributes.empty()))
+        throw IngestError(m.context, "", m.step.index,
+                          "internal: ids or attributes read into a streamed step");
+    if (!m.step.idsFromFile && !m.sink) {
         const std::size_t kept = std::min(m.dropped.size(), DroppedRows::kKept);
         m.step.dropped.ids.assign(m.dropped.begin(), m.dropped.begin() + std::ptrdiff_t(kept));
         m.step.ids = std::move(m.spareIds);
@@ -402,7 +427,8 @@ ParticleStep StepAssembler::finish() {
             m.step.ids[k++] = static_cast<std::int64_t>(r);
         }
     }
-    m.step.offsets.resize(m.written);
+    m.step.offsets.resize(m.sink ? 0 : m.written);
+    if (m.sink) m.step.offsets.shrink_to_fit();
     m.step.droppedNonFinite = m.dropped.size();
     if (!m.dropped.empty())
         m.step.warnings.push_back(m.context + " (step " + std::to_string(m.step.index) +

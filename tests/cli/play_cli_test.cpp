@@ -105,8 +105,8 @@ TEST(PlayCli, ABudgetSmallerThanOneStepIsAClearError) {
     const auto cache = (scratch() / "play-cache-4").string();
     const auto r = runPlume(play(demoFile(), cache, "--memory 4KiB"));
     EXPECT_EQ(r.rc, 1);
-    // Refused before the bake: the grid's estimate against the budget.
-    EXPECT_NE(r.err.find("more than the limit of 4.00 KiB: raise --memory"), std::string::npos)
+    // The bake is bounded by the budget too: its first slab does not fit (TiledBake.h).
+    EXPECT_NE(r.err.find("a slab may take of the bound: raise --memory"), std::string::npos)
         << r.err;
     EXPECT_NE(r.err.find("raise --memory"), std::string::npos) << r.err;
 }

@@ -49,7 +49,7 @@ int bakeHere(const BakeArgs& args) {
     const std::string file = args.bake.inputPath(args.file, args.demo);
     ingest::OpenOptions open = args.dataset.options();
     if (memory && args.dataset.maxRead.empty()) open.maxReadBytes = memory;
-    cache::Workspace ws(args.bake.workspace(file, open));
+    cache::Workspace ws(args.bake.workspace(file, open, double(memory)));
     const ingest::Dataset& ds = ws.dataset();
     const StepRange range = parseStepRange(args.steps, ds.stepCount());
     ws.plan(planOptions);

@@ -38,10 +38,11 @@ struct BakeFlags {
     /// The note that the demo is being written goes to `say` (stderr where stdout is JSON).
     std::string inputPath(const std::string& file, const std::string& demo,
                           std::FILE* say = stdout) const;
-    /// What a cache::Workspace on `file` needs from these flags (backend, cache folder).
-    cache::WorkspaceOptions workspace(const std::string& file,
-                                      const ingest::OpenOptions& open) const {
-        return {file, open, cacheRoot(), backendChoice()};
+    /// What a cache::Workspace on `file` needs from these flags (backend, cache folder), and
+    /// the bound of each step's bake (--memory; 0: none).
+    cache::WorkspaceOptions workspace(const std::string& file, const ingest::OpenOptions& open,
+                                      double bakeMemory = 0) const {
+        return {file, open, cacheRoot(), backendChoice(), bakeMemory, "--memory"};
     }
     std::filesystem::path cacheRoot() const {
         return cache.empty() ? cache::DiskCache::defaultRoot() : std::filesystem::path(cache);

@@ -43,7 +43,7 @@ std::string StepReport::toJson() const {
         {"read", readSeconds},    {"bake", bakeSeconds},      {"write", writeSeconds},
         {"load", loadSeconds},    {"maxDensity", maxDensity}, {"seconds", seconds},
         {"from", from},           {"device", device},         {"error", error},
-        {"warnings", warnings}}
+        {"warnings", warnings},   {"bounded", bounded}}
         .dump();
 }
 
@@ -58,11 +58,29 @@ StepReport StepReport::fromJson(const std::string& text) {
         r.seconds = j.at("seconds");
         r.from = j.at("from"), r.device = j.at("device"), r.error = j.at("error");
         r.warnings = j.at("warnings").get<std::vector<std::string>>();
+        r.bounded = j.at("bounded");
         return r;
     } catch (const nlohmann::json::exception& e) {
         throw plume::Error(std::string("a step report between ranks is malformed: ") + e.what());
     }
 }
+
+namespace {
+
+/// "streamed within --memory: 3 slabs along x (4 passes over the step), the largest 41.2 M
+/// particles with its halo, est. 1.9 GiB of the 2.0 GiB a slab may take".
+std::string boundedLine(const cache::TiledBakeStats& s) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "streamed within --memory: %zu slab%s along %c (%zu passes over the step), the "
+                  "largest %.3g M particles with its halo, est. %s of the %s a slab may take",
+                  s.tiles, s.tiles == 1 ? "" : "s", "xyz"[s.axis], s.passes,
+                  double(s.largestTile) * 1e-6, formatBytes(s.estimatedPeakBytes).c_str(),
+                  formatBytes(s.tileBytes).c_str());
+    return buf;
+}
+
+}  // namespace
 
 StepReport bakeStep(cache::StepBaker& baker, std::size_t i, bool catchAll) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -81,6 +99,7 @@ StepReport bakeStep(cache::StepBaker& baker, std::size_t i, bool catchAll) {
         r.writeSeconds = o.writeSeconds, r.loadSeconds = o.loadSeconds;
         r.maxDensity = o.step.meta.maxDensity;
         r.from = o.fromDisk ? "cache" : kernels::backendName(o.backend);
+        if (o.bounded) r.bounded = boundedLine(*o.bounded);
     } catch (const plume::Error& e) {
         fail(e.what());
     } catch (const std::bad_alloc&) {
@@ -131,6 +150,7 @@ void BakeTally::add(const StepReport& o, int rank) {
             if (rank >= 0)
                 std::printf("%*s%d", int(std::max<std::size_t>(1, 8 - o.from.size())), "", rank);
             std::printf("\n");
+            if (!o.bounded.empty()) std::printf("%6s %s\n", "", o.bounded.c_str());
         }
     }
     ++done;

@@ -39,7 +39,8 @@ struct StepReport {
     double readSeconds = 0, bakeSeconds = 0, writeSeconds = 0, loadSeconds = 0, maxDensity = 0;
     double seconds = 0;  ///< the whole step, wall clock
     std::string from, device,
-        error;  ///< "cache" or the backend; the device when baked; why it failed
+        error;            ///< "cache" or the backend; the device when baked; why it failed
+    std::string bounded;  ///< a bake within --memory: its slabs and passes (--stats), or ""
     std::vector<std::string> warnings;
 
     std::string toJson() const;

@@ -287,7 +287,7 @@ void runPlay(const PlayArgs& a, int& exitCode) {
 
     const ingest::BakePlanOptions planOptions = a.bake.planOptions(budget);
     const std::string file = a.bake.inputPath(a.file, a.demo);
-    cache::Workspace ws(a.bake.workspace(file, a.dataset.options()));
+    cache::Workspace ws(a.bake.workspace(file, a.dataset.options(), double(budget)));
     const ingest::Dataset& ds = ws.dataset();
     const StepRange range = parseStepRange(a.steps, ds.stepCount());
     ws.plan(planOptions);

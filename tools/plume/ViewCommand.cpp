@@ -131,7 +131,7 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
     co.memoryBudget = byteSizeFlag("--memory", a.memory);
     if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
     const ingest::BakePlanOptions planOptions = a.bake.planOptions(co.memoryBudget);
-    cache::Workspace ws(a.bake.workspace(file, a.dataset.options()));
+    cache::Workspace ws(a.bake.workspace(file, a.dataset.options(), double(co.memoryBudget)));
     const ingest::Dataset& ds = ws.dataset();
     const StepRange range = parseStepRange(a.steps, ds.stepCount());
     a.camera.apply(vo.scene, ds, !a.scene.empty());

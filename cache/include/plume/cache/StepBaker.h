@@ -16,6 +16,7 @@
 #include "plume/cache/DiskCache.h"
 #include "plume/cache/OcclusionProduct.h"
 #include "plume/cache/ProductRequest.h"
+#include "plume/cache/TiledBake.h"
 #include "plume/ingest/BakePlan.h"
 #include "plume/ingest/Dataset.h"
 #include "plume/kernels/Bake.h"
@@ -29,6 +30,12 @@ struct StepBakerOptions {
     /// Computed products are not written by bake(): the outcome's `pendingStore` says what
     /// store() writes later (a picture shown first, its cache entries written after it).
     bool deferStore = false;
+    /// The bound of one step's bake (bytes; 0: none): a step whose rows, bake copies and grid
+    /// would not fit is streamed from its file instead of read whole, and baked in slabs
+    /// (TiledBake.h) when even its particles and grid do not fit at once. Only a density (and
+    /// the AO from it) is baked so: particles and an AO of its own need the rows held.
+    double memoryBytes = 0;
+    std::string memoryFlag = "--memory";  ///< the flag that raises it, for messages
 };
 
 /// What a bake computed and has not written yet (StepBakerOptions::deferStore).
@@ -53,6 +60,7 @@ struct StepOutcome {
     std::size_t dropped = 0;      ///< NaN/Inf rows and unplaceable particles
     std::vector<std::string> warnings;
     std::optional<StepStore> pendingStore;  ///< with deferStore: what StepBaker::store writes
+    std::optional<TiledBakeStats> bounded;  ///< a bake within StepBakerOptions::memoryBytes
 };
 
 /// One step on its way through the phases: what load() found and read() added, for bake().
@@ -69,6 +77,7 @@ struct StepInput {
     std::size_t droppedNonFinite = 0;  ///< NaN/Inf rows the read dropped
     bool densityOnDisk = false;        ///< only the gradient is missing: the density file is kept
     bool densityLoaded = false;        ///< the density (and its metadata) came from the disk cache
+    bool streamed = false;  ///< not read: the bake streams the step within the memory bound
     double readSeconds = 0, loadSeconds = 0;
     std::vector<std::string> warnings;
 };

@@ -32,6 +32,9 @@ struct WorkspaceOptions {
     ingest::OpenOptions open;
     std::filesystem::path cacheRoot;  ///< DiskCache::defaultRoot() when empty
     kernels::Backend backend = kernels::Backend::Auto;
+    /// Bounds each step's bake (StepBakerOptions::memoryBytes; 0: none), named by `memoryFlag`.
+    double bakeMemory = 0;
+    std::string memoryFlag = "--memory";
 };
 
 class Workspace {
@@ -48,7 +51,8 @@ class Workspace {
     const DiskCache& disk() const noexcept { return mDisk; }
 
     /// Plans the bake: refuses a dataset without a readable step (saying why), then the radius
-    /// rule and the grid limit (ingest::planBake). Throws IngestError / plume::Error. Once.
+    /// rule (ingest::planBake). A grid beyond the limit is refused by the first bake, not here
+    /// (a sequence in the disk cache needs none). Throws IngestError / plume::Error. Once.
     const ingest::BakePlan& plan(const ingest::BakePlanOptions& options);
     /// The plan made by plan(options); throws plume::Error before it.
     const ingest::BakePlan& plan() const;
@@ -77,6 +81,7 @@ class Workspace {
     const std::vector<std::string>& warnings() const;
 
   private:
+    StepBakerOptions bakerOptions(ProductRequest products, bool force, bool deferStore) const;
     WorkspaceOptions mOptions;
     ingest::Dataset mDataset;
     DiskCache mDisk;

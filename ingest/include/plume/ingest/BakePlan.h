@@ -36,6 +36,10 @@ struct BakePlanOptions {
     /// plan, any step's bake: KdeSettings::maxBytes); 0: no limit.
     double maxGridBytes = 0;
     std::string limitFlag = "--max-grid";  ///< the flag that raises the limit, for messages
+    /// Keep a first-step grid beyond `maxGridBytes` in BakePlan::gridProblem instead of
+    /// refusing the plan: a sequence already in the disk cache plays without a bake, and the
+    /// first bake refuses (StepBaker) unless it is bounded by streaming (TiledBake.h).
+    bool deferGridCheck = false;
 };
 
 /// Fixed for a whole sequence, so radius, cache keys and colours stay stable.
@@ -56,6 +60,9 @@ struct BakePlan {
     kernels::GridEstimate estimate;
     double maxGridBytes = 0;  ///< the limit every bake of this plan checks (0: none)
     std::string limitFlag;    ///< the flag that raises it
+    /// Why the first step's grid exceeds the limit (the refusal planBake makes without
+    /// deferGridCheck); empty when it fits.
+    std::string gridProblem;
     std::vector<std::string> warnings;
 
     /// kernels::KdeSettings for this plan: r, h, the gradient and the memory limit.

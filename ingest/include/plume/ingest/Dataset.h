@@ -34,6 +34,10 @@ struct OpenOptions {
                                        ///< first non-empty one)
     /// Refuse any step whose decoded size would exceed this many bytes.
     std::size_t maxReadBytes = defaultMaxReadBytes();
+    /// Steps with more rows than this get their extent (stepExtent) from two streamed passes
+    /// instead of one read of the whole step: memory stays at one chunk (a 1e8 step read whole
+    /// is 2 GB). The same extent, but outliers are named by position, not by id.
+    std::size_t streamExtentAboveRows = std::size_t(1) << 24;
 
     /// Half the physical memory, or PLUME_MAX_READ (bytes, or with KiB/MiB/GiB) when set.
     static std::size_t defaultMaxReadBytes();
@@ -64,6 +68,17 @@ struct SourceIdentity {
 /// The stamp of one file (size, mtime, sampled bytes); `light` samples fewer bytes (members of
 /// long series). A file that cannot be read gets size 0 and sample 0.
 SourceMember stampFile(const std::string& path, bool light = false);
+
+/// What Dataset::streamStep tells of a step it streamed: a ParticleStep without its rows.
+struct StreamedStep {
+    std::size_t index = 0;
+    double time = 0.0;
+    glm::dvec3 origin{0.0};  ///< what every chunk's offsets are relative to
+    std::size_t count = 0;   ///< positions kept (handed to the sink)
+    std::size_t droppedNonFinite = 0;
+    Bounds bounds;  ///< of the kept positions, in double
+    std::vector<std::string> warnings;
+};
 
 /// A particle time series opened read-only from a path: detects the layout, answers
 /// metadata questions without reading particles, and reads one step at a time.
@@ -105,11 +120,20 @@ class Dataset {
     /// Same, reusing the buffers of `into` (a step read earlier): what a streaming reader
     /// does to avoid fresh pages per step.
     void readStep(std::size_t i, const ReadRequest& request, ParticleStep& into) const;
+    /// Reads step `i`'s positions only, in chunks of at most 2^16 rows handed to `sink` in row
+    /// order, never holding the step: memory is one chunk, so the read cap does not apply.
+    /// What bounded-memory bakes and extents read steps larger than memory through. The sink
+    /// runs under the dataset's read lock: it must not read from this dataset. Throws
+    /// IngestError.
+    StreamedStep streamStep(std::size_t i, const StepChunkSink& sink) const;
     /// Bounds of the first step's finite positions (read once, then remembered).
     Bounds firstStepBounds() const;
     /// The first step's robust extent (Extent.h: the box holding most particles, and the
     /// outliers beyond it), from the same one read as firstStepBounds.
     Extent firstStepExtent() const;
+    /// Step `i`'s robust extent (Extent.h), not remembered: one read of the step, or two
+    /// streamed passes for steps above OpenOptions::streamExtentAboveRows.
+    Extent stepExtent(std::size_t i) const;
     /// Bounds over all steps (reads every step's positions; steps that fail are skipped and
     /// listed in `failed`).
     Bounds allStepsBounds(std::vector<std::string>* failed = nullptr) const;

@@ -3,8 +3,10 @@
 // estimate and `plume info` use beside the full bounds, which one runaway particle can stretch
 // by orders of magnitude (one particle at 1e6 among 200 in the unit cube made r = 1.27e6).
 #pragma once
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,24 @@ struct Extent {
 /// The robust extent of `step`: O(N) in two passes over the offsets plus a partial sort of
 /// the sample (1e7 particles: tens of ms). An empty step gives empty boxes.
 Extent robustExtent(const ParticleStep& step);
+
+/// The fence robustExtent draws from its strided sample (one vector per axis, reordered in
+/// place): per axis [lo, hi] in offsets, (-inf, inf) where the core has no width. False when no
+/// axis has a fence (then nothing is an outlier).
+bool extentFence(std::array<std::vector<double>, 3>& sample, std::array<double, 3>& lo,
+                 std::array<double, 3>& hi);
+
+/// robustExtent's pass over the offsets, chunk by chunk (a streamed step: Dataset.cpp).
+struct ExtentScan {
+    std::array<double, 3> lo{}, hi{};    ///< the fence (extentFence)
+    Bounds inliers, all;                 ///< in offsets
+    std::vector<std::int64_t> outliers;  ///< positions in the step of the first Extent::kNamed
+    std::size_t outlierCount = 0;
+    /// Offsets of the step's particles first, first + 1, ... (xyz triples).
+    void add(std::span<const float> offsets, std::size_t first);
+    /// Sets e.outliers and e.box (e.full set before) from what add() saw.
+    void finish(Extent& e, const glm::dvec3& origin) const;
+};
 
 /// "[0, 1] x [0, 1] x [0, 1]" (6 significant digits), "(empty)".
 std::string boundsText(const Bounds& b);

@@ -2,8 +2,10 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +22,11 @@ struct ReadRequest {
     std::vector<std::string> attributes;  ///< else just these (unknown names are an error)
 };
 
+/// Where a streamed step's positions go, one chunk at a time (StepAssembler's streaming mode,
+/// Dataset::streamStep): the chunk's kept rows as float offsets from `origin` (the step's
+/// origin, the same for every chunk), in row order.
+using StepChunkSink = std::function<void(const glm::dvec3& origin, std::span<const float> offsets)>;
+
 /// Receives one step's data from a Reader and assembles the ParticleStep: drops particles
 /// with a NaN/Inf coordinate (compacting ids and attributes to match), picks the origin and
 /// converts positions to float offsets. Readers feed positions in row order, in chunks, so
@@ -30,6 +37,12 @@ class StepAssembler {
     /// `count` rows are declared; `context` ("FILE: OBJECT") prefixes warnings.
     StepAssembler(std::size_t index, double time, std::size_t count, std::string context,
                   ParticleStep recycle = {});
+    /// Streaming: each chunk of converted positions goes to `sink` (then its buffer is reused)
+    /// instead of into the step, so memory is one chunk whatever the step's size. finish() then
+    /// returns a step without offsets and ids (bounds, counts, warnings); keptRows() counts the
+    /// positions the sink received. Ids and attributes must not be read in this mode.
+    StepAssembler(std::size_t index, double time, std::size_t count, std::string context,
+                  StepChunkSink sink);
     ~StepAssembler();
     StepAssembler(const StepAssembler&) = delete;
     StepAssembler& operator=(const StepAssembler&) = delete;
@@ -68,6 +81,8 @@ class StepAssembler {
 
     /// Rows read so far.
     std::size_t rowsSeen() const noexcept;
+    /// Rows kept so far (read, less those dropped for a NaN/Inf position).
+    std::size_t keptRows() const noexcept;
 
   private:
     struct Impl;

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+// One step's density baked within a memory bound: the step is streamed from its file (never
+// held), and when its particles and grid would not fit the bound at once it is baked in slabs
+// of 8-voxel blocks along one axis, each from the particles within the kernel's reach of it
+// (a halo of r), read by one more streamed pass over the step. Each slab keeps the blocks it
+// owns, so the union is the untiled grid (the same particles reach each voxel; sums taken in
+// another grouping differ in the last bits: within the backends' tolerance).
+#pragma once
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "plume/ingest/BakePlan.h"
+#include "plume/ingest/Dataset.h"
+#include "plume/kernels/Bake.h"
+
+namespace plume::cache {
+
+/// What bakeBounded did, for --stats, the bench and the tests.
+struct TiledBakeStats {
+    std::size_t tiles = 0;   ///< slabs baked (1: the whole step at once)
+    std::size_t passes = 0;  ///< streamed reads of the step (a counting pass, then one per tile)
+    int axis = 0;            ///< the slabs' axis (0 x, 1 y, 2 z)
+    std::size_t largestTile = 0;  ///< particles of the largest slab with its halo
+    double tileBytes = 0;         ///< the working set allowed to one slab (its particles and grid)
+    double estimatedPeakBytes = 0;  ///< the largest slab's estimated working set
+    double readSeconds = 0, bakeSeconds = 0;
+};
+
+struct TiledBake {
+    kernels::BakeOutcome baked;  ///< the whole step's blocks, sorted by origin
+    ingest::StreamedStep step;   ///< time, kept count, drops, warnings
+    TiledBakeStats stats;
+};
+
+/// Bytes the binned bake holds per particle besides its grid (the particle's float xyz and its
+/// binned copy, with the binning's slack): the model the slabs are cut by.
+inline constexpr double kBakeBytesPerParticle = 32.0;
+
+/// Bakes step `step` of `dataset` in the plan's frame with `settings` on `backend`, holding at
+/// most about `memoryBytes` (0: no bound): half for one slab's particles and grid, half for the
+/// blocks kept so far. Throws plume::Error naming `limitFlag` when one 8-voxel slab alone does
+/// not fit, or the kept blocks outgrow the bound; IngestError when the step cannot be read.
+/// `maxTileBytes` (> 0) caps the slab's share below the bound's half: tests cut tiny slabs.
+TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
+                      const ingest::BakePlan& plan, const kernels::KdeSettings& settings,
+                      kernels::Backend backend, double memoryBytes,
+                      const std::string& limitFlag = "--memory", double maxTileBytes = 0);
+
+/// What the ordinary path (the whole step read, then baked) holds for `particles` with the
+/// plan's grid: the rows (offsets and ids), the bake's xyz and its binned copy, and the grid.
+double heldBakeBytes(double particles, const ingest::BakePlan& plan, bool gradient) noexcept;
+
+}  // namespace plume::cache

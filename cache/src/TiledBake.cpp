@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: MIT
+#include "plume/cache/TiledBake.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "plume/Bytes.h"
+#include "plume/Error.h"
+#include "plume/kernels/GridEstimate.h"
+
+namespace plume::cache {
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+constexpr double kMaxVoxel = double(1 << 23);  // the backends place particles within this
+
+/// Particles per 8-voxel slab along one axis, over the slabs seen (grown at either end).
+struct SlabCounts {
+    std::int64_t base = 0;
+    std::vector<std::uint64_t> counts;
+    void add(std::int64_t slab) {
+        if (counts.empty()) base = slab, counts.assign(1, 0);
+        if (slab < base) {
+            counts.insert(counts.begin(), std::size_t(base - slab), 0);
+            base = slab;
+        } else if (std::size_t(slab - base) >= counts.size()) {
+            counts.resize(std::size_t(slab - base) + 1, 0);
+        }
+        ++counts[std::size_t(slab - base)];
+    }
+};
+
+/// A chunk's offsets in the plan's frame, in voxels, exactly as ingest::bakeInput rounds them.
+struct FrameShift {
+    double d[3];
+    double invH;
+    FrameShift(const glm::dvec3& origin, const ingest::BakePlan& plan)
+        : d{origin.x - plan.frameOrigin[0], origin.y - plan.frameOrigin[1],
+            origin.z - plan.frameOrigin[2]},
+          invH(1.0 / plan.voxelSize) {}
+    float world(const float* p, int a) const { return float(d[a] + double(p[a])); }
+};
+
+struct Tile {
+    std::size_t first = 0, last = 0;  ///< slabs [first, last] (indices into SlabCounts)
+    std::size_t particles = 0;        ///< with the halo
+    double bytes = 0;                 ///< estimated working set
+};
+
+}  // namespace
+
+double heldBakeBytes(double particles, const ingest::BakePlan& plan, bool gradient) noexcept {
+    // Rows (12 B offsets + 8 B ids), the bake's xyz (12 B), the binned copy and the grid.
+    const double grid = plan.estimate.blocks * kernels::bytesPerBlock(gradient);
+    return particles * (20.0 + kBakeBytesPerParticle) + grid;
+}
+
+TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
+                      const ingest::BakePlan& plan, const kernels::KdeSettings& settings,
+                      kernels::Backend backend, double memoryBytes, const std::string& limitFlag,
+                      double maxTileBytes) {
+    TiledBake out;
+    TiledBakeStats& st = out.stats;
+    const double h = plan.voxelSize, R = settings.radius / h;
+    double tileBudget = memoryBytes > 0 ? memoryBytes / 2 : std::numeric_limits<double>::infinity();
+    if (maxTileBytes > 0) tileBudget = std::min(tileBudget, maxTileBytes);
+    st.tileBytes = tileBudget;
+
+    // Pass 1: count the particles per slab along each axis, and the cloud's span.
+    std::array<SlabCounts, 3> slabs;
+    std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    std::size_t unplaceable = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    out.step = dataset.streamStep(step, [&](const glm::dvec3& origin, std::span<const float> off) {
+        const FrameShift f(origin, plan);
+        for (std::size_t i = 0; i < off.size() / 3; ++i) {
+            double v[3];
+            bool placeable = true;
+            for (int a = 0; a < 3; ++a) {
+                v[a] = double(f.world(&off[3 * i], a)) * f.invH;
+                placeable = placeable && std::fabs(v[a]) < kMaxVoxel;
+            }
+            if (!placeable) {
+                ++unplaceable;
+                continue;
+            }
+            for (int a = 0; a < 3; ++a) {
+                slabs[std::size_t(a)].add(std::int64_t(std::floor((v[a] + 0.5) / 8.0)));
+                lo[std::size_t(a)] = std::min(lo[std::size_t(a)], v[a]);
+                hi[std::size_t(a)] = std::max(hi[std::size_t(a)], v[a]);
+            }
+        }
+    });
+    st.readSeconds += since(t0);
+    st.passes = 1;
+    out.baked.skipped = unplaceable;
+    const std::size_t placed = out.step.count - unplaceable;
+    if (placed == 0) {
+        out.baked.device = "none (no particles)";
+        return out;
+    }
+
+    // The axis with the most slabs cuts the finest; slabs join into tiles while they fit.
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+        if (slabs[std::size_t(a)].counts.size() > slabs[std::size_t(axis)].counts.size()) axis = a;
+    st.axis = axis;
+    const SlabCounts& s = slabs[std::size_t(axis)];
+    const std::size_t n = s.counts.size();
+    std::vector<std::uint64_t> prefix(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + s.counts[i];
+    const std::size_t halo = std::size_t(std::ceil((R + 1.0) / 8.0));
+    std::array<double, 3> span{};
+    for (int a = 0; a < 3; ++a)
+        span[std::size_t(a)] = (hi[std::size_t(a)] - lo[std::size_t(a)]) * h;
+    auto tileOf = [&](std::size_t first, std::size_t last) {
+        Tile t{first, last, 0, 0};
+        const std::size_t a = first > halo ? first - halo : 0, b = std::min(n - 1, last + halo);
+        t.particles = std::size_t(prefix[b + 1] - prefix[a]);
+        std::array<double, 3> box = span;
+        box[std::size_t(axis)] = std::min(
+            span[std::size_t(axis)], double(last - first + 1) * 8.0 * h + 2.0 * settings.radius);
+        t.bytes =
+            double(t.particles) * kBakeBytesPerParticle +
+            kernels::estimateGrid(double(t.particles), box, settings.radius, h, settings.gradient)
+                .bytes;
+        return t;
+    };
+    std::vector<Tile> tiles;
+    const Tile whole = tileOf(0, n - 1);
+    if (whole.bytes <= tileBudget) {
+        tiles.push_back(whole);
+    } else {
+        for (std::size_t first = 0; first < n;) {
+            Tile t = tileOf(first, first);
+            if (t.bytes > tileBudget)
+                throw plume::Error(
+                    "one slab of 8 voxels holds " + std::to_string(t.particles) +
+                    " particles with its halo, whose bake needs about " + formatBytes(t.bytes) +
+                    ", more than the " + formatBytes(tileBudget) +
+                    " a slab may take of the bound: raise " + limitFlag + " or coarsen --voxel");
+            while (t.last + 1 < n) {
+                const Tile wider = tileOf(first, t.last + 1);
+                if (wider.bytes > tileBudget) break;
+                t = wider;
+            }
+            if (prefix[t.last + 1] > prefix[t.first]) tiles.push_back(t);  // owns particles
+            first = t.last + 1;
+        }
+    }
+
+    // One streamed pass per tile (none more when one tile holds the step), each baked alone.
+    // The kernels refuse a slab whose real grid and scratch (per thread, by the particles near
+    // one block: not cut by slabs) exceed what the bound has left besides its particles.
+    kernels::KdeSettings ts = settings;
+    ts.limitFlag = limitFlag;
+    kernels::KdeBlocks& all = out.baked.blocks;
+    const std::size_t V = kernels::KdeBlocks::kVoxels;
+    std::vector<float> xyz;
+    for (const Tile& t : tiles) {
+        const bool one = tiles.size() == 1;
+        const double ownLo = double((s.base + std::int64_t(t.first)) * 8);
+        const double ownHi = double((s.base + std::int64_t(t.last) + 1) * 8);
+        const double keepLo = ownLo - R - 1.0, keepHi = ownHi - 1.0 + R + 1.0;
+        xyz.clear();
+        xyz.reserve(3 * t.particles);
+        t0 = std::chrono::steady_clock::now();
+        dataset.streamStep(step, [&](const glm::dvec3& origin, std::span<const float> off) {
+            const FrameShift f(origin, plan);
+            for (std::size_t i = 0; i < off.size() / 3; ++i) {
+                const float p[3] = {f.world(&off[3 * i], 0), f.world(&off[3 * i], 1),
+                                    f.world(&off[3 * i], 2)};
+                bool keep = true;
+                for (int a = 0; a < 3; ++a)
+                    keep = keep && std::fabs(double(p[a]) * f.invH) < kMaxVoxel;
+                const double v = double(p[axis]) * f.invH;
+                if (keep && (one || (v >= keepLo && v <= keepHi))) xyz.insert(xyz.end(), p, p + 3);
+            }
+        });
+        st.readSeconds += since(t0);
+        ++st.passes;
+        st.largestTile = std::max(st.largestTile, xyz.size() / 3);
+        st.estimatedPeakBytes = std::max(st.estimatedPeakBytes, t.bytes);
+        if (memoryBytes > 0) {
+            const double kept =
+                double(all.blockCount()) * kernels::bytesPerBlock(settings.gradient);
+            const double left =
+                std::max(0.0, memoryBytes - kept - double(xyz.size() / 3) * kBakeBytesPerParticle);
+            ts.maxBytes = settings.maxBytes > 0 ? std::min(settings.maxBytes, left) : left;
+        }
+        t0 = std::chrono::steady_clock::now();
+        kernels::BakeOutcome b = kernels::bake(backend, xyz, ts);
+        st.bakeSeconds += since(t0);
+        out.baked.used = b.used;
+        out.baked.device = b.device;
+        ++st.tiles;
+        if (one) {
+            all = std::move(b.blocks);
+            break;
+        }
+        const std::size_t g = b.blocks.gradient.empty() ? 0 : 3 * V;
+        for (std::size_t k = 0; k < b.blocks.blockCount(); ++k) {
+            const double o = double(b.blocks.origins[k][std::size_t(axis)]);
+            if (o < ownLo || o >= ownHi) continue;  // a neighbour's (its halo here)
+            all.origins.push_back(b.blocks.origins[k]);
+            const auto d = b.blocks.density.begin() + std::ptrdiff_t(k * V);
+            all.density.insert(all.density.end(), d, d + std::ptrdiff_t(V));
+            if (g) {
+                const auto gr = b.blocks.gradient.begin() + std::ptrdiff_t(k * g);
+                all.gradient.insert(all.gradient.end(), gr, gr + std::ptrdiff_t(g));
+            }
+            for (std::size_t v = 0; v < V; ++v) {
+                const float rho = d[std::ptrdiff_t(v)];
+                if (rho > 0) ++all.activeVoxels;
+                all.maxDensity = std::max(all.maxDensity, double(rho));
+            }
+        }
+        const double kept = double(all.blockCount()) * kernels::bytesPerBlock(settings.gradient);
+        if (memoryBytes > 0 && kept > memoryBytes / 2)
+            throw plume::Error("the step's grid has grown to " + formatBytes(kept) + " after " +
+                               std::to_string(st.tiles) + " of " + std::to_string(tiles.size()) +
+                               " slabs, more than half of " + formatBytes(memoryBytes) +
+                               ": raise " + limitFlag + " or coarsen --voxel");
+    }
+    xyz = {};
+    if (tiles.size() > 1) all.sortBlocks();
+    return out;
+}
+
+}  // namespace plume::cache
