@@ -367,6 +367,66 @@ std::size_t DiskCache::storeBricks(const ingest::SourceIdentity& source,
                       brickPayload(*step.bricks), meta.dump());
 }
 
+namespace {
+
+fs::path extentPath(const fs::path& sourceFolder, std::size_t step) {
+    char name[64];
+    std::snprintf(name, sizeof name, "extent-step%06zu.rec", step);
+    return sourceFolder / name;
+}
+
+json boundsJson(const ingest::Bounds& b) {
+    return {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z};
+}
+
+ingest::Bounds boundsOf(const json& j) {
+    ingest::Bounds b;  // JSON has no infinity: an empty box is written as nulls
+    if (j.at(0).is_null()) return b;
+    b.lo = {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+    b.hi = {j.at(3).get<double>(), j.at(4).get<double>(), j.at(5).get<double>()};
+    return b;
+}
+
+}  // namespace
+
+std::optional<ingest::Extent> DiskCache::loadExtent(const ingest::SourceIdentity& source,
+                                                    std::size_t step) const {
+    const fs::path path = extentPath(folder(source, {}).parent_path(), step);
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return std::nullopt;
+    try {
+        const EntryBytes e = readEntry(path, EntryKind::Extent);
+        const json m = json::parse(e.meta), p = json::parse(e.payload);
+        if (m.at("source").get<std::string>() != source.key() ||
+            m.at("step").get<std::size_t>() != step ||
+            m.at("version").get<std::string>() != plume::versionString())
+            return std::nullopt;  // another source's, or an older reader's rule
+        ingest::Extent x;
+        x.full = boundsOf(p.at("full"));
+        x.box = boundsOf(p.at("box"));
+        x.count = p.at("count").get<std::size_t>();
+        x.outliers = p.at("outliers").get<std::size_t>();
+        x.outlierIds = p.at("outlierIds").get<std::vector<std::int64_t>>();
+        x.idsFromFile = p.at("idsFromFile").get<bool>();
+        return x;
+    } catch (const std::exception&) {
+        return std::nullopt;  // damaged: the plan reads the step again and rewrites it
+    }
+}
+
+std::size_t DiskCache::storeExtent(const ingest::SourceIdentity& source, std::size_t step,
+                                   const ingest::Extent& x) {
+    const fs::path dir = folder(source, {});
+    std::error_code ec;
+    fs::create_directories(dir.parent_path(), ec);  // else writeEntry names the failure
+    openFolder(source, dir, true);                  // the source record, as for every entry
+    const json p = {{"full", boundsJson(x.full)}, {"box", boundsJson(x.box)},
+                    {"count", x.count},           {"outliers", x.outliers},
+                    {"outlierIds", x.outlierIds}, {"idsFromFile", x.idsFromFile}};
+    const json m = {{"source", source.key()}, {"step", step}, {"version", plume::versionString()}};
+    return writeEntry(extentPath(dir.parent_path(), step), EntryKind::Extent, p.dump(), m.dump());
+}
+
 std::size_t DiskCache::guardWrite(const std::function<std::size_t()>& write,
                                   std::vector<std::string>* warnings) const {
     if (mState->writesFailed.load()) return 0;

@@ -33,9 +33,26 @@ Workspace::~Workspace() = default;
 const ingest::BakePlan& Workspace::plan(const ingest::BakePlanOptions& options) {
     if (mPlan) throw plume::Error("internal: the workspace's bake is planned once");
     ingest::requireReadableStep(mDataset);  // else "no step has particles" hides why
+    // The first step's extent from the disk cache (a baked sequence plans without reading its
+    // first step: 2 GB at 1e8), or read by the plan and recorded there once the plan holds.
+    // Best effort: a cache that cannot be written only costs the read next time.
+    const ingest::SourceIdentity source = mDataset.source();
+    bool record = false;
+    if (mDataset.stepCount() > 0 && !mDataset.knowsFirstStepExtent()) {
+        if (auto known = mDisk.loadExtent(source, 0))
+            mDataset.provideFirstStepExtent(std::move(*known));
+        else
+            record = !mDataset.step(0).problem && mDataset.step(0).count > 0;
+    }
     ingest::BakePlanOptions o = options;
     o.deferGridCheck = true;
     mPlan = ingest::planBake(mDataset, o);
+    if (record && mDataset.knowsFirstStepExtent()) {
+        try {
+            mDisk.storeExtent(source, 0, mDataset.firstStepExtent());
+        } catch (const std::exception&) {
+        }
+    }
     return *mPlan;
 }
 

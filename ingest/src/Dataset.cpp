@@ -383,6 +383,16 @@ Extent Dataset::firstStepExtent() const {
     return *mImpl->firstExtent;
 }
 
+bool Dataset::knowsFirstStepExtent() const {
+    std::lock_guard lock(mImpl->boundsMutex);
+    return mImpl->firstExtent.has_value();
+}
+
+void Dataset::provideFirstStepExtent(Extent extent) const {
+    std::lock_guard lock(mImpl->boundsMutex);
+    mImpl->firstExtent = std::move(extent);
+}
+
 Extent Dataset::stepExtent(std::size_t i) const {
     // Held when small enough, with ids (they name the outliers); streamed above the row
     // threshold, or where the whole read would break the read cap.

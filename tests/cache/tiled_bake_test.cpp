@@ -3,10 +3,13 @@
 // and baked in slabs with a halo of r gives the untiled grid; a step streamed without tiling
 // too; the bound decides when the baker streams; a slab that cannot fit is refused naming the
 // flag; the streamed extent equals the one of the step held whole; a plan whose grid estimate
-// exceeds the limit refuses at the first bake, not when every step is already in the cache.
+// exceeds the limit refuses at the first bake, not when every step is already in the cache; the
+// first step's extent is kept in the disk cache, so a baked sequence plans without reading it.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "TestFiles.h"
@@ -202,4 +205,50 @@ TEST(TiledBake, AGridBeyondTheLimitRefusesAtTheFirstBakeNotWhenCached) {
                   std::string::npos)
             << e.what();
     }
+}
+
+TEST(TiledBake, TheFirstStepsExtentIsKeptInTheCacheAndTrustedOnlyWhenValid) {
+    test::TempDir dir;
+    const std::string path = writeClumps(dir);
+    const std::string root = dir.file("cache");
+    ingest::Extent read;
+    {
+        cache::Workspace ws({path, {}, root, kernels::Backend::Tbb});
+        read = ws.plan({}).extent;
+    }
+    cache::DiskCache disk(root);
+    const auto source = ingest::Dataset::open(path).source();
+    const auto kept = disk.loadExtent(source, 0);
+    ASSERT_TRUE(kept) << "recorded by the first plan";
+    EXPECT_EQ(kept->box.lo, read.box.lo);
+    EXPECT_EQ(kept->full.hi, read.full.hi);
+    EXPECT_EQ(kept->outlierIds, read.outlierIds);
+    EXPECT_EQ(kept->outliers, read.outliers);
+    EXPECT_FALSE(disk.loadExtent(source, 1)) << "only the plan's step";
+    // The next plan takes the recorded extent instead of reading the step: a record made
+    // to differ shows which one it used.
+    ingest::Extent marked = *kept;
+    marked.box.hi.x += 0.5;
+    disk.storeExtent(source, 0, marked);
+    {
+        cache::Workspace ws({path, {}, root, kernels::Backend::Tbb});
+        EXPECT_FALSE(ws.dataset().knowsFirstStepExtent());
+        EXPECT_EQ(ws.plan({}).extent.box.hi.x, marked.box.hi.x);
+    }
+    // A damaged record is not trusted: the step is read again, and the record rewritten.
+    const auto file = std::filesystem::path(root) /
+                      std::filesystem::path(disk.folder(source, {})).parent_path().filename() /
+                      "extent-step000000.rec";
+    ASSERT_TRUE(std::filesystem::exists(file));
+    {
+        std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+        f.seekp(4);
+        f.put('\x7f');
+    }
+    EXPECT_FALSE(disk.loadExtent(source, 0));
+    {
+        cache::Workspace ws({path, {}, root, kernels::Backend::Tbb});
+        EXPECT_EQ(ws.plan({}).extent.box.hi.x, read.box.hi.x);
+    }
+    EXPECT_TRUE(disk.loadExtent(source, 0));
 }

@@ -106,8 +106,7 @@ void CameraFlags::frameScene(render::Scene& scene, const ingest::Dataset& datase
                               : n == 1       ? range.first
                                              : range.first + k * (range.size() - 1) / (n - 1);
         try {
-            box.extend(i == 0 ? dataset.firstStepExtent().box
-                              : ingest::robustExtent(dataset.readStep(i, {.ids = false})).box);
+            box.extend(i == 0 ? dataset.firstStepExtent().box : dataset.stepExtent(i).box);
         } catch (const std::exception&) {
             // A step that cannot be read is reported where it is drawn; the others frame.
         }

@@ -20,6 +20,7 @@
 
 #include "plume/cache/BakedStep.h"
 #include "plume/ingest/Dataset.h"
+#include "plume/ingest/Extent.h"
 
 namespace plume::cache {
 
@@ -110,6 +111,15 @@ class DiskCache {
     /// partial file is left.
     std::size_t store(const ingest::SourceIdentity& source, const DensityParams& params,
                       std::size_t stepCount, const BakedStep& step, bool writeDensity = true);
+
+    /// The robust extent of `step` recorded for `source` (the plan's first step: a sequence in
+    /// the cache plans without reading it again), or nothing when absent or unusable.
+    std::optional<ingest::Extent> loadExtent(const ingest::SourceIdentity& source,
+                                             std::size_t step) const;
+    /// Records it (a small checksummed entry beside the source record); returns its bytes.
+    /// Throws CacheWriteError like store().
+    std::size_t storeExtent(const ingest::SourceIdentity& source, std::size_t step,
+                            const ingest::Extent& extent);
 
     /// Runs a write of the cache (returns its bytes). The first failure is said once in
     /// `warnings` and turns further writes of this DiskCache off: the caller goes on from

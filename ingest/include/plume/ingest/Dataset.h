@@ -131,6 +131,11 @@ class Dataset {
     /// The first step's robust extent (Extent.h: the box holding most particles, and the
     /// outliers beyond it), from the same one read as firstStepBounds.
     Extent firstStepExtent() const;
+    /// Whether the first step's extent is known without a read (computed, or provided).
+    bool knowsFirstStepExtent() const;
+    /// Gives the first step's extent recorded earlier for this same source (the disk cache
+    /// keeps it: a baked sequence plans without reading its first step).
+    void provideFirstStepExtent(Extent extent) const;
     /// Step `i`'s robust extent (Extent.h), not remembered: one read of the step, or two
     /// streamed passes for steps above OpenOptions::streamExtentAboveRows.
     Extent stepExtent(std::size_t i) const;
