@@ -328,8 +328,46 @@ ParticleStep Dataset::readStep(std::size_t i, const ReadRequest& request) const 
     return step;
 }
 
+namespace {
+
+/// Keeps every stride-th particle of a whole read (ReadRequest::stride for the layouts that
+/// cannot select it themselves): offsets, ids and attributes of the same rows, bounds anew.
+void keepEveryNth(ParticleStep& s, std::size_t stride) {
+    const std::size_t n = (s.count() + stride - 1) / stride;
+    Bounds bounds;
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t from = k * stride;
+        for (int c = 0; c < 3; ++c) s.offsets[3 * k + c] = s.offsets[3 * from + c];
+        if (!s.ids.empty()) s.ids[k] = s.ids[from];
+        bounds.extend(s.position(k));
+    }
+    s.offsets.resize(3 * n);
+    if (!s.ids.empty()) s.ids.resize(n);
+    for (AttributeData& a : s.attributes) {
+        const std::size_t c = static_cast<std::size_t>(a.components);
+        for (std::size_t k = 0; k < n; ++k)
+            std::copy_n(a.values.begin() + std::ptrdiff_t(k * stride * c), c,
+                        a.values.begin() + std::ptrdiff_t(k * c));
+        a.values.resize(n * c);
+    }
+    s.bounds = bounds;
+}
+
+}  // namespace
+
 void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& into) const {
+    if (request.stride == 0)
+        throw IngestError(mImpl->path.string(), step(i).location, i,
+                          "internal: a read stride of 0");
+    if (request.stride > 1 && !mImpl->reader->readsStrided(request)) {
+        ReadRequest whole = request;
+        whole.stride = 1;
+        readStep(i, whole, into);
+        keepEveryNth(into, request.stride);
+        return;
+    }
     const StepInfo& info = step(i);
+    const std::size_t rows = (info.count + request.stride - 1) / request.stride;
     // Refuse before reading: what this step decodes to, plus the transient chunk buffers.
     std::size_t perParticle = 3 * sizeof(float) + sizeof(std::int64_t);
     const std::vector<AttributeInfo> all = attributes();
@@ -339,20 +377,22 @@ void Dataset::readStep(std::size_t i, const ReadRequest& request, ParticleStep& 
                                                a.name) != request.attributes.end();
         if (wanted) perParticle += sizeof(float) * static_cast<std::size_t>(a.components);
     }
-    double bytes = static_cast<double>(info.count) * static_cast<double>(perParticle) +
-                   3.0 * sizeof(double) * static_cast<double>(std::min(info.count, kChunkRows));
+    double bytes = static_cast<double>(rows) * static_cast<double>(perParticle) +
+                   3.0 * sizeof(double) * static_cast<double>(std::min(rows, kChunkRows));
     if (bytes > static_cast<double>(mImpl->options.maxReadBytes))
         throw IngestError(mImpl->path.string(), info.location, i,
                           "declares " + std::to_string(info.count) + " particles, which need " +
                               formatBytes(bytes) + " in memory, above the read cap of " +
                               formatBytes(static_cast<double>(mImpl->options.maxReadBytes)) +
                               " (raise it with --max-read SIZE or PLUME_MAX_READ)");
-    StepAssembler out(i, info.time, info.count, mImpl->path.string() + ": " + info.location,
+    StepAssembler out(i, info.time, rows, mImpl->path.string() + ": " + info.location,
                       std::move(into));
     into = ParticleStep{};
     std::lock_guard lock(mImpl->readMutex);
     mImpl->reader->readStep(i, request, out);
     into = out.finish();
+    if (request.stride > 1 && !into.idsFromFile)  // the assembler counted the rows it was given
+        for (std::int64_t& id : into.ids) id *= std::int64_t(request.stride);
 }
 
 Bounds Dataset::firstStepBounds() const {

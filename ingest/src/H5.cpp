@@ -330,7 +330,7 @@ namespace {
 
 void readAs(hid_t dataset, hid_t memType, const std::vector<hsize_t>& start,
             const std::vector<hsize_t>& count, void* out, const std::string& object,
-            const Where& where) {
+            const Where& where, hsize_t rowStride = 1) {
     hsize_t total = 1;
     for (hsize_t c : count) total *= c;
     if (total == 0) return;
@@ -361,8 +361,10 @@ void readAs(hid_t dataset, hid_t memType, const std::vector<hsize_t>& start,
         first.resize(dims.size(), 0);
         rows.resize(dims.size(), 1);
     }
-    if (!rows.empty() && H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, first.data(), nullptr,
-                                             rows.data(), nullptr) < 0)
+    std::vector<hsize_t> stride(rows.size(), 1);  // every rowStride-th row of the first axis
+    if (!stride.empty()) stride[0] = rowStride;
+    if (!rows.empty() && H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, first.data(),
+                                             stride.data(), rows.data(), nullptr) < 0)
         where.fail(object, withHdf5("cannot select rows"));
     Handle memSpace(H5Screate_simple(1, &total, nullptr));
     if (H5Dread(dataset, memType, memSpace.get(), fileSpace.get(), H5P_DEFAULT, out) < 0)
@@ -380,6 +382,16 @@ void readDoubles(hid_t dataset, const std::vector<hsize_t>& start,
 void readFloats(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
                 float* out, const std::string& object, const Where& where) {
     readAs(dataset, H5T_NATIVE_FLOAT, start, count, out, object, where);
+}
+
+void readFloatsStrided(hid_t dataset, hsize_t first, hsize_t count, hsize_t stride, float* out,
+                       const std::string& object, const Where& where) {
+    readAs(dataset, H5T_NATIVE_FLOAT, {first}, {count}, out, object, where, stride);
+}
+
+void readDoublesStrided(hid_t dataset, hsize_t first, hsize_t count, hsize_t stride, double* out,
+                        const std::string& object, const Where& where) {
+    readAs(dataset, H5T_NATIVE_DOUBLE, {first}, {count}, out, object, where, stride);
 }
 
 void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& start,

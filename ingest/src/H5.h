@@ -82,6 +82,12 @@ void readDoubles(hid_t dataset, const std::vector<hsize_t>& start,
                  const Where& where);
 void readFloats(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
                 float* out, const std::string& object, const Where& where);
+/// Rows first, first + stride, ... (`count` of them) of a 1-D dataset ([N] or [N][1]) as
+/// float / double: a strided selection, so HDF5 converts only those rows (ReadRequest::stride).
+void readFloatsStrided(hid_t dataset, hsize_t first, hsize_t count, hsize_t stride, float* out,
+                       const std::string& object, const Where& where);
+void readDoublesStrided(hid_t dataset, hsize_t first, hsize_t count, hsize_t stride, double* out,
+                        const std::string& object, const Where& where);
 /// Reads values as stored, into the native memory type of `type` (no conversion in HDF5).
 void readStored(hid_t dataset, ScalarType type, const std::vector<hsize_t>& start,
                 const std::vector<hsize_t>& count, void* out, const std::string& object,

@@ -18,6 +18,10 @@ struct ReadRequest {
     bool ids = true;                      ///< read the id dataset when the layout has one
     bool allAttributes = false;           ///< every attribute of the step
     std::vector<std::string> attributes;  ///< else just these (unknown names are an error)
+    /// Every stride-th row only (rows 0, s, 2s, ...): a subsample spread over the whole step,
+    /// not its first rows (files are often sorted in space). Ids and attributes are of the same
+    /// rows; row-index ids stay the file's row numbers. 1: every row.
+    std::size_t stride = 1;
 };
 
 /// Receives one step's data from a Reader and assembles the ParticleStep: drops particles
@@ -92,6 +96,10 @@ class Reader {
     virtual bool hasIds() const = 0;
     /// Reads step `i` into `out`. Throws IngestError naming file, object and step.
     virtual void readStep(std::size_t i, const ReadRequest& request, StepAssembler& out) const = 0;
+    /// Whether readStep reads `request`'s stride itself (a strided selection: only those rows
+    /// are converted, and `out` is declared ceil(count / stride) rows). Otherwise Dataset reads
+    /// every row and keeps every stride-th.
+    virtual bool readsStrided(const ReadRequest&) const { return false; }
     /// The layout's own terms for `plume info` (species, units, file attributes...).
     virtual std::vector<std::pair<std::string, std::string>> properties() const { return {}; }
     /// Volume of the region the particles were seeded in, when the file records one.
