@@ -15,6 +15,7 @@ add_library(plume_cache STATIC
   src/OcclusionProduct.cpp
   src/ParticleSet.cpp
   src/PlayOrder.cpp
+  src/Preview.cpp
   src/ProductRequest.cpp
   src/StepBaker.cpp
   src/StepBakerSource.cpp

@@ -61,6 +61,8 @@ const char* kindName(std::uint32_t k) {
             return "arrows";
         case EntryKind::Bricks:
             return "playback bricks";
+        case EntryKind::Preview:
+            return "preview";
     }
     return "unknown";
 }

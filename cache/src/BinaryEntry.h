@@ -65,7 +65,8 @@ enum class EntryKind : std::uint32_t {
     Gradient = 2,
     Occlusion = 3,
     Arrows = 4,
-    Bricks = 5
+    Bricks = 5,
+    Preview = 6  ///< a step's preview (Preview.h): bricks of a subsample
 };
 
 /// Publishes payload + meta + trailer at `path` atomically; returns the file's bytes. Throws

@@ -54,6 +54,9 @@ struct BrickVolume {
     std::vector<float> brickMin, brickMax;
     std::size_t bricks = 0;
     std::uint64_t activeVoxels = 0;  ///< of the blocks it was built from
+    /// The voxel its opacity is meant for when not its own (0): a preview (Preview.h), coarser
+    /// than the exact bake, is drawn as opaque per unit length as the exact step.
+    double opacityVoxel = 0;
 
     std::array<int, 3> atlasSize() const noexcept {
         return {slots[0] * kBrick, slots[1] * kBrick, slots[2] * kBrick};
