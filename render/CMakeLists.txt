@@ -49,6 +49,7 @@ add_library(plume_render STATIC
   src/ViewerDraw.cpp
   src/ViewerPanels.cpp
   src/ViewerPlayer.cpp
+  src/ViewerPreview.cpp
   src/ViewerQuery.cpp
   src/ViewerWindow.cpp
   src/VolumeRenderer.cpp

@@ -38,6 +38,7 @@ uniform int uShading;           // 0 none, 1 Phong, 2 Gooch
 uniform bool uSilhouettes;
 uniform float uSilhouetteThreshold;
 uniform float uStepVoxels;      // ray step in voxels; opacity is meant for 1 voxel
+uniform float uOpacitySteps;    // the step in the voxels opacity is meant for (a preview's: finer)
 uniform bool uSkipEmpty;
 uniform vec3 uBackground;
 uniform vec3 uLight;            // unit vector towards the light
@@ -350,7 +351,7 @@ void main() {
 #if PLUME_PREINT
             colour += (1.0 - alpha) * c;
 #else
-            if (uStepVoxels != 1.0) a = 1.0 - exp2(log2(1.0 - min(a, 0.999999)) * uStepVoxels);
+            if (uOpacitySteps != 1.0) a = 1.0 - exp2(log2(1.0 - min(a, 0.999999)) * uOpacitySteps);
             colour += (1.0 - alpha) * a * c;
 #endif
             alpha += (1.0 - alpha) * a;

@@ -86,6 +86,8 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
     const double ref = scene.densityReference.value_or(densityReference);
     const double invRef = ref > 0 && std::isfinite(ref) ? 1.0 / ref : 0.0;
     const double h = v.voxelSize, step = scene.rayStep * h;
+    // As the shader's uOpacitySteps: a preview's samples as opaque as over the exact voxels.
+    const double opacitySteps = scene.rayStep * (v.opacityVoxel > 0 ? h / v.opacityVoxel : 1.0);
     const glm::dvec3 light = glm::normalize(
         glm::dvec3(scene.lightDirection[0], scene.lightDirection[1], scene.lightDirection[2]));
     const glm::dvec3 bg(scene.background[0], scene.background[1], scene.background[2]);
@@ -99,7 +101,7 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
         scene.ambientOcclusion.enabled && baked.occlusion ? &*baked.occlusion : nullptr;
     // Pre-integration and transfer-function-aware skipping as the GPU path builds them.
     std::optional<PreintegrationTable> preint;
-    if (scene.preintegration) preint = buildPreintegrationTable(cm, scene.emphasis, scene.rayStep);
+    if (scene.preintegration) preint = buildPreintegrationTable(cm, scene.emphasis, opacitySteps);
     const PreintegrationTable* table = preint ? &*preint : nullptr;
     const std::vector<std::uint8_t> transparent =
         scene.emptySpaceSkipping ? transparentBricks(v, scene.emphasis, invRef, scene.skipOpacity)
@@ -251,7 +253,7 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     if (table) {
                         colour += (1 - alpha) * c;
                     } else {
-                        al = 1.0 - std::pow(1.0 - std::min(al, 0.999999), scene.rayStep);
+                        al = 1.0 - std::pow(1.0 - std::min(al, 0.999999), opacitySteps);
                         colour += (1 - alpha) * al * c;
                     }
                     alpha += (1 - alpha) * al;

@@ -92,8 +92,9 @@ void volumeUniforms(ProgramSource& p, unsigned key) {
              "uInvReference", "uStepVoxels", "uSkipEmpty",    "uJitter", "uBackground", "uHasLayer",
              "uLayerColour",  "uLayerDepth", "uFirstHitAlpha"},
          true);
-    need(p, {"uColourMap"}, !preint);  // pre-integrated: the table holds the colours
-    need(p, {"uGradient"}, gradient);  // else central differences of the density
+    need(p, {"uColourMap"}, !preint);     // pre-integrated: the table holds the colours
+    need(p, {"uOpacitySteps"}, !preint);  // pre-integrated: the table holds the opacity
+    need(p, {"uGradient"}, gradient);     // else central differences of the density
     need(p, {"uShading", "uSilhouettes", "uLight"}, shaded);
     // Eq. 3 (point samples) and the continuous silhouette test read the range of emphasis.
     need(p, {"uEmphasis"}, !preint || silhouettes);

@@ -17,6 +17,7 @@
 #include "ViewerDraw.h"
 #include "ViewerPanels.h"
 #include "ViewerPlayer.h"
+#include "ViewerPreview.h"
 #include "ViewerWindow.h"
 #include "plume/Bytes.h"
 #include "plume/Error.h"
@@ -78,6 +79,7 @@ class ViewerLoop {
           mQuery(options.query, options.initialQuery),
           mCamera(window.get()),
           mPlayer(steps.playback(), options.play, reference, options.startStep),
+          mPreview(options.preview),
           mProducts(mOptions.products ? std::optional(mOptions.products(mScene)) : std::nullopt) {
         mUi.aoSamples = mScene.ambientOcclusion.samples;
         mUi.colourIndex = colourMapIndex(mScene.colourMap);
@@ -96,7 +98,9 @@ class ViewerLoop {
             mCamera.update(mScene, mRenderer, pictureAspect()) && mScene.motion.enabled;
         followProducts();
         act(keyboardActions(mKeys.takeKeyPresses(), mUi, mScene));
-        const cache::StepView view = mPlayer.advance(*mSteps);
+        cache::StepView view;  // pending, nothing to show, while its preview comes first
+        view.step = mPlayer.current();
+        if (!previewFirst()) view = mPlayer.advance(*mSteps);
         show(view);
         mPlayhead = view.state == cache::StepView::State::Failed ? Playhead::Failed
                     : view.state == cache::StepView::State::Ready && view.data.get() == mShown
@@ -112,7 +116,7 @@ class ViewerLoop {
                                   mUi.renderScale * (moving ? float(mScene.motion.scale) : 1.0f),
                                   mUi.compare,
                                   mShown != nullptr,
-                                  mReference.value()};
+                                  pictureReference()};
         mUi.renderMs =
             1e3 * drawPicture(mRenderer, moving ? whileMoving(mScene) : mScene, request, fbw, fbh);
         // The frame period, ImGui's drawing and the swap included.
@@ -123,6 +127,14 @@ class ViewerLoop {
     /// Whether the step under the playhead is on the screen, failed, or still on its way.
     enum class Playhead { Pending, Shown, Failed };
     Playhead playhead() const noexcept { return mPlayhead; }
+    /// What the picture shows of the step under the playhead (the first-picture harness).
+    enum class Picture { Nothing, Preview, Exact, Failed };
+    Picture picture() const noexcept {
+        return mPlayhead == Playhead::Shown    ? Picture::Exact
+               : mPlayhead == Playhead::Failed ? Picture::Failed
+               : mShowingPreview               ? Picture::Preview
+                                               : Picture::Nothing;
+    }
     /// Stops the playhead where it is (a scripted run waiting for its screenshot).
     void stopPlaying() {
         if (mPlayer.playing()) mPlayer.togglePlay();
@@ -156,16 +168,46 @@ class ViewerLoop {
         mShown = nullptr;
     }
 
-    /// Uploads the step the playhead shows when it changed; the arrows and the query follow it.
+    /// Uploads the step the playhead shows when it changed (while the playhead waits on an
+    /// exact bake in volume mode, that step's preview when there is one); the arrows and the
+    /// query follow it.
     void show(const cache::StepView& view) {
-        if (view.data && view.data.get() != mShown) {
+        const bool waiting = view.state == cache::StepView::State::Pending && mScene.needsDensity();
+        if (const auto preview = mPreview.update(mPlayer.current(), waiting)) {
+            if (preview.get() != mShown) {
+                mHold = preview;  // its maximum is not noted: the reference stays the exact's
+                mShown = mHold.get();
+                mRenderer.upload(*mHold);
+                mShowingPreview = true;
+            }
+        } else if (view.data && (view.data.get() != mShown || mShowingPreview)) {
             mHold = view.data;
             mShown = mHold.get();
             mRenderer.upload(*mHold);
             mReference.noteStep(mHold->meta.maxDensity);
+            mShowingPreview = false;
         }
         mArrows.update(mScene, mShown);
         mQuery.update(mShown, mRenderer);
+    }
+
+    /// An unbaked step under the playhead that nothing is working on yet: its preview is made
+    /// first, alone (on 2 cores the exact bake beside it made it 10x slower), then the exact
+    /// step is asked for. Pending until then.
+    bool previewFirst() {
+        const std::size_t step = mPlayer.current();
+        if (!mScene.needsDensity() || mPreview.resolved(step) ||
+            mSteps->state(step) != cache::StepState::Absent)
+            return false;
+        mPreview.update(step, true);  // starts it (or collects it)
+        return !mPreview.resolved(step);
+    }
+
+    /// A preview shown before any exact step is normalised by its own maximum.
+    double pictureReference() const {
+        return mShowingPreview && mReference.source() == cache::DensityReference::Source::None
+                   ? mShown->meta.maxDensity
+                   : mReference.value();
     }
 
     double pictureAspect() const {
@@ -225,6 +267,9 @@ class ViewerLoop {
                         ImVec2(x0 + float(l.x1), y0 + float(l.y1)), colour(l.colour), 1.5f);
         for (const OverlayText& t : o.texts)
             dl->AddText(ImVec2(x0 + float(t.x), y0 + float(t.y)), colour(t.colour), t.text.c_str());
+        if (mShowingPreview)  // top left of the picture, where no other overlay sits
+            dl->AddText(ImVec2(x0 + 10, y0 + 10), IM_COL32(255, 200, 40, 255),
+                        mOptions.previewLabel.c_str());
     }
 
     /// What a button or a key asked for.
@@ -293,6 +338,8 @@ class ViewerLoop {
     ViewerQuery mQuery;
     ViewerCamera mCamera;
     ViewerPlayer mPlayer;
+    ViewerPreview mPreview;
+    bool mShowingPreview = false;
     std::optional<cache::ProductRequest> mProducts;  // what the running cache makes
     ViewerLayout mLayout;
     cache::StepView mLastView;
@@ -301,6 +348,39 @@ class ViewerLoop {
     Clock::time_point mLastFrame = Clock::now();
     Playhead mPlayhead = Playhead::Pending;
     std::string mPlayheadError;
+};
+
+/// The time-to-first-picture harness: says when the window, the first frame, the first preview
+/// and the exact step were drawn, from the command's start; true once the exact step (or its
+/// failure) is on the screen.
+class FirstPictureTimes {
+  public:
+    explicit FirstPictureTimes(const ViewerOptions& o)
+        : mOn(o.firstPictureTimes), mStart(o.started) {
+        if (mOn) std::printf("first picture: window open at %.3f s\n", seconds(Clock::now()));
+        mWindow = Clock::now();
+    }
+    bool drawn(ViewerLoop::Picture p) {
+        if (!mOn) return false;
+        const auto now = Clock::now();
+        if (!mFrame) say("first frame", now), mFrame = true;
+        if (p == ViewerLoop::Picture::Preview && !mPreview) say("preview", now), mPreview = true;
+        if (p == ViewerLoop::Picture::Exact) say("exact step", now);
+        if (p == ViewerLoop::Picture::Failed) say("failed step", now);
+        return p == ViewerLoop::Picture::Exact || p == ViewerLoop::Picture::Failed;
+    }
+
+  private:
+    double seconds(Clock::time_point t) const {
+        return std::chrono::duration<double>(t - mStart).count();
+    }
+    void say(const char* what, Clock::time_point t) const {
+        std::printf("first picture: %s drawn at %.3f s (%.3f s after the window opened)\n", what,
+                    seconds(t), std::chrono::duration<double>(t - mWindow).count());
+        std::fflush(stdout);
+    }
+    bool mOn, mFrame = false, mPreview = false;
+    Clock::time_point mStart, mWindow;
 };
 
 }  // namespace
@@ -315,11 +395,13 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                         options);  // its GL objects go before the context
         std::size_t frames = 0;
         std::optional<Clock::time_point> waitingSince;
+        FirstPictureTimes times(options);
         while (!window.shouldClose()) {
             imgui.beginFrame();
             loop.frame();
             imgui.endFrame();
             window.swapBuffers();
+            if (times.drawn(loop.picture())) break;
             if (!options.exitAfterFrames || ++frames < options.exitAfterFrames) continue;
             // A scripted screenshot waits for the step under the playhead (issue 19: never an
             // empty picture), at most screenshotWaitSeconds.

@@ -35,6 +35,7 @@ struct VolumeRenderer::Impl {
     std::array<int, 3> blockLo{0, 0, 0}, pageDim{0, 0, 0}, slots{1, 1, 1}, atlasSize{1, 1, 1};
     double origin[3] = {0, 0, 0};
     double voxel = 1;
+    double opacityScale = 1;  // the volume's voxel over the one its opacity is meant for
     double boxLo[3] = {0, 0, 0}, boxHi[3] = {0, 0, 0};
     // The step's ambient occlusion (issue 8), when it has one: bricks of its own, R8.
     gl::Texture aoPage, ao;
@@ -53,17 +54,18 @@ struct VolumeRenderer::Impl {
     BrickVolume ranges;  // only brickMin / brickMax
     std::string transparencyKey;
 
-    GLuint preintTable(const Scene& scene) {
+    // `steps`: the ray step in the voxels the opacity is meant for (opacitySteps).
+    GLuint preintTable(const Scene& scene, double steps) {
         char key[160];
         std::snprintf(key, sizeof key, "%s %.17g %.17g %.17g %.17g %.17g", scene.colourMap.c_str(),
                       scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1,
-                      scene.emphasis.alpha2, scene.rayStep);
+                      scene.emphasis.alpha2, steps);
         auto it = preintTables.find(key);
         if (it == preintTables.end()) {
             const auto t0 = Clock::now();
             if (preintTables.size() >= 4) preintTables.clear();
-            const PreintegrationTable t = buildPreintegrationTable(
-                render::colourMap(scene.colourMap), scene.emphasis, scene.rayStep);
+            const PreintegrationTable t =
+                buildPreintegrationTable(render::colourMap(scene.colourMap), scene.emphasis, steps);
             gl::Texture tex = gl::createTexture(GL_TEXTURE_2D);
             glTextureStorage2D(tex.get(), 1, GL_RGBA32F, t.n, t.n);
             glTextureSubImage2D(tex.get(), 0, 0, 0, t.n, t.n, GL_RGBA, GL_FLOAT, t.rgba.data());
@@ -163,6 +165,8 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
         bricksOf(step, built);  // the compact form as it is, or float bricks built now
     m.unit = v.unit;
     m.voxel = v.voxelSize;
+    // A preview's coarser voxel: its samples are opaque as over the exact bake's voxels.
+    m.opacityScale = v.opacityVoxel > 0 ? v.voxelSize / v.opacityVoxel : 1.0;
     for (int a = 0; a < 3; ++a) m.origin[a] = v.origin[std::size_t(a)];
     m.stats.bricks = v.bricks;
     m.stats.gpuBytes = 0;
@@ -309,7 +313,8 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     const double invRef = ref > 0 && std::isfinite(ref) ? 1.0 / ref : 0.0;
     m.uniform("uInvReference", float(invRef * double(m.unit)));  // texel * unit / reference
     m.classify(scene, invRef);
-    if (scene.preintegration) m.preintCurrent = m.preintTable(scene);
+    const double opacitySteps = scene.rayStep * m.opacityScale;
+    if (scene.preintegration) m.preintCurrent = m.preintTable(scene, opacitySteps);
     m.uniform("uPreint", 8);
     m.uniform("uPreintN", 256.0f);
     m.uniform("uJitter", scene.jitter ? 1 : 0);
@@ -320,6 +325,7 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform("uSilhouettes", scene.silhouettes ? 1 : 0);
     m.uniform("uSilhouetteThreshold", float(scene.silhouetteThreshold));
     m.uniform("uStepVoxels", float(scene.rayStep));
+    m.uniform("uOpacitySteps", float(opacitySteps));
     m.uniform("uSkipEmpty", scene.emptySpaceSkipping ? 1 : 0);
     m.uniform3("uBackground", float(scene.background[0]), float(scene.background[1]),
                float(scene.background[2]));

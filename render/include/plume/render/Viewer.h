@@ -2,6 +2,7 @@
 // The interactive viewer (GLFW + Dear ImGui): plays a sequence through the streaming cache,
 // never waiting on a bake, with the scene editable live.
 #pragma once
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -26,6 +27,11 @@ struct QueryMatches {
     std::size_t droppedMatches = 0;  ///< rows dropped at read (NaN/Inf position) that match
     std::vector<std::string> rows;   ///< one line per match, dropped ones first (at most 500)
 };
+
+/// The preview of a step (cache/Preview.h), made off the render thread while its exact bake is
+/// on its way; nothing when the step needs none (its exact bake is on disk). Throws
+/// plume::Error / IngestError naming the step.
+using PreviewProvider = std::function<std::optional<cache::BakedStep>(std::size_t step)>;
 
 /// Where the Screenshot button writes when ViewerOptions::screenshot is empty.
 inline constexpr const char* defaultScreenshot = "plume-screenshot.png";
@@ -62,6 +68,15 @@ struct ViewerOptions {
     /// clear message for a bad query); empty: the query box is not offered.
     std::function<QueryMatches(std::size_t, const std::string&)> query;
     std::string initialQuery;  ///< run on the first step shown (the box starts open)
+    /// Volume mode: the step under the playhead shows its preview until its exact bake arrives,
+    /// marked on the picture with `previewLabel`; empty: no previews (--no-preview).
+    PreviewProvider preview;
+    std::string previewLabel = "PREVIEW";
+    /// The time-to-first-picture harness (--first-picture-times): prints when the window opened,
+    /// the first frame, the first preview and the exact step under the playhead were drawn,
+    /// counted from `started`, and closes the window once the exact step is drawn.
+    bool firstPictureTimes = false;
+    std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 
 /// Opens the window and runs until it closes. Throws plume::Error when there is no display
