@@ -133,7 +133,7 @@ endif()
 add_executable(plume_cli_tests cli/cli_test.cpp cli/bake_cli_test.cpp cli/render_cli_test.cpp cli/arrows_cli_test.cpp
   cli/play_cli_test.cpp cli/particles_cli_test.cpp cli/query_cli_test.cpp cli/movie_cli_test.cpp cli/outputs_cli_test.cpp
   cli/reader_checks_cli_test.cpp cli/exit_codes_test.cpp ingest/TestFiles.cpp
-  cli/cache_cli_test.cpp)
+  cli/cache_cli_test.cpp cli/preview_cli_test.cpp)
 target_include_directories(plume_cli_tests PRIVATE ingest)
 target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::hdf5 nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)

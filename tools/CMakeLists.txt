@@ -12,6 +12,7 @@ add_executable(plume
   plume/CacheCommand.cpp
   plume/BakeFlags.cpp
   plume/CameraFlags.cpp
+  plume/PreviewFlags.cpp
   plume/SceneFlags.cpp
   plume/RenderCommand.cpp
   plume/Movie.cpp
@@ -105,3 +106,7 @@ endif()
 # The compact playback form vs the OpenVDB form (issue 15 item 2): bytes, load, upload, frame error.
 add_executable(plume_bench_compact bench/bench_compact.cpp)
 target_link_libraries(plume_bench_compact PRIVATE plume::render plume::cache plume::ingest CLI11::CLI11 plume::warnings)
+
+# The preview's quality table (issue 16): preview frames against the exact frame, and their time.
+add_executable(plume_bench_preview bench/bench_preview.cpp)
+target_link_libraries(plume_bench_preview PRIVATE plume::render plume::cache plume::ingest CLI11::CLI11 plume::warnings)

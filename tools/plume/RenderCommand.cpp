@@ -15,11 +15,13 @@
 #include "InfoQuery.h"
 #include "Movie.h"
 #include "OutputGuard.h"
+#include "PreviewFlags.h"
 #include "SceneFlags.h"
 #include "StepRange.h"
 #include "plume/Bytes.h"
 #include "plume/Error.h"
 #include "plume/cache/Arrows.h"
+#include "plume/cache/Preview.h"
 #include "plume/cache/StepBaker.h"
 #include "plume/render/ArrowRenderer.h"
 #include "plume/render/ColourMap.h"
@@ -106,6 +108,8 @@ namespace {
 struct RenderArgs {
     std::string file, demo, scene, steps, out, size = "800x600", saveScene, query, movie, ffmpeg;
     double movieFps = 30;
+    bool preview = false;
+    PreviewFlags previewFlags;
     std::optional<std::size_t> step;
     VolumeFlags volume;
     DatasetFlags dataset;
@@ -129,6 +133,10 @@ void addRenderFlags(CLI::App& cmd, RenderArgs& a) {
     cmd.add_option("--movie-fps", a.movieFps, "Movie frames per second")->capture_default_str();
     cmd.add_option("--ffmpeg", a.ffmpeg, "The ffmpeg program to use (default: ffmpeg on PATH)");
     cmd.add_option("--size", a.size, "Image size WxH")->capture_default_str();
+    cmd.add_flag("--preview", a.preview,
+                 "Write the preview instead (a subsample at a coarser voxel, cached; said on "
+                 "stderr): not the exact bake");
+    a.previewFlags.add(cmd);
     a.volume.add(cmd);
     cmd.add_option("--query", a.query,
                    "Highlight the particles matching EXPR (docs/CLI.md), in every mode");
@@ -326,6 +334,14 @@ void runRender(const RenderArgs& a, int& exitCode) {
     products.arrows.reset();  // drawn and reported step by step below (printArrows)
     if (query && !products.particles)
         products.particles = cache::ParticleRequest{};  // volume mode: positions for the markers
+    if (a.preview && (!products.density || products.particles || products.occlusion))
+        throw plume::UsageError(
+            "--preview previews the density of volume mode alone: not with a particle mode, "
+            "--query or ambient occlusion");
+    // --preview: every step's preview (PreviewBaker) instead of its exact bake, which is left
+    // undone (and its keys untouched).
+    std::optional<cache::PreviewBaker> preview;
+    if (a.preview) preview.emplace(ds, plan, a.previewFlags.params(), &disk, ws.backend());
     // One picture: its cache entry is written after the PNG (time to the first picture).
     cache::StepBaker baker = ws.baker(products, false, !many);
     printWarnings(ws.warnings());
@@ -343,6 +359,16 @@ void runRender(const RenderArgs& a, int& exitCode) {
     double seen = 0;
     for (std::size_t i = range.first; i <= range.last; ++i) {
         const auto tb = Clock::now();
+        if (preview) {
+            cache::PreviewOutcome p = preview->get(i);
+            for (const std::string& w : p.warnings)
+                std::fprintf(stderr, "warning: %s\n", w.c_str());
+            std::fprintf(stderr, "note: %s\n", previewNote(i, preview->params(), p).c_str());
+            bakeSeconds.push_back(since(tb));
+            seen = std::max(seen, p.step.meta.maxDensity);
+            steps.push_back(many ? cache::BakedStep{} : std::move(p.step));
+            continue;
+        }
         cache::StepOutcome o = baker.get(i);
         for (const std::string& w : o.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         bakeSeconds.push_back(since(tb));
@@ -361,6 +387,8 @@ void runRender(const RenderArgs& a, int& exitCode) {
         reference = *scene.densityReference, refFrom = "the scene";
     else if (const auto all = ws.allStepsMax())
         reference = *all, refFrom = "all steps";
+    else if (preview)
+        refFrom = "the previews of the rendered steps";
 
     render::HeadlessRenderer gpu;
     for (const ingest::AttributeInfo& attr : ds.attributes())
@@ -377,9 +405,12 @@ void runRender(const RenderArgs& a, int& exitCode) {
     std::printf("plume render: %s, steps %zu..%zu at %dx%d on %s\n", file.c_str(), range.first,
                 range.last, width, height, gpu.device().c_str());
     printSceneLines(scene, products, reference, refFrom);
+    if (preview)
+        std::printf("  preview  %s (voxel %.4g): PREVIEW pictures, not the exact bake\n",
+                    preview->params().describe().c_str(), preview->voxelSize());
     for (std::size_t i = range.first; i <= range.last; ++i) {
         cache::BakedStep& s = steps[i - range.first];
-        if (many) s = baker.get(i).step;
+        if (many) s = preview ? preview->get(i).step : baker.get(i).step;
         gpu.frame().upload(s);
         if (query) {
             std::size_t n = 0;
@@ -399,9 +430,13 @@ void runRender(const RenderArgs& a, int& exitCode) {
         std::printf(
             "  step %zu: %s %.3f s, upload %.3f s (%zu bricks, %zu particles, %.1f MiB), render "
             "%.3f s -> %s\n",
-            i, scene.needsDensity() ? "bake/load" : "read", bakeSeconds[i - range.first],
-            st.uploadSeconds, gpu.frame().volume().stats().bricks, gpu.frame().particles().count(),
-            plume::toMiB(double(st.gpuBytes)), st.frameSeconds, out.string().c_str());
+            i,
+            preview                ? "PREVIEW"
+            : scene.needsDensity() ? "bake/load"
+                                   : "read",
+            bakeSeconds[i - range.first], st.uploadSeconds, gpu.frame().volume().stats().bricks,
+            gpu.frame().particles().count(), plume::toMiB(double(st.gpuBytes)), st.frameSeconds,
+            out.string().c_str());
         if (pendingStore) {
             const auto ts = Clock::now();
             std::vector<std::string> storeWarnings;

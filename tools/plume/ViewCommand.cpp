@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // plume view: the interactive viewer on a file or a demo, playing through the streaming cache.
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -10,11 +12,13 @@
 #include "Commands.h"
 #include "InfoQuery.h"
 #include "OutputGuard.h"
+#include "PreviewFlags.h"
 #include "SceneFlags.h"
 #include "StepRange.h"
 #include "plume/Error.h"
 #include "plume/cache/Arrows.h"
 #include "plume/cache/DensityReference.h"
+#include "plume/cache/Preview.h"
 #include "plume/cache/StepBakerSource.h"
 #include "plume/cache/StepCache.h"
 #include "plume/cache/Workspace.h"
@@ -31,7 +35,8 @@ struct ViewArgs {
                                           saveScene = "plume-scene.json", query;
     double fps = 10;
     std::size_t frames = 0;
-    bool play = false, loop = true;
+    bool play = false, loop = true, noPreview = false, firstPictureTimes = false;
+    PreviewFlags preview;
     DatasetFlags dataset;
     BakeFlags bake;
     VolumeFlags volume;
@@ -54,6 +59,12 @@ CLI::Option* addViewFlags(CLI::App& cmd, ViewArgs& a) {
                    "Start with this query in the find-particles box (docs/CLI.md grammar)");
     cmd.add_option("--frames", a.frames, "Close after this many frames (scripts, tests)");
     cmd.add_option("--screenshot", a.screenshot, "PNG the Screenshot button (and --frames) writes");
+    cmd.add_flag("--no-preview", a.noPreview,
+                 "Show nothing of an unbaked step until its exact bake (no preview first)");
+    a.preview.add(cmd);
+    cmd.add_flag("--first-picture-times", a.firstPictureTimes,
+                 "Print when the window, the first frame, the preview and the exact step were "
+                 "drawn, then close (a harness)");
     CLI::Option* saveScene =
         cmd.add_option("--save-scene", a.saveScene, "Where the Save scene button writes")
             ->capture_default_str();
@@ -108,7 +119,27 @@ std::function<render::QueryMatches(std::size_t, const std::string&)> queryProvid
     };
 }
 
+/// The viewer's previews: for a step whose exact density is not on disk (in the form the
+/// viewer loads), made by `baker` on the viewer's worker.
+render::PreviewProvider previewProvider(cache::Workspace& ws,
+                                        std::shared_ptr<const cache::PreviewBaker> baker,
+                                        std::optional<cache::TexelFormat> bricks) {
+    return [&ws, baker, bricks](std::size_t step) -> std::optional<cache::BakedStep> {
+        const ingest::SourceIdentity source = ws.dataset().source();
+        std::error_code ec;
+        const bool exact =
+            bricks ? std::filesystem::is_regular_file(
+                         ws.disk().bricksPath(source, ws.params(), step, *bricks), ec)
+                   : ws.disk().contains(source, ws.params(), step, cache::Product::Density);
+        if (exact) return std::nullopt;
+        cache::PreviewOutcome p = baker->get(step);
+        for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        return std::move(p.step);
+    };
+}
+
 void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
+    const auto started = std::chrono::steady_clock::now();
     const std::string file = a.bake.inputPath(a.file, a.demo);
     render::ViewerOptions vo;
     vo.scene = a.scene.empty() ? render::Scene{} : render::loadScene(a.scene);
@@ -198,6 +229,14 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
         return b->get(step);
     };
     vo.query = queryProvider(ds);
+    if (!a.noPreview) {
+        auto baker = std::make_shared<const cache::PreviewBaker>(ds, plan, a.preview.params(),
+                                                                 &ws.disk(), ws.backend());
+        vo.preview = previewProvider(ws, baker, a.bake.bricks());
+        vo.previewLabel = "PREVIEW (" + baker->params().describe() + "): the exact bake follows";
+    }
+    vo.firstPictureTimes = a.firstPictureTimes;
+    vo.started = started;
     render::runViewer(steps, reference, vo);
     exitCode = 0;
 }
