@@ -267,8 +267,8 @@ class ViewerLoop {
                         ImVec2(x0 + float(l.x1), y0 + float(l.y1)), colour(l.colour), 1.5f);
         for (const OverlayText& t : o.texts)
             dl->AddText(ImVec2(x0 + float(t.x), y0 + float(t.y)), colour(t.colour), t.text.c_str());
-        if (mShowingPreview)  // top left of the picture, where no other overlay sits
-            dl->AddText(ImVec2(x0 + 10, y0 + 10), IM_COL32(255, 200, 40, 255),
+        if (mShowingPreview)  // under the time label, in the picture's top left corner
+            dl->AddText(ImVec2(x0 + 10, y0 + 32), IM_COL32(235, 150, 0, 255),
                         mOptions.previewLabel.c_str());
     }
 

@@ -233,7 +233,11 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
         auto baker = std::make_shared<const cache::PreviewBaker>(ds, plan, a.preview.params(),
                                                                  &ws.disk(), ws.backend());
         vo.preview = previewProvider(ws, baker, a.bake.bricks());
-        vo.previewLabel = "PREVIEW (" + baker->params().describe() + "): the exact bake follows";
+        const cache::PreviewParams& p = baker->params();
+        vo.previewLabel = "PREVIEW (" +
+                          (p.stride ? p.describe()
+                                    : "a subsample, voxel " + std::to_string(p.voxelFactor) + "h") +
+                          "): the exact bake follows";
     }
     vo.firstPictureTimes = a.firstPictureTimes;
     vo.started = started;
