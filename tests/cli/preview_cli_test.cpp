@@ -73,3 +73,43 @@ TEST(PreviewCli, RefusesWhatAPreviewCannotDraw) {
     EXPECT_EQ(r.rc, 2) << r.err;
     EXPECT_NE(r.err.find("stride 5000 is outside"), std::string::npos) << r.err;
 }
+
+// The viewer (under xvfb-run): an unbaked step's preview is drawn first, then the exact step;
+// the harness says when. Without previews nothing but the exact step is drawn or stored.
+TEST(PreviewCli, ViewDrawsThePreviewFirstThenTheExactStep) {
+    const auto cache = scratch() / "preview-cache-view";
+    auto view = [&](const std::string& flags) {
+        const std::string cmd = "xvfb-run -a -s '-screen 0 1024x768x24' " +
+                                std::string(PLUME_BINARY) + " view " + previewDemo() +
+                                " --steps 1:1 --first-picture-times --cache " + cache.string() +
+                                " " + flags + " >" + (scratch() / "view.out").string() + " 2>" +
+                                (scratch() / "view.err").string();
+        const int status = std::system(cmd.c_str());
+        return plume::test::Result{WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                                   plume::test::slurp(scratch() / "view.out"),
+                                   plume::test::slurp(scratch() / "view.err")};
+    };
+    auto r = view("");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    const auto preview = r.out.find("first picture: preview drawn at");
+    const auto exact = r.out.find("first picture: exact step drawn at");
+    ASSERT_NE(preview, std::string::npos) << r.out;
+    ASSERT_NE(exact, std::string::npos) << r.out;
+    EXPECT_LT(preview, exact) << r.out;
+    EXPECT_EQ(countFiles(cache, ".preview-s1-v2.bin"), 1u);  // 20,000 rows: sampled whole
+    EXPECT_EQ(countFiles(cache, ".bricks-u16.bin"), 1u);
+
+    // Baked now: no preview is needed, none is drawn.
+    r = view("");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.out.find("preview drawn"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("exact step drawn"), std::string::npos) << r.out;
+
+    // --no-preview on an unbaked step: the exact step alone.
+    std::filesystem::remove_all(cache);
+    r = view("--no-preview");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.out.find("preview drawn"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("exact step drawn"), std::string::npos) << r.out;
+    EXPECT_EQ(countFiles(cache, ".preview-"), 0u);
+}
