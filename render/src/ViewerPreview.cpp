@@ -2,6 +2,7 @@
 #include "ViewerPreview.h"
 
 #include <chrono>
+#include <cstdio>
 
 namespace plume::render {
 
@@ -20,6 +21,7 @@ std::shared_ptr<const cache::BakedStep> ViewerPreview::update(std::size_t step, 
             mError.clear();
         } catch (const std::exception& e) {
             mError = "no preview of step " + std::to_string(mPendingStep) + ": " + e.what();
+            std::fprintf(stderr, "warning: %s\n", mError.c_str());  // the exact step says more
         }
     }
     if (!waiting || !mProvider) return nullptr;

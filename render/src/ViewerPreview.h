@@ -29,7 +29,7 @@ class ViewerPreview {
     std::shared_ptr<const cache::BakedStep> update(std::size_t step, bool waiting);
     /// Whether `step`'s preview is made, or known to be none (always, without a provider).
     bool resolved(std::size_t step) const noexcept { return !mProvider || mDoneStep == step; }
-    /// Why the last preview could not be made ("" none).
+    /// Why the last preview could not be made ("" none; also said on stderr).
     const std::string& error() const noexcept { return mError; }
 
   private:
