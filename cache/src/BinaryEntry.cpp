@@ -61,6 +61,10 @@ const char* kindName(std::uint32_t k) {
             return "arrows";
         case EntryKind::Bricks:
             return "playback bricks";
+        case EntryKind::Preview:
+            return "preview";
+        case EntryKind::Extent:
+            return "step extent";
     }
     return "unknown";
 }

@@ -66,7 +66,8 @@ enum class EntryKind : std::uint32_t {
     Occlusion = 3,
     Arrows = 4,
     Bricks = 5,
-    Extent = 6
+    Preview = 6,  ///< a step's preview (Preview.h): bricks of a subsample
+    Extent = 7    ///< a step's robust extent (the plan's first step)
 };
 
 /// Publishes payload + meta + trailer at `path` atomically; returns the file's bytes. Throws
