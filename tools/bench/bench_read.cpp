@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -29,6 +30,15 @@ double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
 }
+
+// CPU seconds of the process (every thread: plume's read helper too). On a loaded machine a
+// read's wall time includes the time other processes had the cores; its CPU time does not.
+double cpuNow() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+}
+double gCpu = 0;  // CPU seconds of the last timed read
 
 void writeInput(const std::string& path, std::size_t n) {
     std::vector<float> xyz(3 * n), speed(n), vel(3 * n);
@@ -59,7 +69,7 @@ struct RawStep {
 // The peer: open, read x, y, z, id, speed as stored (float32, int64) into `out`, close.
 // `out` is either fresh (allocated inside the timed region) or kept from the last call.
 double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpuNow();
     if (fresh) out = RawStep{};
     out.x.resize(n), out.y.resize(n), out.z.resize(n), out.speed.resize(n), out.id.resize(n);
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -75,6 +85,7 @@ double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh)
     read("speed", H5T_NATIVE_FLOAT, out.speed.data());
     H5Fclose(f);
     const double t = now() - t0;
+    gCpu = cpuNow() - c0;
     if (out.id[n - 1] != std::int64_t(n - 1)) std::printf("unexpected data\n");
     return t;
 }
@@ -82,11 +93,12 @@ double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh)
 // Ours: open the Dataset (layout detection and metadata scan included) and read the step.
 double plumeRead(const std::string& path, std::size_t n, plume::ingest::ParticleStep& step,
                  bool fresh) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpuNow();
     if (fresh) step = plume::ingest::ParticleStep{};
     const auto ds = plume::ingest::Dataset::open(path);
     ds.readStep(0, {.ids = true, .attributes = {"speed"}}, step);
     const double t = now() - t0;
+    gCpu = cpuNow() - c0;
     if (step.count() != n) std::printf("unexpected count\n");
     return t;
 }
@@ -225,7 +237,7 @@ LayoutCase writeLayout(const std::string& layout, const std::string& path, std::
 // The peer for one layout: open, read every dataset as stored into kept buffers, close.
 double rawLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
                      std::vector<std::vector<char>>& buffers) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpuNow();
     buffers.resize(c.datasets.size());
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     for (std::size_t k = 0; k < c.datasets.size(); ++k) {
@@ -235,15 +247,18 @@ double rawLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n
         H5Dclose(d);
     }
     H5Fclose(f);
-    return now() - t0;
+    const double t = now() - t0;
+    gCpu = cpuNow() - c0;
+    return t;
 }
 
 double plumeLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
                        plume::ingest::ParticleStep& step) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpuNow();
     const auto ds = plume::ingest::Dataset::open(path);
     ds.readStep(0, {.ids = true, .attributes = {c.attribute}}, step);
     const double t = now() - t0;
+    gCpu = cpuNow() - c0;
     if (step.count() != n || !step.idsFromFile)
         std::printf("unexpected step in %s\n", path.c_str());
     return t;
@@ -254,8 +269,9 @@ void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
         "\nper layout (issue 3): %zu particles, warm page cache, buffers reused, "
         "median of %d\n",
         n, repeats);
-    std::printf("%-9s %-56s %7s %9s %9s %7s %7s\n", "layout", "datasets read (both sides)", "MB",
-                "raw ms", "plume ms", "ratio", "best");
+    std::printf("%-9s %-56s %7s %9s %9s %7s %7s %8s %8s %7s\n", "layout",
+                "datasets read (both sides)", "MB", "raw ms", "plume ms", "ratio", "best",
+                "raw cpu", "pl. cpu", "cpu");
     for (const char* layout : {"openPMD", "H5MD", "PartType"}) {
         const std::string path = dir + "/plume-bench-read-" + layout + ".h5";
         const LayoutCase c = writeLayout(layout, path, n);
@@ -264,16 +280,18 @@ void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
         std::vector<std::vector<char>> raw;
         plume::ingest::ParticleStep ours;
         rawLayoutRead(path, c, n, raw), plumeLayoutRead(path, c, n, ours);  // warm up
-        std::vector<double> tr, tp;
+        std::vector<double> tr, tp, cr, cp;
         for (int r = 0; r < repeats; ++r) {
-            tr.push_back(rawLayoutRead(path, c, n, raw));
-            tp.push_back(plumeLayoutRead(path, c, n, ours));
+            tr.push_back(rawLayoutRead(path, c, n, raw)), cr.push_back(gCpu);
+            tp.push_back(plumeLayoutRead(path, c, n, ours)), cp.push_back(gCpu);
         }
         const double mr = median(tr), mp = median(tp);
         const double br = *std::min_element(tr.begin(), tr.end());
         const double bp = *std::min_element(tp.begin(), tp.end());
-        std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f\n", layout, c.read.c_str(),
-                    bytes / 1e6, mr * 1e3, mp * 1e3, mr / mp, br / bp);
+        const double mcr = median(cr), mcp = median(cp);
+        std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f %8.2f %8.2f %7.3f\n", layout,
+                    c.read.c_str(), bytes / 1e6, mr * 1e3, mp * 1e3, mr / mp, br / bp, mcr * 1e3,
+                    mcp * 1e3, mcr / mcp);
         std::filesystem::remove(path);
     }
 }
@@ -320,6 +338,36 @@ void benchIds(std::size_t n, int repeats) {
     }
 }
 
+// --profile LAYOUT --side plume|raw: only that side's reads of that layout, `repeats` times,
+// warm and with buffers reused, for `perf record` (nothing else runs, so the profile is
+// that read's alone). Prints the median.
+int profile(const std::string& dir, const std::string& layout, const std::string& side,
+            std::size_t n, int repeats) {
+    const bool h5part = layout == "H5Part";
+    const std::string path = dir + "/plume-bench-read-profile-" + layout + ".h5";
+    LayoutCase c;
+    if (h5part)
+        writeInput(path, n);
+    else
+        c = writeLayout(layout, path, n);
+    RawStep raw;
+    std::vector<std::vector<char>> buffers;
+    plume::ingest::ParticleStep ours;
+    std::vector<double> t;
+    for (int r = 0; r <= repeats; ++r) {  // the first warms the page cache and the buffers
+        double s = 0;
+        if (side == "raw")
+            s = h5part ? rawRead(path, n, raw, false) : rawLayoutRead(path, c, n, buffers);
+        else
+            s = h5part ? plumeRead(path, n, ours, false) : plumeLayoutRead(path, c, n, ours);
+        if (r > 0) t.push_back(s);
+    }
+    std::printf("%s %s, %zu particles: median %.2f ms of %d\n", layout.c_str(), side.c_str(), n,
+                median(t) * 1e3, repeats);
+    std::filesystem::remove(path);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -331,8 +379,16 @@ int main(int argc, char** argv) {
     app.add_option("--repeats", repeats, "Timed repetitions (median reported)")
         ->capture_default_str();
     app.add_option("--dir", dir, "Where to write the input file")->capture_default_str();
+    std::string profileLayout, side = "plume";
+    app.add_option("--profile", profileLayout,
+                   "Only read this layout (H5Part, openPMD, H5MD, PartType), for perf record")
+        ->check(CLI::IsMember({"H5Part", "openPMD", "H5MD", "PartType"}));
+    app.add_option("--side", side, "With --profile: whose reads")
+        ->check(CLI::IsMember({"plume", "raw"}))
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    if (!profileLayout.empty()) return profile(dir, profileLayout, side, n, repeats);
 
     const std::string path = dir + "/plume-bench-read-" + std::to_string(n) + ".h5part";
     writeInput(path, n);
@@ -341,9 +397,10 @@ int main(int argc, char** argv) {
     plume::ingest::ParticleStep ours;
     rawRead(path, n, raw, false), plumeRead(path, n, ours, false);  // warm the page cache
     std::vector<double> t[6];            // raw/plume: reused, fresh buffers, cold cache (reused)
+    std::vector<double> cpu[2];          // CPU time of the reused reads
     for (int r = 0; r < repeats; ++r) {  // interleaved, so drift hits all alike
-        t[0].push_back(rawRead(path, n, raw, false));
-        t[1].push_back(plumeRead(path, n, ours, false));
+        t[0].push_back(rawRead(path, n, raw, false)), cpu[0].push_back(gCpu);
+        t[1].push_back(plumeRead(path, n, ours, false)), cpu[1].push_back(gCpu);
         t[2].push_back(rawRead(path, n, raw, true));
         t[3].push_back(plumeRead(path, n, ours, true));
         dropFromCache(path);
@@ -368,6 +425,8 @@ int main(int argc, char** argv) {
         "  best of each, reused    %8.3f  (the fastest of %d: less sensitive to load)\n",
         *std::min_element(t[0].begin(), t[0].end()) / *std::min_element(t[1].begin(), t[1].end()),
         repeats);
+    std::printf("CPU time, reused          raw %.2f ms, plume %.2f ms (all threads): ratio %.3f\n",
+                median(cpu[0]) * 1e3, median(cpu[1]) * 1e3, median(cpu[0]) / median(cpu[1]));
     std::printf("ratio plume/raw, fresh    %8.3f\n", m[2] / m[3]);
     std::printf("ratio plume/raw, cold     %8.3f\n", m[4] / m[5]);
     std::printf("peak RSS                  %8.1f MiB\n",
