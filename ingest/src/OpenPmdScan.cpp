@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "OpenPmdScan.h"
 
+#include "RowKernels.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 namespace plume::ingest::openpmd {
 
@@ -405,7 +408,11 @@ bool readPositionWithOffset(hid_t posDs, const Component& pos, hid_t offDs, cons
         const void* o = scratchOff.data();
         switch (off.type) {
             case ScalarType::Int32:
-                fuse(p, static_cast<const std::int32_t*>(o));
+                if constexpr (std::is_same_v<std::remove_cv_t<std::remove_pointer_t<decltype(p)>>,
+                                             float>)
+                    rows::scaleAdd(p, static_cast<const std::int32_t*>(o), u, v, n, dst);
+                else
+                    fuse(p, static_cast<const std::int32_t*>(o));
                 break;
             case ScalarType::Int64:
                 fuse(p, static_cast<const std::int64_t*>(o));

@@ -43,30 +43,26 @@ inline void storeRows4(__m128 X, __m128 Y, __m128 Z, float* d) {
 }
 #endif
 
-/// out[3i + a] = float(axis_a[i] - o[a]) for separate double x, y, z arrays (the difference
-/// in double, then rounded: as the scalar loop).
-inline void xyzToRows(const double* x, const double* y, const double* z, std::size_t n,
-                      const double o[3], float* out) {
+/// dst[i] = double(p[i]) * u + double(o[i]) * v: openPMD's position + positionOffset in SI as
+/// PIConGPU stores them (float32 in-cell position, int32 cell index), two values a vector.
+/// The same two products and one sum as the scalar loop, each rounded once (SSE2 has no
+/// fused multiply-add, and the build targets baseline x86-64), so bit for bit the same.
+inline void scaleAdd(const float* p, const std::int32_t* o, double u, double v, std::size_t n,
+                     double* dst) {
     std::size_t i = 0;
-    auto scalar = [&](std::size_t end) {
-        for (; i < end; ++i) {
-            out[3 * i] = static_cast<float>(x[i] - o[0]);
-            out[3 * i + 1] = static_cast<float>(y[i] - o[1]);
-            out[3 * i + 2] = static_cast<float>(z[i] - o[2]);
-        }
-    };
-    scalar(alignedHead(out, n));
 #if defined(__SSE2__)
-    const __m128d ox = _mm_set1_pd(o[0]), oy = _mm_set1_pd(o[1]), oz = _mm_set1_pd(o[2]);
-    auto four = [](const double* v, __m128d ov) {
-        const __m128 lo = _mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(v), ov));
-        const __m128 hi = _mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(v + 2), ov));
-        return _mm_movelh_ps(lo, hi);
-    };
-    for (; i + 4 <= n; i += 4)
-        storeRows4(four(x + i, ox), four(y + i, oy), four(z + i, oz), out + 3 * i);
+    const __m128d U = _mm_set1_pd(u), V = _mm_set1_pd(v);
+    for (; i + 4 <= n; i += 4) {
+        const __m128 pf = _mm_loadu_ps(p + i);
+        const __m128i oi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(o + i));
+        const __m128d p01 = _mm_cvtps_pd(pf), p23 = _mm_cvtps_pd(_mm_movehl_ps(pf, pf));
+        const __m128d o01 = _mm_cvtepi32_pd(oi);
+        const __m128d o23 = _mm_cvtepi32_pd(_mm_shuffle_epi32(oi, _MM_SHUFFLE(1, 0, 3, 2)));
+        _mm_storeu_pd(dst + i, _mm_add_pd(_mm_mul_pd(p01, U), _mm_mul_pd(o01, V)));
+        _mm_storeu_pd(dst + i + 2, _mm_add_pd(_mm_mul_pd(p23, U), _mm_mul_pd(o23, V)));
+    }
 #endif
-    scalar(n);
+    for (; i < n; ++i) dst[i] = static_cast<double>(p[i]) * u + static_cast<double>(o[i]) * v;
 }
 
 /// Min, max and a non-finite probe per axis, in the pass that converts (see Scan::finite).
@@ -128,6 +124,61 @@ inline Scan xyzToRows(const float* x, const float* y, const float* z, std::size_
         storeRows4(X, Y, Z, out + 3 * i);
     }
     fold(s, mn, mx, pr, 3, [](int k, int) { return k; });
+#endif
+    scalar(n);
+    return s;
+}
+
+/// Scan's double twin, for double x, y, z (float64 files, openPMD's scale-add).
+struct ScanD {
+    double lo[3], hi[3];
+    double probe = 0;  ///< sum of v - v: 0 unless some value was NaN or infinite
+    bool finite() const { return probe == 0; }
+    void add(int a, double v) {
+        lo[a] = std::min(lo[a], v), hi[a] = std::max(hi[a], v);
+        probe += v - v;
+    }
+};
+
+/// out[3i + a] = float(axis_a[i] - o[a]) for separate double x, y, z arrays (the difference
+/// in double, then rounded: as the scalar loop), and their ScanD, in the one pass. Offsets
+/// are written whatever the scan finds, as for float.
+inline ScanD xyzToRowsScan(const double* x, const double* y, const double* z, std::size_t n,
+                           const double o[3], float* out) {
+    ScanD s{{x[0], y[0], z[0]}, {x[0], y[0], z[0]}};
+    std::size_t i = 0;
+    auto scalar = [&](std::size_t end) {
+        for (; i < end; ++i) {
+            s.add(0, x[i]), s.add(1, y[i]), s.add(2, z[i]);
+            out[3 * i] = static_cast<float>(x[i] - o[0]);
+            out[3 * i + 1] = static_cast<float>(y[i] - o[1]);
+            out[3 * i + 2] = static_cast<float>(z[i] - o[2]);
+        }
+    };
+    scalar(alignedHead(out, n));
+#if defined(__SSE2__)
+    const double* in[3] = {x, y, z};
+    __m128d mn[3], mx[3], pr[3], ov[3];
+    for (int a = 0; a < 3; ++a)
+        mn[a] = mx[a] = _mm_set1_pd(in[a][0]), pr[a] = _mm_setzero_pd(), ov[a] = _mm_set1_pd(o[a]);
+    for (; i + 4 <= n; i += 4) {
+        __m128 f[3];
+        for (int a = 0; a < 3; ++a) {
+            const __m128d lo = _mm_loadu_pd(in[a] + i), hi = _mm_loadu_pd(in[a] + i + 2);
+            mn[a] = _mm_min_pd(mn[a], _mm_min_pd(lo, hi));
+            mx[a] = _mm_max_pd(mx[a], _mm_max_pd(lo, hi));
+            pr[a] = _mm_add_pd(pr[a], _mm_add_pd(_mm_sub_pd(lo, lo), _mm_sub_pd(hi, hi)));
+            f[a] = _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(lo, ov[a])),
+                                 _mm_cvtpd_ps(_mm_sub_pd(hi, ov[a])));
+        }
+        storeRows4(f[0], f[1], f[2], out + 3 * i);
+    }
+    for (int a = 0; a < 3; ++a) {
+        alignas(16) double l[2], h[2], p[2];
+        _mm_store_pd(l, mn[a]), _mm_store_pd(h, mx[a]), _mm_store_pd(p, pr[a]);
+        s.lo[a] = std::min({s.lo[a], l[0], l[1]}), s.hi[a] = std::max({s.hi[a], h[0], h[1]});
+        s.probe += p[0] + p[1];
+    }
 #endif
     scalar(n);
     return s;

@@ -158,12 +158,18 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
     // exactly for NaN and Inf), then the conversion. For float input the origin (a median
     // of the input) is itself a float, and the float difference x - o is the correctly
     // rounded exact difference: the same value as rounding the double difference.
-    // Float32 x, y, z arrays or xyz rows: one fused pass converts and scans (RowKernels.h);
-    // other inputs scan first, then convert.
+    // Float32 x, y, z arrays or xyz rows, double x, y, z: one fused pass converts and scans
+    // (RowKernels.h); other inputs (double rows, 2-D rows) scan first, then convert.
     constexpr bool kFloatRows = std::is_same_v<T, float> && S == 3 && SZ == 3;
     constexpr bool kFloatXyz = std::is_same_v<T, float> && S == 1 && SZ == 1;
+    constexpr bool kDoubleXyz = std::is_same_v<T, double> && S == 1 && SZ == 1;
     T lx = x[0], ly = y[0], lz = z[0], hx = x[0], hy = y[0], hz = z[0], nanProbe = 0;
-    if constexpr (kFloatRows || kFloatXyz) {
+    if constexpr (kDoubleXyz) {  // double x, y, z (openPMD's scale-add, float64 files): fused too
+        const double o3[3] = {ox, oy, oz};
+        const rows::ScanD sc = rows::xyzToRowsScan(x, y, z, n, o3, off);
+        nanProbe = sc.finite() ? 0.0 : 1.0;
+        lx = sc.lo[0], ly = sc.lo[1], lz = sc.lo[2], hx = sc.hi[0], hy = sc.hi[1], hz = sc.hi[2];
+    } else if constexpr (kFloatRows || kFloatXyz) {
         const float o3[3] = {float(ox), float(oy), float(oz)};
         const rows::Scan sc =
             kFloatRows ? rows::rowsToRows(x, n, o3, off) : rows::xyzToRows(x, y, z, n, o3, off);
@@ -185,12 +191,7 @@ void StepAssembler::Impl::positions(std::size_t first, const T* x, const T* y, c
         !(nanProbe == 0 && double(hx) - ox < kFloatMax && ox - double(lx) < kFloatMax &&
           double(hy) - oy < kFloatMax && oy - double(ly) < kFloatMax &&
           double(hz) - oz < kFloatMax && oz - double(lz) < kFloatMax);
-    if constexpr (std::is_same_v<T, double> && S == 1 && SZ == 1) {
-        if (!bad) {  // double x, y, z (openPMD's scale-add, float64 files): streamed too
-            const double o3[3] = {ox, oy, oz};
-            rows::xyzToRows(x, y, z, n, o3, off);
-        }
-    } else if constexpr (!kFloatRows && !kFloatXyz) {
+    if constexpr (!kFloatRows && !kFloatXyz && !kDoubleXyz) {
         if (!bad) {
             const T tox = static_cast<T>(ox), toy = static_cast<T>(oy), toz = static_cast<T>(oz);
 #pragma omp simd
@@ -273,9 +274,10 @@ std::vector<float> StepAssembler::attributeBuffer(const std::string& name, int c
     return buf;
 }
 
-// Cloned for AVX2 (64-bit vector compares), chosen at load time; baseline x86-64 otherwise.
+// Cloned for AVX-512F (64-bit min/max in one instruction) and AVX2 (64-bit vector compares),
+// chosen at load time; baseline x86-64 otherwise.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 StepAssembler::IdOrder
 idOrder(const std::int64_t* v, std::size_t n) {
