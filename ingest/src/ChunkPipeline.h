@@ -13,9 +13,11 @@ namespace plume::ingest::pipeline {
 /// Chunks 0..count-1: `read(k, slot)` on the calling thread (every HDF5 call stays there),
 /// then `convert(k, slot)` on a helper thread, in chunk order, while the caller reads the next
 /// chunk into the other slot (slot = k % 2: a chunk's slot is reused only after its convert
-/// has returned). Returns after the last convert; the first exception of either is rethrown
-/// once the helper no longer touches the caller's buffers, and no chunk is read after a
-/// convert failed. Runs inline instead (read 0, convert 0, read 1, ...) when there is one
+/// has returned). A convert the helper has not started when the caller needs its slot back
+/// runs on the caller instead (a loaded machine: the helper waits for a core), so `convert`
+/// runs on either thread, never two at once. Returns after the last convert; the first exception of
+/// either is rethrown once the helper no longer touches the caller's buffers, and no chunk is read
+/// after a convert failed. Runs inline instead (read 0, convert 0, read 1, ...) when there is one
 /// chunk, one core, the helper is busy with another reader's step, or PLUME_READ_HELPER=0 is
 /// set (read at each call: tests and benchmarks compare both).
 void run(std::size_t count, const std::function<void(std::size_t, int)>& read,

@@ -252,6 +252,26 @@ double rawLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n
     return t;
 }
 
+// The openPMD peer made to give what plume gives, positions in memory: after the read as
+// stored, x = position * unitSI + positionOffset * unitSI per axis (float64, the plain loop a
+// C API user writes), into kept buffers. `buffers` holds the datasets in writeLayout's order.
+double rawOpenPmdPositions(const std::string& path, const LayoutCase& c, std::size_t n,
+                           std::vector<std::vector<char>>& buffers,
+                           std::vector<std::vector<double>>& xyz) {
+    const double t0 = now(), c0 = cpuNow();
+    rawLayoutRead(path, c, n, buffers);
+    xyz.resize(3);
+    for (std::size_t a = 0; a < 3; ++a) {
+        xyz[a].resize(n);
+        const auto* p = reinterpret_cast<const float*>(buffers[2 * a].data());
+        const auto* o = reinterpret_cast<const std::int32_t*>(buffers[2 * a + 1].data());
+        for (std::size_t i = 0; i < n; ++i) xyz[a][i] = double(p[i]) * 1e-6 + double(o[i]) * 1e-6;
+    }
+    const double t = now() - t0;
+    gCpu = cpuNow() - c0;
+    return t;
+}
+
 double plumeLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
                        plume::ingest::ParticleStep& step) {
     const double t0 = now(), c0 = cpuNow();
@@ -292,6 +312,18 @@ void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
         std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f %8.2f %8.2f %7.3f\n", layout,
                     c.read.c_str(), bytes / 1e6, mr * 1e3, mp * 1e3, mr / mp, br / bp, mcr * 1e3,
                     mcp * 1e3, mcr / mcp);
+        if (std::string(layout) == "openPMD") {  // the peer with positions in memory, too
+            std::vector<std::vector<double>> xyz;
+            std::vector<double> tx, cx;
+            rawOpenPmdPositions(path, c, n, raw, xyz);  // warm up
+            for (int r = 0; r < repeats; ++r)
+                tx.push_back(rawOpenPmdPositions(path, c, n, raw, xyz)), cx.push_back(gCpu);
+            const double mx = median(tx), bx = *std::min_element(tx.begin(), tx.end());
+            std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f %8.2f %8.2f %7.3f\n", "openPMD",
+                        "  peer + SI positions (f64 x,y,z), plume's as above", bytes / 1e6,
+                        mx * 1e3, mp * 1e3, mx / mp, bx / bp, median(cx) * 1e3, mcp * 1e3,
+                        median(cx) / mcp);
+        }
         std::filesystem::remove(path);
     }
 }
@@ -353,17 +385,19 @@ int profile(const std::string& dir, const std::string& layout, const std::string
     RawStep raw;
     std::vector<std::vector<char>> buffers;
     plume::ingest::ParticleStep ours;
-    std::vector<double> t;
+    std::vector<double> t, cpu;
     for (int r = 0; r <= repeats; ++r) {  // the first warms the page cache and the buffers
         double s = 0;
         if (side == "raw")
             s = h5part ? rawRead(path, n, raw, false) : rawLayoutRead(path, c, n, buffers);
         else
             s = h5part ? plumeRead(path, n, ours, false) : plumeLayoutRead(path, c, n, ours);
-        if (r > 0) t.push_back(s);
+        if (r > 0) t.push_back(s), cpu.push_back(gCpu);
     }
-    std::printf("%s %s, %zu particles: median %.2f ms of %d\n", layout.c_str(), side.c_str(), n,
-                median(t) * 1e3, repeats);
+    std::printf(
+        "%s %s, %zu particles, %d reads: wall median %.2f ms, best %.2f ms; CPU median %.2f ms\n",
+        layout.c_str(), side.c_str(), n, repeats, median(t) * 1e3,
+        *std::min_element(t.begin(), t.end()) * 1e3, median(cpu) * 1e3);
     std::filesystem::remove(path);
     return 0;
 }
