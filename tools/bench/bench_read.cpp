@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,46 @@ double cpuNow() {
     return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
 }
 double gCpu = 0;  // CPU seconds of the last timed read
+
+// --keep-open: both sides read from a file opened once, outside the timed region (the raw
+// peer's H5Fopen, plume's Dataset::open with its layout detection and metadata scan), as a
+// viewer reads step after step of one series. Otherwise each read opens and closes.
+bool gKeepOpen = false;
+struct KeptFile {
+    std::string path;
+    hid_t file = -1;
+    std::optional<plume::ingest::Dataset> dataset;
+};
+KeptFile gKept;
+
+void keep(const std::string& path) {
+    if (gKept.path == path) return;
+    if (gKept.file >= 0) H5Fclose(gKept.file);
+    gKept.dataset.reset();
+    gKept.path = path;
+    gKept.file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    gKept.dataset.emplace(plume::ingest::Dataset::open(path));
+}
+void releaseKept() {  // before HDF5's own atexit teardown
+    if (gKept.file >= 0) H5Fclose(gKept.file);
+    gKept = KeptFile{};
+}
+hid_t openRaw(const std::string& path) {
+    if (!gKeepOpen) return H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    keep(path);
+    return gKept.file;
+}
+void closeRaw(hid_t f) {
+    if (!gKeepOpen) H5Fclose(f);
+}
+void readPlume(const std::string& path, const plume::ingest::ReadRequest& request,
+               plume::ingest::ParticleStep& step) {
+    if (gKeepOpen) {
+        keep(path);
+        return gKept.dataset->readStep(0, request, step);
+    }
+    plume::ingest::Dataset::open(path).readStep(0, request, step);
+}
 
 void writeInput(const std::string& path, std::size_t n) {
     std::vector<float> xyz(3 * n), speed(n), vel(3 * n);
@@ -72,7 +113,7 @@ double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh)
     const double t0 = now(), c0 = cpuNow();
     if (fresh) out = RawStep{};
     out.x.resize(n), out.y.resize(n), out.z.resize(n), out.speed.resize(n), out.id.resize(n);
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t f = openRaw(path);
     auto read = [&](const char* name, hid_t type, void* dst) {
         const hid_t d = H5Dopen2(f, (std::string("/Step#0/") + name).c_str(), H5P_DEFAULT);
         H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, dst);
@@ -83,7 +124,7 @@ double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh)
     read("z", H5T_NATIVE_FLOAT, out.z.data());
     read("id", H5T_NATIVE_INT64, out.id.data());
     read("speed", H5T_NATIVE_FLOAT, out.speed.data());
-    H5Fclose(f);
+    closeRaw(f);
     const double t = now() - t0;
     gCpu = cpuNow() - c0;
     if (out.id[n - 1] != std::int64_t(n - 1)) std::printf("unexpected data\n");
@@ -95,8 +136,7 @@ double plumeRead(const std::string& path, std::size_t n, plume::ingest::Particle
                  bool fresh) {
     const double t0 = now(), c0 = cpuNow();
     if (fresh) step = plume::ingest::ParticleStep{};
-    const auto ds = plume::ingest::Dataset::open(path);
-    ds.readStep(0, {.ids = true, .attributes = {"speed"}}, step);
+    readPlume(path, {.ids = true, .attributes = {"speed"}}, step);
     const double t = now() - t0;
     gCpu = cpuNow() - c0;
     if (step.count() != n) std::printf("unexpected count\n");
@@ -239,14 +279,14 @@ double rawLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n
                      std::vector<std::vector<char>>& buffers) {
     const double t0 = now(), c0 = cpuNow();
     buffers.resize(c.datasets.size());
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t f = openRaw(path);
     for (std::size_t k = 0; k < c.datasets.size(); ++k) {
         buffers[k].resize(n * c.bytesPerRow[k]);
         const hid_t d = H5Dopen2(f, c.datasets[k].c_str(), H5P_DEFAULT);
         H5Dread(d, c.memTypes[k], H5S_ALL, H5S_ALL, H5P_DEFAULT, buffers[k].data());
         H5Dclose(d);
     }
-    H5Fclose(f);
+    closeRaw(f);
     const double t = now() - t0;
     gCpu = cpuNow() - c0;
     return t;
@@ -275,8 +315,7 @@ double rawOpenPmdPositions(const std::string& path, const LayoutCase& c, std::si
 double plumeLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
                        plume::ingest::ParticleStep& step) {
     const double t0 = now(), c0 = cpuNow();
-    const auto ds = plume::ingest::Dataset::open(path);
-    ds.readStep(0, {.ids = true, .attributes = {c.attribute}}, step);
+    readPlume(path, {.ids = true, .attributes = {c.attribute}}, step);
     const double t = now() - t0;
     gCpu = cpuNow() - c0;
     if (step.count() != n || !step.idsFromFile)
@@ -398,6 +437,7 @@ int profile(const std::string& dir, const std::string& layout, const std::string
         "%s %s, %zu particles, %d reads: wall median %.2f ms, best %.2f ms; CPU median %.2f ms\n",
         layout.c_str(), side.c_str(), n, repeats, median(t) * 1e3,
         *std::min_element(t.begin(), t.end()) * 1e3, median(cpu) * 1e3);
+    releaseKept();
     std::filesystem::remove(path);
     return 0;
 }
@@ -420,6 +460,9 @@ int main(int argc, char** argv) {
     app.add_option("--side", side, "With --profile: whose reads")
         ->check(CLI::IsMember({"plume", "raw"}))
         ->capture_default_str();
+    app.add_flag("--keep-open", gKeepOpen,
+                 "Open each file once, outside the timed reads (both sides): the cost of a "
+                 "step read in a series already open");
     CLI11_PARSE(app, argc, argv);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (!profileLayout.empty()) return profile(dir, profileLayout, side, n, repeats);
@@ -468,5 +511,6 @@ int main(int argc, char** argv) {
     std::filesystem::remove(path);
     benchLayouts(dir, n, repeats);
     benchIds(n, repeats);
+    releaseKept();
     return 0;
 }
