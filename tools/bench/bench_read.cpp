@@ -131,6 +131,31 @@ double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh)
     return t;
 }
 
+// The raw C API asked for what plume gives, interleaved rows: HDF5 scatters x, y, z into
+// xyz[3i + a] through a strided memory selection, then one pass subtracts an origin in place
+// (issue 15 item 4 asked whether that makes the conversion an in-place pass). Positions only.
+double rawStridedRead(const std::string& path, std::size_t n, std::vector<float>& xyz) {
+    const double t0 = now(), c0 = cpuNow();
+    xyz.resize(3 * n);
+    const hid_t f = openRaw(path);
+    const hsize_t total = 3 * hsize_t(n);
+    const hid_t mem = H5Screate_simple(1, &total, nullptr);
+    const char* axes[3] = {"x", "y", "z"};
+    for (hsize_t a = 0; a < 3; ++a) {
+        const hsize_t stride = 3, count = n, block = 1;
+        H5Sselect_hyperslab(mem, H5S_SELECT_SET, &a, &stride, &count, &block);
+        const hid_t d = H5Dopen2(f, (std::string("/Step#0/") + axes[a]).c_str(), H5P_DEFAULT);
+        H5Dread(d, H5T_NATIVE_FLOAT, mem, H5S_ALL, H5P_DEFAULT, xyz.data());
+        H5Dclose(d);
+    }
+    H5Sclose(mem);
+    closeRaw(f);
+    for (float& v : xyz) v -= 0.5f;
+    const double t = now() - t0;
+    gCpu = cpuNow() - c0;
+    return t;
+}
+
 // Ours: open the Dataset (layout detection and metadata scan included) and read the step.
 double plumeRead(const std::string& path, std::size_t n, plume::ingest::ParticleStep& step,
                  bool fresh) {
@@ -504,6 +529,17 @@ int main(int argc, char** argv) {
         repeats);
     std::printf("CPU time, reused          raw %.2f ms, plume %.2f ms (all threads): ratio %.3f\n",
                 median(cpu[0]) * 1e3, median(cpu[1]) * 1e3, median(cpu[0]) / median(cpu[1]));
+    {
+        std::vector<float> xyz;
+        std::vector<double> ts, cs;
+        rawStridedRead(path, n, xyz);  // warm up
+        for (int r = 0; r < std::min(repeats, 5); ++r)
+            ts.push_back(rawStridedRead(path, n, xyz)), cs.push_back(gCpu);
+        std::printf(
+            "raw HDF5 interleaving x,y,z itself (strided memory selection + in-place origin, "
+            "positions only): %.2f ms, CPU %.2f ms (median of %zu)\n",
+            median(ts) * 1e3, median(cs) * 1e3, ts.size());
+    }
     std::printf("ratio plume/raw, fresh    %8.3f\n", m[2] / m[3]);
     std::printf("ratio plume/raw, cold     %8.3f\n", m[4] / m[5]);
     std::printf("peak RSS                  %8.1f MiB\n",
