@@ -156,6 +156,18 @@ if(TARGET plume_bench_ao)
   set_tests_properties(bench_ao_quick PROPERTIES LABELS bench TIMEOUT 120)
 endif()
 
+# Smoke runs of the read benchmark (label bench): every layout, both peers, --keep-open and
+# --profile; fail when a read gives other counts or ids than were written.
+if(TARGET plume_bench_read)
+  add_test(NAME bench_read_quick COMMAND plume_bench_read --particles 70000 --repeats 1)
+  add_test(NAME bench_read_quick_kept
+           COMMAND plume_bench_read --particles 70000 --repeats 1 --keep-open)
+  add_test(NAME bench_read_quick_profile
+           COMMAND plume_bench_read --particles 70000 --repeats 2 --profile openPMD)
+  set_tests_properties(bench_read_quick bench_read_quick_kept bench_read_quick_profile
+                       PROPERTIES LABELS bench TIMEOUT 120)
+endif()
+
 # Smoke run of the arrows benchmark (label bench): tiny sizes, fails only when the clusters differ.
 if(TARGET plume_bench_arrows)
   add_test(NAME bench_arrows_quick COMMAND plume_bench_arrows --sizes 3000 --steps 3 --repeats 1)

@@ -39,7 +39,8 @@ double cpuNow() {
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
 }
-double gCpu = 0;  // CPU seconds of the last timed read
+double gCpu = 0;      // CPU seconds of the last timed read
+bool gWrong = false;  // a read gave something else than written: exit 1 (the smoke test)
 
 // --keep-open: both sides read from a file opened once, outside the timed region (the raw
 // peer's H5Fopen, plume's Dataset::open with its layout detection and metadata scan), as a
@@ -127,7 +128,7 @@ double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh)
     closeRaw(f);
     const double t = now() - t0;
     gCpu = cpuNow() - c0;
-    if (out.id[n - 1] != std::int64_t(n - 1)) std::printf("unexpected data\n");
+    if (out.id[n - 1] != std::int64_t(n - 1)) gWrong = true, std::printf("unexpected data\n");
     return t;
 }
 
@@ -164,7 +165,7 @@ double plumeRead(const std::string& path, std::size_t n, plume::ingest::Particle
     readPlume(path, {.ids = true, .attributes = {"speed"}}, step);
     const double t = now() - t0;
     gCpu = cpuNow() - c0;
-    if (step.count() != n) std::printf("unexpected count\n");
+    if (step.count() != n) gWrong = true, std::printf("unexpected count\n");
     return t;
 }
 
@@ -344,7 +345,7 @@ double plumeLayoutRead(const std::string& path, const LayoutCase& c, std::size_t
     const double t = now() - t0;
     gCpu = cpuNow() - c0;
     if (step.count() != n || !step.idsFromFile)
-        std::printf("unexpected step in %s\n", path.c_str());
+        gWrong = true, std::printf("unexpected step in %s\n", path.c_str());
     return t;
 }
 
@@ -425,7 +426,8 @@ void benchIds(std::size_t n, int repeats) {
                 }
                 a.ids(std::move(copy), 0, known ? &o : nullptr);
                 t.push_back(now() - t0);
-                if (a.finish().duplicateIds != 0) std::printf("unexpected duplicates\n");
+                if (a.finish().duplicateIds != 0)
+                    gWrong = true, std::printf("unexpected duplicates\n");
             }
             ms[known] = median(t) * 1e3;
         }
@@ -464,7 +466,7 @@ int profile(const std::string& dir, const std::string& layout, const std::string
         *std::min_element(t.begin(), t.end()) * 1e3, median(cpu) * 1e3);
     releaseKept();
     std::filesystem::remove(path);
-    return 0;
+    return gWrong ? 1 : 0;
 }
 
 }  // namespace
@@ -548,5 +550,5 @@ int main(int argc, char** argv) {
     benchLayouts(dir, n, repeats);
     benchIds(n, repeats);
     releaseKept();
-    return 0;
+    return gWrong ? 1 : 0;
 }
