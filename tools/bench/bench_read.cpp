@@ -11,7 +11,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,56 @@ namespace {
 double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
+}
+
+// CPU seconds of the process (every thread: plume's read helper too). On a loaded machine a
+// read's wall time includes the time other processes had the cores; its CPU time does not.
+double cpuNow() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+}
+double gCpu = 0;      // CPU seconds of the last timed read
+bool gWrong = false;  // a read gave something else than written: exit 1 (the smoke test)
+
+// --keep-open: both sides read from a file opened once, outside the timed region (the raw
+// peer's H5Fopen, plume's Dataset::open with its layout detection and metadata scan), as a
+// viewer reads step after step of one series. Otherwise each read opens and closes.
+bool gKeepOpen = false;
+struct KeptFile {
+    std::string path;
+    hid_t file = -1;
+    std::optional<plume::ingest::Dataset> dataset;
+};
+KeptFile gKept;
+
+void keep(const std::string& path) {
+    if (gKept.path == path) return;
+    if (gKept.file >= 0) H5Fclose(gKept.file);
+    gKept.dataset.reset();
+    gKept.path = path;
+    gKept.file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    gKept.dataset.emplace(plume::ingest::Dataset::open(path));
+}
+void releaseKept() {  // before HDF5's own atexit teardown
+    if (gKept.file >= 0) H5Fclose(gKept.file);
+    gKept = KeptFile{};
+}
+hid_t openRaw(const std::string& path) {
+    if (!gKeepOpen) return H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    keep(path);
+    return gKept.file;
+}
+void closeRaw(hid_t f) {
+    if (!gKeepOpen) H5Fclose(f);
+}
+void readPlume(const std::string& path, const plume::ingest::ReadRequest& request,
+               plume::ingest::ParticleStep& step) {
+    if (gKeepOpen) {
+        keep(path);
+        return gKept.dataset->readStep(0, request, step);
+    }
+    plume::ingest::Dataset::open(path).readStep(0, request, step);
 }
 
 void writeInput(const std::string& path, std::size_t n) {
@@ -59,10 +111,10 @@ struct RawStep {
 // The peer: open, read x, y, z, id, speed as stored (float32, int64) into `out`, close.
 // `out` is either fresh (allocated inside the timed region) or kept from the last call.
 double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpuNow();
     if (fresh) out = RawStep{};
     out.x.resize(n), out.y.resize(n), out.z.resize(n), out.speed.resize(n), out.id.resize(n);
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t f = openRaw(path);
     auto read = [&](const char* name, hid_t type, void* dst) {
         const hid_t d = H5Dopen2(f, (std::string("/Step#0/") + name).c_str(), H5P_DEFAULT);
         H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, dst);
@@ -73,21 +125,47 @@ double rawRead(const std::string& path, std::size_t n, RawStep& out, bool fresh)
     read("z", H5T_NATIVE_FLOAT, out.z.data());
     read("id", H5T_NATIVE_INT64, out.id.data());
     read("speed", H5T_NATIVE_FLOAT, out.speed.data());
-    H5Fclose(f);
+    closeRaw(f);
     const double t = now() - t0;
-    if (out.id[n - 1] != std::int64_t(n - 1)) std::printf("unexpected data\n");
+    gCpu = cpuNow() - c0;
+    if (out.id[n - 1] != std::int64_t(n - 1)) gWrong = true, std::printf("unexpected data\n");
+    return t;
+}
+
+// The raw C API asked for what plume gives, interleaved rows: HDF5 scatters x, y, z into
+// xyz[3i + a] through a strided memory selection, then one pass subtracts an origin in place
+// (issue 15 item 4 asked whether that makes the conversion an in-place pass). Positions only.
+double rawStridedRead(const std::string& path, std::size_t n, std::vector<float>& xyz) {
+    const double t0 = now(), c0 = cpuNow();
+    xyz.resize(3 * n);
+    const hid_t f = openRaw(path);
+    const hsize_t total = 3 * hsize_t(n);
+    const hid_t mem = H5Screate_simple(1, &total, nullptr);
+    const char* axes[3] = {"x", "y", "z"};
+    for (hsize_t a = 0; a < 3; ++a) {
+        const hsize_t stride = 3, count = n, block = 1;
+        H5Sselect_hyperslab(mem, H5S_SELECT_SET, &a, &stride, &count, &block);
+        const hid_t d = H5Dopen2(f, (std::string("/Step#0/") + axes[a]).c_str(), H5P_DEFAULT);
+        H5Dread(d, H5T_NATIVE_FLOAT, mem, H5S_ALL, H5P_DEFAULT, xyz.data());
+        H5Dclose(d);
+    }
+    H5Sclose(mem);
+    closeRaw(f);
+    for (float& v : xyz) v -= 0.5f;
+    const double t = now() - t0;
+    gCpu = cpuNow() - c0;
     return t;
 }
 
 // Ours: open the Dataset (layout detection and metadata scan included) and read the step.
 double plumeRead(const std::string& path, std::size_t n, plume::ingest::ParticleStep& step,
                  bool fresh) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpuNow();
     if (fresh) step = plume::ingest::ParticleStep{};
-    const auto ds = plume::ingest::Dataset::open(path);
-    ds.readStep(0, {.ids = true, .attributes = {"speed"}}, step);
+    readPlume(path, {.ids = true, .attributes = {"speed"}}, step);
     const double t = now() - t0;
-    if (step.count() != n) std::printf("unexpected count\n");
+    gCpu = cpuNow() - c0;
+    if (step.count() != n) gWrong = true, std::printf("unexpected count\n");
     return t;
 }
 
@@ -225,27 +303,49 @@ LayoutCase writeLayout(const std::string& layout, const std::string& path, std::
 // The peer for one layout: open, read every dataset as stored into kept buffers, close.
 double rawLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
                      std::vector<std::vector<char>>& buffers) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpuNow();
     buffers.resize(c.datasets.size());
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t f = openRaw(path);
     for (std::size_t k = 0; k < c.datasets.size(); ++k) {
         buffers[k].resize(n * c.bytesPerRow[k]);
         const hid_t d = H5Dopen2(f, c.datasets[k].c_str(), H5P_DEFAULT);
         H5Dread(d, c.memTypes[k], H5S_ALL, H5S_ALL, H5P_DEFAULT, buffers[k].data());
         H5Dclose(d);
     }
-    H5Fclose(f);
-    return now() - t0;
+    closeRaw(f);
+    const double t = now() - t0;
+    gCpu = cpuNow() - c0;
+    return t;
+}
+
+// The openPMD peer made to give what plume gives, positions in memory: after the read as
+// stored, x = position * unitSI + positionOffset * unitSI per axis (float64, the plain loop a
+// C API user writes), into kept buffers. `buffers` holds the datasets in writeLayout's order.
+double rawOpenPmdPositions(const std::string& path, const LayoutCase& c, std::size_t n,
+                           std::vector<std::vector<char>>& buffers,
+                           std::vector<std::vector<double>>& xyz) {
+    const double t0 = now(), c0 = cpuNow();
+    rawLayoutRead(path, c, n, buffers);
+    xyz.resize(3);
+    for (std::size_t a = 0; a < 3; ++a) {
+        xyz[a].resize(n);
+        const auto* p = reinterpret_cast<const float*>(buffers[2 * a].data());
+        const auto* o = reinterpret_cast<const std::int32_t*>(buffers[2 * a + 1].data());
+        for (std::size_t i = 0; i < n; ++i) xyz[a][i] = double(p[i]) * 1e-6 + double(o[i]) * 1e-6;
+    }
+    const double t = now() - t0;
+    gCpu = cpuNow() - c0;
+    return t;
 }
 
 double plumeLayoutRead(const std::string& path, const LayoutCase& c, std::size_t n,
                        plume::ingest::ParticleStep& step) {
-    const double t0 = now();
-    const auto ds = plume::ingest::Dataset::open(path);
-    ds.readStep(0, {.ids = true, .attributes = {c.attribute}}, step);
+    const double t0 = now(), c0 = cpuNow();
+    readPlume(path, {.ids = true, .attributes = {c.attribute}}, step);
     const double t = now() - t0;
+    gCpu = cpuNow() - c0;
     if (step.count() != n || !step.idsFromFile)
-        std::printf("unexpected step in %s\n", path.c_str());
+        gWrong = true, std::printf("unexpected step in %s\n", path.c_str());
     return t;
 }
 
@@ -254,8 +354,9 @@ void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
         "\nper layout (issue 3): %zu particles, warm page cache, buffers reused, "
         "median of %d\n",
         n, repeats);
-    std::printf("%-9s %-56s %7s %9s %9s %7s %7s\n", "layout", "datasets read (both sides)", "MB",
-                "raw ms", "plume ms", "ratio", "best");
+    std::printf("%-9s %-56s %7s %9s %9s %7s %7s %8s %8s %7s\n", "layout",
+                "datasets read (both sides)", "MB", "raw ms", "plume ms", "ratio", "best",
+                "raw cpu", "pl. cpu", "cpu");
     for (const char* layout : {"openPMD", "H5MD", "PartType"}) {
         const std::string path = dir + "/plume-bench-read-" + layout + ".h5";
         const LayoutCase c = writeLayout(layout, path, n);
@@ -264,16 +365,30 @@ void benchLayouts(const std::string& dir, std::size_t n, int repeats) {
         std::vector<std::vector<char>> raw;
         plume::ingest::ParticleStep ours;
         rawLayoutRead(path, c, n, raw), plumeLayoutRead(path, c, n, ours);  // warm up
-        std::vector<double> tr, tp;
+        std::vector<double> tr, tp, cr, cp;
         for (int r = 0; r < repeats; ++r) {
-            tr.push_back(rawLayoutRead(path, c, n, raw));
-            tp.push_back(plumeLayoutRead(path, c, n, ours));
+            tr.push_back(rawLayoutRead(path, c, n, raw)), cr.push_back(gCpu);
+            tp.push_back(plumeLayoutRead(path, c, n, ours)), cp.push_back(gCpu);
         }
         const double mr = median(tr), mp = median(tp);
         const double br = *std::min_element(tr.begin(), tr.end());
         const double bp = *std::min_element(tp.begin(), tp.end());
-        std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f\n", layout, c.read.c_str(),
-                    bytes / 1e6, mr * 1e3, mp * 1e3, mr / mp, br / bp);
+        const double mcr = median(cr), mcp = median(cp);
+        std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f %8.2f %8.2f %7.3f\n", layout,
+                    c.read.c_str(), bytes / 1e6, mr * 1e3, mp * 1e3, mr / mp, br / bp, mcr * 1e3,
+                    mcp * 1e3, mcr / mcp);
+        if (std::string(layout) == "openPMD") {  // the peer with positions in memory, too
+            std::vector<std::vector<double>> xyz;
+            std::vector<double> tx, cx;
+            rawOpenPmdPositions(path, c, n, raw, xyz);  // warm up
+            for (int r = 0; r < repeats; ++r)
+                tx.push_back(rawOpenPmdPositions(path, c, n, raw, xyz)), cx.push_back(gCpu);
+            const double mx = median(tx), bx = *std::min_element(tx.begin(), tx.end());
+            std::printf("%-9s %-56s %7.1f %9.2f %9.2f %7.3f %7.3f %8.2f %8.2f %7.3f\n", "openPMD",
+                        "  peer + SI positions (f64 x,y,z), plume's as above", bytes / 1e6,
+                        mx * 1e3, mp * 1e3, mx / mp, bx / bp, median(cx) * 1e3, mcp * 1e3,
+                        median(cx) / mcp);
+        }
         std::filesystem::remove(path);
     }
 }
@@ -311,13 +426,47 @@ void benchIds(std::size_t n, int repeats) {
                 }
                 a.ids(std::move(copy), 0, known ? &o : nullptr);
                 t.push_back(now() - t0);
-                if (a.finish().duplicateIds != 0) std::printf("unexpected duplicates\n");
+                if (a.finish().duplicateIds != 0)
+                    gWrong = true, std::printf("unexpected duplicates\n");
             }
             ms[known] = median(t) * 1e3;
         }
         std::printf("%-11s own pass %8.2f ms   order noted at read %8.2f ms\n", order, ms[0],
                     ms[1]);
     }
+}
+
+// --profile LAYOUT --side plume|raw: only that side's reads of that layout, `repeats` times,
+// warm and with buffers reused, for `perf record` (nothing else runs, so the profile is
+// that read's alone). Prints the median.
+int profile(const std::string& dir, const std::string& layout, const std::string& side,
+            std::size_t n, int repeats) {
+    const bool h5part = layout == "H5Part";
+    const std::string path = dir + "/plume-bench-read-profile-" + layout + ".h5";
+    LayoutCase c;
+    if (h5part)
+        writeInput(path, n);
+    else
+        c = writeLayout(layout, path, n);
+    RawStep raw;
+    std::vector<std::vector<char>> buffers;
+    plume::ingest::ParticleStep ours;
+    std::vector<double> t, cpu;
+    for (int r = 0; r <= repeats; ++r) {  // the first warms the page cache and the buffers
+        double s = 0;
+        if (side == "raw")
+            s = h5part ? rawRead(path, n, raw, false) : rawLayoutRead(path, c, n, buffers);
+        else
+            s = h5part ? plumeRead(path, n, ours, false) : plumeLayoutRead(path, c, n, ours);
+        if (r > 0) t.push_back(s), cpu.push_back(gCpu);
+    }
+    std::printf(
+        "%s %s, %zu particles, %d reads: wall median %.2f ms, best %.2f ms; CPU median %.2f ms\n",
+        layout.c_str(), side.c_str(), n, repeats, median(t) * 1e3,
+        *std::min_element(t.begin(), t.end()) * 1e3, median(cpu) * 1e3);
+    releaseKept();
+    std::filesystem::remove(path);
+    return gWrong ? 1 : 0;
 }
 
 }  // namespace
@@ -331,8 +480,19 @@ int main(int argc, char** argv) {
     app.add_option("--repeats", repeats, "Timed repetitions (median reported)")
         ->capture_default_str();
     app.add_option("--dir", dir, "Where to write the input file")->capture_default_str();
+    std::string profileLayout, side = "plume";
+    app.add_option("--profile", profileLayout,
+                   "Only read this layout (H5Part, openPMD, H5MD, PartType), for perf record")
+        ->check(CLI::IsMember({"H5Part", "openPMD", "H5MD", "PartType"}));
+    app.add_option("--side", side, "With --profile: whose reads")
+        ->check(CLI::IsMember({"plume", "raw"}))
+        ->capture_default_str();
+    app.add_flag("--keep-open", gKeepOpen,
+                 "Open each file once, outside the timed reads (both sides): the cost of a "
+                 "step read in a series already open");
     CLI11_PARSE(app, argc, argv);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    if (!profileLayout.empty()) return profile(dir, profileLayout, side, n, repeats);
 
     const std::string path = dir + "/plume-bench-read-" + std::to_string(n) + ".h5part";
     writeInput(path, n);
@@ -341,9 +501,10 @@ int main(int argc, char** argv) {
     plume::ingest::ParticleStep ours;
     rawRead(path, n, raw, false), plumeRead(path, n, ours, false);  // warm the page cache
     std::vector<double> t[6];            // raw/plume: reused, fresh buffers, cold cache (reused)
+    std::vector<double> cpu[2];          // CPU time of the reused reads
     for (int r = 0; r < repeats; ++r) {  // interleaved, so drift hits all alike
-        t[0].push_back(rawRead(path, n, raw, false));
-        t[1].push_back(plumeRead(path, n, ours, false));
+        t[0].push_back(rawRead(path, n, raw, false)), cpu[0].push_back(gCpu);
+        t[1].push_back(plumeRead(path, n, ours, false)), cpu[1].push_back(gCpu);
         t[2].push_back(rawRead(path, n, raw, true));
         t[3].push_back(plumeRead(path, n, ours, true));
         dropFromCache(path);
@@ -368,6 +529,19 @@ int main(int argc, char** argv) {
         "  best of each, reused    %8.3f  (the fastest of %d: less sensitive to load)\n",
         *std::min_element(t[0].begin(), t[0].end()) / *std::min_element(t[1].begin(), t[1].end()),
         repeats);
+    std::printf("CPU time, reused          raw %.2f ms, plume %.2f ms (all threads): ratio %.3f\n",
+                median(cpu[0]) * 1e3, median(cpu[1]) * 1e3, median(cpu[0]) / median(cpu[1]));
+    {
+        std::vector<float> xyz;
+        std::vector<double> ts, cs;
+        rawStridedRead(path, n, xyz);  // warm up
+        for (int r = 0; r < std::min(repeats, 5); ++r)
+            ts.push_back(rawStridedRead(path, n, xyz)), cs.push_back(gCpu);
+        std::printf(
+            "raw HDF5 interleaving x,y,z itself (strided memory selection + in-place origin, "
+            "positions only): %.2f ms, CPU %.2f ms (median of %zu)\n",
+            median(ts) * 1e3, median(cs) * 1e3, ts.size());
+    }
     std::printf("ratio plume/raw, fresh    %8.3f\n", m[2] / m[3]);
     std::printf("ratio plume/raw, cold     %8.3f\n", m[4] / m[5]);
     std::printf("peak RSS                  %8.1f MiB\n",
@@ -375,5 +549,6 @@ int main(int argc, char** argv) {
     std::filesystem::remove(path);
     benchLayouts(dir, n, repeats);
     benchIds(n, repeats);
-    return 0;
+    releaseKept();
+    return gWrong ? 1 : 0;
 }
