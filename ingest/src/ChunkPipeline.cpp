@@ -114,7 +114,7 @@ Helper& helper() {
 bool helperEnabled() {
     static const bool cores = std::thread::hardware_concurrency() > 1;
     const char* env = std::getenv("PLUME_READ_HELPER");
-    return cores && env && std::strcmp(env, "1") == 0;
+    return cores && !(env && std::strcmp(env, "0") == 0);
 }
 
 void run(std::size_t count, const std::function<void(std::size_t, int)>& read,

@@ -44,8 +44,8 @@ void joinIdOrder(StepAssembler::IdOrder& all, const StepAssembler::IdOrder& next
 
 /// Reads `count` ids into `out` in chunks of kChunkRows, `read(first, n, out + first)`
 /// returning how many were NaN/Inf (h5::readIds), noting their order while each chunk is in
-/// cache (on the pipeline's helper, when enabled, while the next chunk is read). Returns the
-/// NaN/Inf count; hand both to StepAssembler::ids.
+/// cache (on the pipeline's helper, while the next chunk is read). Returns the NaN/Inf count;
+/// hand both to StepAssembler::ids.
 template <class Read>
 std::size_t readIdChunks(std::size_t count, std::int64_t* out, StepAssembler::IdOrder& order,
                          const Read& read) {

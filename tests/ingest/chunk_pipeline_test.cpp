@@ -3,7 +3,7 @@
 // its read and before its slot is reused; an exception from either side comes back to the
 // caller with no chunk read after a failed convert; and whole steps of several chunks (H5Part,
 // PIConGPU-style openPMD, PartType; NaN rows in a later chunk, ids reversed) read the same with
-// the helper (PLUME_READ_HELPER=1, opt-in) as inline, bit for bit.
+// the helper as inline (PLUME_READ_HELPER=0), bit for bit.
 #include <gtest/gtest.h>
 
 #include <stdlib.h>
@@ -131,7 +131,7 @@ std::vector<double> widen(const std::vector<float>& v) {
 }  // namespace
 
 TEST(ChunkPipeline, StepsOfSeveralChunksReadTheSameWithTheHelperAsInline) {
-    if (HelperSwitch on(true); !pipeline::helperEnabled()) GTEST_SKIP() << "one core: no helper";
+    if (!pipeline::helperEnabled()) GTEST_SKIP() << "one core: no helper";
     TempDir dir;
     std::vector<float> x, y, z;
     std::vector<double> ids;
