@@ -7,7 +7,6 @@ add_library(plume_ingest STATIC
   src/Extent.cpp
   src/H5.cpp
   src/BakePlan.cpp
-  src/ChunkPipeline.cpp
   src/H5PartReader.cpp
   src/H5PartWriter.cpp
   src/H5mdElements.cpp

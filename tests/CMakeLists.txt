@@ -30,7 +30,6 @@ add_executable(plume_ingest_tests
   ingest/real_files_test.cpp
   ingest/read_identity_test.cpp
   ingest/read_paths_test.cpp
-  ingest/chunk_pipeline_test.cpp
   ingest/util_test.cpp
   ingest/query_test.cpp
   ingest/extent_test.cpp

@@ -6,7 +6,6 @@
 #include <map>
 #include <type_traits>
 
-#include "ChunkPipeline.h"
 #include "Readers.h"
 #include "Util.h"
 
@@ -411,23 +410,19 @@ std::unique_ptr<Reader> openH5Part(h5::Handle file, const std::string& path, con
 template <class T>
 void streamPositions(std::size_t count, StepAssembler& out,
                      const std::function<void(std::size_t, std::size_t, T*, T*, T*)>& read) {
-    // Two chunks of scratch per reading thread (the pipeline's two slots), reused across
-    // steps: fresh 24 MiB buffers per step would cost more in page faults and zeroing than
-    // the read itself.
+    // One chunk of scratch per reading thread, reused across steps: fresh 24 MiB buffers per
+    // step would cost more in page faults and zeroing than the read itself.
     thread_local std::vector<T> scratch;
     const std::size_t chunk = std::min(count, kChunkRows);
-    if (scratch.size() < 6 * chunk) scratch.resize(6 * chunk);
-    T* const base = scratch.data();  // this thread's: the helper's thread_local is another
-    auto slot = [&](int s) { return base + std::size_t(s) * 3 * chunk; };
-    auto rows = [&](std::size_t k) { return std::min(chunk, count - k * chunk); };
-    pipeline::run(
-        chunk ? (count + chunk - 1) / chunk : 0,
-        [&](std::size_t k, int s) {
-            read(k * chunk, rows(k), slot(s), slot(s) + chunk, slot(s) + 2 * chunk);
-        },
-        [&](std::size_t k, int s) {
-            out.positions(k * chunk, slot(s), slot(s) + chunk, slot(s) + 2 * chunk, rows(k));
-        });
+    if (scratch.size() < 3 * chunk) scratch.resize(3 * chunk);
+    T* x = scratch.data();
+    T* y = x + chunk;
+    T* z = y + chunk;
+    for (std::size_t first = 0; first < count; first += chunk) {
+        const std::size_t n = std::min(chunk, count - first);
+        read(first, n, x, y, z);
+        out.positions(first, x, y, z, n);
+    }
 }
 
 template <class T>
@@ -435,14 +430,12 @@ void streamPositionRows(std::size_t count, std::size_t dim, StepAssembler& out,
                         const std::function<void(std::size_t, std::size_t, T*)>& read) {
     thread_local std::vector<T> scratch;  // as above
     const std::size_t chunk = std::min(count, kChunkRows);
-    if (scratch.size() < 2 * dim * chunk) scratch.resize(2 * dim * chunk);
-    T* const base = scratch.data();  // as above
-    auto slot = [&](int s) { return base + std::size_t(s) * dim * chunk; };
-    auto rows = [&](std::size_t k) { return std::min(chunk, count - k * chunk); };
-    pipeline::run(
-        chunk ? (count + chunk - 1) / chunk : 0,
-        [&](std::size_t k, int s) { read(k * chunk, rows(k), slot(s)); },
-        [&](std::size_t k, int s) { out.positionRows(k * chunk, slot(s), dim, rows(k)); });
+    if (scratch.size() < dim * chunk) scratch.resize(dim * chunk);
+    for (std::size_t first = 0; first < count; first += chunk) {
+        const std::size_t n = std::min(chunk, count - first);
+        read(first, n, scratch.data());
+        out.positionRows(first, scratch.data(), dim, n);
+    }
 }
 
 template void streamPositionRows<double>(

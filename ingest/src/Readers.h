@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "ChunkPipeline.h"
 #include "H5.h"
 #include "Series.h"
 #include "plume/ingest/Dataset.h"
@@ -44,22 +43,17 @@ void joinIdOrder(StepAssembler::IdOrder& all, const StepAssembler::IdOrder& next
 
 /// Reads `count` ids into `out` in chunks of kChunkRows, `read(first, n, out + first)`
 /// returning how many were NaN/Inf (h5::readIds), noting their order while each chunk is in
-/// cache (on the pipeline's helper, while the next chunk is read). Returns the NaN/Inf count;
-/// hand both to StepAssembler::ids.
+/// cache. Returns the NaN/Inf count; hand both to StepAssembler::ids.
 template <class Read>
 std::size_t readIdChunks(std::size_t count, std::int64_t* out, StepAssembler::IdOrder& order,
                          const Read& read) {
     std::size_t nonFinite = 0;
-    auto rows = [&](std::size_t k) { return std::min(kChunkRows, count - k * kChunkRows); };
-    pipeline::run((count + kChunkRows - 1) / kChunkRows,
-                  [&](std::size_t k, int) {
-                      nonFinite += read(k * kChunkRows, rows(k), out + k * kChunkRows);
-                  },
-                  [&](std::size_t k, int) {
-                      const std::size_t first = k * kChunkRows;
-                      joinIdOrder(order, idOrder(out + first, rows(k)), first ? out[first - 1] : 0,
-                                  out[first], first == 0);
-                  });
+    for (std::size_t first = 0; first < count; first += kChunkRows) {
+        const std::size_t n = std::min(kChunkRows, count - first);
+        nonFinite += read(first, n, out + first);
+        joinIdOrder(order, idOrder(out + first, n), first ? out[first - 1] : 0, out[first],
+                    first == 0);
+    }
     return nonFinite;
 }
 
