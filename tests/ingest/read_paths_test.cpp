@@ -95,6 +95,16 @@ TEST(ReadPaths, NonFiniteRowsAreDroppedOnEitherPath) {
     checkAgainstReference(rows, std::size(at));
 }
 
+TEST(ReadPaths, NonFiniteDoubleRowsAreDroppedOnEitherPath) {  // the fused double kernel
+    auto rows = cloud<double>(90000, 6);
+    const double bad[] = {std::numeric_limits<double>::quiet_NaN(),
+                          std::numeric_limits<double>::infinity(),
+                          -std::numeric_limits<double>::infinity()};
+    const std::size_t at[] = {1, 65537, 70001, 89998};
+    for (std::size_t k = 0; k < std::size(at); ++k) rows[3 * at[k] + k % 3] = bad[k % 3];
+    checkAgainstReference(rows, std::size(at));
+}
+
 TEST(ReadPaths, TwoDimensionalRowsGetZeroZ) {
     std::vector<float> rows2{1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f, 8.f, 9.f, 10.f};
     StepAssembler a(0, 0.0, 5, "test");
