@@ -11,11 +11,12 @@ set(_shaders ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert ${PROJECT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/shaders/spheres.vert ${PROJECT_SOURCE_DIR}/shaders/spheres.frag
   ${PROJECT_SOURCE_DIR}/shaders/points.vert ${PROJECT_SOURCE_DIR}/shaders/points.frag
   ${PROJECT_SOURCE_DIR}/shaders/compose.frag ${PROJECT_SOURCE_DIR}/shaders/sprites.vert
-  ${PROJECT_SOURCE_DIR}/shaders/sprite_size.glsl)
+  ${PROJECT_SOURCE_DIR}/shaders/sprite_size.glsl ${PROJECT_SOURCE_DIR}/shaders/ray_bounds.vert
+  ${PROJECT_SOURCE_DIR}/shaders/ray_bounds.frag)
 string(JOIN "|" _shader_list ${_shaders})
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp
-    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag|arrowVert|arrowFrag|spheresVert|spheresFrag|pointsVert|pointsFrag|composeFrag|spritesVert|spriteSizeGlsl"
+    -DNAMESPACE=plume::render::shaders "-DINPUTS=${_shader_list}" "-DSYMBOLS=fullscreenVert|volumeFrag|arrowVert|arrowFrag|spheresVert|spheresFrag|pointsVert|pointsFrag|composeFrag|spritesVert|spriteSizeGlsl|rayBoundsVert|rayBoundsFrag"
     -P ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   DEPENDS ${_shaders} ${PROJECT_SOURCE_DIR}/cmake/PlumeEmbedText.cmake
   COMMENT "Embedding shaders/" VERBATIM)
@@ -37,6 +38,7 @@ add_library(plume_render STATIC
   src/Overlays.cpp
   src/ParticleRenderer.cpp
   src/Products.cpp
+  src/RayBounds.cpp
   src/ReferenceRaycaster.cpp
   src/Scene.cpp
   src/ShaderPrograms.cpp

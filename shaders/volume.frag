@@ -17,7 +17,7 @@ layout(location = 1) out float firstHit;
 
 uniform mat4 uInvViewProj;
 uniform vec3 uEye;
-uniform usampler3D uPage;       // 0: empty block, else brick slot + 1
+uniform usampler3D uPage;       // 0: empty block, else kPresent | the brick's place in the atlas
 uniform sampler3D uDensity;     // atlas of 9^3 bricks, raw density
 uniform sampler3D uGradient;    // same layout, d rho / dx (world units), when baked
 uniform sampler2D uColourMap;   // 256 x 1
@@ -27,7 +27,6 @@ uniform sampler2D uColourMap;   // 256 x 1
 // cost 3x what it needs (tools/bench/bench_sampling.cpp, PLUME_BENCH_DISSECT=1).
 uniform ivec3 uBlockLo;
 uniform ivec3 uPageDim;
-uniform ivec3 uSlots;
 uniform vec3 uAtlasSize;
 uniform float uVoxel;           // h
 uniform vec3 uBoxLo;            // the active blocks' bounds (frame-relative world units)
@@ -56,7 +55,6 @@ uniform usampler3D uAoPage;
 uniform sampler3D uAo;
 uniform ivec3 uAoBlockLo;
 uniform ivec3 uAoPageDim;
-uniform ivec3 uAoSlots;
 uniform vec3 uAoAtlasSize;
 uniform float uAoVoxel;         // the AO voxel (2h)
 uniform vec3 uAoShift;          // AO voxel (0, 0, 0)'s centre, frame-relative
@@ -67,6 +65,9 @@ const int kBrick = 9;
 // emphasis (render/src/VolumeTransfer.h), so the march may skip it like an empty block.
 const uint kTransparent = 0x80000000u;
 const uint kSlotMask = 0x7fffffffu;
+// A page entry holds its brick's place in the atlas (x | y << 10 | z << 20, in bricks) beside
+// kPresent, so the march needs no integer division (llvmpipe divides lane by lane) to find it.
+const uint kPresent = 0x40000000u;
 
 // PLUME_SILHOUETTES (pre-integrated variants only): the continuous silhouette test is compiled in.
 // Pre-integrated classification (issue 20, Engel et al. 2001): the segment integral between the
@@ -77,6 +78,10 @@ uniform float uPreintN;         // entries per axis
 // the pixel grid in 32-bit fixed point: exact on every device and in the CPU reference), the same
 // every frame. Off: 0.5, samples at the centres of the steps.
 uniform bool uJitter;
+// Ray bounds (render/src/RayBounds.h), with skipping: the ray's first entry into and last exit
+// from the bricks the march samples, as (t, -t) from the eye; (3e38, 3e38) where it meets none.
+uniform bool uHasBounds;
+uniform sampler2D uRayBounds;
 
 // Eq. 3 with its continuous limits at rhoMin = 0 and rhoMax = 1 (see render/src/Emphasis.cpp).
 float emphasisAlpha(float rho) {
@@ -144,7 +149,7 @@ bool silhouetteCandidate(float rhoF, float rhoB, float dotF, float dotB) {
            min(dotF, dotB) - md < uSilhouetteThreshold && max(dotF, dotB) + md > -uSilhouetteThreshold;
 }
 
-// Brick slot + 1 of the block containing voxel-space point u (0: empty or outside; the high bit:
+// The page entry of the block containing voxel-space point u (0: empty or outside; the high bit:
 // transparent).
 uint pageAt(vec3 u, out vec3 blockCorner) {
     vec3 b = floor(u / 8.0);
@@ -154,10 +159,12 @@ uint pageAt(vec3 u, out vec3 blockCorner) {
     return texelFetch(uPage, c, 0).r;
 }
 
-vec3 atlasCoord(uint slot, vec3 local) {
-    int s = int(slot) - 1;
-    ivec3 brick = ivec3(s % uSlots.x, (s / uSlots.x) % uSlots.y, s / (uSlots.x * uSlots.y));
-    return (vec3(brick * kBrick) + local + 0.5) / uAtlasSize;
+ivec3 atlasBrick(uint entry) {
+    return ivec3(entry & 1023u, (entry >> 10) & 1023u, (entry >> 20) & 1023u);
+}
+
+vec3 atlasCoord(uint entry, vec3 local) {
+    return (vec3(atlasBrick(entry) * kBrick) + local + 0.5) / uAtlasSize;
 }
 
 float densityAt(vec3 u) {  // raw density, trilinear, 0 in empty blocks
@@ -185,11 +192,9 @@ float occlusionAt(vec3 p) {  // A at frame-relative p, trilinear, 0 outside the 
     vec3 b = floor(u / 8.0);
     ivec3 c = ivec3(b) - uAoBlockLo;
     if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, uAoPageDim))) return 0.0;
-    uint slot = texelFetch(uAoPage, c, 0).r;
-    if (slot == 0u) return 0.0;
-    int s = int(slot) - 1;
-    ivec3 brick = ivec3(s % uAoSlots.x, (s / uAoSlots.x) % uAoSlots.y, s / (uAoSlots.x * uAoSlots.y));
-    return texture(uAo, (vec3(brick * kBrick) + (u - b * 8.0) + 0.5) / uAoAtlasSize).r;
+    uint entry = texelFetch(uAoPage, c, 0).r;
+    if (entry == 0u) return 0.0;
+    return texture(uAo, (vec3(atlasBrick(entry) * kBrick) + (u - b * 8.0) + 0.5) / uAoAtlasSize).r;
 }
 
 vec2 intersectBox(vec3 o, vec3 d, vec3 lo, vec3 hi) {
@@ -219,9 +224,18 @@ void main() {
     float alpha = 0.0, hitT = -1.0;
     float step = uStepVoxels * uVoxel;
     float j = rayOffset();
+    float tFirst = -1e30;
+    if (uHasBounds) {  // a margin of a 20th of a voxel for the rasterised distances' rounding
+        vec2 b = texelFetch(uRayBounds, ivec2(gl_FragCoord.xy), 0).rg;
+        tFirst = b.x - 0.05 * uVoxel;
+        span.y = min(span.y, 0.05 * uVoxel - b.y);
+    }
     if (span.y > max(span.x, 0.0)) {
         float t0 = max(span.x, 0.0);
-        float n = 0.0;  // sample k sits at t0 + (k + j) * step
+        // Sample k sits at t0 + (k + j) * step. With bounds the march starts one sample before
+        // the first sampled brick: in a skipped block, which sets the segment state as the whole
+        // march would have (the same lattice, the same picture).
+        float n = max(0.0, ceil((tFirst - t0) / step - j) - 1.0);
         vec3 lastCorner = vec3(1e30);
         uint lastSlot = 0u;
         // Pre-integration: the segment from the previous sample to this one. Before the box and

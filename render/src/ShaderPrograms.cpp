@@ -62,6 +62,12 @@ const Fixed kFixed[] = {
      "points.vert",
      "points.frag",
      {PLUME_COLOUR_UNIFORMS, "uPointSize"}},
+    {"ray_bounds",
+     &rayBoundsVert,
+     &rayBoundsFrag,
+     "ray_bounds.vert",
+     "ray_bounds.frag",
+     {"uViewProj", "uLatticeOrigin", "uBlockSize", "uEye"}},
 };
 
 #undef PLUME_COLOUR_UNIFORMS
@@ -87,10 +93,11 @@ void need(ProgramSource& p, std::initializer_list<const char*> names, bool requi
 void volumeUniforms(ProgramSource& p, unsigned key) {
     const bool shaded = key & kShaded, gradient = key & kGradient, ao = key & kAo,
                preint = key & kPreint, silhouettes = key & kSilhouettes;
-    need(p, {"uInvViewProj",  "uViewProj",   "uEye",          "uPage",   "uDensity",    "uBlockLo",
-             "uPageDim",      "uSlots",      "uAtlasSize",    "uVoxel",  "uBoxLo",      "uBoxHi",
-             "uInvReference", "uStepVoxels", "uSkipEmpty",    "uJitter", "uBackground", "uHasLayer",
-             "uLayerColour",  "uLayerDepth", "uFirstHitAlpha"},
+    need(p, {"uInvViewProj", "uViewProj",     "uEye",         "uPage",       "uDensity",
+             "uBlockLo",     "uPageDim",      "uAtlasSize",   "uVoxel",      "uBoxLo",
+             "uBoxHi",       "uInvReference", "uStepVoxels",  "uSkipEmpty",  "uJitter",
+             "uBackground",  "uHasLayer",     "uLayerColour", "uLayerDepth", "uFirstHitAlpha",
+             "uHasBounds",   "uRayBounds"},
          true);
     need(p, {"uColourMap"}, !preint);  // pre-integrated: the table holds the colours
     need(p, {"uGradient"}, gradient);  // else central differences of the density
@@ -101,8 +108,8 @@ void volumeUniforms(ProgramSource& p, unsigned key) {
     need(p, {"uPreint", "uPreintN"}, preint);
     need(p, {"uRefine"}, silhouettes);
     need(p,
-         {"uHasAo", "uAoPage", "uAo", "uAoBlockLo", "uAoPageDim", "uAoSlots", "uAoAtlasSize",
-          "uAoVoxel", "uAoShift", "uAoStrength"},
+         {"uHasAo", "uAoPage", "uAo", "uAoBlockLo", "uAoPageDim", "uAoAtlasSize", "uAoVoxel",
+          "uAoShift", "uAoStrength"},
          ao);
 }
 

@@ -39,7 +39,8 @@ std::vector<unsigned> volumeVariantKeys();
 /// PLUME_PREINT and PLUME_SILHOUETTES defined as 0 or 1 after its #version line; the uniforms a
 /// variant compiles out are optional in it.
 ProgramSource volumeProgram(unsigned key);
-/// A fixed program by name: "arrow", "compose", "spheres", "sprites", "points". Throws
+/// A fixed program by name: "arrow", "compose", "spheres", "sprites", "points",
+/// "ray_bounds". Throws
 /// plume::Error for another name.
 ProgramSource program(std::string_view name);
 /// Every program: the fixed ones and every raycaster variant.

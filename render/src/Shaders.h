@@ -13,5 +13,7 @@ extern const char* const pointsVert;
 extern const char* const pointsFrag;
 extern const char* const composeFrag;
 extern const char* const spritesVert;
+extern const char* const rayBoundsVert;
+extern const char* const rayBoundsFrag;
 extern const char* const spriteSizeGlsl;  ///< #include "sprite_size.glsl" (ShaderPrograms.h)
 }  // namespace plume::render::shaders

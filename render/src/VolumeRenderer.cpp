@@ -11,6 +11,7 @@
 #include "BrickVolume.h"
 #include "ColourMapTexture.h"
 #include "Gl.h"
+#include "RayBounds.h"
 #include "ShaderPrograms.h"
 #include "VolumeTransfer.h"
 #include "plume/Error.h"
@@ -19,6 +20,23 @@
 namespace plume::render {
 
 using Clock = std::chrono::steady_clock;
+
+constexpr std::uint32_t kTransparent = 0x80000000u, kPresent = 0x40000000u;
+
+// The page table as the shader reads it: kPresent | the brick's atlas place (x | y << 10 |
+// z << 20, in bricks) for a brick slot s + 1, 0 for an empty block (shaders/volume.frag).
+std::vector<std::uint32_t> packedPage(const std::vector<std::uint32_t>& page,
+                                      const std::array<int, 3>& slots) {
+    std::vector<std::uint32_t> out(page.size(), 0);
+    const std::uint32_t sx = std::uint32_t(std::max(slots[0], 1)),
+                        sy = std::uint32_t(std::max(slots[1], 1));
+    for (std::size_t i = 0; i < page.size(); ++i)
+        if (const std::uint32_t e = page[i]; e != 0) {
+            const std::uint32_t s = e - 1;
+            out[i] = kPresent | (s % sx) | (s / sx % sy) << 10 | (s / (sx * sy)) << 20;
+        }
+    return out;
+}
 
 struct VolumeRenderer::Impl {
     // The raycaster in variants (shaded or not, baked gradient or central differences, AO or
@@ -32,26 +50,29 @@ struct VolumeRenderer::Impl {
     // The uploaded step.
     bool hasGradient = false;
     float unit = 1;  // density of a normalised texel of 1 (BrickVolume::unit)
-    std::array<int, 3> blockLo{0, 0, 0}, pageDim{0, 0, 0}, slots{1, 1, 1}, atlasSize{1, 1, 1};
+    std::array<int, 3> blockLo{0, 0, 0}, pageDim{0, 0, 0}, atlasSize{1, 1, 1};
     double origin[3] = {0, 0, 0};
     double voxel = 1;
     double boxLo[3] = {0, 0, 0}, boxHi[3] = {0, 0, 0};
     // The step's ambient occlusion (issue 8), when it has one: bricks of its own, R8.
     gl::Texture aoPage, ao;
     bool hasAo = false;
-    std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoSlots{1, 1, 1},
-        aoAtlasSize{1, 1, 1};
+    std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoAtlasSize{1, 1, 1};
     double aoVoxel = 1, aoShift[3] = {0, 0, 0};
     RenderStats stats;
     // Pre-integration tables (issue 20) by colour map, emphasis and step: the viewer alternates
     // between the still and the moving step, so a few stay resident.
     std::map<std::string, gl::Texture> preintTables;
     GLuint preintCurrent = 0;
-    // Transfer-function-aware skipping: the uploaded page table and brick ranges, and the
-    // classification the GPU's page table now carries (the high bit of each entry).
-    std::vector<std::uint32_t> pageHost;
+    // Transfer-function-aware skipping: the page table (brick slot + 1) and as uploaded
+    // (packedPage), the brick ranges, and the classification the GPU's page table now carries
+    // (the high bit of each entry).
+    std::vector<std::uint32_t> pageHost, pagePacked;
     BrickVolume ranges;  // only brickMin / brickMax
     std::string transparencyKey;
+    // Ray bounds: the faces between sampled and skipped blocks, rasterised before the march.
+    std::unique_ptr<RayBounds> rayBounds;
+    bool useRayBounds = true;
 
     GLuint preintTable(const Scene& scene) {
         char key[160];
@@ -88,16 +109,23 @@ struct VolumeRenderer::Impl {
                       scene.emphasis.alpha2, invRef, scene.skipOpacity);
         if (transparencyKey == key) return;
         transparencyKey = key;
-        std::vector<std::uint32_t> marked = pageHost;
+        std::vector<std::uint32_t> marked = pagePacked;
         stats.transparentBricks = 0;
         if (on) {
             const std::vector<std::uint8_t> clear =
                 transparentBricks(ranges, scene.emphasis, invRef, scene.skipOpacity);
-            for (std::uint32_t& e : marked)
-                if (e != 0 && clear[e - 1]) e |= 0x80000000u, ++stats.transparentBricks;
+            for (std::size_t i = 0; i < marked.size(); ++i)
+                if (const std::uint32_t e = pageHost[i]; e != 0 && clear[e - 1])
+                    marked[i] |= kTransparent, ++stats.transparentBricks;
         }
         glTextureSubImage3D(page.get(), 0, 0, 0, 0, pageDim[0], pageDim[1], pageDim[2],
                             GL_RED_INTEGER, GL_UNSIGNED_INT, marked.data());
+        // Without skipping the march samples every block of the box: the bounds are the box's
+        // faces (the same pixels, and only those, run the shader: a fair peer).
+        const double lattice[3] = {boxLo[0], boxLo[1], boxLo[2]};
+        rayBounds->setFaces(on ? marked : std::vector<std::uint32_t>(marked.size(), 1u), pageDim,
+                            lattice, 8.0 * voxel);
+        stats.rayBoundFaces = rayBounds->faces();
     }
 
     // The current variant's uniforms (gl::Program: a name ShaderPrograms.cpp does not declare
@@ -146,6 +174,7 @@ VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     mImpl->aoPage =
         Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
     mImpl->ao = Impl::volumeTexture(GL_R8, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
+    mImpl->rayBounds = std::make_unique<RayBounds>();
     gl::check("renderer set-up");
 }
 
@@ -153,6 +182,14 @@ VolumeRenderer::~VolumeRenderer() = default;
 
 const RenderStats& VolumeRenderer::stats() const noexcept {
     return mImpl->stats;
+}
+
+void VolumeRenderer::setRayBounds(bool on) noexcept {
+    mImpl->useRayBounds = on;
+}
+
+RayBoundsCoverage VolumeRenderer::rayBoundsCoverage() const {
+    return mImpl->stats.rayBounded ? mImpl->rayBounds->coverage() : RayBoundsCoverage{};
 }
 
 void VolumeRenderer::upload(const cache::BakedStep& step) {
@@ -168,6 +205,7 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
     m.stats.gpuBytes = 0;
     m.stats.transparentBricks = 0;
     m.pageHost = v.page;
+    m.pagePacked.clear();
     m.ranges.brickMin = v.brickMin, m.ranges.brickMax = v.brickMax;
     m.transparencyKey.clear();
     if (v.empty()) {
@@ -176,15 +214,16 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
         m.pageDim = {0, 0, 0};
         m.hasGradient = false;
     } else {
-        m.blockLo = v.blockLo, m.pageDim = v.pageDim, m.slots = v.slots,
-        m.atlasSize = v.atlasSize();
+        m.blockLo = v.blockLo, m.pageDim = v.pageDim, m.atlasSize = v.atlasSize();
         for (int a = 0; a < 3; ++a) {
             m.boxLo[a] = double(v.blockLo[std::size_t(a)]) * 8.0 * v.voxelSize;
             m.boxHi[a] =
                 double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
         }
-        m.page = Impl::volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2],
-                                     GL_RED_INTEGER, GL_UNSIGNED_INT, v.page.data(), GL_NEAREST);
+        m.pagePacked = packedPage(v.page, v.slots);
+        m.page =
+            Impl::volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2], GL_RED_INTEGER,
+                                GL_UNSIGNED_INT, m.pagePacked.data(), GL_NEAREST);
         const auto as = v.atlasSize();
         // The texels as they are: float, or UNORM codes that the shader scales by the unit.
         const bool f32 = v.format == cache::TexelFormat::F32,
@@ -217,13 +256,13 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
             a.blocks.density[i] = float(g.values[i]) / 255.0f;
         a.frame = g.frame;
         const BrickVolume av = buildBrickVolume(a);
-        m.aoBlockLo = av.blockLo, m.aoPageDim = av.pageDim, m.aoSlots = av.slots,
-        m.aoAtlasSize = av.atlasSize();
+        m.aoBlockLo = av.blockLo, m.aoPageDim = av.pageDim, m.aoAtlasSize = av.atlasSize();
         m.aoVoxel = g.frame.voxelSize;
         for (int k = 0; k < 3; ++k)
             m.aoShift[k] = g.frame.origin[std::size_t(k)] - step.frame.origin[std::size_t(k)];
+        const std::vector<std::uint32_t> aoPage = packedPage(av.page, av.slots);
         m.aoPage = Impl::volumeTexture(GL_R32UI, av.pageDim[0], av.pageDim[1], av.pageDim[2],
-                                       GL_RED_INTEGER, GL_UNSIGNED_INT, av.page.data(), GL_NEAREST);
+                                       GL_RED_INTEGER, GL_UNSIGNED_INT, aoPage.data(), GL_NEAREST);
         const auto as = av.atlasSize();
         m.ao = Impl::volumeTexture(GL_R8, as[0], as[1], as[2], GL_RED, GL_FLOAT, av.density.data(),
                                    GL_LINEAR);
@@ -299,8 +338,7 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform3("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
     m.uniform("uPage", 0), m.uniform("uDensity", 1), m.uniform("uGradient", 2),
         m.uniform("uColourMap", 3);
-    m.uniform3i("uBlockLo", m.blockLo), m.uniform3i("uPageDim", m.pageDim),
-        m.uniform3i("uSlots", m.slots);
+    m.uniform3i("uBlockLo", m.blockLo), m.uniform3i("uPageDim", m.pageDim);
     m.uniform3("uAtlasSize", float(m.atlasSize[0]), float(m.atlasSize[1]), float(m.atlasSize[2]));
     m.uniform("uVoxel", float(m.voxel));
     m.uniform3("uBoxLo", float(m.boxLo[0]), float(m.boxLo[1]), float(m.boxLo[2]));
@@ -309,6 +347,12 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     const double invRef = ref > 0 && std::isfinite(ref) ? 1.0 / ref : 0.0;
     m.uniform("uInvReference", float(invRef * double(m.unit)));  // texel * unit / reference
     m.classify(scene, invRef);
+    // Each ray from its first sampled brick to its last (RayBounds.h; without skipping every
+    // block of the box is sampled).
+    m.stats.rayBounded = m.useRayBounds && !m.pageHost.empty() &&
+                         m.rayBounds->draw(view, scene.camera.fovDeg, width, height);
+    m.uniform("uHasBounds", m.stats.rayBounded ? 1 : 0);
+    m.uniform("uRayBounds", 9);
     if (scene.preintegration) m.preintCurrent = m.preintTable(scene);
     m.uniform("uPreint", 8);
     m.uniform("uPreintN", 256.0f);
@@ -330,8 +374,7 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform("uLayerColour", 4), m.uniform("uLayerDepth", 5);
     m.uniform("uHasAo", ao ? 1 : 0);
     m.uniform("uAoPage", 6), m.uniform("uAo", 7);
-    m.uniform3i("uAoBlockLo", m.aoBlockLo), m.uniform3i("uAoPageDim", m.aoPageDim),
-        m.uniform3i("uAoSlots", m.aoSlots);
+    m.uniform3i("uAoBlockLo", m.aoBlockLo), m.uniform3i("uAoPageDim", m.aoPageDim);
     m.uniform3("uAoAtlasSize", float(m.aoAtlasSize[0]), float(m.aoAtlasSize[1]),
                float(m.aoAtlasSize[2]));
     m.uniform("uAoVoxel", float(m.aoVoxel));
@@ -340,6 +383,22 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
 
     const gl::BindScope bound(
         m.target);  // the caller's framebuffer and viewport again after the draw
+    // Bounded, without a geometry layer: only the pixels with a ray to march run the shader
+    // (the bounds' stencil); the others keep the background and depth 1.
+    const bool stencilled = m.stats.rayBounded && !layer;
+    if (stencilled) {
+        const float bg[4] = {float(scene.background[0]), float(scene.background[1]),
+                             float(scene.background[2]), 1.0f};
+        const float far[4] = {1, 0, 0, 0};
+        glClearNamedFramebufferfv(m.target.framebuffer(), GL_COLOR, 0, bg);
+        glClearNamedFramebufferfv(m.target.framebuffer(), GL_COLOR, 1, far);
+        glNamedFramebufferTexture(m.target.framebuffer(), GL_DEPTH_STENCIL_ATTACHMENT,
+                                  m.rayBounds->stencil(), 0);
+        glEnable(GL_STENCIL_TEST);
+        glStencilFunc(GL_EQUAL, 1, 0xff);
+        glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+        glStencilMask(0);
+    }
     glUseProgram(p.get());
     glBindTextureUnit(0, m.page.get());
     glBindTextureUnit(1, m.density.get());
@@ -347,11 +406,17 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     glBindTextureUnit(3, m.colourMap.get());
     glBindTextureUnit(6, m.aoPage.get()), glBindTextureUnit(7, m.ao.get());
     if (scene.preintegration) glBindTextureUnit(8, m.preintCurrent);
+    glBindTextureUnit(9, m.stats.rayBounded ? m.rayBounds->texture() : 0);
     if (layer)
         glBindTextureUnit(4, layer->colourTexture), glBindTextureUnit(5, layer->depthTexture);
     glBindVertexArray(m.vao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);
+    if (stencilled) {
+        glDisable(GL_STENCIL_TEST);
+        glStencilMask(0xff);
+        glNamedFramebufferTexture(m.target.framebuffer(), GL_DEPTH_STENCIL_ATTACHMENT, 0, 0);
+    }
     if (layer) glBindTextureUnit(4, 0), glBindTextureUnit(5, 0);
     glUseProgram(0);
     gl::check("volume render");

@@ -99,6 +99,42 @@ double timedRender(render::HeadlessRenderer& gpu, const render::Scene& sc, Size 
     return best;
 }
 
+// One row of the skip table: the frame with skipping and ray bounds (the default), with skipping
+// but no bounds, and without skipping, each the min of `repeats` taken in turn (so a change of
+// load hits all three alike); PSNR against no skipping and against the unbounded march.
+struct SkipRow {
+    double skip = 0, unbounded = 0, noSkip = 0, psnr = 0, psnrUnbounded = 0, marched = 0;
+    std::size_t transparent = 0;
+};
+SkipRow skipRow(render::HeadlessRenderer& gpu, const render::Scene& scene, Size size, double ref,
+                int repeats, const std::string& pngStem) {
+    render::Scene noSkip = scene;
+    noSkip.emptySpaceSkipping = false;
+    SkipRow r{1e30, 1e30, 1e30, 0, 0, 0, 0};
+    render::Image a, u, b;
+    render::VolumeRenderer& v = gpu.volume();
+    for (int rep = 0; rep < repeats; ++rep) {
+        a = v.render(scene, size.w, size.h, ref);
+        r.skip = std::min(r.skip, v.stats().renderSeconds);
+        r.transparent = v.stats().transparentBricks;
+        const render::RayBoundsCoverage c = v.rayBoundsCoverage();
+        r.marched = c.pixels ? double(c.marched) / double(c.pixels) : 1.0;
+        v.setRayBounds(false);
+        u = v.render(scene, size.w, size.h, ref);
+        r.unbounded = std::min(r.unbounded, v.stats().renderSeconds);
+        v.setRayBounds(true);
+        b = v.render(noSkip, size.w, size.h, ref);
+        r.noSkip = std::min(r.noSkip, v.stats().renderSeconds);
+    }
+    r.psnr = render::compareImages(a, b, 0).psnr;
+    r.psnrUnbounded = render::compareImages(a, u, 0).psnr;
+    if (!pngStem.empty()) {
+        render::writePng(a, pngStem + "skip.png");
+        render::writePng(b, pngStem + "noskip.png");
+    }
+    return r;
+}
+
 // Issue 20's table: integration x ray step against point samples at 1/16 voxel.
 void qualityTable(render::HeadlessRenderer& gpu, const render::Scene& scene, Size size, double ref,
                   int repeats, const std::string& pngPrefix) {
@@ -160,7 +196,8 @@ int main(int argc, char** argv) {
     app.add_option("--skip-opacity", skipOpacity,
                    "Scene::skipOpacity for every effect (else the scene's)");
     app.add_option("--png", pngPrefix,
-                   "Write the quality table's 1-voxel pictures with this path prefix");
+                   "Write the quality table's 1-voxel pictures (or the skip table's, with and "
+                   "without skipping) with this path prefix");
     app.add_flag("--devices", devicesOnly,
                  "Only print the GL renderer and the OpenCL device, then exit");
     app.add_option("--upload-mib", uploadMib, "Also time a buffer upload of this many MiB (0: no)");
@@ -200,8 +237,9 @@ int main(int argc, char** argv) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;
             }
-            std::printf("%-12s %9s %10s %10s %8s %8s %12s\n", "effect", "size", "skip ms",
-                        "no-skip ms", "speed-up", "PSNR dB", "transparent");
+            std::printf("%-12s %9s %9s %9s %9s %8s %8s %8s %8s %11s %8s\n", "effect", "size",
+                        "skip ms", "unbounded", "no-skip", "speed-up", "x bounds", "PSNR dB",
+                        "vs unbnd", "transparent", "marched");
             struct Effect {
                 const char* name;
                 render::Scene scene;
@@ -239,23 +277,14 @@ int main(int argc, char** argv) {
             }
             for (const Effect& e : effects)
                 for (const Size& size : sizes) {
-                    auto timed = [&](render::Scene sc, render::Image* out) {
-                        double best = 1e30;
-                        for (int rep = 0; rep < repeats; ++rep) {
-                            *out = gpu.volume().render(sc, size.w, size.h, s.meta.maxDensity);
-                            best = std::min(best, gpu.volume().stats().renderSeconds);
-                        }
-                        return best;
-                    };
-                    render::Image a, b;
-                    render::Scene noSkip = e.scene;
-                    noSkip.emptySpaceSkipping = false;
-                    const double ts = timed(e.scene, &a);
-                    const std::size_t clear = gpu.volume().stats().transparentBricks;
-                    const double tn = timed(noSkip, &b);
-                    std::printf("%-12s %9s %10.1f %10.1f %8.2f %8.1f %12zu\n", e.name,
-                                size.label().c_str(), 1e3 * ts, 1e3 * tn, tn / ts,
-                                render::compareImages(a, b, 0).psnr, clear);
+                    const SkipRow r = skipRow(
+                        gpu, e.scene, size, s.meta.maxDensity, repeats,
+                        pngPrefix.empty() ? "" : pngPrefix + e.name + "-" + size.label() + "-");
+                    std::printf(
+                        "%-12s %9s %9.1f %9.1f %9.1f %8.2f %8.2f %8.1f %8.1f %11zu %7.1f%%\n",
+                        e.name, size.label().c_str(), 1e3 * r.skip, 1e3 * r.unbounded,
+                        1e3 * r.noSkip, r.noSkip / r.skip, r.unbounded / r.skip, r.psnr,
+                        r.psnrUnbounded, r.transparent, 100.0 * r.marched);
                     std::fflush(stdout);
                 }
             if (noRayStep) continue;

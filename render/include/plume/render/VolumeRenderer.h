@@ -22,6 +22,16 @@ struct RenderStats {
     /// (Scene::skipOpacity), besides the empty blocks.
     std::size_t transparentBricks = 0;
     double preintegrationSeconds = 0;  ///< the last pre-integration table built
+    /// Ray bounds (issue 20): whether the last draw started and ended each ray at the faces of
+    /// the bricks it samples (only with skipping), and how many faces those are.
+    bool rayBounded = false;
+    std::size_t rayBoundFaces = 0;
+};
+
+/// The last draw's ray bounds, read back (VolumeRenderer::rayBoundsCoverage).
+struct RayBoundsCoverage {
+    std::size_t pixels = 0;   ///< of the picture
+    std::size_t marched = 0;  ///< whose ray meets a sampled brick (the others do no loop)
 };
 
 /// The view a scene gives on a volume: everything in frame-relative world units.
@@ -66,6 +76,13 @@ class VolumeRenderer {
     /// The uploaded volume's box (frame-relative world units) and the frame origin.
     void bounds(double lo[3], double hi[3], double origin[3]) const;
     const RenderStats& stats() const noexcept;
+    /// Ray bounds from proxy geometry (on by default; only with Scene::emptySpaceSkipping): off
+    /// draws the same picture by marching from the box's entry (the benchmark's and the tests'
+    /// peer).
+    void setRayBounds(bool on) noexcept;
+    /// The last bounded draw's coverage (reads the bounds back: for tests and benchmarks);
+    /// zeros when the last draw was not bounded.
+    RayBoundsCoverage rayBoundsCoverage() const;
 
   private:
     struct Impl;
