@@ -16,6 +16,7 @@ namespace plume::render {
 using Clock = std::chrono::steady_clock;
 
 struct FrameRenderer::Impl {
+    std::uint64_t revision = 0;
     VolumeRenderer volume;
     ParticleRenderer particles;
     GeometryTarget layer;
@@ -77,19 +78,27 @@ const FrameStats& FrameRenderer::stats() const noexcept {
 }
 void FrameRenderer::setColourIsVector(bool vector) {
     mImpl->colourIsVector = vector;
+    ++mImpl->revision;
 }
 void FrameRenderer::addGeometryPass(GeometryPass pass) {
     mImpl->passes.push_back(std::move(pass));
+    ++mImpl->revision;
 }
 void FrameRenderer::setHighlight(std::span<const std::uint8_t> mask) {
     mImpl->particles.setHighlight(mask);
+    ++mImpl->revision;
 }
 void FrameRenderer::setOcclusion(std::span<const std::uint8_t> occlusion) {
     mImpl->particles.setOcclusion(occlusion);
+    ++mImpl->revision;
+}
+std::uint64_t FrameRenderer::revision() const noexcept {
+    return mImpl->revision;
 }
 
 void FrameRenderer::upload(const cache::BakedStep& step) {
     Impl& m = *mImpl;
+    ++m.revision;
     const auto t0 = Clock::now();
     // The volume only when the step has a density: in the particle modes none is baked, and the
     // previous volume must not linger behind the particles.

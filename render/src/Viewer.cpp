@@ -113,12 +113,25 @@ class ViewerLoop {
                                   mUi.compare,
                                   mShown != nullptr,
                                   mReference.value()};
-        mUi.renderMs =
-            1e3 * drawPicture(mRenderer, moving ? whileMoving(mScene) : mScene, request, fbw, fbh);
+        // An unchanged still picture is shown again, not drawn (PictureMemo); the panel keeps
+        // the time of the last one drawn.
+        const Scene drawn = moving ? whileMoving(mScene) : mScene;
+        const std::string key =
+            pictureKey(drawn, request, mRenderer.revision() + mArrows.revision());
+        const std::size_t before = mPicture.drawn();
+        const double seconds = drawOrReuse(mRenderer, drawn, request, fbw, fbh, key, mPicture);
+        mPictureFrame = !request.hasStep             ? PictureFrame::None
+                        : mPicture.drawn() != before ? PictureFrame::Drawn
+                                                     : PictureFrame::Reused;
+        if (mPictureFrame == PictureFrame::Drawn) mUi.renderMs = 1e3 * seconds;
         // The frame period, ImGui's drawing and the swap included.
         mUi.frameMs = 1e3 * std::chrono::duration<double>(frameStart - mLastFrame).count();
         mLastFrame = frameStart;
     }
+
+    /// What the last frame did with the picture: no step yet, drew it, or showed it again.
+    enum class PictureFrame { None, Drawn, Reused };
+    PictureFrame pictureFrame() const noexcept { return mPictureFrame; }
 
     /// Whether the step under the playhead is on the screen, failed, or still on its way.
     enum class Playhead { Pending, Shown, Failed };
@@ -264,6 +277,7 @@ class ViewerLoop {
             [&] {
                 const int w = mLayout.pictureWidth, h = mLayout.pictureHeight;
                 Image img = mRenderer.render(mScene, w, h, mReference.value());
+                mPicture.forget();  // the renderer's frame is the screenshot's now
                 double lo[3], hi[3], origin[3];
                 mRenderer.bounds(mScene, lo, hi, origin);
                 const cache::PlayOrder order = mSteps->playback().order;
@@ -301,6 +315,28 @@ class ViewerLoop {
     Clock::time_point mLastFrame = Clock::now();
     Playhead mPlayhead = Playhead::Pending;
     std::string mPlayheadError;
+    PictureMemo mPicture;
+    PictureFrame mPictureFrame = PictureFrame::None;
+};
+
+/// Frame periods of a scripted run (--frames), printed on leaving: those that drew their picture
+/// and those that showed the last one again (issue 20's honest count of the viewer's rate).
+struct FramePeriods {
+    std::size_t drawn = 0, reused = 0;
+    double drawnSeconds = 0, reusedSeconds = 0;
+    void note(ViewerLoop::PictureFrame f, double seconds) {
+        if (f == ViewerLoop::PictureFrame::None) return;
+        const bool drew = f == ViewerLoop::PictureFrame::Drawn;
+        (drew ? drawn : reused) += 1;
+        (drew ? drawnSeconds : reusedSeconds) += seconds;
+    }
+    void print() const {
+        auto ms = [](double s, std::size_t n) { return n ? 1e3 * s / double(n) : 0.0; };
+        std::printf(
+            "viewer: %zu frames drew the picture (mean %.1f ms a frame), %zu showed it "
+            "again (mean %.1f ms)\n",
+            drawn, ms(drawnSeconds, drawn), reused, ms(reusedSeconds, reused));
+    }
 };
 
 }  // namespace
@@ -315,11 +351,15 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                         options);  // its GL objects go before the context
         std::size_t frames = 0;
         std::optional<Clock::time_point> waitingSince;
+        FramePeriods periods;
         while (!window.shouldClose()) {
+            const auto start = Clock::now();
             imgui.beginFrame();
             loop.frame();
             imgui.endFrame();
-            window.swapBuffers();
+            window.swapBuffers();  // waits for the picture (llvmpipe finishes before the copy)
+            periods.note(loop.pictureFrame(),
+                         std::chrono::duration<double>(Clock::now() - start).count());
             if (!options.exitAfterFrames || ++frames < options.exitAfterFrames) continue;
             // A scripted screenshot waits for the step under the playhead (issue 19: never an
             // empty picture), at most screenshotWaitSeconds.
@@ -330,6 +370,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                 options.screenshotWaitSeconds)
                 break;
         }
+        if (options.exitAfterFrames) periods.print();
         const double waited =
             waitingSince ? std::chrono::duration<double>(Clock::now() - *waitingSince).count()
                          : 0.0;

@@ -17,6 +17,7 @@ ViewerArrows::~ViewerArrows() {
 
 void ViewerArrows::show(const Key& key, const cache::TrajectoryArrows& arrows) {
     mGl.upload(arrows);
+    ++mRevision;
     mShown = key;
     mCounts = arrows;
     mCounts.xyz.clear(), mCounts.members.clear();

@@ -6,6 +6,7 @@
 #pragma once
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <future>
 #include <optional>
@@ -33,6 +34,8 @@ class ViewerArrows {
     void draw(const Scene& scene, const ViewSetup& view);
     /// The panel's widgets (inside an open ImGui window).
     void panel(Scene& scene);
+    /// Counts the arrow sets shown (the picture changes without the scene when one arrives).
+    std::uint64_t revision() const noexcept { return mRevision; }
 
   private:
     struct Key {
@@ -50,6 +53,7 @@ class ViewerArrows {
     cache::TrajectoryArrows mCounts;  // of the shown arrows (positions dropped)
     std::string mError;
     std::atomic<double> mSeconds{0};
+    std::uint64_t mRevision = 0;
 };
 
 }  // namespace plume::render

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 namespace plume::render {
 
@@ -34,6 +35,37 @@ double drawPicture(FrameRenderer& renderer, const Scene& scene, const DrawReques
         renderer.blitToCurrent(r.x, r.y, r.width, r.height);
     }
     return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string pictureKey(const Scene& scene, const DrawRequest& r, std::uint64_t revision) {
+    if (r.compare || !r.hasStep) return "";
+    char b[160];
+    std::snprintf(b, sizeof b, "%d %d %d %d %.9g %.17g %llu\n", r.x, r.y, r.width, r.height,
+                  double(r.renderScale), r.densityReference,
+                  static_cast<unsigned long long>(revision));
+    return b + sceneToJson(scene);
+}
+
+bool PictureMemo::mustDraw(const std::string& key) {
+    if (!key.empty() && key == mKey) {
+        ++mReused;
+        return false;
+    }
+    mKey = key;
+    ++mDrawn;
+    return true;
+}
+
+double drawOrReuse(FrameRenderer& renderer, const Scene& scene, const DrawRequest& r, int fbw,
+                   int fbh, const std::string& key, PictureMemo& memo) {
+    if (memo.mustDraw(key)) return drawPicture(renderer, scene, r, fbw, fbh);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, fbw, fbh);
+    glClearColor(float(scene.background[0]), float(scene.background[1]), float(scene.background[2]),
+                 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    renderer.blitToCurrent(r.x, r.y, r.width, r.height);
+    return 0;
 }
 
 }  // namespace plume::render

@@ -53,6 +53,10 @@ class FrameRenderer {
     void setColourIsVector(bool vector);
     /// Adds a geometry pass drawn in every mode after the particles (e.g. ArrowRenderer).
     void addGeometryPass(GeometryPass pass);
+    /// Counts the changes of what a frame draws besides its scene (uploads, highlights,
+    /// occlusion, colour kind, passes): the viewer redraws an unchanged still frame only when
+    /// this or the scene changed.
+    std::uint64_t revision() const noexcept;
 
     /// The frame into the renderer's own target; then blitToCurrent() shows it.
     void draw(const Scene& scene, int width, int height, double densityReference);
