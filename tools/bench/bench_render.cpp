@@ -12,6 +12,8 @@
 // transparent under the scene's emphasis (--emphasis overrides it).
 #include <CLI/CLI.hpp>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -102,19 +104,31 @@ double timedRender(render::HeadlessRenderer& gpu, const render::Scene& sc, Size 
 // One row of the skip table: the frame with skipping and ray bounds (the default), with skipping
 // but no bounds, and without skipping, each the min of `repeats` taken in turn (so a change of
 // load hits all three alike); PSNR against no skipping and against the unbounded march.
+// The process's CPU seconds (llvmpipe's threads included): less hit by other work on a shared
+// machine than the wall clock.
+double cpuSeconds() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 struct SkipRow {
     double skip = 0, unbounded = 0, noSkip = 0, psnr = 0, psnrUnbounded = 0, marched = 0;
+    double cpuSkip = 0, cpuNoSkip = 0;  // CPU seconds, min of the repeats
     std::size_t transparent = 0;
 };
 SkipRow skipRow(render::HeadlessRenderer& gpu, const render::Scene& scene, Size size, double ref,
                 int repeats, const std::string& pngStem) {
     render::Scene noSkip = scene;
     noSkip.emptySpaceSkipping = false;
-    SkipRow r{1e30, 1e30, 1e30, 0, 0, 0, 0};
+    SkipRow r{1e30, 1e30, 1e30, 0, 0, 0, 1e30, 1e30, 0};
     render::Image a, u, b;
     render::VolumeRenderer& v = gpu.volume();
     for (int rep = 0; rep < repeats; ++rep) {
+        double c0 = cpuSeconds();
         a = v.render(scene, size.w, size.h, ref);
+        r.cpuSkip = std::min(r.cpuSkip, cpuSeconds() - c0);
         r.skip = std::min(r.skip, v.stats().renderSeconds);
         r.transparent = v.stats().transparentBricks;
         const render::RayBoundsCoverage c = v.rayBoundsCoverage();
@@ -123,7 +137,9 @@ SkipRow skipRow(render::HeadlessRenderer& gpu, const render::Scene& scene, Size 
         u = v.render(scene, size.w, size.h, ref);
         r.unbounded = std::min(r.unbounded, v.stats().renderSeconds);
         v.setRayBounds(true);
+        c0 = cpuSeconds();
         b = v.render(noSkip, size.w, size.h, ref);
+        r.cpuNoSkip = std::min(r.cpuNoSkip, cpuSeconds() - c0);
         r.noSkip = std::min(r.noSkip, v.stats().renderSeconds);
     }
     r.psnr = render::compareImages(a, b, 0).psnr;
@@ -237,9 +253,10 @@ int main(int argc, char** argv) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;
             }
-            std::printf("%-12s %9s %9s %9s %9s %8s %8s %8s %8s %11s %8s\n", "effect", "size",
-                        "skip ms", "unbounded", "no-skip", "speed-up", "x bounds", "PSNR dB",
-                        "vs unbnd", "transparent", "marched");
+            std::printf("%-12s %9s %9s %9s %9s %8s %8s %8s %8s %11s %8s %9s %9s %7s\n", "effect",
+                        "size", "skip ms", "unbounded", "no-skip", "speed-up", "x bounds",
+                        "PSNR dB", "vs unbnd", "transparent", "marched", "cpu skip", "cpu no-sk",
+                        "cpu x");
             struct Effect {
                 const char* name;
                 render::Scene scene;
@@ -281,10 +298,12 @@ int main(int argc, char** argv) {
                         gpu, e.scene, size, s.meta.maxDensity, repeats,
                         pngPrefix.empty() ? "" : pngPrefix + e.name + "-" + size.label() + "-");
                     std::printf(
-                        "%-12s %9s %9.1f %9.1f %9.1f %8.2f %8.2f %8.1f %8.1f %11zu %7.1f%%\n",
+                        "%-12s %9s %9.1f %9.1f %9.1f %8.2f %8.2f %8.1f %8.1f %11zu "
+                        "%7.1f%% %9.1f %9.1f %7.2f\n",
                         e.name, size.label().c_str(), 1e3 * r.skip, 1e3 * r.unbounded,
                         1e3 * r.noSkip, r.noSkip / r.skip, r.unbounded / r.skip, r.psnr,
-                        r.psnrUnbounded, r.transparent, 100.0 * r.marched);
+                        r.psnrUnbounded, r.transparent, 100.0 * r.marched, 1e3 * r.cpuSkip,
+                        1e3 * r.cpuNoSkip, r.cpuNoSkip / r.cpuSkip);
                     std::fflush(stdout);
                 }
             if (noRayStep) continue;
