@@ -62,6 +62,10 @@ RayBounds::RayBounds() {
 
 void RayBounds::setFaces(const std::vector<std::uint32_t>& page, const std::array<int, 3>& dim,
                          const double latticeOrigin[3], double blockSize) {
+    mFaces.reset();
+    mFaceCount = 0;
+    mUsable = dim[0] <= kMaxSide && dim[1] <= kMaxSide && dim[2] <= kMaxSide;
+    if (!mUsable) return;
     const std::vector<std::uint32_t> faces = boundaryFaces(page, dim);
     mFaceCount = faces.size();
     for (int a = 0; a < 3; ++a) mOrigin[a] = float(latticeOrigin[a]);
@@ -84,7 +88,6 @@ void RayBounds::setFaces(const std::vector<std::uint32_t>& page, const std::arra
         mSampledLo[a] = latticeOrigin[a] + lo[a] * blockSize;
         mSampledHi[a] = latticeOrigin[a] + hi[a] * blockSize;
     }
-    mFaces.reset();
     if (faces.empty()) return;
     GLuint b = 0;
     glCreateBuffers(1, &b);
@@ -94,6 +97,7 @@ void RayBounds::setFaces(const std::vector<std::uint32_t>& page, const std::arra
 }
 
 bool RayBounds::draw(const ViewSetup& view, double fovDeg, int width, int height) {
+    if (!mUsable) return false;
     // Every point the near plane can clip lies within its corner's distance of the eye.
     const double tanHalf = std::tan(0.5 * fovDeg * M_PI / 180.0),
                  aspect = double(width) / double(height);

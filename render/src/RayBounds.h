@@ -34,7 +34,8 @@ class RayBounds {
     RayBounds();
 
     /// The faces of the page table the march now uses (boundaryFaces), and the table's first
-    /// block corner and block size in frame-relative world units.
+    /// block corner and block size in frame-relative world units. A table with a side of more
+    /// than 1022 blocks gets no bounds (draw() returns false).
     void setFaces(const std::vector<std::uint32_t>& page, const std::array<int, 3>& dim,
                   const double latticeOrigin[3], double blockSize);
     std::size_t faces() const noexcept { return mFaceCount; }
@@ -59,6 +60,7 @@ class RayBounds {
     gl::VertexArray mVao;
     gl::Buffer mFaces;
     std::size_t mFaceCount = 0;
+    bool mUsable = false;
     gl::Texture mBounds, mStencil;
     gl::Framebuffer mFbo;
     int mWidth = 0, mHeight = 0;

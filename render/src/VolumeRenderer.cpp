@@ -21,6 +21,8 @@ namespace plume::render {
 
 using Clock = std::chrono::steady_clock;
 
+namespace {
+
 constexpr std::uint32_t kTransparent = 0x80000000u, kPresent = 0x40000000u;
 
 // The page table as the shader reads it: kPresent | the brick's atlas place (x | y << 10 |
@@ -37,6 +39,8 @@ std::vector<std::uint32_t> packedPage(const std::vector<std::uint32_t>& page,
         }
     return out;
 }
+
+}  // namespace
 
 struct VolumeRenderer::Impl {
     // The raycaster in variants (shaded or not, baked gradient or central differences, AO or

@@ -127,3 +127,22 @@ TEST(RayBounds, OffWhereTheNearPlaneCouldClipASampledBrick) {
     v.setRayBounds(true);
     EXPECT_EQ(compareImages(a, b, 0).maxAbs, 0.0);
 }
+
+TEST(RayBounds, ATableTooWideForTheFaceCodeGetsNoBounds) {
+    gpu().makeCurrent();
+    RayBounds bounds;
+    std::vector<std::uint32_t> page(1023, 0);
+    page[0] = page[1022] = kPresent;
+    const double origin[3] = {0, 0, 0}, lo[3] = {0, 0, 0}, hi[3] = {1023 * 0.2, 0.2, 0.2};
+    bounds.setFaces(page, {1023, 1, 1}, origin, 0.2);
+    EXPECT_EQ(bounds.faces(), 0u);
+    const ViewSetup view = viewFor(Scene{}, lo, hi, origin, 4.0 / 3.0);
+    EXPECT_FALSE(bounds.draw(view, 35.0, 64, 48));
+    // One block fewer: bounded.
+    page.pop_back();
+    bounds.setFaces(page, {1022, 1, 1}, origin, 0.2);
+    EXPECT_EQ(bounds.faces(), 6u);
+    const double firstHi[3] = {0.2, 0.2, 0.2};  // framing the first block
+    EXPECT_TRUE(bounds.draw(viewFor(Scene{}, lo, firstHi, origin, 4.0 / 3.0), 35.0, 64, 48));
+    EXPECT_GT(bounds.coverage().marched, 0u);
+}
