@@ -20,14 +20,26 @@ struct Result {
     std::string out, err;
 };
 
+/// This test process's scratch folder, removed when the process ends (ctest runs each test in a
+/// process of its own: 1511 of them had left 16 GB behind); PLUME_KEEP_TEST_SCRATCH=1 keeps it.
 inline std::filesystem::path scratch() {
-    static const std::filesystem::path dir = [] {
-        auto p = std::filesystem::temp_directory_path() /
-                 ("plume-cli-test-" + std::to_string(::getpid()));
-        std::filesystem::create_directories(p);
-        return p;
-    }();
-    return dir;
+    struct Folder {
+        std::filesystem::path path;
+        Folder()
+            : path(std::filesystem::temp_directory_path() /
+                   ("plume-cli-test-" + std::to_string(::getpid()))) {
+            std::filesystem::create_directories(path);
+        }
+        ~Folder() {
+            const char* keep = std::getenv("PLUME_KEEP_TEST_SCRATCH");
+            std::error_code ec;
+            if (!(keep && *keep == '1') && ::getpid() == owner)
+                std::filesystem::remove_all(path, ec);
+        }
+        pid_t owner = ::getpid();  // a forked child must not remove its parent's folder
+    };
+    static const Folder dir;
+    return dir.path;
 }
 
 inline std::string slurp(const std::filesystem::path& p) {
