@@ -38,16 +38,26 @@ struct SlabCounts {
     }
 };
 
-/// A chunk's offsets in the plan's frame, in voxels, exactly as ingest::bakeInput rounds them.
-struct FrameShift {
-    double d[3];
-    double invH;
-    FrameShift(const glm::dvec3& origin, const ingest::BakePlan& plan)
-        : d{origin.x - plan.frameOrigin[0], origin.y - plan.frameOrigin[1],
-            origin.z - plan.frameOrigin[2]},
-          invH(1.0 / plan.voxelSize) {}
-    float world(const float* p, int a) const { return float(d[a] + double(p[a])); }
-};
+/// Streams step `step` once, handing `fn` each particle a backend can place, in the plan's
+/// frame exactly as ingest::bakeInput puts it; returns the step's record, and counts the others.
+template <class Fn>
+ingest::StreamedStep forEachPlaced(const ingest::Dataset& dataset, std::size_t step,
+                                   const ingest::BakePlan& plan, std::size_t& unplaceable, Fn fn) {
+    const double invH = 1.0 / plan.voxelSize;
+    std::vector<float> xyz;
+    return dataset.streamStep(step, [&](const glm::dvec3& origin, std::span<const float> off) {
+        ingest::bakeInput(origin, off, plan, xyz);
+        for (std::size_t i = 0; i < xyz.size(); i += 3) {
+            const double v[3] = {double(xyz[i]) * invH, double(xyz[i + 1]) * invH,
+                                 double(xyz[i + 2]) * invH};
+            if (std::fabs(v[0]) < kMaxVoxel && std::fabs(v[1]) < kMaxVoxel &&
+                std::fabs(v[2]) < kMaxVoxel)
+                fn(&xyz[i], v);
+            else
+                ++unplaceable;
+        }
+    });
+}
 
 struct Tile {
     std::size_t first = 0, last = 0;  ///< slabs [first, last] (indices into SlabCounts)
@@ -79,24 +89,11 @@ TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
     std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
     std::size_t unplaceable = 0;
     auto t0 = std::chrono::steady_clock::now();
-    out.step = dataset.streamStep(step, [&](const glm::dvec3& origin, std::span<const float> off) {
-        const FrameShift f(origin, plan);
-        for (std::size_t i = 0; i < off.size() / 3; ++i) {
-            double v[3];
-            bool placeable = true;
-            for (int a = 0; a < 3; ++a) {
-                v[a] = double(f.world(&off[3 * i], a)) * f.invH;
-                placeable = placeable && std::fabs(v[a]) < kMaxVoxel;
-            }
-            if (!placeable) {
-                ++unplaceable;
-                continue;
-            }
-            for (int a = 0; a < 3; ++a) {
-                slabs[std::size_t(a)].add(std::int64_t(std::floor((v[a] + 0.5) / 8.0)));
-                lo[std::size_t(a)] = std::min(lo[std::size_t(a)], v[a]);
-                hi[std::size_t(a)] = std::max(hi[std::size_t(a)], v[a]);
-            }
+    out.step = forEachPlaced(dataset, step, plan, unplaceable, [&](const float*, const double* v) {
+        for (std::size_t a = 0; a < 3; ++a) {
+            slabs[a].add(std::int64_t(std::floor((v[a] + 0.5) / 8.0)));
+            lo[a] = std::min(lo[a], v[a]);
+            hi[a] = std::max(hi[a], v[a]);
         }
     });
     st.readSeconds += since(t0);
@@ -173,17 +170,9 @@ TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
         xyz.clear();
         xyz.reserve(3 * t.particles);
         t0 = std::chrono::steady_clock::now();
-        dataset.streamStep(step, [&](const glm::dvec3& origin, std::span<const float> off) {
-            const FrameShift f(origin, plan);
-            for (std::size_t i = 0; i < off.size() / 3; ++i) {
-                const float p[3] = {f.world(&off[3 * i], 0), f.world(&off[3 * i], 1),
-                                    f.world(&off[3 * i], 2)};
-                bool keep = true;
-                for (int a = 0; a < 3; ++a)
-                    keep = keep && std::fabs(double(p[a]) * f.invH) < kMaxVoxel;
-                const double v = double(p[axis]) * f.invH;
-                if (keep && (one || (v >= keepLo && v <= keepHi))) xyz.insert(xyz.end(), p, p + 3);
-            }
+        std::size_t skipped = 0;  // counted by the first pass already
+        forEachPlaced(dataset, step, plan, skipped, [&](const float* p, const double* v) {
+            if (one || (v[axis] >= keepLo && v[axis] <= keepHi)) xyz.insert(xyz.end(), p, p + 3);
         });
         st.readSeconds += since(t0);
         ++st.passes;

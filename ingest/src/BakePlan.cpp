@@ -248,15 +248,20 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options) {
     return plan;
 }
 
-void bakeInput(const ParticleStep& step, const BakePlan& plan, std::vector<float>& xyz) {
-    const std::size_t n = step.count();
+void bakeInput(const glm::dvec3& origin, std::span<const float> offsets, const BakePlan& plan,
+               std::vector<float>& xyz) {
+    const std::size_t n = offsets.size() / 3;
     xyz.resize(3 * n);
     // The step's origin relative to the frame, in double; the offsets are already small.
-    const double d[3] = {step.origin.x - plan.frameOrigin[0], step.origin.y - plan.frameOrigin[1],
-                         step.origin.z - plan.frameOrigin[2]};
+    const double d[3] = {origin.x - plan.frameOrigin[0], origin.y - plan.frameOrigin[1],
+                         origin.z - plan.frameOrigin[2]};
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t a = 0; a < 3; ++a)
-            xyz[3 * i + a] = float(d[a] + double(step.offsets[3 * i + a]));
+            xyz[3 * i + a] = float(d[a] + double(offsets[3 * i + a]));
+}
+
+void bakeInput(const ParticleStep& step, const BakePlan& plan, std::vector<float>& xyz) {
+    bakeInput(step.origin, step.offsets, plan, xyz);
 }
 
 }  // namespace plume::ingest

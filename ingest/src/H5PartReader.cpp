@@ -58,28 +58,39 @@ class H5PartReader final : public Reader {
     }
 
     void readStep(std::size_t i, const ReadRequest& request, StepAssembler& out) const override {
-        if (request.stride > 1) return readStrided(i, request.stride, out);
         const StepInfo& info = mSteps.at(i);
         const h5::Where where{mPath, i};
         if (info.problem) where.fail(info.location, *info.problem);
         const StepLayout& sl = mLayouts[i];
         const h5::Handle group = h5::openGroup(mFile.get(), sl.group, where);
+        // Every stride-th row (a preview: out was declared ceil(count / stride) rows), else all.
+        const std::size_t stride = std::max<std::size_t>(1, request.stride);
         h5::Handle coords[3];
         for (int c = 0; c < 3; ++c) coords[c] = h5::openDataset(group.get(), sl.coords[c], where);
         auto read = [&](std::size_t first, std::size_t n, auto* x, auto* y, auto* z) {
             decltype(x) dst[3] = {x, y, z};
             for (int c = 0; c < 3; ++c) {
                 const std::string object = sl.group + "/" + sl.coords[c];
-                if constexpr (std::is_same_v<decltype(x), float*>)
-                    h5::readFloats(coords[c].get(), {first}, {n}, dst[c], object, where);
-                else
+                if constexpr (std::is_same_v<decltype(x), float*>) {
+                    if (stride > 1)
+                        h5::readFloatsStrided(coords[c].get(), first * stride, n, stride, dst[c],
+                                              object, where);
+                    else
+                        h5::readFloats(coords[c].get(), {first}, {n}, dst[c], object, where);
+                } else if (stride > 1) {
+                    h5::readDoublesStrided(coords[c].get(), first * stride, n, stride, dst[c],
+                                           object, where);
+                } else {
                     h5::readDoubles(coords[c].get(), {first}, {n}, dst[c], object, where);
+                }
             }
         };
+        const std::size_t rows = (info.count + stride - 1) / stride;
         if (sl.float32)
-            streamPositions<float>(info.count, out, read);
+            streamPositions<float>(rows, out, read);
         else
-            streamPositions<double>(info.count, out, read);
+            streamPositions<double>(rows, out, read);
+        if (stride > 1) return;  // positions alone (readsStrided)
         if (request.ids && !sl.id.empty()) {
             std::vector<std::int64_t> ids = out.idBuffer();
             const h5::Handle ds = h5::openDataset(group.get(), sl.id, where);
@@ -97,34 +108,6 @@ class H5PartReader final : public Reader {
     }
 
   private:
-    /// Every stride-th row's position: out was declared ceil(count / stride) rows.
-    void readStrided(std::size_t i, std::size_t stride, StepAssembler& out) const {
-        const StepInfo& info = mSteps.at(i);
-        const h5::Where where{mPath, i};
-        if (info.problem) where.fail(info.location, *info.problem);
-        const StepLayout& sl = mLayouts[i];
-        const h5::Handle group = h5::openGroup(mFile.get(), sl.group, where);
-        h5::Handle coords[3];
-        for (int c = 0; c < 3; ++c) coords[c] = h5::openDataset(group.get(), sl.coords[c], where);
-        auto read = [&](std::size_t first, std::size_t n, auto* x, auto* y, auto* z) {
-            decltype(x) dst[3] = {x, y, z};
-            for (int c = 0; c < 3; ++c) {
-                const std::string object = sl.group + "/" + sl.coords[c];
-                if constexpr (std::is_same_v<decltype(x), float*>)
-                    h5::readFloatsStrided(coords[c].get(), first * stride, n, stride, dst[c],
-                                          object, where);
-                else
-                    h5::readDoublesStrided(coords[c].get(), first * stride, n, stride, dst[c],
-                                           object, where);
-            }
-        };
-        const std::size_t rows = (info.count + stride - 1) / stride;
-        if (sl.float32)
-            streamPositions<float>(rows, out, read);
-        else
-            streamPositions<double>(rows, out, read);
-    }
-
     std::vector<const AttributeInfo*> selectAttributes(const StepLayout& sl,
                                                        const ReadRequest& request,
                                                        const h5::Where& where) const {

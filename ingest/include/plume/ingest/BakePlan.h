@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -79,5 +80,8 @@ BakePlan planBake(const Dataset& dataset, const BakePlanOptions& options = {});
 /// The step's positions relative to the plan's frame origin, in world units (float xyz
 /// triples): the input of every KDE backend (they take voxel size and radius in the same units).
 void bakeInput(const ParticleStep& step, const BakePlan& plan, std::vector<float>& xyz);
+/// The same for one chunk of a streamed step (Dataset::streamStep): offsets from `origin`.
+void bakeInput(const glm::dvec3& origin, std::span<const float> offsets, const BakePlan& plan,
+               std::vector<float>& xyz);
 
 }  // namespace plume::ingest
