@@ -22,6 +22,7 @@ add_library(plume_cache STATIC
   src/StepProducts.cpp
   src/StepCache.cpp
   src/TiledBake.cpp
+  src/TileEntry.cpp
   src/VdbGrids.cpp
   src/Workspace.cpp)
 add_library(plume::cache ALIAS plume_cache)

@@ -63,7 +63,8 @@ gtest_discover_tests(plume_arrows_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 add_executable(plume_cache_tests cache/bake_cache_test.cpp cache/density_reference_test.cpp
   cache/bake_plan_test.cpp cache/step_cache_test.cpp cache/step_stream_test.cpp cache/particle_product_test.cpp cache/occlusion_product_test.cpp cache/product_request_test.cpp cache/bricks_test.cpp cache/tiled_bake_test.cpp ingest/TestFiles.cpp
   ingest/sanitizer_options.cpp
-  cache/cache_integrity_test.cpp cache/vdb_grids_test.cpp cache/preview_test.cpp)
+  cache/cache_integrity_test.cpp cache/vdb_grids_test.cpp cache/preview_test.cpp
+  cache/portable_cache_test.cpp)
 # cache/src: the envelope and the write-fault hooks of the fault-injection tests.
 target_include_directories(plume_cache_tests PRIVATE ingest cache ${PROJECT_SOURCE_DIR}/cache/src)
 target_link_libraries(plume_cache_tests PRIVATE plume::cache hdf5::hdf5 GTest::gtest_main

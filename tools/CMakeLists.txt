@@ -9,6 +9,7 @@ add_executable(plume
   plume/BakeCommand.cpp
   plume/BakeRun.cpp
   plume/ClusterBake.cpp
+  plume/ClusterTiles.cpp
   plume/CacheCommand.cpp
   plume/BakeFlags.cpp
   plume/CameraFlags.cpp

@@ -65,6 +65,8 @@ const char* kindName(std::uint32_t k) {
             return "preview";
         case EntryKind::Extent:
             return "step extent";
+        case EntryKind::Tile:
+            return "slab of a step baked across ranks";
     }
     return "unknown";
 }

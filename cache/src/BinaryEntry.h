@@ -67,7 +67,8 @@ enum class EntryKind : std::uint32_t {
     Arrows = 4,
     Bricks = 5,
     Preview = 6,  ///< a step's preview (Preview.h): bricks of a subsample
-    Extent = 7    ///< a step's robust extent (the plan's first step)
+    Extent = 7,   ///< a step's robust extent (the plan's first step)
+    Tile = 8      ///< one slab's blocks of a step baked across processes (DiskCache::storeTile)
 };
 
 /// Publishes payload + meta + trailer at `path` atomically; returns the file's bytes. Throws

@@ -118,23 +118,63 @@ typename GridT::Ptr readGrid(const fs::path& path, Product product,
     return grid;
 }
 
-/// Why the source recorded in `record` no longer matches its files ("" when it does).
+/// Why a member recorded as `m` does not match `file` now ("" when it does).
+std::string memberMismatch(const json& m, const std::string& file) {
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) return capped(file) + " is gone";
+    const std::int64_t mtime = std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+    if (std::uint64_t(st.st_size) != m.at("size").get<std::uint64_t>() ||
+        mtime != m.at("mtimeNs").get<std::int64_t>())
+        return capped(file) + " changed since it was baked";
+    return {};
+}
+
+/// Why the source recorded in `record` no longer matches its files ("" when it does). A source
+/// seen through several paths (mounts, machines) is current when its members match below any
+/// one of them; the reason given is the first path's.
 std::string orphanReason(const json& record) {
     try {
-        for (const auto& m : record.at("members")) {
-            const std::string path = m.at("path").get<std::string>();
-            struct stat st {};
-            if (::stat(path.c_str(), &st) != 0) return capped(path) + " is gone";
-            const std::int64_t mtime =
-                std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
-            if (std::uint64_t(st.st_size) != m.at("size").get<std::uint64_t>() ||
-                mtime != m.at("mtimeNs").get<std::int64_t>())
-                return capped(path) + " changed since it was baked";
+        if (!record.contains("seen"))  // keyed by its absolute path: never served now
+            return "keyed by an older Plume (by path): its entries are not served";
+        std::string first;
+        for (const auto& where : record.at("seen")) {
+            const fs::path base = where.at("base").get<std::string>();
+            std::string reason;
+            for (const auto& m : record.at("members")) {
+                reason = memberMismatch(m, (base / m.at("name").get<std::string>()).string());
+                if (!reason.empty()) break;
+            }
+            if (reason.empty()) return {};
+            if (first.empty()) first = reason;
         }
+        return first.empty() ? "its source record names no path" : first;
     } catch (const json::exception&) {
         return "its source record is damaged";
     }
-    return {};
+}
+
+/// The record of a source as first baked here, seen at `source.path`.
+json sourceRecord(const ingest::SourceIdentity& source) {
+    json members = json::array();
+    for (const ingest::SourceMember& m : source.members)
+        members.push_back({{"name", ingest::nameBelow(m.path, source.base)},
+                           {"size", m.size},
+                           {"mtimeNs", m.mtimeNs}});
+    return json{{"key", source.key()},
+                {"path", source.path},
+                {"seen", json::array({json{{"path", source.path}, {"base", source.base}}})},
+                {"layout", source.layout},
+                {"members", members}};
+}
+
+/// Adds `source.path` to the paths `record` was seen at; false when it is there already.
+bool addSeenPath(json& record, const ingest::SourceIdentity& source) {
+    json& seen = record["seen"];
+    if (!seen.is_array()) seen = json::array();
+    for (const auto& w : seen)
+        if (w.value("path", std::string()) == source.path) return false;
+    seen.push_back({{"path", source.path}, {"base", source.base}});
+    return true;
 }
 
 std::uintmax_t folderBytes(const fs::path& dir) {
@@ -213,25 +253,26 @@ void DiskCache::openFolder(const ingest::SourceIdentity& source, const fs::path&
     if (clean && fs::is_directory(dir, ec)) removeStaleTemporaries(dir, kStaleTemporaryAge);
     if (known) return;
     // The source record: what `plume cache --list` names and `--prune` checks; its mtime is the
-    // source's last use.
+    // source's last use. A source seen through a new path (another mount of a shared cache's
+    // data) adds that path, so that --prune --orphaned judges it by every path it was used at.
     if (fs::exists(path, ec)) {
-        (void)::utimensat(AT_FDCWD, path.c_str(), nullptr,
-                          0);  // best effort: read-only caches are fine
+        try {
+            if (const std::optional<std::string> text = readWholeFile(path)) {
+                json record = json::parse(*text);
+                if (record.contains("seen") && addSeenPath(record, source))
+                    publishAtomically(path, {record.dump(1)});
+            }
+        } catch (const std::exception&) {
+            // best effort: a damaged record is --list's business, a read-only cache is fine
+        }
+        (void)::utimensat(AT_FDCWD, path.c_str(), nullptr, 0);
         std::lock_guard lock(mState->mutex);
         mState->recorded.insert(src);
         return;
     }
     if (!writing) return;
-    json members = json::array();
-    for (const ingest::SourceMember& m : source.members)
-        members.push_back({{"path", m.path}, {"size", m.size}, {"mtimeNs", m.mtimeNs}});
-    const std::string text = json{
-        {"key", source.key()},
-        {"path", source.path},
-        {"layout", source.layout},
-        {"members", members}}.dump(1);
     try {
-        publishAtomically(path, {text});
+        publishAtomically(path, {sourceRecord(source).dump(1)});
         std::lock_guard lock(mState->mutex);
         mState->recorded.insert(src);
     } catch (const CacheWriteError&) {
@@ -504,6 +545,11 @@ std::vector<CacheSourceSummary> DiskCache::list() const {
             try {
                 const json r = json::parse(*text);
                 s.path = r.at("path").get<std::string>();
+                s.paths.push_back(s.path);
+                if (r.contains("seen"))
+                    for (const auto& w : r.at("seen"))
+                        if (const std::string p = w.value("path", std::string()); p != s.path)
+                            s.paths.push_back(p);
                 s.layout = r.value("layout", std::string());
                 s.orphanReason = orphanReason(r);
             } catch (const json::exception&) {
@@ -561,7 +607,9 @@ CachePruneReport DiskCache::prune(const CachePruneOptions& options) {
     const auto now = std::chrono::system_clock::now();
     std::uintmax_t kept = 0;
     for (CacheSourceSummary& s : sources) {
-        bool remove = (options.orphaned && s.orphaned) || (wanted && s.path == *wanted) ||
+        const bool named =
+            wanted && std::find(s.paths.begin(), s.paths.end(), *wanted) != s.paths.end();
+        bool remove = (options.orphaned && s.orphaned) || named ||
                       (options.olderThan && now - s.lastUsed > *options.olderThan);
         if (!remove && options.maxBytes && kept + s.bytes > *options.maxBytes) remove = true;
         if (!remove) {

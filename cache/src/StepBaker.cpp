@@ -94,6 +94,7 @@ void StepBaker::start(std::size_t i, StepInput& in) const {
     in.assembled = BakedStep{};
     in.loaded = in.made = 0;
     in.densityOnDisk = in.densityLoaded = in.streamed = false;
+    in.prebaked.reset();
     in.time = 0;
     in.count = in.droppedNonFinite = 0;
     in.readSeconds = in.loadSeconds = 0;
@@ -121,25 +122,63 @@ std::optional<StepOutcome> StepBaker::load(std::size_t i, StepInput& in) const {
     return out;
 }
 
-void StepBaker::read(std::size_t i, StepInput& in) {
-    const auto t0 = std::chrono::steady_clock::now();
-    if (in.step != i || in.source.path.empty()) start(i, in);  // read without load(): start afresh
-    ReadNeeds needs;
-    bool onlyDensityReads = true;  // no pending product but the density needs the rows
+ReadNeedsSummary StepBaker::pending(const StepInput& in) const {
+    ReadNeedsSummary p;
     for (std::size_t k = 0; k < mProducts.size(); ++k)
         if (!(in.loaded & bit(k))) {
             ReadNeeds own;
             mProducts[k]->needs(*mContext, in, own);
-            if (own.rows && mProducts[k]->kind() != ProductKind::Density) onlyDensityReads = false;
-            needs.rows = needs.rows || own.rows;
-            needs.positions = needs.positions || own.positions;
-            needs.attributes.insert(needs.attributes.end(), own.attributes.begin(),
-                                    own.attributes.end());
+            if (own.rows && mProducts[k]->kind() != ProductKind::Density) p.onlyDensity = false;
+            p.needs.rows = p.needs.rows || own.rows;
+            p.needs.positions = p.needs.positions || own.positions;
+            p.needs.attributes.insert(p.needs.attributes.end(), own.attributes.begin(),
+                                      own.attributes.end());
         }
+    return p;
+}
+
+bool StepBaker::streams(std::size_t i, const StepInput& in) const {
+    return streams(i, pending(in));
+}
+
+bool StepBaker::streams(std::size_t i, const ReadNeedsSummary& p) const {
     // A step whose rows and bake would not fit the bound is streamed by the bake instead.
-    in.streamed = mOptions.memoryBytes > 0 && needs.positions && onlyDensityReads &&
-                  heldBakeBytes(double(mDataset.step(i).count), mContext->plan,
-                                mOptions.products.gradient) > mOptions.memoryBytes;
+    return mOptions.memoryBytes > 0 && p.needs.positions && p.onlyDensity &&
+           heldBakeBytes(double(mDataset.step(i).count), mContext->plan,
+                         mOptions.products.gradient) > mOptions.memoryBytes;
+}
+
+TileCut StepBaker::cut(std::size_t i) const {
+    return cutStep(mDataset, i, mContext->plan, mContext->plan.settings(mOptions.products.gradient),
+                   mOptions.memoryBytes, mOptions.memoryFlag);
+}
+
+kernels::BakeOutcome StepBaker::bakeTile(std::size_t i, const TileCut& cut, std::size_t k,
+                                         TiledBakeStats& stats) const {
+    kernels::KdeSettings settings = mContext->plan.settings(mOptions.products.gradient);
+    settings.limitFlag = mOptions.memoryFlag;
+    return cache::bakeTile(mDataset, i, mContext->plan, settings, mOptions.backend, cut, k,
+                           mOptions.memoryBytes, 0, stats);
+}
+
+StepOutcome StepBaker::finish(std::size_t i, StepInput& in, const TileCut& cut,
+                              const TileFn& tiles) {
+    start(i, in);
+    read(i, in);
+    if (!in.streamed)
+        throw plume::Error("step " + std::to_string(i) +
+                           " is not baked within the bound here: its slabs cannot be merged");
+    in.prebaked = mergeTiles(cut, tiles, mOptions.products.gradient, mOptions.memoryBytes,
+                             mOptions.memoryFlag);
+    return bake(in);
+}
+
+void StepBaker::read(std::size_t i, StepInput& in) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (in.step != i || in.source.path.empty()) start(i, in);  // read without load(): start afresh
+    const ReadNeedsSummary wanted = pending(in);
+    ReadNeeds needs = wanted.needs;
+    in.streamed = streams(i, wanted);
     needs.rows = needs.rows || !in.densityLoaded;  // the step's time and counts
     // A grid beyond the plan's limit (deferred by the plan) is refused before the read; a
     // streamed bake bounds its slabs instead.

@@ -65,8 +65,10 @@ class DensityProduct final : public StepProduct {
         const kernels::KdeSettings settings = c.plan.settings(c.request.gradient);
         kernels::BakeOutcome baked;
         if (in.streamed) {  // within the bound: streamed, in slabs when it must (TiledBake.h)
-            TiledBake t = bakeBounded(c.dataset, in.step, c.plan, settings, c.backend,
-                                      c.memoryBytes, c.memoryFlag);
+            TiledBake t = in.prebaked ? std::move(*in.prebaked)
+                                      : bakeBounded(c.dataset, in.step, c.plan, settings, c.backend,
+                                                    c.memoryBytes, c.memoryFlag);
+            in.prebaked.reset();
             baked = std::move(t.baked);
             in.time = t.step.time;
             in.count = t.step.count;

@@ -41,6 +41,12 @@ struct ReadNeeds {
     std::vector<std::string> attributes;
 };
 
+/// What every product a step lacks needs from the read, together.
+struct ReadNeedsSummary {
+    ReadNeeds needs;
+    bool onlyDensity = true;  ///< no product but the density needs the rows
+};
+
 class StepProduct {
   public:
     virtual ~StepProduct() = default;

@@ -59,11 +59,9 @@ ingest::StreamedStep forEachPlaced(const ingest::Dataset& dataset, std::size_t s
     });
 }
 
-struct Tile {
-    std::size_t first = 0, last = 0;  ///< slabs [first, last] (indices into SlabCounts)
-    std::size_t particles = 0;        ///< with the halo
-    double bytes = 0;                 ///< estimated working set
-};
+double keptBytesOf(const kernels::KdeBlocks& b, bool gradient) {
+    return double(b.blockCount()) * kernels::bytesPerBlock(gradient);
+}
 
 }  // namespace
 
@@ -73,12 +71,11 @@ double heldBakeBytes(double particles, const ingest::BakePlan& plan, bool gradie
     return particles * (20.0 + kBakeBytesPerParticle) + grid;
 }
 
-TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
-                      const ingest::BakePlan& plan, const kernels::KdeSettings& settings,
-                      kernels::Backend backend, double memoryBytes, const std::string& limitFlag,
-                      double maxTileBytes) {
-    TiledBake out;
-    TiledBakeStats& st = out.stats;
+TileCut cutStep(const ingest::Dataset& dataset, std::size_t step, const ingest::BakePlan& plan,
+                const kernels::KdeSettings& settings, double memoryBytes,
+                const std::string& limitFlag, double maxTileBytes) {
+    TileCut cut;
+    TiledBakeStats& st = cut.stats;
     const double h = plan.voxelSize, R = settings.radius / h;
     double tileBudget = memoryBytes > 0 ? memoryBytes / 2 : std::numeric_limits<double>::infinity();
     if (maxTileBytes > 0) tileBudget = std::min(tileBudget, maxTileBytes);
@@ -87,30 +84,26 @@ TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
     // Pass 1: count the particles per slab along each axis, and the cloud's span.
     std::array<SlabCounts, 3> slabs;
     std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-    std::size_t unplaceable = 0;
-    auto t0 = std::chrono::steady_clock::now();
-    out.step = forEachPlaced(dataset, step, plan, unplaceable, [&](const float*, const double* v) {
-        for (std::size_t a = 0; a < 3; ++a) {
-            slabs[a].add(std::int64_t(std::floor((v[a] + 0.5) / 8.0)));
-            lo[a] = std::min(lo[a], v[a]);
-            hi[a] = std::max(hi[a], v[a]);
-        }
-    });
+    const auto t0 = std::chrono::steady_clock::now();
+    cut.step =
+        forEachPlaced(dataset, step, plan, cut.unplaceable, [&](const float*, const double* v) {
+            for (std::size_t a = 0; a < 3; ++a) {
+                slabs[a].add(std::int64_t(std::floor((v[a] + 0.5) / 8.0)));
+                lo[a] = std::min(lo[a], v[a]);
+                hi[a] = std::max(hi[a], v[a]);
+            }
+        });
     st.readSeconds += since(t0);
     st.passes = 1;
-    out.baked.skipped = unplaceable;
-    const std::size_t placed = out.step.count - unplaceable;
-    if (placed == 0) {
-        out.baked.device = "none (no particles)";
-        return out;
-    }
+    if (cut.step.count == cut.unplaceable) return cut;  // no tiles: nothing to bake
 
     // The axis with the most slabs cuts the finest; slabs join into tiles while they fit.
     int axis = 0;
     for (int a = 1; a < 3; ++a)
         if (slabs[std::size_t(a)].counts.size() > slabs[std::size_t(axis)].counts.size()) axis = a;
-    st.axis = axis;
+    st.axis = cut.axis = axis;
     const SlabCounts& s = slabs[std::size_t(axis)];
+    cut.base = s.base;
     const std::size_t n = s.counts.size();
     std::vector<std::uint64_t> prefix(n + 1, 0);
     for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + s.counts[i];
@@ -119,7 +112,7 @@ TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
     for (int a = 0; a < 3; ++a)
         span[std::size_t(a)] = (hi[std::size_t(a)] - lo[std::size_t(a)]) * h;
     auto tileOf = [&](std::size_t first, std::size_t last) {
-        Tile t{first, last, 0, 0};
+        TileCut::Tile t{first, last, 0, 0};
         const std::size_t a = first > halo ? first - halo : 0, b = std::min(n - 1, last + halo);
         t.particles = std::size_t(prefix[b + 1] - prefix[a]);
         std::array<double, 3> box = span;
@@ -131,97 +124,153 @@ TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
                 .bytes;
         return t;
     };
-    std::vector<Tile> tiles;
-    const Tile whole = tileOf(0, n - 1);
+    const TileCut::Tile whole = tileOf(0, n - 1);
     if (whole.bytes <= tileBudget) {
-        tiles.push_back(whole);
-    } else {
-        for (std::size_t first = 0; first < n;) {
-            Tile t = tileOf(first, first);
-            if (t.bytes > tileBudget)
-                throw plume::Error(
-                    "one slab of 8 voxels holds " + std::to_string(t.particles) +
-                    " particles with its halo, whose bake needs about " + formatBytes(t.bytes) +
-                    ", more than the " + formatBytes(tileBudget) +
-                    " a slab may take of the bound: raise " + limitFlag + " or coarsen --voxel");
-            while (t.last + 1 < n) {
-                const Tile wider = tileOf(first, t.last + 1);
-                if (wider.bytes > tileBudget) break;
-                t = wider;
-            }
-            if (prefix[t.last + 1] > prefix[t.first]) tiles.push_back(t);  // owns particles
-            first = t.last + 1;
-        }
+        cut.tiles.push_back(whole);
+        return cut;
     }
+    for (std::size_t first = 0; first < n;) {
+        TileCut::Tile t = tileOf(first, first);
+        if (t.bytes > tileBudget)
+            throw plume::Error("one slab of 8 voxels holds " + std::to_string(t.particles) +
+                               " particles with its halo, whose bake needs about " +
+                               formatBytes(t.bytes) + ", more than the " + formatBytes(tileBudget) +
+                               " a slab may take of the bound: raise " + limitFlag +
+                               " or coarsen --voxel");
+        while (t.last + 1 < n) {
+            const TileCut::Tile wider = tileOf(first, t.last + 1);
+            if (wider.bytes > tileBudget) break;
+            t = wider;
+        }
+        if (prefix[t.last + 1] > prefix[t.first]) cut.tiles.push_back(t);  // owns particles
+        first = t.last + 1;
+    }
+    return cut;
+}
 
-    // One streamed pass per tile (none more when one tile holds the step), each baked alone.
+kernels::BakeOutcome bakeTile(const ingest::Dataset& dataset, std::size_t step,
+                              const ingest::BakePlan& plan, const kernels::KdeSettings& settings,
+                              kernels::Backend backend, const TileCut& cut, std::size_t k,
+                              double memoryBytes, double keptBytes, TiledBakeStats& st) {
+    const TileCut::Tile& t = cut.tiles.at(k);
+    const bool one = cut.tiles.size() == 1;
+    const int axis = cut.axis;
+    const double R = settings.radius / plan.voxelSize;
+    const double ownLo = double((cut.base + std::int64_t(t.first)) * 8);
+    const double ownHi = double((cut.base + std::int64_t(t.last) + 1) * 8);
+    const double keepLo = ownLo - R - 1.0, keepHi = ownHi - 1.0 + R + 1.0;
+    std::vector<float> xyz;
+    xyz.reserve(3 * t.particles);
+    auto t0 = std::chrono::steady_clock::now();
+    std::size_t skipped = 0;  // counted by the first pass already
+    forEachPlaced(dataset, step, plan, skipped, [&](const float* p, const double* v) {
+        if (one || (v[axis] >= keepLo && v[axis] <= keepHi)) xyz.insert(xyz.end(), p, p + 3);
+    });
+    st.readSeconds += since(t0);
+    ++st.passes;
+    st.largestTile = std::max(st.largestTile, xyz.size() / 3);
+    st.estimatedPeakBytes = std::max(st.estimatedPeakBytes, t.bytes);
     // The kernels refuse a slab whose real grid and scratch (per thread, by the particles near
     // one block: not cut by slabs) exceed what the bound has left besides its particles.
     kernels::KdeSettings ts = settings;
-    ts.limitFlag = limitFlag;
-    kernels::KdeBlocks& all = out.baked.blocks;
-    const std::size_t V = kernels::KdeBlocks::kVoxels;
-    std::vector<float> xyz;
-    for (const Tile& t : tiles) {
-        const bool one = tiles.size() == 1;
-        const double ownLo = double((s.base + std::int64_t(t.first)) * 8);
-        const double ownHi = double((s.base + std::int64_t(t.last) + 1) * 8);
-        const double keepLo = ownLo - R - 1.0, keepHi = ownHi - 1.0 + R + 1.0;
-        xyz.clear();
-        xyz.reserve(3 * t.particles);
-        t0 = std::chrono::steady_clock::now();
-        std::size_t skipped = 0;  // counted by the first pass already
-        forEachPlaced(dataset, step, plan, skipped, [&](const float* p, const double* v) {
-            if (one || (v[axis] >= keepLo && v[axis] <= keepHi)) xyz.insert(xyz.end(), p, p + 3);
-        });
-        st.readSeconds += since(t0);
-        ++st.passes;
-        st.largestTile = std::max(st.largestTile, xyz.size() / 3);
-        st.estimatedPeakBytes = std::max(st.estimatedPeakBytes, t.bytes);
-        if (memoryBytes > 0) {
-            const double kept =
-                double(all.blockCount()) * kernels::bytesPerBlock(settings.gradient);
-            const double left =
-                std::max(0.0, memoryBytes - kept - double(xyz.size() / 3) * kBakeBytesPerParticle);
-            ts.maxBytes = settings.maxBytes > 0 ? std::min(settings.maxBytes, left) : left;
+    if (memoryBytes > 0) {
+        const double left =
+            std::max(0.0, memoryBytes - keptBytes - double(xyz.size() / 3) * kBakeBytesPerParticle);
+        ts.maxBytes = settings.maxBytes > 0 ? std::min(settings.maxBytes, left) : left;
+    }
+    t0 = std::chrono::steady_clock::now();
+    kernels::BakeOutcome b = kernels::bake(backend, xyz, ts);
+    st.bakeSeconds += since(t0);
+    ++st.tiles;
+    if (one) return b;
+    // Keep the blocks it owns (its halo's are a neighbour's), in place.
+    kernels::KdeBlocks& blocks = b.blocks;
+    const std::size_t V = kernels::KdeBlocks::kVoxels, g = blocks.gradient.empty() ? 0 : 3 * V;
+    std::size_t kept = 0;
+    blocks.activeVoxels = 0;
+    blocks.maxDensity = 0;
+    for (std::size_t i = 0; i < blocks.blockCount(); ++i) {
+        const double o = double(blocks.origins[i][std::size_t(axis)]);
+        if (o < ownLo || o >= ownHi) continue;
+        if (kept != i) {
+            blocks.origins[kept] = blocks.origins[i];
+            std::copy_n(blocks.density.begin() + std::ptrdiff_t(i * V), V,
+                        blocks.density.begin() + std::ptrdiff_t(kept * V));
+            if (g)
+                std::copy_n(blocks.gradient.begin() + std::ptrdiff_t(i * g), g,
+                            blocks.gradient.begin() + std::ptrdiff_t(kept * g));
         }
-        t0 = std::chrono::steady_clock::now();
-        kernels::BakeOutcome b = kernels::bake(backend, xyz, ts);
-        st.bakeSeconds += since(t0);
+        for (std::size_t v = 0; v < V; ++v) {
+            const float rho = blocks.density[kept * V + v];
+            if (rho > 0) ++blocks.activeVoxels;
+            blocks.maxDensity = std::max(blocks.maxDensity, double(rho));
+        }
+        ++kept;
+    }
+    blocks.origins.resize(kept);
+    blocks.density.resize(kept * V);
+    if (g) blocks.gradient.resize(kept * g);
+    return b;
+}
+
+namespace {
+
+void appendTile(kernels::KdeBlocks& all, kernels::KdeBlocks&& tile) {
+    if (all.blockCount() == 0) {
+        all = std::move(tile);
+        return;
+    }
+    all.origins.insert(all.origins.end(), tile.origins.begin(), tile.origins.end());
+    all.density.insert(all.density.end(), tile.density.begin(), tile.density.end());
+    all.gradient.insert(all.gradient.end(), tile.gradient.begin(), tile.gradient.end());
+    all.activeVoxels += tile.activeVoxels;
+    all.maxDensity = std::max(all.maxDensity, tile.maxDensity);
+    tile = {};
+}
+
+}  // namespace
+
+TiledBake mergeTiles(const TileCut& cut, const TileFn& tile, bool gradient, double memoryBytes,
+                     const std::string& limitFlag) {
+    TiledBake out;
+    out.step = cut.step;
+    out.stats = cut.stats;
+    out.baked.skipped = cut.unplaceable;
+    if (cut.tiles.empty()) {
+        out.baked.device = "none (no particles)";
+        return out;
+    }
+    kernels::KdeBlocks& all = out.baked.blocks;
+    for (std::size_t k = 0; k < cut.tiles.size(); ++k) {
+        kernels::BakeOutcome b = tile(k, keptBytesOf(all, gradient), out.stats);
         out.baked.used = b.used;
         out.baked.device = b.device;
-        ++st.tiles;
-        if (one) {
-            all = std::move(b.blocks);
-            break;
-        }
-        const std::size_t g = b.blocks.gradient.empty() ? 0 : 3 * V;
-        for (std::size_t k = 0; k < b.blocks.blockCount(); ++k) {
-            const double o = double(b.blocks.origins[k][std::size_t(axis)]);
-            if (o < ownLo || o >= ownHi) continue;  // a neighbour's (its halo here)
-            all.origins.push_back(b.blocks.origins[k]);
-            const auto d = b.blocks.density.begin() + std::ptrdiff_t(k * V);
-            all.density.insert(all.density.end(), d, d + std::ptrdiff_t(V));
-            if (g) {
-                const auto gr = b.blocks.gradient.begin() + std::ptrdiff_t(k * g);
-                all.gradient.insert(all.gradient.end(), gr, gr + std::ptrdiff_t(g));
-            }
-            for (std::size_t v = 0; v < V; ++v) {
-                const float rho = d[std::ptrdiff_t(v)];
-                if (rho > 0) ++all.activeVoxels;
-                all.maxDensity = std::max(all.maxDensity, double(rho));
-            }
-        }
-        const double kept = double(all.blockCount()) * kernels::bytesPerBlock(settings.gradient);
+        appendTile(all, std::move(b.blocks));
+        const double kept = keptBytesOf(all, gradient);
         if (memoryBytes > 0 && kept > memoryBytes / 2)
             throw plume::Error("the step's grid has grown to " + formatBytes(kept) + " after " +
-                               std::to_string(st.tiles) + " of " + std::to_string(tiles.size()) +
+                               std::to_string(k + 1) + " of " + std::to_string(cut.tiles.size()) +
                                " slabs, more than half of " + formatBytes(memoryBytes) +
                                ": raise " + limitFlag + " or coarsen --voxel");
     }
-    xyz = {};
-    if (tiles.size() > 1) all.sortBlocks();
+    if (cut.tiles.size() > 1) all.sortBlocks();
     return out;
+}
+
+TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
+                      const ingest::BakePlan& plan, const kernels::KdeSettings& settings,
+                      kernels::Backend backend, double memoryBytes, const std::string& limitFlag,
+                      double maxTileBytes) {
+    const TileCut cut =
+        cutStep(dataset, step, plan, settings, memoryBytes, limitFlag, maxTileBytes);
+    kernels::KdeSettings ts = settings;
+    ts.limitFlag = limitFlag;
+    return mergeTiles(
+        cut,
+        [&](std::size_t k, double kept, TiledBakeStats& stats) {
+            return bakeTile(dataset, step, plan, ts, backend, cut, k, memoryBytes, kept, stats);
+        },
+        settings.gradient, memoryBytes, limitFlag);
 }
 
 }  // namespace plume::cache

@@ -287,6 +287,9 @@ SourceIdentity Dataset::source() const {
         std::error_code ec;
         std::filesystem::path abs = std::filesystem::weakly_canonical(mImpl->path, ec);
         id.path = (ec ? std::filesystem::absolute(mImpl->path) : abs).string();
+        id.base = std::filesystem::is_directory(id.path, ec)
+                      ? id.path
+                      : std::filesystem::path(id.path).parent_path().string();
         id.size = std::filesystem::file_size(mImpl->path, ec);
         if (ec) id.size = 0;  // a folder or a pattern: the members say what changed
         const auto mtime = std::filesystem::last_write_time(mImpl->path, ec);
@@ -312,15 +315,27 @@ std::vector<std::string> Dataset::files() const {
     return mImpl->reader->files();
 }
 
+std::string nameBelow(const std::string& file, const std::string& base) {
+    const std::filesystem::path f(file);
+    if (!base.empty()) {
+        const std::filesystem::path rel = f.lexically_relative(base);
+        if (!rel.empty() && *rel.begin() != "..") return rel.generic_string();
+    }
+    return f.filename().string();
+}
+
 std::string SourceIdentity::key() const {
     std::uint64_t h = kFnvOffset;
     for (const SourceMember& m : members) {
-        h = fnv1a(m.path.data(), m.path.size(), h);
+        const std::string name = nameBelow(m.path, base);
+        h = fnv1a(name.data(), name.size(), h);
         const std::uint64_t v[3] = {std::uint64_t(m.size), std::uint64_t(m.mtimeNs), m.sample};
         h = fnv1a(v, sizeof v, h);
     }
-    return path + "|" + std::to_string(size) + "|" + std::to_string(mtimeNs) + "|" + layout + "|" +
-           std::to_string(members.size()) + ":" + hex16(h);
+    // "v2": keys before it began with the absolute path (caches keyed so are not served).
+    return "v2|" + std::filesystem::path(path).filename().string() + "|" + std::to_string(size) +
+           "|" + std::to_string(mtimeNs) + "|" + layout + "|" + std::to_string(members.size()) +
+           ":" + hex16(h);
 }
 
 ParticleStep Dataset::readStep(std::size_t i, const ReadRequest& request) const {

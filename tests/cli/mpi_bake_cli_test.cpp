@@ -79,6 +79,19 @@ bool sameCaches(const std::map<std::string, std::vector<char>>& a,
     return true;
 }
 
+/// 100,000 particles in 2 steps: at --k 4 a step's held bake (~8.4 MB) exceeds --memory 7MiB while
+/// its slabs fit, so each is baked in 7 slabs.
+const std::string& slabbedFile() {
+    static const std::string path = [] {
+        const auto dir = scratch() / "mpi-synthetic";
+        const auto r =
+            runPlume("demo synthetic --particles 100000 --steps 2 --quiet --out " + dir.string());
+        EXPECT_EQ(r.rc, 0) << r.err;
+        return (dir / "synthetic.h5part").string();
+    }();
+    return path;
+}
+
 std::size_t count(const std::string& text, const std::string& what) {
     std::size_t n = 0;
     for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
@@ -205,6 +218,97 @@ TEST(MpiBakeCli, ACacheReachedThroughASymlinkedParentIsServed) {
     EXPECT_NE(r.out.find("0 baked"), std::string::npos) << r.out;
 }
 
+TEST(MpiBakeCli, AStepBakedInSlabsIsSpreadOverTheRanksAndEqualsTheOneProcessBake) {
+    // The compact form (byte for byte) and the vdb form with its gradient (but for the UUID).
+    for (const std::string flags : {std::string("--memory 7MiB"),
+                                    std::string("--volume-format vdb --gradient --memory 28MiB")}) {
+        SCOPED_TRACE(flags);
+        const std::string tag = std::to_string(std::hash<std::string>{}(flags) % 1000);
+        const auto one = scratch() / ("mpi-slabs-one-" + tag),
+                   two = scratch() / ("mpi-slabs-two-" + tag);
+        const std::string args = "bake " + slabbedFile() + " --k 4 --backend tbb " + flags;
+        auto r = runPlume(args + " --stats --cache " + one.string());
+        ASSERT_EQ(r.rc, 0) << r.out << r.err;
+        EXPECT_EQ(count(r.out, "slabs along x"), 2u) << r.out;
+        r = runMpi(2, args + " --stats --cache " + two.string());
+        ASSERT_EQ(r.rc, 0) << r.out << r.err;
+        EXPECT_NE(r.out.find("baked 2 steps, 0 from the cache, 0 failed"), std::string::npos)
+            << r.out;
+        EXPECT_EQ(count(r.out, "passes over the step on "), 2u) << r.out;  // slabs spread
+        const auto a = entries(one), b = entries(two);
+        EXPECT_EQ(a.size(), flags.find("gradient") != std::string::npos ? 4u : 2u);
+        EXPECT_TRUE(sameCaches(a, b)) << "the 2-rank cache differs from the one process's";
+        EXPECT_EQ(countFiles(two, ".tile"), 0u) << "tiles were left behind";
+    }
+    // The slabbed bake is the held one: the same maximum as a bake without a bound.
+    const auto held = scratch() / "mpi-slabs-held";
+    auto r =
+        runPlume("bake " + slabbedFile() + " --k 4 --backend tbb --quiet --cache " + held.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string maxLine = "max rho  160.581 over all 2 steps";
+    EXPECT_NE(r.out.find(maxLine), std::string::npos) << r.out;
+    r = runMpi(2, "bake " + slabbedFile() + " --k 4 --backend tbb --memory 7MiB --quiet --cache " +
+                      (scratch() / "mpi-slabs-again").string());
+    EXPECT_NE(r.out.find(maxLine), std::string::npos) << r.out;
+}
+
+TEST(MpiBakeCli, ARankKilledAmongTheSlabsLeavesACacheThatARerunCompletes) {
+    const auto cache = scratch() / "mpi-slabs-killed", one = scratch() / "mpi-slabs-killed-one";
+    const std::string args =
+        "bake " + slabbedFile() + " --k 4 --backend tbb --memory 7MiB --quiet --cache ";
+    auto r = runMpi(2, args + cache.string(), "PLUME_TEST_KILL_TILE=5");
+    EXPECT_NE(r.rc, 0) << r.out << r.err;
+    r = runMpi(2, args + cache.string());
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("baked 2 steps, 0 from the cache"), std::string::npos) << r.out;
+    EXPECT_EQ(countFiles(cache, ".tile"), 0u) << "the killed job's tiles were left behind";
+    r = runPlume(args + one.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_TRUE(sameCaches(entries(one), entries(cache)));
+    r = runMpi(2, args + cache.string());
+    EXPECT_NE(r.out.find("baked 0 steps, 2 from the cache"), std::string::npos) << r.out;
+}
+
+TEST(MpiBakeCli, ACacheBakedAtOnePathIsServedAtAnother) {
+    // Baked at a/, then used at b/ through a hard link of the data and a copy of the cache (how
+    // another machine's mount shows the same files: another path, the same names, sizes and
+    // times), and at c/ through a bind mount of a/ where the machine allows one (unshare -rm).
+    plume::test::TempDir dir;
+    const fs::path a = dir.path() / "a", b = dir.path() / "b", c = dir.path() / "c";
+    fs::create_directories(a / "data");
+    fs::create_directories(b / "data");
+    fs::create_directories(c);
+    fs::copy_file(demoFile(), a / "data" / "karman.h5part");
+    auto r = runMpi(2, "bake " + (a / "data" / "karman.h5part").string() +
+                           " --backend tbb --quiet --cache " + (a / "cache").string());
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    fs::create_hard_link(a / "data" / "karman.h5part", b / "data" / "karman.h5part");
+    fs::copy(a / "cache", b / "cache", fs::copy_options::recursive);
+    auto play = [](const fs::path& root) {
+        return "play " + (root / "data" / "karman.h5part").string() +
+               " --headless --no-prefetch --backend tbb --cache " + (root / "cache").string();
+    };
+    r = runPlume(play(b));
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("8 loaded from disk"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("0 baked"), std::string::npos) << r.out;
+    r = runPlume("cache --list --cache " + (b / "cache").string());
+    EXPECT_NE(r.out.find("also used at " + fs::canonical(b / "data" / "karman.h5part").string()),
+              std::string::npos)
+        << r.out;
+    if (std::system("unshare -rm true >/dev/null 2>&1") != 0) {
+        std::printf("(no bind mount here: unshare -rm is refused; the hard link stood in)\n");
+        return;
+    }
+    const auto out = scratch() / "bind-stdout";
+    const std::string cmd = "unshare -rm sh -c 'mount --bind " + a.string() + " " + c.string() +
+                            " && " + PLUME_BINARY + " " + play(c) + "' >" + out.string() + " 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << plume::test::slurp(out);
+    const std::string text = plume::test::slurp(out);
+    EXPECT_NE(text.find("8 loaded from disk"), std::string::npos) << text;
+    EXPECT_NE(text.find("0 baked"), std::string::npos) << text;
+}
+
 TEST(MpiBakeCli, AnErrorEveryRankMeetsIsSaidOnce) {
     const auto r = runMpi(2, "bake " + (scratch() / "no-such-file.h5part").string() + " --cache " +
                                  (scratch() / "mpi-cache-none").string());
@@ -230,9 +334,10 @@ TEST(MpiBakeCli, ThreadsPerRankAndARank0ThatOnlyServes) {
 }
 
 TEST(MpiBakeCli, MemoryIsEachRanksLimitForAStep) {
-    // 300 KiB holds the read of a 3000-particle step and the first step's planned grid, not the
-    // bake's grid and scratch: every step fails alone, naming --memory, in one process and on
-    // every rank, and nothing is written.
+    // 300 KiB holds neither a 3000-particle step's held bake nor one 8-voxel slab of it in the
+    // half of the bound a slab may take: every step fails alone, naming --memory, in one process
+    // and on every rank (each rank streams and cuts it as one process does), and nothing is
+    // written.
     const auto cache = scratch() / "mpi-cache-memory";
     const std::string args =
         "bake " + demoFile() + " --backend tbb --memory 300KiB --quiet --cache " + cache.string();
@@ -244,7 +349,8 @@ TEST(MpiBakeCli, MemoryIsEachRanksLimitForAStep) {
     EXPECT_EQ(count(r.err, "raise --memory"), 8u) << r.err;
     EXPECT_TRUE(std::regex_search(
         r.err,
-        std::regex(R"(plume bake: rank [01]: step 7: .*limit of 300\.00 KiB: raise --memory)")))
+        std::regex(
+            R"(plume bake: rank [01]: step 7: .*150\.00 KiB a slab may take of the bound: raise --memory)")))
         << r.err;
     EXPECT_NE(r.out.find("baked 0 steps, 0 from the cache, 8 failed"), std::string::npos) << r.out;
     EXPECT_EQ(countFiles(cache, ".vdb") + countFiles(cache, ".bin"), 0u);

@@ -71,24 +71,39 @@ namespace {
 /// particles with its halo, est. 1.9 GiB of the 2.0 GiB a slab may take".
 std::string boundedLine(const cache::TiledBakeStats& s) {
     char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "streamed within --memory: %zu slab%s along %c (%zu passes over the step), the "
-                  "largest %.3g M particles with its halo, est. %s of the %s a slab may take",
-                  s.tiles, s.tiles == 1 ? "" : "s", "xyz"[s.axis], s.passes,
-                  double(s.largestTile) * 1e-6, formatBytes(s.estimatedPeakBytes).c_str(),
-                  formatBytes(s.tileBytes).c_str());
+    std::snprintf(
+        buf, sizeof buf,
+        "streamed within --memory: %zu slab%s along %c (%zu passes over the step%s), "
+        "the largest %.3g M particles with its halo, est. %s of the %s a slab may take",
+        s.tiles, s.tiles == 1 ? "" : "s", "xyz"[s.axis], s.passes,
+        s.ranks > 0
+            ? (" on " + std::to_string(s.ranks) + (s.ranks == 1 ? " rank" : " ranks")).c_str()
+            : "",
+        double(s.largestTile) * 1e-6, formatBytes(s.estimatedPeakBytes).c_str(),
+        formatBytes(s.tileBytes).c_str());
     return buf;
 }
 
 }  // namespace
 
 StepReport bakeStep(cache::StepBaker& baker, std::size_t i, bool catchAll) {
+    return reportStep(i, catchAll, [&] { return std::optional(baker.get(i)); });
+}
+
+StepReport reportStep(std::size_t i, bool catchAll,
+                      const std::function<std::optional<cache::StepOutcome>()>& produce) {
     const auto t0 = std::chrono::steady_clock::now();
     StepReport r;
     r.step = i;
     auto fail = [&](const char* what) { r.failed = true, r.error = what; };
     try {
-        const cache::StepOutcome o = baker.get(i);
+        const std::optional<cache::StepOutcome> made = produce();
+        if (!made) {
+            r.seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            return r;
+        }
+        const cache::StepOutcome& o = *made;
         r.warnings = o.warnings;
         r.fromDisk = o.fromDisk;
         r.device = o.fromDisk ? "" : o.device;

@@ -6,6 +6,8 @@
 #pragma once
 #include <chrono>
 #include <cstddef>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +53,10 @@ struct StepReport {
 /// Bakes (or loads) step `i`. A plume::Error becomes a failed report; with `catchAll` every
 /// exception does (under MPI one rank must not take the job down with it).
 StepReport bakeStep(cache::StepBaker& baker, std::size_t i, bool catchAll);
+/// The report of step `i` from `produce` (its outcome), errors caught as bakeStep does them;
+/// `produce` returning nothing leaves the report empty but for its step and time.
+StepReport reportStep(std::size_t i, bool catchAll,
+                      const std::function<std::optional<cache::StepOutcome>()>& produce);
 
 /// Adds up the reports of a bake and prints as they come: warnings, the --stats line or the
 /// error (naming the rank under MPI), and the progress bar on a terminal.

@@ -97,6 +97,7 @@ void addCacheCommand(CLI::App& app, int& exitCode) {
                 for (const auto& s : sources)
                     j.push_back({{"folder", s.folder.string()},
                                  {"path", s.path},
+                                 {"paths", s.paths},
                                  {"layout", s.layout},
                                  {"orphaned", s.orphaned},
                                  {"orphanReason", s.orphanReason},
@@ -114,11 +115,14 @@ void addCacheCommand(CLI::App& app, int& exitCode) {
                             sources.size());
                 for (const auto& s : sources) {
                     total += s.bytes;
-                    std::printf(
-                        "  %s\n    %zu steps (%s) in %zu parameter sets, %s, last used %s%s%s\n",
-                        s.path.c_str(), s.steps, productsText(s).c_str(), s.parameterSets,
-                        plume::formatBytes(double(s.bytes)).c_str(), when(s.lastUsed).c_str(),
-                        s.orphaned ? "; orphaned: " : "", s.orphanReason.c_str());
+                    std::printf("  %s\n", s.path.c_str());
+                    for (std::size_t p = 1; p < s.paths.size(); ++p)
+                        std::printf("    also used at %s\n", s.paths[p].c_str());
+                    std::printf("    %zu steps (%s) in %zu parameter sets, %s, last used %s%s%s\n",
+                                s.steps, productsText(s).c_str(), s.parameterSets,
+                                plume::formatBytes(double(s.bytes)).c_str(),
+                                when(s.lastUsed).c_str(), s.orphaned ? "; orphaned: " : "",
+                                s.orphanReason.c_str());
                 }
                 std::printf("total %s\n", plume::formatBytes(double(total)).c_str());
             }

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "BakeRun.h"
+#include "ClusterTiles.h"
 #include "MpiJob.h"
 #include "StepRange.h"
 #include "plume/Error.h"
@@ -107,15 +108,16 @@ void setUp(const BakeArgs& args, MpiJob& job, RankSetup& s) {
     s.file = args.bake.inputPath(args.file, args.demo);
     ingest::OpenOptions open = args.dataset.options();
     if (args.dataset.maxRead.empty()) open.maxReadBytes = std::min(open.maxReadBytes, memory);
-    s.ws = std::make_unique<cache::Workspace>(args.bake.workspace(s.file, open));
+    s.ws = std::make_unique<cache::Workspace>(args.bake.workspace(s.file, open, double(memory)));
     s.range = parseStepRange(args.steps, s.ws->dataset().stepCount());
     s.ws->plan(planOptions);
     s.baker.emplace(s.ws->baker(args.products(), args.force));
 }
 
-/// Every rank must bake into the same folder: the same files (size, mtime, sampled bytes, at the
-/// same path) and the same plan. A node that mounts the data elsewhere or sees an older copy
-/// would otherwise fill a second, partial cache without a word.
+/// Every rank must bake into the same folder: the same files (names, sizes, mtimes, sampled
+/// bytes: the key holds no absolute path, so a node may mount the data elsewhere) and the same
+/// plan. A node that sees an older copy would otherwise fill a second, partial cache without a
+/// word.
 void checkSameFolder(MpiJob& job, const RankSetup& s) {
     const cache::DiskCache& disk = s.ws->disk();
     const std::string mine = disk.folder(s.ws->dataset().source(), s.ws->params())
@@ -125,7 +127,7 @@ void checkSameFolder(MpiJob& job, const RankSetup& s) {
     if (mine != root)
         throw plume::Error("rank " + std::to_string(job.rank()) + " would bake into " + mine +
                            ", rank 0 into " + root + ": every rank must see the same files (" +
-                           s.file + ", same path, size and time) and the same flags");
+                           s.file + ": the same names, sizes and times) and the same flags");
 }
 
 /// The busy line(s) of the summary: every rank's time inside its steps, eight to a line.
@@ -209,13 +211,18 @@ int bakeAcrossRanks(const BakeArgs& args) {
         return ds.step(a).count > ds.step(b).count;
     });
     const auto tq = Clock::now();
-    const std::vector<double> busy = job->distribute(
+    std::vector<std::string> cuts;  // steps baked within --memory in slabs: spread below
+    std::vector<double> busy = job->distribute(
         steps,
         [&](std::size_t i) {
             maybeDie(i);
-            return bakeStep(*s.baker, i, true).toJson();
+            return bakeOrCut(*s.ws, *s.baker, i);
         },
         [&](int from, const std::string& text) {
+            if (isCut(text)) {
+                cuts.push_back(text);
+                return;
+            }
             StepReport r;
             try {
                 r = StepReport::fromJson(text);
@@ -225,6 +232,8 @@ int bakeAcrossRanks(const BakeArgs& args) {
             tally.add(r, from);
             std::fflush(stdout);
         });
+    const std::vector<double> tileBusy = spreadTiles(*job, *s.ws, *s.baker, cuts, tally);
+    for (std::size_t r = 0; r < busy.size() && r < tileBusy.size(); ++r) busy[r] += tileBusy[r];
     const double wall = std::chrono::duration<double>(Clock::now() - tq).count();
     const bool writesFailed = job->maxOver(s.ws->disk().writesFailed() ? 1 : 0) != 0;
     int status = 0;

@@ -40,8 +40,9 @@ struct BakeIndex {
 
 /// One source in the cache, for `plume cache --list`.
 struct CacheSourceSummary {
-    std::filesystem::path folder;  ///< root/src-<hash>
-    std::string path;              ///< the source as recorded ("(unknown)" without a record)
+    std::filesystem::path folder;    ///< root/src-<hash>
+    std::string path;                ///< the source as recorded ("(unknown)" without a record)
+    std::vector<std::string> paths;  ///< every path it was used at (the first is `path`)
     std::string layout;
     bool orphaned = false;  ///< its files changed or are gone: nothing here is served
     std::string orphanReason;
@@ -120,6 +121,22 @@ class DiskCache {
     /// Throws CacheWriteError like store().
     std::size_t storeExtent(const ingest::SourceIdentity& source, std::size_t step,
                             const ingest::Extent& extent);
+
+    /// One slab's blocks of a step whose slabs were baked by several processes (the cluster
+    /// bake: tile `k` of `of`), kept in the folder's tiles/ until the step is merged; an entry
+    /// with the envelope like every other. storeTile returns its bytes and throws like store();
+    /// loadTile throws plume::Error naming the file when it is missing, damaged or another's;
+    /// removeTiles removes every tile of `step` (after its merge, or before it is cut anew).
+    std::filesystem::path tilePath(const ingest::SourceIdentity& source,
+                                   const DensityParams& params, std::size_t step, std::size_t k,
+                                   std::size_t of) const;
+    std::size_t storeTile(const ingest::SourceIdentity& source, const DensityParams& params,
+                          std::size_t step, std::size_t k, std::size_t of,
+                          const kernels::KdeBlocks& blocks);
+    kernels::KdeBlocks loadTile(const ingest::SourceIdentity& source, const DensityParams& params,
+                                std::size_t step, std::size_t k, std::size_t of) const;
+    void removeTiles(const ingest::SourceIdentity& source, const DensityParams& params,
+                     std::size_t step) const;
 
     /// Runs a write of the cache (returns its bytes). The first failure is said once in
     /// `warnings` and turns further writes of this DiskCache off: the caller goes on from

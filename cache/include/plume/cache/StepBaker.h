@@ -78,12 +78,14 @@ struct StepInput {
     bool densityOnDisk = false;        ///< only the gradient is missing: the density file is kept
     bool densityLoaded = false;        ///< the density (and its metadata) came from the disk cache
     bool streamed = false;  ///< not read: the bake streams the step within the memory bound
+    std::optional<TiledBake> prebaked;  ///< a streamed density baked elsewhere (StepBaker::finish)
     double readSeconds = 0, loadSeconds = 0;
     std::vector<std::string> warnings;
 };
 
 class StepProduct;
 struct StepContext;
+struct ReadNeedsSummary;
 
 class StepBaker {
   public:
@@ -115,6 +117,17 @@ class StepBaker {
     std::size_t store(const BakedStep& step, const StepStore& pending,
                       std::vector<std::string>* warnings = nullptr) const;
 
+    /// The slabs of a bounded bake spread over processes (the cluster bake): whether read()
+    /// would stream step `i` after `input`'s load (its held bake above the bound and only the
+    /// density to make), its cut, one tile's owned blocks (TiledBake.h's bakeTile with this
+    /// baker's plan, backend and bound), and the step finished from the union of its tiles, each
+    /// from `tiles` (the products after the density and the store: what get() does).
+    bool streams(std::size_t i, const StepInput& input) const;
+    TileCut cut(std::size_t i) const;
+    kernels::BakeOutcome bakeTile(std::size_t i, const TileCut& cut, std::size_t k,
+                                  TiledBakeStats& stats) const;
+    StepOutcome finish(std::size_t i, StepInput& input, const TileCut& cut, const TileFn& tiles);
+
     /// Work done so far, for tests that check that only what a scene asks for is computed.
     std::size_t densityBakes() const noexcept;
     /// Of those, the bakes that also computed the gradient (eq. 2).
@@ -145,6 +158,9 @@ class StepBaker {
     ingest::ParticleStep mRows;   // recycled between steps: no fresh pages per step
     StepInput mInput;             // get()'s, recycled too
     void start(std::size_t i, StepInput& in) const;
+    /// What the products `in` lacks need from the read; `onlyDensity`: no other needs the rows.
+    ReadNeedsSummary pending(const StepInput& in) const;
+    bool streams(std::size_t i, const ReadNeedsSummary& pending) const;
     std::uint32_t all() const noexcept { return (std::uint32_t(1) << mProducts.size()) - 1; }
     void finishMeta(StepInput& in, StepOutcome& out) const;
 };

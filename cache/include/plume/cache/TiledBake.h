@@ -7,6 +7,8 @@
 // another grouping differ in the last bits: within the backends' tolerance).
 #pragma once
 #include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -25,12 +27,30 @@ struct TiledBakeStats {
     double tileBytes = 0;         ///< the working set allowed to one slab (its particles and grid)
     double estimatedPeakBytes = 0;  ///< the largest slab's estimated working set
     double readSeconds = 0, bakeSeconds = 0;
+    int ranks = 0;  ///< the ranks of a cluster bake its slabs were baked on; 0: this process
 };
 
 struct TiledBake {
     kernels::BakeOutcome baked;  ///< the whole step's blocks, sorted by origin
     ingest::StreamedStep step;   ///< time, kept count, drops, warnings
     TiledBakeStats stats;
+};
+
+/// A bounded bake's cut of one step, from its counting pass: which 8-voxel slabs along `axis`
+/// each tile owns. Small: it travels between the ranks of a cluster bake, which bake the tiles
+/// of one step on several ranks (tools/plume/ClusterBake.cpp).
+struct TileCut {
+    struct Tile {
+        std::size_t first = 0, last = 0;  ///< slabs [first, last], counted from `base`
+        std::size_t particles = 0;        ///< with the halo
+        double bytes = 0;                 ///< estimated working set
+    };
+    int axis = 0;
+    std::int64_t base = 0;        ///< the first slab, in 8-voxel units along `axis`
+    std::vector<Tile> tiles;      ///< one: the whole step at once
+    std::size_t unplaceable = 0;  ///< particles no backend can place (beyond 2^23 voxels)
+    ingest::StreamedStep step;    ///< time, kept count, drops, warnings
+    TiledBakeStats stats;         ///< the counting pass's: axis, tileBytes, readSeconds, passes 1
 };
 
 /// Bytes the binned bake holds per particle besides its grid (the particle's float xyz and its
@@ -46,6 +66,26 @@ TiledBake bakeBounded(const ingest::Dataset& dataset, std::size_t step,
                       const ingest::BakePlan& plan, const kernels::KdeSettings& settings,
                       kernels::Backend backend, double memoryBytes,
                       const std::string& limitFlag = "--memory", double maxTileBytes = 0);
+
+/// bakeBounded in its three parts, for a caller that spreads the tiles (the cluster bake):
+/// the counting pass and the cut (throws like bakeBounded for a slab that cannot fit alone);
+TileCut cutStep(const ingest::Dataset& dataset, std::size_t step, const ingest::BakePlan& plan,
+                const kernels::KdeSettings& settings, double memoryBytes,
+                const std::string& limitFlag = "--memory", double maxTileBytes = 0);
+/// tile `k` of `cut` from one more streamed pass: the blocks it owns alone (all of them for a
+/// cut of one tile), unsorted; `keptBytes` is what the caller holds of the step already (its
+/// bake may take what is left of `memoryBytes`); adds its pass and times to `stats`;
+kernels::BakeOutcome bakeTile(const ingest::Dataset& dataset, std::size_t step,
+                              const ingest::BakePlan& plan, const kernels::KdeSettings& settings,
+                              kernels::Backend backend, const TileCut& cut, std::size_t k,
+                              double memoryBytes, double keptBytes, TiledBakeStats& stats);
+/// and the union of the cut's tiles, each from `tile(k, keptBytes, stats)` in turn (its owned
+/// blocks; `keptBytes`: what the union holds so far), checked against the bound as it grows
+/// (throws plume::Error naming `limitFlag`), sorted: what bakeBounded returns.
+using TileFn =
+    std::function<kernels::BakeOutcome(std::size_t k, double keptBytes, TiledBakeStats& stats)>;
+TiledBake mergeTiles(const TileCut& cut, const TileFn& tile, bool gradient, double memoryBytes,
+                     const std::string& limitFlag = "--memory");
 
 /// What the ordinary path (the whole step read, then baked) holds for `particles` with the
 /// plan's grid: the rows (offsets and ids), the bake's xyz and its binned copy, and the grid.

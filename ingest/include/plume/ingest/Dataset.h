@@ -57,13 +57,21 @@ struct SourceMember {
 /// an edit that keeps the size, restores the mtime to the nanosecond and changes no sampled
 /// byte goes unnoticed (docs/RELIABILITY.md).
 struct SourceIdentity {
-    std::string path;  ///< absolute, normalised
+    std::string path;  ///< absolute, normalised (where this process sees the source)
+    std::string base;  ///< the folder the members' names are taken relative to (the file's own
+                       ///< folder, or a series' folder)
     std::uintmax_t size = 0;
     std::int64_t mtimeNs = 0;
     std::string layout;                 ///< layout name + signature
     std::vector<SourceMember> members;  ///< every file the steps are read from
-    std::string key() const;            ///< one string of all of the above
+    /// One string of all of the above but where the files are: names below `base`, sizes,
+    /// times, sampled bytes and the layout. The same files seen through another mount point,
+    /// a bind mount or another machine's path give the same key (a shared cache serves them).
+    std::string key() const;
 };
+
+/// `file`'s name relative to `base` (its file name alone when it does not lie below `base`).
+std::string nameBelow(const std::string& file, const std::string& base);
 
 /// The stamp of one file (size, mtime, sampled bytes); `light` samples fewer bytes (members of
 /// long series). A file that cannot be read gets size 0 and sample 0.
