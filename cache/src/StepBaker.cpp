@@ -163,8 +163,7 @@ kernels::BakeOutcome StepBaker::bakeTile(std::size_t i, const TileCut& cut, std:
 
 StepOutcome StepBaker::finish(std::size_t i, StepInput& in, const TileCut& cut,
                               const TileFn& tiles) {
-    start(i, in);
-    read(i, in);
+    read(i, in);  // starts afresh unless `in` holds step i's load (its warnings are kept)
     if (!in.streamed)
         throw plume::Error("step " + std::to_string(i) +
                            " is not baked within the bound here: its slabs cannot be merged");
