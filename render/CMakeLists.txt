@@ -55,6 +55,7 @@ add_library(plume_render STATIC
   src/ViewerQuery.cpp
   src/ViewerWindow.cpp
   src/VolumeRenderer.cpp
+  src/VolumeResident.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/Shaders.cpp)
 add_library(plume::render ALIAS plume_render)
 target_include_directories(plume_render PUBLIC include PRIVATE src /usr/include/imgui/backends)

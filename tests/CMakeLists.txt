@@ -89,7 +89,7 @@ if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thre
 endif()
 
 add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp render/occlusion_render_test.cpp
-  render/emphasis_shader_test.cpp render/volume_quality_test.cpp render/compact_render_test.cpp render/ray_bounds_test.cpp render/viewer_draw_test.cpp render/products_test.cpp render/output_file_test.cpp render/framing_test.cpp
+  render/emphasis_shader_test.cpp render/volume_quality_test.cpp render/compact_render_test.cpp render/gpu_residency_test.cpp render/ray_bounds_test.cpp render/viewer_draw_test.cpp render/products_test.cpp render/output_file_test.cpp render/framing_test.cpp
   render/viewer_panels_test.cpp render/gl_helpers_test.cpp render/sprite_size_test.cpp ingest/TestFiles.cpp)
 target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo plume::ingest hdf5::hdf5
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)
@@ -133,7 +133,7 @@ endif()
 add_executable(plume_cli_tests cli/cli_test.cpp cli/bake_cli_test.cpp cli/render_cli_test.cpp cli/arrows_cli_test.cpp
   cli/play_cli_test.cpp cli/particles_cli_test.cpp cli/query_cli_test.cpp cli/movie_cli_test.cpp cli/outputs_cli_test.cpp
   cli/reader_checks_cli_test.cpp cli/exit_codes_test.cpp ingest/TestFiles.cpp
-  cli/cache_cli_test.cpp cli/preview_cli_test.cpp)
+  cli/cache_cli_test.cpp cli/preview_cli_test.cpp cli/view_gpu_cli_test.cpp)
 target_include_directories(plume_cli_tests PRIVATE ingest)
 target_link_libraries(plume_cli_tests PRIVATE plume::ingest plume::render hdf5::hdf5 nlohmann_json::nlohmann_json
   GTest::gtest_main plume::warnings)

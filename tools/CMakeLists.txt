@@ -107,6 +107,10 @@ endif()
 add_executable(plume_bench_compact bench/bench_compact.cpp)
 target_link_libraries(plume_bench_compact PRIVATE plume::render plume::cache plume::ingest CLI11::CLI11 plume::warnings)
 
+# The viewer's GPU residency (issue 15 item 3, --gpu-memory): upload on that path vs the one-step path.
+add_executable(plume_bench_gpumem bench/bench_gpumem.cpp)
+target_link_libraries(plume_bench_gpumem PRIVATE plume::render plume::cache plume::ingest CLI11::CLI11 plume::warnings)
+
 # The preview's quality table (issue 16): preview frames against the exact frame, and their time.
 add_executable(plume_bench_preview bench/bench_preview.cpp)
 target_link_libraries(plume_bench_preview PRIVATE plume::render plume::cache plume::ingest CLI11::CLI11 plume::warnings)

@@ -620,7 +620,6 @@ StepCacheStats StepCache::stats() const {
     s.residentBytes = d.residentBytes;
     s.residentSteps = d.resident.size();
     s.gpuBudgetBytes = d.opt.gpuMemoryBudget;
-    s.gpuResidentBytes = 0;
     s.generation = d.generation;
     s.prefetchDepth = d.depth;
     s.ioQueue = d.ioQueue.size();

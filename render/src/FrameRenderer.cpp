@@ -97,12 +97,23 @@ std::uint64_t FrameRenderer::revision() const noexcept {
 }
 
 void FrameRenderer::upload(const cache::BakedStep& step) {
+    take(step, false);
+}
+
+void FrameRenderer::show(const cache::BakedStep& step) {
+    take(step, true);
+}
+
+void FrameRenderer::take(const cache::BakedStep& step, bool resident) {
     Impl& m = *mImpl;
     ++m.revision;
     const auto t0 = Clock::now();
-    // The volume only when the step has a density: in the particle modes none is baked, and the
-    // previous volume must not linger behind the particles.
-    m.volume.upload(step);
+    // Every step replaces the volume drawn, even without a density: in the particle modes none
+    // is baked, and the previous volume must not linger behind the particles.
+    if (resident)
+        m.volume.show(step);
+    else
+        m.volume.upload(step);
     m.hasVolume = step.hasVolume();
     for (int a = 0; a < 3; ++a) m.origin[a] = step.frame.origin[std::size_t(a)];
     if (step.particles)

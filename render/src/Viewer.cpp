@@ -83,6 +83,7 @@ class ViewerLoop {
           mProducts(mOptions.products ? std::optional(mOptions.products(mScene)) : std::nullopt) {
         mUi.aoSamples = mScene.ambientOcclusion.samples;
         mUi.colourIndex = colourMapIndex(mScene.colourMap);
+        mRenderer.volume().setGpuBudget(options.gpuMemoryBudget);
         mRenderer.addGeometryPass(
             [this](const Scene& sc, const ViewSetup& v, int, int) { mArrows.draw(sc, v); });
     }
@@ -148,6 +149,10 @@ class ViewerLoop {
                : mShowingPreview               ? Picture::Preview
                                                : Picture::Nothing;
     }
+    /// The GPU residency line (gpuResidencyLine) printed on leaving after --frames.
+    void printGpuResidency() {
+        std::printf("viewer: %s\n", gpuResidencyLine(mRenderer.volume().residency()).c_str());
+    }
     /// Stops the playhead where it is (a scripted run waiting for its screenshot).
     void stopPlaying() {
         if (mPlayer.playing()) mPlayer.togglePlay();
@@ -196,12 +201,22 @@ class ViewerLoop {
         } else if (view.data && (view.data.get() != mShown || mShowingPreview)) {
             mHold = view.data;
             mShown = mHold.get();
-            mRenderer.upload(*mHold);
+            mRenderer.show(*mHold);  // from the GPU when still resident (--gpu-memory)
             mReference.noteStep(mHold->meta.maxDensity);
             mShowingPreview = false;
+            noteGpuBudget(std::size_t(mHold->meta.step));
         }
         mArrows.update(mScene, mShown);
         mQuery.update(mShown, mRenderer);
+    }
+
+    /// A step whose volume alone exceeds the GPU budget: said in the panel while it is shown,
+    /// and once on stderr.
+    void noteGpuBudget(std::size_t step) {
+        const GpuResidency g = mRenderer.volume().residency();
+        mUi.gpuWarning = g.overBudgetBytes ? gpuOverBudgetText(step, g) : "";
+        if (!mUi.gpuWarning.empty() && !mGpuWarned)
+            std::fprintf(stderr, "warning: %s\n", mUi.gpuWarning.c_str()), mGpuWarned = true;
     }
 
     /// An unbaked step under the playhead that nothing is working on yet: its preview is made
@@ -364,6 +379,7 @@ class ViewerLoop {
     std::string mPlayheadError;
     PictureMemo mPicture;
     PictureFrame mPictureFrame = PictureFrame::None;
+    bool mGpuWarned = false;  // the over-budget warning went to stderr
 };
 
 /// Frame periods of a scripted run (--frames), printed on leaving: those that drew their picture
@@ -452,7 +468,7 @@ void runViewer(cache::StepCache& initialSteps, cache::DensityReference& referenc
                 options.screenshotWaitSeconds)
                 break;
         }
-        if (options.exitAfterFrames) periods.print();
+        if (options.exitAfterFrames) periods.print(), loop.printGpuResidency();
         const double waited =
             waitingSince ? std::chrono::duration<double>(Clock::now() - *waitingSince).count()
                          : 0.0;

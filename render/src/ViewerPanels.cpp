@@ -149,7 +149,7 @@ void occlusionPanel(Scene& scene, ViewerUi& ui) {
     ImGui::PopStyleColor();
 }
 
-void cacheSection(cache::StepCache& steps, ViewerUi& ui) {
+void cacheSection(cache::StepCache& steps, ViewerUi& ui, FrameRenderer& renderer) {
     const cache::StepCacheStats st = steps.stats();
     ImGui::TextWrapped("resident %.1f / %.1f MiB (%zu steps)",
                        plume::toMiB(double(st.residentBytes)), plume::toMiB(double(st.budgetBytes)),
@@ -162,6 +162,7 @@ void cacheSection(cache::StepCache& steps, ViewerUi& ui) {
     ImGui::TextWrapped("load %.0f ms  read %.0f ms  bake %.0f ms", 1e3 * st.loadSeconds,
                        1e3 * st.readSeconds, 1e3 * st.bakeSeconds);
     ImGui::TextWrapped("frame %.1f ms  picture %.1f ms", ui.frameMs, ui.renderMs);
+    ImGui::TextWrapped("%s", gpuResidencyLine(renderer.volume().residency()).c_str());
 }
 
 /// Damaged entries being rebaked, a cache that cannot be written: said, never silent (stderr,
@@ -174,6 +175,7 @@ void cacheWarnings(cache::StepCache& steps, ViewerUi& ui) {
     }
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.75f, 0.3f, 1.0f));
     for (const std::string& w : ui.cacheWarnings) ImGui::TextWrapped("%s", w.c_str());
+    if (!ui.gpuWarning.empty()) ImGui::TextWrapped("%s", ui.gpuWarning.c_str());
     ImGui::PopStyleColor();
 }
 
@@ -244,10 +246,36 @@ PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayou
     if (ImGui::CollapsingHeader("Find particles",
                                 c.query.startsOpen() ? ImGuiTreeNodeFlags_DefaultOpen : 0))
         c.query.panel();
-    if (ImGui::CollapsingHeader("Cache")) cacheSection(steps, c.ui);
+    if (ImGui::CollapsingHeader("Cache")) cacheSection(steps, c.ui, c.renderer);
     ImGui::PopItemWidth();
     ImGui::End();
     return act;
+}
+
+std::string gpuResidencyLine(const GpuResidency& g) {
+    const std::string budget =
+        g.budgetBytes ? plume::formatBytes(double(g.budgetBytes)) : std::string("0 (one step)");
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "GPU: %zu steps resident, %.1f MiB of %s, uploads %llu (mean %.1f ms), %llu "
+                  "shown without upload, %llu evictions",
+                  g.residentSteps, plume::toMiB(double(g.residentBytes)), budget.c_str(),
+                  static_cast<unsigned long long>(g.uploads),
+                  g.uploads ? 1e3 * g.uploadSeconds / double(g.uploads) : 0.0,
+                  static_cast<unsigned long long>(g.residentShows),
+                  static_cast<unsigned long long>(g.evictions));
+    return b;
+}
+
+std::string gpuOverBudgetText(std::size_t step, const GpuResidency& g) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "step %zu's volume needs %.1f MiB on the GPU, more than --gpu-memory (%s): it "
+                  "is shown alone, over the budget, and no other step stays resident; raise "
+                  "--gpu-memory to keep steps resident",
+                  step, plume::toMiB(double(g.overBudgetBytes)),
+                  plume::formatBytes(double(g.budgetBytes)).c_str());
+    return b;
 }
 
 void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string& label,

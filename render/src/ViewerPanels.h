@@ -38,6 +38,7 @@ struct ViewerUi {
     std::string status;   ///< what the last button did
     bool statusFailed = false;
     std::vector<std::string> cacheWarnings;  ///< the latest few (all go to stderr)
+    std::string gpuWarning;  ///< the step shown exceeds the GPU budget alone ("" it fits)
     double frameMs = 0, renderMs = 0;
     bool help = false;  ///< the keyboard shortcuts panel
 };
@@ -69,6 +70,13 @@ struct PanelContext {
 
 /// The side bar: buttons, then the view, volume, particles, arrows, AO, query and cache sections.
 PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayout& layout);
+/// "GPU: 3 steps resident, 21.9 MiB of 512.00 MiB, uploads 3 (mean 1.2 ms), 9 shown without
+/// upload, 0 evictions": the cache panel's line and the one the viewer prints on leaving after
+/// --frames.
+std::string gpuResidencyLine(const GpuResidency& g);
+/// What the panel and stderr say when the volume of `step` alone exceeds the GPU budget.
+std::string gpuOverBudgetText(std::size_t step, const GpuResidency& g);
+
 /// The colour legend of the particle modes, anchored to the picture's bottom right (nothing in
 /// volume mode or without a colour). `label` names what the colours show.
 void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string& label,

@@ -13,6 +13,7 @@
 #include "Gl.h"
 #include "RayBounds.h"
 #include "ShaderPrograms.h"
+#include "VolumeResident.h"
 #include "VolumeTransfer.h"
 #include "plume/Error.h"
 #include "plume/render/ColourMap.h"
@@ -21,59 +22,28 @@ namespace plume::render {
 
 using Clock = std::chrono::steady_clock;
 
-namespace {
-
-constexpr std::uint32_t kTransparent = 0x80000000u, kPresent = 0x40000000u;
-
-// The page table as the shader reads it: kPresent | the brick's atlas place (x | y << 10 |
-// z << 20, in bricks) for a brick slot s + 1, 0 for an empty block (shaders/volume.frag).
-std::vector<std::uint32_t> packedPage(const std::vector<std::uint32_t>& page,
-                                      const std::array<int, 3>& slots) {
-    std::vector<std::uint32_t> out(page.size(), 0);
-    const std::uint32_t sx = std::uint32_t(std::max(slots[0], 1)),
-                        sy = std::uint32_t(std::max(slots[1], 1));
-    for (std::size_t i = 0; i < page.size(); ++i)
-        if (const std::uint32_t e = page[i]; e != 0) {
-            const std::uint32_t s = e - 1;
-            out[i] = kPresent | (s % sx) | (s / sx % sy) << 10 | (s / (sx * sy)) << 20;
-        }
-    return out;
-}
-
-}  // namespace
-
 struct VolumeRenderer::Impl {
     // The raycaster in variants (shaded or not, baked gradient or central differences, AO or
     // not), compiled on first use: see the note in shaders/volume.frag.
     std::map<unsigned, gl::Program> programs;
     const gl::Program* program = nullptr;  // the variant of the current draw
     gl::VertexArray vao;
-    gl::Texture page, density, gradient, colourMap;
+    gl::Texture colourMap;
     std::string colourMapName;
     gl::RenderTarget target;  // colour, first-hit depth
-    // The uploaded step.
-    bool hasGradient = false;
-    float unit = 1;  // density of a normalised texel of 1 (BrickVolume::unit)
-    std::array<int, 3> blockLo{0, 0, 0}, pageDim{0, 0, 0}, atlasSize{1, 1, 1};
-    double origin[3] = {0, 0, 0};
-    double voxel = 1;
-    double opacityScale = 1;  // the volume's voxel over the one its opacity is meant for
-    double boxLo[3] = {0, 0, 0}, boxHi[3] = {0, 0, 0};
-    // The step's ambient occlusion (issue 8), when it has one: bricks of its own, R8.
-    gl::Texture aoPage, ao;
-    bool hasAo = false;
-    std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoAtlasSize{1, 1, 1};
-    double aoVoxel = 1, aoShift[3] = {0, 0, 0};
+    // The uploaded steps within the GPU budget (VolumeResident.h): the front is drawn; `blank`
+    // stands in for the textures a step lacks (and for every one before the first upload).
+    VolumeResidency residency;
+    VolumeResident blank;
+    GpuResidency counts;  // uploads and resident shows (the rest comes from `residency`)
+    const VolumeResident* lastDrawn = nullptr;  // whose classification the page table carries
     RenderStats stats;
     // Pre-integration tables (issue 20) by colour map, emphasis and step: the viewer alternates
     // between the still and the moving step, so a few stay resident.
     std::map<std::string, gl::Texture> preintTables;
     GLuint preintCurrent = 0;
-    // Transfer-function-aware skipping: the page table (brick slot + 1) and as uploaded
-    // (packedPage), the brick ranges, and the classification the GPU's page table now carries
-    // (the high bit of each entry).
-    std::vector<std::uint32_t> pageHost, pagePacked;
-    BrickVolume ranges;  // only brickMin / brickMax
+    // The classification the GPU's page table of the drawn step now carries (the high bit of
+    // each entry): cleared when another step is drawn.
     std::string transparencyKey;
     // Ray bounds: the faces between sampled and skipped blocks, rasterised before the march.
     std::unique_ptr<RayBounds> rayBounds;
@@ -104,10 +74,26 @@ struct VolumeRenderer::Impl {
         return it->second.get();
     }
 
+    /// The step being drawn (the blank volume before the first upload).
+    const VolumeResident& drawn() const { return residency.front() ? *residency.front() : blank; }
+    /// A texture of the drawn step, or the blank one when it has none.
+    GLuint texture(const gl::Texture VolumeResident::*which) const {
+        const GLuint t = (drawn().*which).get();
+        return t ? t : (blank.*which).get();
+    }
+    /// Makes `r` the drawn step: its classification and ray bounds are made at the next draw.
+    void drawing(const VolumeResident& r) {
+        transparencyKey.clear();
+        stats.bricks = r.bricks;
+        stats.gpuBytes = r.textureBytes;
+        stats.transparentBricks = 0;
+    }
+
     // Marks the page entries of bricks the scene makes transparent (re-uploads the page table
     // only when the emphasis, the normalisation, the threshold or skipping changed).
     void classify(const Scene& scene, double invRef) {
-        if (pageHost.empty()) return;
+        const VolumeResident& v = drawn();
+        if (v.pageHost.empty()) return;
         const bool on = scene.emptySpaceSkipping;
         char key[160];
         std::snprintf(key, sizeof key, "%d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0,
@@ -115,22 +101,22 @@ struct VolumeRenderer::Impl {
                       scene.emphasis.alpha2, invRef, scene.skipOpacity);
         if (transparencyKey == key) return;
         transparencyKey = key;
-        std::vector<std::uint32_t> marked = pagePacked;
+        std::vector<std::uint32_t> marked = packedPage(v.pageHost, v.slots);
         stats.transparentBricks = 0;
         if (on) {
             const std::vector<std::uint8_t> clear =
-                transparentBricks(ranges, scene.emphasis, invRef, scene.skipOpacity);
+                transparentBricks(v.ranges, scene.emphasis, invRef, scene.skipOpacity);
             for (std::size_t i = 0; i < marked.size(); ++i)
-                if (const std::uint32_t e = pageHost[i]; e != 0 && clear[e - 1])
-                    marked[i] |= kTransparent, ++stats.transparentBricks;
+                if (const std::uint32_t e = v.pageHost[i]; e != 0 && clear[e - 1])
+                    marked[i] |= kPageTransparent, ++stats.transparentBricks;
         }
-        glTextureSubImage3D(page.get(), 0, 0, 0, 0, pageDim[0], pageDim[1], pageDim[2],
+        glTextureSubImage3D(v.page.get(), 0, 0, 0, 0, v.pageDim[0], v.pageDim[1], v.pageDim[2],
                             GL_RED_INTEGER, GL_UNSIGNED_INT, marked.data());
         // Without skipping the march samples every block of the box: the bounds are the box's
         // faces (the same pixels, and only those, run the shader: a fair peer).
-        const double lattice[3] = {boxLo[0], boxLo[1], boxLo[2]};
-        rayBounds->setFaces(on ? marked : std::vector<std::uint32_t>(marked.size(), 1u), pageDim,
-                            lattice, 8.0 * voxel);
+        const double lattice[3] = {v.boxLo[0], v.boxLo[1], v.boxLo[2]};
+        rayBounds->setFaces(on ? marked : std::vector<std::uint32_t>(marked.size(), 1u), v.pageDim,
+                            lattice, 8.0 * v.voxel);
         stats.rayBoundFaces = rayBounds->faces();
     }
 
@@ -149,18 +135,6 @@ struct VolumeRenderer::Impl {
             it = programs.emplace(key, gl::Program(shaders::volumeProgram(key))).first;
         return it->second;
     }
-
-    static gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format,
-                                     GLenum type, const void* data, GLenum filter) {
-        gl::Texture t = gl::createTexture(GL_TEXTURE_3D);
-        glTextureStorage3D(t.get(), 1, internal, w, h, d);
-        glTextureSubImage3D(t.get(), 0, 0, 0, 0, w, h, d, format, type, data);
-        glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, GLint(filter));
-        glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, GLint(filter));
-        for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-            glTextureParameteri(t.get(), wrap, GL_CLAMP_TO_EDGE);
-        return t;
-    }
 };
 
 VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
@@ -173,13 +147,12 @@ VolumeRenderer::VolumeRenderer() : mImpl(std::make_unique<Impl>()) {
     // An empty volume until the first upload.
     const float zero[3] = {0, 0, 0};
     const std::uint32_t none = 0;
-    mImpl->page =
-        Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
-    mImpl->density = Impl::volumeTexture(GL_R32F, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
-    mImpl->gradient = Impl::volumeTexture(GL_RGB32F, 1, 1, 1, GL_RGB, GL_FLOAT, zero, GL_LINEAR);
-    mImpl->aoPage =
-        Impl::volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
-    mImpl->ao = Impl::volumeTexture(GL_R8, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
+    VolumeResident& b = mImpl->blank;
+    b.page = volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
+    b.density = volumeTexture(GL_R32F, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
+    b.gradient = volumeTexture(GL_RGB32F, 1, 1, 1, GL_RGB, GL_FLOAT, zero, GL_LINEAR);
+    b.aoPage = volumeTexture(GL_R32UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &none, GL_NEAREST);
+    b.ao = volumeTexture(GL_R8, 1, 1, 1, GL_RED, GL_FLOAT, zero, GL_LINEAR);
     mImpl->rayBounds = std::make_unique<RayBounds>();
     gl::check("renderer set-up");
 }
@@ -199,87 +172,58 @@ RayBoundsCoverage VolumeRenderer::rayBoundsCoverage() const {
 }
 
 void VolumeRenderer::upload(const cache::BakedStep& step) {
+    uploadAs(step, "");
+}
+
+bool VolumeRenderer::show(const cache::BakedStep& step) {
+    Impl& m = *mImpl;
+    // A step without a volume holds nothing worth keeping (the particle modes): transient.
+    const std::string key = step.hasVolume() ? residencyKey(step) : "";
+    if (const VolumeResident* r = m.residency.find(key)) {
+        if (r != m.lastDrawn) m.drawing(*r), m.lastDrawn = r;
+        m.stats.uploadSeconds = 0;
+        ++m.counts.residentShows;
+        return false;
+    }
+    uploadAs(step, key);
+    return true;
+}
+
+void VolumeRenderer::uploadAs(const cache::BakedStep& step, const std::string& key) {
     const auto t0 = Clock::now();
     Impl& m = *mImpl;
-    BrickVolume built;
-    const BrickVolume& v =
-        bricksOf(step, built);  // the compact form as it is, or float bricks built now
-    m.unit = v.unit;
-    m.voxel = v.voxelSize;
-    // A preview's coarser voxel: its samples are opaque as over the exact bake's voxels.
-    m.opacityScale = v.opacityVoxel > 0 ? v.voxelSize / v.opacityVoxel : 1.0;
-    for (int a = 0; a < 3; ++a) m.origin[a] = v.origin[std::size_t(a)];
-    m.stats.bricks = v.bricks;
-    m.stats.gpuBytes = 0;
-    m.stats.transparentBricks = 0;
-    m.pageHost = v.page;
-    m.pagePacked.clear();
-    m.ranges.brickMin = v.brickMin, m.ranges.brickMax = v.brickMax;
-    m.transparencyKey.clear();
-    if (v.empty()) {
-        m.boxLo[0] = m.boxLo[1] = m.boxLo[2] = 0;
-        m.boxHi[0] = m.boxHi[1] = m.boxHi[2] = 0;
-        m.pageDim = {0, 0, 0};
-        m.hasGradient = false;
-    } else {
-        m.blockLo = v.blockLo, m.pageDim = v.pageDim, m.atlasSize = v.atlasSize();
-        for (int a = 0; a < 3; ++a) {
-            m.boxLo[a] = double(v.blockLo[std::size_t(a)]) * 8.0 * v.voxelSize;
-            m.boxHi[a] =
-                double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
-        }
-        m.pagePacked = packedPage(v.page, v.slots);
-        m.page =
-            Impl::volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2], GL_RED_INTEGER,
-                                GL_UNSIGNED_INT, m.pagePacked.data(), GL_NEAREST);
-        const auto as = v.atlasSize();
-        // The texels as they are: float, or UNORM codes that the shader scales by the unit.
-        const bool f32 = v.format == cache::TexelFormat::F32,
-                   u16 = v.format == cache::TexelFormat::U16;
-        const GLenum internal = f32 ? GL_R32F : u16 ? GL_R16 : GL_R8;
-        const GLenum type = f32 ? GL_FLOAT : u16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE;
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        m.density =
-            Impl::volumeTexture(internal, as[0], as[1], as[2], GL_RED, type, v.texels(), GL_LINEAR);
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-        const std::size_t texels = v.texelCount();
-        m.stats.gpuBytes = v.page.size() * 4 + texels * cache::texelBytes(v.format);
-        m.hasGradient = !v.gradient.empty();
-        if (m.hasGradient) {
-            // Float32: |grad rho| in world units reaches 4e5 at 1e7 particles (rho 4545 over
-            // h = 0.012), past half floats' 65504: RGBA16F turned those texels into Inf (black
-            // specks in the shaded picture).
-            m.gradient = Impl::volumeTexture(GL_RGB32F, as[0], as[1], as[2], GL_RGB, GL_FLOAT,
-                                             v.gradient.data(), GL_LINEAR);
-            m.stats.gpuBytes += texels * 12;
-        }
-    }
-    m.hasAo = step.occlusion && !step.occlusion->empty();
-    if (m.hasAo) {  // the AO grid through the same brick builder (A as its "density")
-        const kernels::OcclusionGrid& g = *step.occlusion;
-        cache::BakedStep a;
-        a.blocks.origins = g.origins;
-        a.blocks.density.resize(g.values.size());
-        for (std::size_t i = 0; i < g.values.size(); ++i)
-            a.blocks.density[i] = float(g.values[i]) / 255.0f;
-        a.frame = g.frame;
-        const BrickVolume av = buildBrickVolume(a);
-        m.aoBlockLo = av.blockLo, m.aoPageDim = av.pageDim, m.aoAtlasSize = av.atlasSize();
-        m.aoVoxel = g.frame.voxelSize;
-        for (int k = 0; k < 3; ++k)
-            m.aoShift[k] = g.frame.origin[std::size_t(k)] - step.frame.origin[std::size_t(k)];
-        const std::vector<std::uint32_t> aoPage = packedPage(av.page, av.slots);
-        m.aoPage = Impl::volumeTexture(GL_R32UI, av.pageDim[0], av.pageDim[1], av.pageDim[2],
-                                       GL_RED_INTEGER, GL_UNSIGNED_INT, aoPage.data(), GL_NEAREST);
-        const auto as = av.atlasSize();
-        m.ao = Impl::volumeTexture(GL_R8, as[0], as[1], as[2], GL_RED, GL_FLOAT, av.density.data(),
-                                   GL_LINEAR);
-        m.stats.gpuBytes +=
-            av.page.size() * 4 + std::size_t(as[0]) * std::size_t(as[1]) * std::size_t(as[2]);
-    }
-    gl::check("volume upload");
+    VolumeStaging staged = stageVolume(step);
+    // Room first, then the textures: the evicted ones are deleted before the new ones exist.
+    m.residency.makeRoom(staged.bytes());
+    VolumeResident r = uploadVolume(step, staged);
+    r.key = key;
+    m.lastDrawn = &m.residency.insert(std::move(r));
+    m.drawing(*m.lastDrawn);
     glFinish();
     m.stats.uploadSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    ++m.counts.uploads;
+    m.counts.uploadSeconds += m.stats.uploadSeconds;
+    const std::size_t budget = m.residency.budget();
+    m.counts.overBudgetBytes = budget > 0 && staged.bytes() > budget ? staged.bytes() : 0;
+}
+
+void VolumeRenderer::setGpuBudget(std::size_t bytes) {
+    mImpl->residency.setBudget(bytes);
+}
+
+GpuResidency VolumeRenderer::residency() const {
+    const Impl& m = *mImpl;
+    GpuResidency g = m.counts;
+    g.budgetBytes = m.residency.budget();
+    g.residentBytes = m.residency.bytes();
+    g.residentSteps = m.residency.steps();
+    g.evictions = m.residency.counts().evictions;
+    g.texturesDeleted = m.residency.counts().texturesDeleted;
+    return g;
+}
+
+std::vector<unsigned> VolumeRenderer::residentTextures() const {
+    return mImpl->residency.textureNames();
 }
 
 Image VolumeRenderer::render(const Scene& scene, int width, int height, double densityReference,
@@ -313,8 +257,8 @@ unsigned VolumeRenderer::firstHitTexture() const noexcept {
 }
 
 void VolumeRenderer::bounds(double lo[3], double hi[3], double origin[3]) const {
-    for (int a = 0; a < 3; ++a)
-        lo[a] = mImpl->boxLo[a], hi[a] = mImpl->boxHi[a], origin[a] = mImpl->origin[a];
+    const VolumeResident& v = mImpl->drawn();
+    for (int a = 0; a < 3; ++a) lo[a] = v.boxLo[a], hi[a] = v.boxHi[a], origin[a] = v.origin[a];
 }
 
 void VolumeRenderer::draw(const Scene& scene, int width, int height, double densityReference,
@@ -334,10 +278,11 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
         m.target =
             gl::RenderTarget("volume render target", width, height,
                              {{GL_COLOR_ATTACHMENT0, GL_RGBA8}, {GL_COLOR_ATTACHMENT1, GL_R32F}});
+    const VolumeResident& v = m.drawn();
     const ViewSetup view =
-        viewFor(scene, m.boxLo, m.boxHi, m.origin, double(width) / double(height));
-    const bool ao = m.hasAo && scene.ambientOcclusion.enabled;
-    m.program = &m.variant(scene.shading != Shading::None || scene.silhouettes, m.hasGradient, ao,
+        viewFor(scene, v.boxLo, v.boxHi, v.origin, double(width) / double(height));
+    const bool ao = v.hasAo && scene.ambientOcclusion.enabled;
+    m.program = &m.variant(scene.shading != Shading::None || scene.silhouettes, v.hasGradient, ao,
                            scene.preintegration, scene.silhouettes);
     const gl::Program& p = *m.program;
     p.setMatrix("uInvViewProj", view.invViewProj);
@@ -346,19 +291,19 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform3("uEye", float(view.eye[0]), float(view.eye[1]), float(view.eye[2]));
     m.uniform("uPage", 0), m.uniform("uDensity", 1), m.uniform("uGradient", 2),
         m.uniform("uColourMap", 3);
-    m.uniform3i("uBlockLo", m.blockLo), m.uniform3i("uPageDim", m.pageDim);
-    m.uniform3("uAtlasSize", float(m.atlasSize[0]), float(m.atlasSize[1]), float(m.atlasSize[2]));
-    m.uniform("uVoxel", float(m.voxel));
-    m.uniform3("uBoxLo", float(m.boxLo[0]), float(m.boxLo[1]), float(m.boxLo[2]));
-    m.uniform3("uBoxHi", float(m.boxHi[0]), float(m.boxHi[1]), float(m.boxHi[2]));
+    m.uniform3i("uBlockLo", v.blockLo), m.uniform3i("uPageDim", v.pageDim);
+    m.uniform3("uAtlasSize", float(v.atlasSize[0]), float(v.atlasSize[1]), float(v.atlasSize[2]));
+    m.uniform("uVoxel", float(v.voxel));
+    m.uniform3("uBoxLo", float(v.boxLo[0]), float(v.boxLo[1]), float(v.boxLo[2]));
+    m.uniform3("uBoxHi", float(v.boxHi[0]), float(v.boxHi[1]), float(v.boxHi[2]));
     const double ref = scene.densityReference.value_or(densityReference);
     const double invRef = ref > 0 && std::isfinite(ref) ? 1.0 / ref : 0.0;
-    m.uniform("uInvReference", float(invRef * double(m.unit)));  // texel * unit / reference
+    m.uniform("uInvReference", float(invRef * double(v.unit)));  // texel * unit / reference
     m.classify(scene, invRef);
-    const double opacitySteps = scene.rayStep * m.opacityScale;
+    const double opacitySteps = scene.rayStep * v.opacityScale;
     // Each ray from its first sampled brick to its last (RayBounds.h; without skipping every
     // block of the box is sampled).
-    m.stats.rayBounded = m.useRayBounds && !m.pageHost.empty() &&
+    m.stats.rayBounded = m.useRayBounds && !v.pageHost.empty() &&
                          m.rayBounds->draw(view, scene.camera.fovDeg, width, height);
     m.uniform("uHasBounds", m.stats.rayBounded ? 1 : 0);
     m.uniform("uRayBounds", 9);
@@ -384,11 +329,11 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
     m.uniform("uLayerColour", 4), m.uniform("uLayerDepth", 5);
     m.uniform("uHasAo", ao ? 1 : 0);
     m.uniform("uAoPage", 6), m.uniform("uAo", 7);
-    m.uniform3i("uAoBlockLo", m.aoBlockLo), m.uniform3i("uAoPageDim", m.aoPageDim);
-    m.uniform3("uAoAtlasSize", float(m.aoAtlasSize[0]), float(m.aoAtlasSize[1]),
-               float(m.aoAtlasSize[2]));
-    m.uniform("uAoVoxel", float(m.aoVoxel));
-    m.uniform3("uAoShift", float(m.aoShift[0]), float(m.aoShift[1]), float(m.aoShift[2]));
+    m.uniform3i("uAoBlockLo", v.aoBlockLo), m.uniform3i("uAoPageDim", v.aoPageDim);
+    m.uniform3("uAoAtlasSize", float(v.aoAtlasSize[0]), float(v.aoAtlasSize[1]),
+               float(v.aoAtlasSize[2]));
+    m.uniform("uAoVoxel", float(v.aoVoxel));
+    m.uniform3("uAoShift", float(v.aoShift[0]), float(v.aoShift[1]), float(v.aoShift[2]));
     m.uniform("uAoStrength", float(scene.ambientOcclusion.strength));
 
     const gl::BindScope bound(
@@ -410,11 +355,12 @@ void VolumeRenderer::draw(const Scene& scene, int width, int height, double dens
         glStencilMask(0);
     }
     glUseProgram(p.get());
-    glBindTextureUnit(0, m.page.get());
-    glBindTextureUnit(1, m.density.get());
-    glBindTextureUnit(2, m.gradient.get());
+    glBindTextureUnit(0, m.texture(&VolumeResident::page));
+    glBindTextureUnit(1, m.texture(&VolumeResident::density));
+    glBindTextureUnit(2, m.texture(&VolumeResident::gradient));
     glBindTextureUnit(3, m.colourMap.get());
-    glBindTextureUnit(6, m.aoPage.get()), glBindTextureUnit(7, m.ao.get());
+    glBindTextureUnit(6, m.texture(&VolumeResident::aoPage));
+    glBindTextureUnit(7, m.texture(&VolumeResident::ao));
     if (scene.preintegration) glBindTextureUnit(8, m.preintCurrent);
     glBindTextureUnit(9, m.stats.rayBounded ? m.rayBounds->texture() : 0);
     if (layer)

@@ -31,7 +31,7 @@ namespace plume::cli {
 namespace {
 
 struct ViewArgs {
-    std::string file, demo, scene, steps, memory = "1GiB", screenshot,
+    std::string file, demo, scene, steps, memory = "1GiB", gpuMemory = "512MiB", screenshot,
                                           saveScene = "plume-scene.json", query;
     double fps = 10;
     std::size_t frames = 0;
@@ -52,6 +52,10 @@ CLI::Option* addViewFlags(CLI::App& cmd, ViewArgs& a) {
     cmd.add_option("--scene", a.scene, "Scene file to start from (docs/SCENE.md)");
     cmd.add_option("--steps", a.steps, "Range a:b to play (default: all)");
     cmd.add_option("--memory", a.memory, "Memory budget of the streaming cache")
+        ->capture_default_str();
+    cmd.add_option("--gpu-memory", a.gpuMemory,
+                   "GPU budget of uploaded volumes: steps shown again while resident are not "
+                   "uploaded again (on llvmpipe this is process memory); 0 = one step only")
         ->capture_default_str();
     cmd.add_option("--fps", a.fps, "Playback rate, steps per second")->capture_default_str();
     cmd.add_flag("--play", a.play, "Start playing");
@@ -161,6 +165,7 @@ void runView(const ViewArgs& a, bool saveSceneGiven, int& exitCode) {
     cache::StepCacheOptions co;
     co.memoryBudget = byteSizeFlag("--memory", a.memory);
     if (co.memoryBudget == 0) throw plume::Error("--memory must be more than 0 bytes");
+    vo.gpuMemoryBudget = byteSizeFlag("--gpu-memory", a.gpuMemory);
     const ingest::BakePlanOptions planOptions = a.bake.planOptions(co.memoryBudget);
     cache::Workspace ws(a.bake.workspace(file, a.dataset.options(), double(co.memoryBudget)));
     const ingest::Dataset& ds = ws.dataset();

@@ -69,9 +69,9 @@ struct CacheEvent {
 struct StepCacheOptions {
     std::size_t memoryBudget = std::size_t(512)
                                << 20;  ///< bytes of baked steps held: a hard ceiling
-    /// Hook for the renderer's GPU-ready forms, to be counted against their own budget (on
-    /// llvmpipe they live in process memory too). Reported only: nothing is uploaded yet. 0:
-    /// unused.
+    /// The GPU budget, reported only (`plume play --gpu-memory`: the headless player uploads
+    /// nothing). The viewer keeps its uploaded volumes within its own figure
+    /// (render::ViewerOptions::gpuMemoryBudget). 0: unused.
     std::size_t gpuMemoryBudget = 0;
     unsigned ioThreads = 1;
     unsigned computeThreads = 1;
@@ -115,7 +115,9 @@ const char* stepStateName(StepState s) noexcept;
 
 struct StepCacheStats {
     std::size_t budgetBytes = 0, residentBytes = 0, peakResidentBytes = 0, residentSteps = 0;
-    std::size_t gpuBudgetBytes = 0, gpuResidentBytes = 0;  ///< the GPU hook: 0 resident for now
+    /// StepCacheOptions::gpuMemoryBudget, reported. The cache holds nothing on the GPU: the
+    /// viewer's resident volumes are counted by the renderer (render::VolumeRenderer::residency).
+    std::size_t gpuBudgetBytes = 0;
     std::uint64_t hits = 0;    ///< playhead steps ready when first requested
     std::uint64_t misses = 0;  ///< playhead steps not ready when first requested
     std::uint64_t evictions = 0;

@@ -42,7 +42,11 @@ class FrameRenderer {
     FrameRenderer& operator=(const FrameRenderer&) = delete;
 
     /// Uploads what the step carries: its density (volume), its particles when it has them.
+    /// The volume is transient (VolumeRenderer::upload).
     void upload(const cache::BakedStep& step);
+    /// The same, with the volume through VolumeRenderer::show: a step whose volume is still
+    /// resident on the GPU is drawn without uploading it again (the viewer's path).
+    void show(const cache::BakedStep& step);
     /// Per-particle highlight (ParticleRenderer::setHighlight): drawn larger and bright in the
     /// spheres and points modes, as sphere markers inside the volume in volume mode.
     void setHighlight(std::span<const std::uint8_t> mask);
@@ -80,6 +84,7 @@ class FrameRenderer {
     const FrameStats& stats() const noexcept;
 
   private:
+    void take(const cache::BakedStep& step, bool resident);
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

@@ -42,6 +42,9 @@ struct ViewerOptions {
     Scene scene;
     bool gradientBaked = false;  ///< else shading uses central differences (no rebake on toggle)
     bool play = false;           ///< start playing
+    /// The bytes of uploaded volumes kept on the GPU (VolumeRenderer::show; on llvmpipe they are
+    /// process memory): a step shown again while resident is not uploaded again. 0: one step.
+    std::size_t gpuMemoryBudget = std::size_t(512) << 20;
     std::optional<std::size_t>
         startStep;  ///< where the playhead starts (inside the range); null: its first step
     std::size_t exitAfterFrames = 0;  ///< 0: until the window closes (tests and demos use N)

@@ -3,8 +3,10 @@
 // scene into an image. GL-free header; needs a current OpenGL 4.5 core context (headless:
 // HeadlessRenderer, Headless.h, makes one).
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "plume/cache/BakedStep.h"
 #include "plume/render/GeometryLayer.h"
@@ -26,6 +28,22 @@ struct RenderStats {
     /// the bricks it samples (only with skipping), and how many faces those are.
     bool rayBounded = false;
     std::size_t rayBoundFaces = 0;
+};
+
+/// The volumes kept on the GPU (issue 15 item 3, `plume view --gpu-memory`): what the viewer's
+/// cache panel and its exit line report.
+struct GpuResidency {
+    std::size_t budgetBytes = 0;    ///< VolumeRenderer::setGpuBudget; 0: one step only
+    std::size_t residentBytes = 0;  ///< textures + the host side of their draws, all resident steps
+    std::size_t residentSteps = 0;
+    std::uint64_t uploads = 0;  ///< steps uploaded (upload(), and show() of a step not resident)
+    double uploadSeconds = 0;   ///< all of them together
+    std::uint64_t residentShows = 0;    ///< show()s drawn from resident textures: no upload
+    std::uint64_t evictions = 0;        ///< resident steps dropped for room
+    std::uint64_t texturesDeleted = 0;  ///< their textures (and transient steps'), deleted
+    /// The last upload's bytes when they exceed the budget alone (it is resident alone, over the
+    /// budget); 0 when it fits or the budget is 0.
+    std::size_t overBudgetBytes = 0;
 };
 
 /// The last draw's ray bounds, read back (VolumeRenderer::rayBoundsCoverage).
@@ -57,8 +75,21 @@ class VolumeRenderer {
     VolumeRenderer(const VolumeRenderer&) = delete;
     VolumeRenderer& operator=(const VolumeRenderer&) = delete;
 
-    /// Replaces the volume (density, and gradient when the step has one).
+    /// Uploads the step (density, gradient when it has one, AO) and draws it from now on; it is
+    /// transient: its textures go when another step is shown or uploaded.
     void upload(const cache::BakedStep& step);
+    /// The viewer's path: draws the step from now on, from its resident textures when a step of
+    /// the same key (the step, its source, bake parameters, form and AO) is still resident, else
+    /// uploads it and keeps it resident, evicting the least recently shown steps (their textures
+    /// deleted) so that the resident bytes stay within the GPU budget. A step over the budget by
+    /// itself is still uploaded, alone (GpuResidency::overBudgetBytes says so). Returns whether
+    /// it uploaded.
+    bool show(const cache::BakedStep& step);
+    /// The bytes show() keeps resident (evicts down to it now; the drawn step stays). 0: one step.
+    void setGpuBudget(std::size_t bytes);
+    GpuResidency residency() const;
+    /// The GL names of every resident texture (tests: an evicted step's names are deleted).
+    std::vector<unsigned> residentTextures() const;
     /// Renders at width x height; `densityReference` normalises rho (rho_hat = rho / ref, clamped).
     /// With a `layer` (GeometryLayer.h, of the same size) each ray stops at the layer's depth and
     /// the layer's colour is blended behind what it accumulated; null: no geometry.
@@ -85,6 +116,7 @@ class VolumeRenderer {
     RayBoundsCoverage rayBoundsCoverage() const;
 
   private:
+    void uploadAs(const cache::BakedStep& step, const std::string& key);
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };
