@@ -4,6 +4,10 @@
 #include <algorithm>
 #include <cstdio>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "BrickVolume.h"
 #include "plume/Hash.h"
 
@@ -154,7 +158,17 @@ VolumeResident uploadVolume(const cache::BakedStep& step, const VolumeStaging& s
 
 void VolumeResidency::setBudget(std::size_t bytes) {
     mBudget = bytes;
+    const std::size_t before = mLru.size();
     while (mLru.size() > 1 && this->bytes() > mBudget) evict(std::prev(mLru.end()));
+#if defined(__GLIBC__)
+    // A smaller budget: hand the freed textures' pages back (on llvmpipe they are heap memory,
+    // which plume's allocator tuning otherwise keeps for reuse). Evictions for room are not
+    // trimmed: the next upload reuses those pages at once (fresh pages cost it ~50 ms per
+    // 7 MiB step in page faults on this VM, reused ones ~2 ms).
+    if (mLru.size() < before) malloc_trim(0);
+#else
+    (void)before;
+#endif
 }
 
 VolumeResident* VolumeResidency::find(const std::string& key) {

@@ -18,6 +18,7 @@
 
 #include "BenchProcess.h"
 #include "plume/Error.h"
+#include "plume/ProcessMemory.h"
 #include "plume/cache/Allocator.h"
 #include "plume/cache/DiskCache.h"
 #include "plume/ingest/BakePlan.h"
@@ -48,15 +49,18 @@ cache::TexelFormat parseForm(const std::string& f) {
 
 struct Phase {
     std::vector<double> seconds;  // per show or upload
-    render::GpuResidency after;
-    double peakRssMiB = 0;
+    render::GpuResidency before, after;
+    double peakRssMiB = 0, rssMiB = 0;  // the phase's peak, and at its end
 };
 
-/// Each step once through `take` (show or upload), a frame drawn after each as the viewer does.
+/// Each step once per pass through `take` (show or upload), then a frame drawn and read back as
+/// the viewer draws one: outside the timing, and finished, so that the next upload's glFinish
+/// does not wait for it (the viewer's buffer swap waits for its frame too).
 template <class Take>
 Phase run(render::HeadlessRenderer& gpu, const std::vector<cache::BakedStep>& steps,
           const render::Scene& scene, int size, int passes, Take take) {
     Phase p;
+    p.before = gpu.volume().residency();
     bench::resetPeakRss();
     for (int pass = 0; pass < passes; ++pass)
         for (const cache::BakedStep& s : steps) {
@@ -64,26 +68,30 @@ Phase run(render::HeadlessRenderer& gpu, const std::vector<cache::BakedStep>& st
             take(s);
             p.seconds.push_back(
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-            gpu.volume().draw(scene, size, size, s.meta.maxDensity);
+            (void)gpu.volume().render(scene, size, size, s.meta.maxDensity);
         }
     p.after = gpu.volume().residency();
     p.peakRssMiB = bench::peakRssMiB();
+    p.rssMiB = toMiB(double(residentBytes()));
     return p;
 }
 
 void row(const char* name, const Phase& p, double peerMs) {
     const double ms = 1e3 * median(p.seconds);
-    std::printf("%-34s %6zu %9.2f %9.2f %8.3f %9.1f %9.1f %6llu %9.0f\n", name, p.seconds.size(),
-                ms, 1e3 * mean(p.seconds), peerMs > 0 ? ms / peerMs : 0.0,
+    std::printf("%-32s %5zu %8.2f %8.2f %7.3f %8.1f %8.1f %6llu %7llu %8.0f %8.0f\n", name,
+                p.seconds.size(), ms, 1e3 * mean(p.seconds), peerMs > 0 ? ms / peerMs : 0.0,
                 toMiB(double(p.after.residentBytes)), toMiB(double(p.after.budgetBytes)),
-                static_cast<unsigned long long>(p.after.evictions), p.peakRssMiB);
+                static_cast<unsigned long long>(p.after.uploads - p.before.uploads),
+                static_cast<unsigned long long>(p.after.evictions - p.before.evictions),
+                p.peakRssMiB, p.rssMiB);
     std::fflush(stdout);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    cache::tuneAllocatorForStreaming();
+    // As plume itself (PLUME_MALLOC_DEFAULT=1: glibc's default): freed memory is kept for reuse.
+    const bool tuned = cache::tuneAllocatorForStreaming();
     CLI::App app{
         "GPU residency of the viewer: upload on the --gpu-memory path vs the one-step "
         "path, resident shows, eviction, memory"};
@@ -144,8 +152,9 @@ int main(int argc, char** argv) {
                                             : one * loaded.size() + (std::size_t(1) << 20);
         std::printf("  one step resident: %.2f MiB (textures + page table and ranges)\n",
                     toMiB(double(one)));
-        std::printf("%-34s %6s %9s %9s %8s %9s %9s %6s %9s\n", "phase", "shows", "med ms",
-                    "mean ms", "x peer", "res MiB", "budg MiB", "evict", "peak RSS");
+        std::printf("%-32s %5s %8s %8s %7s %8s %8s %6s %7s %8s %8s\n", "phase", "shows", "med ms",
+                    "mean ms", "x peer", "res MiB", "budg MiB", "upload", "evicted", "peak RSS",
+                    "RSS end");
         const Phase peer = run(gpu, loaded, scene, size, 1, [&](const auto& s) { v.upload(s); });
         const double peerMs = 1e3 * median(peer.seconds);
         row("upload() one step (peer)", peer, peerMs);
@@ -157,12 +166,18 @@ int main(int argc, char** argv) {
         v.setGpuBudget(std::max<std::size_t>(fits / 2, 1));
         const Phase loop = run(gpu, loaded, scene, size, 2, [&](const auto& s) { v.show(s); });
         row("show(), loop x2 over 2x budget", loop, peerMs);
+        // A smaller budget evicts at once and hands the pages back: the resident set falls.
+        const double rssBefore = toMiB(double(residentBytes()));
+        v.setGpuBudget(one);
+        std::printf("  setGpuBudget(one step): %zu resident, %.1f MiB; RSS %.0f -> %.0f MiB\n",
+                    v.residency().residentSteps, toMiB(double(v.residency().residentBytes)),
+                    rssBefore, toMiB(double(residentBytes())));
         std::printf(
-            "  uploads in all %llu; resident shows %llu; textures deleted %llu; peak RSS "
-            "per phase (reset at each); x peer = median over the peer's median\n",
-            static_cast<unsigned long long>(loop.after.uploads),
-            static_cast<unsigned long long>(loop.after.residentShows),
-            static_cast<unsigned long long>(loop.after.texturesDeleted));
+            "  textures deleted %llu in all; ms = the show or upload alone (glFinish "
+            "included), not the frame drawn after it; x peer = median over the peer's "
+            "median; RSS in MiB, the peak reset at each phase; allocator %s\n",
+            static_cast<unsigned long long>(loop.after.texturesDeleted),
+            tuned ? "tuned as plume's" : "glibc's default");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "plume_bench_gpumem: %s\n", e.what());
         return 1;
