@@ -257,9 +257,10 @@ std::string gpuResidencyLine(const GpuResidency& g) {
         g.budgetBytes ? plume::formatBytes(double(g.budgetBytes)) : std::string("0 (one step)");
     char b[256];
     std::snprintf(b, sizeof b,
-                  "GPU: %zu steps resident, %.1f MiB of %s, uploads %llu (mean %.1f ms), %llu "
+                  "GPU: %zu step%s resident, %.1f MiB of %s, uploads %llu (mean %.1f ms), %llu "
                   "shown without upload, %llu evictions",
-                  g.residentSteps, plume::toMiB(double(g.residentBytes)), budget.c_str(),
+                  g.residentSteps, g.residentSteps == 1 ? "" : "s",
+                  plume::toMiB(double(g.residentBytes)), budget.c_str(),
                   static_cast<unsigned long long>(g.uploads),
                   g.uploads ? 1e3 * g.uploadSeconds / double(g.uploads) : 0.0,
                   static_cast<unsigned long long>(g.residentShows),
@@ -268,14 +269,11 @@ std::string gpuResidencyLine(const GpuResidency& g) {
 }
 
 std::string gpuOverBudgetText(std::size_t step, const GpuResidency& g) {
-    char b[320];
-    std::snprintf(b, sizeof b,
-                  "step %zu's volume needs %.1f MiB on the GPU, more than --gpu-memory (%s): it "
-                  "is shown alone, over the budget, and no other step stays resident; raise "
-                  "--gpu-memory to keep steps resident",
-                  step, plume::toMiB(double(g.overBudgetBytes)),
-                  plume::formatBytes(double(g.budgetBytes)).c_str());
-    return b;
+    return "step " + std::to_string(step) + "'s volume needs " +
+           plume::formatBytes(double(g.overBudgetBytes)) + " on the GPU, more than --gpu-memory (" +
+           plume::formatBytes(double(g.budgetBytes)) +
+           "): it is shown alone, over the budget, and no other step stays resident; raise "
+           "--gpu-memory to keep steps resident";
 }
 
 void legendWindow(const Scene& scene, FrameRenderer& renderer, const std::string& label,

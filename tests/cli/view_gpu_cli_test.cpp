@@ -49,7 +49,7 @@ struct GpuLine {
 /// upload, ..."
 bool parseGpuLine(const std::string& out, GpuLine& g) {
     const std::regex re(
-        R"(viewer: GPU: (\d+) steps resident, ([0-9.]+) MiB of ([^,]+), uploads (\d+) \(mean [0-9.]+ ms\), (\d+) shown without upload)");
+        R"(viewer: GPU: (\d+) steps? resident, ([0-9.]+) MiB of ([^,]+), uploads (\d+) \(mean [0-9.]+ ms\), (\d+) shown without upload)");
     std::smatch m;
     if (!std::regex_search(out, m, re)) return false;
     g.steps = std::stoul(m[1]), g.residentMiB = std::stod(m[2]), g.budget = m[3];
@@ -94,7 +94,8 @@ TEST(ViewGpuMemory, ABudgetSmallerThanAStepSaysSoOnceAndStillShowsIt) {
         png.string() + " --cache " + (scratch() / "gpu-cache-2").string());
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_EQ(occurrences(r.err, "more than --gpu-memory"), 1u) << r.err;
-    EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(needs [0-9.]+ MiB on the GPU)"))) << r.err;
+    EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(needs [0-9.]+ [KMG]iB on the GPU)")))
+        << r.err;
     GpuLine g;
     ASSERT_TRUE(parseGpuLine(r.out, g)) << r.out;
     EXPECT_EQ(g.steps, 1u);
