@@ -186,7 +186,7 @@ bool VolumeRenderer::show(const cache::BakedStep& step) {
         return false;
     }
     uploadAs(step, key);
-    return true;
+    return step.hasVolume();  // a step without one was drawn as nothing, not uploaded
 }
 
 void VolumeRenderer::uploadAs(const cache::BakedStep& step, const std::string& key) {
@@ -201,8 +201,10 @@ void VolumeRenderer::uploadAs(const cache::BakedStep& step, const std::string& k
     m.drawing(*m.lastDrawn);
     glFinish();
     m.stats.uploadSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    ++m.counts.uploads;
-    m.counts.uploadSeconds += m.stats.uploadSeconds;
+    if (staged.bytes() > 0) {  // a step without a volume (the particle modes) uploads nothing
+        ++m.counts.uploads;
+        m.counts.uploadSeconds += m.stats.uploadSeconds;
+    }
     const std::size_t budget = m.residency.budget();
     m.counts.overBudgetBytes = budget > 0 && staged.bytes() > budget ? staged.bytes() : 0;
 }

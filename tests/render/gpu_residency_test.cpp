@@ -187,7 +187,7 @@ TEST(GpuResidency, EvictionDeletesTheTextures) {
     EXPECT_GT(coverage(picture(steps[2])), 0.02) << "the step drawn stays";
 }
 
-TEST(GpuResidency, AnotherFormOfAStepIsAnotherKeyAndATransientUploadIsNotKept) {
+TEST(GpuResidency, AnotherFormIsAnotherKeyAndTransientOrEmptyStepsAreNotKept) {
     VolumeRenderer& v = gpu().volume();
     v.setGpuBudget(std::size_t(64) << 20);
     const cache::BakedStep compact = step(0), blocks = step(0, false);
@@ -203,4 +203,11 @@ TEST(GpuResidency, AnotherFormOfAStepIsAnotherKeyAndATransientUploadIsNotKept) {
     EXPECT_FALSE(v.show(compact));
     EXPECT_EQ(v.residency().residentSteps, kept);
     EXPECT_EQ(v.residency().uploads, a.uploads + 2);
+    // A step without a volume (the particle modes) uploads nothing and is not kept.
+    cache::BakedStep none;
+    none.meta.step = 9;
+    EXPECT_FALSE(v.show(none));
+    EXPECT_EQ(v.residency().uploads, a.uploads + 2);
+    EXPECT_FALSE(v.show(compact));
+    EXPECT_EQ(v.residency().residentSteps, kept);
 }
