@@ -218,7 +218,7 @@ GpuResidency VolumeRenderer::residency() const {
     GpuResidency g = m.counts;
     g.budgetBytes = m.residency.budget();
     g.residentBytes = m.residency.bytes();
-    g.residentSteps = m.residency.steps();
+    g.residentSteps = m.residency.volumes();
     g.evictions = m.residency.counts().evictions;
     g.texturesDeleted = m.residency.counts().texturesDeleted;
     return g;

@@ -206,6 +206,11 @@ std::size_t VolumeResidency::bytes() const noexcept {
     return n;
 }
 
+std::size_t VolumeResidency::volumes() const noexcept {
+    return std::size_t(std::count_if(mLru.begin(), mLru.end(),
+                                     [](const VolumeResident& r) { return r.textureBytes > 0; }));
+}
+
 std::vector<unsigned> VolumeResidency::textureNames() const {
     std::vector<unsigned> names;
     for (const VolumeResident& r : mLru)

@@ -92,7 +92,8 @@ class VolumeResidency {
     VolumeResident& insert(VolumeResident resident);
     const VolumeResident* front() const noexcept { return mLru.empty() ? nullptr : &mLru.front(); }
     std::size_t bytes() const noexcept;
-    std::size_t steps() const noexcept { return mLru.size(); }
+    /// Resident steps that hold a volume (a step drawn without one is an entry of 0 bytes).
+    std::size_t volumes() const noexcept;
     const ResidencyCounts& counts() const noexcept { return mCounts; }
     /// The GL names of every resident step's textures (tests: evicted ones are deleted).
     std::vector<unsigned> textureNames() const;

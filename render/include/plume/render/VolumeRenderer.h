@@ -35,9 +35,9 @@ struct RenderStats {
 struct GpuResidency {
     std::size_t budgetBytes = 0;    ///< VolumeRenderer::setGpuBudget; 0: one step only
     std::size_t residentBytes = 0;  ///< textures + the host side of their draws, all resident steps
-    std::size_t residentSteps = 0;
-    std::uint64_t uploads = 0;          ///< volumes uploaded (upload(), show() of one not resident)
-    double uploadSeconds = 0;           ///< all of them together
+    std::size_t residentSteps = 0;  ///< those holding a volume
+    std::uint64_t uploads = 0;      ///< volumes uploaded (upload(), show() of one not resident)
+    double uploadSeconds = 0;       ///< all of them together
     std::uint64_t residentShows = 0;    ///< show()s drawn from resident textures: no upload
     std::uint64_t evictions = 0;        ///< resident steps dropped for room
     std::uint64_t texturesDeleted = 0;  ///< their textures (and transient steps'), deleted
