@@ -128,6 +128,17 @@ StepReport reportStep(std::size_t i, bool catchAll,
     return r;
 }
 
+void BakeTally::addJson(const std::string& text, int rank) {
+    StepReport r;
+    try {
+        r = StepReport::fromJson(text);
+    } catch (const plume::Error& e) {
+        r.failed = true, r.error = e.what();
+    }
+    add(r, rank);
+    std::fflush(stdout);
+}
+
 BakeTally::BakeTally(std::size_t total, bool stats, bool bar, bool ranks)
     : mTotal(total), mStats(stats), mBar(bar), mRanks(ranks) {}
 

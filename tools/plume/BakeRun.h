@@ -66,6 +66,8 @@ class BakeTally {
     void printStatsHeader() const;
     /// `rank` < 0: a single process (its lines name no rank).
     void add(const StepReport& report, int rank = -1);
+    /// A report as it travels between ranks (StepReport::toJson); a malformed one is a failure.
+    void addJson(const std::string& report, int rank);
 
     std::size_t done = 0, fromDisk = 0, failed = 0, particles = 0, voxels = 0, bytes = 0;
     double bakeSeconds = 0, workSeconds = 0, seenMax = 0;

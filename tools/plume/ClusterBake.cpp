@@ -223,14 +223,7 @@ int bakeAcrossRanks(const BakeArgs& args) {
                 cuts.push_back(text);
                 return;
             }
-            StepReport r;
-            try {
-                r = StepReport::fromJson(text);
-            } catch (const plume::Error& e) {
-                r.failed = true, r.error = e.what();
-            }
-            tally.add(r, from);
-            std::fflush(stdout);
+            tally.addJson(text, from);
         });
     const std::vector<double> tileBusy = spreadTiles(*job, *s.ws, *s.baker, cuts, tally);
     for (std::size_t r = 0; r < busy.size() && r < tileBusy.size(); ++r) busy[r] += tileBusy[r];

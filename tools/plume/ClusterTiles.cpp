@@ -252,16 +252,7 @@ std::vector<double> spreadTiles(MpiJob& job, cache::Workspace& ws, cache::StepBa
                       });
                       return r.toJson();
                   },
-                  [&](int from, const std::string& text) {
-                      StepReport r;
-                      try {
-                          r = StepReport::fromJson(text);
-                      } catch (const plume::Error& e) {
-                          r.failed = true, r.error = e.what();
-                      }
-                      tally.add(r, from);
-                      std::fflush(stdout);
-                  }));
+                  [&](int from, const std::string& text) { tally.addJson(text, from); }));
     return busy;
 }
 
