@@ -25,22 +25,7 @@ namespace {
 // A small sequence: `steps` steps of a random cloud drifting along x, with a SeedVolume.
 std::string writeSequence(const test::TempDir& dir, std::size_t steps, std::size_t n,
                           const std::string& name = "seq.h5part", std::uint32_t seed = 1) {
-    const std::string path = dir.file(name);
-    ingest::H5PartWriter w(path);
-    w.setFileAttribute("SeedVolume", 1.0);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    std::vector<float> xyz(3 * n);
-    std::vector<std::int64_t> ids(n);
-    for (std::size_t i = 0; i < n; ++i) ids[i] = std::int64_t(i);
-    for (std::size_t s = 0; s < steps; ++s) {
-        for (std::size_t i = 0; i < n; ++i)
-            xyz[3 * i] = u(rng) + 0.05f * float(s), xyz[3 * i + 1] = u(rng),
-                    xyz[3 * i + 2] = u(rng);
-        w.writeStep(s, 0.1 * double(s), std::span<const float>(xyz), ids);
-    }
-    w.commit();
-    return path;
+    return test::writeRandomCloud(dir.file(name), steps, n, seed, 0.05f);
 }
 
 void expectSameBlocks(kernels::KdeBlocks a, kernels::KdeBlocks b) {

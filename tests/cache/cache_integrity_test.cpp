@@ -33,19 +33,7 @@ namespace {
 
 std::string writeCloud(const std::string& path, std::size_t steps, std::size_t n,
                        std::uint32_t seed = 7) {
-    ingest::H5PartWriter w(path);
-    w.setFileAttribute("SeedVolume", 1.0);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    std::vector<float> xyz(3 * n);
-    std::vector<std::int64_t> ids(n);
-    for (std::size_t i = 0; i < n; ++i) ids[i] = std::int64_t(i);
-    for (std::size_t s = 0; s < steps; ++s) {
-        for (float& v : xyz) v = u(rng);
-        w.writeStep(s, 0.5 * double(s), std::span<const float>(xyz), ids);
-    }
-    w.commit();
-    return path;
+    return test::writeRandomCloud(path, steps, n, seed, 0.0f, 0.5);
 }
 
 std::string slurp(const fs::path& p) {

@@ -26,18 +26,7 @@ using namespace plume;
 namespace {
 
 void writeCloud(const fs::path& path, std::size_t n) {
-    ingest::H5PartWriter w(path.string());
-    w.setFileAttribute("SeedVolume", 1.0);
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    std::vector<float> xyz(3 * n);
-    std::vector<std::int64_t> ids(n);
-    for (std::size_t i = 0; i < n; ++i) ids[i] = std::int64_t(i);
-    for (std::size_t s = 0; s < 2; ++s) {
-        for (float& v : xyz) v = u(rng);
-        w.writeStep(s, double(s), std::span<const float>(xyz), ids);
-    }
-    w.commit();
+    test::writeRandomCloud(path.string(), 2, n, 3, 0.0f, 1.0);
 }
 
 /// `to` gets `from`'s modification time (a copy made with cp -p, rsync -t).

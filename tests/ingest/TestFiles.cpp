@@ -11,6 +11,7 @@
 
 #include "plume/ingest/Dataset.h"
 #include "plume/ingest/Error.h"
+#include "plume/ingest/H5PartWriter.h"
 
 namespace plume::test {
 
@@ -275,6 +276,27 @@ int flippedCopiesRefused(const std::string& good, int trials, unsigned seed) {
     }
     std::filesystem::remove(path);
     return refused;
+}
+
+std::string writeRandomCloud(const std::string& path, std::size_t steps, std::size_t n,
+                             std::uint32_t seed, float driftX, double dt) {
+    ingest::H5PartWriter w(path);
+    w.setFileAttribute("SeedVolume", 1.0);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<float> xyz(3 * n);
+    std::vector<std::int64_t> ids(n);
+    for (std::size_t i = 0; i < n; ++i) ids[i] = std::int64_t(i);
+    for (std::size_t s = 0; s < steps; ++s) {
+        for (std::size_t i = 0; i < n; ++i) {
+            xyz[3 * i] = u(rng) + driftX * float(s);
+            xyz[3 * i + 1] = u(rng);
+            xyz[3 * i + 2] = u(rng);
+        }
+        w.writeStep(s, dt * double(s), std::span<const float>(xyz), ids);
+    }
+    w.commit();
+    return path;
 }
 
 }  // namespace plume::test

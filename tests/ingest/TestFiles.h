@@ -83,6 +83,12 @@ class H5Builder {
 void addH5PartStep(H5Builder& b, const std::string& group, const std::vector<double>& xyz,
                    double time);
 
+/// An H5Part sequence of `steps` steps of `n` particles uniform in the unit cube (ids 0..n-1,
+/// SeedVolume 1), moved by `driftX` along x per step, step s at time s * dt; the same `seed`
+/// gives the same file. Returns `path`.
+std::string writeRandomCloud(const std::string& path, std::size_t steps, std::size_t n,
+                             std::uint32_t seed, float driftX = 0.0f, double dt = 0.1);
+
 /// Bytes of a file, for checking that readers never write to their input.
 std::vector<char> fileBytes(const std::string& path);
 
