@@ -38,6 +38,7 @@ add_library(plume_render STATIC
   src/Overlays.cpp
   src/ParticleRenderer.cpp
   src/Products.cpp
+  src/BrickParts.cpp
   src/RayBounds.cpp
   src/ReferenceRaycaster.cpp
   src/Scene.cpp

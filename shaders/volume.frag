@@ -17,7 +17,7 @@ layout(location = 1) out float firstHit;
 
 uniform mat4 uInvViewProj;
 uniform vec3 uEye;
-uniform usampler3D uPage;       // 0: empty block, else kPresent | the brick's place in the atlas
+uniform usampler3D uPage;       // 0: empty block, else the brick's place in the atlas and part mask
 uniform sampler3D uDensity;     // atlas of 9^3 bricks, raw density
 uniform sampler3D uGradient;    // same layout, d rho / dx (world units), when baked
 uniform sampler2D uColourMap;   // 256 x 1
@@ -62,13 +62,15 @@ uniform vec3 uAoShift;          // AO voxel (0, 0, 0)'s centre, frame-relative
 uniform float uAoStrength;
 
 const int kBrick = 9;
-// A page entry's high bit: the brick maps to (almost) no opacity under the current colour map and
-// emphasis (render/src/VolumeTransfer.h), so the march may skip it like an empty block.
-const uint kTransparent = 0x80000000u;
-const uint kSlotMask = 0x7fffffffu;
-// A page entry holds its brick's place in the atlas (x | y << 10 | z << 20, in bricks) beside
-// kPresent, so the march needs no integer division (llvmpipe divides lane by lane) to find it.
-const uint kPresent = 0x40000000u;
+// A page entry (render/src/BrickParts.h): its brick's place in the atlas plus one, (x + 1) |
+// (y + 1) << 8 | (z + 1) << 16 in bricks (so the march needs no integer division, which llvmpipe
+// does lane by lane, and a present brick's entry is never 0), and in the high byte the mask of
+// the brick's 4^3 parts that map to (almost) no opacity under the current colour map and emphasis
+// (bit px | py << 1 | pz << 2): the march skips those parts, and the whole brick when all eight
+// are, like empty blocks.
+const uint kPlaceMask = 0x00ffffffu;
+const uint kAnyPart = 0x01000000u;   // entries at or above: some part transparent
+const uint kAllParts = 0xff000000u;  // entries at or above: the whole brick
 
 // PLUME_SILHOUETTES (pre-integrated variants only): the continuous silhouette test is compiled in.
 // Pre-integrated classification (issue 20, Engel et al. 2001): the segment integral between the
@@ -160,17 +162,17 @@ uint pageAt(vec3 u, out vec3 blockCorner) {
     return texelFetch(uPage, c, 0).r;
 }
 
-ivec3 atlasBrick(uint entry) {
-    return ivec3(entry & 1023u, (entry >> 10) & 1023u, (entry >> 20) & 1023u);
+ivec3 atlasBrick(uint entry) {  // the place plus one
+    return ivec3(entry & 255u, (entry >> 8) & 255u, (entry >> 16) & 255u);
 }
 
-vec3 atlasCoord(uint entry, vec3 local) {
-    return (vec3(atlasBrick(entry) * kBrick) + local + 0.5) / uAtlasSize;
+vec3 atlasCoord(uint entry, vec3 local) {  // texel centres, less the place's one brick
+    return (vec3(atlasBrick(entry) * kBrick) + local + (0.5 - float(kBrick))) / uAtlasSize;
 }
 
 float densityAt(vec3 u) {  // raw density, trilinear, 0 in empty blocks
     vec3 corner;
-    uint slot = pageAt(u, corner) & kSlotMask;
+    uint slot = pageAt(u, corner) & kPlaceMask;
     if (slot == 0u) return 0.0;
     return texture(uDensity, atlasCoord(slot, u - corner)).r;
 }
@@ -195,7 +197,7 @@ float occlusionAt(vec3 p) {  // A at frame-relative p, trilinear, 0 outside the 
     if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, uAoPageDim))) return 0.0;
     uint entry = texelFetch(uAoPage, c, 0).r;
     if (entry == 0u) return 0.0;
-    return texture(uAo, (vec3(atlasBrick(entry) * kBrick) + (u - b * 8.0) + 0.5) / uAoAtlasSize).r;
+    return texture(uAo, (vec3(atlasBrick(entry) * kBrick) + (u - b * 8.0) + (0.5 - float(kBrick))) / uAoAtlasSize).r;
 }
 
 vec2 intersectBox(vec3 o, vec3 d, vec3 lo, vec3 hi) {
@@ -240,8 +242,8 @@ void main() {
         vec3 lastCorner = vec3(1e30);
         uint lastSlot = 0u;
         // Pre-integration: the segment from the previous sample to this one. Before the box and
-        // across an empty block the density is 0; after a skipped transparent brick the segment is
-        // taken as constant.
+        // across an empty block the density is 0; after a skipped transparent brick or part the
+        // previous sample is taken again (the segment the march without skipping draws).
         float rhoFront = 0.0;
         bool frontKnown = true;
         float dotFront = 0.0;  // n . v at the previous sample, when it had a normal
@@ -262,11 +264,25 @@ void main() {
                 lastSlot = pageAt(u, corner);
             }
             uint slot = lastSlot;
-            if (slot == 0u || (uSkipEmpty && slot >= kTransparent)) {
+            // The cell to jump over: the block when empty or transparent whole, else the
+            // sample's 4^3 part when it is transparent.
+            vec3 cellLo = corner;
+            float cellSize = 8.0;
+            bool skip = slot == 0u;
+            if (uSkipEmpty && slot >= kAnyPart) {
+                if (slot >= kAllParts) {
+                    skip = true;
+                } else {
+                    uvec3 hs = uvec3(greaterThanEqual(u - corner, vec3(4.0)));
+                    skip = ((slot >> (24u + (hs.x | hs.y << 1 | hs.z << 2))) & 1u) != 0u;
+                    cellLo = corner + vec3(hs) * 4.0, cellSize = 4.0;
+                }
+            }
+            if (skip) {
                 if (uSkipEmpty) {
-                    // Jump to the first sample past this block (the sample lattice stays the
+                    // Jump to the first sample past this cell (the sample lattice stays the
                     // same, so skipping an empty block never changes the picture).
-                    vec2 b = intersectBox(p, dir, corner * uVoxel, (corner + 8.0) * uVoxel);
+                    vec2 b = intersectBox(p, dir, cellLo * uVoxel, (cellLo + cellSize) * uVoxel);
                     n = max(floor(n) + 1.0, ceil((t + b.y - t0) / step - j));
                 } else {
                     n = floor(n) + 1.0;  // back on the lattice after a refined segment
@@ -277,13 +293,15 @@ void main() {
                 dotKnown = false;
                 continue;
             }
-            slot &= kSlotMask;
+            slot &= kPlaceMask;
             n += len;
             float rhoHat = clamp(texture(uDensity, atlasCoord(slot, u - corner)).r * uInvReference, 0.0, 1.0);
 #if PLUME_PREINT
-            // After a skipped transparent brick: a constant segment (no extra lookup, which
-            // llvmpipe would pay on every sample).
-            float rhoF = frontKnown ? rhoFront : rhoHat;
+            // After a skipped transparent brick or part: the previous lattice sample's density,
+            // one step back (only the rays that just left a skip take the branch).
+            float rhoF = rhoFront;
+            if (!frontKnown)
+                rhoF = clamp(densityAt(u - uStepVoxels * dir) * uInvReference, 0.0, 1.0);
             frontKnown = true;
             vec4 seg = texture(uPreint, (vec2(rhoF, rhoHat) * (uPreintN - 1.0) + 0.5) / uPreintN);
             float a = seg.a;

@@ -89,7 +89,7 @@ if(PLUME_STEPCACHE_TSAN AND (NOT PLUME_SANITIZE OR PLUME_SANITIZE STREQUAL "thre
 endif()
 
 add_executable(plume_render_tests render/render_test.cpp render/baseline_test.cpp render/particles_test.cpp render/arrows_render_test.cpp render/occlusion_render_test.cpp
-  render/emphasis_shader_test.cpp render/volume_quality_test.cpp render/compact_render_test.cpp render/ray_bounds_test.cpp render/viewer_draw_test.cpp render/products_test.cpp render/output_file_test.cpp render/framing_test.cpp
+  render/emphasis_shader_test.cpp render/volume_quality_test.cpp render/compact_render_test.cpp render/ray_bounds_test.cpp render/brick_parts_test.cpp render/viewer_draw_test.cpp render/products_test.cpp render/output_file_test.cpp render/framing_test.cpp
   render/viewer_panels_test.cpp render/gl_helpers_test.cpp render/sprite_size_test.cpp ingest/TestFiles.cpp)
 target_link_libraries(plume_render_tests PRIVATE plume::render plume::kernels plume::demo plume::ingest hdf5::hdf5
   nlohmann_json::nlohmann_json GTest::gtest_main plume::warnings)

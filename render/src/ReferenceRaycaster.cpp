@@ -9,6 +9,7 @@
 #include <cmath>
 #include <optional>
 
+#include "BrickParts.h"
 #include "BrickVolume.h"
 #include "VolumeTransfer.h"
 #include "plume/Error.h"
@@ -103,9 +104,11 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
     std::optional<PreintegrationTable> preint;
     if (scene.preintegration) preint = buildPreintegrationTable(cm, scene.emphasis, opacitySteps);
     const PreintegrationTable* table = preint ? &*preint : nullptr;
-    const std::vector<std::uint8_t> transparent =
-        scene.emptySpaceSkipping ? transparentBricks(v, scene.emphasis, invRef, scene.skipOpacity)
-                                 : std::vector<std::uint8_t>{};
+    // Per brick slot, its transparent 4^3 parts (0xff: the whole brick), as the page entries.
+    const std::vector<std::uint8_t> masks =
+        scene.emptySpaceSkipping
+            ? transparentParts(brickPartRanges(v), scene.emphasis, invRef, scene.skipOpacity)
+            : std::vector<std::uint8_t>{};
     if (stats) *stats = {};
     // The shader's gradientAt(): the baked gradient, else central differences; d rho_hat / dx.
     auto gradientAt = [&](const glm::dvec3& u) {
@@ -122,7 +125,12 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
         return g * invRef;
     };
     if (stats)
-        for (std::uint8_t b : transparent) stats->transparentBricks += b;
+        for (std::uint8_t m : masks) {
+            if (m == 0xff)
+                ++stats->transparentBricks;
+            else
+                for (unsigned b = m; b; b &= b - 1) ++stats->transparentParts;
+        }
 
     Image img{width, height,
               std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 4, 255)};
@@ -160,14 +168,24 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     const glm::dvec3 u = (eye + t * dir) / h;
                     const double up[3] = {u.x, u.y, u.z};
                     const std::uint32_t entry = v.pageAt(up);
-                    const bool clear = entry != 0 && !transparent.empty() && transparent[entry - 1];
-                    if (entry == 0 || clear) {
+                    const unsigned mask = entry != 0 && !masks.empty() ? masks[entry - 1] : 0u;
+                    // The cell to jump: the block (empty, or transparent whole) or the sample's
+                    // transparent part (the shader's test).
+                    glm::dvec3 cellLo = glm::floor(u / 8.0) * 8.0;
+                    double cellSize = 8;
+                    bool clear = mask == 0xff, inPart = false;
+                    if (!clear && mask != 0) {
+                        const glm::dvec3 hs = glm::step(glm::dvec3(4.0), u - cellLo);
+                        inPart = (mask >> (int(hs.x) | int(hs.y) << 1 | int(hs.z) << 2) & 1u) != 0;
+                        if (inPart) cellLo += hs * 4.0, cellSize = 4;
+                    }
+                    if (entry == 0 || clear || inPart) {
                         if (scene.emptySpaceSkipping) {
-                            const glm::dvec3 corner = glm::floor(u / 8.0) * 8.0;
-                            const glm::dvec2 e =
-                                intersectBox(eye + t * dir, dir, corner * h, (corner + 8.0) * h);
+                            const glm::dvec2 e = intersectBox(eye + t * dir, dir, cellLo * h,
+                                                              (cellLo + cellSize) * h);
                             n = std::max(std::floor(n) + 1.0, std::ceil((t + e.y - t0) / step - j));
                             if (stats && clear) ++stats->transparentJumps;
+                            if (stats && inPart) ++stats->partJumps;
                         } else {
                             n = std::floor(n) + 1;
                         }
@@ -188,8 +206,11 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     double al;
                     glm::dvec3 c;  // premultiplied when pre-integrated
                     if (table) {
+                        // After a transparent brick or part: the sample one step back.
                         const double rhoF =
-                            frontKnown ? rhoFront : rhoHat;  // after a transparent brick: constant
+                            frontKnown
+                                ? rhoFront
+                                : std::clamp(densityAt(u - scene.rayStep * dir) * invRef, 0.0, 1.0);
                         frontKnown = true;
                         const auto seg = table->at(rhoF, rhoHat);
                         al = seg[3];

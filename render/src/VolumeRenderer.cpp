@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 
+#include "BrickParts.h"
 #include "BrickVolume.h"
 #include "ColourMapTexture.h"
 #include "Gl.h"
@@ -20,27 +21,6 @@
 namespace plume::render {
 
 using Clock = std::chrono::steady_clock;
-
-namespace {
-
-constexpr std::uint32_t kTransparent = 0x80000000u, kPresent = 0x40000000u;
-
-// The page table as the shader reads it: kPresent | the brick's atlas place (x | y << 10 |
-// z << 20, in bricks) for a brick slot s + 1, 0 for an empty block (shaders/volume.frag).
-std::vector<std::uint32_t> packedPage(const std::vector<std::uint32_t>& page,
-                                      const std::array<int, 3>& slots) {
-    std::vector<std::uint32_t> out(page.size(), 0);
-    const std::uint32_t sx = std::uint32_t(std::max(slots[0], 1)),
-                        sy = std::uint32_t(std::max(slots[1], 1));
-    for (std::size_t i = 0; i < page.size(); ++i)
-        if (const std::uint32_t e = page[i]; e != 0) {
-            const std::uint32_t s = e - 1;
-            out[i] = kPresent | (s % sx) | (s / sx % sy) << 10 | (s / (sx * sy)) << 20;
-        }
-    return out;
-}
-
-}  // namespace
 
 struct VolumeRenderer::Impl {
     // The raycaster in variants (shaded or not, baked gradient or central differences, AO or
@@ -70,10 +50,11 @@ struct VolumeRenderer::Impl {
     std::map<std::string, gl::Texture> preintTables;
     GLuint preintCurrent = 0;
     // Transfer-function-aware skipping: the page table (brick slot + 1) and as uploaded
-    // (packedPage), the brick ranges, and the classification the GPU's page table now carries
-    // (the high bit of each entry).
+    // (packedPage), the ranges of the bricks' 4^3 parts, and the classification the GPU's page
+    // table now carries (each entry's part mask, BrickParts.h).
     std::vector<std::uint32_t> pageHost, pagePacked;
-    BrickVolume ranges;  // only brickMin / brickMax
+    BrickPartRanges partRanges;
+    bool partSkipping = true;  // off: bricks skipped only whole (the benchmark's peer)
     std::string transparencyKey;
     // Ray bounds: the faces between sampled and skipped blocks, rasterised before the march.
     std::unique_ptr<RayBounds> rayBounds;
@@ -110,27 +91,26 @@ struct VolumeRenderer::Impl {
         if (pageHost.empty()) return;
         const bool on = scene.emptySpaceSkipping;
         char key[160];
-        std::snprintf(key, sizeof key, "%d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0,
-                      scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1,
-                      scene.emphasis.alpha2, invRef, scene.skipOpacity);
+        std::snprintf(key, sizeof key, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0,
+                      partSkipping ? 1 : 0, scene.emphasis.rhoMin, scene.emphasis.rhoMax,
+                      scene.emphasis.alpha1, scene.emphasis.alpha2, invRef, scene.skipOpacity);
         if (transparencyKey == key) return;
         transparencyKey = key;
-        std::vector<std::uint32_t> marked = pagePacked;
-        stats.transparentBricks = 0;
-        if (on) {
-            const std::vector<std::uint8_t> clear =
-                transparentBricks(ranges, scene.emphasis, invRef, scene.skipOpacity);
-            for (std::size_t i = 0; i < marked.size(); ++i)
-                if (const std::uint32_t e = pageHost[i]; e != 0 && clear[e - 1])
-                    marked[i] |= kTransparent, ++stats.transparentBricks;
-        }
+        std::vector<std::uint8_t> masks;
+        if (on) masks = transparentParts(partRanges, scene.emphasis, invRef, scene.skipOpacity);
+        if (!partSkipping)
+            for (std::uint8_t& mk : masks) mk = mk == kAllPartsTransparent ? mk : 0;
+        const std::vector<std::uint32_t> marked = withPartMasks(
+            pagePacked, pageHost, masks, stats.transparentBricks, stats.transparentParts);
         glTextureSubImage3D(page.get(), 0, 0, 0, 0, pageDim[0], pageDim[1], pageDim[2],
                             GL_RED_INTEGER, GL_UNSIGNED_INT, marked.data());
         // Without skipping the march samples every block of the box: the bounds are the box's
         // faces (the same pixels, and only those, run the shader: a fair peer).
         const double lattice[3] = {boxLo[0], boxLo[1], boxLo[2]};
-        rayBounds->setFaces(on ? marked : std::vector<std::uint32_t>(marked.size(), 1u), pageDim,
-                            lattice, 8.0 * voxel);
+        const SampledCells cells =
+            on ? sampledCells(marked, pageDim, partSkipping)
+               : sampledCells(std::vector<std::uint32_t>(marked.size(), 1u), pageDim, false);
+        rayBounds->setFaces(cells.cells, cells.dim, lattice, cells.voxels * voxel);
         stats.rayBoundFaces = rayBounds->faces();
     }
 
@@ -194,6 +174,10 @@ void VolumeRenderer::setRayBounds(bool on) noexcept {
     mImpl->useRayBounds = on;
 }
 
+void VolumeRenderer::setPartSkipping(bool on) noexcept {
+    mImpl->partSkipping = on;
+}
+
 RayBoundsCoverage VolumeRenderer::rayBoundsCoverage() const {
     return mImpl->stats.rayBounded ? mImpl->rayBounds->coverage() : RayBoundsCoverage{};
 }
@@ -214,7 +198,7 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
     m.stats.transparentBricks = 0;
     m.pageHost = v.page;
     m.pagePacked.clear();
-    m.ranges.brickMin = v.brickMin, m.ranges.brickMax = v.brickMax;
+    m.partRanges = brickPartRanges(v);
     m.transparencyKey.clear();
     if (v.empty()) {
         m.boxLo[0] = m.boxLo[1] = m.boxLo[2] = 0;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "BrickParts.h"
 #include "BrickVolume.h"
 #include "plume/Error.h"
 
@@ -196,18 +197,30 @@ double blockOpacityBound(double lo, double hi, const EmphasisRange& e) {
     return 1.0 - std::pow(1.0 - std::min(a, 1.0), kLongestChord);
 }
 
-std::vector<std::uint8_t> transparentBricks(const BrickVolume& v, const EmphasisRange& e,
-                                            double invReference, double threshold) {
-    std::vector<std::uint8_t> out(v.brickMax.size(), 0);
+std::vector<std::uint8_t> transparentParts(const BrickPartRanges& r, const EmphasisRange& e,
+                                           double invReference, double threshold) {
+    std::vector<std::uint8_t> out(r.slots(), 0);
     if (out.empty()) return out;
     const AlphaRangeMax range(e);
     for (std::size_t s = 0; s < out.size(); ++s) {
-        const double lo = double(v.brickMin[s]) * invReference,
-                     hi = double(v.brickMax[s]) * invReference;
-        const double a = range(lo, hi);
-        const double bound = 1.0 - std::pow(1.0 - std::min(a, 1.0), kLongestChord);
-        out[s] = threshold > 0 ? bound < threshold : a <= 0.0;
+        std::uint8_t mask = 0;
+        for (std::size_t p = 0; p < 8; ++p) {
+            const double lo = double(r.lo[8 * s + p]) * invReference,
+                         hi = double(r.hi[8 * s + p]) * invReference;
+            const double a = range(lo, hi);
+            const double bound = 1.0 - std::pow(1.0 - std::min(a, 1.0), kLongestChord);
+            if (threshold > 0 ? bound < threshold : a <= 0.0) mask |= std::uint8_t(1u << p);
+        }
+        out[s] = mask;
     }
+    return out;
+}
+
+std::vector<std::uint8_t> transparentBricks(const BrickVolume& v, const EmphasisRange& e,
+                                            double invReference, double threshold) {
+    std::vector<std::uint8_t> out =
+        transparentParts(brickPartRanges(v), e, invReference, threshold);
+    for (std::uint8_t& m : out) m = m == 0xff;
     return out;
 }
 

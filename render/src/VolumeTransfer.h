@@ -23,6 +23,7 @@ struct BrickVolume;
 namespace plume::render {
 
 using cache::BrickVolume;
+struct BrickPartRanges;
 
 struct PreintegrationTable {
     int n = 0;                ///< entries per axis; entry k is rho = k / (n - 1)
@@ -62,10 +63,17 @@ bool silhouetteCandidate(double rhoFront, double rhoBack, double dotFront, doubl
 /// the block's longest chord, 8 sqrt(3) voxels.
 double blockOpacityBound(double lo, double hi, const EmphasisRange& e);
 
-/// Per brick slot (BrickVolume::page value - 1): 1 where the brick's raw density range, times
-/// `invReference`, bounds the opacity below `threshold` (a threshold of 0 marks only bricks
-/// that are exactly transparent). Empty without bricks.
+/// Per brick slot (BrickVolume::page value - 1): 1 where all eight of the brick's 4^3 parts are
+/// transparent (transparentParts), else 0. Empty without bricks.
 std::vector<std::uint8_t> transparentBricks(const BrickVolume& v, const EmphasisRange& e,
                                             double invReference, double threshold);
+
+/// Per brick slot, the mask of its transparent 4^3 parts (bit px | py << 1 | pz << 2,
+/// BrickParts.h): a part is transparent where its raw density range, times `invReference`,
+/// bounds the opacity a ray gathers through a whole block (8 sqrt(3) voxels: the same per-voxel
+/// test as a brick's, so a part is held to the brick's accuracy) below `threshold`; a threshold
+/// of 0 marks only parts that are exactly transparent.
+std::vector<std::uint8_t> transparentParts(const BrickPartRanges& r, const EmphasisRange& e,
+                                           double invReference, double threshold);
 
 }  // namespace plume::render

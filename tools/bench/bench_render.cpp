@@ -9,7 +9,9 @@
 // at 1/16 voxel (the converged picture), in the scene of --scene (a scene file: camera, emphasis,
 // shading, silhouettes); --file PATH --file-step N renders a data file's step (baked with the
 // same plan as `plume bake`) instead of a demo. The skip table prints the bricks classified
-// transparent under the scene's emphasis (--emphasis overrides it).
+// transparent under the scene's emphasis (--emphasis overrides it); after the bar, the same
+// frame with bricks skipped only whole (no 4^3 parts), its CPU time and PSNR against no
+// skipping, and how many 4^3 parts of the other bricks the default skips.
 #include <CLI/CLI.hpp>
 
 #include <sys/resource.h>
@@ -117,13 +119,16 @@ struct SkipRow {
     double skip = 0, unbounded = 0, noSkip = 0, psnr = 0, psnrUnbounded = 0, marched = 0;
     double cpuSkip = 0, cpuNoSkip = 0;  // CPU seconds, min of the repeats
     std::size_t transparent = 0;
+    // Skipping bricks only whole (VolumeRenderer::setPartSkipping(false): before the 4^3 parts).
+    double bricksOnly = 0, cpuBricksOnly = 0, psnrBricksOnly = 0;
+    std::size_t parts = 0;
 };
 SkipRow skipRow(render::HeadlessRenderer& gpu, const render::Scene& scene, Size size, double ref,
                 int repeats, const std::string& pngStem) {
     render::Scene noSkip = scene;
     noSkip.emptySpaceSkipping = false;
-    SkipRow r{1e30, 1e30, 1e30, 0, 0, 0, 1e30, 1e30, 0};
-    render::Image a, u, b;
+    SkipRow r{1e30, 1e30, 1e30, 0, 0, 0, 1e30, 1e30, 0, 1e30, 1e30, 0, 0};
+    render::Image a, u, b, w;
     render::VolumeRenderer& v = gpu.volume();
     for (int rep = 0; rep < repeats; ++rep) {
         double c0 = cpuSeconds();
@@ -131,6 +136,7 @@ SkipRow skipRow(render::HeadlessRenderer& gpu, const render::Scene& scene, Size 
         r.cpuSkip = std::min(r.cpuSkip, cpuSeconds() - c0);
         r.skip = std::min(r.skip, v.stats().renderSeconds);
         r.transparent = v.stats().transparentBricks;
+        r.parts = v.stats().transparentParts;
         const render::RayBoundsCoverage c = v.rayBoundsCoverage();
         r.marched = c.pixels ? double(c.marched) / double(c.pixels) : 1.0;
         v.setRayBounds(false);
@@ -141,8 +147,15 @@ SkipRow skipRow(render::HeadlessRenderer& gpu, const render::Scene& scene, Size 
         b = v.render(noSkip, size.w, size.h, ref);
         r.cpuNoSkip = std::min(r.cpuNoSkip, cpuSeconds() - c0);
         r.noSkip = std::min(r.noSkip, v.stats().renderSeconds);
+        v.setPartSkipping(false);
+        c0 = cpuSeconds();
+        w = v.render(scene, size.w, size.h, ref);
+        r.cpuBricksOnly = std::min(r.cpuBricksOnly, cpuSeconds() - c0);
+        r.bricksOnly = std::min(r.bricksOnly, v.stats().renderSeconds);
+        v.setPartSkipping(true);
     }
     r.psnr = render::compareImages(a, b, 0).psnr;
+    r.psnrBricksOnly = render::compareImages(w, b, 0).psnr;
     r.psnrUnbounded = render::compareImages(a, u, 0).psnr;
     if (!pngStem.empty()) {
         render::writePng(a, pngStem + "skip.png");
@@ -253,10 +266,12 @@ int main(int argc, char** argv) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;
             }
-            std::printf("%-12s %9s %9s %9s %9s %8s %8s %8s %8s %11s %8s %9s %9s %7s\n", "effect",
-                        "size", "skip ms", "unbounded", "no-skip", "speed-up", "x bounds",
-                        "PSNR dB", "vs unbnd", "transparent", "marched", "cpu skip", "cpu no-sk",
-                        "cpu x");
+            std::printf(
+                "%-12s %9s %9s %9s %9s %8s %8s %8s %8s %11s %8s %9s %9s %7s | %9s %9s "
+                "%7s %8s %7s\n",
+                "effect", "size", "skip ms", "unbounded", "no-skip", "speed-up", "x bounds",
+                "PSNR dB", "vs unbnd", "transparent", "marched", "cpu skip", "cpu no-sk", "cpu x",
+                "brk-only", "cpu brk", "x parts", "PSNR brk", "parts");
             struct Effect {
                 const char* name;
                 render::Scene scene;
@@ -299,11 +314,13 @@ int main(int argc, char** argv) {
                         pngPrefix.empty() ? "" : pngPrefix + e.name + "-" + size.label() + "-");
                     std::printf(
                         "%-12s %9s %9.1f %9.1f %9.1f %8.2f %8.2f %8.1f %8.1f %11zu "
-                        "%7.1f%% %9.1f %9.1f %7.2f\n",
+                        "%7.1f%% %9.1f %9.1f %7.2f | %9.1f %9.1f %7.2f %8.1f %7zu\n",
                         e.name, size.label().c_str(), 1e3 * r.skip, 1e3 * r.unbounded,
                         1e3 * r.noSkip, r.noSkip / r.skip, r.unbounded / r.skip, r.psnr,
                         r.psnrUnbounded, r.transparent, 100.0 * r.marched, 1e3 * r.cpuSkip,
-                        1e3 * r.cpuNoSkip, r.cpuNoSkip / r.cpuSkip);
+                        1e3 * r.cpuNoSkip, r.cpuNoSkip / r.cpuSkip, 1e3 * r.bricksOnly,
+                        1e3 * r.cpuBricksOnly, r.cpuBricksOnly / r.cpuSkip, r.psnrBricksOnly,
+                        r.parts);
                     std::fflush(stdout);
                 }
             if (noRayStep) continue;

@@ -26,6 +26,8 @@ struct RenderStats {
     /// the bricks it samples (only with skipping), and how many faces those are.
     bool rayBounded = false;
     std::size_t rayBoundFaces = 0;
+    /// The 4^3 parts the last draw skipped as transparent inside bricks not skipped whole.
+    std::size_t transparentParts = 0;
 };
 
 /// The last draw's ray bounds, read back (VolumeRenderer::rayBoundsCoverage).
@@ -80,6 +82,9 @@ class VolumeRenderer {
     /// draws the same picture by marching from the box's entry (the benchmark's and the tests'
     /// peer).
     void setRayBounds(bool on) noexcept;
+    /// Skipping the transparent 4^3 parts of a brick (on by default, with
+    /// Scene::emptySpaceSkipping): off skips bricks only whole (the benchmark's peer).
+    void setPartSkipping(bool on) noexcept;
     /// The last bounded draw's coverage (reads the bounds back: for tests and benchmarks);
     /// zeros when the last draw was not bounded.
     RayBoundsCoverage rayBoundsCoverage() const;
@@ -96,6 +101,8 @@ struct ReferenceStats {
     std::size_t samples = 0;            ///< density samples taken inside non-skipped bricks
     std::size_t transparentJumps = 0;   ///< jumps over bricks classified transparent
     std::size_t transparentBricks = 0;  ///< bricks classified transparent
+    std::size_t partJumps = 0;          ///< jumps over transparent 4^3 parts of other bricks
+    std::size_t transparentParts = 0;   ///< such parts classified transparent
 };
 Image renderReference(const cache::BakedStep& step, const Scene& scene, int width, int height,
                       double densityReference, const GeometryLayerPixels* layer = nullptr,
