@@ -112,12 +112,14 @@ float rayOffset() {
 // whose zero at the terminator drew a dark seam along the droplets' axis; Gooch keeps the colour
 // map (k from 0.55 to 1, small cool/warm tints) instead of replacing it with blue and yellow; both
 // fade out where the gradient vanishes (the density's ridges, where the normal flips).
-void shadingTerms(vec3 nrm, vec3 dir, float strength, out vec3 k, out vec3 s) {
+// `halfway`: normalize(uLight - dir), once per ray. The specular power 24 by multiplications
+// (llvmpipe's pow is an exp2 and a log2 on every sample).
+void shadingTerms(vec3 nrm, vec3 halfway, float strength, out vec3 k, out vec3 s) {
     k = vec3(1.0), s = vec3(0.0);
     float w = 0.5 * (1.0 + dot(nrm, uLight));
     if (uShading == 1) {
-        vec3 h = normalize(uLight - dir);
-        float spec = pow(max(dot(nrm, h), 0.0), 24.0);
+        float x = max(dot(nrm, halfway), 0.0), x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+        float spec = x8 * x8 * x8;
         k = vec3(0.35 + 0.65 * w), s = vec3(0.25 * spec);
     } else if (uShading == 2) {
         k = vec3(mix(0.55, 1.0, w)), s = mix(vec3(0.0, 0.0, 0.12), vec3(0.1, 0.08, 0.0), w);
@@ -212,6 +214,7 @@ void main() {
     vec4 farP = uInvViewProj * vec4(vNdc, 1.0, 1.0);
     vec3 origin = uEye;
     vec3 dir = normalize(farP.xyz / farP.w - nearP.xyz / nearP.w);
+    vec3 invDir = 1.0 / dir, halfway = normalize(uLight - dir);
     vec2 span = intersectBox(origin, dir, uBoxLo, uBoxHi);
     vec4 layer = vec4(0.0);
     if (uHasLayer) {
@@ -225,7 +228,7 @@ void main() {
     }
     vec3 colour = vec3(0.0);
     float alpha = 0.0, hitT = -1.0;
-    float step = uStepVoxels * uVoxel;
+    float step = uStepVoxels * uVoxel, invStep = 1.0 / step, invVoxel = 1.0 / uVoxel;
     float j = rayOffset();
     float tFirst = -1e30;
     if (uHasBounds) {  // a margin of a 20th of a voxel for the rasterised distances' rounding
@@ -242,10 +245,11 @@ void main() {
         vec3 lastCorner = vec3(1e30);
         uint lastSlot = 0u;
         // Pre-integration: the segment from the previous sample to this one. Before the box and
-        // across an empty block the density is 0; after a skipped transparent brick or part the
-        // previous sample is taken again (the segment the march without skipping draws).
+        // across an empty block the density is 0; after a skipped transparent brick or part it is
+        // taken as 0 too (the skipped density is at most what the threshold lets through: closer
+        // to 0 than to the next sample's, and no extra lookup, which llvmpipe would pay on every
+        // sample, skipping or not).
         float rhoFront = 0.0;
-        bool frontKnown = true;
         float dotFront = 0.0;  // n . v at the previous sample, when it had a normal
         bool dotKnown = false;
         // Silhouette refinement: the current segment's length in steps (1, or 1 / uRefine while
@@ -256,7 +260,7 @@ void main() {
             float t = t0 + (n + j) * step;
             if (t > span.y || alpha >= 0.96) break;
             vec3 p = origin + t * dir;
-            vec3 u = p / uVoxel;
+            vec3 u = p * invVoxel;
             // The page table is read once per block the ray enters, not once per sample.
             vec3 corner = floor(u / 8.0) * 8.0;
             if (corner != lastCorner) {
@@ -282,14 +286,16 @@ void main() {
                 if (uSkipEmpty) {
                     // Jump to the first sample past this cell (the sample lattice stays the
                     // same, so skipping an empty block never changes the picture).
-                    vec2 b = intersectBox(p, dir, cellLo * uVoxel, (cellLo + cellSize) * uVoxel);
-                    n = max(floor(n) + 1.0, ceil((t + b.y - t0) / step - j));
+                    // (intersectBox's exit, its reciprocal hoisted out of the loop.)
+                    vec3 lo = cellLo * uVoxel - p, hi = (cellLo + cellSize) * uVoxel - p;
+                    vec3 tm = max(lo * invDir, hi * invDir);
+                    float exitT = min(min(tm.x, tm.y), tm.z);
+                    n = max(floor(n) + 1.0, ceil((t + exitT - t0) * invStep - j));
                 } else {
                     n = floor(n) + 1.0;  // back on the lattice after a refined segment
                 }
                 len = 1.0, refineLeft = 0;
                 rhoFront = 0.0;
-                frontKnown = slot == 0u;
                 dotKnown = false;
                 continue;
             }
@@ -297,12 +303,7 @@ void main() {
             n += len;
             float rhoHat = clamp(texture(uDensity, atlasCoord(slot, u - corner)).r * uInvReference, 0.0, 1.0);
 #if PLUME_PREINT
-            // After a skipped transparent brick or part: the previous lattice sample's density,
-            // one step back (only the rays that just left a skip take the branch).
             float rhoF = rhoFront;
-            if (!frontKnown)
-                rhoF = clamp(densityAt(u - uStepVoxels * dir) * uInvReference, 0.0, 1.0);
-            frontKnown = true;
             vec4 seg = texture(uPreint, (vec2(rhoF, rhoHat) * (uPreintN - 1.0) + 0.5) / uPreintN);
             float a = seg.a;
             vec3 c = seg.rgb;  // premultiplied by a
@@ -314,7 +315,7 @@ void main() {
             // A zero gradient has no normal: no shading, no edge.
             bool hasNormal = gl * uVoxel > 1e-6 && (uShading != 0 || uSilhouettes);
             vec3 nrm = hasNormal ? -g / gl : vec3(0.0);
-            if (hasNormal) shadingTerms(nrm, dir, gl * uVoxel, k, sh);
+            if (hasNormal) shadingTerms(nrm, halfway, gl * uVoxel, k, sh);
 #if PLUME_SILHOUETTES
             float d = dot(nrm, dir), dF = dotKnown ? dotFront : d;
             if (hasNormal) {
@@ -333,6 +334,9 @@ void main() {
 #endif
             rhoFront = rhoHat;
             float segLen = len;  // in steps
+#if PLUME_SHADED && PLUME_SILHOUETTES
+            // (Compiled only where refinement can happen: llvmpipe pays for a pow on every
+            // sample behind an `if` that never holds.)
             if (refineLeft > 0 && --refineLeft == 0) {
                 len = 1.0;
                 n += 1.0 - segLen;  // the next sample a whole step on, on the lattice again
@@ -349,6 +353,7 @@ void main() {
                 if (hitT < 0.0) hitT = t - step * segLen * (1.0 - edge);
                 break;
             }
+#endif
             if (a <= 0.0) continue;
             c = c * k + a * sh;
 #else
@@ -370,7 +375,7 @@ void main() {
                         break;
                     }
                     vec3 k, sh;
-                    shadingTerms(nrm, dir, gl * uVoxel, k, sh);
+                    shadingTerms(nrm, halfway, gl * uVoxel, k, sh);
                     c = c * k + sh;
                 }
             }

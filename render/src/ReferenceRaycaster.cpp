@@ -159,7 +159,7 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                 const double t0 = std::max(span.x, 0.0);
                 const double j = rayOffset(x, y, scene.jitter);
                 double rhoFront = 0, dotFront = 0;  // the segment's front sample (as the shader)
-                bool frontKnown = true, dotKnown = false;
+                bool dotKnown = false;
                 double len = 1;  // silhouette refinement: segment length in steps, parts left
                 int refineLeft = 0;
                 for (double n = 0;;) {
@@ -189,7 +189,7 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                         } else {
                             n = std::floor(n) + 1;
                         }
-                        rhoFront = 0, frontKnown = entry == 0, dotKnown = false;
+                        rhoFront = 0, dotKnown = false;  // after any skip: 0, as the shader
                         len = 1, refineLeft = 0;
                         continue;
                     }
@@ -206,12 +206,7 @@ Image renderReference(const cache::BakedStep& baked, const Scene& scene, int wid
                     double al;
                     glm::dvec3 c;  // premultiplied when pre-integrated
                     if (table) {
-                        // After a transparent brick or part: the sample one step back.
-                        const double rhoF =
-                            frontKnown
-                                ? rhoFront
-                                : std::clamp(densityAt(u - scene.rayStep * dir) * invRef, 0.0, 1.0);
-                        frontKnown = true;
+                        const double rhoF = rhoFront;
                         const auto seg = table->at(rhoF, rhoHat);
                         al = seg[3];
                         c = {seg[0], seg[1], seg[2]};
