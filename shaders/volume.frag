@@ -179,9 +179,9 @@ float densityAt(vec3 u) {  // raw density, trilinear, 0 in empty blocks
     return texture(uDensity, atlasCoord(slot, u - corner)).r;
 }
 
-vec3 gradientAt(vec3 u, uint slot, vec3 corner) {  // d rho / dx, world units
+vec3 gradientAt(vec3 u, vec3 atlas) {  // d rho / dx, world units; `atlas`: u's atlas coordinate
 #if PLUME_GRADIENT
-    return texture(uGradient, atlasCoord(slot, u - corner)).rgb;
+    return texture(uGradient, atlas).rgb;
 #else
     // No gradient baked: central differences of the density, one voxel apart.
     vec3 g;
@@ -214,7 +214,7 @@ void main() {
     vec4 farP = uInvViewProj * vec4(vNdc, 1.0, 1.0);
     vec3 origin = uEye;
     vec3 dir = normalize(farP.xyz / farP.w - nearP.xyz / nearP.w);
-    vec3 invDir = 1.0 / dir, halfway = normalize(uLight - dir);
+    vec3 invDir = 1.0 / dir, halfway = normalize(uLight - dir), invAtlas = 1.0 / uAtlasSize;
     vec2 span = intersectBox(origin, dir, uBoxLo, uBoxHi);
     vec4 layer = vec4(0.0);
     if (uHasLayer) {
@@ -262,10 +262,13 @@ void main() {
             vec3 p = origin + t * dir;
             vec3 u = p * invVoxel;
             // The page table is read once per block the ray enters, not once per sample.
-            vec3 corner = floor(u / 8.0) * 8.0;
+            vec3 block = floor(u * 0.125), corner = block * 8.0;
             if (corner != lastCorner) {
                 lastCorner = corner;
-                lastSlot = pageAt(u, corner);
+                ivec3 c = ivec3(block) - uBlockLo;
+                lastSlot = any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, uPageDim))
+                               ? 0u
+                               : texelFetch(uPage, c, 0).r;
             }
             uint slot = lastSlot;
             // The cell to jump over: the block when empty or transparent whole, else the
@@ -301,7 +304,8 @@ void main() {
             }
             slot &= kPlaceMask;
             n += len;
-            float rhoHat = clamp(texture(uDensity, atlasCoord(slot, u - corner)).r * uInvReference, 0.0, 1.0);
+            vec3 atlas = (vec3(atlasBrick(slot) * kBrick) + (u - corner) + (0.5 - float(kBrick))) * invAtlas;
+            float rhoHat = clamp(texture(uDensity, atlas).r * uInvReference, 0.0, 1.0);
 #if PLUME_PREINT
             float rhoF = rhoFront;
             vec4 seg = texture(uPreint, (vec2(rhoF, rhoHat) * (uPreintN - 1.0) + 0.5) / uPreintN);
@@ -310,7 +314,7 @@ void main() {
             vec3 k = vec3(1.0), sh = vec3(0.0);
             float edge = -1.0;
 #if PLUME_SHADED
-            vec3 g = gradientAt(u, slot, corner) * uInvReference;
+            vec3 g = gradientAt(u, atlas) * uInvReference;
             float gl = length(g);
             // A zero gradient has no normal: no shading, no edge.
             bool hasNormal = gl * uVoxel > 1e-6 && (uShading != 0 || uSilhouettes);
@@ -363,7 +367,7 @@ void main() {
             float segLen = 1.0;
 #if PLUME_SHADED
             if (uShading != 0 || uSilhouettes) {
-                vec3 g = gradientAt(u, slot, corner) * uInvReference;
+                vec3 g = gradientAt(u, atlas) * uInvReference;
                 float gl = length(g);
                 if (gl * uVoxel > 1e-6) {  // a zero gradient has no normal: no shading, no edge
                     vec3 nrm = -g / gl;
