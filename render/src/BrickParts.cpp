@@ -12,23 +12,39 @@ namespace plume::render {
 
 namespace {
 
-// The parts' ranges of one brick whose texel (i, j, k) is at(i, j, k): a texel on local 4
-// belongs to the parts on both sides.
-template <class At>
-void brickParts(At at, float* lo, float* hi) {
-    for (int p = 0; p < 8; ++p)
-        lo[p] = std::numeric_limits<float>::max(), hi[p] = std::numeric_limits<float>::lowest();
-    for (int k = 0; k < 9; ++k)
-        for (int j = 0; j < 9; ++j)
-            for (int i = 0; i < 9; ++i) {
-                const float d = at(i, j, k);
-                for (int pz = k > 4 ? 1 : 0; pz <= (k < 4 ? 0 : 1); ++pz)
-                    for (int py = j > 4 ? 1 : 0; py <= (j < 4 ? 0 : 1); ++py)
-                        for (int px = i > 4 ? 1 : 0; px <= (i < 4 ? 0 : 1); ++px) {
-                            const int p = px | py << 1 | pz << 2;
-                            lo[p] = std::min(lo[p], d), hi[p] = std::max(hi[p], d);
-                        }
+// The parts' ranges of every brick, texels of type T decoded as BrickVolume::texel() does (times
+// `scale`; a texel on local 4 belongs to the parts on both sides). Per row of 9 texels the two
+// halves' ranges first, then the rows of each part: the upload pays this for every step.
+template <class T>
+void partRanges(const T* texels, float scale, const cache::BrickVolume& v, BrickPartRanges& r) {
+    const auto as = v.atlasSize();
+    const std::size_t ax = std::size_t(as[0]), axy = ax * std::size_t(as[1]);
+    const std::size_t sx = std::size_t(std::max(v.slots[0], 1)),
+                      sy = std::size_t(std::max(v.slots[1], 1));
+    float rowLo[2][9][9], rowHi[2][9][9];  // [half][z][y]
+    for (std::size_t s = 0; s < r.slots(); ++s) {
+        const T* brick = texels + (s % sx) * 9 + (s / sx % sy) * 9 * ax + (s / (sx * sy)) * 9 * axy;
+        for (int z = 0; z < 9; ++z)
+            for (int y = 0; y < 9; ++y) {
+                const T* row = brick + std::size_t(z) * axy + std::size_t(y) * ax;
+                T lo0 = row[0], hi0 = row[0];
+                for (int x = 1; x <= 4; ++x)
+                    lo0 = std::min(lo0, row[x]), hi0 = std::max(hi0, row[x]);
+                T lo1 = row[4], hi1 = row[4];
+                for (int x = 5; x <= 8; ++x)
+                    lo1 = std::min(lo1, row[x]), hi1 = std::max(hi1, row[x]);
+                rowLo[0][z][y] = float(lo0) * scale, rowHi[0][z][y] = float(hi0) * scale;
+                rowLo[1][z][y] = float(lo1) * scale, rowHi[1][z][y] = float(hi1) * scale;
             }
+        for (int p = 0; p < 8; ++p) {
+            const int px = p & 1, y0 = (p >> 1 & 1) * 4, z0 = (p >> 2 & 1) * 4;
+            float lo = rowLo[px][z0][y0], hi = rowHi[px][z0][y0];
+            for (int z = z0; z <= z0 + 4; ++z)
+                for (int y = y0; y <= y0 + 4; ++y)
+                    lo = std::min(lo, rowLo[px][z][y]), hi = std::max(hi, rowHi[px][z][y]);
+            r.lo[8 * s + std::size_t(p)] = lo, r.hi[8 * s + std::size_t(p)] = hi;
+        }
+    }
 }
 
 }  // namespace
@@ -37,16 +53,18 @@ BrickPartRanges brickPartRanges(const cache::BrickVolume& v) {
     BrickPartRanges r;
     const std::size_t n = v.empty() ? 0 : v.brickMin.size();
     r.lo.resize(8 * n), r.hi.resize(8 * n);
-    const auto as = v.atlasSize();
-    const std::size_t ax = std::size_t(as[0]), axy = ax * std::size_t(as[1]);
-    const std::size_t sx = std::size_t(std::max(v.slots[0], 1)),
-                      sy = std::size_t(std::max(v.slots[1], 1));
-    for (std::size_t s = 0; s < n; ++s) {
-        const std::size_t base = (s % sx) * 9 + (s / sx % sy) * 9 * ax + (s / (sx * sy)) * 9 * axy;
-        auto at = [&](int i, int j, int k) {
-            return v.texel(base + std::size_t(k) * axy + std::size_t(j) * ax + std::size_t(i));
-        };
-        brickParts(at, &r.lo[8 * s], &r.hi[8 * s]);
+    if (n == 0) return r;
+    // As BrickVolume::texel() decodes.
+    switch (v.format) {
+        case cache::TexelFormat::F32:
+            partRanges(v.density.data(), 1.0f, v, r);
+            break;
+        case cache::TexelFormat::U16:
+            partRanges(v.codes16.data(), v.unit / 65535.0f, v, r);
+            break;
+        case cache::TexelFormat::U8:
+            partRanges(v.codes8.data(), v.unit / 255.0f, v, r);
+            break;
     }
     return r;
 }

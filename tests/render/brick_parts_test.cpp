@@ -96,6 +96,39 @@ TEST(BrickParts, RangesOfEachPartFromItsTexels) {
     EXPECT_EQ(rq.hi[7], 0.0f);
 }
 
+TEST(BrickParts, RangesMatchEveryTexelOfEachPartInEveryForm) {
+    // Brute force over each part's 5^3 texels (BrickVolume::texel), float32 and both codes.
+    const cache::BakedStep step = clumpInHalo();
+    const BrickVolume f = buildBrickVolume(step);
+    ASSERT_GT(f.bricks, 8u);
+    const double top = step.meta.maxDensity;
+    for (const BrickVolume& v : {f, cache::quantise(f, cache::TexelFormat::U16, top),
+                                 cache::quantise(f, cache::TexelFormat::U8, top)}) {
+        const BrickPartRanges r = brickPartRanges(v);
+        ASSERT_EQ(r.slots(), v.bricks);
+        const auto as = v.atlasSize();
+        const std::size_t ax = std::size_t(as[0]), axy = ax * std::size_t(as[1]);
+        for (std::size_t s = 0; s < v.bricks; ++s) {
+            const std::size_t sx = std::size_t(v.slots[0]), sy = std::size_t(v.slots[1]);
+            const std::size_t base =
+                (s % sx) * 9 + (s / sx % sy) * 9 * ax + (s / (sx * sy)) * 9 * axy;
+            for (int p = 0; p < 8; ++p) {
+                float lo = 1e30f, hi = -1e30f;
+                for (int k = 0; k <= 4; ++k)
+                    for (int j = 0; j <= 4; ++j)
+                        for (int i = 0; i <= 4; ++i) {
+                            const float d = v.texel(base + std::size_t((p >> 2 & 1) * 4 + k) * axy +
+                                                    std::size_t((p >> 1 & 1) * 4 + j) * ax +
+                                                    std::size_t((p & 1) * 4 + i));
+                            lo = std::min(lo, d), hi = std::max(hi, d);
+                        }
+                ASSERT_EQ(r.lo[8 * s + std::size_t(p)], lo) << "slot " << s << " part " << p;
+                ASSERT_EQ(r.hi[8 * s + std::size_t(p)], hi) << "slot " << s << " part " << p;
+            }
+        }
+    }
+}
+
 TEST(BrickParts, PageEntriesAndCells) {
     // Slot s + 1 at atlas place (s % 2, s / 2 % 3, s / 6) in a 2 x 3 x 2 atlas, plus one per axis.
     const std::vector<std::uint32_t> page = {0, 1, 12, 0};
