@@ -5,7 +5,7 @@
 // (eq. 3) corrected for the ray step, Phong or Gooch shading with n = -grad(rho_hat), and
 // silhouettes inside the range of emphasis. Issue 20 (PLUME_PREINT): segments between samples
 // from the pre-integration table, silhouettes continuous inside a segment (refined near an edge),
-// optional jitter, transparent bricks skipped. World coordinates are relative to the grid frame's
+// optional jitter, transparent bricks and 4^3 parts of bricks skipped. World coordinates are relative to the grid frame's
 // origin, so large offsets never reach float. render/src/ReferenceRaycaster.cpp is the same
 // algorithm in double precision: keep them in step.
 in vec2 vNdc;

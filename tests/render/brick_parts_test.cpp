@@ -159,6 +159,14 @@ TEST(BrickParts, PageEntriesAndCells) {
     const SampledCells b = sampledCells(marked, {4, 1, 1}, false);
     EXPECT_EQ(b.voxels, 8);
     EXPECT_EQ(b.cells, (std::vector<std::uint32_t>{0, 1, 0, 0}));
+    // A side of 512 blocks would need 1024 part cells, past the bounds' 10-bit face code: the
+    // blocks' cells instead.
+    std::vector<std::uint32_t> wide(512, 0);
+    wide[3] = marked[1];
+    const SampledCells w = sampledCells(wide, {512, 1, 1}, true);
+    EXPECT_EQ(w.voxels, 8);
+    EXPECT_EQ(w.dim, (std::array<int, 3>{512, 1, 1}));
+    EXPECT_EQ(w.cells[3], 1u);
 }
 
 TEST(BrickParts, TransparentPartsOfActiveBricksAreSkippedWithTheSamePicture) {
