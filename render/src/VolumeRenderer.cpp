@@ -198,7 +198,9 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
     m.stats.transparentBricks = 0;
     m.pageHost = v.page;
     m.pagePacked.clear();
+    const auto tParts = Clock::now();
     m.partRanges = brickPartRanges(v);
+    m.stats.partRangesSeconds = std::chrono::duration<double>(Clock::now() - tParts).count();
     m.transparencyKey.clear();
     if (v.empty()) {
         m.boxLo[0] = m.boxLo[1] = m.boxLo[2] = 0;

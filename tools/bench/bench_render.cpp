@@ -257,11 +257,12 @@ int main(int argc, char** argv) {
                                            ? bench::bakeDemoLastFrame(name, steps, 12.0, true)
                                            : bakeFileStep(file, fileStep, sceneBase);
             gpu.volume().upload(s);
-            std::printf("\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s\n",
-                        name.c_str(), static_cast<unsigned long long>(s.meta.particles),
-                        gpu.volume().stats().bricks,
-                        plume::toMiB(double(gpu.volume().stats().gpuBytes)),
-                        gpu.volume().stats().uploadSeconds);
+            std::printf(
+                "\n%s: %llu particles, %zu bricks, %.1f MiB on the GPU, upload %.3f s "
+                "(4^3 parts' ranges %.1f ms)\n",
+                name.c_str(), static_cast<unsigned long long>(s.meta.particles),
+                gpu.volume().stats().bricks, plume::toMiB(double(gpu.volume().stats().gpuBytes)),
+                gpu.volume().stats().uploadSeconds, 1e3 * gpu.volume().stats().partRangesSeconds);
             if (quality) {
                 qualityTable(gpu, sceneBase, sizes[0], s.meta.maxDensity, repeats, pngPrefix);
                 continue;

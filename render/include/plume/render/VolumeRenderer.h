@@ -28,6 +28,7 @@ struct RenderStats {
     std::size_t rayBoundFaces = 0;
     /// The 4^3 parts the last draw skipped as transparent inside bricks not skipped whole.
     std::size_t transparentParts = 0;
+    double partRangesSeconds = 0;  ///< of uploadSeconds: the parts' ranges (BrickParts.h)
 };
 
 /// The last draw's ray bounds, read back (VolumeRenderer::rayBoundsCoverage).
