@@ -195,7 +195,7 @@ void VolumeRenderer::upload(const cache::BakedStep& step) {
     for (int a = 0; a < 3; ++a) m.origin[a] = v.origin[std::size_t(a)];
     m.stats.bricks = v.bricks;
     m.stats.gpuBytes = 0;
-    m.stats.transparentBricks = 0;
+    m.stats.transparentBricks = 0, m.stats.transparentParts = 0;
     m.pageHost = v.page;
     m.pagePacked.clear();
     const auto tParts = Clock::now();
