@@ -5,7 +5,7 @@
 // (eq. 3) corrected for the ray step, Phong or Gooch shading with n = -grad(rho_hat), and
 // silhouettes inside the range of emphasis. Issue 20 (PLUME_PREINT): segments between samples
 // from the pre-integration table, silhouettes continuous inside a segment (refined near an edge),
-// optional jitter, transparent bricks skipped. World coordinates are relative to the grid frame's
+// optional jitter, transparent bricks and 4^3 parts of bricks skipped. World coordinates are relative to the grid frame's
 // origin, so large offsets never reach float. render/src/ReferenceRaycaster.cpp is the same
 // algorithm in double precision: keep them in step.
 in vec2 vNdc;
@@ -17,7 +17,7 @@ layout(location = 1) out float firstHit;
 
 uniform mat4 uInvViewProj;
 uniform vec3 uEye;
-uniform usampler3D uPage;       // 0: empty block, else kPresent | the brick's place in the atlas
+uniform usampler3D uPage;       // 0: empty block, else the brick's place in the atlas and part mask
 uniform sampler3D uDensity;     // atlas of 9^3 bricks, raw density
 uniform sampler3D uGradient;    // same layout, d rho / dx (world units), when baked
 uniform sampler2D uColourMap;   // 256 x 1
@@ -62,13 +62,15 @@ uniform vec3 uAoShift;          // AO voxel (0, 0, 0)'s centre, frame-relative
 uniform float uAoStrength;
 
 const int kBrick = 9;
-// A page entry's high bit: the brick maps to (almost) no opacity under the current colour map and
-// emphasis (render/src/VolumeTransfer.h), so the march may skip it like an empty block.
-const uint kTransparent = 0x80000000u;
-const uint kSlotMask = 0x7fffffffu;
-// A page entry holds its brick's place in the atlas (x | y << 10 | z << 20, in bricks) beside
-// kPresent, so the march needs no integer division (llvmpipe divides lane by lane) to find it.
-const uint kPresent = 0x40000000u;
+// A page entry (render/src/BrickParts.h): its brick's place in the atlas plus one, (x + 1) |
+// (y + 1) << 8 | (z + 1) << 16 in bricks (so the march needs no integer division, which llvmpipe
+// does lane by lane, and a present brick's entry is never 0), and in the high byte the mask of
+// the brick's 4^3 parts that map to (almost) no opacity under the current colour map and emphasis
+// (bit px | py << 1 | pz << 2): the march skips those parts, and the whole brick when all eight
+// are, like empty blocks.
+const uint kPlaceMask = 0x00ffffffu;
+const uint kAnyPart = 0x01000000u;   // entries at or above: some part transparent
+const uint kAllParts = 0xff000000u;  // entries at or above: the whole brick
 
 // PLUME_SILHOUETTES (pre-integrated variants only): the continuous silhouette test is compiled in.
 // Pre-integrated classification (issue 20, Engel et al. 2001): the segment integral between the
@@ -110,12 +112,14 @@ float rayOffset() {
 // whose zero at the terminator drew a dark seam along the droplets' axis; Gooch keeps the colour
 // map (k from 0.55 to 1, small cool/warm tints) instead of replacing it with blue and yellow; both
 // fade out where the gradient vanishes (the density's ridges, where the normal flips).
-void shadingTerms(vec3 nrm, vec3 dir, float strength, out vec3 k, out vec3 s) {
+// `halfway`: normalize(uLight - dir), once per ray. The specular power 24 by multiplications
+// (llvmpipe's pow is an exp2 and a log2 on every sample).
+void shadingTerms(vec3 nrm, vec3 halfway, float strength, out vec3 k, out vec3 s) {
     k = vec3(1.0), s = vec3(0.0);
     float w = 0.5 * (1.0 + dot(nrm, uLight));
     if (uShading == 1) {
-        vec3 h = normalize(uLight - dir);
-        float spec = pow(max(dot(nrm, h), 0.0), 24.0);
+        float x = max(dot(nrm, halfway), 0.0), x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+        float spec = x8 * x8 * x8;
         k = vec3(0.35 + 0.65 * w), s = vec3(0.25 * spec);
     } else if (uShading == 2) {
         k = vec3(mix(0.55, 1.0, w)), s = mix(vec3(0.0, 0.0, 0.12), vec3(0.1, 0.08, 0.0), w);
@@ -160,24 +164,24 @@ uint pageAt(vec3 u, out vec3 blockCorner) {
     return texelFetch(uPage, c, 0).r;
 }
 
-ivec3 atlasBrick(uint entry) {
-    return ivec3(entry & 1023u, (entry >> 10) & 1023u, (entry >> 20) & 1023u);
+ivec3 atlasBrick(uint entry) {  // the place plus one
+    return ivec3(entry & 255u, (entry >> 8) & 255u, (entry >> 16) & 255u);
 }
 
-vec3 atlasCoord(uint entry, vec3 local) {
-    return (vec3(atlasBrick(entry) * kBrick) + local + 0.5) / uAtlasSize;
+vec3 atlasCoord(uint entry, vec3 local) {  // texel centres, less the place's one brick
+    return (vec3(atlasBrick(entry) * kBrick) + local + (0.5 - float(kBrick))) / uAtlasSize;
 }
 
 float densityAt(vec3 u) {  // raw density, trilinear, 0 in empty blocks
     vec3 corner;
-    uint slot = pageAt(u, corner) & kSlotMask;
+    uint slot = pageAt(u, corner) & kPlaceMask;
     if (slot == 0u) return 0.0;
     return texture(uDensity, atlasCoord(slot, u - corner)).r;
 }
 
-vec3 gradientAt(vec3 u, uint slot, vec3 corner) {  // d rho / dx, world units
+vec3 gradientAt(vec3 u, vec3 atlas) {  // d rho / dx, world units; `atlas`: u's atlas coordinate
 #if PLUME_GRADIENT
-    return texture(uGradient, atlasCoord(slot, u - corner)).rgb;
+    return texture(uGradient, atlas).rgb;
 #else
     // No gradient baked: central differences of the density, one voxel apart.
     vec3 g;
@@ -195,7 +199,7 @@ float occlusionAt(vec3 p) {  // A at frame-relative p, trilinear, 0 outside the 
     if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, uAoPageDim))) return 0.0;
     uint entry = texelFetch(uAoPage, c, 0).r;
     if (entry == 0u) return 0.0;
-    return texture(uAo, (vec3(atlasBrick(entry) * kBrick) + (u - b * 8.0) + 0.5) / uAoAtlasSize).r;
+    return texture(uAo, (vec3(atlasBrick(entry) * kBrick) + (u - b * 8.0) + (0.5 - float(kBrick))) / uAoAtlasSize).r;
 }
 
 vec2 intersectBox(vec3 o, vec3 d, vec3 lo, vec3 hi) {
@@ -210,6 +214,7 @@ void main() {
     vec4 farP = uInvViewProj * vec4(vNdc, 1.0, 1.0);
     vec3 origin = uEye;
     vec3 dir = normalize(farP.xyz / farP.w - nearP.xyz / nearP.w);
+    vec3 invDir = 1.0 / dir, halfway = normalize(uLight - dir), invAtlas = 1.0 / uAtlasSize;
     vec2 span = intersectBox(origin, dir, uBoxLo, uBoxHi);
     vec4 layer = vec4(0.0);
     if (uHasLayer) {
@@ -223,7 +228,7 @@ void main() {
     }
     vec3 colour = vec3(0.0);
     float alpha = 0.0, hitT = -1.0;
-    float step = uStepVoxels * uVoxel;
+    float step = uStepVoxels * uVoxel, invStep = 1.0 / step, invVoxel = 1.0 / uVoxel;
     float j = rayOffset();
     float tFirst = -1e30;
     if (uHasBounds) {  // a margin of a 20th of a voxel for the rasterised distances' rounding
@@ -240,10 +245,11 @@ void main() {
         vec3 lastCorner = vec3(1e30);
         uint lastSlot = 0u;
         // Pre-integration: the segment from the previous sample to this one. Before the box and
-        // across an empty block the density is 0; after a skipped transparent brick the segment is
-        // taken as constant.
+        // across an empty block the density is 0; after a skipped transparent brick or part it is
+        // taken as 0 too (the skipped density is at most what the threshold lets through: closer
+        // to 0 than to the next sample's, and no extra lookup, which llvmpipe would pay on every
+        // sample, skipping or not).
         float rhoFront = 0.0;
-        bool frontKnown = true;
         float dotFront = 0.0;  // n . v at the previous sample, when it had a normal
         bool dotKnown = false;
         // Silhouette refinement: the current segment's length in steps (1, or 1 / uRefine while
@@ -254,49 +260,66 @@ void main() {
             float t = t0 + (n + j) * step;
             if (t > span.y || alpha >= 0.96) break;
             vec3 p = origin + t * dir;
-            vec3 u = p / uVoxel;
+            vec3 u = p * invVoxel;
             // The page table is read once per block the ray enters, not once per sample.
-            vec3 corner = floor(u / 8.0) * 8.0;
+            vec3 block = floor(u * 0.125), corner = block * 8.0;
             if (corner != lastCorner) {
                 lastCorner = corner;
-                lastSlot = pageAt(u, corner);
+                ivec3 c = ivec3(block) - uBlockLo;
+                lastSlot = any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, uPageDim))
+                               ? 0u
+                               : texelFetch(uPage, c, 0).r;
             }
             uint slot = lastSlot;
-            if (slot == 0u || (uSkipEmpty && slot >= kTransparent)) {
+            // The cell to jump over: the block when empty or transparent whole, else the
+            // sample's 4^3 part when it is transparent.
+            vec3 cellLo = corner;
+            float cellSize = 8.0;
+            bool skip = slot == 0u;
+            if (uSkipEmpty && slot >= kAnyPart) {
+                if (slot >= kAllParts) {
+                    skip = true;
+                } else {
+                    uvec3 hs = uvec3(greaterThanEqual(u - corner, vec3(4.0)));
+                    skip = ((slot >> (24u + (hs.x | hs.y << 1 | hs.z << 2))) & 1u) != 0u;
+                    cellLo = corner + vec3(hs) * 4.0, cellSize = 4.0;
+                }
+            }
+            if (skip) {
                 if (uSkipEmpty) {
-                    // Jump to the first sample past this block (the sample lattice stays the
+                    // Jump to the first sample past this cell (the sample lattice stays the
                     // same, so skipping an empty block never changes the picture).
-                    vec2 b = intersectBox(p, dir, corner * uVoxel, (corner + 8.0) * uVoxel);
-                    n = max(floor(n) + 1.0, ceil((t + b.y - t0) / step - j));
+                    // (intersectBox's exit, its reciprocal hoisted out of the loop.)
+                    vec3 lo = cellLo * uVoxel - p, hi = (cellLo + cellSize) * uVoxel - p;
+                    vec3 tm = max(lo * invDir, hi * invDir);
+                    float exitT = min(min(tm.x, tm.y), tm.z);
+                    n = max(floor(n) + 1.0, ceil((t + exitT - t0) * invStep - j));
                 } else {
                     n = floor(n) + 1.0;  // back on the lattice after a refined segment
                 }
                 len = 1.0, refineLeft = 0;
                 rhoFront = 0.0;
-                frontKnown = slot == 0u;
                 dotKnown = false;
                 continue;
             }
-            slot &= kSlotMask;
+            slot &= kPlaceMask;
             n += len;
-            float rhoHat = clamp(texture(uDensity, atlasCoord(slot, u - corner)).r * uInvReference, 0.0, 1.0);
+            vec3 atlas = (vec3(atlasBrick(slot) * kBrick) + (u - corner) + (0.5 - float(kBrick))) * invAtlas;
+            float rhoHat = clamp(texture(uDensity, atlas).r * uInvReference, 0.0, 1.0);
 #if PLUME_PREINT
-            // After a skipped transparent brick: a constant segment (no extra lookup, which
-            // llvmpipe would pay on every sample).
-            float rhoF = frontKnown ? rhoFront : rhoHat;
-            frontKnown = true;
+            float rhoF = rhoFront;
             vec4 seg = texture(uPreint, (vec2(rhoF, rhoHat) * (uPreintN - 1.0) + 0.5) / uPreintN);
             float a = seg.a;
             vec3 c = seg.rgb;  // premultiplied by a
             vec3 k = vec3(1.0), sh = vec3(0.0);
             float edge = -1.0;
 #if PLUME_SHADED
-            vec3 g = gradientAt(u, slot, corner) * uInvReference;
+            vec3 g = gradientAt(u, atlas) * uInvReference;
             float gl = length(g);
             // A zero gradient has no normal: no shading, no edge.
             bool hasNormal = gl * uVoxel > 1e-6 && (uShading != 0 || uSilhouettes);
             vec3 nrm = hasNormal ? -g / gl : vec3(0.0);
-            if (hasNormal) shadingTerms(nrm, dir, gl * uVoxel, k, sh);
+            if (hasNormal) shadingTerms(nrm, halfway, gl * uVoxel, k, sh);
 #if PLUME_SILHOUETTES
             float d = dot(nrm, dir), dF = dotKnown ? dotFront : d;
             if (hasNormal) {
@@ -315,6 +338,9 @@ void main() {
 #endif
             rhoFront = rhoHat;
             float segLen = len;  // in steps
+#if PLUME_SHADED && PLUME_SILHOUETTES
+            // (Compiled only where refinement can happen: llvmpipe pays for a pow on every
+            // sample behind an `if` that never holds.)
             if (refineLeft > 0 && --refineLeft == 0) {
                 len = 1.0;
                 n += 1.0 - segLen;  // the next sample a whole step on, on the lattice again
@@ -331,6 +357,7 @@ void main() {
                 if (hitT < 0.0) hitT = t - step * segLen * (1.0 - edge);
                 break;
             }
+#endif
             if (a <= 0.0) continue;
             c = c * k + a * sh;
 #else
@@ -340,7 +367,7 @@ void main() {
             float segLen = 1.0;
 #if PLUME_SHADED
             if (uShading != 0 || uSilhouettes) {
-                vec3 g = gradientAt(u, slot, corner) * uInvReference;
+                vec3 g = gradientAt(u, atlas) * uInvReference;
                 float gl = length(g);
                 if (gl * uVoxel > 1e-6) {  // a zero gradient has no normal: no shading, no edge
                     vec3 nrm = -g / gl;
@@ -352,7 +379,7 @@ void main() {
                         break;
                     }
                     vec3 k, sh;
-                    shadingTerms(nrm, dir, gl * uVoxel, k, sh);
+                    shadingTerms(nrm, halfway, gl * uVoxel, k, sh);
                     c = c * k + sh;
                 }
             }

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 
+#include "BrickParts.h"
 #include "BrickVolume.h"
 #include "ColourMapTexture.h"
 #include "Gl.h"
@@ -42,8 +43,9 @@ struct VolumeRenderer::Impl {
     // between the still and the moving step, so a few stay resident.
     std::map<std::string, gl::Texture> preintTables;
     GLuint preintCurrent = 0;
-    // The classification the GPU's page table of the drawn step now carries (the high bit of
-    // each entry): cleared when another step is drawn.
+    // The classification the GPU's page table of the drawn step now carries (each entry's part
+    // mask, BrickParts.h): cleared when another step is drawn.
+    bool partSkipping = true;  // off: bricks skipped only whole (the benchmark's peer)
     std::string transparencyKey;
     // Ray bounds: the faces between sampled and skipped blocks, rasterised before the march.
     std::unique_ptr<RayBounds> rayBounds;
@@ -86,7 +88,8 @@ struct VolumeRenderer::Impl {
         transparencyKey.clear();
         stats.bricks = r.bricks;
         stats.gpuBytes = r.textureBytes;
-        stats.transparentBricks = 0;
+        stats.transparentBricks = 0, stats.transparentParts = 0;
+        stats.partRangesSeconds = r.partRangesSeconds;
     }
 
     // Marks the page entries of bricks the scene makes transparent (re-uploads the page table
@@ -96,27 +99,26 @@ struct VolumeRenderer::Impl {
         if (v.pageHost.empty()) return;
         const bool on = scene.emptySpaceSkipping;
         char key[160];
-        std::snprintf(key, sizeof key, "%d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0,
-                      scene.emphasis.rhoMin, scene.emphasis.rhoMax, scene.emphasis.alpha1,
-                      scene.emphasis.alpha2, invRef, scene.skipOpacity);
+        std::snprintf(key, sizeof key, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g", on ? 1 : 0,
+                      partSkipping ? 1 : 0, scene.emphasis.rhoMin, scene.emphasis.rhoMax,
+                      scene.emphasis.alpha1, scene.emphasis.alpha2, invRef, scene.skipOpacity);
         if (transparencyKey == key) return;
         transparencyKey = key;
-        std::vector<std::uint32_t> marked = packedPage(v.pageHost, v.slots);
-        stats.transparentBricks = 0;
-        if (on) {
-            const std::vector<std::uint8_t> clear =
-                transparentBricks(v.ranges, scene.emphasis, invRef, scene.skipOpacity);
-            for (std::size_t i = 0; i < marked.size(); ++i)
-                if (const std::uint32_t e = v.pageHost[i]; e != 0 && clear[e - 1])
-                    marked[i] |= kPageTransparent, ++stats.transparentBricks;
-        }
+        std::vector<std::uint8_t> masks;
+        if (on) masks = transparentParts(v.partRanges, scene.emphasis, invRef, scene.skipOpacity);
+        if (!partSkipping)
+            for (std::uint8_t& mk : masks) mk = mk == kAllPartsTransparent ? mk : 0;
+        const std::vector<std::uint32_t> marked = withPartMasks(
+            v.pagePacked, v.pageHost, masks, stats.transparentBricks, stats.transparentParts);
         glTextureSubImage3D(v.page.get(), 0, 0, 0, 0, v.pageDim[0], v.pageDim[1], v.pageDim[2],
                             GL_RED_INTEGER, GL_UNSIGNED_INT, marked.data());
         // Without skipping the march samples every block of the box: the bounds are the box's
         // faces (the same pixels, and only those, run the shader: a fair peer).
         const double lattice[3] = {v.boxLo[0], v.boxLo[1], v.boxLo[2]};
-        rayBounds->setFaces(on ? marked : std::vector<std::uint32_t>(marked.size(), 1u), v.pageDim,
-                            lattice, 8.0 * v.voxel);
+        const SampledCells cells =
+            on ? sampledCells(marked, v.pageDim, partSkipping)
+               : sampledCells(std::vector<std::uint32_t>(marked.size(), 1u), v.pageDim, false);
+        rayBounds->setFaces(cells.cells, cells.dim, lattice, cells.voxels * v.voxel);
         stats.rayBoundFaces = rayBounds->faces();
     }
 
@@ -165,6 +167,10 @@ const RenderStats& VolumeRenderer::stats() const noexcept {
 
 void VolumeRenderer::setRayBounds(bool on) noexcept {
     mImpl->useRayBounds = on;
+}
+
+void VolumeRenderer::setPartSkipping(bool on) noexcept {
+    mImpl->partSkipping = on;
 }
 
 RayBoundsCoverage VolumeRenderer::rayBoundsCoverage() const {

@@ -2,6 +2,7 @@
 #include "VolumeResident.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 #if defined(__GLIBC__)
@@ -12,19 +13,6 @@
 #include "plume/Hash.h"
 
 namespace plume::render {
-
-std::vector<std::uint32_t> packedPage(const std::vector<std::uint32_t>& page,
-                                      const std::array<int, 3>& slots) {
-    std::vector<std::uint32_t> out(page.size(), 0);
-    const std::uint32_t sx = std::uint32_t(std::max(slots[0], 1)),
-                        sy = std::uint32_t(std::max(slots[1], 1));
-    for (std::size_t i = 0; i < page.size(); ++i)
-        if (const std::uint32_t e = page[i]; e != 0) {
-            const std::uint32_t s = e - 1;
-            out[i] = kPagePresent | (s % sx) | (s / sx % sy) << 10 | (s / (sx * sy)) << 20;
-        }
-    return out;
-}
 
 gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format, GLenum type,
                           const void* data, GLenum filter) {
@@ -74,7 +62,8 @@ VolumeStaging stageVolume(const cache::BakedStep& step) {
         const std::size_t texels = v.texelCount();
         st.textureBytes = v.page.size() * 4 + texels * cache::texelBytes(v.format) +
                           (v.gradient.empty() ? 0 : texels * 12);
-        st.hostBytes = v.page.size() * 4 + (v.brickMin.size() + v.brickMax.size()) * 4;
+        // The page table twice (as baked and as packed) and eight parts' ranges a brick.
+        st.hostBytes = 2 * v.page.size() * 4 + v.bricks * 8 * 2 * sizeof(float);
     }
     if (step.occlusion && !step.occlusion->empty()) {  // the AO grid as bricks (A as "density")
         const kernels::OcclusionGrid& g = *step.occlusion;
@@ -100,9 +89,9 @@ void uploadDensity(VolumeResident& r, const BrickVolume& v) {
         r.boxHi[a] =
             double(v.blockLo[std::size_t(a)] + v.pageDim[std::size_t(a)]) * 8.0 * v.voxelSize;
     }
-    const std::vector<std::uint32_t> packed = packedPage(v.page, v.slots);
+    r.pagePacked = packedPage(v.page, v.slots);
     r.page = volumeTexture(GL_R32UI, v.pageDim[0], v.pageDim[1], v.pageDim[2], GL_RED_INTEGER,
-                           GL_UNSIGNED_INT, packed.data(), GL_NEAREST);
+                           GL_UNSIGNED_INT, r.pagePacked.data(), GL_NEAREST);
     const auto as = v.atlasSize();
     // The texels as they are: float, or UNORM codes that the shader scales by the unit.
     const bool f32 = v.format == cache::TexelFormat::F32, u16 = v.format == cache::TexelFormat::U16;
@@ -147,7 +136,10 @@ VolumeResident uploadVolume(const cache::BakedStep& step, const VolumeStaging& s
     if (!v.empty()) {
         uploadDensity(r, v);
         r.pageHost = v.page;
-        r.ranges.brickMin = v.brickMin, r.ranges.brickMax = v.brickMax;
+        const auto t0 = std::chrono::steady_clock::now();
+        r.partRanges = brickPartRanges(v);
+        r.partRangesSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     r.hasAo = step.occlusion && !step.occlusion->empty();
     if (r.hasAo) uploadAo(r, step, st);

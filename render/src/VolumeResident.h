@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "BrickParts.h"
 #include "Gl.h"
 #include "plume/cache/BakedStep.h"
 #include "plume/cache/BrickVolume.h"
@@ -30,10 +31,12 @@ struct VolumeResident {
     double boxLo[3] = {0, 0, 0}, boxHi[3] = {0, 0, 0};
     std::array<int, 3> aoBlockLo{0, 0, 0}, aoPageDim{0, 0, 0}, aoAtlasSize{1, 1, 1};
     double aoVoxel = 1, aoShift[3] = {0, 0, 0};
-    /// For the transfer-function-aware skipping: the page table (brick slot + 1) and the bricks'
-    /// density ranges (only brickMin / brickMax are filled).
-    std::vector<std::uint32_t> pageHost;
-    cache::BrickVolume ranges;
+    /// For the transfer-function-aware skipping: the page table (brick slot + 1), as uploaded
+    /// (packedPage, without masks), and the ranges of the bricks' 4^3 parts (BrickParts.h), with
+    /// the time they took at the upload.
+    std::vector<std::uint32_t> pageHost, pagePacked;
+    BrickPartRanges partRanges;
+    double partRangesSeconds = 0;
     std::size_t bricks = 0;
     std::size_t textureBytes = 0;  ///< what its textures hold
     std::size_t hostBytes = 0;     ///< the page table and ranges kept on the host for the draw
@@ -62,11 +65,6 @@ VolumeStaging stageVolume(const cache::BakedStep& step);
 /// Makes the textures of a staged step (throws plume::Error on a GL error).
 VolumeResident uploadVolume(const cache::BakedStep& step, const VolumeStaging& staged);
 
-/// The page table as the shader reads it: kPagePresent | the brick's atlas place (x | y << 10 |
-/// z << 20, in bricks) for a brick slot s + 1, 0 for an empty block (shaders/volume.frag).
-inline constexpr std::uint32_t kPageTransparent = 0x80000000u, kPagePresent = 0x40000000u;
-std::vector<std::uint32_t> packedPage(const std::vector<std::uint32_t>& page,
-                                      const std::array<int, 3>& slots);
 /// A 3D texture of w x h x d texels, clamped to the edge.
 gl::Texture volumeTexture(GLenum internal, int w, int h, int d, GLenum format, GLenum type,
                           const void* data, GLenum filter);
