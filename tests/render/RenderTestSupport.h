@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include "plume/render/Headless.h"
 #include "plume/render/Image.h"
 
 namespace plume::test {
@@ -33,6 +34,15 @@ inline bool pinLlvmpipe() {
     ::setenv("GALLIUM_DRIVER", "llvmpipe", 0);
     ::setenv("LIBGL_ALWAYS_SOFTWARE", "1", 0);
     return true;
+}
+
+/// The test process's headless renderer (llvmpipe pinned before it is made), current on return.
+inline render::HeadlessRenderer& sharedGpu() {
+    static const bool pinned = pinLlvmpipe();
+    (void)pinned;
+    static render::HeadlessRenderer r;
+    r.makeCurrent();
+    return r;
 }
 
 /// Compares `img` with tests/baselines/NAME.png (see the metric above).

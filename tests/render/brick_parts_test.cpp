@@ -25,8 +25,7 @@ namespace {
 const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
 
 HeadlessRenderer& gpu() {
-    static HeadlessRenderer r;
-    return r;
+    return test::sharedGpu();
 }
 
 // One block at the origin whose density is `d` in its low corner (voxels 0..3 on every axis)

@@ -22,8 +22,7 @@ namespace {
 const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
 
 HeadlessRenderer& gpu() {
-    static HeadlessRenderer r;
-    return r;
+    return test::sharedGpu();
 }
 
 cache::BakedStep blob(double scale) {

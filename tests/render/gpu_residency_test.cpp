@@ -27,9 +27,7 @@ namespace {
 const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
 
 HeadlessRenderer& gpu() {
-    static HeadlessRenderer r;
-    r.makeCurrent();
-    return r;
+    return test::sharedGpu();
 }
 
 /// Step `i` of a small sequence: a blob that drifts with i, as blocks (the vdb form) or u16 bricks.

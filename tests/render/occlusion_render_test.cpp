@@ -51,8 +51,7 @@ cache::BakedStep balls(std::array<double, 3> origin = {0, 0, 0}) {
 }
 
 HeadlessRenderer& gpu() {
-    static HeadlessRenderer r;
-    return r;
+    return test::sharedGpu();
 }
 
 Scene scene(bool ao, Shading shading = Shading::Phong) {

@@ -28,8 +28,7 @@ namespace {
 const bool kPinned = test::pinLlvmpipe();
 
 HeadlessRenderer& gpu() {
-    static HeadlessRenderer r;
-    return r;
+    return test::sharedGpu();
 }
 
 cache::ParticleSet makeSet(const std::vector<float>& xyz, float spacing = 0.2f) {

@@ -22,8 +22,7 @@ namespace {
 const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
 
 HeadlessRenderer& gpu() {
-    static HeadlessRenderer r;
-    return r;
+    return test::sharedGpu();
 }
 
 constexpr std::uint32_t kPresent = 0x40000000u, kTransparent = 0x80000000u;

@@ -24,8 +24,7 @@ namespace {
 const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
 
 HeadlessRenderer& gpu() {
-    static HeadlessRenderer r;
-    return r;
+    return test::sharedGpu();
 }
 
 // A dense core in a thin halo: sharp emphasis ranges cut it into shells (what bands).
