@@ -22,12 +22,6 @@ using namespace plume::render;
 
 namespace {
 
-const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
-
-HeadlessRenderer& gpu() {
-    return test::sharedGpu();
-}
-
 // One block at the origin whose density is `d` in its low corner (voxels 0..3 on every axis)
 // and 0 elsewhere, beside an empty neighbour.
 cache::BakedStep cornerBlock(float d) {
@@ -186,7 +180,7 @@ TEST(BrickParts, TransparentPartsOfActiveBricksAreSkippedWithTheSamePicture) {
     EXPECT_GT(compareImages(a, b, 0).psnr, 50.0);
     // The GPU marks the same parts and bricks, and draws the same picture with parts skipped,
     // with bricks skipped only whole, and without skipping.
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.upload(s);
     const Image ga = v.render(sc, 128, 96, ref);
     EXPECT_EQ(v.stats().transparentParts, with.transparentParts);
@@ -228,8 +222,9 @@ TEST(BrickParts, ExactlyEmptyPartsInTheMarchOfACornerBlock) {
     EXPECT_GT(with.partJumps, 0u);
     EXPECT_LT(with.samples, without.samples);
     EXPECT_GT(compareImages(a, b, 0).psnr, 50.0);
-    gpu().volume().upload(s);
-    const Image ga = gpu().volume().render(sc, 48, 36, 1.0);
-    EXPECT_EQ(gpu().volume().stats().transparentParts, 7u);
-    EXPECT_GT(compareImages(ga, gpu().volume().render(noSkip, 48, 36, 1.0), 0).psnr, 50.0);
+    test::sharedGpu().volume().upload(s);
+    const Image ga = test::sharedGpu().volume().render(sc, 48, 36, 1.0);
+    EXPECT_EQ(test::sharedGpu().volume().stats().transparentParts, 7u);
+    EXPECT_GT(compareImages(ga, test::sharedGpu().volume().render(noSkip, 48, 36, 1.0), 0).psnr,
+              50.0);
 }

@@ -19,12 +19,6 @@ using namespace plume::render;
 
 namespace {
 
-const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
-
-HeadlessRenderer& gpu() {
-    return test::sharedGpu();
-}
-
 cache::BakedStep blob(double scale) {
     std::mt19937 rng(9);
     std::normal_distribution<float> g(0.0f, 0.1f);
@@ -54,14 +48,13 @@ Image draw(const cache::BakedStep& s, Shading shading) {
     Scene scene;
     scene.shading = shading;
     scene.camera.azimuthDeg = 30, scene.camera.elevationDeg = 20;
-    gpu().volume().upload(s);
-    return gpu().volume().render(scene, 192, 160, s.meta.maxDensity);
+    test::sharedGpu().volume().upload(s);
+    return test::sharedGpu().volume().render(scene, 192, 160, s.meta.maxDensity);
 }
 
 }  // namespace
 
 TEST(CompactForm, U16BricksDrawTheFloatPathsPicture) {
-    (void)kPinnedToLlvmpipe;
     const cache::BakedStep floats = blob(1.0);
     cache::BakedStep compact;
     compact.frame = floats.frame;

@@ -24,12 +24,6 @@ using namespace plume::render;
 
 namespace {
 
-const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
-
-HeadlessRenderer& gpu() {
-    return test::sharedGpu();
-}
-
 /// Step `i` of a small sequence: a blob that drifts with i, as blocks (the vdb form) or u16 bricks.
 cache::BakedStep step(int i, bool compact = true) {
     std::mt19937 rng(unsigned(7 + i));
@@ -55,7 +49,7 @@ cache::BakedStep step(int i, bool compact = true) {
 Image picture(const cache::BakedStep& s) {
     Scene scene;
     scene.camera.azimuthDeg = 30, scene.camera.elevationDeg = 20;
-    return gpu().volume().render(scene, 96, 80, s.meta.maxDensity);
+    return test::sharedGpu().volume().render(scene, 96, 80, s.meta.maxDensity);
 }
 
 double coverage(const Image& img) {
@@ -67,7 +61,7 @@ double coverage(const Image& img) {
 
 /// The most bytes one of `steps` keeps resident (each shown alone).
 std::size_t largest(const std::vector<cache::BakedStep>& steps) {
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.setGpuBudget(0);
     std::size_t most = 0;
     for (const cache::BakedStep& s : steps) {
@@ -86,10 +80,9 @@ std::vector<cache::BakedStep> sequence(int n) {
 }  // namespace
 
 TEST(GpuResidency, ResidentBytesNeverExceedTheBudgetWhileLoopingOverMoreStepsThanFit) {
-    (void)kPinnedToLlvmpipe;
     const std::vector<cache::BakedStep> steps = sequence(6);
     const std::size_t budget = largest(steps) * 5 / 2;  // two steps fit, never three
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.setGpuBudget(budget);
     const GpuResidency before = v.residency();
     for (int pass = 0; pass < 2; ++pass)
@@ -111,7 +104,7 @@ TEST(GpuResidency, ResidentBytesNeverExceedTheBudgetWhileLoopingOverMoreStepsTha
 
 TEST(GpuResidency, ASecondPassOverStepsThatFitUploadsNothingAndDrawsTheSamePictures) {
     const std::vector<cache::BakedStep> steps = sequence(4);
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.setGpuBudget(largest(steps) * 4 + 4096);
     std::vector<Image> first;
     const GpuResidency start = v.residency();
@@ -138,7 +131,7 @@ TEST(GpuResidency, ASecondPassOverStepsThatFitUploadsNothingAndDrawsTheSamePictu
 
 TEST(GpuResidency, AStepOverTheBudgetByItselfIsDrawnAloneAndSaysSo) {
     const std::vector<cache::BakedStep> steps = sequence(2);
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.setGpuBudget(1024);  // less than any step
     v.show(steps[0]);
     GpuResidency g = v.residency();
@@ -161,7 +154,7 @@ TEST(GpuResidency, AStepOverTheBudgetByItselfIsDrawnAloneAndSaysSo) {
 TEST(GpuResidency, EvictionDeletesTheTextures) {
     const std::vector<cache::BakedStep> steps = sequence(3);
     const std::size_t one = largest(steps);
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.setGpuBudget(one * 3 + 4096);
     for (const cache::BakedStep& s : steps) v.show(s);
     const std::vector<unsigned> all = v.residentTextures();
@@ -186,7 +179,7 @@ TEST(GpuResidency, EvictionDeletesTheTextures) {
 }
 
 TEST(GpuResidency, AnotherFormIsAnotherKeyAndTransientOrEmptyStepsAreNotKept) {
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.setGpuBudget(std::size_t(64) << 20);
     const cache::BakedStep compact = step(0), blocks = step(0, false);
     v.show(compact);

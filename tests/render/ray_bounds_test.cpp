@@ -19,12 +19,6 @@ using namespace plume::render;
 
 namespace {
 
-const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
-
-HeadlessRenderer& gpu() {
-    return test::sharedGpu();
-}
-
 constexpr std::uint32_t kPresent = 0x40000000u, kTransparent = 0x80000000u;
 
 // Two dense clumps 1.6 apart along x with empty blocks between them, and a sparse halo around
@@ -79,7 +73,7 @@ TEST(RayBounds, FacesSeparateSampledFromSkippedBlocks) {
 TEST(RayBounds, RaysStartAndEndAtSampledBricksWithTheSamePicture) {
     const cache::BakedStep s = twoClumps();
     const double ref = s.meta.maxDensity;
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.upload(s);
     const Scene sc = clumpScene();
     Scene noSkip = sc;
@@ -114,7 +108,7 @@ TEST(RayBounds, RaysStartAndEndAtSampledBricksWithTheSamePicture) {
 
 TEST(RayBounds, OffWhereTheNearPlaneCouldClipASampledBrick) {
     const cache::BakedStep s = twoClumps();
-    VolumeRenderer& v = gpu().volume();
+    VolumeRenderer& v = test::sharedGpu().volume();
     v.upload(s);
     Scene inside = clumpScene();
     inside.camera.target = {0.8, 0.0, 0.0};  // in the middle of a clump
@@ -128,7 +122,7 @@ TEST(RayBounds, OffWhereTheNearPlaneCouldClipASampledBrick) {
 }
 
 TEST(RayBounds, ATableTooWideForTheFaceCodeGetsNoBounds) {
-    gpu().makeCurrent();
+    test::sharedGpu().makeCurrent();
     RayBounds bounds;
     std::vector<std::uint32_t> page(1023, 0);
     page[0] = page[1022] = kPresent;

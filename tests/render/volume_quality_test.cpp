@@ -21,12 +21,6 @@ using namespace plume::render;
 
 namespace {
 
-const bool kPinnedToLlvmpipe = test::pinLlvmpipe();
-
-HeadlessRenderer& gpu() {
-    return test::sharedGpu();
-}
-
 // A dense core in a thin halo: sharp emphasis ranges cut it into shells (what bands).
 cache::BakedStep shells() {
     std::mt19937 rng(5);
@@ -90,7 +84,7 @@ TEST(Preintegration, TableMatchesSegmentsIntegratedInFloat64) {
 TEST(Preintegration, GpuMatchesTheCpuReferenceWithJitter) {
     const cache::BakedStep s = shells();
     const double ref = s.meta.maxDensity;
-    gpu().volume().upload(s);
+    test::sharedGpu().volume().upload(s);
     for (Shading sh : {Shading::None, Shading::Phong, Shading::Gooch})
         for (bool jitter : {false, true}) {
             SCOPED_TRACE(std::string(shadingName(sh)) + (jitter ? " jitter" : ""));
@@ -101,7 +95,7 @@ TEST(Preintegration, GpuMatchesTheCpuReferenceWithJitter) {
             sc.jitter = jitter;
             sc.camera.distance = 1.4;
             sc.background = {0.1, 0.1, 0.15};
-            const Image g = gpu().volume().render(sc, 96, 64, ref);
+            const Image g = test::sharedGpu().volume().render(sc, 96, 64, ref);
             const ImageDifference d = compareImages(g, renderReference(s, sc, 96, 64, ref), 3);
             EXPECT_LT(d.fractionOver, 0.01) << "psnr " << d.psnr;
             EXPECT_GT(d.psnr, 38.0);
@@ -115,16 +109,17 @@ TEST(Preintegration, JitterOffIsTheUnjitteredLatticeAndOnMovesIt) {
     a.preintegration = false;
     a.jitter = false;
     a.camera.distance = 1.4;
-    gpu().volume().upload(s);
-    const Image off = gpu().volume().render(a, 96, 64, s.meta.maxDensity);
+    test::sharedGpu().volume().upload(s);
+    const Image off = test::sharedGpu().volume().render(a, 96, 64, s.meta.maxDensity);
     // The CPU reference with samples at the steps' centres, as before jitter existed.
     EXPECT_GT(compareImages(off, renderReference(s, a, 96, 64, s.meta.maxDensity), 0).psnr, 40.0);
     Scene b = a;
     b.jitter = true;
-    const Image on = gpu().volume().render(b, 96, 64, s.meta.maxDensity);
+    const Image on = test::sharedGpu().volume().render(b, 96, 64, s.meta.maxDensity);
     EXPECT_GT(compareImages(on, off, 0).maxAbs, 0.0);
     // Fixed while the camera is still: the same frame twice is the same picture.
-    EXPECT_EQ(compareImages(on, gpu().volume().render(b, 96, 64, s.meta.maxDensity), 0).maxAbs,
+    EXPECT_EQ(compareImages(on, test::sharedGpu().volume().render(b, 96, 64, s.meta.maxDensity), 0)
+                  .maxAbs,
               0.0);
 }
 
@@ -141,14 +136,17 @@ TEST(Preintegration, OneVoxelStepIsCloserToTheFineReference) {
     fine.preintegration = false, fine.jitter = false, fine.rayStep = 1.0 / 16;
     Scene before = sc;
     before.preintegration = false, before.jitter = false;
-    gpu().volume().upload(s);
+    test::sharedGpu().volume().upload(s);
     const double ref = s.meta.maxDensity;
-    const Image f = gpu().volume().render(fine, 160, 120, ref);
-    const double pBefore = compareImages(gpu().volume().render(before, 160, 120, ref), f, 0).psnr;
-    const double pAfter = compareImages(gpu().volume().render(sc, 160, 120, ref), f, 0).psnr;
+    const Image f = test::sharedGpu().volume().render(fine, 160, 120, ref);
+    const double pBefore =
+        compareImages(test::sharedGpu().volume().render(before, 160, 120, ref), f, 0).psnr;
+    const double pAfter =
+        compareImages(test::sharedGpu().volume().render(sc, 160, 120, ref), f, 0).psnr;
     Scene linear = sc;
     linear.silhouetteRefine = 1;
-    const double pLinear = compareImages(gpu().volume().render(linear, 160, 120, ref), f, 0).psnr;
+    const double pLinear =
+        compareImages(test::sharedGpu().volume().render(linear, 160, 120, ref), f, 0).psnr;
     EXPECT_GT(pAfter, pBefore + 3.0) << "before " << pBefore << " dB, after " << pAfter << " dB";
     EXPECT_GT(pAfter, pLinear) << "refined " << pAfter << " dB, linear " << pLinear << " dB";
 }
@@ -187,17 +185,17 @@ TEST(TransparentSkipping, BricksOfNoOpacityAreSkippedAndThePictureStays) {
     EXPECT_EQ(without.transparentJumps, 0u);
     EXPECT_GT(compareImages(a, b, 0).psnr, 50.0);
     // The GPU: same picture, and the same bricks marked.
-    gpu().volume().upload(s);
-    const Image ga = gpu().volume().render(sc, 128, 96, ref);
-    EXPECT_EQ(gpu().volume().stats().transparentBricks, with.transparentBricks);
-    const Image gb = gpu().volume().render(noSkip, 128, 96, ref);
-    EXPECT_EQ(gpu().volume().stats().transparentBricks, 0u);
+    test::sharedGpu().volume().upload(s);
+    const Image ga = test::sharedGpu().volume().render(sc, 128, 96, ref);
+    EXPECT_EQ(test::sharedGpu().volume().stats().transparentBricks, with.transparentBricks);
+    const Image gb = test::sharedGpu().volume().render(noSkip, 128, 96, ref);
+    EXPECT_EQ(test::sharedGpu().volume().stats().transparentBricks, 0u);
     EXPECT_GT(compareImages(ga, gb, 0).psnr, 50.0);
     // A change of emphasis re-classifies: a range with opacity everywhere skips fewer bricks.
     Scene wide = sc;
     wide.emphasis = {0.0, 1.0, 0.9, 0.9};
-    gpu().volume().render(wide, 32, 24, ref);
-    EXPECT_LT(gpu().volume().stats().transparentBricks, with.transparentBricks);
+    test::sharedGpu().volume().render(wide, 32, 24, ref);
+    EXPECT_LT(test::sharedGpu().volume().stats().transparentBricks, with.transparentBricks);
 }
 
 TEST(TransparentSkipping, OpacityBoundIsAnUpperBound) {
