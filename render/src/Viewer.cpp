@@ -232,18 +232,20 @@ class ViewerLoop {
     }
 
     /// A preview shown before any exact step is normalised by its own maximum.
-    double pictureReference() const {
-        return mShowingPreview && mReference.source() == cache::DensityReference::Source::None
-                   ? mShown->meta.maxDensity
-                   : mReference.value();
+    std::optional<double> previewReference() const {
+        if (mShowingPreview && mReference.source() == cache::DensityReference::Source::None)
+            return mShown->meta.maxDensity;
+        return std::nullopt;
     }
+    double pictureReference() const { return previewReference().value_or(mReference.value()); }
 
     double pictureAspect() const {
         return double(mLayout.pictureWidth) / double(mLayout.pictureHeight);
     }
 
     void panels(const cache::StepView& view) {
-        PanelContext context{mScene, mUi, mRenderer, mArrows, mQuery, mReference, mOptions};
+        PanelContext context{mScene, mUi,        mRenderer, mArrows,
+                             mQuery, mReference, mOptions,  previewReference()};
         mLastView = view;
         act(sideBar(context, *mSteps, mLayout));
         legendWindow(mScene, mRenderer, legendLabel(mScene, mOptions.attributes, mRenderer),

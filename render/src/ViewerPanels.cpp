@@ -205,6 +205,18 @@ ViewerLayout viewerLayout(int width, int height) {
     return l;
 }
 
+std::string normalisationLine(const cache::DensityReference& r, std::optional<double> preview) {
+    char line[160];
+    if (preview)
+        std::snprintf(line, sizeof line, "normalisation %.4g (the preview's own maximum)",
+                      *preview);
+    else
+        std::snprintf(line, sizeof line, "normalisation %.4g (%s)%s", r.value(),
+                      cache::sourceName(r.source()),
+                      r.pending() != r.value() ? ", newer on pause" : "");
+    return line;
+}
+
 PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayout& layout) {
     PanelActions act;
     const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
@@ -230,9 +242,7 @@ PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayou
         volumePanel(c.scene, c.ui);
         ImGui::TextWrapped("gradient: %s",
                            c.options.gradientBaked ? "baked" : "central differences");
-        ImGui::TextWrapped("normalisation %.4g (%s)%s", c.reference.value(),
-                           cache::sourceName(c.reference.source()),
-                           c.reference.pending() != c.reference.value() ? ", newer on pause" : "");
+        ImGui::TextWrapped("%s", normalisationLine(c.reference, c.previewReference).c_str());
         if (ImGui::Button("update normalisation")) c.reference.refresh();
     }
     if (ImGui::CollapsingHeader(

@@ -66,7 +66,14 @@ struct PanelContext {
     ViewerQuery& query;
     cache::DensityReference& reference;
     const ViewerOptions& options;
+    /// A preview shown before any exact step is normalised by its own maximum (this), not by
+    /// `reference`; nullopt otherwise.
+    std::optional<double> previewReference = std::nullopt;
 };
+
+/// The volume section's line: what the picture's density is divided by and where it comes from.
+std::string normalisationLine(const cache::DensityReference& reference,
+                              std::optional<double> previewReference);
 
 /// The side bar: buttons, then the view, volume, particles, arrows, AO, query and cache sections.
 PanelActions sideBar(PanelContext& c, cache::StepCache& steps, const ViewerLayout& layout);

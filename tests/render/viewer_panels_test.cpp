@@ -101,3 +101,12 @@ TEST(ViewerPanels, TheLayoutKeepsPanelsApartAndThePictureFree) {
         EXPECT_GT(l.pictureWidth, w / 2);
     }
 }
+
+TEST(ViewerPanels, TheNormalisationLineNamesWhatThePictureIsDividedBy) {
+    cache::DensityReference r;
+    // A preview before any exact step: its own maximum, not the reference's 1.
+    EXPECT_EQ(normalisationLine(r, 3.25), "normalisation 3.25 (the preview's own maximum)");
+    EXPECT_EQ(normalisationLine(r, std::nullopt), "normalisation 1 (none)");
+    r.setAllSteps(42.0);
+    EXPECT_EQ(normalisationLine(r, std::nullopt), "normalisation 42 (all steps)");
+}
