@@ -43,15 +43,6 @@ std::string writeBalls(const test::TempDir& dir) {
     return path;
 }
 
-std::size_t filesNamed(const fs::path& p, const std::string& part) {
-    std::size_t n = 0;
-    if (fs::exists(p))
-        for (const auto& e : fs::recursive_directory_iterator(p))
-            n +=
-                e.is_regular_file() && e.path().filename().string().find(part) != std::string::npos;
-    return n;
-}
-
 cache::StepBakerOptions bricksOf(cache::TexelFormat f) {
     cache::StepBakerOptions o;
     o.products.bricks = f;
@@ -120,8 +111,9 @@ TEST(Bricks, BakedOnceStoredAndLoadedBackAsTheyAre) {
     EXPECT_EQ(first.step.blocks.blockCount(), 0u) << "the blocks the bricks came from are not kept";
     EXPECT_GT(first.step.activeVoxels(), 0u);
     EXPECT_TRUE(first.step.hasVolume());
-    EXPECT_EQ(filesNamed(disk.root(), ".bricks-u16.bin"), 1u);
-    EXPECT_EQ(filesNamed(disk.root(), ".vdb"), 0u) << "the vdb form is written only when asked for";
+    EXPECT_EQ(test::filesNamed(disk.root(), ".bricks-u16.bin"), 1u);
+    EXPECT_EQ(test::filesNamed(disk.root(), ".vdb"), 0u)
+        << "the vdb form is written only when asked for";
 
     cache::StepBaker again(ds, plan, bricksOf(cache::TexelFormat::U16), &disk);
     const cache::StepOutcome second = again.get(0);

@@ -44,13 +44,6 @@ void spit(const fs::path& p, const std::string& bytes) {
     std::ofstream out(p, std::ios::binary | std::ios::trunc);
     out << bytes;
 }
-std::size_t countIf(const fs::path& dir, const std::string& part) {
-    std::size_t n = 0;
-    std::error_code ec;
-    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-        n += it->path().filename().string().find(part) != std::string::npos;
-    return n;
-}
 bool anyContains(const std::vector<std::string>& lines, const std::string& what) {
     for (const auto& l : lines)
         if (l.find(what) != std::string::npos) return true;
@@ -202,8 +195,8 @@ TEST(CacheIntegrity, AFullDiskPublishesNothingAndTheBakeGoesOnFromMemoryWithOneW
     const cache::StepOutcome b = baker.get(1);  // said once
     EXPECT_FALSE(anyContains(b.warnings, "no space"));
     EXPECT_EQ(b.bytesWritten, 0u);
-    EXPECT_EQ(countIf(f.root, ".vdb"), 0u) << "no entry, whole or partial, is published";
-    EXPECT_EQ(countIf(f.root, ".tmp."), 0u) << "no temporary is left behind";
+    EXPECT_EQ(test::filesNamed(f.root, ".vdb"), 0u) << "no entry, whole or partial, is published";
+    EXPECT_EQ(test::filesNamed(f.root, ".tmp."), 0u) << "no temporary is left behind";
     EXPECT_TRUE(f.disk.writesFailed());
     // The error itself names the entry and the reason.
     cache::testing::injectWriteFault(cache::testing::WriteFault{100, ENOSPC, false});
@@ -221,7 +214,7 @@ TEST(CacheIntegrity, AFullDiskPublishesNothingAndTheBakeGoesOnFromMemoryWithOneW
     // A short write (0 bytes accepted, no errno) is caught too.
     cache::testing::injectWriteFault(cache::testing::WriteFault{10, 0, false});
     EXPECT_THROW(other.store(f.ds.source(), baker.params(), 3, a.step), cache::CacheWriteError);
-    EXPECT_EQ(countIf(f.root, ".vdb"), 0u);
+    EXPECT_EQ(test::filesNamed(f.root, ".vdb"), 0u);
 }
 
 TEST(CacheIntegrity, ARealFullFileSystemPublishesNothing) {
@@ -239,8 +232,8 @@ TEST(CacheIntegrity, ARealFullFileSystemPublishesNothing) {
     EXPECT_GT(a.step.blocks.activeVoxels, 0u);
     ASSERT_TRUE(anyContains(a.warnings, "no space left on the device"))
         << (a.warnings.empty() ? "" : a.warnings[0]);
-    EXPECT_EQ(countIf(f.root, ".vdb"), 0u);
-    EXPECT_EQ(countIf(f.root, ".tmp."), 0u);
+    EXPECT_EQ(test::filesNamed(f.root, ".vdb"), 0u);
+    EXPECT_EQ(test::filesNamed(f.root, ".tmp."), 0u);
 }
 
 TEST(CacheIntegrity, AnUnwritableCacheGoesOnFromMemoryWithOneWarning) {
@@ -276,7 +269,7 @@ TEST(CacheIntegrity, KillMinusNineMidWriteLeavesNoEntryAndItsTemporaryIsRemovedL
     ASSERT_EQ(::waitpid(child, &status, 0), child);
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << status;
     EXPECT_FALSE(fs::exists(d));
-    ASSERT_EQ(countIf(f.root, ".tmp."), 1u) << "the killed writer's temporary";
+    ASSERT_EQ(test::filesNamed(f.root, ".tmp."), 1u) << "the killed writer's temporary";
     // A live writer's temporary (locked) of the same age stays.
     const fs::path live = d.string() + ".tmp.live";
     const int fd = ::open(live.c_str(), O_CREAT | O_WRONLY, 0644);
@@ -288,7 +281,7 @@ TEST(CacheIntegrity, KillMinusNineMidWriteLeavesNoEntryAndItsTemporaryIsRemovedL
     std::vector<std::string> warnings;
     EXPECT_FALSE(fresh.load(f.ds.source(), baker.params(), 0, false, &warnings));
     EXPECT_TRUE(warnings.empty());
-    EXPECT_EQ(countIf(f.root, ".tmp."), 1u) << "only the live writer's temporary is left";
+    EXPECT_EQ(test::filesNamed(f.root, ".tmp."), 1u) << "only the live writer's temporary is left";
     EXPECT_TRUE(fs::exists(live));
     ::close(fd);
     EXPECT_FALSE(baker.get(0).fromDisk);
@@ -309,7 +302,8 @@ TEST(CacheIntegrity, TheIndexIsDerivedFromTheEntriesOfEveryWriter) {
     EXPECT_DOUBLE_EQ(*idx.allStepsMax(), std::max({m0, m1, m2}));
     EXPECT_EQ(idx.stepCount, 3u);
     EXPECT_DOUBLE_EQ(idx.maxDensity.at(1), m1);
-    EXPECT_EQ(countIf(f.root, "index.json"), 0u) << "nothing but the entries is written per step";
+    EXPECT_EQ(test::filesNamed(f.root, "index.json"), 0u)
+        << "nothing but the entries is written per step";
     // A damaged entry does not count; a removed one neither.
     std::string bytes = slurp(f.density(1));
     bytes[bytes.size() - 60] ^= 1;

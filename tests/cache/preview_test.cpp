@@ -77,15 +77,6 @@ cache::StepBakerOptions exactBricks() {
     return o;
 }
 
-std::size_t filesNamed(const fs::path& p, const std::string& part) {
-    std::size_t n = 0;
-    if (fs::exists(p))
-        for (const auto& e : fs::recursive_directory_iterator(p))
-            n +=
-                e.is_regular_file() && e.path().filename().string().find(part) != std::string::npos;
-    return n;
-}
-
 }  // namespace
 
 TEST(Preview, AStridedReadIsEveryNthRowWithOrWithoutIds) {
@@ -171,7 +162,7 @@ TEST(Preview, IsCachedAsItsOwnEntryAndReused) {
     // Another sample is another entry.
     const cache::PreviewBaker other(ds, plan, {4, 2}, &disk);
     EXPECT_FALSE(other.get(0).fromDisk);
-    EXPECT_EQ(filesNamed(dir.path() / "cache", ".preview-"), 2u);
+    EXPECT_EQ(test::filesNamed(dir.path() / "cache", ".preview-"), 2u);
 
     // A damaged entry is said and rebaked, not shown.
     {
@@ -198,7 +189,7 @@ TEST(Preview, LeavesTheExactBakesKeysAndEntriesAsTheyAre) {
     const cache::PreviewBaker preview(ds, plan, {16, 2}, &disk);
     preview.get(0);
     EXPECT_EQ(preview.path(0).parent_path(), exactPath.parent_path());  // beside, in its folder
-    EXPECT_EQ(filesNamed(root, ".bricks-"), 0u);  // no exact entry made by the preview
+    EXPECT_EQ(test::filesNamed(root, ".bricks-"), 0u);  // no exact entry made by the preview
     EXPECT_TRUE(disk.index(ds.source(), params).maxDensity.empty());  // nor counted as one
     EXPECT_FALSE(disk.loadBricks(ds.source(), params, 0, cache::TexelFormat::U16));
 

@@ -299,4 +299,16 @@ std::string writeRandomCloud(const std::string& path, std::size_t steps, std::si
     return path;
 }
 
+std::size_t filesNamed(const std::filesystem::path& root, const std::string& part) {
+    std::size_t n = 0;
+    std::error_code ec;
+    for (std::filesystem::recursive_directory_iterator it(root, ec), end; !ec && it != end;
+         it.increment(ec)) {
+        std::error_code e2;
+        n += it->is_regular_file(e2) &&
+             it->path().filename().string().find(part) != std::string::npos;
+    }
+    return n;
+}
+
 }  // namespace plume::test

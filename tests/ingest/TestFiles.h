@@ -89,6 +89,9 @@ void addH5PartStep(H5Builder& b, const std::string& group, const std::vector<dou
 std::string writeRandomCloud(const std::string& path, std::size_t steps, std::size_t n,
                              std::uint32_t seed, float driftX = 0.0f, double dt = 0.1);
 
+/// Regular files below `root` whose names contain `part` (0 when `root` does not exist).
+std::size_t filesNamed(const std::filesystem::path& root, const std::string& part);
+
 /// Bytes of a file, for checking that readers never write to their input.
 std::vector<char> fileBytes(const std::string& path);
 
