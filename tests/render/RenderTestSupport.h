@@ -6,10 +6,16 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
+#include <random>
 #include <string>
+#include <vector>
 
+#include "plume/cache/BakedStep.h"
+#include "plume/kernels/Kde.h"
 #include "plume/render/Headless.h"
 #include "plume/render/Image.h"
 
@@ -43,6 +49,28 @@ inline render::HeadlessRenderer& sharedGpu() {
     static render::HeadlessRenderer r;
     r.makeCurrent();
     return r;
+}
+
+/// Gaussian clumps (`sigma`) centred at x = each of `centres`, each of `core` particles with
+/// `halo` more in a wider Gaussian (`haloSigma`), baked with the gradient at radius r and voxel
+/// r / 4: dense bricks beside faint ones, for the skipping tests.
+inline cache::BakedStep clumpsStep(std::uint32_t seed, std::initializer_list<float> centres,
+                                   int core, float sigma, int halo, float haloSigma, double r) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> g(0.0f, sigma), wide(0.0f, haloSigma);
+    std::vector<float> xyz;
+    for (const float cx : centres) {
+        for (int i = 0; i < core; ++i) xyz.insert(xyz.end(), {cx + g(rng), g(rng), g(rng)});
+        for (int i = 0; i < halo; ++i)
+            xyz.insert(xyz.end(), {cx + wide(rng), wide(rng), wide(rng)});
+    }
+    cache::BakedStep s;
+    const double h = r / 4;
+    s.blocks = kernels::bakeBinned(xyz, {r, h, true});
+    s.frame = {{0, 0, 0}, h};
+    s.hasGradient = true;
+    s.meta.maxDensity = s.blocks.maxDensity;
+    return s;
 }
 
 /// Compares `img` with tests/baselines/NAME.png (see the metric above).

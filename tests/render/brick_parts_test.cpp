@@ -40,18 +40,7 @@ cache::BakedStep cornerBlock(float d) {
 // A dense clump with a faint, wide halo: the bricks at the clump's edge hold dense and faint
 // parts side by side.
 cache::BakedStep clumpInHalo() {
-    std::mt19937 rng(21);
-    std::normal_distribution<float> g(0.0f, 0.07f), halo(0.0f, 0.3f);
-    std::vector<float> xyz;
-    for (int i = 0; i < 1500; ++i) xyz.insert(xyz.end(), {g(rng), g(rng), g(rng)});
-    for (int i = 0; i < 60; ++i) xyz.insert(xyz.end(), {halo(rng), halo(rng), halo(rng)});
-    cache::BakedStep s;
-    const double r = 0.08, h = r / 4;
-    s.blocks = kernels::bakeBinned(xyz, {r, h, true});
-    s.frame = {{0, 0, 0}, h};
-    s.hasGradient = true;
-    s.meta.maxDensity = s.blocks.maxDensity;
-    return s;
+    return test::clumpsStep(21, {0.0f}, 1500, 0.07f, 60, 0.3f, 0.08);
 }
 
 Scene clumpScene() {

@@ -24,20 +24,7 @@ constexpr std::uint32_t kPresent = 0x40000000u, kTransparent = 0x80000000u;
 // Two dense clumps 1.6 apart along x with empty blocks between them, and a sparse halo around
 // each (low density: transparent under an emphasis that starts above it).
 cache::BakedStep twoClumps() {
-    std::mt19937 rng(11);
-    std::normal_distribution<float> g(0.0f, 0.08f), halo(0.0f, 0.25f);
-    std::vector<float> xyz;
-    for (float cx : {-0.8f, 0.8f}) {
-        for (int i = 0; i < 800; ++i) xyz.insert(xyz.end(), {cx + g(rng), g(rng), g(rng)});
-        for (int i = 0; i < 40; ++i) xyz.insert(xyz.end(), {cx + halo(rng), halo(rng), halo(rng)});
-    }
-    cache::BakedStep s;
-    const double r = 0.1, h = r / 4;
-    s.blocks = kernels::bakeBinned(xyz, {r, h, true});
-    s.frame = {{0, 0, 0}, h};
-    s.hasGradient = true;
-    s.meta.maxDensity = s.blocks.maxDensity;
-    return s;
+    return test::clumpsStep(11, {-0.8f, 0.8f}, 800, 0.08f, 40, 0.25f, 0.1);
 }
 
 Scene clumpScene() {
