@@ -9,6 +9,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <string_view>
 
 #include "plume/Error.h"
 
@@ -17,6 +18,8 @@ namespace plume::cli {
 namespace {
 
 using nlohmann::json;
+
+constexpr std::string_view kCutPrefix = "cut ";  // a round-1 result that is a cut, not a report
 
 json cutToJson(const cache::TileCut& c) {
     json tiles = json::array();
@@ -113,11 +116,7 @@ std::string tileError(std::exception_ptr e) {
 }  // namespace
 
 bool isCut(const std::string& text) {
-    try {
-        return json::parse(text).contains("cut");
-    } catch (const json::exception&) {
-        return false;  // StepReport::fromJson says what is wrong with it
-    }
+    return text.starts_with(kCutPrefix);  // a StepReport's JSON starts with '{'
 }
 
 std::string bakeOrCut(cache::Workspace& ws, cache::StepBaker& baker, std::size_t i) {
@@ -135,7 +134,7 @@ std::string bakeOrCut(cache::Workspace& ws, cache::StepBaker& baker, std::size_t
                 return baker.bakeTile(i, c, k, st);
             });
         ws.disk().removeTiles(ws.dataset().source(), baker.params(), i);  // a killed job's
-        cut = cutToJson(c).dump();
+        cut = std::string(kCutPrefix) + cutToJson(c).dump();
         return std::nullopt;
     });
     return cut.empty() ? r.toJson() : cut;
@@ -144,7 +143,8 @@ std::string bakeOrCut(cache::Workspace& ws, cache::StepBaker& baker, std::size_t
 std::vector<double> spreadTiles(MpiJob& job, cache::Workspace& ws, cache::StepBaker& baker,
                                 const std::vector<std::string>& cutTexts, BakeTally& tally) {
     json all = json::array();
-    for (const std::string& t : cutTexts) all.push_back(json::parse(t));
+    for (const std::string& t : cutTexts)
+        all.push_back(json::parse(std::string_view(t).substr(kCutPrefix.size())));
     const Cuts cuts = parseCuts(job.broadcast(all.dump()));
     std::vector<double> busy(std::size_t(job.size()), 0.0);
     if (cuts.steps.empty()) return busy;
